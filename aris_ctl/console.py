@@ -29,3 +29,10 @@ def print_summary(summary: dict, title: str = "") -> None:
     for m in summary["modes"]:
         modes.add_row(f"{m['wn_rad_s']:.5g}", f"{m['wn_hz']:.5g}", f"{m['zeta']:.4g}")
     console.print(modes)
+    act = summary.get("actuation")
+    if act:
+        sv = ", ".join(f"{x:.4g}" for x in act["singular_values"])
+        cond = act["condition"]
+        console.print(f"actuation: wrench rank {act['rank']} of 6, singular values [{sv}] "
+                      f"(moments / {act['moment_scale_m']:.3g} m), condition "
+                      + (f"{cond:.4g}" if cond is not None else "inf"))

@@ -34,7 +34,7 @@ def build_and_save_model(config_path, output=None, states=None):
         save_model(output, sys, model_meta(config, info))
     summary = summary_of(sys.A, from_ct_list(sys.state_labels), from_ct_list(sys.input_labels),
                          from_ct_list(sys.output_labels))
-    return sys, {"name": config.name, **summary}
+    return sys, {"name": config.name, **summary, "actuation": info.actuation}
 
 
 def _controller_path_meta(config, method: str, plant_file: str | None) -> dict:

@@ -31,12 +31,16 @@ umbilicals:
     bias_moment: [0.0, 0.0, 0.0]
 
 # Eight Lorentz actuators (MIM seed eq. 14: F = -I L l x B), magnets on the flotor at B_i.
-# Layout representative: four horizontal pairs at the sides, four vertical at the corners.
+# Layout representative, full 6-DOF authority (aris_ctl.models.actuation checks rank 6):
+# four horizontal coils at the sides push tangentially (coil1/coil2 along y at x = +-0.2 m,
+# coil3/coil4 along x at y = +-0.2 m), so differential currents give Fx, Fy and common ones
+# give the yaw moment Mz; four vertical coils at the corners give Fz, Mx and My. (The first
+# layout pushed coil1/2 and coil3/4 radially, along lines through the centre: no Mz at all.)
 actuators:
-  - {name: coil1, location: [0.20, 0.0, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0, 0.2, 0]}
-  - {name: coil2, location: [-0.20, 0.0, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0, 0.2, 0]}
-  - {name: coil3, location: [0.0, 0.20, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0.2, 0, 0]}
-  - {name: coil4, location: [0.0, -0.20, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0.2, 0, 0]}
+  - {name: coil1, location: [0.20, 0.0, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0.2, 0, 0]}
+  - {name: coil2, location: [-0.20, 0.0, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [-0.2, 0, 0]}
+  - {name: coil3, location: [0.0, 0.20, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0, 0.2, 0]}
+  - {name: coil4, location: [0.0, -0.20, 0.0], current_direction: [0, 0, 1], coil_length: 10 m, flux_density: [0, -0.2, 0]}
   - {name: coil5, location: [0.15, 0.15, 0.0], current_direction: [1, 0, 0], coil_length: 10 m, flux_density: [0, 0.2, 0]}
   - {name: coil6, location: [-0.15, 0.15, 0.0], current_direction: [1, 0, 0], coil_length: 10 m, flux_density: [0, 0.2, 0]}
   - {name: coil7, location: [-0.15, -0.15, 0.0], current_direction: [1, 0, 0], coil_length: 10 m, flux_density: [0, 0.2, 0]}

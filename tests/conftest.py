@@ -21,6 +21,8 @@ def single_umbilical_config(k_t=(30.0, 30.0, 30.0), k_r=(30.0, 30.0, 30.0), c=0.
         "flotor": {"mass": mass, "principal": list(inertia)},
         "umbilicals": [{"name": "u1", "flotor_point": [0, 0, 0],
                         "stiffness": list(k_t) + list(k_r), "damping": [c] * 6}],
+        # tests add one or two coils to this passive fixture: partial layouts on purpose
+        "actuators_underactuated": True,
     }
 
 

@@ -53,7 +53,7 @@ def random_assembly_config(seed: int):
         "umbilicals": [{"name": "u1", "flotor_point": rng.uniform(-1, 1, 3).tolist(),
                         "frame": Rotation.random(random_state=seed + 1).as_matrix().T.tolist(),
                         "stiffness": [30.0] * 6}],
-        "actuators": [actuator]})
+        "actuators": [actuator], "actuators_underactuated": True})
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

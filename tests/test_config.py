@@ -35,6 +35,7 @@ def _us_config():
         "actuators": [{"name": "coil1", "location": [0.6, 0, 0], "current_direction": [0, 0, 1],
                        "coil_length": 30.0, "flux_density": [0, 0.3, 0]}],
         "sensors": {"acceleration_point": [0.1, 0.2, 0.3], "filter_corner": "50 Hz"},
+        "actuators_underactuated": True,  # one coil: a partial layout on purpose
     }
 
 

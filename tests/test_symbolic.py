@@ -62,7 +62,7 @@ def random_config(seed=3, n_umbilicals=3, bias=True):
         "name": "random", "system": "mim",
         "flotor": {"mass": 15.0, "inertia": inertia.tolist(),
                    "mass_center": rng.uniform(-0.05, 0.05, 3).tolist()},
-        "umbilicals": umbilicals, "actuators": actuators,
+        "umbilicals": umbilicals, "actuators": actuators, "actuators_underactuated": True,
         "sensors": {"acceleration_point": [0.05, -0.02, 0.1]}})
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from .actuation import Actuation, actuation, moment_length, require_full_authority, wrench_matrix
 from .rigid import SecondOrderModel
 from .statespace import build_statespace, mim_to_mim2, transform_states
 
@@ -26,6 +27,7 @@ class ModelInfo:
     equilibrium: list[float]  # rho at the biased equilibrium (bias: shift), else zeros
     bias_mode: str
     filter_corner: float
+    actuation: dict | None = None  # singular values, rank, condition (models.actuation)
 
 
 def second_order(config) -> SecondOrderModel:
@@ -59,6 +61,16 @@ def _points(config) -> tuple[np.ndarray, np.ndarray, dict]:
     return accel, position, named
 
 
+def config_actuation(config, model: SecondOrderModel | None = None) -> Actuation:
+    """The :class:`~.actuation.Actuation` of a config's coils about its mass centre."""
+    model = model if model is not None else second_order(config)
+    cm = np.asarray(config.flotor.mass_center)
+    points = [np.asarray(getattr(a, "location", None) if config.system == "mim"
+                         else a.cross_flexure.point) - cm for a in config.actuators]
+    length = moment_length(np.array(points)) if points else 1.0
+    return actuation(wrench_matrix(model, len(config.actuators)), length)
+
+
 def default_states(config) -> str:
     return "mim" if config.system == "mim" else "mim2"
 
@@ -71,6 +83,8 @@ def build_model_with_info(config, states: str | None = None):
     model = second_order(config)
     if np.linalg.eigvalsh(0.5 * (model.mass + model.mass.T)).min() <= 0:
         raise ConfigError("flotor", "the generalized mass matrix is not positive definite")
+    act = config_actuation(config, model)
+    require_full_authority(act, bool(getattr(config, "actuators_underactuated", False)))
     equilibrium = _equilibrium(config, model)
     accel, position, named = _points(config)
     if not config.umbilicals:
@@ -82,7 +96,8 @@ def build_model_with_info(config, states: str | None = None):
     sys = build_statespace(model, accel, corner, umbilical_point, position, named, config.name)
     if states == "mim2":
         sys = transform_states(sys, mim_to_mim2(umbilical_point), config.name)
-    info = ModelInfo(config.system, states, equilibrium.tolist(), config.model.bias, corner)
+    info = ModelInfo(config.system, states, equilibrium.tolist(), config.model.bias, corner,
+                     act.to_dict())
     return sys, info
 
 

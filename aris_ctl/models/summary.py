@@ -47,6 +47,7 @@ def model_meta(config, info) -> dict:
         "bias_mode": info.bias_mode,
         "equilibrium_rho": info.equilibrium,
         "filter_corner_rad_s": info.filter_corner,
+        "actuation": info.actuation,
         "aris_ctl_version": __version__,
     }
 
