@@ -78,6 +78,10 @@ class Scenario(BaseModel):
     zeta: float | None = None
     duration: float
     samples: int = 2001
+    # "rest": every state zero at t = 0 (the start-up transient is part of the run);
+    # "steady": the sinusoidal steady state only (quasi-steady base motion, the particular
+    # solution of the exact response; an impulse has none, so "steady" is refused for it).
+    start: Literal["rest", "steady"] = "rest"
     description: str = ""
 
     @field_validator("axis", mode="before")
@@ -119,6 +123,9 @@ class Scenario(BaseModel):
         if sine and (self.frequency is None) == (self.frequency_ratio is None):
             raise ValueError(f"{self.kind} needs exactly one of 'frequency' or "
                              "'frequency_ratio'")
+        if not sine and self.start == "steady":
+            raise ValueError("start: steady needs a sinusoidal scenario (an impulse has no "
+                             "steady state)")
         return self
 
     @property
@@ -312,7 +319,8 @@ def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, 
     return b, names
 
 
-def exponential_response(a, b, c, d, t, coef: complex, s: complex) -> np.ndarray:
+def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool = False
+                         ) -> np.ndarray:
     """Outputs (N, n_out) of x_dot = A x + B u, y = C x + D u, x(0) = 0, u = Re(coef e^{st}) b_vec.
 
     ``b`` here is B @ b_vec (n,) and ``d`` is D @ b_vec. Exact: particular solution plus
@@ -326,6 +334,8 @@ def exponential_response(a, b, c, d, t, coef: complex, s: complex) -> np.ndarray
     xp = coef * np.linalg.solve(shift, b.astype(complex))
     growth = np.exp(s * t)
     y_part = np.real(np.outer(growth, c @ xp + d * coef))
+    if steady:
+        return y_part
     step = expm(a * (t[1] - t[0])) if len(t) > 1 else np.eye(n)
     xh = np.empty((len(t), n))
     xh[0] = -np.real(xp)
@@ -364,7 +374,8 @@ def run_linear_scenario(model, scenario: Scenario, natural_frequency: float | No
     bvec, input_names = input_vector(plant, scenario)
     coef, s = scenario.exponent()
     t = scenario.time()
-    y = exponential_response(sys.A, sys.B @ bvec, sys.C, sys.D @ bvec, t, coef, s)
+    y = exponential_response(sys.A, sys.B @ bvec, sys.C, sys.D @ bvec, t, coef, s,
+                             steady=scenario.start == "steady")
     out_names = from_ct_list(sys.output_labels)
     disp = y[:, _columns(out_names, "x.x_a")]
     rot = y[:, _columns(out_names, "y.rel_rot")]

@@ -128,7 +128,11 @@ def _good_controller():
 
 def test_check_passes_a_soft_isolator_and_flags_a_destabilizing_one():
     model = sdof_isolator(fn_hz=0.001, zeta=0.0)
-    cfg = {"budgets": {"rattlespace": "5 cm", "current_limit": "3 A"}}
+    # The toy PD controller feeds acceleration through statically (no roll-off), so its
+    # output disk margin is 0.33 dB at infinite frequency: margins are loosened explicitly
+    # here to test the other requirements (test_margin_gate covers margins).
+    cfg = {"budgets": {"rattlespace": "5 cm", "current_limit": "3 A"},
+           "margins": {"enabled": False, "loosened": True}}
     good = run_check(_cfg(cfg), model, _good_controller())
     assert good.stable and good.exit_code == 0, good.failure_lines()
     names = {r.name for r in good.requirements}

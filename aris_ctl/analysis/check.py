@@ -25,7 +25,10 @@ from .environment import EnvironmentPSD, environment_psd, parse_environment
 from .freqresp import FrequencyData, frequency_data
 from .margins import MarginData, margin_data
 from .requirements import TWO_PI, Requirements, parse_requirements
+from .robust_margins import DelayMargin, DiskMargin, delay_margin, disk_margin, output_loop_margins
+from .sampled import SampledStability, sampled_stability
 from .systems import as_statespace
+from .timedomain import ClosedLoopRun, scenario_runs
 
 
 @dataclass
@@ -87,6 +90,38 @@ def _finite(v):
 
 
 @dataclass
+class RobustData:
+    """Multiloop robustness of the loop (``None`` fields: not computed, loop unstable)."""
+
+    controller: object  # ControllerSpec: sample rate, delay, ...
+    disks: list[DiskMargin] = field(default_factory=list)
+    delay: DelayMargin | None = None
+    output_loops: list[tuple] = field(default_factory=list)  # (name, GM dB, f, PM deg, f)
+    sampled: SampledStability | None = None
+
+
+def robust_data(config, model, controller, stable: bool) -> RobustData:
+    """Disk margins (input, output), delay margin, output loops and the sampled-data loop."""
+    from ..config.controller import parse_controller
+
+    spec = parse_controller(config)
+    data = RobustData(spec)
+    if not stable:
+        return data
+    data.disks = [disk_margin(model, controller, w) for w in ("input", "output")]
+    data.delay = delay_margin(model, controller)
+    data.output_loops = output_loop_margins(model, controller)
+    data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
+                                     spec.discretization, _hz(spec.prewarp),
+                                     _hz(spec.amplifier_bandwidth))
+    return data
+
+
+def _hz(w):
+    return None if w is None else w / (2 * np.pi)
+
+
+@dataclass
 class Analysis:
     """Every analysis result the report draws and the check judges."""
 
@@ -101,6 +136,8 @@ class Analysis:
     margins: MarginData
     bands: BandPrediction
     budgets: Budgets
+    robust: RobustData | None = None
+    runs: list[ClosedLoopRun] = field(default_factory=list)
 
 
 def analyze(config, model, controller, f_hz=None) -> Analysis:
@@ -123,13 +160,21 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
     freq = frequency_data(model, controller, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
     bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
+    margins = margin_data(model, controller, closed, freq.f_hz)
+    stable = bool(margins.max_real_pole < 0)
+    runs = []
+    if config is not None and stable and reqs.time_domain.enabled and reqs.time_domain.scenarios:
+        runs = scenario_runs(config, model, controller, reqs.time_domain.scenarios,
+                             reqs.budgets.current_limit)
     return Analysis(
         name=getattr(config, "name", "") if config is not None else "",
         model=model, controller=controller, closed=closed, opened=opened,
         requirements=reqs, environment=env, freq=freq,
-        margins=margin_data(model, controller, closed, freq.f_hz),
+        margins=margins,
         bands=predict_bands(closed, opened, env, bands, point=iss.point),
         budgets=budgets(closed, env, reqs.budgets.sigma, point=iss.point),
+        robust=robust_data(config, model, controller, stable) if reqs.margins.enabled else None,
+        runs=runs,
     )
 
 
@@ -193,24 +238,93 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
     return judged, info
 
 
-def judge_margins(a: Analysis) -> list[RequirementResult]:
+def _margin_result(name, passed, value, limit, unit, where, req, detail="") -> RequirementResult:
+    margin_db = float(value - limit) if unit == "dB" and np.isfinite(value) else None
+    if req.loosened and req.loosened_keys():
+        detail = (detail + "; " if detail else "") + \
+            f"LOOSENED by the config: {', '.join(req.loosened_keys())}"
+    return RequirementResult(name, bool(passed), margin_db, where, float(value), float(limit),
+                             unit, req.source, detail=detail)
+
+
+def _classical_rows(a: Analysis) -> list[tuple[str, float, float, float, float]]:
+    """(channel, GM dB, f, PM deg, f) of every judged loop-at-a-time break point."""
     req = a.requirements.margins
+    rows = []
+    if "input" in req.at:
+        rows += [(m.channel, m.gain_margin_db, m.gain_margin_hz, m.phase_margin_deg,
+                  m.phase_margin_hz) for m in a.margins.loops]
+    if "output" in req.at and a.robust is not None:
+        rows += list(a.robust.output_loops)
+    return rows
+
+
+def judge_margins(a: Analysis) -> list[RequirementResult]:
+    """Loop-at-a-time, disk, delay and sampled-data margins (see MarginRequirement)."""
+    req, rob = a.requirements.margins, a.robust
     out = []
-    checks = (("gain_db", "gain_margin_db", "dB", lambda m: abs(m.gain_margin_db)),
-              ("phase_deg", "phase_margin_deg", "deg", lambda m: m.phase_margin_deg),
-              ("disk_gain_db", "disk_gain_margin_db", "dB", lambda m: m.disk_gain_margin_db))
-    for key, _, unit, get in checks:
-        limit = getattr(req, key)
-        if limit is None or not a.margins.loops:
+    rows = _classical_rows(a)
+    if req.gain_db is not None and rows:
+        w = min(rows, key=lambda r: abs(r[1]))
+        out.append(_margin_result(
+            "margins.gain", abs(w[1]) >= req.gain_db, abs(w[1]), req.gain_db, "dB",
+            f"{w[0].replace(':', '.')}: {w[1]:.3g} dB at {w[2]:.4g} Hz "
+            f"(minimum {req.gain_db:g} dB each way)", req))
+    if req.phase_deg is not None and rows:
+        w = min(rows, key=lambda r: r[3])
+        out.append(_margin_result(
+            "margins.phase", w[3] >= req.phase_deg, w[3], req.phase_deg, "deg",
+            f"{w[0].replace(':', '.')}: {w[3]:.3g} deg at {w[4]:.4g} Hz "
+            f"(minimum {req.phase_deg:g} deg)", req))
+    if rob is None:
+        return out
+    for d in rob.disks:
+        if d.where not in req.at or req.disk_gain_db is None and req.disk_phase_deg is None:
             continue
-        worst = min(a.margins.loops, key=get)
-        value = get(worst)
-        margin_db = float(value - limit) if unit == "dB" else None
-        out.append(RequirementResult(
-            f"margins.{key}", bool(value >= limit), margin_db,
-            f"{worst.channel.replace(':', '.')}: {value:.3g} {unit} (minimum {limit:g})",
-            float(value), float(limit), unit, "requirements.margins"))
+        gmin, pmin = req.disk_gain_db or 0.0, req.disk_phase_deg or 0.0
+        out.append(_margin_result(
+            f"margins.disk_{d.where}", d.gain_margin_db >= gmin and d.phase_margin_deg >= pmin,
+            d.gain_margin_db, gmin, "dB",
+            f"all loops at the plant {d.where} at once: alpha {d.alpha:.3g}, "
+            f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg, limited at "
+            f"{d.frequency_hz:.4g} Hz (minimum {gmin:g} dB / {pmin:g} deg)", req))
+    spec = rob.controller
+    if req.delay_factor is not None and rob.delay is not None:
+        need = req.delay_factor * spec.delay_s + 0.5 / spec.sample_rate_hz
+        out.append(_margin_result(
+            "margins.delay", rob.delay.seconds >= need, rob.delay.seconds * 1e3, need * 1e3,
+            "ms", f"same delay on every coil: {rob.delay.seconds * 1e3:.4g} ms (crossover "
+            f"{rob.delay.frequency_hz:.4g} Hz), minimum {need * 1e3:.3g} ms = "
+            f"{req.delay_factor:g} x {spec.delay_s * 1e3:.3g} ms + T/2", req))
+    if req.sampled_data and rob.sampled is not None:
+        sd = rob.sampled
+        out.append(_margin_result(
+            "margins.sampled_data", sd.stable, sd.max_abs_pole, 1.0, "|z|",
+            f"{sd.sample_rate_hz:g} Hz, {sd.method}, {sd.delay_samples} sample(s) delay: "
+            f"max |z| = {sd.max_abs_pole:.6g} (at {sd.slowest_pole_hz:.4g} Hz)", req))
     return out
+
+
+def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[RequirementResult]]:
+    """Peak |rel_pos| and |current| of each listed scenario against the budgets."""
+    b = a.requirements.budgets
+    judged, info = [], []
+    for run in a.runs:
+        for what, value, limit, unit, where in (
+                ("rattlespace", run.peak_displacement, b.rattlespace, "m", "peak |rel_pos|"),
+                ("current", run.peak_current, b.current_limit, "A",
+                 f"peak |current| ({run.peak_current_coil.replace(':', '.')})")):
+            text = f"scenario {run.name}: {where} {value:.4g} {unit}"
+            name = f"time_domain.{run.name}.{what}"
+            if limit is None:
+                info.append(RequirementResult(name, True, None, text, value, None, unit,
+                                              f"no {what} budget configured", False))
+                continue
+            margin = 20 * np.log10(limit / max(value, 1e-300))
+            judged.append(RequirementResult(
+                name, bool(margin >= 0), float(margin), text + f", limit {limit:.4g} {unit}",
+                value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
+    return judged, info
 
 
 def evaluate(a: Analysis) -> CheckResult:
@@ -228,6 +342,10 @@ def evaluate(a: Analysis) -> CheckResult:
         reqs += judged
     if r.margins.enabled:
         reqs += judge_margins(a)
+    if r.time_domain.enabled:
+        judged, td_info = judge_time_domain(a)
+        reqs += judged
+        info += td_info
     if not stable:
         for item in reqs:
             item.passed = False

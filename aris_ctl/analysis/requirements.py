@@ -155,13 +155,76 @@ class BudgetRequirement(Strict):
         return self
 
 
+MARGIN_SOURCE = ("classical 6 dB / 30 deg loop-at-a-time and 6 dB / 35 deg disk margins, "
+                 "the usual flight-control minimums (MIL-DTL-9490E sec. 3.1.3.6; Seiler, "
+                 "Packard, Gahinet, IEEE CSM 40(5) 2020); delay margin 2 x latency + T/2")
+MARGIN_DEFAULTS = {"gain_db": 6.0, "phase_deg": 30.0, "disk_gain_db": 6.0,
+                   "disk_phase_deg": 35.0, "delay_factor": 2.0}
+
+
 class MarginRequirement(Strict):
-    """Minimum loop-at-a-time margins at the plant input (``null``: reported, not judged)."""
+    """Stability-robustness requirements, judged by default.
+
+    ``gain_db`` / ``phase_deg``: loop-at-a-time classical margins (each way) at every plant
+    input and output; ``disk_gain_db`` / ``disk_phase_deg``: the simultaneous (all loops at
+    once) disk margin at the plant input and output; ``delay_factor``: the delay margin must
+    exceed ``delay_factor`` x the computational delay plus half a sample; ``sampled_data``:
+    the loop sampled at ``controller.sample_rate`` with its delay must be stable.
+
+    A config may tighten any value. Loosening one (a smaller number, ``null``, or switching
+    a check off) needs ``loosened: true``, and ``check`` and the report then say so.
+    """
 
     enabled: bool = True
-    gain_db: float | None = None
-    phase_deg: float | None = None
-    disk_gain_db: float | None = None
+    gain_db: float | None = MARGIN_DEFAULTS["gain_db"]
+    phase_deg: float | None = MARGIN_DEFAULTS["phase_deg"]
+    disk_gain_db: float | None = MARGIN_DEFAULTS["disk_gain_db"]
+    disk_phase_deg: float | None = MARGIN_DEFAULTS["disk_phase_deg"]
+    delay_factor: float | None = MARGIN_DEFAULTS["delay_factor"]
+    sampled_data: bool = True
+    at: list[Literal["input", "output"]] = Field(default_factory=lambda: ["input", "output"])
+    loosened: bool = False
+    source: str = MARGIN_SOURCE
+
+    @model_validator(mode="after")
+    def _no_silent_loosening(self):
+        for key, default in MARGIN_DEFAULTS.items():
+            value = getattr(self, key)
+            if value is not None and not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"{key} must be a finite, non-negative number (or null)")
+        if self.loosened:
+            return self
+        weaker = [k for k, d in MARGIN_DEFAULTS.items()
+                  if getattr(self, k) is None or getattr(self, k) < d]
+        if not self.enabled:
+            weaker.append("enabled")
+        if not self.sampled_data:
+            weaker.append("sampled_data")
+        if set(self.at) != {"input", "output"}:
+            weaker.append("at")
+        if weaker:
+            raise ValueError(f"{', '.join(weaker)} loosen(s) the default margin requirements "
+                             f"({MARGIN_DEFAULTS}); set loosened: true to do so explicitly")
+        return self
+
+    def loosened_keys(self) -> list[str]:
+        """The keys below their defaults (reported in red when ``loosened``)."""
+        out = [k for k, d in MARGIN_DEFAULTS.items()
+               if getattr(self, k) is None or getattr(self, k) < d]
+        out += [k for k in ("enabled", "sampled_data") if not getattr(self, k)]
+        return out + (["at"] if set(self.at) != {"input", "output"} else [])
+
+
+class TimeDomainRequirement(Strict):
+    """Closed-loop peaks of the listed ``simulation`` scenarios against the budgets.
+
+    For each scenario the linear closed loop is simulated; the peak relative displacement
+    |y.rel_pos| per axis is judged against ``budgets.rattlespace`` and the peak coil current
+    against ``budgets.current_limit`` (limits left null are reported only).
+    """
+
+    enabled: bool = True
+    scenarios: list[str] = Field(default_factory=list)
 
 
 class Requirements(Strict):
@@ -171,6 +234,7 @@ class Requirements(Strict):
     iss_vibratory: IssVibratoryRequirement = Field(default_factory=IssVibratoryRequirement)
     budgets: BudgetRequirement = Field(default_factory=BudgetRequirement)
     margins: MarginRequirement = Field(default_factory=MarginRequirement)
+    time_domain: TimeDomainRequirement = Field(default_factory=TimeDomainRequirement)
 
 
 def parse_requirements(config_or_dict, units: str | None = None) -> Requirements:

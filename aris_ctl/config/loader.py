@@ -113,6 +113,7 @@ def validate_sections(config) -> None:
     from ..analysis.environment import parse_environment
     from ..analysis.requirements import parse_requirements
     from ..scenarios import scenarios_of
+    from .controller import parse_controller
     from .design import parse_design
 
     extra = set(config.disturbances) - {"environment"}
@@ -122,6 +123,7 @@ def validate_sections(config) -> None:
     if config.design is not None:
         parse_design(config.design)
     parse_requirements(config)
+    parse_controller(config)
     parse_environment(config)
     scenarios_of(config)
 

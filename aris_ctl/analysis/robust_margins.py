@@ -1,0 +1,197 @@
+"""Multiloop robustness of the isolation loop: exact disk margins, delay margin, output loops.
+
+All at the broken loop of the positive-feedback convention u = K y (docs/conventions.md);
+with P the model from the coil currents to the controller's measurements, the
+negative-feedback return ratios are L_i = -K P (plant input) and L_o = -P K (plant output).
+
+* **Simultaneous disk margin** (all loops perturbed at once by one full complex block, skew 0):
+  alpha = 1 / ||S - I/2||_inf with S = (I + L)^-1 [1]_ (eq. 13 and sec. "multiloop"). The
+  norm is the exact H-infinity norm of the state-space S - I/2 (SLICOT AB13DD, which also
+  returns the frequency of the peak), not a grid maximum. A full block is the conservative
+  (sufficient) form of the multiloop disk margin; ``control.disk_margins`` computes the
+  loop-at-a-time disks and, for all loops at once, a grid bound of the same quantity, so it is
+  not used for the simultaneous value.
+* **Delay margin** (the same delay tau on every coil): det(I + e^{-j w tau} L_i(jw)) = 0 needs
+  an eigenvalue lambda of L_i(jw) on the unit circle and w tau = (arg lambda + pi) mod 2 pi.
+  The crossings |lambda| = 1 are located on a dense logarithmic grid by the change in the
+  number of eigenvalues outside the unit circle and refined by bisection in w; the margin is
+  the smallest such tau.
+* **Loop-at-a-time at the plant output**: breaking measurement j with the others closed,
+  l_j = M_jj - M_jr (I + M_rr)^-1 M_rj with M = L_o [2]_; its classical margins are read from
+  crossings refined by bisection (see :func:`classical_from_response`).
+
+References
+----------
+.. [1] Seiler, Packard, Gahinet, "An Introduction to Disk Margins", IEEE Control Systems
+   Magazine 40(5), 2020, eqs. (9)-(13).
+.. [2] Skogestad, Postlethwaite, *Multivariable Feedback Control*, 2nd ed., sec. 9.2.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from .closed_loop import input_loop
+from .systems import as_statespace
+
+GRID = np.logspace(-5, 4, 2701)  # Hz: 300 points per decade from 1e-5 Hz to 10 kHz
+
+
+@dataclass
+class DiskMargin:
+    """Simultaneous skew-0 disk margin at one loop-breaking point."""
+
+    where: str  # "input" or "output"
+    alpha: float
+    gain_margin_db: float
+    phase_margin_deg: float
+    frequency_hz: float  # where ||S - I/2|| peaks
+
+
+@dataclass
+class DelayMargin:
+    seconds: float
+    frequency_hz: float  # the crossover that limits it
+
+
+def loop_system(model, controller, where: str) -> ct.StateSpace:
+    """K P (``input``) or P K (``output``) as a state-space, positive-feedback sense."""
+    k = as_statespace(controller, "controller")
+    if where == "input":
+        return input_loop(model, k)
+    p = as_statespace(model, "model")[list(k.input_labels), list(k.output_labels)]
+    return ct.ss(p) * ct.ss(k.A, k.B, k.C, k.D)
+
+
+def disk_margin(model, controller, where: str = "input") -> DiskMargin:
+    """Exact simultaneous disk margin alpha = 1 / ||S - I/2||_inf at the input or output."""
+    from slycot import ab13dd
+
+    from .margins import disk_from_alpha
+
+    loop = loop_system(model, controller, where)
+    n = loop.ninputs
+    s = ct.feedback(ct.ss([], [], [], np.eye(n)), loop, sign=+1)  # (I - loop)^-1
+    a, b, c = (np.asarray(m, float) for m in (s.A, s.B, s.C))
+    d = np.asarray(s.D, float) - 0.5 * np.eye(n)
+    if np.max(np.linalg.eigvals(a).real, initial=-np.inf) >= 0:
+        return DiskMargin(where, 0.0, 0.0, 0.0, float("nan"))
+    peak, f_rad = ab13dd("C", "I", "S", "D", a.shape[0], n, n, a, np.eye(a.shape[0]), b, c, d,
+                         tol=1e-10)
+    alpha = 1.0 / peak if peak > 0 else float("inf")
+    gm, pm = disk_from_alpha(alpha)
+    return DiskMargin(where, float(alpha), gm, pm, float(f_rad) / (2 * np.pi))
+
+
+def _loop_eigs(loop: ct.StateSpace, f_hz: float) -> np.ndarray:
+    h = np.atleast_2d(loop(2j * np.pi * f_hz)).reshape(loop.noutputs, loop.ninputs)
+    return np.linalg.eigvals(-h)  # eigenvalues of the return ratio L = -(loop)
+
+
+def _outside(loop, f_hz) -> int:
+    return int(np.sum(np.abs(_loop_eigs(loop, f_hz)) > 1.0))
+
+
+def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
+    """:data:`GRID` extended to 100 x the fastest pole of the loop (crossovers lie below it)."""
+    poles = np.abs(np.linalg.eigvals(np.asarray(loop.A, float))) if loop.nstates else [0.0]
+    top = max(1e4, 100 * float(np.max(poles)) / (2 * np.pi))
+    return np.logspace(-5, np.log10(top), int(per_decade * (np.log10(top) + 5)) + 1)
+
+
+def delay_margin(model, controller, f_hz=None) -> DelayMargin:
+    """Smallest delay on every coil at once that destabilizes the loop (see module docstring).
+
+    A loop with |lambda(L(j inf))| >= 1 (a feedthrough of gain >= 1) has no delay margin.
+    """
+    loop = loop_system(model, controller, "input")
+    lam_inf = np.linalg.eigvals(-np.atleast_2d(np.asarray(loop.D, float)))
+    if lam_inf.size and np.max(np.abs(lam_inf)) >= 1.0:
+        return DelayMargin(0.0, float("inf"))
+    f_hz = loop_grid(loop) if f_hz is None else f_hz
+    counts = [_outside(loop, f) for f in f_hz]
+    best = DelayMargin(float("inf"), float("nan"))
+    for j in np.flatnonzero(np.diff(counts)):
+        lo, hi = float(f_hz[j]), float(f_hz[j + 1])
+        for _ in range(40):
+            mid = np.sqrt(lo * hi)
+            lo, hi = (mid, hi) if _outside(loop, mid) == counts[j] else (lo, mid)
+        f = np.sqrt(lo * hi)
+        lam = _loop_eigs(loop, f)
+        lam = lam[np.argmin(np.abs(np.abs(lam) - 1.0))]
+        tau = np.mod(np.angle(lam) + np.pi, 2 * np.pi) / (2 * np.pi * f)
+        if tau < best.seconds:
+            best = DelayMargin(float(tau), float(f))
+    return best
+
+
+def broken_loop_response(m: np.ndarray, j: int) -> np.ndarray:
+    """l_j(jw) for M of shape (nf, n, n): loop j broken, the others closed (module docstring)."""
+    n = m.shape[1]
+    rest = [i for i in range(n) if i != j]
+    if not rest:
+        return m[:, j, j]
+    mrr = m[:, rest][:, :, rest]
+    solve = np.linalg.solve(np.eye(n - 1)[None] + mrr, m[:, rest, j][..., None])[..., 0]
+    return m[:, j, j] - np.einsum("fi,fi->f", m[:, j, rest], solve)
+
+
+def classical_from_response(h: np.ndarray, f_hz: np.ndarray, func=None):
+    """(gain margin dB, f, phase margin deg, f) of a SISO return ratio sampled on ``f_hz``.
+
+    Crossings of |h| = 1 (phase margin) and of Im h = 0 with Re h < 0 (gain margin) are
+    bracketed on the grid; when ``func`` (f -> h) is given each bracket is refined by
+    bisection. A gain margin < 0 dB is a lower (gain-reduction) margin; the one nearest 0 dB
+    is kept.
+    """
+    gm, f_gm, pm, f_pm = float("inf"), float("nan"), float("inf"), float("nan")
+    mag = np.abs(h) - 1.0
+    for j in np.flatnonzero(np.sign(mag[:-1]) != np.sign(mag[1:])):
+        f = _refine(lambda x: abs(func(x)) - 1.0, f_hz[j], f_hz[j + 1]) if func else f_hz[j]
+        value = 180.0 - abs(np.degrees(np.angle(func(f) if func else h[j])))
+        if value < pm:
+            pm, f_pm = float(value), float(f)
+    im = h.imag
+    for j in np.flatnonzero(np.sign(im[:-1]) != np.sign(im[1:])):
+        if h[j].real >= 0 and h[j + 1].real >= 0:
+            continue
+        f = _refine(lambda x: func(x).imag, f_hz[j], f_hz[j + 1]) if func else f_hz[j]
+        val = func(f) if func else h[j]
+        if val.real >= 0:
+            continue
+        value = -20 * np.log10(max(abs(val), 1e-300))
+        if abs(value) < abs(gm):
+            gm, f_gm = float(value), float(f)
+    return gm, f_gm, pm, f_pm
+
+
+def _refine(g, lo: float, hi: float, steps: int = 50) -> float:
+    glo = g(lo)
+    for _ in range(steps):
+        mid = np.sqrt(lo * hi)
+        gm = g(mid)
+        if np.sign(gm) == np.sign(glo):
+            lo, glo = mid, gm
+        else:
+            hi = mid
+    return float(np.sqrt(lo * hi))
+
+
+def output_loop_margins(model, controller, f_hz=None) -> list[tuple[str, float, float, float,
+                                                                        float]]:
+    """Loop-at-a-time classical margins at each measurement: (name, GM dB, f, PM deg, f)."""
+    k = as_statespace(controller, "controller")
+    loop = loop_system(model, k, "output")
+    f_hz = loop_grid(loop, 100) if f_hz is None else f_hz
+    m = -np.moveaxis(loop(2j * np.pi * np.asarray(f_hz)), -1, 0)
+    m = m.reshape(len(f_hz), loop.noutputs, loop.ninputs)
+    out = []
+    for j, name in enumerate(k.input_labels):
+        def func(f, j=j):
+            mj = -np.atleast_2d(loop(2j * np.pi * f)).reshape(loop.noutputs, loop.ninputs)
+            return complex(broken_loop_response(mj[None], j)[0])
+        out.append((name, *classical_from_response(broken_loop_response(m, j), f_hz, func)))
+    return out

@@ -1,0 +1,87 @@
+"""Sampled-data stability of the isolation loop at the controller's sample rate.
+
+The continuous model P (coil currents -> the controller's measurements) is discretized exactly
+by a zero-order hold at T = 1/f_s; the computational delay is ``n = ceil(tau / T)`` whole
+samples (a delay line on the currents: the value computed at step k reaches the coils at
+k + n; a fractional delay is rounded up, the conservative side); a continuous controller is
+discretized by Tustin, pre-warped at ``prewarp_hz`` when given. The discrete closed loop
+u = K_d y is stable iff every eigenvalue lies inside the unit circle. Exact at the sampling
+instants for a ZOH plant; intersample ripple is not part of a stability verdict.
+
+References
+----------
+.. [1] Franklin, Powell, Workman, *Digital Control of Dynamic Systems*, 3rd ed., secs. 4.3
+   (ZOH equivalent), 6.3 (Tustin with pre-warping), 4.3.4 (delay states).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control as ct
+import numpy as np
+
+from .systems import as_statespace
+
+
+@dataclass
+class SampledStability:
+    sample_rate_hz: float
+    delay_samples: int
+    method: str
+    stable: bool
+    max_abs_pole: float
+    slowest_pole_hz: float  # equivalent continuous frequency of the largest |z| pole
+
+
+def delay_line(n_inputs: int, samples: int, dt: float) -> ct.StateSpace:
+    """z^-samples on each of n_inputs channels as a discrete state-space."""
+    if samples == 0:
+        return ct.ss([], [], [], np.eye(n_inputs), dt)
+    n = samples * n_inputs
+    a = np.zeros((n, n))
+    a[n_inputs:, :-n_inputs] = np.eye(n - n_inputs)
+    b = np.zeros((n, n_inputs))
+    b[:n_inputs] = np.eye(n_inputs)
+    c = np.zeros((n_inputs, n))
+    c[:, -n_inputs:] = np.eye(n_inputs)
+    return ct.ss(a, b, c, np.zeros((n_inputs, n_inputs)), dt)
+
+
+def discretize_controller(controller, sample_rate_hz: float, method: str = "tustin",
+                          prewarp_hz: float | None = None) -> ct.StateSpace:
+    k = as_statespace(controller, "controller")
+    if k.dt not in (0, None):
+        return k
+    dt = 1.0 / sample_rate_hz
+    opts = {"prewarp_frequency": 2 * np.pi * prewarp_hz} if prewarp_hz else {}
+    return ct.c2d(ct.ss(k.A, k.B, k.C, k.D), dt, method=method, **opts)
+
+
+def sampled_stability(model, controller, sample_rate_hz: float, delay_s: float,
+                      method: str = "tustin", prewarp_hz: float | None = None,
+                      amplifier_hz: float | None = None) -> SampledStability:
+    """Stability of the ZOH-sampled loop with a computational delay (module docstring).
+
+    ``amplifier_hz``: the coil current loop as a first-order lag of that bandwidth on every
+    coil, part of the continuous plant that is sampled.
+    """
+    k = as_statespace(controller, "controller")
+    dt = 1.0 / sample_rate_hz
+    p = as_statespace(model, "model")[list(k.input_labels), list(k.output_labels)]
+    p = ct.ss(p.A, p.B, p.C, p.D)
+    if amplifier_hz:
+        wa = 2 * np.pi * amplifier_hz
+        lag = ct.ss(-wa * np.eye(k.noutputs), wa * np.eye(k.noutputs), np.eye(k.noutputs),
+                    np.zeros((k.noutputs, k.noutputs)))
+        p = p * lag
+    pd = ct.c2d(p, dt, method="zoh")
+    samples = int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
+    kd = discretize_controller(k, sample_rate_hz, method, prewarp_hz)
+    forward = delay_line(k.noutputs, samples, dt) * kd
+    loop = ct.feedback(pd, forward, sign=+1)
+    z = np.linalg.eigvals(np.asarray(loop.A, float)) if loop.nstates else np.zeros(1)
+    j = int(np.argmax(np.abs(z)))
+    zmax = float(abs(z[j]))
+    f = float(abs(np.log(z[j] + 0j)) / (2 * np.pi * dt)) if abs(z[j]) > 0 else float("inf")
+    return SampledStability(float(sample_rate_hz), samples, method, bool(zmax < 1.0), zmax, f)
