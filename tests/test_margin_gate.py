@@ -1,0 +1,142 @@
+"""The margin gate: loop-at-a-time, disk, delay and sampled-data margins, judged by default.
+
+References are independent of aris_ctl's margin code: the perturbed loops are rebuilt with
+python-control in tests/robust_probe.py, disk margins on a dense grid, delays as Pade.
+"""
+
+import control as ct
+import numpy as np
+import pytest
+
+from aris_ctl.analysis.check import analyze, run_check
+from aris_ctl.analysis.examples import pd_controller, sdof_isolator
+from aris_ctl.analysis.requirements import parse_requirements
+from aris_ctl.analysis.robust_margins import delay_margin, disk_margin
+from aris_ctl.analysis.sampled import sampled_stability
+from aris_ctl.errors import ConfigError
+
+from .robust_probe import perturbed_max_real
+
+
+class _cfg:
+    def __init__(self, requirements=None, controller=None):
+        self.requirements = requirements
+        self.controller = controller
+        self.disturbances = {}
+        self.units = "si"
+        self.name = "gate-test"
+
+
+def _rolled_off(gain: float = 1.0) -> ct.StateSpace:
+    """PD centering on position/rotation with a 2nd-order 5 Hz roll-off on every coil."""
+    wn = 2 * np.pi * 0.05
+    pd = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                       krd=2 * 0.7 * 0.6 * wn, force_constant=2.0)
+    pd = pd[list(pd.output_labels), [n for n in pd.input_labels if not n.startswith("y:acc")]]
+    wc = 2 * np.pi * 5.0
+    lp = ct.ss(ct.tf([wc**2], [1, 1.4 * wc, wc**2]))
+    roll = ct.append(*([lp] * 6))
+    k = gain * ct.ss(roll) * ct.ss(pd)
+    return ct.ss(k.A, k.B, k.C, k.D, inputs=pd.input_labels, outputs=pd.output_labels)
+
+
+def _probe_parts(model, k):
+    g = model[list(k.input_labels), list(k.output_labels)]
+    return ct.ss(g.A, g.B, g.C, g.D), ct.ss(k.A, k.B, k.C, k.D)
+
+
+def test_gain_margin_of_half_a_db_fails_and_is_named():
+    # axes are decoupled: scaling coil1's row of K moves only coil1's loop-at-a-time margin
+    model = sdof_isolator(mass=20.0, fn_hz=0.01, zeta=0.05)
+    k0 = _rolled_off()
+    gm0 = next(m for m in analyze(_cfg(), model, k0).margins.loops
+               if m.channel == "u:coil1").gain_margin_db
+    assert 6 < gm0 < 60
+    scale = np.ones(6)
+    scale[0] = 10 ** ((gm0 - 0.5) / 20)
+    k = ct.ss(k0.A, k0.B, np.diag(scale) @ k0.C, np.diag(scale) @ k0.D,
+              inputs=k0.input_labels, outputs=k0.output_labels)
+    res = run_check(_cfg(), model, k)
+    assert res.exit_code == 1
+    gain = next(r for r in res.requirements if r.name == "margins.gain")
+    assert not gain.passed and gain.value == pytest.approx(0.5, abs=0.02)
+    # the SISO axis x: its input (coil1) and output (rel_pos.x) breaks give the same margin
+    assert gain.where.split(":")[0] in ("u.coil1", "y.rel_pos.x")
+    assert any(line.startswith("FAIL margins.gain") for line in res.failure_lines())
+    # independently: +0.6 dB on coil1 destabilizes, +0.4 dB does not
+    g, kk = _probe_parts(model, k)
+    for db, unstable in ((0.6, True), (0.4, False)):
+        gains = np.ones(6)
+        gains[0] = 10 ** (db / 20)
+        assert (perturbed_max_real(g, kk, gains) > 0) == unstable
+
+
+def test_margin_defaults_are_judged_and_loosening_needs_the_flag():
+    names = {r.name for r in run_check(_cfg(), sdof_isolator(fn_hz=0.01),
+                                        _rolled_off()).requirements}
+    assert {"margins.gain", "margins.phase", "margins.disk_input", "margins.disk_output",
+            "margins.delay", "margins.sampled_data"} <= names
+    with pytest.raises(ConfigError) as err:
+        parse_requirements({"margins": {"gain_db": 3}})
+    assert err.value.path.startswith("requirements.margins") and "loosened" in str(err.value)
+    with pytest.raises(ConfigError):
+        parse_requirements({"margins": {"enabled": False}})
+    parse_requirements({"margins": {"gain_db": 10, "phase_deg": 45}})  # tightening is free
+    res = run_check(_cfg({"margins": {"gain_db": 3, "loosened": True}}),
+                    sdof_isolator(fn_hz=0.01), _rolled_off())
+    gain = next(r for r in res.requirements if r.name == "margins.gain")
+    assert "LOOSENED" in gain.detail and "gain_db" in gain.detail
+
+
+def _random_loop(seed):
+    rng = np.random.default_rng(seed)
+    g = ct.rss(5, 3, 3, strictly_proper=True)
+    g = ct.ss(g.A - 0.5 * np.eye(5), g.B, g.C, g.D)
+    k = ct.ss([], [], [], 0.3 * rng.normal(size=(3, 3)))
+    return g, k
+
+
+def _named(g, k):
+    ins = [f"u:coil{i + 1}" for i in range(g.ninputs)]
+    outs = [f"y:acc:{a}" for a in "xyz"][:g.noutputs]
+    model = ct.ss(g.A, g.B, g.C, g.D, inputs=ins, outputs=outs)
+    ctrl = ct.ss(k.A, k.B, k.C, k.D, inputs=outs, outputs=ins) if k.nstates else \
+        ct.ss([], [], [], k.D, inputs=outs, outputs=ins)
+    return model, ctrl
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_disk_margin_is_the_exact_peak_of_s_minus_half(seed):
+    g, k = _random_loop(seed)
+    model, ctrl = _named(g, k)
+    if np.max(np.linalg.eigvals(ct.feedback(g, k, sign=+1).A).real) >= 0:
+        pytest.skip("random loop unstable")
+    d = disk_margin(model, ctrl, "input")
+    f = np.logspace(-3, 3, 20000)
+    kj = np.asarray(k.D)
+    worst = max(np.linalg.svd(np.linalg.inv(np.eye(3) - kj @ g(2j * np.pi * x))
+                              - 0.5 * np.eye(3), compute_uv=False)[0] for x in f)
+    assert 1 / d.alpha >= worst * (1 - 1e-9)       # exact peak >= any grid value
+    assert 1 / d.alpha == pytest.approx(worst, rel=1e-3)
+
+
+def test_delay_margin_matches_pade_bisection():
+    model = sdof_isolator(mass=20.0, fn_hz=0.01, zeta=0.05)
+    k = _rolled_off(3.0)
+    tau = delay_margin(model, k).seconds
+    g, kk = _probe_parts(model, k)
+    assert perturbed_max_real(g, kk, delay=0.97 * tau) < 0
+    assert perturbed_max_real(g, kk, delay=1.03 * tau) > 0
+
+
+def test_sampled_data_of_an_integrator_loop_matches_the_closed_form():
+    # P = b/s, K = -k (static): ZOH gives x+ = x + T b u, one sample of delay:
+    # z^2 - z + k b T = 0, unstable for k b T > 1.
+    b, T = 2.0, 1e-3
+    model = ct.ss([[0.0]], [[b]], [[1.0]], [[0.0]], inputs=["u:coil1"], outputs=["y:acc:x"])
+    for kbt in (0.9, 1.1):
+        k = ct.ss([], [], [], [[-kbt / (b * T)]], inputs=["y:acc:x"], outputs=["u:coil1"])
+        res = sampled_stability(model, k, 1 / T, T)
+        expected = max(abs(np.roots([1, -1, kbt])))
+        assert res.max_abs_pole == pytest.approx(expected, rel=1e-9)
+        assert res.stable == (kbt < 1)
