@@ -170,11 +170,19 @@ def synthesize_cmd(
     if as_json:
         _print_json(summary)
         return
+    verdict = result.info.get("verdict")
     for key, value in summary.items():
-        typer.echo(f"{key:20s} {value}")
+        if key != "failed_requirements":
+            typer.echo(f"{key:20s} {value}")
     if output:
         written = [str(output)] + ([str(pipeline.plant_path_for(output))] if config else [])
         typer.echo("wrote " + ", ".join(written))
+    if verdict is not None and not verdict["meets_requirements"]:
+        fails = verdict["failures"]
+        more = f" (+{len(fails) - 1} more)" if len(fails) > 1 else ""
+        typer.echo(f"aris-ctl: warning: this {method} controller fails the config's "
+                   f"requirements: {fails[0] if fails else 'closed loop'}{more}; "
+                   "see aris-ctl check", err=True)
 
 
 ControllerOpt = Annotated[Path, typer.Option("--controller", help="Controller .npz.")]

@@ -78,6 +78,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         config = load(config_path)
         model = build_model_with_info(config)[0]
         result, plant = synthesize_from_config(method, config, model, **options)
+        result.info["verdict"] = _verdict(config, model, result.controller)
     if output is not None:
         written_plant = None
         if config is not None:
@@ -86,6 +87,14 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         save_controller(output, result, meta=_controller_path_meta(config, method,
                                                                    written_plant or plant_path))
     return result
+
+
+def _verdict(config, model, controller) -> dict:
+    """The config's requirements judged on a new controller (what ``check`` would say)."""
+    from .analysis.check import run_check
+
+    result = run_check(config, model, controller)
+    return {"meets_requirements": result.ok, "failures": result.failure_lines()}
 
 
 def load_model_and_controller(config_path, controller_path):

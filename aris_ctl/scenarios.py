@@ -12,6 +12,8 @@ sine_force         F = A sin(w t) n at F* (section 7.2)                 force
 sine_moment        M = A sin(w t) n (section 7.4)                       moment
 base_translation   stator displacement A sin(w t) n (section 7.5)       length
 base_rotation      stator rotation A sin(w t) n (section 7.6)           angle
+impulse_base       stator acceleration a_in = A e^{-d t} n (a station   acceleration
+                   transient such as a crew push-off)
 =================  ==================================================  ====================
 
 n is the unit ``axis`` (``x``, ``y``, ``z`` of the stator frame or a 3-vector). ``frequency``
@@ -55,10 +57,11 @@ from .signals import from_ct_list
 from .units import to_si
 
 KINDS = ("impulse_force", "impulse_moment", "sine_force", "sine_moment", "base_translation",
-         "base_rotation")
+         "base_rotation", "impulse_base")
 AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "sine_force": "force", "sine_moment": "moment",
-                       "base_translation": "length", "base_rotation": "angle"}
+                       "base_translation": "length", "base_rotation": "angle",
+                       "impulse_base": "acceleration"}
 AXES = "xyz"
 
 
@@ -69,7 +72,7 @@ class Scenario(BaseModel):
 
     name: str = "default"
     kind: Literal["impulse_force", "impulse_moment", "sine_force", "sine_moment",
-                  "base_translation", "base_rotation"]
+                  "base_translation", "base_rotation", "impulse_base"]
     amplitude: float
     axis: list[float] = Field(default_factory=lambda: [0.0, 1.0, 0.0])
     decay: float = 100.0  # d of eqs. 60-61 [1/s]
@@ -308,7 +311,7 @@ def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, 
         group, values = "w.a_d", n / plant.flotor_mass
     elif scenario.kind.endswith("moment"):
         group, values = "w.alpha_d", np.linalg.solve(plant.flotor_inertia, n)
-    elif scenario.kind == "base_translation":
+    elif scenario.kind in ("base_translation", "impulse_base"):
         group, values = "w.a_in", n
     else:
         group, values = "w.alpha_in", n
@@ -328,7 +331,11 @@ def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool 
     """
     n = a.shape[0]
     shift = s * np.eye(n) - a
-    if np.linalg.cond(shift) > 1e13:
+    # an input exponent on a pole of A (undamped, or a pure integrator for s = 0) has no
+    # particular solution; judged by the distance to the nearest eigenvalue, not cond(sI - A),
+    # which the spread of time scales (mHz centering to kHz filters) alone makes large
+    poles = np.linalg.eigvals(a) if n else np.zeros(0)
+    if poles.size and np.min(np.abs(poles - s)) <= 1e-9 * max(1.0, abs(s)):
         raise ConfigError("simulation.frequency", "the input frequency is an undamped pole of "
                           "the model; the steady response does not exist")
     xp = coef * np.linalg.solve(shift, b.astype(complex))

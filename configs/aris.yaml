@@ -370,6 +370,9 @@ simulation:
     sine_moment:        {kind: sine_moment, amplitude: 0.09 lbf*ft, frequency_ratio: 1.0, axis: y, duration: 120 s, samples: 3001}  # TM 7.4
     base_translation:   {kind: base_translation, amplitude: 0.25 in, frequency: 1 Hz, axis: y, duration: 60 s, samples: 6001}   # TM 7.5 amplitude
     base_rotation:      {kind: base_rotation, amplitude: 0.001 rad, frequency: 0.5 Hz, axis: y, duration: 60 s, samples: 6001}  # TM 7.6 amplitude
+    # Judged by requirements.time_domain (closed loop, peaks against the budgets):
+    crew_pushoff:       {kind: impulse_base, amplitude: "9.80665e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # representative: a 1 mg station transient decaying in ~0.1 s, the order PIMS records for crew push-offs and exercise
+    quasi_steady:       {kind: base_translation, amplitude: 0.248 m, frequency: 0.001 Hz, axis: x, start: steady, duration: 2000 s, samples: 2001}  # SSP 41000 quasi-steady level: 1 ug (= 0.248 m x (2 pi 0.001 Hz)^2) of stator acceleration, at 0.001 Hz (steady state)
 
 # Control design (owned by the synthesis work; see aris_ctl/config/design.py and the weight
 # notes in aris_ctl/design/weights.py on implicit frequency weighting). Default method: h2.
@@ -434,3 +437,20 @@ requirements:
     rattlespace: 0.5 in      # representative: sway space of a rack-level isolator (~1.3 cm)
     current_limit: 4 A       # representative actuator-amplifier limit (3-sigma current below it)
     sigma: 3
+  time_domain:
+    scenarios: [crew_pushoff, quasi_steady]   # closed-loop peaks vs rattlespace and current limit
+
+# Implementation facts of the controller (aris_ctl/config/controller.py): check judges the
+# delay margin against them (2 x delay + T/2) and samples the loop at this rate. Every value is
+# representative: the ARIS flight software rate and latency are not in the seeds.
+controller:
+  sample_rate: 1000 Hz                 # representative
+  computational_delay: 1 ms            # representative: one sample of latency
+  discretization: tustin               # representative
+  amplifier_bandwidth: 1000 Hz         # representative: coil current loop
+  accelerometer_noise_ug_rthz: 1.0     # representative: QA-class accelerometer floor
+  position_noise_um_rthz: 1.0          # representative: relative-position sensor
+  rotation_noise_urad_rthz: 2.0        # representative: from two position sensors
+  force_constant_tolerance: 0.1        # representative: +-10 % (covered by the 6 dB margins)
+  sources:
+    all: representative (no flight values in the seeds)

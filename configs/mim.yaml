@@ -120,6 +120,9 @@ simulation:
     sine_moment:      {kind: sine_moment, amplitude: 0.002 N*m, frequency_ratio: 1.0, axis: y, duration: 60 s, samples: 3001}
     base_translation: {kind: base_translation, amplitude: 1 mm, frequency: 0.5 Hz, axis: y, duration: 40 s, samples: 4001}
     base_rotation:    {kind: base_rotation, amplitude: 0.001 rad, frequency: 0.5 Hz, axis: x, duration: 40 s, samples: 4001}
+    # Judged by requirements.time_domain (closed loop, peaks against the budgets):
+    crew_pushoff:       {kind: impulse_base, amplitude: "9.80665e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # representative: a 1 mg station transient decaying in ~0.1 s, the order PIMS records for crew push-offs and exercise
+    quasi_steady:       {kind: base_translation, amplitude: 0.248 m, frequency: 0.001 Hz, axis: x, start: steady, duration: 2000 s, samples: 2001}  # SSP 41000 quasi-steady level: 1 ug (= 0.248 m x (2 pi 0.001 Hz)^2) of stator acceleration, at 0.001 Hz (steady state)
 
 # Requirements judged by `report` and `check` (aris_ctl/analysis/requirements.py). The isolation
 # and ISS curves keep their sourced defaults (AIAA 2002-5020; SSP 41000 as PIMS draws it).
@@ -128,3 +131,20 @@ requirements:
     rattlespace: 1 cm        # representative: +-1 cm flotor gap of an experiment-level MIM
     current_limit: 2 A       # representative coil-amplifier limit (3-sigma current must stay below)
     sigma: 3
+  time_domain:
+    scenarios: [crew_pushoff, quasi_steady]   # closed-loop peaks vs rattlespace and current limit
+
+# Implementation facts of the controller (aris_ctl/config/controller.py): check judges the
+# delay margin against them (2 x delay + T/2) and samples the loop at this rate. Every value is
+# representative: the MIM flight software rate and latency are not in the seeds.
+controller:
+  sample_rate: 1000 Hz                 # representative
+  computational_delay: 1 ms            # representative: one sample of latency
+  discretization: tustin               # representative
+  amplifier_bandwidth: 1000 Hz         # representative: coil current loop
+  accelerometer_noise_ug_rthz: 1.0     # representative: QA-class accelerometer floor
+  position_noise_um_rthz: 1.0          # representative: relative-position sensor
+  rotation_noise_urad_rthz: 2.0        # representative: from two position sensors
+  force_constant_tolerance: 0.1        # representative: +-10 % (covered by the 6 dB margins)
+  sources:
+    all: representative (no flight values in the seeds)

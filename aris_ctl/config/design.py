@@ -176,6 +176,9 @@ class DesignSpec(Strict):
     mixsyn: Mixsyn | None = None
     hinf: HinfOptions = Field(default_factory=HinfOptions)
     lqg: Lqg = Field(default_factory=Lqg)
+    # Design against the flight loop's lag: a Pade block of the controller's delay + T/2 on
+    # every coil (aris_ctl.design.implementation; the values come from controller:).
+    implementation_delay: bool = False
 
     @field_validator("measurements")
     @classmethod

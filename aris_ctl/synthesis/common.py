@@ -170,8 +170,13 @@ class SynthesisResult:
     info: dict = field(default_factory=dict)
 
     def summary(self) -> dict:
-        """The JSON summary the CLI prints."""
-        return {"method": self.method, "h2_norm": _f(self.h2_norm),
+        """The JSON summary the CLI prints (``meets_requirements`` when judged on a config)."""
+        verdict = self.info.get("verdict")
+        extra = {} if verdict is None else {
+            "meets_requirements": bool(verdict["meets_requirements"]),
+            "failed_requirements": [ln.split(":")[0].removeprefix("FAIL ")
+                                    for ln in verdict["failures"]]}
+        return {**extra, "method": self.method, "h2_norm": _f(self.h2_norm),
                 "hinf_norm": _f(self.hinf_norm), "gamma": _f(self.gamma),
                 "closed_loop_stable": bool(self.closed_loop_stable),
                 "max_real_pole": _f(self.max_real_pole),
@@ -436,6 +441,11 @@ def synthesize_from_config(method: str, config, model, **options):
     from ..design.generalized import design_from_config, lqg_generalized_plant
 
     spec = parse_design(getattr(config, "design", None))
+    if spec.implementation_delay:
+        from ..config.controller import parse_controller
+        from ..design.implementation import delayed_model, implementation_lag
+
+        model = delayed_model(model, implementation_lag(parse_controller(config)))
     if method == "lqg":
         plant = lqg_generalized_plant(model, spec)
     elif method == "mixsyn" and spec.mixsyn is not None:
