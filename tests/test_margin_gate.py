@@ -72,10 +72,13 @@ def test_gain_margin_of_half_a_db_fails_and_is_named():
 
 
 def test_margin_defaults_are_judged_and_loosening_needs_the_flag():
-    names = {r.name for r in run_check(_cfg(), sdof_isolator(fn_hz=0.01),
-                                        _rolled_off()).requirements}
-    assert {"margins.gain", "margins.phase", "margins.disk_input", "margins.disk_output",
-            "margins.delay", "margins.sampled_data"} <= names
+    res = run_check(_cfg(), sdof_isolator(fn_hz=0.01), _rolled_off())
+    names = {r.name for r in res.requirements}
+    assert {"margins.gain", "margins.phase", "margins.disk_input", "margins.delay",
+            "margins.sampled_data"} <= names
+    # the output disk mixes units (m, rad, m/s^2): reported, not judged
+    assert "margins.disk_output" not in names
+    assert "margins.disk_output" in {r.name for r in res.info}
     with pytest.raises(ConfigError) as err:
         parse_requirements({"margins": {"gain_db": 3}})
     assert err.value.path.startswith("requirements.margins") and "loosened" in str(err.value)

@@ -279,7 +279,11 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
     if rob is None:
         return out
     for d in rob.disks:
-        if d.where not in req.at or req.disk_gain_db is None and req.disk_phase_deg is None:
+        # The simultaneous disk is judged at the plant input only: the coils share one unit
+        # (A), so a full complex block there is a physical perturbation. At the output it
+        # would mix positions, rotations and accelerations (m, rad, m/s^2) in one block and
+        # its size would depend on the units; it is reported (info), not judged.
+        if d.where != "input" or req.disk_gain_db is None and req.disk_phase_deg is None:
             continue
         gmin, pmin = req.disk_gain_db or 0.0, req.disk_phase_deg or 0.0
         out.append(_margin_result(
@@ -303,6 +307,18 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
             f"{sd.sample_rate_hz:g} Hz, {sd.method}, {sd.delay_samples} sample(s) delay: "
             f"max |z| = {sd.max_abs_pole:.6g} (at {sd.slowest_pole_hz:.4g} Hz)", req))
     return out
+
+
+def margin_info(a: Analysis) -> list[RequirementResult]:
+    """Margins reported but not judged (the output disk: see judge_margins)."""
+    if a.robust is None:
+        return []
+    return [RequirementResult(
+        f"margins.disk_{d.where}", True, None,
+        f"all loops at the plant {d.where} at once (full block over mixed units): alpha "
+        f"{d.alpha:.3g}, {d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg at "
+        f"{d.frequency_hz:.4g} Hz", d.alpha, None, "", "not judged: unit-dependent", False)
+        for d in a.robust.disks if d.where == "output"]
 
 
 def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[RequirementResult]]:
@@ -342,6 +358,7 @@ def evaluate(a: Analysis) -> CheckResult:
         reqs += judged
     if r.margins.enabled:
         reqs += judge_margins(a)
+        info += margin_info(a)
     if r.time_domain.enabled:
         judged, td_info = judge_time_domain(a)
         reqs += judged
