@@ -195,3 +195,37 @@ def output_loop_margins(model, controller, f_hz=None) -> list[tuple[str, float, 
             return complex(broken_loop_response(mj[None], j)[0])
         out.append((name, *classical_from_response(broken_loop_response(m, j), f_hz, func)))
     return out
+
+
+@dataclass
+class LoopCurves:
+    """Frequency curves of the input loop: disk size alpha(f), sigma(L) and sigma(K)."""
+
+    f_hz: np.ndarray
+    disk_alpha: np.ndarray  # 1 / sigma_max(S_i(jw) - I/2)
+    loop_sigma_max: np.ndarray  # sigma_max(L_i(jw))
+    loop_sigma_min: np.ndarray  # smallest nonzero singular value of L_i(jw)
+    controller_sigma_max: np.ndarray  # sigma_max(K(jw))
+    crossover_hz: float  # highest f with sigma_max(L) >= 1
+
+
+def loop_curves(model, controller, f_hz) -> LoopCurves:
+    """The curves the report draws for the margins (see :class:`LoopCurves`)."""
+    k = as_statespace(controller, "controller")
+    loop = loop_system(model, k, "input")
+    f_hz = np.asarray(f_hz, float)
+    s = 2j * np.pi * f_hz
+    h = np.moveaxis(np.atleast_3d(loop(s)).reshape(loop.noutputs, loop.ninputs, -1), -1, 0)
+    kk = ct.ss(k.A, k.B, k.C, k.D)
+    hk = np.moveaxis(np.atleast_3d(kk(s)).reshape(k.noutputs, k.ninputs, -1), -1, 0)
+    eye = np.eye(loop.ninputs)
+    sens = np.linalg.inv(eye[None] - h)
+    dist = np.linalg.svd(sens - 0.5 * eye[None], compute_uv=False)[:, 0]
+    sv = np.linalg.svd(h, compute_uv=False)
+    tol = 1e-9 * np.maximum(sv[:, :1], 1e-300)
+    smin = np.array([row[row > t].min() if np.any(row > t) else 0.0
+                     for row, t in zip(sv, tol[:, 0], strict=True)])
+    above = np.flatnonzero(sv[:, 0] >= 1.0)
+    return LoopCurves(f_hz, 1.0 / np.maximum(dist, 1e-300), sv[:, 0], smin,
+                      np.linalg.svd(hk, compute_uv=False)[:, 0],
+                      float(f_hz[above[-1]]) if above.size else float("nan"))

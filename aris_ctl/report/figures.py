@@ -222,3 +222,75 @@ def time_figure(responses) -> Figure:
         ax.set_xlabel("time [s]")
     fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.07, hspace=0.45, wspace=0.3)
     return fig
+
+
+def loop_margin_figure(curves, alpha_required: float, nyquist_hz: float | None = None
+                       ) -> Figure:
+    """Loop gain / controller gain with crossover and Nyquist, and disk size vs frequency."""
+    fig = Figure(figsize=PAGE)
+    fig.suptitle("Loop at the plant input: gain, roll-off and disk margin", fontsize=14,
+                 weight="bold")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    f = curves.f_hz
+    top.semilogx(f, _db(curves.loop_sigma_max), color="#1f77b4", lw=1.8,
+                 label="sigma_max(L) = sigma_max(K P)")
+    top.semilogx(f, _db(curves.loop_sigma_min), color="#1f77b4", lw=1.0, ls=":",
+                 label="smallest nonzero sigma(L)")
+    top.semilogx(f, _db(curves.controller_sigma_max), color="#ff7f0e", lw=1.4,
+                 label="sigma_max(K) [A per measured unit]")
+    top.axhline(0, color="0.3", lw=0.8)
+    if np.isfinite(curves.crossover_hz):
+        top.axvline(curves.crossover_hz, color="#2ca02c", ls="--", lw=1.2,
+                    label=f"crossover {curves.crossover_hz:.3g} Hz")
+    if nyquist_hz:
+        for ax in (top, bottom):
+            ax.axvline(nyquist_hz, color="#d62728", ls=":", lw=1.4)
+        top.text(nyquist_hz, top.get_ylim()[1], " Nyquist", color="#d62728", va="top",
+                 fontsize=8)
+    top.set_ylabel("gain [dB]")
+    top.legend(fontsize=8, loc="lower left")
+    bottom.semilogx(f, curves.disk_alpha, color="#1f77b4", lw=1.8,
+                    label="alpha(f) = 1 / sigma_max(S - I/2), all coils at once")
+    bottom.axhline(alpha_required, **REQ, label=f"required alpha {alpha_required:.3g}")
+    bottom.fill_between(f, 0, alpha_required, **REQ_FILL)
+    bottom.set_ylim(0, max(2.0, 1.1 * alpha_required))
+    bottom.set_ylabel("disk size alpha [-]")
+    bottom.set_xlabel("frequency [Hz]")
+    bottom.legend(fontsize=8, loc="lower left")
+    for ax in (top, bottom):
+        ax.grid(True, which="both", alpha=0.3)
+    fig.subplots_adjust(left=0.08, right=0.97, top=0.91, bottom=0.08, hspace=0.12)
+    return fig
+
+
+def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
+    """Closed-loop scenario runs judged by requirements.time_domain, with the budget lines."""
+    fig = Figure(figsize=PAGE)
+    fig.suptitle("Closed-loop scenarios judged against the budgets (requirements.time_domain)",
+                 fontsize=13, weight="bold")
+    axes = fig.subplots(max(len(runs), 1), 2, squeeze=False)
+    for row, run in zip(axes, runs, strict=False):
+        for j, ax_name in enumerate("xyz"):
+            row[0].plot(run.time, run.displacement[:, j] * 1e3, lw=1.1, label=f"rel_pos.{ax_name}")
+        for j, coil in enumerate(run.coil_names):
+            row[1].plot(run.time, run.currents[:, j], lw=0.8,
+                        label=coil.replace(":", ".") if j < 8 else None)
+        for ax, limit, scale in ((row[0], rattlespace, 1e3), (row[1], current_limit, 1.0)):
+            if limit is not None:
+                for sign in (1, -1):
+                    ax.axhline(sign * limit * scale, **REQ)
+            ax.grid(True, alpha=0.3)
+            ax.tick_params(labelsize=7)
+        row[0].set_ylabel(f"{run.name}\nrel. displacement [mm]", fontsize=8)
+        row[1].set_ylabel("coil current [A]", fontsize=8)
+        sat = "" if run.saturated_fraction is None else \
+            f", saturated {100 * run.saturated_fraction:.1f} % of samples"
+        row[1].set_title(f"peak {run.peak_current:.3g} A ({run.peak_current_coil.replace(':', '.')})"
+                         f"{sat}", fontsize=8, loc="left")
+        row[0].set_title(f"peak {run.peak_displacement * 1e3:.3g} mm", fontsize=8, loc="left")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    axes[0, 1].legend(fontsize=6, loc="upper right", ncol=2)
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.08, hspace=0.45, wspace=0.25)
+    return fig

@@ -167,6 +167,36 @@ def margins_page(a: Analysis):
     return F.table_page("Stability margins at the plant input", header, rows, None, note)
 
 
+def robust_margins_page(a: Analysis, result: CheckResult):
+    """Every judged margin requirement, the output loops and any loosening (in red)."""
+    rows, status = [], []
+    for r in result.requirements + result.info:
+        if not r.name.startswith("margins."):
+            continue
+        judged = r.judged
+        rows.append([r.name, "PASS" if r.passed and judged else "FAIL" if judged else "info",
+                     r.where[:110]])
+        status.append(r.passed if judged else None)
+        if "LOOSENED" in r.detail:
+            rows.append([r.name, "LOOSENED", r.detail[:110]])
+            status.append(False)
+    if a.robust is not None:
+        for name, gm, f_gm, pm, f_pm in a.robust.output_loops:
+            gm_text = f"GM {gm:.3g} dB at {f_gm:.3g} Hz" if np.isfinite(gm) else \
+                "GM none (no phase crossover)"
+            pm_text = f"PM {pm:.3g} deg at {f_pm:.3g} Hz" if np.isfinite(pm) else \
+                "PM none (no gain crossover)"
+            rows.append([f"output loop {name.replace(':', '.')}", "-", f"{gm_text}, {pm_text}"])
+            status.append(None)
+    spec = a.robust.controller if a.robust is not None else None
+    note = "" if spec is None else (
+        f"controller: {spec.sample_rate_hz:g} Hz, delay {spec.delay_s * 1e3:.3g} ms, "
+        f"{spec.discretization}; loop-at-a-time rows break one loop with the others closed "
+        "(GM < 0 dB is a lower margin). Sources: " + a.requirements.margins.source)
+    return F.table_page("Robustness margins (judged by default)", ["requirement", "verdict",
+                        "value"], rows, status, note)
+
+
 def passfail_page(result: CheckResult):
     rows = [[r.name, "PASS" if r.passed else "FAIL", _fmt(r.worst_margin_db, ".2f"),
              r.where[:95]] for r in result.requirements]
@@ -213,6 +243,8 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
                   f"One-third-octave band RMS vs the ISS vibratory requirement "
                   f"({iss.level_ug:g} ug level, base-{iss.band_base} bands)")),
               ("budgets", budgets_page(a, result)), ("margins", margins_page(a)),
+              ("robustness margins", robust_margins_page(a, result)),
+              ("loop gain and disk margin", _loop_figure(a)),
               ("pole map", F.pole_map_figure(a.margins.poles, pole_table(a.opened)))]
     responses = _time_responses(config, a)
     if responses is not None:
@@ -220,8 +252,24 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
     else:
         pages.append(("time responses", F.text_page("Time responses", [
             "not computed: the config has no flotor mass/inertia"])))
+    if a.runs:
+        b = a.requirements.budgets
+        pages.append(("closed-loop budgets", F.budget_runs_figure(a.runs, b.rattlespace,
+                                                                   b.current_limit)))
     pages.append(("pass/fail", passfail_page(result)))
     return pages
+
+
+def _loop_figure(a: Analysis):
+    from ..analysis.robust_margins import loop_curves
+
+    req = a.requirements.margins
+    gm = 10 ** ((req.disk_gain_db or 0.0) / 20)
+    alpha = max(2 * (gm - 1) / (gm + 1), 2 * np.tan(np.radians(req.disk_phase_deg or 0.0) / 2))
+    top = max(1e3, 2 * a.robust.controller.sample_rate_hz) if a.robust is not None else 1e3
+    curves = loop_curves(a.model, a.controller, np.logspace(-4, np.log10(top), 700))
+    nyq = a.robust.controller.sample_rate_hz / 2 if a.robust is not None else None
+    return F.loop_margin_figure(curves, alpha, nyq)
 
 
 def summary_dict(config, a: Analysis, result: CheckResult, date: str) -> dict:
