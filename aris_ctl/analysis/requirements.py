@@ -188,7 +188,7 @@ class MarginRequirement(Strict):
 
     @model_validator(mode="after")
     def _no_silent_loosening(self):
-        for key, default in MARGIN_DEFAULTS.items():
+        for key in MARGIN_DEFAULTS:
             value = getattr(self, key)
             if value is not None and not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{key} must be a finite, non-negative number (or null)")

@@ -271,7 +271,8 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
     axes = fig.subplots(max(len(runs), 1), 2, squeeze=False)
     for row, run in zip(axes, runs, strict=False):
         for j, ax_name in enumerate("xyz"):
-            row[0].plot(run.time, run.displacement[:, j] * 1e3, lw=1.1, label=f"rel_pos.{ax_name}")
+            row[0].plot(run.time, run.displacement[:, j] * 1e3, lw=1.1,
+                        label=f"rel_pos.{ax_name}")
         for j, coil in enumerate(run.coil_names):
             row[1].plot(run.time, run.currents[:, j], lw=0.8,
                         label=coil.replace(":", ".") if j < 8 else None)
@@ -285,8 +286,8 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
         row[1].set_ylabel("coil current [A]", fontsize=8)
         sat = "" if run.saturated_fraction is None else \
             f", saturated {100 * run.saturated_fraction:.1f} % of samples"
-        row[1].set_title(f"peak {run.peak_current:.3g} A ({run.peak_current_coil.replace(':', '.')})"
-                         f"{sat}", fontsize=8, loc="left")
+        coil = run.peak_current_coil.replace(":", ".")
+        row[1].set_title(f"peak {run.peak_current:.3g} A ({coil}){sat}", fontsize=8, loc="left")
         row[0].set_title(f"peak {run.peak_displacement * 1e3:.3g} mm", fontsize=8, loc="left")
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
