@@ -241,11 +241,26 @@ def simulate_cmd(
     duration: Annotated[Optional[str], typer.Option(help="Override, e.g. '60 s'.")] = None,
     nonlinear: Annotated[bool, typer.Option(help="Also run the sympy nonlinear model.")]
     = True,
+    controller: Annotated[Optional[Path], typer.Option(
+        "--controller", help="Close the loop with K.npz (linear, and currents saturated at "
+        "the config's current_limit).")] = None,
     as_json: JsonOpt = False,
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot."""
     from . import pipeline
 
+    if controller is not None:
+        with _progress(not as_json, "simulating the closed loop..."):
+            cfg, found, runs = pipeline.simulate_closed_loop(config, controller, scenario)
+            summary = pipeline.write_closed_loop_simulation(output_dir, cfg, found, runs)
+        if as_json:
+            _print_json(summary)
+            return
+        for label, peak in summary["peaks"].items():
+            typer.echo(f"{label:34s} peak |rel_pos| {peak['rel_pos_m']:.4g} m, peak |current| "
+                       f"{peak['current_a']:.4g} A ({peak['coil'].replace(':', '.')})")
+        typer.echo("wrote " + ", ".join(summary["files"]))
+        return
     with _progress(not as_json, "simulating..."):
         cfg, found, runs = pipeline.simulate(config, scenario, nonlinear, amplitude=amplitude,
                                              frequency=frequency, duration=duration)

@@ -172,6 +172,70 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     return config, scenario, runs
 
 
+def simulate_closed_loop(config_path, controller_path, scenario_name=None):
+    """``simulate --controller``: the scenario on the closed loop, linear and with currents
+    saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
+    from .analysis.requirements import parse_requirements
+    from .analysis.timedomain import closed_loop_run, saturated_run
+    from .errors import ConfigError
+    from .scenarios import ScenarioPlant, scenario_of
+
+    config, model, controller = load_model_and_controller(config_path, controller_path)
+    from .analysis.closed_loop import close_loop
+    from .models import second_order
+
+    scenario = scenario_of(config, scenario_name)
+    limit = parse_requirements(config).budgets.current_limit
+    so = second_order(config)
+    closed = close_loop(model, controller)
+    plant = ScenarioPlant(closed, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
+    runs = {"closed loop (linear)": closed_loop_run(closed, plant, scenario, limit)}
+    if limit is not None:
+        try:
+            runs[f"currents saturated at {limit:g} A"] = saturated_run(model, controller, plant,
+                                                                       scenario, limit)
+        except ValueError as exc:
+            raise ConfigError("controller", str(exc)) from None
+    return config, scenario, runs
+
+
+def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
+    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
+    import io as _io
+
+    import numpy as np
+
+    from .analysis.requirements import parse_requirements
+    from .io import atomic_write
+    from .report.figures import budget_runs_figure
+
+    out = Path(out_dir)
+    files, peaks = [], {}
+    for label, run in runs.items():
+        slug = "".join(c if c.isalnum() else "_" for c in label).strip("_")
+        header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
+            c.replace(":", ".") for c in run.coil_names]
+        data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
+        path = out / f"{scenario.name}_{slug}.csv"
+        with atomic_write(path, "w") as handle:
+            np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
+        files.append(str(path))
+        peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
+                        "current_a": run.peak_current, "coil": run.peak_current_coil,
+                        "saturated_fraction": run.saturated_fraction}
+    b = parse_requirements(config).budgets
+    fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
+    fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
+                 "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
+    png = out / f"{scenario.name}_closed_loop.png"
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    with atomic_write(png) as handle:
+        handle.write(buf.getvalue())
+    files.append(str(png))
+    return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
+
+
 def write_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
     import io as _io

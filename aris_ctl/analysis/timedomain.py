@@ -82,3 +82,68 @@ def scenario_runs(config, model, controller, names=None, current_limit=None
     closed = close_loop(model, controller)
     plant = ScenarioPlant(closed, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
     return [closed_loop_run(closed, plant, scen[n], current_limit) for n in wanted]
+
+
+def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: float
+                  ) -> ClosedLoopRun:
+    """The same scenario with every coil current clipped at +-``limit`` (nonlinear loop).
+
+    x' = A x + B_u sat(u) + B_w w(t), y = C_y x + D_yu sat(u) + D_yw w(t), controller
+    x_k' = A_k x_k + B_k y, u = C_k x_k + D_k y, integrated with scipy's LSODA on the scenario
+    grid. A controller feedthrough D_k with the accelerometer's D_yu makes u implicit; it is
+    solved by fixed-point iteration (a contraction when ||D_k D_yu|| < 1, checked).
+    """
+    from scipy.integrate import solve_ivp
+
+    from .systems import as_statespace
+
+    m, k = as_statespace(model, "model"), as_statespace(controller, "controller")
+    wn = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
+                                scenario.is_rotational)
+    scenario = scenario.absolute(wn)
+    sub = ScenarioPlant(m, plant.flotor_mass, plant.flotor_inertia, plant.mass, plant.stiffness)
+    bw, _ = input_vector(sub, scenario)
+    coef, s = scenario.exponent()
+    ins, outs = list(m.input_labels), list(m.output_labels)
+    iu, iy = [ins.index(n) for n in k.output_labels], [outs.index(n) for n in k.input_labels]
+    a, b, c, d = (np.asarray(x, float) for x in (m.A, m.B, m.C, m.D))
+    ak, bk, ck, dk = (np.asarray(x, float).reshape(sh) for x, sh in zip(
+        (k.A, k.B, k.C, k.D), ((k.nstates,) * 2, (k.nstates, k.ninputs),
+                               (k.noutputs, k.nstates), (k.noutputs, k.ninputs)), strict=True))
+    bu, dyu, cy = b[:, iu], d[np.ix_(iy, iu)], c[iy]
+    if dk.size and np.linalg.norm(dk @ dyu, 2) >= 1:
+        raise ValueError("controller feedthrough x accelerometer feedthrough >= 1: "
+                         "the saturated loop is not well posed")
+    n = a.shape[0]
+
+    def currents(x, xk, w):
+        u = ck @ xk + dk @ (cy @ x + d[iy] @ w)
+        for _ in range(50 if dk.any() else 1):
+            u_new = ck @ xk + dk @ (cy @ x + dyu @ np.clip(u, -limit, limit) + d[iy] @ w)
+            if np.allclose(u_new, u, rtol=1e-12, atol=1e-15):
+                break
+            u = u_new
+        return np.clip(u, -limit, limit)
+
+    def rhs(t, z):
+        x, xk = z[:n], z[n:]
+        w = np.real(coef * np.exp(s * t)) * bw
+        u = currents(x, xk, w)
+        y = cy @ x + dyu @ u + d[iy] @ w
+        return np.concatenate([a @ x + bu @ u + b @ w, ak @ xk + bk @ y])
+
+    t = scenario.time()
+    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(n + k.nstates), t_eval=t, method="LSODA",
+                    rtol=1e-8, atol=1e-12)
+    z = sol.y.T
+    w_t = np.outer(np.real(coef * np.exp(s * t)), bw)
+    u_t = np.array([currents(zi[:n], zi[n:], wi) for zi, wi in zip(z, w_t, strict=True)])
+    y_all = z[:, :n] @ c.T + u_t @ d[:, iu].T + w_t @ d.T
+    names = from_ct_list(outs)
+    disp, rot = y_all[:, _cols(names, "y.rel_pos")], y_all[:, _cols(names, "y.rel_rot")]
+    coils = list(k.output_labels)
+    j = int(np.argmax(np.max(np.abs(u_t), axis=0)))
+    return ClosedLoopRun(scenario.name, scenario.kind, t, disp, rot, u_t, coils,
+                         float(np.max(np.abs(disp))), float(np.max(np.abs(rot))),
+                         float(np.max(np.abs(u_t))), coils[j],
+                         float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1))))

@@ -285,7 +285,7 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
         row[0].set_ylabel(f"{run.name}\nrel. displacement [mm]", fontsize=8)
         row[1].set_ylabel("coil current [A]", fontsize=8)
         sat = "" if run.saturated_fraction is None else \
-            f", saturated {100 * run.saturated_fraction:.1f} % of samples"
+            f", at the limit {100 * run.saturated_fraction:.1f} % of samples"
         coil = run.peak_current_coil.replace(":", ".")
         row[1].set_title(f"peak {run.peak_current:.3g} A ({coil}){sat}", fontsize=8, loc="left")
         row[0].set_title(f"peak {run.peak_displacement * 1e3:.3g} mm", fontsize=8, loc="left")
