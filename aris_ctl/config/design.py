@@ -67,6 +67,10 @@ class Disturbances(Strict):
     alpha_in: Shaped | None = None
     a_d: Shaped | None = None
     alpha_d: Shaped | None = None
+    # A disturbance added to every coil command at the design plant's input (u + W d): the
+    # robustness channel of loop-transfer recovery at the plant input (Doyle & Stein 1979);
+    # with roll-off or lag blocks in the design plant it enters before them.
+    input: Shaped | None = None
 
 
 class Noise(Strict):
@@ -179,6 +183,9 @@ class DesignSpec(Strict):
     # Design against the flight loop's lag: a Pade block of the controller's delay + T/2 on
     # every coil (aris_ctl.design.implementation; the values come from controller:).
     implementation_delay: bool = False
+    # Controller roll-off by design: a SISO low-pass put on every coil of the design plant and
+    # appended to the synthesized controller (K = rolloff * K_design), unit DC gain expected.
+    rolloff: WeightSpec | None = None
 
     @field_validator("measurements")
     @classmethod

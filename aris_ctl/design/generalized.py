@@ -91,6 +91,19 @@ class _Builder:
         return control.ss(sys)
 
 
+def with_input_disturbance(model: control.StateSpace) -> control.StateSpace:
+    """``model`` with inputs ``w:input:<coil>`` entering exactly like the coil currents."""
+    ins = list(model.input_labels)
+    if any(n.startswith("w:input:") for n in ins):
+        return model
+    coils = [i for i, n in enumerate(ins) if n.startswith("u:")]
+    b = np.hstack([model.B, model.B[:, coils]])
+    d = np.hstack([model.D, model.D[:, coils]])
+    names = ins + ["w:input:" + ins[i].split(":", 1)[1] for i in coils]
+    return control.ss(model.A, b, model.C, d, inputs=names, outputs=list(model.output_labels),
+                      states=list(model.state_labels))
+
+
 def build_generalized_plant(model: control.StateSpace, design: DesignSpec) -> PartitionedPlant:
     """The partitioned generalized plant of ``design`` around the physical ``model``.
 
@@ -118,6 +131,10 @@ def build_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Pa
         spec = getattr(dist, key)
         if spec is not None:
             b.add_input(_axes(_labels(model, f"w:{key}", "in"), axes), spec.weight, f"w:{key}")
+    if dist.input is not None:
+        model = with_input_disturbance(model)
+        b.model = b.systems[0] = model
+        b.add_input(_labels(model, "w:input", "in"), dist.input.weight, "w:input")
     controls = _labels(model, "u", "in")
     if not controls:
         raise ConfigError("design", "the model has no u.coil inputs")
@@ -201,6 +218,8 @@ def lqg_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Part
     LQG cost E[x'Qx + u'Ru] for white noises of the given intensities.
     """
     lq = design.lqg
+    if "input" in lq.process_noise:
+        model = with_input_disturbance(model)
     outs, ins = model.output_labels, model.input_labels
     controls = _labels(model, "u", "in")
     zrows, zn = [], []

@@ -441,11 +441,7 @@ def synthesize_from_config(method: str, config, model, **options):
     from ..design.generalized import design_from_config, lqg_generalized_plant
 
     spec = parse_design(getattr(config, "design", None))
-    if spec.implementation_delay:
-        from ..config.controller import parse_controller
-        from ..design.implementation import delayed_model, implementation_lag
-
-        model = delayed_model(model, implementation_lag(parse_controller(config)))
+    model = _design_model(config, model, spec)
     if method == "lqg":
         plant = lqg_generalized_plant(model, spec)
     elif method == "mixsyn" and spec.mixsyn is not None:
@@ -458,4 +454,29 @@ def synthesize_from_config(method: str, config, model, **options):
         options.setdefault("tol", spec.hinf.tolerance)
     if options.get("gamma") is None:
         options.pop("gamma", None)
-    return synthesize(method, plant, **options), plant
+    result = synthesize(method, plant, **options)
+    if spec.rolloff is not None and method != "mixsyn":
+        from ..design.implementation import with_output_filter
+
+        result.controller = with_output_filter(result.controller, spec.rolloff.tf())
+        result.controller_order = result.controller.nstates
+        result.info["rolloff"] = "controller = rolloff filter x design controller"
+    return result, plant
+
+
+def _design_model(config, model, spec):
+    """The model the design sees: + implementation lag and roll-off filter on the coils.
+
+    The roll-off filter is part of the design plant (so the synthesis accounts for its phase)
+    and of the controller that is returned; the implementation lag (delay + T/2 of the
+    ``controller:`` section) only of the design plant: the flight loop supplies it.
+    """
+    from ..design.implementation import delayed_model, filtered_model, implementation_lag
+
+    if spec.implementation_delay:
+        from ..config.controller import parse_controller
+
+        model = delayed_model(model, implementation_lag(parse_controller(config)))
+    if spec.rolloff is not None:
+        model = filtered_model(model, spec.rolloff.tf(), "rolloff")
+    return model
