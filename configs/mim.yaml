@@ -54,48 +54,46 @@ sensors:
 model:
   bias: shift
 
-# Control design (owned by the synthesis work; see aris_ctl/config/design.py and the weight
-# notes in aris_ctl/design/weights.py on implicit frequency weighting). Default method: h2.
-# Acceleration weight 3e4 above 0.001 Hz makes the flotor inertially quiet from 0.01 Hz up;
-# the rattlespace weights (position 10 /m, rotation 3 /rad) act like 10/s^2 on acceleration,
-# so they take over only below ~0.003 Hz (the centering loop) and keep 3-sigma relative
-# displacement < 1 cm in the representative ISS environment. The 100 Hz low-pass on the stator
-# acceleration keeps w -> z strictly proper (finite H2 norm: a_in feeds a:E directly in ARIS).
+# Control design (aris_ctl/config/design.py; weights: aris_ctl/design/weights.py). Redesigned
+# for flyable margins (the "Flyable designs" issue): every default margin requirement of check
+# is met by h2 and mixed. What each weight is for, and what it replaced:
+# * a_in at a realistic level (1e-4 m/s^2/sqrt(Hz)) beside honest sensor noise (1 ug/sqrt(Hz),
+#   1 um/sqrt(Hz)): with a_in = 1 the noise never limited bandwidth (crossover 0.5-2.6 kHz,
+#   sampled loop unstable).
+# * acceleration weight only in the isolation band 0.01-3 Hz (the old 0.001 Hz corner put
+#   controller poles at -0.002 1/s and a near-cancelled centering loop: gain margin 0.03 dB).
+# * a_d / alpha_d shelf, large below 0.05 Hz: a low-frequency force disturbance punishes a
+#   near-zero net centering stiffness (input PM 0.3 deg -> 84 deg); small above 0.05 Hz.
+# * current weight 10 /A at DC, +20 dB/dec from 1 Hz (phase kept at the ~32 Hz crossover),
+#   +40 dB/dec above 60 Hz: the controller's roll-off (loop gain -36 dB at 250 Hz).
 design:
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
-    acceleration: {point: E, weight: {shape: highpass, corner: "0.001 Hz", gain: 3.0e+4}}
+    acceleration: {point: E, weight: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}}
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
-    current: {weight: {shape: constant, gain: 0.01}}
+    current: {weight: {shape: zpk, zeros: ["-1 Hz", "-60 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 1.5e+6}}
   disturbances:
-    a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0}}
+    a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
+    a_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
+    alpha_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-3}}
   measurements: [rel_pos, rel_rot, acc]
   noise:
-    rel_pos: {shape: constant, gain: 1.0e-6}
-    rel_rot: {shape: constant, gain: 1.0e-6}
-    acc: {shape: constant, gain: 1.0e-6}
-  # Mixed H2/H-infinity: both channels are the whole plant w -> z (empty lists = all), so the
-  # H2 part is the h2 design problem and gamma caps the worst-case gain of the same weighted
-  # outputs (dominated by the low-frequency rattlespace path a_in -> rel_pos). The H-infinity
-  # optimum of that channel is 26505 and the h2 design reaches 44259; gamma = 1.5 x optimum
-  # makes the bound active (a real trade-off: about 1 % more H2 cost, isolation still met).
-  # gamma >= 44259 returns the h2 design itself; gamma < 26505 is infeasible (exit 3).
+    rel_pos: {shape: constant, gain: 1.0e-6}   # m/sqrt(Hz) (controller.position_noise_um_rthz)
+    rel_rot: {shape: constant, gain: 1.0e-6}   # rad/sqrt(Hz)
+    acc: {shape: constant, gain: 1.0e-5}       # m/s^2/sqrt(Hz) = 1 ug/sqrt(Hz)
+  # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
+  # force disturbances -> weighted currents (close to the input complementary sensitivity, the
+  # robust-stability channel of an input multiplicative uncertainty). Its H-infinity optimum is
+  # 0.711 and the h2 design reaches 0.739: gamma 0.725 makes the bound active.
   mixed:
     h2: {inputs: [], outputs: []}
-    hinf: {inputs: [], outputs: []}
-    gamma: 4.0e+4
-  # Mixed sensitivity (MATLAB mixsyn, `aris-ctl synthesize mixsyn`): a relative-position
-  # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
-  # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2
-  # prices 1 A against 1 mm, W3 rolls T off above 1 Hz so the loop stays soft where isolation
-  # matters. Reached gamma = 0.30 (< 1: every bound met). Rotations are left out: from the
-  # currents to y.rel_rot at DC gamma cannot go below |W1(0)| (S(0) = 1 in some direction).
-  # This is a centering loop, not an isolation design: it has no acceleration feedback, and
-  # `aris-ctl check` with it reports a stable loop but fails the isolation requirement
-  # (transmissibility +15 dB at 0.1 Hz); use h2/lqg/mixed for isolation.
+    hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
+    gamma: 0.725
+  # Mixed sensitivity (MATLAB mixsyn): a relative-position centering loop only; it is not an
+  # isolation design and synthesize says so (meets_requirements: false).
   mixsyn:
     inputs: [u]
     outputs: [y.rel_pos]
@@ -105,10 +103,10 @@ design:
     w3: {shape: highpass, corner: "1 Hz", gain: 1.0}
   hinf: {tolerance: 1.0e-4}
   lqg:
-    state_weights: {x_a: 1.0, x_b: 0.0, x_c: 1.0e+7, x_d: 1.0, x_e: 0.0}
-    current_weight: 1.0e-4
-    process_noise: {a_in: 1.0}
-    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-12}
+    state_weights: {x_a: 10.0, x_b: 0.0, x_c: 1.0e+7, x_d: 1.0, x_e: 0.0}
+    current_weight: 1.0e+5
+    process_noise: {a_in: 1.0e-8, a_d: 1.0e-4, alpha_d: 1.0e-6}
+    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-10}
 
 # Time-response scenarios for `aris-ctl simulate` (kinds and amplitudes after the ARIS seed's
 # section 7 tests, eqs. 60-61; scaled to the representative 20 kg MIM flotor).
@@ -121,7 +119,7 @@ simulation:
     base_translation: {kind: base_translation, amplitude: 1 mm, frequency: 0.5 Hz, axis: y, duration: 40 s, samples: 4001}
     base_rotation:    {kind: base_rotation, amplitude: 0.001 rad, frequency: 0.5 Hz, axis: x, duration: 40 s, samples: 4001}
     # Judged by requirements.time_domain (closed loop, peaks against the budgets):
-    crew_pushoff:       {kind: impulse_base, amplitude: "9.80665e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # representative: a 1 mg station transient decaying in ~0.1 s, the order PIMS records for crew push-offs and exercise
+    crew_pushoff:       {kind: impulse_base, amplitude: "2.4e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # rigid-body estimate: a 100 kg crew member pushing off at 1 m/s gives the 420 t ISS dv = 2.4e-4 m/s (momentum), here A/d over ~0.1 s; local structural amplification not included
     quasi_steady:       {kind: base_translation, amplitude: 0.248 m, frequency: 0.001 Hz, axis: x, start: steady, duration: 2000 s, samples: 2001}  # SSP 41000 quasi-steady level: 1 ug (= 0.248 m x (2 pi 0.001 Hz)^2) of stator acceleration, at 0.001 Hz (steady state)
 
 # Requirements judged by `report` and `check` (aris_ctl/analysis/requirements.py). The isolation

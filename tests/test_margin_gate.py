@@ -93,9 +93,11 @@ def test_margin_defaults_are_judged_and_loosening_needs_the_flag():
 
 def _random_loop(seed):
     rng = np.random.default_rng(seed)
-    g = ct.rss(5, 3, 3, strictly_proper=True)
-    g = ct.ss(g.A - 0.5 * np.eye(5), g.B, g.C, g.D)
-    k = ct.ss([], [], [], 0.3 * rng.normal(size=(3, 3)))
+    a = rng.normal(size=(5, 5))
+    a -= (np.max(np.linalg.eigvals(a).real) + 0.5) * np.eye(5)  # stable, slowest pole -0.5
+    g = ct.ss(a, rng.normal(size=(5, 3)), rng.normal(size=(3, 5)), np.zeros((3, 3)))
+    # small enough that the loop stays stable (asserted below), large enough to matter
+    k = ct.ss([], [], [], 0.03 * rng.normal(size=(3, 3)))
     return g, k
 
 
@@ -112,8 +114,7 @@ def _named(g, k):
 def test_disk_margin_is_the_exact_peak_of_s_minus_half(seed):
     g, k = _random_loop(seed)
     model, ctrl = _named(g, k)
-    if np.max(np.linalg.eigvals(ct.feedback(g, k, sign=+1).A).real) >= 0:
-        pytest.skip("random loop unstable")
+    assert np.max(np.linalg.eigvals(ct.feedback(g, k, sign=+1).A).real) < 0
     d = disk_margin(model, ctrl, "input")
     f = np.logspace(-3, 3, 20000)
     kj = np.asarray(k.D)
@@ -143,3 +144,14 @@ def test_sampled_data_of_an_integrator_loop_matches_the_closed_form():
         expected = max(abs(np.roots([1, -1, kbt])))
         assert res.max_abs_pole == pytest.approx(expected, rel=1e-9)
         assert res.stable == (kbt < 1)
+
+
+def test_delay_margin_sees_a_crossover_far_above_the_loop_poles():
+    # L = k wp/(s + wp) with k = 1e4, wp = 2 pi 10 Hz: crossover ~100 kHz, pole 10 Hz;
+    # a delay margin of (pi/2 + ...)/wc ~ 1.6 us, not the value of a grid that stops early
+    wp, k = 2 * np.pi * 10.0, 1e4
+    model = ct.ss([[-wp]], [[wp]], [[1.0]], [[0.0]], inputs=["u:coil1"], outputs=["y:acc:x"])
+    ctrl = ct.ss([], [], [], [[-k]], inputs=["y:acc:x"], outputs=["u:coil1"])
+    wc = wp * np.sqrt(k**2 - 1)
+    expected = (np.pi - np.arctan(wc / wp)) / wc
+    assert delay_margin(model, ctrl).seconds == pytest.approx(expected, rel=1e-6)

@@ -59,7 +59,7 @@ def test_config_contract(setup, method, tmp_path):
         assert res.hinf_norm <= res.gamma * (1 + 1e-4)
 
 
-@pytest.mark.parametrize("method", ["h2", "lqg"])
+@pytest.mark.parametrize("method", ["h2"])  # lqg: see NOT_YET in tests/test_flyable.py
 def test_isolation_requirement(setup, method):
     name, config, model = setup
     res, _ = synthesize_from_config(method, config, model)

@@ -96,9 +96,21 @@ def _outside(loop, f_hz) -> int:
 
 
 def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
-    """:data:`GRID` extended to 100 x the fastest pole of the loop (crossovers lie below it)."""
+    """A log grid from 1e-5 Hz to past the last gain crossover of ``loop``.
+
+    The top starts at max(1e4 Hz, 100 x the fastest pole) and is raised a decade at a time
+    until sigma_max(L) < 1/2 there (a strictly proper loop of large gain crosses over far above
+    its poles: a grid that stops below the crossover would miss it), at most to 1e12 Hz.
+    """
     poles = np.abs(np.linalg.eigvals(np.asarray(loop.A, float))) if loop.nstates else [0.0]
     top = max(1e4, 100 * float(np.max(poles)) / (2 * np.pi))
+
+    def gain(f):
+        h = np.atleast_2d(loop(2j * np.pi * f)).reshape(loop.noutputs, loop.ninputs)
+        return np.linalg.norm(h, 2)
+
+    while gain(top) >= 0.5 and top < 1e12:
+        top *= 10.0
     return np.logspace(-5, np.log10(top), int(per_decade * (np.log10(top) + 5)) + 1)
 
 

@@ -1,0 +1,76 @@
+"""Flyable designs: the shipped configs' designs pass check with every default requirement,
+and -- independently of aris-ctl's margin code -- their closed loops survive the perturbations
+of the "Flyable designs" acceptance, rebuilt from the saved model and controller files
+(tests/robust_probe.py): all coils x0.5 and x2, each coil alone x0.5 and x2, a 1 ms delay on
+every coil, and 1 ms with x0.7 and x1.4.
+
+Designs that do not (yet) meet every requirement are listed in NOT_YET with the reason; they
+are strict xfails, so one that starts passing must be moved to the flyable list.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from typer.testing import CliRunner
+
+from aris_ctl.cli import app
+
+from .conftest import ROOT
+from .robust_probe import probe
+
+DESIGNS = [("mim.yaml", "h2"), ("mim.yaml", "mixed"), ("mim.yaml", "lqg"),
+           ("aris.yaml", "h2"), ("aris.yaml", "mixed"), ("aris.yaml", "lqg")]
+NOT_YET: dict[tuple[str, str], str] = {}
+
+
+def _run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def built(tmp_path_factory):
+    cache = {}
+
+    def get(config: str, method: str):
+        key = (config, method)
+        if key not in cache:
+            out = tmp_path_factory.mktemp("flyable")
+            cfg = ROOT / "configs" / config
+            model, k = out / "model.npz", out / f"K_{method}.npz"
+            assert _run("build-model", cfg, "-o", model).exit_code == 0
+            r = _run("synthesize", method, cfg, "-o", k, "--json")
+            assert r.exit_code == 0, r.output
+            cache[key] = (cfg, model, k, json.loads(r.stdout))
+        return cache[key]
+    return get
+
+
+def _params():
+    for key in DESIGNS:
+        marks = [pytest.mark.xfail(reason=NOT_YET[key], strict=True)] if key in NOT_YET else []
+        yield pytest.param(*key, marks=marks, id=f"{key[0]}-{key[1]}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("config", "method"), list(_params()))
+def test_design_passes_check_with_margins_judged(built, config, method):
+    cfg, _, k, summary = built(config, method)
+    assert summary["meets_requirements"] is True, summary.get("failed_requirements")
+    r = _run("check", cfg, "--controller", k, "--json")
+    assert r.exit_code == 0, r.output
+    names = {q["name"] for q in json.loads(r.stdout)["requirements"]}
+    assert {"margins.gain", "margins.phase", "margins.disk_input", "margins.delay",
+            "margins.sampled_data"} <= names
+    assert any(n.startswith("time_domain.crew_pushoff") for n in names)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("config", "method"), list(_params()))
+def test_design_survives_independent_perturbations(built, config, method):
+    _, model, k, _ = built(config, method)
+    res = probe(model, k)
+    unstable = {name: v for name, v in res["max_real"].items() if v >= 0}
+    assert not unstable, unstable
+    assert res["input_disk_alpha"] >= 0.665  # 6 dB / 35 deg, on a dense grid
