@@ -7,8 +7,12 @@ import pytest
 
 from aris_ctl.config.controller import parse_controller
 from aris_ctl.design.generalized import with_input_disturbance
-from aris_ctl.design.implementation import (delayed_model, filtered_model, lag_filter,
-                                            with_output_filter)
+from aris_ctl.design.implementation import (
+    delayed_model,
+    filtered_model,
+    lag_filter,
+    with_output_filter,
+)
 from aris_ctl.errors import ConfigError
 
 
