@@ -87,11 +87,13 @@ design:
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force disturbances -> weighted currents (close to the input complementary sensitivity, the
   # robust-stability channel of an input multiplicative uncertainty). Its H-infinity optimum is
-  # 0.711 and the h2 design reaches 0.739: gamma 0.725 makes the bound active.
+  # 0.711 and the h2 design already reaches 0.739 (4 % above it), so the default gamma
+  # (1.1 x optimum = 0.782) is inactive and mixed returns the h2 design. An active gamma (0.725)
+  # needs the SGC LMIs on this 46-state plant, which do not finish in minutes (see the mixed
+  # Youla issue).
   mixed:
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
-    gamma: 0.725
   # Mixed sensitivity (MATLAB mixsyn): a relative-position centering loop only; it is not an
   # isolation design and synthesize says so (meets_requirements: false).
   mixsyn:

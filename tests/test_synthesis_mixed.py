@@ -83,16 +83,25 @@ def test_mim_design(mim, gamma):
     assert res.closed_loop_stable and norms["closed_loop_stable"]
     assert norms["hinf_norm"] <= res.gamma * (1 + 1e-6)
     assert norms["h2_norm"] == pytest.approx(res.h2_norm, rel=1e-8)
-    if gamma is None:
+    if gamma is None and plant.meta["gamma"] is not None:
         assert res.gamma == plant.meta["gamma"]
         assert ref.hinf_norm > res.gamma  # the bound is active for the shipped gamma
         assert norms["h2_norm"] <= 1.03 * ref_h2
+    elif gamma is None:
+        # no gamma in the config: 1.1 x the channel optimum; for the shipped MIM design the
+        # h2 controller already meets it, so mixed returns it (configs/mim.yaml comment)
+        assert norms["h2_norm"] <= 1.0001 * ref_h2
     else:
         assert norms["h2_norm"] <= 1.01 * ref_h2
 
 
-def test_mim_design_infeasible_gamma(mim):
-    plant, _ = mim
+@pytest.mark.parametrize("name", ["sdof", "two_mass"])
+def test_infeasible_gamma_names_the_smallest_feasible(name):
+    # catalog plants whose H-infinity channel is the whole (regular) plant: its optimum is
+    # computable alone, and a gamma below it is refused before any LMI is set up
+    from aris_ctl.models.catalog import generalized
+
+    plant = generalized(name)
     opt = hinfsyn(plant.subplant(*plant.channel("hinf"))).gamma
     with pytest.raises(Infeasible) as err:
         mixedsyn(plant, gamma=0.7 * opt)
