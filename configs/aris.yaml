@@ -374,39 +374,43 @@ simulation:
     crew_pushoff:       {kind: impulse_base, amplitude: "2.4e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # rigid-body estimate: a 100 kg crew member pushing off at 1 m/s gives the 420 t ISS dv = 2.4e-4 m/s (momentum), here A/d over ~0.1 s; local structural amplification not included
     quasi_steady:       {kind: base_translation, amplitude: 0.248 m, frequency: 0.001 Hz, axis: x, start: steady, duration: 2000 s, samples: 2001}  # SSP 41000 quasi-steady level: 1 ug (= 0.248 m x (2 pi 0.001 Hz)^2) of stator acceleration, at 0.001 Hz (steady state)
 
-# Control design (owned by the synthesis work; see aris_ctl/config/design.py and the weight
-# notes in aris_ctl/design/weights.py on implicit frequency weighting). Default method: h2.
-# Acceleration weight 3e4 above 0.001 Hz makes the flotor inertially quiet from 0.01 Hz up;
-# the rattlespace weights (position 10 /m, rotation 3 /rad) act like 10/s^2 on acceleration,
-# so they take over only below ~0.003 Hz (the centering loop) and keep 3-sigma relative
-# displacement < 1 cm in the representative ISS environment. The 100 Hz low-pass on the stator
-# acceleration keeps w -> z strictly proper (finite H2 norm: a_in feeds a:E directly in ARIS).
+# Control design (aris_ctl/config/design.py; weights: aris_ctl/design/weights.py), redesigned
+# for flyable margins (the "Flyable designs" issue): h2 and mixed meet every default
+# requirement of check. The recipe is configs/mim.yaml's, scaled to the 40x heavier rack:
+# * a_in at a realistic level (1e-4 m/s^2/sqrt(Hz)) beside honest sensor noise (1 ug/sqrt(Hz),
+#   1 um/sqrt(Hz)): with a_in = 1 noise never limited bandwidth (crossover above 1 kHz).
+# * acceleration weight only in the isolation band 0.01-3 Hz (the old 0.001 Hz corner gave a
+#   near-cancelled centering loop: gain margin 0.03 dB, delay margin 1 us).
+# * a_d / alpha_d shelf, large below 0.05 Hz: punishes a near-zero net centering stiffness; the
+#   torque shelf at 1e-2 also removes a rotational-loop disk-margin limit at 0.89 Hz.
+# * current weight 0.14 /A at DC, +20 dB/dec from 0.3 Hz, +40 dB/dec from 80 Hz (the roll-off):
+#   crossover 40 Hz, which the -60 dB at 10 Hz needs (passive z is only -49 dB there).
 design:
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
-    acceleration: {point: E, weight: {shape: highpass, corner: "0.001 Hz", gain: 3.0e+4}}
+    acceleration: {point: E, weight: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}}
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
-    current: {weight: {shape: constant, gain: 0.01}}
+    current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-80 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 5.25e+4}}
   disturbances:
-    a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0}}
+    a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
+    a_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
+    alpha_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
   measurements: [rel_pos, rel_rot, acc]
   noise:
-    rel_pos: {shape: constant, gain: 1.0e-6}
-    rel_rot: {shape: constant, gain: 1.0e-6}
-    acc: {shape: constant, gain: 1.0e-6}
-  # Mixed H2/H-infinity: both channels are the whole plant w -> z (empty lists = all), so the
-  # H2 part is the h2 design problem and gamma caps the worst-case gain of the same weighted
-  # outputs (dominated by the low-frequency rattlespace path a_in -> rel_pos). The H-infinity
-  # optimum of that channel is 26290 and the h2 design reaches 44032; gamma = 1.5 x optimum
-  # makes the bound active (a real trade-off: about 1 % more H2 cost, isolation still met).
-  # gamma >= 44032 returns the h2 design itself; gamma < 26290 is infeasible (exit 3).
+    rel_pos: {shape: constant, gain: 1.0e-6}   # m/sqrt(Hz) (controller.position_noise_um_rthz)
+    rel_rot: {shape: constant, gain: 1.0e-6}   # rad/sqrt(Hz)
+    acc: {shape: constant, gain: 1.0e-5}       # m/s^2/sqrt(Hz) = 1 ug/sqrt(Hz)
+  # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
+  # force/torque disturbances -> weighted currents (close to the input complementary
+  # sensitivity: the robust-stability channel of an input multiplicative uncertainty). With no
+  # gamma the bound is 1.1 x that channel's optimum, which the h2 controller already meets, so
+  # mixed returns it (an active bound needs the SGC LMIs, too slow on this 46-state plant).
   mixed:
     h2: {inputs: [], outputs: []}
-    hinf: {inputs: [], outputs: []}
-    gamma: 3.95e+4
+    hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
   # Mixed sensitivity (MATLAB mixsyn, `aris-ctl synthesize mixsyn`): a relative-position
   # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
   # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2
@@ -424,11 +428,14 @@ design:
     w2: {shape: constant, gain: 1.0e-3}
     w3: {shape: highpass, corner: "1 Hz", gain: 1.0}
   hinf: {tolerance: 1.0e-4}
+  # LQG (Hampton): constant weights cannot confine the acceleration cost to the isolation band;
+  # this block is robust (margins met) but too stiff to isolate, and synthesize says so
+  # (meets_requirements: false). See the closing note of the "Flyable designs" issue.
   lqg:
-    state_weights: {x_a: 1.0, x_b: 0.0, x_c: 1.0e+7, x_d: 1.0, x_e: 0.0}
-    current_weight: 1.0e-4
-    process_noise: {a_in: 1.0}
-    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-12}
+    state_weights: {x_a: 10.0, x_b: 0.0, x_c: 1.0e+7, x_d: 1.0, x_e: 0.0}
+    current_weight: 1.0e+5
+    process_noise: {a_in: 1.0e-8, a_d: 1.0e-4, alpha_d: 1.0e-6}
+    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-10}
 
 # Requirements judged by `report` and `check` (aris_ctl/analysis/requirements.py). The isolation
 # and ISS curves keep their sourced defaults (AIAA 2002-5020; SSP 41000 as PIMS draws it).
