@@ -4,8 +4,9 @@ of the "Flyable designs" acceptance, rebuilt from the saved model and controller
 (tests/robust_probe.py): all coils x0.5 and x2, each coil alone x0.5 and x2, a 1 ms delay on
 every coil, and 1 ms with x0.7 and x1.4.
 
-Designs that do not (yet) meet every requirement are listed in NOT_YET with the reason; they
-are strict xfails, so one that starts passing must be moved to the flyable list.
+Designs that do not (yet) meet every requirement of check are listed in NOT_YET with the
+reason; there the check test is a strict xfail, so one that starts passing must be moved out.
+Every design, those included, must pass the perturbation test.
 """
 
 from __future__ import annotations
@@ -50,14 +51,15 @@ def built(tmp_path_factory):
     return get
 
 
-def _params():
+def _params(expected_failures=None):
     for key in DESIGNS:
-        marks = [pytest.mark.xfail(reason=NOT_YET[key], strict=True)] if key in NOT_YET else []
+        why = (expected_failures or {}).get(key)
+        marks = [pytest.mark.xfail(reason=why, strict=True)] if why else []
         yield pytest.param(*key, marks=marks, id=f"{key[0]}-{key[1]}")
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("config", "method"), list(_params()))
+@pytest.mark.parametrize(("config", "method"), list(_params(NOT_YET)))
 def test_design_passes_check_with_margins_judged(built, config, method):
     cfg, _, k, summary = built(config, method)
     assert summary["meets_requirements"] is True, summary.get("failed_requirements")
@@ -69,6 +71,7 @@ def test_design_passes_check_with_margins_judged(built, config, method):
     assert any(n.startswith("time_domain.crew_pushoff") for n in names)
 
 
+# every shipped design, the LQG ones included (robust, if not isolating), must survive these
 @pytest.mark.slow
 @pytest.mark.parametrize(("config", "method"), list(_params()))
 def test_design_survives_independent_perturbations(built, config, method):

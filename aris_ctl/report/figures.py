@@ -157,13 +157,16 @@ def bands_figure(prediction, limit_rms, title: str) -> Figure:
     return fig
 
 
-def pole_map_figure(poles, open_poles=None) -> Figure:
-    """s-plane pole map and damping ratio versus natural frequency (open and closed loop)."""
+def pole_map_figure(poles, open_poles=None, controller_poles=None) -> Figure:
+    """s-plane pole map (symlog axes: mHz umbilical modes and kHz filters on one page) and
+    damping ratio versus natural frequency; open loop, closed loop and controller poles."""
     fig = Figure(figsize=PAGE)
     fig.suptitle("Pole map", fontsize=14, weight="bold")
     axes = fig.subplots(1, 2)
     sets = (("open loop (K = 0)", open_poles or [], dict(marker="o", mfc="none", color="0.5",
                                                           ls="none")),
+            ("controller", controller_poles or [], dict(marker="s", mfc="none", ms=5,
+                                                        color="#ff7f0e", ls="none")),
             ("closed loop", poles, dict(marker="x", color="#1f77b4", ms=8, mew=1.8, ls="none")))
     for label, ps, style in sets:
         if not ps:
@@ -172,10 +175,12 @@ def pole_map_figure(poles, open_poles=None) -> Figure:
         upper = [p for p in ps if p.imag >= 0 and p.frequency_hz > 0]
         axes[1].semilogx([p.frequency_hz for p in upper], [p.damping for p in upper],
                          label=label, **style)
+    axes[0].set_xscale("symlog", linthresh=1e-3)
+    axes[0].set_yscale("symlog", linthresh=1e-3)
     axes[0].axvline(0, color="#d62728", lw=1.5, ls="--", label="stability boundary")
     axes[1].axhline(0, color="#d62728", lw=1.5, ls="--")
-    axes[0].set_xlabel("real part [1/s]")
-    axes[0].set_ylabel("imaginary part [rad/s]")
+    axes[0].set_xlabel("real part [1/s] (symlog, linear below 1e-3)")
+    axes[0].set_ylabel("imaginary part [rad/s] (symlog)")
     axes[0].set_title("s-plane", fontsize=11)
     axes[1].set_xlabel("natural frequency [Hz]")
     axes[1].set_ylabel("damping ratio [-]")
@@ -183,7 +188,7 @@ def pole_map_figure(poles, open_poles=None) -> Figure:
     for ax in axes:
         ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(bottom=0.17, top=0.88, wspace=0.25)
-    _legend_below(fig, axes[0], 3)
+    _legend_below(fig, axes[0], 4)
     return fig
 
 

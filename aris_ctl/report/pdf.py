@@ -245,7 +245,8 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
               ("budgets", budgets_page(a, result)), ("margins", margins_page(a)),
               ("robustness margins", robust_margins_page(a, result)),
               ("loop gain and disk margin", _loop_figure(a)),
-              ("pole map", F.pole_map_figure(a.margins.poles, pole_table(a.opened)))]
+              ("pole map", F.pole_map_figure(a.margins.poles, pole_table(a.opened),
+                                             pole_table(a.controller)))]
     responses = _time_responses(config, a)
     if responses is not None:
         pages.append(("time responses", F.time_figure(responses)))
