@@ -199,27 +199,46 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None):
     return config, scenario, runs
 
 
-def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
-    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
+def _write_csv(path, header, data) -> str:
+    import numpy as np
+
+    from .io import atomic_write
+
+    with atomic_write(path, "w") as handle:
+        np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
+    return str(path)
+
+
+def _write_png(path, fig, dpi: int = 110) -> str:
     import io as _io
 
+    from .io import atomic_write
+
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    with atomic_write(path) as handle:
+        handle.write(buf.getvalue())
+    return str(path)
+
+
+def _slug(label: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
+
+
+def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
+    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
     import numpy as np
 
     from .analysis.requirements import parse_requirements
-    from .io import atomic_write
     from .report.figures import budget_runs_figure
 
     out = Path(out_dir)
     files, peaks = [], {}
     for label, run in runs.items():
-        slug = "".join(c if c.isalnum() else "_" for c in label).strip("_")
         header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
             c.replace(":", ".") for c in run.coil_names]
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
-        path = out / f"{scenario.name}_{slug}.csv"
-        with atomic_write(path, "w") as handle:
-            np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
-        files.append(str(path))
+        files.append(_write_csv(out / f"{scenario.name}_{_slug(label)}.csv", header, data))
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
                         "current_a": run.peak_current, "coil": run.peak_current_coil,
                         "saturated_fraction": run.saturated_fraction}
@@ -227,40 +246,19 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
-    png = out / f"{scenario.name}_closed_loop.png"
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    with atomic_write(png) as handle:
-        handle.write(buf.getvalue())
-    files.append(str(png))
+    files.append(_write_png(out / f"{scenario.name}_closed_loop.png", fig))
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
 def write_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
-    import io as _io
-
-    import numpy as np
-
-    from .io import atomic_write
     from .report.simplot import scenario_figure
 
     out = Path(out_dir)
-    files = []
-    for label, run in runs.items():
-        header, data = run.columns()
-        slug = "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
-        path = out / f"{scenario.name}_{slug}.csv"
-        with atomic_write(path, "w") as handle:
-            np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
-        files.append(str(path))
+    files = [_write_csv(out / f"{scenario.name}_{_slug(label)}.csv", *run.columns())
+             for label, run in runs.items()]
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    png = out / f"{scenario.name}.png"
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
-    with atomic_write(png) as handle:
-        handle.write(buf.getvalue())
-    files.append(str(png))
+    files.append(_write_png(out / f"{scenario.name}.png", fig))
     return {**simulation_summary(scenario, runs), "files": files}
 
 

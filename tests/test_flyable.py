@@ -80,3 +80,22 @@ def test_design_survives_independent_perturbations(built, config, method):
     unstable = {name: v for name, v in res["max_real"].items() if v >= 0}
     assert not unstable, unstable
     assert res["input_disk_alpha"] >= 0.665  # 6 dB / 35 deg, on a dense grid
+
+
+@pytest.mark.slow
+def test_simulate_with_controller_matches_the_time_domain_check(built, tmp_path):
+    cfg, _, k, _ = built("mim.yaml", "h2")
+    r = _run("simulate", cfg, "--scenario", "crew_pushoff", "--controller", k, "-o", tmp_path,
+             "--json")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    linear = out["peaks"]["closed loop (linear)"]
+    saturated = next(v for key, v in out["peaks"].items() if key.startswith("currents saturated"))
+    # the limit is not reached in this scenario: the saturated (ODE) run equals the exact one
+    assert saturated["saturated_fraction"] == 0.0
+    assert saturated["rel_pos_m"] == pytest.approx(linear["rel_pos_m"], rel=1e-4)
+    chk = json.loads(_run("check", cfg, "--controller", k, "--json").stdout)
+    td = next(q for q in chk["requirements"]
+              if q["name"] == "time_domain.crew_pushoff.rattlespace")
+    assert td["value"] == pytest.approx(linear["rel_pos_m"], rel=1e-9)
+    assert all((tmp_path / f).exists() for f in map(lambda p: p.split("/")[-1], out["files"]))
