@@ -214,12 +214,15 @@ def report_cmd(config: ConfigArg, controller: ControllerOpt,
                png_dir: Annotated[Optional[Path], typer.Option("--png-dir")] = None,
                summary: Annotated[Optional[Path], typer.Option(
                    "--summary", help="summary.json path (default: in the PNG folder).")] = None,
+               compare: Annotated[Optional[list[Path]], typer.Option(
+                   "--compare", help="Another controller of the same config to overlay "
+                   "(repeatable).")] = None,
                as_json: JsonOpt = False):
     """Frequency-response and isolation report (PDF, one PNG per figure, summary.json)."""
     from . import pipeline
 
     with _progress(not as_json, "writing report..."):
-        result = pipeline.report(config, controller, output, png_dir, summary)
+        result = pipeline.report(config, controller, output, png_dir, summary, compare or ())
     if as_json:
         _print_json(result.summary)
         return

@@ -41,7 +41,7 @@ def main(config: str, out_dir: str) -> int:
                    "-o", str(out / "report_h2.pdf"), "--png-dir", str(out / "png_h2")],
                   ["report", config, "--controller", str(out / "K_mixed.npz"),
                    "-o", str(out / "report_mixed.pdf"), "--png-dir", str(out / "png_mixed"),
-                   "--summary", str(out / "summary.json")]]
+                   "--summary", str(out / "summary.json"), "--compare", str(out / "K_h2.npz")]]
     for step in steps:
         code = _run(step)
         if code != 0:

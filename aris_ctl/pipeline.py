@@ -115,13 +115,19 @@ def check(config_path, controller_path):
     return run_check(config, model, controller)
 
 
-def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None):
-    """``report``: the PDF, one PNG per figure and summary.json."""
+def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
+           compare=()):
+    """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
+    from .io import load_npz
     from .report.pdf import write_report
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
+    others = []
+    for path in compare:
+        k = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
+        others.append(((k.get("meta") or {}).get("method", Path(path).stem), k))
     return write_report(config, model, controller, controller.get("meta"), out_pdf,
-                        png_dir=png_dir, summary_json=summary_json)
+                        png_dir=png_dir, summary_json=summary_json, compare=others)
 
 
 def _override_si(text, dimension: str, option: str):

@@ -11,7 +11,8 @@ from aris_ctl.report.pdf import write_report
 
 SECTIONS = ["title", "model summary", "design summary", "transmissibility translational",
             "transmissibility rotational", "compliance", "loop shapes", "one-third-octave bands",
-            "budgets", "margins", "robustness margins", "loop gain and disk margin", "pole map",
+            "budgets", "margins", "robustness margins", "loop gain and disk margin",
+            "characteristic loci", "pole map",
             "time responses", "pass/fail"]  # + "closed-loop budgets" with time_domain scenarios
 
 

@@ -241,3 +241,15 @@ def loop_curves(model, controller, f_hz) -> LoopCurves:
     return LoopCurves(f_hz, 1.0 / np.maximum(dist, 1e-300), sv[:, 0], smin,
                       np.linalg.svd(hk, compute_uv=False)[:, 0],
                       float(f_hz[above[-1]]) if above.size else float("nan"))
+
+
+def characteristic_loci(model, controller, f_hz) -> np.ndarray:
+    """Eigenvalues of the return ratio L_i(jw) = -K P(jw), shape (len(f_hz), n_coils).
+
+    Generalized Nyquist: the loop is stable iff these loci (with the open-loop unstable-pole
+    count) encircle -1 correctly; their distance to -1 is what the disk margin bounds.
+    """
+    loop = loop_system(model, controller, "input")
+    s = 2j * np.pi * np.asarray(f_hz, float)
+    h = np.moveaxis(np.atleast_3d(loop(s)).reshape(loop.noutputs, loop.ninputs, -1), -1, 0)
+    return np.linalg.eigvals(-h)

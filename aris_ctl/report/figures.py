@@ -300,3 +300,80 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
     axes[0, 1].legend(fontsize=6, loc="upper right", ncol=2)
     fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.08, hspace=0.45, wspace=0.25)
     return fig
+
+
+def loci_figure(loci, alpha_required: float) -> Figure:
+    """Characteristic loci of L = -K P with -1, the unit circle and the required disk.
+
+    Drawn on a log-polar map (radius log10|lambda| + 3, clipped at 1e-3) so that loop gains of
+    1e4 and the neighbourhood of -1 are readable on one page.
+    """
+    fig = Figure(figsize=PAGE)
+    fig.suptitle("Characteristic loci of L = -K P (generalized Nyquist), log-polar radius",
+                 fontsize=13, weight="bold")
+    ax = fig.add_subplot(1, 1, 1, aspect="equal")
+
+    def warp(z):
+        r = np.log10(np.maximum(np.abs(z), 1e-3)) + 3.0
+        return r * np.cos(np.angle(z)), r * np.sin(np.angle(z))
+
+    # eigenvalues are not tracked across frequency (their order is arbitrary), so the loci
+    # are drawn as points, not joined
+    x, y = warp(loci.ravel())
+    ax.plot(x, y, ".", ms=1.6, color="#1f77b4", label="loci (w > 0)")
+    xc, yc = warp(np.conj(loci.ravel()))
+    ax.plot(xc, yc, ".", ms=1.0, color="#1f77b4", alpha=0.3, label="mirror (w < 0)")
+    th = np.linspace(0, 2 * np.pi, 400)
+    ux, uy = warp(np.exp(1j * th))
+    ax.plot(ux, uy, color="0.4", lw=1.0, ls=":", label="|lambda| = 1")
+    # the skew-0 disk of size alpha excludes the real interval [-(2+a)/(2-a), -(2-a)/(2+a)]
+    a = alpha_required
+    lo, hi = -(2 + a) / (2 - a), -(2 - a) / (2 + a)
+    c, r = (lo + hi) / 2, (hi - lo) / 2
+    dx, dy = warp(c + r * np.exp(1j * th))
+    ax.fill(dx, dy, **REQ_FILL)
+    ax.plot(dx, dy, **{**REQ, "lw": 1.6}, label=f"excluded disk (alpha {a:.3g})")
+    mx, my = warp(np.array([-1.0 + 0j]))
+    ax.plot(mx, my, "r+", ms=14, mew=2, label="-1")
+    ax.set_xlabel("(log10|lambda| + 3) cos(arg lambda)")
+    ax.set_ylabel("(log10|lambda| + 3) sin(arg lambda)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.02, 1.0))
+    fig.subplots_adjust(left=0.08, right=0.78, top=0.9, bottom=0.08)
+    return fig
+
+
+def compare_figure(designs, limit_db=None) -> Figure:
+    """Overlay of several designs: translational transmissibility per axis and disk size.
+
+    ``designs``: list of (label, f_hz, {axis: closed-loop transfer}, LoopCurves).
+    """
+    fig = Figure(figsize=PAGE)
+    fig.suptitle("Designs compared: transmissibility a.E / a_in and simultaneous input disk",
+                 fontsize=13, weight="bold")
+    axes = fig.subplots(2, 3, squeeze=False)
+    colors = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd"]
+    for (label, f_hz, resp, curves), color in zip(designs, colors, strict=False):
+        for ax, axis in zip(axes[0], "xyz", strict=True):
+            if axis in resp:
+                ax.semilogx(f_hz, _db(resp[axis]), color=color, lw=1.5, label=label)
+        axes[1, 0].semilogx(curves.f_hz, curves.disk_alpha, color=color, lw=1.5, label=label)
+        axes[1, 1].semilogx(curves.f_hz, _db(curves.loop_sigma_max), color=color, lw=1.5,
+                            label=label)
+    for ax, axis in zip(axes[0], "xyz", strict=True):
+        if limit_db is not None:
+            ax.semilogx(designs[0][1], limit_db, **REQ, label="isolation requirement")
+        ax.set_title(f"axis {axis}", fontsize=9)
+        ax.set_ylabel("|a.E / a_in| [dB]", fontsize=8)
+    axes[1, 0].set_ylim(0, 2)
+    axes[1, 0].set_ylabel("disk size alpha [-]", fontsize=8)
+    axes[1, 1].set_ylabel("sigma_max(K P) [dB]", fontsize=8)
+    axes[1, 1].axhline(0, color="0.3", lw=0.8)
+    axes[1, 2].set_visible(False)
+    for ax in list(axes[0]) + [axes[1, 0], axes[1, 1]]:
+        ax.grid(True, which="both", alpha=0.3)
+        ax.tick_params(labelsize=7)
+        ax.set_xlabel("frequency [Hz]", fontsize=8)
+    axes[0, 0].legend(fontsize=7)
+    fig.subplots_adjust(left=0.07, right=0.98, top=0.9, bottom=0.08, hspace=0.35, wspace=0.3)
+    return fig

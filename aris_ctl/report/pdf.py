@@ -245,6 +245,7 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
               ("budgets", budgets_page(a, result)), ("margins", margins_page(a)),
               ("robustness margins", robust_margins_page(a, result)),
               ("loop gain and disk margin", _loop_figure(a)),
+              ("characteristic loci", _loci_figure(a)),
               ("pole map", F.pole_map_figure(a.margins.poles, pole_table(a.opened),
                                              pole_table(a.controller)))]
     responses = _time_responses(config, a)
@@ -261,12 +262,40 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
     return pages
 
 
+def _required_alpha(a: Analysis) -> float:
+    req = a.requirements.margins
+    gm = 10 ** ((req.disk_gain_db or 0.0) / 20)
+    return max(2 * (gm - 1) / (gm + 1), 2 * np.tan(np.radians(req.disk_phase_deg or 0.0) / 2))
+
+
+def _loci_figure(a: Analysis):
+    from ..analysis.robust_margins import characteristic_loci
+
+    loci = characteristic_loci(a.model, a.controller, np.logspace(-5, 4, 1500))
+    return F.loci_figure(loci, _required_alpha(a))
+
+
+def compare_page(a: Analysis, others: list[tuple[str, object]], label: str):
+    """Overlay of this design and ``others`` ((label, controller) pairs) on one page."""
+    from ..analysis.closed_loop import close_loop
+    from ..analysis.freqresp import response
+    from ..analysis.robust_margins import loop_curves
+
+    f = a.freq.f_hz
+    designs = []
+    for name, k in [(label, a.controller)] + list(others):
+        cl = close_loop(a.model, k)
+        resp = {ax: response(cl, [f"a:{a.freq.point}:{ax}"], [f"w:a_in:{ax}"], f)[:, 0, 0]
+                for ax in "xyz" if f"a:{a.freq.point}:{ax}" in cl.output_labels}
+        designs.append((name, f, resp, loop_curves(a.model, k, np.logspace(-4, 3.3, 500))))
+    iso = a.requirements.isolation
+    return F.compare_figure(designs, iso.limit_db(f) if iso.enabled else None)
+
+
 def _loop_figure(a: Analysis):
     from ..analysis.robust_margins import loop_curves
 
-    req = a.requirements.margins
-    gm = 10 ** ((req.disk_gain_db or 0.0) / 20)
-    alpha = max(2 * (gm - 1) / (gm + 1), 2 * np.tan(np.radians(req.disk_phase_deg or 0.0) / 2))
+    alpha = _required_alpha(a)
     top = max(1e3, 2 * a.robust.controller.sample_rate_hz) if a.robust is not None else 1e3
     curves = loop_curves(a.model, a.controller, np.logspace(-4, np.log10(top), 700))
     nyq = a.robust.controller.sample_rate_hz / 2 if a.robust is not None else None
@@ -291,7 +320,8 @@ def _slug(name: str) -> str:
 
 
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
-                 png_dir=None, summary_json=None, png_dpi: int = 110) -> ReportResult:
+                 png_dir=None, summary_json=None, png_dpi: int = 110,
+                 compare=()) -> ReportResult:
     """Analyse, judge and draw one design; write the PDF, PNGs and ``summary.json``.
 
     Parameters
@@ -307,6 +337,8 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
         One ``NN_<section>.png`` per page; default ``<out_pdf without suffix>_png/``.
     summary_json : path, optional
         Default ``<png_dir>/summary.json``.
+    compare : sequence of (label, controller)
+        Other designs of the same model, overlaid on a "designs compared" page.
 
     Returns
     -------
@@ -319,6 +351,9 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     a = analyze(config, model, controller)
     result = evaluate(a)
     pages = build_figures(config, a, result, controller_meta, date)
+    if compare:
+        label = (controller_meta or {}).get("method", "this design")
+        pages.insert(-1, ("designs compared", compare_page(a, list(compare), label)))
     with atomic_write(out_pdf, "wb") as handle, PdfPages(handle) as pdf:
         for _, fig in pages:
             pdf.savefig(fig)
