@@ -80,3 +80,23 @@ def test_controller_section_rejects_bad_values(data, key):
     with pytest.raises(ConfigError) as err:
         parse_controller(data)
     assert err.value.path.startswith(key)
+
+
+def test_time_domain_scenario_must_exist(tmp_path):
+    import subprocess
+    import sys
+
+    import yaml
+
+    from .conftest import ROOT
+
+    d = yaml.safe_load((ROOT / "configs" / "mim.yaml").read_text())
+    d["requirements"]["time_domain"]["scenarios"] = ["crew_pushoff", "no_such_run"]
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(d))
+    run = subprocess.run([sys.executable, "-m", "aris_ctl", "build-model", str(path)],
+                         capture_output=True, text=True)
+    assert run.returncode == 2
+    line = run.stderr.strip().splitlines()
+    assert len(line) == 1 and "requirements.time_domain.scenarios[1]" in line[0]
+    assert "no_such_run" in line[0]

@@ -122,10 +122,15 @@ def validate_sections(config) -> None:
                           "'environment')")
     if config.design is not None:
         parse_design(config.design)
-    parse_requirements(config)
+    reqs = parse_requirements(config)
     parse_controller(config)
     parse_environment(config)
-    scenarios_of(config)
+    known = scenarios_of(config)
+    for i, name in enumerate(reqs.time_domain.scenarios):
+        if name not in known:
+            raise ConfigError(f"requirements.time_domain.scenarios[{i}]", "not a scenario of "
+                              f"simulation: (expected one of {sorted(known) or 'none defined'})",
+                              name)
 
 
 def load_config(path: str | Path):
