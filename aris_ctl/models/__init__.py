@@ -28,6 +28,7 @@ class ModelInfo:
     bias_mode: str
     filter_corner: float
     actuation: dict | None = None  # singular values, rank, condition (models.actuation)
+    state_point_umbilical: str | None = None  # the umbilical whose F_u is x_a's point (mim)
 
 
 def second_order(config) -> SecondOrderModel:
@@ -90,6 +91,9 @@ def build_model_with_info(config, states: str | None = None):
     if not config.umbilicals:
         umbilical_point = np.zeros(3)  # no F_u: both state sets refer to the mass center
     else:
+        # The MIM seed has one umbilical and its x_a is the relative position of that
+        # umbilical's flotor point F_u (eqs. 96-101); with several, F_u is umbilicals[0],
+        # recorded in the model meta (state_point_umbilical) rather than chosen silently.
         umbilical_point = np.asarray(config.umbilicals[0].flotor_point) - np.asarray(
             config.flotor.mass_center)
     corner = config.sensors.filter_corner
@@ -97,7 +101,8 @@ def build_model_with_info(config, states: str | None = None):
     if states == "mim2":
         sys = transform_states(sys, mim_to_mim2(umbilical_point), config.name)
     info = ModelInfo(config.system, states, equilibrium.tolist(), config.model.bias, corner,
-                     act.to_dict())
+                     act.to_dict(), config.umbilicals[0].name
+                     if states == "mim" and config.umbilicals else None)
     return sys, info
 
 

@@ -11,7 +11,7 @@ joint angles q^i (section 3 of [1]):
 * upper stinger A2^i (arm relative to pushrod): q2 about p1, then q3 about the moved 3 axis,
   angular velocity u2 p1 + u3 t3 (eqs. 5-6, 10);
 * cross-flexure F_i (arm relative to flotor): q1 about f3, ^F w^A = u1 f3 (eq. 4), so that
-  ^S w^F = ^S w^A - u1 f3 (eqs. 12, 28).
+  the flotor's angular velocity is ^S w^F = ^S w^A - u1 f3 (eq. 28; eq. 12 is the arm's).
 
 Section 3's text words the stinger rotations as "-q2 about p1" and "-q4 about s3"; the angular
 velocities of eqs. 5, 7, 10-12 and 28 and the linearized eqs. 43, 50 and 55-57 all carry +u2,

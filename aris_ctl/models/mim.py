@@ -19,9 +19,10 @@ text and the physics give, with the seed's equation numbers):
   of the flotor point E (eq. 49).
 * Constant-coefficient form (eqs. 97-101): the rotation matrix S/F Q = I for small angles.
 
-The MIM seed allows full 3x3 translational and rotational umbilical blocks
-(eqs. 80-81, 87-88); the umbilical here is the general one of :mod:`.umbilicals` (a full 6x6
-K and C in its own frame), which reduces to the seed's when K and C are block-diagonal.
+The MIM seed's umbilical matrices are diagonal in stator axes (eqs. 15, 19-20, 80-81, 87-88:
+one stiffness and one damping per axis, translational and rotational). The umbilical here is
+the general one of :mod:`.umbilicals` (a full 6x6 K and C in its own frame, coupled blocks
+allowed), a superset that reduces to the seed's when K and C are diagonal in stator axes.
 
 The model is assembled in the coordinates rho = [dp, theta] (:mod:`.rigid`) and
 transformed to the x_a..x_e states (:mod:`.statespace`). The Kane derivation of the seed

@@ -48,6 +48,7 @@ def model_meta(config, info) -> dict:
         "equilibrium_rho": info.equilibrium,
         "filter_corner_rad_s": info.filter_corner,
         "actuation": info.actuation,
+        "state_point_umbilical": info.state_point_umbilical,
         "aris_ctl_version": __version__,
     }
 
