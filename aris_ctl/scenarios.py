@@ -85,6 +85,9 @@ class Scenario(BaseModel):
     # "steady": the sinusoidal steady state only (quasi-steady base motion, the particular
     # solution of the exact response; an impulse has none, so "steady" is refused for it).
     start: Literal["rest", "steady"] = "rest"
+    # the mode w_n of frequency_ratio refers to (1-based, ascending); default: the mode with the
+    # largest participation on the excited axis (axis_natural_frequency)
+    mode: int | None = None
     description: str = ""
 
     @field_validator("axis", mode="before")
@@ -295,13 +298,31 @@ class TimeResponse:
         return header, data
 
 
-def axis_natural_frequency(mass: np.ndarray, stiffness: np.ndarray, axis, rotational: bool):
-    """w_n of the excited coordinate: Rayleigh quotient sqrt(e^T K e / e^T M e), e = [n, 0] or
-    [0, n]. Exact for the decoupled single-DOF cases of section 7."""
+def axis_natural_frequency(mass: np.ndarray, stiffness: np.ndarray, axis, rotational: bool,
+                           mode: int | None = None) -> float:
+    """w_n [rad/s] for ``frequency_ratio``: an undamped mode of M rho'' + K rho = 0 (eq. R1).
+
+    By default the mode with the largest effective-mass fraction on the excited coordinate
+    e = [n, 0] (or [0, n]): (phi' M e)^2 / ((phi' M phi)(e' M e)); ``mode`` (1-based, modes in
+    ascending frequency) picks one explicitly. For the decoupled single-DOF cases of section 7
+    this is sqrt(k/m). (The Rayleigh quotient sqrt(e' K e / e' M e) used before is not a mode of
+    a coupled flotor: 1.4617 rad/s on ARIS y between modes at 1.265 and 1.705.)
+    """
     e = np.zeros(6)
     start = 3 if rotational else 0
     e[start:start + 3] = axis
-    return float(np.sqrt(e @ stiffness @ e / (e @ mass @ e)))
+    m, k = np.asarray(mass, float), np.asarray(stiffness, float)
+    lam, phi = np.linalg.eig(np.linalg.solve(m, k))
+    order = np.argsort(lam.real)
+    lam, phi = lam.real[order], np.real(phi[:, order])
+    if mode is not None:
+        if not 1 <= mode <= 6:
+            raise ConfigError("simulation.mode", "expected a mode number 1..6", mode)
+        j = mode - 1
+    else:
+        share = [(p @ m @ e) ** 2 / max(p @ m @ p, 1e-300) for p in phi.T]
+        j = int(np.argmax(share))
+    return float(np.sqrt(max(lam[j], 0.0)))
 
 
 def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, list[str]]:
@@ -375,7 +396,7 @@ def run_linear_scenario(model, scenario: Scenario, natural_frequency: float | No
     plant = model if isinstance(model, ScenarioPlant) else plant_for(model)
     if natural_frequency is None:
         natural_frequency = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
-                                                   scenario.is_rotational)
+                                                   scenario.is_rotational, scenario.mode)
     scenario = scenario.absolute(natural_frequency)
     sys = plant.system
     bvec, input_names = input_vector(plant, scenario)

@@ -79,3 +79,23 @@ def test_undamped_resonance_is_refused():
     with pytest.raises(ConfigError, match="undamped pole"):
         exponential_response(a, np.array([0.0, 1.0]), np.eye(2), np.zeros(2),
                              np.linspace(0, 1, 3), -1j, 1j)
+
+
+def test_frequency_ratio_refers_to_a_mode_not_the_rayleigh_quotient(aris_config):
+    from aris_ctl.models import second_order
+    from aris_ctl.scenarios import axis_natural_frequency
+
+    so = second_order(aris_config)
+    modes = np.sqrt(np.sort(np.linalg.eigvals(np.linalg.solve(so.mass, so.stiffness)).real))
+    e = np.array([0.0, 1.0, 0.0, 0, 0, 0])
+    rayleigh = np.sqrt(e @ so.stiffness @ e / (e @ so.mass @ e))
+    assert np.min(np.abs(modes - rayleigh)) > 0.1  # the old choice was between two modes
+    w = axis_natural_frequency(so.mass, so.stiffness, [0, 1, 0], False)
+    assert np.min(np.abs(modes - w)) <= 1e-9 * w  # the default is one of the modes
+    for k in range(1, 7):  # mode: N picks the N-th in ascending order
+        assert axis_natural_frequency(so.mass, so.stiffness, [0, 1, 0], False, k) == \
+            pytest.approx(modes[k - 1], rel=1e-9)
+    run = run_linear_scenario(aris_config, parse_scenario(
+        {"kind": "sine_force", "amplitude": 1.0, "frequency_ratio": 1.0, "mode": 3, "axis": "y",
+         "duration": 5.0, "samples": 51}))
+    assert run.scenario.frequency == pytest.approx(modes[2], rel=1e-9)

@@ -47,7 +47,7 @@ def closed_loop_run(closed, plant: ScenarioPlant, scenario, current_limit=None
                     ) -> ClosedLoopRun:
     """Drive the closed loop ``closed`` (from close_loop) with ``scenario``."""
     wn = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
-                                scenario.is_rotational)
+                                scenario.is_rotational, scenario.mode)
     scenario = scenario.absolute(wn)
     b, _ = input_vector(ScenarioPlant(closed, plant.flotor_mass, plant.flotor_inertia,
                                       plant.mass, plant.stiffness), scenario)
@@ -99,7 +99,7 @@ def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: floa
 
     m, k = as_statespace(model, "model"), as_statespace(controller, "controller")
     wn = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
-                                scenario.is_rotational)
+                                scenario.is_rotational, scenario.mode)
     scenario = scenario.absolute(wn)
     sub = ScenarioPlant(m, plant.flotor_mass, plant.flotor_inertia, plant.mass, plant.stiffness)
     bw, _ = input_vector(sub, scenario)

@@ -775,7 +775,8 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     plant = sc.plant_for(bare_assemblies(config))
     if natural_frequency is None:
         natural_frequency = sc.axis_natural_frequency(plant.mass, plant.stiffness,
-                                                      scenario.axis, scenario.is_rotational)
+                                                      scenario.axis, scenario.is_rotational,
+                                                      scenario.mode)
     scenario = scenario.absolute(natural_frequency)
     bvec, names = sc.input_vector(plant, scenario)
     coef, s = scenario.exponent()
