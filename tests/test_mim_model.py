@@ -104,3 +104,25 @@ def test_bias_shift_and_bias_input_agree():
                          sys_in.input_labels.index("w:bias")]
     assert dc == pytest.approx(info.equilibrium[0], rel=1e-12)
     assert info.equilibrium[0] == pytest.approx(3.0 / 30.0, rel=1e-12)
+
+
+def test_mim_bias_acts_at_the_mass_center_independent_equilibrium():
+    # MIM seed eqs. 172, 174, 185-186: F_b, M_b at F*; the umbilical spring acts at F_U = r.
+    # Independent: potential of the spring at r, rho = [d, theta], x_U = d + theta x r.
+    from aris_ctl.models import build_model_with_info
+
+    r = np.array([0.15, -0.05, 0.02])
+    k = np.array([8.0, 9.0, 12.0, 0.5, 0.6, 0.4])
+    fb, mb = np.array([0.01, -0.02, 0.03]), np.array([0.001, 0.0, -0.002])
+    raw = single_umbilical_config(mass=20.0, inertia=(0.6, 0.55, 0.8))
+    raw["umbilicals"][0].update(flotor_point=r.tolist(), stiffness=k.tolist(),
+                                bias_force=fb.tolist(), bias_moment=mb.tolist())
+    _, info = build_model_with_info(parse_config(raw))
+    skew = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+    t = np.block([[np.eye(3), -skew], [np.zeros((3, 3)), np.eye(3)]])
+    stiffness = t.T @ np.diag(k) @ t
+    expected = np.linalg.solve(stiffness, np.concatenate([fb, mb]))
+    assert np.allclose(info.equilibrium, expected, rtol=1e-12, atol=1e-15)
+    # the ARIS convention (F_b at F_U: an extra moment r x F_b) differs measurably here
+    aris_like = np.linalg.solve(stiffness, t.T @ np.concatenate([fb, mb]))
+    assert np.abs(aris_like - expected).max() > 1e-3 * np.abs(expected).max()

@@ -37,21 +37,35 @@ References
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..config.schema import MimConfig, frame_matrix
+from .kinematics import frame_twist_map
 from .rigid import SecondOrderModel, assemble
 from .umbilicals import umbilical_terms
 
 
 def umbilicals_of(config) -> list:
-    """Umbilical terms of a config (ARIS seed eqs. 30-59), points relative to F*_h."""
+    """Umbilical terms of a config (ARIS seed eqs. 30-59), points relative to F*_h.
+
+    The bias wrench follows each seed's convention. ARIS (eqs. 32-33, 47): F_b acts at the
+    umbilical's flotor point F_U, so it also carries the moment r_U x F_b. MIM (eqs. 172,
+    174, 185-186): F_b and M_b act at the mass centre, so there is no lever arm and the
+    generalized bias is [R^T F_b; R^T M_b]. Stiffness and damping act at F_U in both cases.
+    """
     cm = np.asarray(config.flotor.mass_center)
-    return [
-        umbilical_terms(u.name, frame_matrix(u.frame), np.asarray(u.flotor_point) - cm,
-                        u.stiffness, u.damping, u.bias_force, u.bias_moment)
-        for u in config.umbilicals
-    ]
+    terms = []
+    for u in config.umbilicals:
+        rotation = frame_matrix(u.frame)
+        t = umbilical_terms(u.name, rotation, np.asarray(u.flotor_point) - cm, u.stiffness,
+                            u.damping, u.bias_force, u.bias_moment)
+        if config.system == "mim":
+            at_cm = frame_twist_map(rotation, np.zeros(3))
+            t = replace(t, bias=at_cm.T @ np.concatenate([u.bias_force, u.bias_moment]))
+        terms.append(t)
+    return terms
 
 
 def mim_second_order(config: MimConfig) -> SecondOrderModel:

@@ -374,6 +374,8 @@ class ConfigData:
     input_names: list  # u.<coil>..., w.a_in.*, w.alpha_in.*, w.a_d.*, w.alpha_d.*
     accel_point: np.ndarray  # E relative to F*_h
     bias_mode: str
+    # MIM seed (eqs. 172, 174, 185-186): the biases act at the mass centre, not at F_U
+    bias_at_mass_center: bool = False
 
 
 def actuator_points(config) -> list[tuple[str, np.ndarray, np.ndarray]]:
@@ -421,7 +423,7 @@ def config_data(config, full: bool = False) -> ConfigData:
     acc = config.sensors.acceleration_point
     accel = np.asarray(acc, float) - cm if acc is not None else np.zeros(3)
     return ConfigData(np.asarray(params, float), ks, cs, bs, points, names, accel,
-                      config.model.bias)
+                      config.model.bias, config.system == "mim")
 
 
 def derivation_of(config, full: bool = False) -> Derivation:
@@ -460,7 +462,22 @@ def _qu_form(deriv: Derivation, data: ConfigData):
         stiff += b_w @ (data.stiffness[j] @ s_q + data.damping[j] @ sd_q)
         damp += b_w @ data.damping[j] @ sd_u
         bias += b_w @ data.bias[j]
+    if data.bias_at_mass_center:
+        bias = _bias_at_mass_center(data, forcing)
     return mass, damp, stiff, forcing, bias, p_map
+
+
+def _bias_at_mass_center(data: ConfigData, forcing: np.ndarray) -> np.ndarray:
+    """The biases as a force at F* and a moment: through the partial velocities of the direct
+    disturbance inputs (a_d = F/m at F*, alpha_d = J^-1 M), i.e. Kane's own map at F*."""
+    names = list(data.input_names)
+    i_f = [names.index(f"w.a_d.{a}") for a in "xyz"]
+    i_m = [names.index(f"w.alpha_d.{a}") for a in "xyz"]
+    m, (j11, j22, j33, j12, j23, j31) = data.params[0], data.params[1:7]
+    inertia = np.array([[j11, j12, j31], [j12, j22, j23], [j31, j23, j33]])
+    total = sum(data.bias, np.zeros(6))
+    return forcing[:, i_f] @ (total[:3] / m) + forcing[:, i_m] @ np.linalg.solve(inertia,
+                                                                                 total[3:])
 
 
 def _to_rho(deriv: Derivation, mass, damp, stiff, forcing, bias, p_map):
@@ -591,14 +608,27 @@ class NonlinearModel:
         for j in range(self.derivation.n_umbilicals):
             s = np.asarray(self.derivation.twist(q, u, d.umbilical_points[j]), float).ravel()
             sj, sdj = s[:6], s[6:]
-            out.append(-(d.stiffness[j] @ sj + d.damping[j] @ sdj) + d.bias[j])
+            bias = 0.0 if d.bias_at_mass_center else d.bias[j]
+            out.append(-(d.stiffness[j] @ sj + d.damping[j] @ sdj) + bias)
         return np.concatenate(out) if out else np.zeros(0)
+
+    def bias_inputs(self) -> np.ndarray:
+        """MIM convention: the biases as direct-disturbance inputs at F* (a_d = F/m,
+        alpha_d = J^-1 M, stator components); zeros for ARIS (they act at F_U, in wrenches)."""
+        d, w = self.data, np.zeros(self.n_inputs)
+        if not d.bias_at_mass_center or not d.bias:
+            return w
+        total = sum(d.bias, np.zeros(6))
+        w[[self.input_names.index(f"w.a_d.{a}") for a in "xyz"]] = total[:3] / d.params[0]
+        w[[self.input_names.index(f"w.alpha_d.{a}") for a in "xyz"]] = np.linalg.solve(
+            self.config.flotor.inertia_matrix(), total[3:])
+        return w
 
     def derivatives(self, x, w) -> tuple[np.ndarray, np.ndarray]:
         """(qdot, udot) at state x and input vector w."""
         q, u = x[:6], x[6:]
         d = self.derivation
-        r = np.concatenate([w, self.wrenches(q, u)])
+        r = np.concatenate([np.asarray(w, float) + self.bias_inputs(), self.wrenches(q, u)])
         mass = np.asarray(d.mass(q, u, self.data.params), float)
         forcing = np.asarray(d.forcing(q, u, r, self.data.params), float).ravel()
         return np.asarray(d.qdot(q, u), float).ravel(), np.linalg.solve(mass, forcing)
