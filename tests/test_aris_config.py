@@ -60,6 +60,7 @@ def test_aris_yaml_marks_sources_and_carries_a_design(aris_dict):
      "actuators[5].flexure_stiffness"),
     (lambda d: d["actuators"][5].update(force_constant="2 N/m"), "actuators[5].force_constant"),
     (lambda d: d["actuators"][7].update(coil_reaction="stator"), "actuators[7].coil_reaction"),
+    (lambda d: d["actuators"][2].update(coil_reaction="none"), "actuators[2]"),
     (lambda d: d["actuators"][7].update(l5=1.0), "actuators[7].l5"),
     (lambda d: d["actuators"][2].pop("l4"), "actuators[2].l4"),
     (lambda d: d["umbilicals"][2].update(frame=[[1, 0, 0], [0, 2, 0], [0, 0, 1]]),

@@ -224,8 +224,10 @@ def test_coil_force_is_a_push_along_the_pushrod(aris_dict):
     cfg = parse_config(copy.deepcopy(aris_dict))
     model = second_order(cfg)
     data = copy.deepcopy(aris_dict)
-    for act in data["actuators"]:
-        act["coil_reaction"] = "none"
+    for act in data["actuators"]:  # 'none' is only allowed on bare assemblies
+        act["coil_reaction"], act["flexure_stiffness"] = "none", 0.0
+        for body in ("arm", "pushrod"):
+            act[body].update(mass=0.0, principal=None, inertia=None)
     flotor_term = second_order(parse_config(data))
     for k, act in enumerate(cfg.actuators):
         geom = assembly_geometry(act, cfg.flotor.mass_center)

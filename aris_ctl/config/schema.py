@@ -296,6 +296,23 @@ class ArisActuator(Strict):
             raise ValueError("flexure_stiffness must not be negative")
         return v
 
+    @model_validator(mode="after")
+    def _reaction_needs_bare_assembly(self):
+        # Without the coil's reaction on the arm, the bell crank is out of static equilibrium:
+        # the model is only meaningful when the assembly has no mass, inertia or stiffness
+        # (the like-for-like reference of aris_ctl.models.symbolic.bare_assemblies).
+        if self.coil_reaction == "none":
+            heavy = [f"{b}.mass" for b in ("arm", "pushrod") if getattr(self, b).mass > 0]
+            heavy += [f"{b}.inertia" for b in ("arm", "pushrod")
+                      if np.any(getattr(self, b).inertia_matrix() != 0)]
+            if self.flexure_stiffness > 0:
+                heavy.append("flexure_stiffness")
+            if heavy:
+                raise ValueError("coil_reaction: none is only for massless, stiffness-free "
+                                 "assemblies (it breaks the bell crank's equilibrium); "
+                                 f"this one has nonzero {', '.join(heavy)}; use 'arm'")
+        return self
+
 
 class Sensors(Strict):
     """Sensing: acceleration point E, filter corner omega_h (eq. 92), position sensing point."""
