@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from aris_ctl.cli import app
 from aris_ctl.config import parse_config
+from aris_ctl.errors import ConfigError
 from aris_ctl.models import build_model
 from aris_ctl.units import registry
 
@@ -163,3 +164,39 @@ def test_build_model_file_and_json(tmp_path):
     assert loaded.state_labels == original.state_labels
     r2 = _run(["inspect", str(out), "--json"])
     assert r2.exit_code == 0 and json.loads(r2.stdout)["modes"] == summary["modes"]
+
+
+def test_structural_damping_is_eta_k_over_w_ref():
+    raw = _to_si_config(_us_config())
+    u = raw["umbilicals"][0]
+    u.pop("damping")
+    u.update(loss_factor=0.1, loss_reference="0.5 Hz")
+    c = np.array(parse_config(raw).umbilicals[0].damping)
+    k = np.array(parse_config(raw).umbilicals[0].stiffness)
+    assert np.allclose(c, 0.1 * 0.5 * (k + k.T) / (2 * np.pi * 0.5), rtol=1e-12)
+    # per cycle at w_ref, viscous c w pi x^2 equals the hysteretic eta k pi x^2
+    w = 2 * np.pi * 0.5
+    assert c[0, 0] * w == pytest.approx(0.1 * k[0, 0], rel=1e-12)
+
+
+@pytest.mark.parametrize("extra", [{"loss_factor": 0.1},
+                                   {"loss_factor": -0.1, "loss_reference": "1 Hz"},
+                                   {"loss_factor": 0.1, "loss_reference": "1 Hz",
+                                    "damping": [1.0] * 6}])
+def test_structural_damping_bad_input(extra):
+    raw = _to_si_config(_us_config())
+    raw["umbilicals"][0].pop("damping")
+    raw["umbilicals"][0].update(extra)
+    with pytest.raises(ConfigError) as err:
+        parse_config(raw)
+    assert err.value.path.startswith("umbilicals[0]")
+
+
+def test_structural_damping_survives_a_dump_and_reload():
+    raw = _to_si_config(_us_config())
+    raw["umbilicals"][0].pop("damping")
+    raw["umbilicals"][0].update(loss_factor=0.05, loss_reference="1 Hz")
+    cfg = parse_config(raw)
+    again = parse_config(cfg.model_dump())
+    assert np.array_equal(np.array(again.umbilicals[0].damping),
+                          np.array(cfg.umbilicals[0].damping))

@@ -150,12 +150,36 @@ class Umbilical(Strict):
     damping: q.Damping6 = Field(default_factory=lambda: np.zeros((6, 6)).tolist())
     bias_force: q.ForceVector = Field(default_factory=lambda: [0.0, 0.0, 0.0])
     bias_moment: q.MomentVector = Field(default_factory=lambda: [0.0, 0.0, 0.0])
+    # Structural (hysteretic) damping, approximated: C = loss_factor * K / w_ref, the viscous
+    # damping that dissipates the hysteretic energy per cycle at the reference frequency only
+    # (below it the model is under-damped relative to hysteresis, above it over-damped).
+    loss_factor: q.Dimensionless | None = None
+    loss_reference: q.Frequency | None = None
 
     @field_validator("frame")
     @classmethod
     def _orthonormal(cls, v):
         _check_rotation(v)
         return v
+
+    @model_validator(mode="after")
+    def _structural_damping(self):
+        if self.loss_factor is None and self.loss_reference is None:
+            return self
+        if self.loss_factor is None or self.loss_reference is None:
+            raise ValueError("loss_factor and loss_reference go together (C = eta K / w_ref)")
+        if not (np.isfinite(self.loss_factor) and self.loss_factor >= 0):
+            raise ValueError("loss_factor must be a finite, non-negative number")
+        if not (np.isfinite(self.loss_reference) and self.loss_reference > 0):
+            raise ValueError("loss_reference must be a positive frequency")
+        k = np.asarray(self.stiffness, float)
+        c = self.loss_factor * 0.5 * (k + k.T) / self.loss_reference
+        given = np.asarray(self.damping, float)
+        # (a re-validated dump carries the derived C: accept exactly that one)
+        if np.any(given != 0) and not np.allclose(given, c, rtol=1e-12, atol=0):
+            raise ValueError("give damping or loss_factor/loss_reference, not both")
+        object.__setattr__(self, "damping", c.tolist())  # frozen model: set once, here
+        return self
 
     @field_validator("stiffness")
     @classmethod
