@@ -35,9 +35,8 @@ import control as ct
 import numpy as np
 
 from .closed_loop import input_loop
+from .fastfreq import freqresp as fast_freqresp
 from .systems import as_statespace
-
-GRID = np.logspace(-5, 4, 2701)  # Hz: 300 points per decade from 1e-5 Hz to 10 kHz
 
 
 @dataclass
@@ -86,13 +85,24 @@ def disk_margin(model, controller, where: str = "input") -> DiskMargin:
     return DiskMargin(where, float(alpha), gm, pm, float(f_rad) / (2 * np.pi))
 
 
-def _loop_eigs(loop: ct.StateSpace, f_hz: float) -> np.ndarray:
-    h = np.atleast_2d(loop(2j * np.pi * f_hz)).reshape(loop.noutputs, loop.ninputs)
-    return np.linalg.eigvals(-h)  # eigenvalues of the return ratio L = -(loop)
+def _frf(loop: ct.StateSpace, f_hz) -> np.ndarray:
+    """Frequency response (nf, n_out, n_in) of ``loop`` at ``f_hz`` (scalar or array)."""
+    s = 2j * np.pi * np.atleast_1d(np.asarray(f_hz, float))
+    a, b, c, d = (np.asarray(m, float) for m in (loop.A, loop.B, loop.C, loop.D))
+    if s.size > 8:  # one eigendecomposition of A for the whole grid
+        return fast_freqresp(a, b, c, d, s)
+    # a bisection step: a linear solve per point is cheaper than the eigendecomposition
+    eye = np.eye(a.shape[0])
+    return np.array([c @ np.linalg.solve(x * eye - a, b) + d for x in s])
 
 
-def _outside(loop, f_hz) -> int:
-    return int(np.sum(np.abs(_loop_eigs(loop, f_hz)) > 1.0))
+def _loop_eigs(loop: ct.StateSpace, f_hz) -> np.ndarray:
+    """Eigenvalues of the return ratio L = -(loop), shape (nf, n)."""
+    return np.linalg.eigvals(-_frf(loop, f_hz))
+
+
+def _outside(loop, f_hz) -> np.ndarray:
+    return np.sum(np.abs(_loop_eigs(loop, f_hz)) > 1.0, axis=-1)
 
 
 def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
@@ -105,11 +115,7 @@ def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
     poles = np.abs(np.linalg.eigvals(np.asarray(loop.A, float))) if loop.nstates else [0.0]
     top = max(1e4, 100 * float(np.max(poles)) / (2 * np.pi))
 
-    def gain(f):
-        h = np.atleast_2d(loop(2j * np.pi * f)).reshape(loop.noutputs, loop.ninputs)
-        return np.linalg.norm(h, 2)
-
-    while gain(top) >= 0.5 and top < 1e12:
+    while np.linalg.norm(_frf(loop, top)[0], 2) >= 0.5 and top < 1e12:
         top *= 10.0
     return np.logspace(-5, np.log10(top), int(per_decade * (np.log10(top) + 5)) + 1)
 
@@ -124,15 +130,15 @@ def delay_margin(model, controller, f_hz=None) -> DelayMargin:
     if lam_inf.size and np.max(np.abs(lam_inf)) >= 1.0:
         return DelayMargin(0.0, float("inf"))
     f_hz = loop_grid(loop) if f_hz is None else f_hz
-    counts = [_outside(loop, f) for f in f_hz]
+    counts = _outside(loop, f_hz)
     best = DelayMargin(float("inf"), float("nan"))
     for j in np.flatnonzero(np.diff(counts)):
         lo, hi = float(f_hz[j]), float(f_hz[j + 1])
         for _ in range(40):
             mid = np.sqrt(lo * hi)
-            lo, hi = (mid, hi) if _outside(loop, mid) == counts[j] else (lo, mid)
+            lo, hi = (mid, hi) if _outside(loop, mid)[0] == counts[j] else (lo, mid)
         f = np.sqrt(lo * hi)
-        lam = _loop_eigs(loop, f)
+        lam = _loop_eigs(loop, f)[0]
         lam = lam[np.argmin(np.abs(np.abs(lam) - 1.0))]
         tau = np.mod(np.angle(lam) + np.pi, 2 * np.pi) / (2 * np.pi * f)
         if tau < best.seconds:
@@ -198,13 +204,11 @@ def output_loop_margins(model, controller, f_hz=None) -> list[tuple[str, float, 
     k = as_statespace(controller, "controller")
     loop = loop_system(model, k, "output")
     f_hz = loop_grid(loop, 100) if f_hz is None else f_hz
-    m = -np.moveaxis(loop(2j * np.pi * np.asarray(f_hz)), -1, 0)
-    m = m.reshape(len(f_hz), loop.noutputs, loop.ninputs)
+    m = -_frf(loop, f_hz)
     out = []
     for j, name in enumerate(k.input_labels):
         def func(f, j=j):
-            mj = -np.atleast_2d(loop(2j * np.pi * f)).reshape(loop.noutputs, loop.ninputs)
-            return complex(broken_loop_response(mj[None], j)[0])
+            return complex(broken_loop_response(-_frf(loop, f), j)[0])
         out.append((name, *classical_from_response(broken_loop_response(m, j), f_hz, func)))
     return out
 
@@ -226,10 +230,7 @@ def loop_curves(model, controller, f_hz) -> LoopCurves:
     k = as_statespace(controller, "controller")
     loop = loop_system(model, k, "input")
     f_hz = np.asarray(f_hz, float)
-    s = 2j * np.pi * f_hz
-    h = np.moveaxis(np.atleast_3d(loop(s)).reshape(loop.noutputs, loop.ninputs, -1), -1, 0)
-    kk = ct.ss(k.A, k.B, k.C, k.D)
-    hk = np.moveaxis(np.atleast_3d(kk(s)).reshape(k.noutputs, k.ninputs, -1), -1, 0)
+    h, hk = _frf(loop, f_hz), _frf(ct.ss(k.A, k.B, k.C, k.D), f_hz)
     eye = np.eye(loop.ninputs)
     sens = np.linalg.inv(eye[None] - h)
     dist = np.linalg.svd(sens - 0.5 * eye[None], compute_uv=False)[:, 0]
@@ -249,7 +250,4 @@ def characteristic_loci(model, controller, f_hz) -> np.ndarray:
     Generalized Nyquist: the loop is stable iff these loci (with the open-loop unstable-pole
     count) encircle -1 correctly; their distance to -1 is what the disk margin bounds.
     """
-    loop = loop_system(model, controller, "input")
-    s = 2j * np.pi * np.asarray(f_hz, float)
-    h = np.moveaxis(np.atleast_3d(loop(s)).reshape(loop.noutputs, loop.ninputs, -1), -1, 0)
-    return np.linalg.eigvals(-h)
+    return _loop_eigs(loop_system(model, controller, "input"), f_hz)
