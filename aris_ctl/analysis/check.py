@@ -100,15 +100,18 @@ class RobustData:
     sampled: SampledStability | None = None
 
 
-def robust_data(config, model, controller, stable: bool) -> RobustData:
-    """Disk margins (input, output), delay margin, output loops and the sampled-data loop."""
+def robust_data(config, model, controller, margins: MarginData) -> RobustData:
+    """Disk margins (input, output), delay margin, output loops and the sampled-data loop.
+
+    The input disk is the one :func:`~.margins.margin_data` already computed.
+    """
     from ..config.controller import parse_controller
 
     spec = parse_controller(config)
     data = RobustData(spec)
-    if not stable:
+    if not margins.max_real_pole < 0:
         return data
-    data.disks = [disk_margin(model, controller, w) for w in ("input", "output")]
+    data.disks = [margins.multiloop_disk, disk_margin(model, controller, "output")]
     data.delay = delay_margin(model, controller)
     data.output_loops = output_loop_margins(model, controller)
     data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
@@ -173,7 +176,7 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
         margins=margins,
         bands=predict_bands(closed, opened, env, bands, point=iss.point),
         budgets=budgets(closed, env, reqs.budgets.sigma, point=iss.point),
-        robust=robust_data(config, model, controller, stable) if reqs.margins.enabled else None,
+        robust=robust_data(config, model, controller, margins) if reqs.margins.enabled else None,
         runs=runs,
     )
 

@@ -5,8 +5,9 @@ classical gain and phase margins (python-control ``stability_margins``) and the 
 (skew 0) disk margin alpha_i = 1 / max_w |S_i(jw) - 1/2|, S_i = 1/(1 + L_i), with the
 disk-based gain margin (2 + alpha)/(2 - alpha) and phase margin 2 atan(alpha/2). The
 simultaneous (all-channel) value 1 / max_w sigma_max(S - I/2) is a lower bound on the
-multiloop disk margin (the exact value needs mu). Disk margins are evaluated on the given
-frequency grid.
+multiloop disk margin (the exact value needs mu); it is the exact H-infinity norm of S - I/2
+(:func:`~.robust_margins.disk_margin`). The loop-at-a-time disk margins are evaluated on the
+given frequency grid.
 
 References
 ----------
@@ -23,7 +24,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from .closed_loop import closed_loop_poles, input_loop, loop_at_a_time
+from .closed_loop import closed_loop_poles, loop_at_a_time
 from .freqresp import response
 from .systems import as_statespace
 
@@ -59,6 +60,7 @@ class MarginData:
     multiloop_disk_phase_margin_deg: float
     poles: list[Pole]
     max_real_pole: float
+    multiloop_disk: object = None  # the robust_margins.DiskMargin behind the three numbers
 
 
 def disk_from_alpha(alpha: float) -> tuple[float, float]:
@@ -121,15 +123,12 @@ def pole_table(sys: ct.StateSpace) -> list[Pole]:
 
 def margin_data(model, controller, closed_loop: ct.StateSpace, f_hz) -> MarginData:
     """Margins of every plant-input channel, the multiloop disk bound and the pole table."""
+    from .robust_margins import disk_margin
+
     k = as_statespace(controller, "controller")
     loops = [loop_margin(model, k, u, f_hz) for u in k.output_labels]
-    kp = input_loop(model, k)
-    g = response(kp, list(kp.output_labels), list(kp.input_labels), f_hz)
-    eye = np.eye(g.shape[1])
-    s = np.linalg.inv(eye[None] - g)
-    peak = np.linalg.svd(s - 0.5 * eye[None], compute_uv=False)[:, 0].max()
-    alpha = 1.0 / peak if peak > 0 else float("inf")
-    dgm, dpm = disk_from_alpha(alpha)
+    multi = disk_margin(model, k, "input")  # exact H-infinity peak, not a grid maximum
+    alpha, dgm, dpm = multi.alpha, multi.gain_margin_db, multi.phase_margin_deg
     poles = pole_table(closed_loop)
     max_real = max((p.real for p in poles), default=float("-inf"))
-    return MarginData(loops, float(alpha), dgm, dpm, poles, float(max_real))
+    return MarginData(loops, float(alpha), dgm, dpm, poles, float(max_real), multi)

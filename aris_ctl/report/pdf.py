@@ -156,14 +156,15 @@ def margins_page(a: Analysis):
              _fmt(lm.phase_margin_hz, ".3g"), _fmt(lm.disk_alpha, ".3f"),
              _fmt(lm.disk_gain_margin_db, ".2f"), _fmt(lm.disk_phase_margin_deg, ".1f")]
             for lm in m.loops]
-    rows.append(["all inputs at once (bound)", "-", "-", "-", "-",
+    rows.append(["all inputs at once (full block)", "-", "-", "-", "-",
                  _fmt(m.multiloop_disk_alpha, ".3f"), _fmt(m.multiloop_disk_gain_margin_db, ".2f"),
                  _fmt(m.multiloop_disk_phase_margin_deg, ".1f")])
     header = ["plant input", "GM [dB]", "GM at [Hz]", "PM [deg]", "PM at [Hz]", "disk alpha",
               "disk GM [dB]", "disk PM [deg]"]
     note = ("Loop-at-a-time at the plant input, other loops closed; GM < 0 dB is a lower gain "
             "margin. Disk margins balanced (skew 0), Seiler et al. 2020; the all-input row is "
-            f"1/max sigma(S - I/2), a lower bound. Max real pole {m.max_real_pole:.4g} 1/s.")
+            "1/||S - I/2||_inf (exact peak), a lower bound on the diagonal multiloop margin. "
+            f"Max real pole {m.max_real_pole:.4g} 1/s.")
     return F.table_page("Stability margins at the plant input", header, rows, None, note)
 
 
