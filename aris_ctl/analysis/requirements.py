@@ -192,17 +192,8 @@ class MarginRequirement(Strict):
             value = getattr(self, key)
             if value is not None and not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{key} must be a finite, non-negative number (or null)")
-        if self.loosened:
-            return self
-        weaker = [k for k, d in MARGIN_DEFAULTS.items()
-                  if getattr(self, k) is None or getattr(self, k) < d]
-        if not self.enabled:
-            weaker.append("enabled")
-        if not self.sampled_data:
-            weaker.append("sampled_data")
-        if set(self.at) != {"input", "output"}:
-            weaker.append("at")
-        if weaker:
+        weaker = self.loosened_keys()
+        if weaker and not self.loosened:
             raise ValueError(f"{', '.join(weaker)} loosen(s) the default margin requirements "
                              f"({MARGIN_DEFAULTS}); set loosened: true to do so explicitly")
         return self
