@@ -43,31 +43,41 @@ def _cols(names, prefix):
     return [i for i, n in enumerate(names) if n.startswith(prefix + ".")]
 
 
-def closed_loop_run(closed, plant: ScenarioPlant, scenario, current_limit=None
-                    ) -> ClosedLoopRun:
-    """Drive the closed loop ``closed`` (from close_loop) with ``scenario``."""
+def _resolve(system, plant: ScenarioPlant, scenario):
+    """(scenario with w_n resolved, input vector over ``system``'s inputs, c, s) of a run."""
     wn = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
                                 scenario.is_rotational, scenario.mode)
     scenario = scenario.absolute(wn)
-    b, _ = input_vector(ScenarioPlant(closed, plant.flotor_mass, plant.flotor_inertia,
+    b, _ = input_vector(ScenarioPlant(system, plant.flotor_mass, plant.flotor_inertia,
                                       plant.mass, plant.stiffness), scenario)
-    coef, s = scenario.exponent()
+    return (scenario, b, *scenario.exponent())
+
+
+def _result(scenario, t, names, y, cur, coils, limited) -> ClosedLoopRun:
+    """Peaks of a run; ``names`` (dotted) label the columns of ``y``; ``limited`` is the
+    fraction of samples with a coil at/over its limit (None: no limit)."""
+    disp, rot = y[:, _cols(names, "y.rel_pos")], y[:, _cols(names, "y.rel_rot")]
+    j = int(np.argmax(np.max(np.abs(cur), axis=0))) if cur.size else 0
+    return ClosedLoopRun(
+        scenario.name, scenario.kind, t, disp, rot, cur, coils,
+        float(np.max(np.abs(disp), initial=0.0)), float(np.max(np.abs(rot), initial=0.0)),
+        float(np.max(np.abs(cur), initial=0.0)), coils[j] if coils else "", limited)
+
+
+def closed_loop_run(closed, plant: ScenarioPlant, scenario, current_limit=None
+                    ) -> ClosedLoopRun:
+    """Drive the closed loop ``closed`` (from close_loop) with ``scenario``."""
+    scenario, b, coef, s = _resolve(closed, plant, scenario)
     t = scenario.time()
     a, bb, c, d = (np.asarray(m, float) for m in (closed.A, closed.B, closed.C, closed.D))
     y = exponential_response(a, bb @ b, c, d @ b, t, coef, s, steady=scenario.start == "steady")
     names = from_ct_list(closed.output_labels)
-    disp, rot = y[:, _cols(names, "y.rel_pos")], y[:, _cols(names, "y.rel_rot")]
     iu = _cols(names, "u")
     cur = y[:, iu]
-    coils = [names[i] for i in iu]
-    j = int(np.argmax(np.max(np.abs(cur), axis=0))) if cur.size else 0
-    sat = None
+    over = None
     if current_limit is not None and cur.size:
-        sat = float(np.mean(np.any(np.abs(cur) > current_limit, axis=1)))
-    return ClosedLoopRun(
-        scenario.name, scenario.kind, t, disp, rot, cur, coils,
-        float(np.max(np.abs(disp), initial=0.0)), float(np.max(np.abs(rot), initial=0.0)),
-        float(np.max(np.abs(cur), initial=0.0)), coils[j] if coils else "", sat)
+        over = float(np.mean(np.any(np.abs(cur) > current_limit, axis=1)))
+    return _result(scenario, t, names, y, cur, [names[i] for i in iu], over)
 
 
 def scenario_runs(config, model, controller, names=None, current_limit=None
@@ -98,12 +108,7 @@ def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: floa
     from .systems import as_statespace
 
     m, k = as_statespace(model, "model"), as_statespace(controller, "controller")
-    wn = axis_natural_frequency(plant.mass, plant.stiffness, scenario.axis,
-                                scenario.is_rotational, scenario.mode)
-    scenario = scenario.absolute(wn)
-    sub = ScenarioPlant(m, plant.flotor_mass, plant.flotor_inertia, plant.mass, plant.stiffness)
-    bw, _ = input_vector(sub, scenario)
-    coef, s = scenario.exponent()
+    scenario, bw, coef, s = _resolve(m, plant, scenario)
     ins, outs = list(m.input_labels), list(m.output_labels)
     iu, iy = [ins.index(n) for n in k.output_labels], [outs.index(n) for n in k.input_labels]
     a, b, c, d = (np.asarray(x, float) for x in (m.A, m.B, m.C, m.D))
@@ -139,11 +144,6 @@ def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: floa
     w_t = np.outer(np.real(coef * np.exp(s * t)), bw)
     u_t = np.array([currents(zi[:n], zi[n:], wi) for zi, wi in zip(z, w_t, strict=True)])
     y_all = z[:, :n] @ c.T + u_t @ d[:, iu].T + w_t @ d.T
-    names = from_ct_list(outs)
-    disp, rot = y_all[:, _cols(names, "y.rel_pos")], y_all[:, _cols(names, "y.rel_rot")]
-    coils = list(k.output_labels)
-    j = int(np.argmax(np.max(np.abs(u_t), axis=0)))
-    return ClosedLoopRun(scenario.name, scenario.kind, t, disp, rot, u_t, coils,
-                         float(np.max(np.abs(disp))), float(np.max(np.abs(rot))),
-                         float(np.max(np.abs(u_t))), coils[j],
-                         float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1))))
+    at_limit = float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
+    return _result(scenario, t, from_ct_list(outs), y_all, u_t,
+                   from_ct_list(k.output_labels), at_limit)
