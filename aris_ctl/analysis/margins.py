@@ -1,7 +1,7 @@
 """Loop-at-a-time classical and disk margins at the plant input; closed-loop poles.
 
 For channel i the return ratio L_i (negative-feedback sense, every other loop closed) gives the
-classical gain and phase margins (python-control ``stability_margins``) and the balanced
+classical gain and phase margins (grid-bracketed, bisection-refined crossings) and the balanced
 (skew 0) disk margin alpha_i = 1 / max_w |S_i(jw) - 1/2|, S_i = 1/(1 + L_i), with the
 disk-based gain margin (2 + alpha)/(2 - alpha) and phase margin 2 atan(alpha/2). The
 simultaneous (all-channel) value 1 / max_w sigma_max(S - I/2) is a lower bound on the
@@ -18,7 +18,6 @@ References
 
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import control as ct
@@ -73,30 +72,19 @@ def disk_from_alpha(alpha: float) -> tuple[float, float]:
 
 
 def _classical(loop: ct.StateSpace) -> tuple[float, float, float, float]:
-    """(gain margin dB, its frequency Hz, phase margin deg, its frequency Hz).
+    """(gain margin dB, its frequency Hz, phase margin deg, its frequency Hz) of a SISO loop.
 
-    Crossover frequencies come from ``ct.stability_margins(returnall=True)``; the values are
-    recomputed from L(jw): phase margin 180 - |angle L| at each |L| = 1 crossing (smallest
-    kept), gain margin -20 log10 |L| at each phase crossing (smallest in magnitude kept; a
-    negative value is a lower gain margin).
+    Crossings of |L| = 1 and of the negative real axis are bracketed on a grid that reaches past
+    the last gain crossover and refined by bisection
+    (:func:`~.robust_margins.classical_from_response`, also used at the plant output).
+    ``control.stability_margins`` is not used: on these 40-60-state loops it missed crossings
+    (a coil of the shipped ARIS design: inf reported, 24 dB at 102 Hz actual).
     """
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        try:
-            _, _, _, wpc, wgc, _ = ct.stability_margins(loop, returnall=True)
-        except Exception:  # noqa: BLE001 - a degenerate loop has no crossings
-            wpc, wgc = [], []
-    gm_db, f_gm = float("inf"), float("nan")
-    for w in np.atleast_1d(wpc):
-        value = -20 * np.log10(max(abs(complex(loop(1j * w))), 1e-300))
-        if abs(value) < abs(gm_db):
-            gm_db, f_gm = float(value), float(w) / (2 * np.pi)
-    pm, f_pm = float("inf"), float("nan")
-    for w in np.atleast_1d(wgc):
-        value = 180.0 - abs(np.degrees(np.angle(complex(loop(1j * w)))))
-        if value < pm:
-            pm, f_pm = float(value), float(w) / (2 * np.pi)
-    return gm_db, f_gm, pm, f_pm
+    from .robust_margins import _frf, classical_from_response, loop_grid
+
+    f = loop_grid(loop, 100)
+    return classical_from_response(_frf(loop, f)[:, 0, 0], f,
+                                   lambda x: complex(_frf(loop, x)[0, 0, 0]))
 
 
 def loop_margin(model, controller, channel: str, f_hz) -> LoopMargin:
