@@ -104,11 +104,25 @@ design:
     w2: {shape: constant, gain: 1.0e-3}
     w3: {shape: highpass, corner: "1 Hz", gain: 1.0}
   hinf: {tolerance: 1.0e-4}
+  # LQG (Hampton et al. 1996): the frequency-shaped cost of Gupta (1980). A number is an
+  # intensity, a weight spec a filter on that state group (the LQG problem is posed on the model
+  # plus the filter states). Constant weights cannot isolate and stay robust at once: the
+  # acceleration cost must live in the isolation band and the current cost must rise above the
+  # crossover. The state-space translation of the h2 weights: x_c = the accelerometer-filtered
+  # a_E (omega_h = 100 Hz, eq. 93), so its filter is the h2 acceleration band; x_a is the
+  # flotor displacement at the umbilical point (intensity 100 = the rattlespace gain 10
+  # squared); x_d = theta/2 (eq. 96), so 36 = (2 x 3)^2 is the rotation gain 3.
   lqg:
-    state_weights: {x_a: 10.0, x_b: 0.0, x_c: 1.0e+7, x_d: 1.0, x_e: 0.0}
-    current_weight: 1.0e+5
-    process_noise: {a_in: 1.0e-8, a_d: 1.0e-4, alpha_d: 1.0e-6}
-    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-10}
+    state_weights:
+      x_a: 100.0
+      x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
+      x_d: 36.0
+    current_weight: {shape: zpk, zeros: ["-1 Hz", "-60 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 1.5e+6}
+    process_noise:
+      a_in: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}
+      a_d: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}
+      alpha_d: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-3}
+    sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-10}  # (1 um, 1 urad, 1 ug)^2/Hz
 
 # Time-response scenarios for `aris-ctl simulate` (kinds and amplitudes after the ARIS seed's
 # section 7 tests, eqs. 60-61; scaled to the representative 20 kg MIM flotor).

@@ -23,10 +23,7 @@ from .robust_probe import probe
 
 DESIGNS = [("mim.yaml", "h2"), ("mim.yaml", "mixed"), ("mim.yaml", "lqg"),
            ("aris.yaml", "h2"), ("aris.yaml", "mixed"), ("aris.yaml", "lqg")]
-LQG_WHY = ("Hampton's LQG has constant weights: the acceleration cost cannot be confined to the "
-           "isolation band; small current weights isolate but cross over at 0.3-35 kHz (sampled "
-           "loop unstable), large ones are robust but too stiff to isolate")
-NOT_YET: dict[tuple[str, str], str] = {("mim.yaml", "lqg"): LQG_WHY, ("aris.yaml", "lqg"): LQG_WHY}
+NOT_YET: dict[tuple[str, str], str] = {}
 
 
 def _run(*args):

@@ -140,20 +140,52 @@ class HinfOptions(Strict):
     tolerance: float = 1e-4
 
 
-class Lqg(Strict):
-    """Hampton's LQG: cost sum q_i x_i'x_i + r u'u, noise intensities (white)."""
+# An LQG weight: a number is an intensity (q_i, r, W_j, V_k: the cost q x'x, the noise
+# covariance W), a weight spec is an amplitude filter (z = W(s) x, w = W(s) white): the
+# frequency-shaped cost and coloured noise of Gupta (1980), which Hampton et al. (1996) use for
+# the ARIS/MIM isolation problem. A constant weight of gain g equals the intensity g**2.
+LqgWeight = float | WeightSpec
+LQG_GROUPS = {"state_weights": {"x_a", "x_b", "x_c", "x_d", "x_e"},
+              "process_noise": {"a_in", "alpha_in", "a_d", "alpha_d", "input"},
+              "sensor_noise": {"rel_pos", "rel_rot", "acc"}}
 
-    state_weights: dict[str, float] = Field(
+
+class Lqg(Strict):
+    """Hampton's LQG: cost sum q_i x_i'x_i + r u'u, noise intensities, optionally shaped.
+
+    Each value is an intensity (a number) or a frequency-shaping weight (a weight spec); with
+    weight specs the problem is posed on the model augmented by the weight states and solved
+    by the same two Riccati equations (still an LQG problem: white noise, quadratic cost).
+
+    References
+    ----------
+    .. [1] N. K. Gupta, "Frequency-shaped cost functionals: extension of linear-quadratic-
+       Gaussian design methods", J. Guidance and Control 3(6), 1980.
+    .. [2] R. D. Hampton, C. R. Knospe, P. E. Allaire, C. M. Grodsinsky, "Microgravity
+       isolation system design: a modern control synthesis framework", J. Guidance, Control,
+       and Dynamics 19(1), 1996.
+    """
+
+    state_weights: dict[str, LqgWeight] = Field(
         default_factory=lambda: {"x_a": 1.0, "x_b": 0.0, "x_c": 1.0, "x_d": 1.0, "x_e": 0.0})
-    current_weight: float = 1.0
-    process_noise: dict[str, float] = Field(default_factory=lambda: {"a_in": 1.0})
-    sensor_noise: dict[str, float] = Field(
+    current_weight: LqgWeight = 1.0
+    process_noise: dict[str, LqgWeight] = Field(default_factory=lambda: {"a_in": 1.0})
+    sensor_noise: dict[str, LqgWeight] = Field(
         default_factory=lambda: {"rel_pos": 1e-12, "rel_rot": 1e-12, "acc": 1e-10})
 
     @field_validator("state_weights", "process_noise", "sensor_noise")
     @classmethod
+    def _known(cls, v, info):
+        unknown = sorted(set(v) - LQG_GROUPS[info.field_name])
+        if unknown:
+            raise ValueError(f"unknown signal group {unknown}; expected some of "
+                             f"{sorted(LQG_GROUPS[info.field_name])}")
+        return v
+
+    @field_validator("state_weights", "process_noise", "sensor_noise")
+    @classmethod
     def _nonneg(cls, v):
-        bad = [k for k, x in v.items() if x < 0]
+        bad = [k for k, x in v.items() if isinstance(x, float) and not x >= 0]
         if bad:
             raise ValueError(f"weights and intensities must not be negative ({bad})")
         return v
@@ -161,7 +193,7 @@ class Lqg(Strict):
     @field_validator("current_weight")
     @classmethod
     def _pos(cls, v):
-        if not v > 0:
+        if isinstance(v, float) and not v > 0:
             raise ValueError("current_weight must be positive (R > 0)")
         return v
 

@@ -210,49 +210,38 @@ def design_from_config(config, model: control.StateSpace) -> PartitionedPlant:
     return plant.with_blocks(meta={**plant.meta, "config": getattr(config, "name", "")})
 
 
+def _lqg_weight(value):
+    """An LQG intensity (number) as the constant amplitude weight sqrt(value); specs as is."""
+    return float(np.sqrt(value)) if isinstance(value, (int, float)) else value
+
+
 def lqg_generalized_plant(model: control.StateSpace, design: DesignSpec) -> PartitionedPlant:
     """Hampton's LQG problem as an H2 generalized plant.
 
-    z = [sqrt(q_i) x_i ; sqrt(r) u], w = [sqrt(W_j) process inputs ; sqrt(V_k) sensor noise],
-    y = model measurements + sqrt(V) v. The closed-loop H2 norm squared of this plant is the
-    LQG cost E[x'Qx + u'Ru] for white noises of the given intensities.
+    z = [W_i x_i ; W_r u], w = [W_j process inputs ; W_k sensor noise], y = model
+    measurements + W_k v, where an intensity q (a number in ``design.lqg``) is the constant
+    weight sqrt(q) and a weight spec is a filter (frequency-shaped cost, coloured noise; see
+    :class:`~aris_ctl.config.design.Lqg`). The closed-loop H2 norm squared of this plant is the
+    LQG cost E[x'Qx + u'Ru] for white noises of the given intensities. Zero intensities drop
+    their channel. D11 = 0 always: the cost reads states and currents, never the noise.
     """
     lq = design.lqg
     if "input" in lq.process_noise:
         model = with_input_disturbance(model)
-    outs, ins = model.output_labels, model.input_labels
-    controls = _labels(model, "u", "in")
-    zrows, zn = [], []
+    b = _Builder(model)
+    for key, w in lq.process_noise.items():
+        names = _labels(model, f"w:{key}", "in")
+        if w != 0:
+            b.add_input(names, _lqg_weight(w), f"w:{key}")
     for state, q in lq.state_weights.items():
-        for i in group(outs, f"x:{state}"):
-            if q > 0:
-                zrows.append((i, np.sqrt(q)))
-                zn.append("z:" + outs[i])
-    A, B, C, D = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
-    ui = [ins.index(c) for c in controls]
-    wi, wsc = [], []
-    for key, W in lq.process_noise.items():
-        for i in group(ins, f"w:{key}"):
-            if W > 0:
-                wi.append(i)
-                wsc.append(np.sqrt(W))
-    yi, vsc, yn = [], [], []
+        names = _labels(model, f"x:{state}", "out")
+        if q != 0:
+            b.add_output(names, _lqg_weight(q), ["z:" + n for n in names])
+    controls = _labels(model, "u", "in")
+    b.add_output(controls, _lqg_weight(lq.current_weight),
+                 [f"z:u:{c.split(':', 1)[1]}" for c in controls])
     for g in design.measurements:
-        for i in group(outs, f"y:{g}"):
-            yi.append(i)
-            vsc.append(np.sqrt(lq.sensor_noise.get(g, 0.0)))
-            yn.append(outs[i])
-    nz_x, nu, ny = len(zrows), len(ui), len(yi)
-    C1 = np.vstack([C[[i for i, _ in zrows]] * np.array([s for _, s in zrows])[:, None],
-                    np.zeros((nu, A.shape[0]))])
-    D12 = np.vstack([D[np.ix_([i for i, _ in zrows], ui)] *
-                     np.array([s for _, s in zrows])[:, None], np.sqrt(lq.current_weight) *
-                     np.eye(nu)])
-    B1 = np.hstack([B[:, wi] * np.array(wsc), np.zeros((A.shape[0], ny))])
-    D11 = np.zeros((nz_x + nu, len(wi) + ny))
-    D21 = np.hstack([D[np.ix_(yi, wi)] * np.array(wsc), np.diag(vsc)])
-    wn = ["w:" + ins[i].split(":", 1)[1] for i in wi] + [f"w:n:{n.split(':', 1)[1]}" for n in yn]
-    zn = zn + [f"z:u:{c.split(':', 1)[1]}" for c in controls]
-    return PartitionedPlant(A, B1, B[:, ui], C1, C[yi], D11, D12, D21, D[np.ix_(yi, ui)],
-                            from_ct_list(wn), from_ct_list(controls), from_ct_list(zn),
-                            from_ct_list(yn), meta={"lqg": lq.model_dump()})
+        names = _labels(model, f"y:{g}", "out")
+        b.add_measurement(names, _lqg_weight(lq.sensor_noise.get(g, 0.0)), g)
+    plant = PartitionedPlant.from_statespace(b.build(controls))
+    return plant.with_blocks(meta={**plant.meta, "lqg": lq.model_dump()})

@@ -59,16 +59,32 @@ def lqg_gains(plant: PartitionedPlant) -> dict:
     norm = normalize(p, what="lqg")
     q = norm.plant
     R, V = q.D12.T @ q.D12, q.D21 @ q.D21.T
-    try:
-        K, _, _ = control.lqr(q.A, q.B2, q.C1.T @ q.C1, R, q.C1.T @ q.D12)
-        # Kalman filter with cross-covariance = LQR of the dual system (lqe has no cross term)
-        Kd, _, _ = control.lqr(q.A.T, q.C2.T, q.B1 @ q.B1.T, V, q.B1 @ q.D21.T)
-        L = np.asarray(Kd).T
-    except Exception as exc:  # SLICOT reports several kinds of failure
-        raise AssumptionError(f"lqg: Riccati equation has no stabilizing solution "
-                              f"({exc}); a jw-axis zero of the cost or noise path") from None
+    K = _lqr_gain(q.A, q.B2, q.C1.T @ q.C1, R, q.C1.T @ q.D12)
+    # Kalman filter with cross-covariance = LQR of the dual system (lqe has no cross term)
+    L = _lqr_gain(q.A.T, q.C2.T, q.B1 @ q.B1.T, V, q.B1 @ q.D21.T).T
     Ti = np.linalg.inv(norm.T)
     return {"K_lqr": norm.Tu @ np.asarray(K) @ Ti, "L_kf": norm.T @ L @ norm.Ty}
+
+
+def _lqr_gain(A, B, Q, R, N) -> np.ndarray:
+    """Stabilizing LQR gain: SLICOT SB02MD, then scipy's ordered-Schur solver.
+
+    SB02MD refuses some frequency-shaped problems (weight poles from 0.01 Hz to 3 kHz) as
+    "poorly scaled" where scipy's solver (balancing, QZ) returns an accurate solution; either
+    answer is accepted only if A - BK is stable.
+    """
+    errors = []
+    for method in ("slycot", "scipy"):
+        try:
+            K, _, E = control.lqr(A, B, Q, R, N, method=method)
+        except Exception as exc:  # SLICOT and scipy report several kinds of failure
+            errors.append(f"{method}: {str(exc).splitlines()[0]}")
+            continue
+        if np.max(np.real(E)) < 0:
+            return np.asarray(K)
+        errors.append(f"{method}: closed loop not stable")
+    raise AssumptionError(f"lqg: Riccati equation has no stabilizing solution "
+                          f"({'; '.join(errors)}); a jw-axis zero of the cost or noise path")
 
 
 def lqg_controller(plant: PartitionedPlant, gains: dict) -> tuple[np.ndarray, ...]:
