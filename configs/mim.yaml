@@ -162,3 +162,15 @@ controller:
   force_constant_tolerance: 0.1        # representative: +-10 % (covered by the 6 dB margins)
   sources:
     all: representative (no flight values in the seeds)
+
+# Uncertain parameters (aris_ctl/config/uncertainty.py): scale factors on this file's values,
+# for `aris-ctl robustness` (mu analysis) and Monte Carlo. All representative: the ARIS seed
+# calls the umbilicals "nonlinear, hysteretic, and poorly characterized" and gives no ranges;
+# the force-constant range is controller.force_constant_tolerance (+-10 %).
+uncertainty:
+  source: representative
+  umbilical_stiffness: {all: [0.5, 2.0]}     # representative: factor-2 stiffness knowledge
+  umbilical_damping: {all: [0.5, 3.0]}       # representative: hysteretic, poorly known
+  force_constant: {each: [0.9, 1.1]}         # representative: +-10 % per coil
+  sensor_scale: {acc: [0.98, 1.02]}          # representative: +-2 % accelerometer scale
+  unmodelled: {shape: highpass, corner: "200 Hz", gain: 1.0}   # representative: |W| = f/200 Hz

@@ -115,6 +115,7 @@ def validate_sections(config) -> None:
     from ..scenarios import scenarios_of
     from .controller import parse_controller
     from .design import parse_design
+    from .uncertainty import parse_uncertainty
 
     extra = set(config.disturbances) - {"environment"}
     if extra:
@@ -124,6 +125,7 @@ def validate_sections(config) -> None:
         parse_design(config.design)
     reqs = parse_requirements(config)
     parse_controller(config)
+    parse_uncertainty(config)
     parse_environment(config)
     known = scenarios_of(config)
     for i, name in enumerate(reqs.time_domain.scenarios):

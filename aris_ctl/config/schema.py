@@ -377,6 +377,7 @@ class ConfigBase(Strict):
     requirements: dict[str, Any] | None = None
     simulation: dict[str, Any] | None = None
     controller: dict[str, Any] | None = None
+    uncertainty: dict[str, Any] | None = None
     sources: dict[str, str] = Field(default_factory=dict)
     # A layout without full 6-DOF authority is an error at model build unless this is set
     # (aris_ctl.models.actuation).
