@@ -10,8 +10,7 @@ from typer.testing import CliRunner
 from aris_ctl import load_config
 from aris_ctl.cli import app
 from aris_ctl.config.uncertainty import UncertaintySpec, parse_uncertainty
-from aris_ctl.models.uncertainty import (close_delta, parameters, perturbed_model,
-                                         uncertain_model)
+from aris_ctl.models.uncertainty import close_delta, parameters, perturbed_model, uncertain_model
 
 from .conftest import ROOT
 

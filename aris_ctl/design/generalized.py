@@ -26,7 +26,7 @@ import numpy as np
 
 from ..config.design import DesignSpec
 from ..errors import ConfigError
-from ..signals import from_ct_list, group
+from ..signals import group
 from .plant import PartitionedPlant
 from .weights import diag_weight
 
