@@ -207,6 +207,34 @@ def check_cmd(config: ConfigArg, controller: ControllerOpt, as_json: JsonOpt = F
     raise typer.Exit(result.exit_code)
 
 
+@app.command("robustness")
+@guarded
+def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
+                   output: Annotated[Optional[Path], typer.Option(
+                       "-o", "--output", help="Folder for robustness.json and mu.png.")] = None,
+                   as_json: JsonOpt = False):
+    """mu analysis over the config's uncertainty: section: exit 0 when robustly stable."""
+    from . import pipeline
+
+    with _progress(not as_json, "mu analysis..."):
+        summary = pipeline.robustness(config, controller, output)
+    rs = summary["robust_stability"]
+    if as_json:
+        _print_json(summary)
+    else:
+        verdict = "PASS: robustly stable" if summary["passed"] else \
+            "FAIL: robust stability not proven"
+        typer.echo(f"{verdict} over the uncertainty ranges ({summary['source']}): mu upper "
+                   f"{rs['mu_upper_peak']:.4g} at {rs['frequency_hz']:.4g} Hz, lower "
+                   f"{rs['mu_lower_peak']:.4g}; stability margin {rs['margin_lower']:.4g} to "
+                   f"{rs['margin_upper']:.4g} x the ranges")
+        if rs["destabilizing"]:
+            worst = ", ".join(f"{k}={v:.4g}" for k, v in rs["destabilizing"].items())
+            how = "verified by rebuild" if rs["destabilizing_verified"] else "LFT only"
+            typer.echo(f"smallest destabilizing set found ({how}): {worst}")
+    raise typer.Exit(0 if summary["passed"] else 1)
+
+
 @app.command("report")
 @guarded
 def report_cmd(config: ConfigArg, controller: ControllerOpt,

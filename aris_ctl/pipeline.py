@@ -282,3 +282,38 @@ def simulation_summary(scenario, runs) -> dict:
                                           "max_relative_difference":
                                           float(diff / max(np.max(np.abs(ref)), 1e-300))}
     return summary
+
+
+def robustness(config_path, controller_path, out_dir=None) -> dict:
+    """``robustness``: mu bounds of the loop over the config's ``uncertainty:`` section.
+
+    With ``out_dir``: ``robustness.json`` and ``mu.png`` written there (each atomically).
+    """
+    import json
+
+    from .analysis.robustness import robust_stability
+    from .config.uncertainty import parse_uncertainty
+    from .errors import ConfigError
+    from .io import atomic_write
+    from .models.uncertainty import uncertain_model
+
+    config, _, controller = load_model_and_controller(config_path, controller_path)
+    spec = parse_uncertainty(config)
+    if spec is None:
+        raise ConfigError("uncertainty", f"{config_path} has no uncertainty: section "
+                          "(the ranges to analyse)")
+    um = uncertain_model(config, spec)
+    result = robust_stability(um, controller, config)
+    summary = {"config": config.name, "source": spec.source,
+               "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
+               "robust_stability": result.to_dict(), "passed": result.robustly_stable}
+    if out_dir is not None:
+        from .report.robustplot import mu_figure
+
+        out = Path(out_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        summary["files"] = [_write_png(out / "mu.png", mu_figure(result, config.name)),
+                            str(out / "robustness.json")]
+        with atomic_write(out / "robustness.json", "w") as handle:
+            json.dump(summary, handle, indent=2, default=float)
+    return summary

@@ -1,0 +1,185 @@
+"""Robust stability of a closed loop over the config's ``uncertainty:`` section (mu analysis).
+
+The loop seen by the perturbation is M(s): the closed loop (controller on the centre model of
+the :class:`~aris_ctl.models.uncertainty.UncertainModel`) from ``w:delta`` to ``z:delta``.
+Delta is normalized so that ||Delta|| <= 1 is the whole configured box; the robust-stability
+margin k_m = 1 / max_w mu(M(jw)) is the largest box scaling k for which every Delta with
+||Delta|| <= k leaves the loop stable (main loop theorem, Zhou-Doyle-Glover thm. 11.8), so
+k_m >= 1 means robustly stable over the ranges.
+
+Bounds (:mod:`aris_ctl.analysis.mu`): the upper bound is Osborne's scaled sigma_max at every
+grid frequency, tightened by the D-G LMI where it sets the peak; the lower bound is the
+largest of the single-block exact values per frequency and 1/k of the smallest destabilizing
+real perturbation found along trial directions, each verified by rebuilding the model from
+the scaled config and closing the loop (:func:`destabilizing_scale`).
+
+References
+----------
+.. [1] K. Zhou, J. C. Doyle, K. Glover, *Robust and Optimal Control*, 1996, ch. 11.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from ..models.uncertainty import UncertainModel, close_delta, perturbed_model
+from .closed_loop import close_loop
+from .mu import complex_lower_bound, dg_bound, osborne_bound, real_scalar_lower_bound
+
+
+@dataclass
+class RobustStability:
+    f_hz: np.ndarray
+    mu_upper: np.ndarray
+    mu_lower: np.ndarray
+    mu_upper_peak: float
+    mu_lower_peak: float
+    frequency_hz: float
+    destabilizing: dict = field(default_factory=dict)   # parameter -> scale factor
+    destabilizing_verified: bool = False
+    dg_frequencies: int = 0
+
+    @property
+    def margin_lower(self) -> float:
+        return 1.0 / self.mu_upper_peak if self.mu_upper_peak > 0 else np.inf
+
+    @property
+    def margin_upper(self) -> float:
+        return 1.0 / self.mu_lower_peak if self.mu_lower_peak > 0 else np.inf
+
+    @property
+    def robustly_stable(self) -> bool:
+        return self.margin_lower >= 1.0
+
+    def to_dict(self) -> dict:
+        return {"mu_upper_peak": self.mu_upper_peak, "mu_lower_peak": self.mu_lower_peak,
+                "frequency_hz": self.frequency_hz, "margin_lower": self.margin_lower,
+                "margin_upper": self.margin_upper, "gap": self.mu_upper_peak - self.mu_lower_peak,
+                "destabilizing": self.destabilizing,
+                "destabilizing_verified": self.destabilizing_verified,
+                "dg_frequencies": self.dg_frequencies, "robustly_stable": self.robustly_stable}
+
+
+def delta_loop(um: UncertainModel, controller) -> ct.StateSpace:
+    """M(s): the closed loop from every ``w:delta*`` input to every ``z:delta*`` output."""
+    cl = close_loop(um.system, controller)
+    ins = [n for n in cl.input_labels if n.startswith("w:delta")]
+    outs = [n for n in cl.output_labels if n.startswith("z:delta")]
+    return cl[outs, ins]
+
+
+def _structure(um: UncertainModel) -> list[tuple[int, str]]:
+    return [(size, kind) for _, size, kind in um.blocks]
+
+
+def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
+              ) -> tuple[np.ndarray, np.ndarray, int]:
+    """Upper and lower mu bounds on the grid.
+
+    Osborne's bound everywhere; the D-G bound at the frequencies in descending order of it
+    until the next Osborne value cannot raise the peak (or ``budget`` is spent: the rest keep
+    Osborne's, still valid). Returns (upper, lower, number of D-G frequencies).
+    """
+    resp = M.frequency_response(2 * np.pi * f_hz).complex
+    mats = [resp[:, :, i] for i in range(len(f_hz))]
+    upper = np.array([osborne_bound(m, blocks) for m in mats])
+    lower = np.array([max(complex_lower_bound(m, blocks), real_scalar_lower_bound(m, blocks))
+                      for m in mats])
+    order = np.argsort(-upper)
+    done, peak, solved = 0, 0.0, {}
+    for i in order:
+        if upper[i] <= peak or done >= budget:
+            break
+        near = min(solved, key=lambda j: abs(j - i)) if solved else None  # noqa: B023
+        bound, z = dg_bound(mats[i], blocks, solved.get(near), full=True)
+        upper[i] = min(upper[i], bound)
+        solved[i] = z
+        peak = max(peak, upper[i])
+        done += 1
+    return upper, np.minimum(lower, upper), done
+
+
+def _closed_poles(um: UncertainModel, controller, deltas: dict) -> np.ndarray:
+    return np.linalg.eigvals(close_loop(um.evaluate(deltas), controller).A)
+
+
+def destabilizing_scale(um: UncertainModel, controller, direction: dict, k_max: float,
+                        tol: float = 1e-3, with_frequency: bool = False):
+    """Smallest k <= k_max with the loop unstable at deltas = k * direction (None: none).
+
+    With ``with_frequency`` returns (k, f_hz): f_hz is the frequency of the pole that crosses
+    the imaginary axis there (real mu is discontinuous in frequency, so the analysis grid
+    must contain it).
+    """
+    at = lambda k: _closed_poles(um, controller, {p: k * v for p, v in direction.items()})  # noqa: E731
+    if at(k_max).real.max() < 0:
+        return (None, None) if with_frequency else None
+    lo, hi = 0.0, k_max
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if at(mid).real.max() >= 0 else (mid, hi)
+    if not with_frequency:
+        return hi
+    poles = at(hi)
+    return hi, float(abs(poles[np.argmax(poles.real)].imag) / (2 * np.pi))
+
+
+def _directions(um: UncertainModel, n_random: int, seed: int) -> list[dict]:
+    names = [name for name, _, kind in um.blocks if kind == "real"]
+    out = [{n: s} for n in names for s in (1.0, -1.0)]
+    out += [{n: 1.0 for n in names}, {n: -1.0 for n in names}]
+    rng = np.random.default_rng(seed)
+    out += [{n: float(v) for n, v in zip(names, rng.choice([-1.0, 1.0], len(names)),
+                                         strict=True)} for _ in range(n_random)]
+    return out
+
+
+def physical_limit(um: UncertainModel) -> float:
+    """Largest box scaling k that keeps every scale factor positive (c - k h > 0)."""
+    ks = [p.centre / p.half_width for p in um.params]
+    return 0.999 * min(ks) if ks else 1.0
+
+
+def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
+                     n_random: int = 8, seed: int = 0, budget: int = 40) -> RobustStability:
+    """mu bounds of the loop and the smallest destabilizing real perturbation found.
+
+    With ``config`` the destabilizing point is verified by rebuilding the model from the
+    scaled config (:func:`~aris_ctl.models.uncertainty.perturbed_model`).
+    """
+    f = np.logspace(-3, 3, 61) if f_hz is None else np.asarray(f_hz, float)
+    best_k, best_dir, crossings = None, None, []
+    for d in _directions(um, n_random, seed) if um.params else []:
+        # tight tolerance: the crossing frequency must be exact for the grid point to see it
+        k, f_cross = destabilizing_scale(um, controller, d, physical_limit(um), tol=1e-9,
+                                         with_frequency=True)
+        if k is not None:
+            crossings.append(max(f_cross, f[0]))
+            if best_k is None or k < best_k:
+                best_k, best_dir = k, d
+    f = np.unique(np.concatenate([f, crossings]))   # the grid holds every crossing found
+    upper, lower, n_dg = mu_bounds(delta_loop(um, controller), _structure(um), f, budget)
+    lower_peak = float(lower.max(initial=0.0))
+    result = RobustStability(f, upper, lower, float(upper.max()), lower_peak,
+                             float(f[int(np.argmax(upper))]), dg_frequencies=n_dg)
+    if best_k is not None:
+        result.mu_lower_peak = max(lower_peak, 1.0 / best_k)
+        deltas = {p: best_k * v for p, v in best_dir.items()}
+        result.destabilizing = um.scales(deltas)
+        if config is not None:
+            result.destabilizing_verified = _verify(config, um, controller, deltas)
+    return result
+
+
+def _verify(config, um: UncertainModel, controller, deltas: dict) -> bool:
+    """Rebuild the model at the destabilizing scales (1.001 x beyond) and close the loop."""
+    past = {p: 1.001 * v for p, v in deltas.items()}
+    model = perturbed_model(config, um.params, um.scales(past))
+    return bool(np.max(np.linalg.eigvals(close_loop(model, controller).A).real) >= 0)
+
+
+__all__ = ["RobustStability", "close_delta", "delta_loop", "destabilizing_scale", "mu_bounds",
+           "robust_stability"]
