@@ -14,6 +14,16 @@ The heavier entries are imported on first use (cvxpy and matplotlib load slowly)
 
 __version__ = "0.1.0"
 
+import os as _os
+import sys as _sys
+
+# Every matrix here is small (n < 200): a multithreaded BLAS only adds overhead, and on a
+# loaded machine a lot of it (a 31 x 31 eigh: 0.2 ms on one thread, 27 ms on two busy cores).
+# One thread unless the user chose otherwise; too late (no effect) if numpy is already loaded.
+if "numpy" not in _sys.modules:
+    for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        _os.environ.setdefault(_var, "1")
+
 from .config import load_config  # noqa: E402
 from .models import build_model  # noqa: E402
 

@@ -163,3 +163,23 @@ def test_robustness_cli(tmp_path, mim_h2):
     bare.write_text(text[:text.index("\nuncertainty:")] + "\n")
     r = CliRunner().invoke(app, ["robustness", str(bare), "--controller", str(mim_h2)])
     assert r.exit_code == 2 and "uncertainty" in r.stderr
+
+
+@pytest.mark.parametrize("scale_range, passes", [([0.8, 1.2], True), ([1.0, 5.0], False)])
+def test_check_judges_robust_stability_when_required(tmp_path, mim_h2, scale_range, passes):
+    """requirements.robustness.stability: a common force-constant scale up to 1.2 is proven
+    safe; up to 5 it is not (the loop goes unstable near 4.36, see the bracket test)."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from aris_ctl.cli import app
+
+    data = yaml.safe_load((ROOT / "configs" / "mim.yaml").read_text())
+    data["uncertainty"] = {"source": "test", "force_constant": {"all": scale_range}}
+    data["requirements"]["robustness"] = {"stability": True}
+    cfg = tmp_path / "robust.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    r = CliRunner().invoke(app, ["check", str(cfg), "--controller", str(mim_h2)])
+    assert (r.exit_code == 0) == passes, r.output
+    if not passes:
+        assert "robustness.stability" in r.output

@@ -141,6 +141,7 @@ class Analysis:
     budgets: Budgets
     robust: RobustData | None = None
     runs: list[ClosedLoopRun] = field(default_factory=list)
+    mu: object | None = None   # analysis.robustness.RobustStability when requested
 
 
 def analyze(config, model, controller, f_hz=None) -> Analysis:
@@ -178,7 +179,35 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
         budgets=budgets(closed, env, reqs.budgets.sigma, point=iss.point),
         robust=robust_data(config, model, controller, margins) if reqs.margins.enabled else None,
         runs=runs,
+        mu=_mu_analysis(config, controller) if stable and reqs.robustness.stability else None,
     )
+
+
+def _mu_analysis(config, controller):
+    from ..config.uncertainty import parse_uncertainty
+    from ..errors import ConfigError
+    from ..models.uncertainty import uncertain_model
+    from .robustness import robust_stability
+
+    spec = parse_uncertainty(config) if config is not None else None
+    if spec is None:
+        raise ConfigError("requirements.robustness.stability", "needs an uncertainty: "
+                          "section (the ranges to be robust against)", True)
+    return robust_stability(uncertain_model(config, spec), controller, config)
+
+
+def judge_robustness(a: Analysis) -> list[RequirementResult]:
+    """The proven robust-stability margin 1/mu_upper against the required one."""
+    if a.mu is None:
+        return []
+    need, mu = a.requirements.robustness.margin, a.mu
+    return [RequirementResult(
+        "robustness.stability", bool(mu.margin_lower >= need),
+        float(20 * np.log10(max(mu.margin_lower, 1e-300) / need)),
+        f"mu upper {mu.mu_upper_peak:.4g} at {mu.frequency_hz:.4g} Hz (lower "
+        f"{mu.mu_lower_peak:.4g}): stable for at least {mu.margin_lower:.4g} x the "
+        f"uncertainty ranges, at most {mu.margin_upper:.4g}", float(mu.margin_lower), need,
+        "x ranges", "requirements.robustness (mu upper bound, D-G scalings)")]
 
 
 def judge_isolation(a: Analysis) -> list[RequirementResult]:
@@ -366,6 +395,7 @@ def evaluate(a: Analysis) -> CheckResult:
         judged, td_info = judge_time_domain(a)
         reqs += judged
         info += td_info
+    reqs += judge_robustness(a)
     if not stable:
         for item in reqs:
             item.passed = False

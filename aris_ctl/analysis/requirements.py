@@ -218,6 +218,18 @@ class TimeDomainRequirement(Strict):
     scenarios: list[str] = Field(default_factory=list)
 
 
+class RobustnessRequirement(Strict):
+    """Robust stability over the config's ``uncertainty:`` ranges (mu analysis).
+
+    Off by default (it needs an ``uncertainty:`` section and costs about a minute); when on,
+    ``check`` passes it only if the *proven* margin 1/mu_upper is at least ``margin`` times
+    the configured ranges (:mod:`aris_ctl.analysis.robustness`).
+    """
+
+    stability: bool = False
+    margin: float = Field(default=1.0, gt=0, allow_inf_nan=False)
+
+
 class Requirements(Strict):
     """The ``requirements:`` section."""
 
@@ -226,6 +238,7 @@ class Requirements(Strict):
     budgets: BudgetRequirement = Field(default_factory=BudgetRequirement)
     margins: MarginRequirement = Field(default_factory=MarginRequirement)
     time_domain: TimeDomainRequirement = Field(default_factory=TimeDomainRequirement)
+    robustness: RobustnessRequirement = Field(default_factory=RobustnessRequirement)
 
 
 def parse_requirements(config_or_dict, units: str | None = None) -> Requirements:
