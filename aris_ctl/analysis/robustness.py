@@ -183,3 +183,93 @@ def _verify(config, um: UncertainModel, controller, deltas: dict) -> bool:
 
 __all__ = ["RobustStability", "close_delta", "delta_loop", "destabilizing_scale", "mu_bounds",
            "robust_stability"]
+
+
+@dataclass
+class WorstCase:
+    """Worst-case |T| of one transmissibility channel at one frequency over the box."""
+
+    axis: str
+    f_hz: float
+    nominal_db: float
+    lower_db: float          # attained by ``worst`` (a verified parameter set)
+    upper_db: float          # mu bound: no parameter set in the box gives more
+    limit_db: float
+    mu_upper: float          # robust-performance mu with the performance weight 1/limit
+    worst: dict = field(default_factory=dict)
+
+    @property
+    def passed(self) -> bool:
+        return self.upper_db <= self.limit_db
+
+
+def _channel(um: UncertainModel, controller, point: str, axis: str) -> ct.StateSpace:
+    cl = close_loop(um.system, controller)
+    ins = [n for n in cl.input_labels if n.startswith("w:delta")] + [f"w:a_in:{axis}"]
+    outs = [n for n in cl.output_labels if n.startswith("z:delta")] + [f"a:{point}:{axis}"]
+    return cl[outs, ins]
+
+
+def _gain(um: UncertainModel, controller, deltas: dict, point: str, axis: str, w: float):
+    cl = close_loop(um.evaluate(deltas), controller)
+    sys = cl[[f"a:{point}:{axis}"], [f"w:a_in:{axis}"]]
+    return float(abs(np.asarray(sys(1j * w)).ravel()[0]))
+
+
+def _worst_parameters(um, controller, point, axis, w, n_random, seed):
+    """Largest |T(jw)| over coordinate extremes, random vertices and a coordinate sweep."""
+    names = [n for n, _, kind in um.blocks if kind == "real"]
+    cands = [{}] + _directions(um, n_random, seed)
+    gains = [_gain(um, controller, d, point, axis, w) for d in cands]
+    best = dict(cands[int(np.argmax(gains))])
+    g_best = max(gains)
+    for _ in range(2):                     # coordinate ascent over the box edges and centre
+        for n in names:
+            for v in (-1.0, 0.0, 1.0):
+                trial = {**best, n: v}
+                g = _gain(um, controller, trial, point, axis, w)
+                if g > g_best:
+                    g_best, best = g, trial
+    return g_best, best
+
+
+def _rp_mu(M: np.ndarray, blocks, gamma: float) -> float:
+    """mu of [[M11, M12], [M21/gamma, M22/gamma]] with a 1x1 complex performance block."""
+    scaled = M.copy()
+    scaled[-1, :] /= gamma
+    return dg_bound(scaled, list(blocks) + [(1, "complex")])
+
+
+def worst_case_gain(um, controller, point, axis, f_hz, limit, n_random=8, seed=0,
+                    rel_tol=0.02) -> WorstCase:
+    """Bounds on max over the box of |T(j 2 pi f)| (T: a_in -> a:point on ``axis``).
+
+    Upper: the smallest gamma with robust-performance mu < 1 (bisection; mu by D-G
+    scalings, an upper bound, so gamma is an upper bound of the worst case). Lower: the worst
+    parameter set found, its gain computed on the closed loop of the LFT.
+    """
+    w = 2 * np.pi * f_hz
+    M = np.asarray(_channel(um, controller, point, axis)(1j * w))
+    blocks = _structure(um)
+    nominal = abs(M[-1, -1])
+    g_low, worst = _worst_parameters(um, controller, point, axis, w, n_random, seed)
+    lo, hi = g_low, max(g_low, nominal) * 2
+    while _rp_mu(M, blocks, hi) >= 1:
+        lo, hi = hi, hi * 4
+    while hi - lo > rel_tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if _rp_mu(M, blocks, mid) < 1 else (mid, hi)
+    db = lambda g: float(20 * np.log10(max(g, 1e-300)))  # noqa: E731
+    return WorstCase(axis, f_hz, db(nominal), db(g_low), db(hi), float(limit),
+                     _rp_mu(M, blocks, 10 ** (limit / 20)), um.scales(worst))
+
+
+def robust_isolation(um, controller, requirement, f_hz=(0.1, 1.0, 10.0)) -> list[WorstCase]:
+    """Worst-case transmissibility of every isolation axis at the requirement frequencies."""
+    out = []
+    for axis in requirement.axes:
+        for f in f_hz:
+            limit = float(requirement.limit_db(np.array([f]))[0])
+            if np.isfinite(limit):
+                out.append(worst_case_gain(um, controller, requirement.point, axis, f, limit))
+    return out
