@@ -114,4 +114,23 @@ def named_statespace(data: dict, what: str = "system"):
                           f"{len(ins)} inputs and {n} states") from None
     states = data.get("state_names")
     kwargs = {"states": to_ct_list(states)} if states and len(states) == n else {}
-    return control.ss(a, b, c, d, inputs=to_ct_list(ins), outputs=to_ct_list(outs), **kwargs)
+    dt = sample_time(data, what)
+    return control.ss(a, b, c, d, dt, inputs=to_ct_list(ins), outputs=to_ct_list(outs),
+                      **kwargs)
+
+
+def sample_time(data: dict, what: str = "system") -> float:
+    """The scalar ``dt`` (s) of a discrete controller file, 0 for a continuous one.
+
+    Raises
+    ------
+    ConfigError
+        ``dt`` present but not one positive finite number.
+    """
+    if "dt" not in data:
+        return 0
+    dt = np.asarray(data["dt"], dtype=float)
+    if dt.size != 1 or not (np.isfinite(dt.item()) and dt.item() > 0):
+        raise ConfigError(f"{what}.dt", "expected one positive sample time in seconds",
+                          dt.tolist())
+    return float(dt.item())

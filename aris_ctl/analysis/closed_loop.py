@@ -73,7 +73,7 @@ def _lft(plant: ct.StateSpace, k: ct.StateSpace, inputs: list[str], outputs: lis
     n = a_cl.shape[0]
     c_cl = np.array(c_rows).reshape(len(outputs), n)
     d_cl = np.array(d_rows).reshape(len(outputs), len(inputs))
-    return ct.ss(a_cl, b_cl, c_cl, d_cl, inputs=inputs, outputs=outputs)
+    return ct.ss(a_cl, b_cl, c_cl, d_cl, plant.dt, inputs=inputs, outputs=outputs)
 
 
 def close_loop(model, controller) -> ct.StateSpace:
@@ -144,10 +144,27 @@ def loop_at_a_time(model, controller, channel: str) -> ct.StateSpace:
     return -_lft(plant, k, [channel], ["k:" + channel], broken=(channel,))
 
 
+def equivalent_poles(z, dt: float) -> np.ndarray:
+    """s = ln(z) / T of discrete poles z (z = 0 becomes -1/T x 745, the log of the tiniest
+    double)."""
+    z = np.asarray(z, complex)
+    return np.log(np.where(np.abs(z) > 1e-300, z, 1e-300)) / dt
+
+
 def closed_loop_poles(sys: ct.StateSpace) -> np.ndarray:
-    """Eigenvalues of the closed-loop A matrix, sorted by real part (largest first)."""
+    """Eigenvalues of the closed-loop A matrix, sorted by real part (largest first).
+
+    A discrete system (or a sampled-data loop) gives its poles z as the equivalent continuous
+    poles s = ln(z) / T, so Re s < 0 iff |z| < 1 (a pole at z = 0, a pure delay, is given a
+    large negative real part).
+    """
+    if hasattr(sys, "equivalent_poles"):
+        poles = sys.equivalent_poles()
+        return poles[np.argsort(-poles.real)]
     a = np.asarray(sys.A, dtype=float)
     if a.size == 0:
         return np.zeros(0, dtype=complex)
     poles = np.linalg.eigvals(a)
+    if sys.isdtime(strict=True):
+        poles = equivalent_poles(poles, sys.dt)
     return poles[np.argsort(-poles.real)]

@@ -13,6 +13,13 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
+def points(dt, f_hz) -> np.ndarray:
+    """Where a system is evaluated at ``f_hz``: s = j 2 pi f, or z = e^{j 2 pi f dt} when
+    ``dt`` is a sample time (> 0)."""
+    w = 2 * np.pi * np.atleast_1d(np.asarray(f_hz, dtype=float))
+    return np.exp(1j * w * dt) if dt else 1j * w
+
+
 EIG_CONDITION_LIMIT = 1e6  # beyond this, modal evaluation loses too many digits
 ROUNDING = 1e-15
 

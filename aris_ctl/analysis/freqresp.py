@@ -23,6 +23,7 @@ import numpy as np
 
 from .closed_loop import close_loop, closed_loop_poles, input_loop, open_loop
 from .fastfreq import freqresp as fast_freqresp
+from .fastfreq import points
 from .systems import AXES, as_statespace
 
 
@@ -48,9 +49,10 @@ def pole_frequencies_hz(sys: ct.StateSpace) -> np.ndarray:
 
 def response(sys: ct.StateSpace, outputs: list[str], inputs: list[str], f_hz) -> np.ndarray:
     """Complex frequency response, shape (len(f_hz), len(outputs), len(inputs))."""
+    if hasattr(sys, "frf"):  # a sampled-data loop (analysis.sampled_loop.SampledLoop)
+        return sys.frf(outputs, inputs, f_hz)
     sub = sys[outputs, inputs]
-    s = 2j * np.pi * np.asarray(f_hz, dtype=float)
-    return fast_freqresp(sub.A, sub.B, sub.C, sub.D, s)
+    return fast_freqresp(sub.A, sub.B, sub.C, sub.D, points(sub.dt, f_hz))
 
 
 @dataclass

@@ -36,6 +36,7 @@ import numpy as np
 
 from .closed_loop import input_loop
 from .fastfreq import freqresp as fast_freqresp
+from .fastfreq import points
 from .systems import as_statespace
 
 
@@ -62,7 +63,7 @@ def loop_system(model, controller, where: str) -> ct.StateSpace:
     if where == "input":
         return input_loop(model, k)
     p = as_statespace(model, "model")[list(k.input_labels), list(k.output_labels)]
-    return ct.ss(p) * ct.ss(k.A, k.B, k.C, k.D)
+    return ct.ss(p.A, p.B, p.C, p.D, p.dt) * ct.ss(k.A, k.B, k.C, k.D, k.dt)
 
 
 def disk_margin(model, controller, where: str = "input") -> DiskMargin:
@@ -73,21 +74,25 @@ def disk_margin(model, controller, where: str = "input") -> DiskMargin:
 
     loop = loop_system(model, controller, where)
     n = loop.ninputs
-    s = ct.feedback(ct.ss([], [], [], np.eye(n)), loop, sign=+1)  # (I - loop)^-1
+    s = ct.feedback(ct.ss([], [], [], np.eye(n), loop.dt), loop, sign=+1)  # (I - loop)^-1
     a, b, c = (np.asarray(m, float) for m in (s.A, s.B, s.C))
     d = np.asarray(s.D, float) - 0.5 * np.eye(n)
-    if np.max(np.linalg.eigvals(a).real, initial=-np.inf) >= 0:
+    discrete = loop.isdtime(strict=True)  # a sampled loop: |z| < 1, peak in rad/sample
+    eig = np.linalg.eigvals(a)
+    if (np.max(np.abs(eig), initial=0.0) >= 1) if discrete else \
+            (np.max(eig.real, initial=-np.inf) >= 0):
         return DiskMargin(where, 0.0, 0.0, 0.0, float("nan"))
-    peak, f_rad = ab13dd("C", "I", "S", "D", a.shape[0], n, n, a, np.eye(a.shape[0]), b, c, d,
-                         tol=1e-10)
+    peak, f_rad = ab13dd("D" if discrete else "C", "I", "S", "D", a.shape[0], n, n, a,
+                         np.eye(a.shape[0]), b, c, d, tol=1e-10)
     alpha = 1.0 / peak if peak > 0 else float("inf")
     gm, pm = disk_from_alpha(alpha)
-    return DiskMargin(where, float(alpha), gm, pm, float(f_rad) / (2 * np.pi))
+    return DiskMargin(where, float(alpha), gm, pm,
+                      float(f_rad) / (2 * np.pi) / (loop.dt if discrete else 1.0))
 
 
 def _frf(loop: ct.StateSpace, f_hz) -> np.ndarray:
     """Frequency response (nf, n_out, n_in) of ``loop`` at ``f_hz`` (scalar or array)."""
-    s = 2j * np.pi * np.atleast_1d(np.asarray(f_hz, float))
+    s = points(loop.dt, f_hz)
     a, b, c, d = (np.asarray(m, float) for m in (loop.A, loop.B, loop.C, loop.D))
     if s.size > 8:  # one eigendecomposition of A for the whole grid
         return fast_freqresp(a, b, c, d, s)
@@ -111,7 +116,11 @@ def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
     The top starts at max(1e4 Hz, 100 x the fastest pole) and is raised a decade at a time
     until sigma_max(L) < 1/2 there (a strictly proper loop of large gain crosses over far above
     its poles: a grid that stops below the crossover would miss it), at most to 1e12 Hz.
+    A discrete loop is periodic in frequency: its grid ends just below the Nyquist frequency.
     """
+    if loop.isdtime(strict=True):
+        top = 0.5 / loop.dt * (1 - 1e-9)
+        return np.logspace(-5, np.log10(top), int(per_decade * (np.log10(top) + 5)) + 1)
     poles = np.abs(np.linalg.eigvals(np.asarray(loop.A, float))) if loop.nstates else [0.0]
     top = max(1e4, 100 * float(np.max(poles)) / (2 * np.pi))
 
@@ -230,7 +239,7 @@ def loop_curves(model, controller, f_hz) -> LoopCurves:
     k = as_statespace(controller, "controller")
     loop = loop_system(model, k, "input")
     f_hz = np.asarray(f_hz, float)
-    h, hk = _frf(loop, f_hz), _frf(ct.ss(k.A, k.B, k.C, k.D), f_hz)
+    h, hk = _frf(loop, f_hz), _frf(ct.ss(k.A, k.B, k.C, k.D, k.dt), f_hz)
     eye = np.eye(loop.ninputs)
     sens = np.linalg.inv(eye[None] - h)
     dist = np.linalg.svd(sens - 0.5 * eye[None], compute_uv=False)[:, 0]

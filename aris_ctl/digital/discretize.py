@@ -1,0 +1,77 @@
+"""Discretization of a continuous controller at the sample rate.
+
+* ``tustin``: s = (2/T)(z - 1)/(z + 1), optionally pre-warped so that the response is exact at
+  one frequency w_p (s = (w_p / tan(w_p T/2)) (z - 1)/(z + 1)) [1]_;
+* ``zoh``: exact at the samples for a piecewise-constant input, A_d = e^{AT} [1]_;
+* ``matched``: poles and finite zeros mapped by z = e^{sT}, DC gain matched (SISO only: MIMO
+  transmission zeros do not map channel by channel) [1]_.
+
+Tustin and ZOH use the same python-control ``c2d`` call as the sampled-data check
+(:func:`aris_ctl.analysis.sampled.discretize_controller`), so what is exported is what is
+checked.
+
+References
+----------
+.. [1] Franklin, Powell, Workman, *Digital Control of Dynamic Systems*, 3rd ed., secs. 6.2
+   (matched pole-zero), 6.3 (Tustin with pre-warping), 4.3 (ZOH equivalent).
+"""
+
+from __future__ import annotations
+
+import control as ct
+import numpy as np
+
+from ..analysis.sampled import discretize_controller
+from ..errors import ConfigError
+
+METHODS = ("tustin", "zoh", "matched")
+
+
+def check_rate(rate_hz, key: str = "--rate") -> float:
+    """A positive finite sample rate in Hz, else ConfigError naming ``key``."""
+    try:
+        rate = float(rate_hz)
+    except (TypeError, ValueError):
+        raise ConfigError(key, "expected a sample rate in Hz (a positive number)",
+                          rate_hz) from None
+    if not (np.isfinite(rate) and rate > 0):
+        raise ConfigError(key, "expected a positive, finite sample rate in Hz", rate_hz)
+    return rate
+
+
+def discretize(controller: ct.StateSpace, rate_hz: float, method: str = "tustin",
+               prewarp_hz: float | None = None) -> ct.StateSpace:
+    """The discrete controller (dt = 1/rate_hz) with the continuous one's signal names.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Continuous, named.
+    rate_hz : float
+        Sample rate in Hz.
+    method : {'tustin', 'zoh', 'matched'}
+    prewarp_hz : float, optional
+        Tustin pre-warping frequency in Hz, below Nyquist.
+
+    Raises
+    ------
+    ConfigError
+        Unknown method, bad rate, pre-warping at or above Nyquist, matched on a MIMO controller.
+    """
+    rate = check_rate(rate_hz)
+    if method not in METHODS:
+        raise ConfigError("--method", f"expected one of {', '.join(METHODS)}", method)
+    if prewarp_hz is not None and not 0 < prewarp_hz < rate / 2:
+        raise ConfigError("--prewarp", f"must be in (0, {rate / 2:g}) Hz (below Nyquist)",
+                          prewarp_hz)
+    k = ct.ss(controller.A, controller.B, controller.C, controller.D)
+    if method == "matched":
+        if k.ninputs != 1 or k.noutputs != 1:
+            raise ConfigError("--method", "matched pole-zero is defined for SISO controllers "
+                              f"(this one is {k.noutputs}x{k.ninputs}); use tustin or zoh",
+                              method)
+        kd = ct.ss(ct.c2d(ct.ss2tf(k), 1.0 / rate, method="matched"))
+    else:
+        kd = discretize_controller(k, rate, method, prewarp_hz if method == "tustin" else None)
+    return ct.ss(kd.A, kd.B, kd.C, kd.D, 1.0 / rate, inputs=list(controller.input_labels),
+                 outputs=list(controller.output_labels))

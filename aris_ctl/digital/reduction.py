@@ -1,0 +1,127 @@
+"""Order reduction of a controller by balanced truncation.
+
+The controller K is split into its stable part (poles with Re < 0) and the rest (unstable and
+imaginary-axis poles, kept exactly). The stable part is reduced by square-root balanced
+truncation (SLICOT AB09MD, which performs the split itself); D is kept. For the stable part
+G of order n with Hankel singular values s_1 >= ... >= s_n, truncation to order r obeys
+
+    ||G - G_r||_inf <= 2 (s_{r+1} + ... + s_n)
+
+(the "twice the tail" bound [1]_), and since the unstable part is kept exactly the same bound
+holds for ||K - K_r||_inf. The achieved error is the exact L-infinity norm of the error system
+K - K_r (SLICOT AB13DD, [2]_).
+
+References
+----------
+.. [1] Enns, "Model reduction with balanced realizations: an error bound and a frequency
+   weighted generalization", Proc. 23rd IEEE CDC, 1984; Glover, Int. J. Control 39(6), 1984.
+.. [2] Bruinsma, Steinbuch, "A fast algorithm to compute the H-infinity norm of a transfer
+   function matrix", Systems & Control Letters 14, 1990 (AB13DD).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import control as ct
+import numpy as np
+
+from ..errors import ConfigError
+
+
+@dataclass
+class Reduction:
+    """A reduced controller and what the reduction cost."""
+
+    controller: ct.StateSpace
+    order: int  # states of the reduced controller (stable part + kept unstable part)
+    full_order: int
+    unstable_states: int  # kept exactly
+    hsv: np.ndarray  # Hankel singular values of the stable part, largest first
+    bound: float  # a priori: 2 x sum of the truncated HSVs
+    error_inf: float  # achieved ||K - K_r||_inf
+    error_hz: float  # where it peaks
+    norm_inf: float  # ||K||_inf, for the relative error
+    searched: list = field(default_factory=list)  # (order, passed) of an automatic search
+
+
+def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
+    """(L-infinity norm, peak frequency in Hz) of a continuous or discrete state-space.
+
+    SLICOT AB13DD on the realization; inf when a pole lies on the stability boundary.
+    """
+    from slycot import ab13dd
+
+    a, b, c, d = (np.atleast_2d(np.asarray(m, float)) for m in (sys.A, sys.B, sys.C, sys.D))
+    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
+    if n == 0:
+        return float(np.linalg.norm(d.reshape(p, m), 2)), 0.0
+    dico = "D" if sys.isdtime(strict=True) else "C"
+    try:
+        peak, w = ab13dd(dico, "I", "N", "D", n, m, p, a, np.eye(n), b, c, d.reshape(p, m),
+                         tol=1e-10)
+    except Exception:  # slycot raises when A has eigenvalues on the boundary
+        return float("inf"), float("nan")
+    if dico == "D":  # AB13DD returns the discrete peak in rad per sample
+        return float(peak), float(w) / (2 * np.pi * sys.dt)
+    return float(peak), float(w) / (2 * np.pi)
+
+
+def hankel_split(k: ct.StateSpace) -> tuple[np.ndarray, int]:
+    """(Hankel singular values of the stable part, number of non-stable states)."""
+    from slycot import ab09md
+
+    a, b, c = (np.asarray(m, float) for m in (k.A, k.B, k.C))
+    n = a.shape[0]
+    with warnings.catch_warnings():  # "order greater than the minimal order": expected here
+        warnings.simplefilter("ignore")
+        *_, ns, hsv = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a, b, c, alpha=0.0,
+                             nr=n, tol=0.0)
+    return np.asarray(hsv[:ns], float), n - int(ns)
+
+
+def reduce_controller(controller, order: int) -> Reduction:
+    """Balanced truncation of ``controller`` to ``order`` states (module docstring).
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Continuous-time, named (``y:*`` inputs, ``u:*`` outputs).
+    order : int
+        Target order; at least the number of non-stable states, at most the full order.
+
+    Returns
+    -------
+    Reduction
+
+    Raises
+    ------
+    ConfigError
+        ``--order`` outside [unstable states, full order] or a discrete controller.
+    """
+    from slycot import ab09md
+
+    k = controller
+    if k.isdtime(strict=True):
+        raise ConfigError("--order", "reduce the continuous controller, before discretizing")
+    n = k.nstates
+    hsv, nu = hankel_split(k)
+    if not (nu <= order <= n):
+        raise ConfigError("--order", f"must be between {nu} (the controller's unstable and "
+                          f"marginal states, kept exactly) and {n} (its full order)", order)
+    a, b, c = (np.asarray(m, float) for m in (k.A, k.B, k.C))
+    if order == n:
+        kr = ct.ss(a, b, c, k.D)
+    else:
+        nr, ar, br, cr, *_ = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a.copy(),
+                                    b.copy(), c.copy(), alpha=0.0, nr=order, tol=0.0)
+        if nr != order:  # SLICOT lowers the order when the tail HSVs are at rounding level
+            order = int(nr)
+        kr = ct.ss(ar[:nr, :nr], br[:nr], cr[:, :nr], k.D)
+    kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),
+               outputs=list(k.output_labels))
+    full_norm = hinf_norm(ct.ss(k.A, k.B, k.C, k.D))[0]
+    err, f = hinf_norm(ct.ss(k.A, k.B, k.C, k.D) - ct.ss(kr.A, kr.B, kr.C, kr.D))
+    tail = hsv[order - nu:]
+    return Reduction(kr, order, n, nu, hsv, float(2 * tail.sum()), err, f, full_norm)
