@@ -98,6 +98,9 @@ class RobustData:
     delay: DelayMargin | None = None
     output_loops: list[tuple] = field(default_factory=list)  # (name, GM dB, f, PM deg, f)
     sampled: SampledStability | None = None
+    delay_s: float | None = None  # computational delay the delay margin is judged against
+    sample_rate_hz: float | None = None  # rate of the loop (the config's, or the controller's)
+    included_lag_s: float = 0.0  # lag already in the analysed loop (discrete: n T + T/2)
 
 
 def robust_data(config, model, controller, margins: MarginData) -> RobustData:
@@ -108,7 +111,7 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
     from ..config.controller import parse_controller
 
     spec = parse_controller(config)
-    data = RobustData(spec)
+    data = RobustData(spec, delay_s=spec.delay_s, sample_rate_hz=spec.sample_rate_hz)
     if not margins.max_real_pole < 0:
         return data
     data.disks = [margins.multiloop_disk, disk_margin(model, controller, "output")]
@@ -117,6 +120,34 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
     data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
                                      spec.discretization, _hz(spec.prewarp),
                                      _hz(spec.amplifier_bandwidth))
+    return data
+
+
+def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
+    """:func:`robust_data` of a discrete controller: every margin on the discrete loop.
+
+    The loop already holds the computational delay (n samples) and the hold; the delay margin
+    is the extra delay it tolerates, judged as extra + n T + T/2 (the hold's average lag)
+    against the same requirement as for a continuous design.
+    """
+    from ..config.controller import parse_controller
+
+    spec, dt = parse_controller(config), loop.dt
+    n = loop.delay_samples
+    zmax = loop.max_abs_pole()
+    s = loop.equivalent_poles()
+    j = int(np.argmax(s.real)) if s.size else 0
+    f = float(abs(s[j].imag) / (2 * np.pi)) if s.size else 0.0
+    data = RobustData(spec, delay_s=spec.computational_delay or dt, sample_rate_hz=1.0 / dt,
+                      included_lag_s=n * dt + 0.5 * dt)
+    data.sampled = SampledStability(1.0 / dt, n, "discrete controller", bool(zmax < 1.0), zmax,
+                                    f)
+    if not margins.max_real_pole < 0:
+        return data
+    pd, kd = loop.discrete_model, loop.delayed
+    data.disks = [margins.multiloop_disk, disk_margin(pd, kd, "output")]
+    data.delay = delay_margin(pd, kd)
+    data.output_loops = output_loop_margins(pd, kd)
     return data
 
 
@@ -141,6 +172,7 @@ class Analysis:
     budgets: Budgets
     robust: RobustData | None = None
     runs: list[ClosedLoopRun] = field(default_factory=list)
+    sampled: object = None  # the SampledLoop of a discrete controller (None: continuous)
 
 
 def analyze(config, model, controller, f_hz=None) -> Analysis:
@@ -159,6 +191,8 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
     env = environment_psd(parse_environment(config))
     model = as_statespace(model, "model")
     controller = as_statespace(controller, "controller")
+    if controller.isdtime(strict=True):
+        return analyze_sampled(config, model, controller, reqs, env, f_hz)
     closed, opened = close_loop(model, controller), open_loop(model)
     freq = frequency_data(model, controller, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
@@ -179,6 +213,41 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
         robust=robust_data(config, model, controller, margins) if reqs.margins.enabled else None,
         runs=runs,
     )
+
+
+def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis:
+    """:func:`analyze` for a discrete controller: the same analyses on the sampled-data loop.
+
+    See :mod:`.sampled_loop` for what is exact and what is approximated.
+    """
+    from ..config.controller import parse_controller
+    from .sampled_loop import sampled_frequency_data, sampled_loop
+    from .sampled_time import sampled_scenario_runs
+
+    spec = parse_controller(config)
+    delay = spec.computational_delay if spec.computational_delay is not None \
+        else float(controller.dt)
+    loop = sampled_loop(model, controller, delay, _hz(spec.amplifier_bandwidth))
+    opened = open_loop(model)
+    freq = sampled_frequency_data(loop, model, f_hz, point=reqs.isolation.point)
+    iss = reqs.iss_vibratory
+    bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
+    nyquist = 0.5 / loop.dt
+    f_margin = freq.f_hz[freq.f_hz < nyquist]
+    margins = margin_data(loop.discrete_model, loop.delayed, loop.closed, f_margin)
+    stable = bool(margins.max_real_pole < 0)
+    runs = []
+    if config is not None and stable and reqs.time_domain.enabled and reqs.time_domain.scenarios:
+        runs = sampled_scenario_runs(config, loop, reqs.time_domain.scenarios,
+                                     reqs.budgets.current_limit)
+    return Analysis(
+        name=getattr(config, "name", "") if config is not None else "",
+        model=model, controller=controller, closed=loop, opened=opened,
+        requirements=reqs, environment=env, freq=freq, margins=margins,
+        bands=predict_bands(loop, opened, env, bands, point=iss.point),
+        budgets=budgets(loop, env, reqs.budgets.sigma, point=iss.point),
+        robust=sampled_robust_data(config, loop, margins) if reqs.margins.enabled else None,
+        runs=runs, sampled=loop)
 
 
 def judge_isolation(a: Analysis) -> list[RequirementResult]:
@@ -295,14 +364,18 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
             f"all loops at the plant {d.where} at once: alpha {d.alpha:.3g}, "
             f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg, limited at "
             f"{d.frequency_hz:.4g} Hz (minimum {gmin:g} dB / {pmin:g} deg)", req))
-    spec = rob.controller
     if req.delay_factor is not None and rob.delay is not None:
-        need = req.delay_factor * spec.delay_s + 0.5 / spec.sample_rate_hz
+        tau, fs = rob.delay_s, rob.sample_rate_hz
+        need = req.delay_factor * tau + 0.5 / fs
+        have = rob.delay.seconds + rob.included_lag_s
+        how = (f" = {rob.delay.seconds * 1e3:.4g} ms extra on the sampled loop + "
+               f"{rob.included_lag_s * 1e3:.3g} ms in it (delay samples + T/2)"
+               if rob.included_lag_s else "")
         out.append(_margin_result(
-            "margins.delay", rob.delay.seconds >= need, rob.delay.seconds * 1e3, need * 1e3,
-            "ms", f"same delay on every coil: {rob.delay.seconds * 1e3:.4g} ms (crossover "
+            "margins.delay", have >= need, have * 1e3, need * 1e3,
+            "ms", f"same delay on every coil: {have * 1e3:.4g} ms{how} (crossover "
             f"{rob.delay.frequency_hz:.4g} Hz), minimum {need * 1e3:.3g} ms = "
-            f"{req.delay_factor:g} x {spec.delay_s * 1e3:.3g} ms + T/2", req))
+            f"{req.delay_factor:g} x {tau * 1e3:.3g} ms + T/2", req))
     if req.sampled_data and rob.sampled is not None:
         sd = rob.sampled
         out.append(_margin_result(
@@ -370,9 +443,16 @@ def evaluate(a: Analysis) -> CheckResult:
         for item in reqs:
             item.passed = False
             item.detail = "closed loop unstable: steady-state predictions do not apply"
-    stab = RequirementResult("stability", stable, None,
-                             f"max real part of the closed-loop poles {max_real:.4g} 1/s",
-                             max_real, 0.0, "1/s", "closed-loop poles")
+    where = f"max real part of the closed-loop poles {max_real:.4g} 1/s"
+    if a.sampled is not None:
+        lp = a.sampled
+        where = (f"sampled-data loop at {1 / lp.dt:g} Hz ({lp.delay_samples} sample(s) delay, "
+                 f"ZOH plant): max |z| = {lp.max_abs_pole():.6g}, equivalent max real pole "
+                 f"ln|z|/T = {max_real:.4g} 1/s" + ("" if stable else
+                                                    " -- unstable at this sample rate"))
+    stab = RequirementResult("stability", stable, None, where, max_real, 0.0, "1/s",
+                             "closed-loop poles" if a.sampled is None
+                             else "sampled-data closed-loop poles (|z| < 1)")
     return CheckResult(stable, float(max_real), [stab] + reqs, info)
 
 

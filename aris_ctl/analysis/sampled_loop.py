@@ -163,3 +163,31 @@ def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None =
     closed = ct.feedback(ct.ss(pd.A, pd.B, pd.C, pd.D, dt),
                          ct.ss(kk.A, kk.B, kk.C, kk.D, dt), sign=+1)
     return SampledLoop(plant, k, n, amplifier_hz, pd, delayed, closed)
+
+
+def sampled_frequency_data(loop: SampledLoop, model, f_hz=None, point: str = "E"):
+    """:class:`~.freqresp.FrequencyData` of the sampled-data loop.
+
+    Transmissibility and compliance: the fundamental-harmonic response (module docstring), on
+    the whole grid (it is exact for the same-frequency component above Nyquist too). Loop
+    shapes: the discrete loop at z = e^{j 2 pi f T}.
+    """
+    from .closed_loop import open_loop
+    from .freqresp import (AXES, FrequencyData, _pairs, axis_responses, log_grid, loop_shapes,
+                           pole_frequencies_hz)
+
+    ol = open_loop(model)
+    if f_hz is None:
+        f_hz = log_grid(extra_hz=np.concatenate([pole_frequencies_hz(loop),
+                                                 pole_frequencies_hz(ol)]))
+    f_hz = np.asarray(f_hz, dtype=float)
+    outs, ins = loop.output_labels, loop.input_labels
+    trans = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_in:{}", AXES)
+    trans += _pairs(outs, ins, "a:alpha:{}", "w:alpha_in:{}", ("rx", "ry", "rz"))
+    comp = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_d:{}", AXES)
+    comp += _pairs(outs, ins, "a:alpha:{}", "w:alpha_d:{}", ("rx", "ry", "rz"))
+    return FrequencyData(
+        f_hz=f_hz, point=point,
+        transmissibility=axis_responses(ol, loop, trans, f_hz, "-"),
+        compliance=axis_responses(ol, loop, comp, f_hz, "-"),
+        loop=loop_shapes(loop.discrete_model, loop.delayed, f_hz))
