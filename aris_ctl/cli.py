@@ -190,11 +190,23 @@ ControllerOpt = Annotated[Path, typer.Option("--controller", help="Controller .n
 
 @app.command("check")
 @guarded
-def check_cmd(config: ConfigArg, controller: ControllerOpt, as_json: JsonOpt = False):
-    """Closed-loop gate: exit 0 when stable and every requirement passes, else 1."""
-    from . import pipeline
+def check_cmd(config: ConfigArg,
+              controller: Annotated[Optional[Path], typer.Option(
+                  "--controller", help="Controller .npz (with dt: judged sampled).")] = None,
+              discrete: Annotated[Optional[Path], typer.Option(
+                  "--discrete", help="Discrete controller .npz (must carry dt).")] = None,
+              as_json: JsonOpt = False):
+    """Closed-loop gate: exit 0 when stable and every requirement passes, else 1.
 
-    result = pipeline.check(config, controller)
+    A discrete controller (``--discrete``, or any controller file with ``dt``) is judged on the
+    sampled-data loop at its rate with the configured delay and amplifier.
+    """
+    from . import pipeline
+    from .errors import ConfigError
+
+    if (controller is None) == (discrete is None):
+        raise ConfigError("", "give exactly one of --controller K.npz or --discrete K_d.npz")
+    result = pipeline.check(config, controller or discrete, discrete is not None)
     if as_json:
         _print_json(result.to_dict())
     else:
@@ -278,3 +290,70 @@ def simulate_cmd(
         typer.echo(f"nonlinear vs {d['reference']}: max difference {d['max_abs_difference']:.3g}"
                    f" ({d['max_relative_difference']:.3g} relative)")
     typer.echo("wrote " + ", ".join(summary["files"]))
+
+
+@app.command("export")
+@guarded
+def export_cmd(
+    controller: Annotated[Path, typer.Argument(help="Continuous controller .npz.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Folder of the file set.")],
+    rate: Annotated[Optional[str], typer.Option(
+        "--rate", help="Sample rate in Hz (default: the config's controller.sample_rate).")]
+    = None,
+    order: Annotated[Optional[str], typer.Option(
+        "--order", help="States of the reduced controller, or 'auto' (needs --config).")]
+    = None,
+    method: Annotated[Optional[str], typer.Option(
+        "--method", help="tustin, zoh or matched (default: the config's, else tustin).")]
+    = None,
+    prewarp: Annotated[Optional[float], typer.Option(
+        "--prewarp", help="Tustin pre-warping frequency in Hz.")] = None,
+    config: Annotated[Optional[Path], typer.Option(
+        "--config", help="Config: --order auto, the discrete check, the isolation lost.")]
+    = None,
+    as_json: JsonOpt = False,
+):
+    """Reduce, discretize and export a controller: npz, JSON, C header and code, test vector.
+
+    Exit 0 when written (and, with --config, the discrete controller passes check), 1 when the
+    check fails (the set is still written, except for --order auto with no passing order),
+    2 on bad input.
+    """
+    from . import pipeline
+
+    with _progress(not as_json, "reducing, discretizing, checking..."):
+        s = pipeline.export(controller, output, rate, order, method, prewarp, config)
+    if as_json:
+        _print_json(s)
+    else:
+        _print_export(s)
+    if "check_passed" in s and not s["check_passed"]:
+        raise typer.Exit(1)
+
+
+def _print_export(s: dict) -> None:
+    typer.echo(f"order {s['order']} of {s['full_order']} ({s['unstable_states_kept']} "
+               f"unstable kept), {s['method']} at {s['rate_hz']:g} Hz")
+    typer.echo(f"||K - K_r||_inf = {s['error_inf']:.4g} (a priori bound "
+               f"{s['error_bound_inf']:.4g}; ||K||_inf = {s['controller_norm_inf']:.4g})")
+    if s.get("orders_searched"):
+        typer.echo("orders checked: " + ", ".join(
+            f"{o} {'pass' if p else 'fail'}" for o, p in s["orders_searched"]))
+    if "isolation_lost_db" in s:
+        typer.echo("isolation lost (worst axis) vs the continuous design: " + ", ".join(
+            f"{v:+.3g} dB at {f}" for f, v in s["isolation_lost_db"].items()))
+        for line in s["check_failures"]:
+            typer.echo(line)
+        if s["check_passed"]:
+            typer.echo(f"PASS: check (discrete, {s['config']})")
+    if s.get("precision"):
+        p = s["precision"]
+        typer.echo(f"single precision: state-space response within "
+                   f"{p['ss_float_max_relative_error']:.2g} (relative), sections "
+                   f"{p['sos_float_max_relative_error']:.2g}" + (
+                       f", float loop max |z| {p['float_loop_max_abs_pole']:.6g}"
+                       if "float_loop_max_abs_pole" in p else ""))
+    if s["written"]:
+        typer.echo("wrote " + ", ".join(s["files"]))
+    else:
+        typer.echo("aris-ctl: no order passes check; nothing written", err=True)

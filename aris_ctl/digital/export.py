@@ -66,7 +66,9 @@ def _arr(values, fmt: str) -> str:
     flat = np.asarray(values, float).ravel()
     if flat.size == 0:
         flat = np.zeros(1)
-    return "{" + ", ".join(fmt % v for v in flat) + "}"
+    items = [fmt % v for v in flat]
+    rows = [", ".join(items[i:i + 6]) for i in range(0, len(items), 6)]
+    return "{\n    " + ",\n    ".join(rows) + "}"
 
 
 def c_header(kd, sections, tag: str) -> str:
@@ -88,7 +90,7 @@ def c_header(kd, sections, tag: str) -> str:
              + "{" + ", ".join(str(int(s)) for s in starts) + "};"]
     mats = (("A", kd.A, nx * nx), ("B", kd.B, nx * ni), ("C", kd.C, no * nx),
             ("D", kd.D, no * ni), ("SOS", sos, sos.size))
-    for kind, ctype, fmt in (("D", "double", "%.17g"), ("F", "float", "%.9gf")):
+    for kind, ctype, fmt in (("D", "double", "%.17e"), ("F", "float", "%.9ef")):
         for name, m, size in mats:
             lines.append(f"static const {ctype} ARIS_CTL_{name}_{kind}[{max(size, 1)}] = "
                          f"{_arr(m, fmt)};")
@@ -238,6 +240,9 @@ def publish(out_dir, files: dict[str, bytes | str]) -> list[str]:
     out = Path(out_dir)
     out.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; publish with the usual mode
     try:
         for name, content in files.items():
             mode = "wb" if isinstance(content, bytes) else "w"
@@ -267,3 +272,50 @@ def npz_bytes(kd, meta: dict) -> bytes:
              output_names=np.array(from_ct_list(kd.output_labels)),
              dt=np.array(float(kd.dt)), meta=np.array(json.dumps(meta, default=float)))
     return buf.getvalue()
+
+
+def rounded(kd, dtype=np.float32):
+    """``kd`` with its coefficients rounded to ``dtype`` (what the float C code uses)."""
+    import control as ct
+
+    q = [np.asarray(np.asarray(m, float).astype(dtype), float) for m in (kd.A, kd.B, kd.C, kd.D)]
+    return ct.ss(*q, kd.dt, inputs=list(kd.input_labels), outputs=list(kd.output_labels))
+
+
+def precision_report(kd, sections, points: int = 400) -> dict:
+    """Largest relative response error, on a log grid to Nyquist, of the float state-space,
+    the double sections and the float sections against the double state-space.
+
+    Relative per frequency: sigma_max(H - H_q) / max(sigma_max(H), 1e-3 ||H||_inf), i.e.
+    relative to the response where the controller acts and to -60 dB of its peak elsewhere (a
+    Tustin controller has zeros at Nyquist, where a plain relative error is meaningless).
+    """
+    from ..analysis.fastfreq import freqresp
+    from .sections import ChannelSections, sections_response
+
+    f = np.geomspace(1e-3, 0.5 / kd.dt * (1 - 1e-6), points)
+    z = np.exp(2j * np.pi * f * kd.dt)
+    h = freqresp(kd.A, kd.B, kd.C, kd.D, z)
+    norm = np.linalg.norm(h, 2, axis=(1, 2))
+    norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
+    rel = lambda hq: float(np.max(np.linalg.norm(h - hq, 2, axis=(1, 2)) / norm))  # noqa: E731
+    k32 = rounded(kd)
+    s32 = [ChannelSections(c.output, c.input, c.sos.astype(np.float32).astype(float))
+           for c in sections]
+    outs, ins = kd.output_labels, kd.input_labels
+    return {"ss_float_max_relative_error": rel(freqresp(k32.A, k32.B, k32.C, k32.D, z)),
+            "sos_double_max_relative_error": rel(sections_response(sections, outs, ins, z)),
+            "sos_float_max_relative_error": rel(sections_response(s32, outs, ins, z)),
+            "grid_hz": [float(f[0]), float(f[-1]), points]}
+
+
+def file_set(kd, sections, meta: dict, tag: str) -> dict[str, bytes | str]:
+    """Every file of the set (module docstring), name -> content."""
+    y, u = test_vector(kd)
+    names_in, names_out = from_ct_list(kd.input_labels), from_ct_list(kd.output_labels)
+    return {"K_d.npz": npz_bytes(kd, meta),
+            "K_d.json": json.dumps(controller_json(kd, sections, meta), indent=1,
+                                   default=float) + "\n",
+            HEADER: c_header(kd, sections, tag), SOURCE: c_source(tag),
+            VECTOR: vector_csv(y, u, names_in, names_out),
+            "manifest.json": json.dumps(meta, indent=2, default=float) + "\n"}

@@ -89,7 +89,10 @@ def reduce_controller(controller, order: int) -> Reduction:
     controller : control.StateSpace
         Continuous-time, named (``y:*`` inputs, ``u:*`` outputs).
     order : int
-        Target order; at least the number of non-stable states, at most the full order.
+        Target order; at least the number of non-stable states, at most the full order. The
+        result is a balanced realization; at (or near) full order it is the minimal one, so
+        ``Reduction.order`` may be below ``order`` (SLICOT drops states whose Hankel singular
+        values are at rounding level).
 
     Returns
     -------
@@ -111,13 +114,14 @@ def reduce_controller(controller, order: int) -> Reduction:
         raise ConfigError("--order", f"must be between {nu} (the controller's unstable and "
                           f"marginal states, kept exactly) and {n} (its full order)", order)
     a, b, c = (np.asarray(m, float) for m in (k.A, k.B, k.C))
-    if order == n:
+    if n == 0:
         kr = ct.ss(a, b, c, k.D)
     else:
-        nr, ar, br, cr, *_ = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a.copy(),
-                                    b.copy(), c.copy(), alpha=0.0, nr=order, tol=0.0)
-        if nr != order:  # SLICOT lowers the order when the tail HSVs are at rounding level
-            order = int(nr)
+        with warnings.catch_warnings():  # SLICOT lowers the order to the minimal one when the
+            warnings.simplefilter("ignore")  # tail HSVs are at rounding level (e.g. full order)
+            nr, ar, br, cr, *_ = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a.copy(),
+                                        b.copy(), c.copy(), alpha=0.0, nr=order, tol=0.0)
+        order = int(nr)
         kr = ct.ss(ar[:nr, :nr], br[:nr], cr[:, :nr], k.D)
     kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),
                outputs=list(k.output_labels))
