@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
+
 def points(dt, f_hz) -> np.ndarray:
     """Where a system is evaluated at ``f_hz``: s = j 2 pi f, or z = e^{j 2 pi f dt} when
     ``dt`` is a sample time (> 0)."""

@@ -39,7 +39,6 @@ from dataclasses import dataclass
 
 import control as ct
 import numpy as np
-import scipy.linalg as la
 
 from .closed_loop import _check_names, equivalent_poles
 from .fastfreq import freqresp
@@ -173,8 +172,15 @@ def sampled_frequency_data(loop: SampledLoop, model, f_hz=None, point: str = "E"
     shapes: the discrete loop at z = e^{j 2 pi f T}.
     """
     from .closed_loop import open_loop
-    from .freqresp import (AXES, FrequencyData, _pairs, axis_responses, log_grid, loop_shapes,
-                           pole_frequencies_hz)
+    from .freqresp import (
+        AXES,
+        FrequencyData,
+        _pairs,
+        axis_responses,
+        log_grid,
+        loop_shapes,
+        pole_frequencies_hz,
+    )
 
     ol = open_loop(model)
     if f_hz is None:

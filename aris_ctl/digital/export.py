@@ -155,38 +155,56 @@ _SELFTEST = r"""
 #include <stdio.h>
 #include <string.h>
 #include <math.h>
+static void track(double *err, const double *u, const double *ue)
+{
+    int i;
+    for (i = 0; i < ARIS_CTL_NOUT; ++i)
+        if (fabs(u[i] - ue[i]) > *err) *err = fabs(u[i] - ue[i]);
+}
+static void widen(double *u, const float *uf)
+{
+    int i;
+    for (i = 0; i < ARIS_CTL_NOUT; ++i) u[i] = uf[i];
+}
 int main(int argc, char **argv)
 {
     /* replay test_vector.csv: print the largest |u - u_expected| of each implementation */
     static aris_ctl_ss_d sd; static aris_ctl_ss_f sf;
     static aris_ctl_sos_d qd; static aris_ctl_sos_f qf;
+    static char line[1 << 20];
     double y[ARIS_CTL_NIN], ue[ARIS_CTL_NOUT], u[ARIS_CTL_NOUT];
     float yf[ARIS_CTL_NIN], uf[ARIS_CTL_NOUT];
     double err[4] = {0, 0, 0, 0}, umax = 0;
-    char line[65536];
-    int i, k, rows = 0;
+    int i, rows = 0;
     FILE *fp = fopen(argc > 1 ? argv[1] : "test_vector.csv", "r");
-    memset(&sd, 0, sizeof sd); memset(&sf, 0, sizeof sf);
-    memset(&qd, 0, sizeof qd); memset(&qf, 0, sizeof qf);
     if (!fp || !fgets(line, sizeof line, fp)) { fprintf(stderr, "no test vector\n"); return 2; }
     while (fgets(line, sizeof line, fp)) {
         char *p = strtok(line, ",");
-        for (i = 0; i < ARIS_CTL_NIN; ++i) { p = strtok(NULL, ","); y[i] = atof(p); yf[i] = (float)y[i]; }
-        for (i = 0; i < ARIS_CTL_NOUT; ++i) { p = strtok(NULL, ","); ue[i] = atof(p); if (fabs(ue[i]) > umax) umax = fabs(ue[i]); }
+        for (i = 0; i < ARIS_CTL_NIN; ++i) {
+            p = strtok(NULL, ",");
+            y[i] = atof(p);
+            yf[i] = (float)y[i];
+        }
+        for (i = 0; i < ARIS_CTL_NOUT; ++i) {
+            p = strtok(NULL, ",");
+            ue[i] = atof(p);
+            if (fabs(ue[i]) > umax) umax = fabs(ue[i]);
+        }
         aris_ctl_ss_step_d(&sd, y, u);
-        for (i = 0; i < ARIS_CTL_NOUT; ++i) if (fabs(u[i] - ue[i]) > err[0]) err[0] = fabs(u[i] - ue[i]);
+        track(&err[0], u, ue);
         aris_ctl_ss_step_f(&sf, yf, uf);
-        for (i = 0; i < ARIS_CTL_NOUT; ++i) if (fabs(uf[i] - ue[i]) > err[1]) err[1] = fabs(uf[i] - ue[i]);
+        widen(u, uf);
+        track(&err[1], u, ue);
         aris_ctl_sos_step_d(&qd, y, u);
-        for (i = 0; i < ARIS_CTL_NOUT; ++i) if (fabs(u[i] - ue[i]) > err[2]) err[2] = fabs(u[i] - ue[i]);
+        track(&err[2], u, ue);
         aris_ctl_sos_step_f(&qf, yf, uf);
-        for (i = 0; i < ARIS_CTL_NOUT; ++i) if (fabs(uf[i] - ue[i]) > err[3]) err[3] = fabs(uf[i] - ue[i]);
+        widen(u, uf);
+        track(&err[3], u, ue);
         ++rows;
     }
     fclose(fp);
-    k = rows;
-    printf("rows %d max_abs_u %.9g ss_double %.9g ss_float %.9g sos_double %.9g sos_float %.9g\n",
-           k, umax, err[0], err[1], err[2], err[3]);
+    printf("rows %d max_abs_u %.9g ss_double %.9g ss_float %.9g sos_double %.9g "
+           "sos_float %.9g\n", rows, umax, err[0], err[1], err[2], err[3]);
     return 0;
 }
 #endif

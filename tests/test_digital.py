@@ -1,0 +1,311 @@
+"""Order reduction, discretization, sampled-data check and export (issue 12).
+
+Reference values: Tustin (with pre-warping) and ZOH equivalents of a second-order section
+against their closed forms (Franklin, Powell, Workman, Digital Control of Dynamic Systems,
+3rd ed., secs. 4.3, 6.3); balanced truncation within twice the tail of the Hankel singular
+values (Enns 1984; Glover 1984) and above the first truncated one; the fundamental-harmonic
+sampled-data response against an independent fine-step simulation of the hybrid loop.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.linalg as la
+from typer.testing import CliRunner
+
+from aris_ctl.analysis.check import run_check
+from aris_ctl.analysis.examples import pd_controller, sdof_isolator
+from aris_ctl.analysis.fastfreq import freqresp
+from aris_ctl.analysis.sampled_loop import sampled_loop
+from aris_ctl.cli import app
+from aris_ctl.digital.discretize import discretize
+from aris_ctl.digital.export import rounded
+from aris_ctl.digital.reduction import reduce_controller
+from aris_ctl.digital.sections import controller_sections, sections_response
+from aris_ctl.io import load_npz, named_statespace, save_npz
+from aris_ctl.signals import from_ct_list
+
+from .conftest import ROOT
+
+MIM = str(ROOT / "configs" / "mim.yaml")
+WN, ZETA = 2 * np.pi * 5.0, 0.2
+
+
+def run(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+def second_order():
+    return ct.ss(ct.tf([WN**2], [1, 2 * ZETA * WN, WN**2]), inputs=["y:rel_pos:x"],
+                 outputs=["u:coil1"])
+
+
+def sdof_pd():
+    wn = 2 * np.pi * 0.5
+    return sdof_isolator(), pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                                          krd=2 * 0.7 * 0.6 * wn)
+
+
+def save_controller(path, k):
+    save_npz(path, {"kind": "controller"}, A=k.A, B=k.B, C=k.C, D=k.D,
+             input_names=from_ct_list(k.input_labels),
+             output_names=from_ct_list(k.output_labels))
+
+
+@pytest.mark.parametrize("prewarp_hz", [None, 40.0])
+def test_tustin_of_second_order_section_matches_closed_form(prewarp_hz):
+    T = 1 / 200.0
+    kd = discretize(second_order(), 200.0, "tustin", prewarp_hz)
+    wp = 2 * np.pi * prewarp_hz if prewarp_hz else None
+    c = wp / np.tan(wp * T / 2) if wp else 2 / T
+    z = np.exp(1j * np.linspace(0.01, 3.1, 50))
+    closed = WN**2 * (z + 1) ** 2 / (c**2 * (z - 1) ** 2 + 2 * ZETA * WN * c * (z - 1) * (z + 1)
+                                     + WN**2 * (z + 1) ** 2)
+    got = freqresp(kd.A, kd.B, kd.C, kd.D, z)[:, 0, 0]
+    assert np.max(np.abs(got - closed)) < 1e-10
+    if wp:  # pre-warped: exact at the pre-warping frequency
+        h_c = WN**2 / ((1j * wp) ** 2 + 2 * ZETA * WN * 1j * wp + WN**2)
+        h_d = freqresp(kd.A, kd.B, kd.C, kd.D, np.exp(1j * wp * T))[0, 0, 0]
+        assert abs(h_d - h_c) < 1e-10 * abs(h_c)
+
+
+def test_zoh_of_second_order_section_is_exact_step_response():
+    """ZOH equivalent: its step response is the continuous one at t = kT (closed form)."""
+    T = 1 / 100.0
+    kd = discretize(second_order(), 100.0, "zoh")
+    k = np.arange(60)
+    wd = WN * np.sqrt(1 - ZETA**2)
+    t = k * T
+    closed = 1 - np.exp(-ZETA * WN * t) * (np.cos(wd * t) + ZETA / np.sqrt(1 - ZETA**2)
+                                            * np.sin(wd * t))
+    x, y = np.zeros(kd.nstates), []
+    for _ in k:
+        y.append(float((kd.C @ x + kd.D @ [1.0])[0]))
+        x = kd.A @ x + kd.B @ [1.0]
+    assert np.max(np.abs(np.array(y) - closed)) < 1e-12
+    # and the double integrator's classic form T^2 (z + 1) / (2 (z - 1)^2)
+    di = discretize(ct.ss(ct.tf([1], [1, 0, 0]), inputs=["y:a"], outputs=["u:b"]), 100.0, "zoh")
+    z = np.exp(1j * np.linspace(0.05, 3.0, 20))
+    ref = T**2 * (z + 1) / (2 * (z - 1) ** 2)
+    assert np.max(np.abs(freqresp(di.A, di.B, di.C, di.D, z)[:, 0, 0] / ref - 1)) < 1e-9
+
+
+def test_matched_is_siso_only_and_maps_poles():
+    kd = discretize(second_order(), 100.0, "matched")
+    p = np.sort_complex(np.linalg.eigvals(kd.A))
+    pc = np.roots([1, 2 * ZETA * WN, WN**2])
+    assert np.allclose(p, np.sort_complex(np.exp(pc / 100.0)), atol=1e-12)
+    assert abs(freqresp(kd.A, kd.B, kd.C, kd.D, [1.0])[0, 0, 0] - 1.0) < 1e-9  # DC matched
+    _, k = sdof_pd()
+    with pytest.raises(Exception, match="SISO"):
+        discretize(k, 100.0, "matched")
+
+
+def test_balanced_truncation_within_twice_the_tail_on_a_catalog_plant():
+    plant = sdof_isolator(zeta=0.3)
+    g = plant[[n for n in plant.output_labels if n.startswith("y:")],
+              [n for n in plant.input_labels if n.startswith("u:")]]
+    for order in (2, 4, 6, 8, 10):
+        red = reduce_controller(g, order)
+        assert red.order == order and red.unstable_states == 0
+        tail = red.hsv[order:]
+        assert red.bound == pytest.approx(2 * tail.sum(), rel=1e-12)
+        # Glover: sigma_{r+1} <= ||G - G_r||_inf <= 2 sum(tail)
+        assert tail[0] * (1 - 1e-6) <= red.error_inf <= red.bound * (1 + 1e-6)
+
+
+def test_unstable_part_is_kept_exactly():
+    rng = np.random.default_rng(3)
+    stable = ct.rss(8, 2, 2, strictly_proper=True)
+    a = la.block_diag(np.asarray(stable.A) - 0.5 * np.eye(8), [[0.3]])
+    b = np.vstack([stable.B, rng.standard_normal((1, 2))])
+    c = np.hstack([stable.C, rng.standard_normal((2, 1))])
+    k = ct.ss(a, b, c, np.zeros((2, 2)), inputs=["y:a", "y:b"], outputs=["u:a", "u:b"])
+    red = reduce_controller(k, 4)
+    assert red.unstable_states == 1 and red.order == 4
+    p = np.linalg.eigvals(red.controller.A)
+    assert np.min(np.abs(p - 0.3)) < 1e-9
+    assert red.error_inf <= red.bound * (1 + 1e-6)
+    with pytest.raises(Exception, match="between 1"):
+        reduce_controller(k, 0)
+
+
+def test_fundamental_harmonic_response_matches_a_hybrid_simulation():
+    """Independent fine-step simulation of plant + sampler + K_d + delay + hold."""
+    model, k = sdof_pd()
+    fs, f0 = 20.0, 1.3
+    kd = discretize(k, fs)
+    loop = sampled_loop(model, kd, 1 / fs)
+    T, sub = 1 / fs, 100
+    h = T / sub
+    p = loop.plant
+    pin, pout = list(p.input_labels), list(p.output_labels)
+    cu, cw = [pin.index(n) for n in kd.output_labels], pin.index("w:a_in:x")
+    ry, ro = [pout.index(n) for n in kd.input_labels], pout.index("a:E:x")
+    a, b, c, d = (np.asarray(m, float) for m in (p.A, p.B, p.C, p.D))
+    n, nu = a.shape[0], len(cu)
+    big = np.zeros((n + nu + 1, n + nu + 1))
+    big[:n, :n], big[:n, n:n + nu], big[:n, -1] = a, b[:, cu], b[:, cw]
+    e = la.expm(big * h)
+    phi, gu, gw = e[:n, :n], e[:n, n:n + nu], e[:n, -1]
+    x, xk, held = np.zeros(n), np.zeros(kd.nstates), np.zeros(nu)
+    periods = 26  # 20 s: an integer number of periods of f0 and of samples
+    steps = int(round(periods / f0 * fs))
+    ts, zs = [], []
+    for kstep in range(steps):
+        t0 = kstep * T
+        w0 = np.sin(2 * np.pi * f0 * t0)
+        y = c[ry] @ x + d[ry][:, cu] @ held + d[ry, cw] * w0
+        new = kd.C @ xk + kd.D @ y  # computed now, applied at the next sample (delay 1)
+        xk = kd.A @ xk + kd.B @ y
+        for j in range(sub):
+            t = t0 + j * h
+            wt = np.sin(2 * np.pi * f0 * (t + h / 2))
+            ts.append(t)
+            zs.append(c[ro] @ x + d[ro, cu] @ held + d[ro, cw] * np.sin(2 * np.pi * f0 * t))
+            x = phi @ x + gu @ held + gw * wt
+        held = np.asarray(new).ravel()
+    ts, zs = np.array(ts), np.array(zs)
+    keep = ts >= ts[-1] - 10 / f0 - 1e-9
+    basis = np.column_stack([np.sin(2 * np.pi * f0 * ts[keep]), np.cos(2 * np.pi * f0 * ts[keep])])
+    sc, cc = np.linalg.lstsq(basis, zs[keep], rcond=None)[0]
+    sim = sc + 1j * cc  # response to sin = Im(e^{jwt}): H = sc + j cc
+    frf = loop.frf(["a:E:x"], ["w:a_in:x"], [f0])[0, 0, 0]
+    assert abs(sim - frf) < 2e-2 * abs(frf), (sim, frf)
+
+
+def test_check_rejects_a_sampled_unstable_controller_naming_the_reason(tmp_path):
+    model, k = sdof_pd()
+    assert run_check(None, model, discretize(k, 1000.0)).stable
+    bad = run_check(None, model, discretize(k, 5.0))
+    assert not bad.ok and not bad.stable
+    first = bad.failure_lines()[0]
+    assert first.startswith("FAIL stability: sampled-data loop at 5 Hz")
+    assert "unstable at this sample rate" in first and "max |z| = 1.1" in first
+    names = [r.name for r in bad.requirements]
+    assert "margins.sampled_data" in names and "isolation.x" in names  # nothing skipped
+
+
+def test_discrete_check_reaches_the_continuous_margins_at_a_high_rate(mim_config):
+    """At 20 kHz with one sample of delay the discrete-loop margins approach the continuous."""
+    from aris_ctl.analysis.check import analyze
+    from aris_ctl.models import build_model
+
+    model = build_model(mim_config)
+    cfg = mim_config.model_copy(update={"controller": {"sample_rate": "20000 Hz",
+                                                       "computational_delay": "50 us"}})
+    k = _mim_h2(mim_config)
+    cont, disc = analyze(mim_config, model, k), analyze(cfg, model, discretize(k, 20000.0))
+    assert disc.sampled is not None and cont.sampled is None
+    pm_c = min(m.phase_margin_deg for m in cont.margins.loops)
+    pm_d = min(m.phase_margin_deg for m in disc.margins.loops)
+    assert pm_d < pm_c and pm_c - pm_d < 2.0  # 50 us + T/2 at the crossover: about 1 degree
+    assert abs(disc.margins.multiloop_disk_gain_margin_db
+               - cont.margins.multiloop_disk_gain_margin_db) < 0.3
+
+
+_CACHE = {}
+
+
+def _mim_h2(config):
+    if "k" not in _CACHE:
+        from aris_ctl.models import build_model_with_info
+        from aris_ctl.synthesis.common import synthesize_from_config
+
+        result, _ = synthesize_from_config("h2", config, build_model_with_info(config)[0])
+        _CACHE["k"] = result.controller
+    return _CACHE["k"]
+
+
+def test_single_precision_keeps_the_loop_stable_and_the_response_close(mim_config):
+    """Tolerance: sigma_max(K - K_float) <= 1e-3 sigma_max(K) (floored at -60 dB of the peak)
+    on 1 mHz .. Nyquist, and the sampled loop with float coefficients stays stable with
+    |z|max within 1e-6 of the double one."""
+    from aris_ctl.digital.export import precision_report
+    from aris_ctl.models import build_model
+
+    model = build_model(mim_config)
+    k = _mim_h2(mim_config)
+    kd = discretize(reduce_controller(k, 30).controller, 1000.0)
+    report = precision_report(kd, controller_sections(kd))
+    assert report["ss_float_max_relative_error"] < 1e-3
+    assert report["sos_double_max_relative_error"] < 1e-5
+    z64 = sampled_loop(model, kd, 1e-3, 1000.0).max_abs_pole()
+    z32 = sampled_loop(model, rounded(kd), 1e-3, 1000.0).max_abs_pole()
+    assert z64 < 1 and z32 < 1 and abs(z32 - z64) < 1e-6
+
+
+def test_export_set_and_the_c_code_reproduces_the_test_vector(tmp_path):
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    out = tmp_path / "flight"
+    r = run("export", src, "--rate", "200", "--json", "-o", out)
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)
+    names = {p.split("/")[-1] for p in summary["files"]}
+    assert names == {"K_d.npz", "K_d.json", "aris_ctl_controller.h", "aris_ctl_controller.c",
+                     "test_vector.csv", "manifest.json"}
+    data = load_npz(out / "K_d.npz")
+    assert float(data["dt"]) == pytest.approx(1 / 200.0)
+    kd = named_statespace(data)
+    assert kd.dt == pytest.approx(1 / 200.0) and list(kd.input_labels) == list(k.input_labels)
+    js = json.loads((out / "K_d.json").read_text())
+    assert len(js["sos"]) == kd.noutputs * kd.ninputs
+    h = freqresp(kd.A, kd.B, kd.C, kd.D, np.exp(1j * np.linspace(0.01, 3.1, 40)))
+    hs = sections_response(controller_sections(kd), kd.output_labels, kd.input_labels,
+                           np.exp(1j * np.linspace(0.01, 3.1, 40)))
+    assert np.max(np.abs(h - hs)) < 1e-8 * np.max(np.abs(h))
+    if shutil.which("cc") is None:
+        pytest.skip("no C compiler (cc) on this machine: the exported C code was not compiled")
+    exe = tmp_path / "selftest"
+    subprocess.run(["cc", "-std=c89", "-Wall", "-Wextra", "-pedantic", "-Werror", "-O2",
+                    "-DARIS_CTL_SELFTEST", "-o", str(exe), str(out / "aris_ctl_controller.c"),
+                    "-lm"], check=True, capture_output=True)
+    res = subprocess.run([str(exe), str(out / "test_vector.csv")], check=True,
+                         capture_output=True, text=True)
+    words = res.stdout.split()
+    vals = {words[i]: float(words[i + 1]) for i in range(0, len(words) - 1, 2)}
+    assert vals["rows"] == 1000
+    umax = vals["max_abs_u"]
+    assert vals["ss_double"] <= 1e-10 * umax
+    assert vals["sos_double"] <= 1e-7 * umax
+    assert vals["ss_float"] <= 1e-4 * umax
+
+
+def test_export_cli_bad_input_exits_2_with_one_line(tmp_path):
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    for args, key in ((("--rate", "-5"), "--rate"), (("--rate", "abc"), "--rate"),
+                      (("--rate", "100", "--order", "auto"), "--order"),
+                      (("--rate", "100", "--order", "x"), "--order"),
+                      (("--rate", "100", "--method", "euler"), "--method"),
+                      (("--rate", "100", "--prewarp", "60"), "--prewarp"), ((), "--rate")):
+        r = run("export", src, *args, "-o", tmp_path / "out")
+        assert r.exit_code == 2, (args, r.output)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and key in lines[0], (args, r.stderr)
+    assert not (tmp_path / "out").exists()
+    # the output may not be an input (nor contain one): nothing is overwritten
+    before = src.read_bytes()
+    r = run("export", src, "--rate", "100", "-o", tmp_path)
+    assert r.exit_code == 2 and "-o" in r.stderr and src.read_bytes() == before
+    r = run("export", src, "--rate", "100", "-o", src)
+    assert r.exit_code == 2 and src.read_bytes() == before
+
+
+def test_check_discrete_cli(tmp_path):
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    r = run("check", MIM, "--discrete", src)
+    assert r.exit_code == 2 and "dt" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    r = run("check", MIM)
+    assert r.exit_code == 2
