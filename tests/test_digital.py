@@ -309,3 +309,16 @@ def test_check_discrete_cli(tmp_path):
     assert r.exit_code == 2 and "dt" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     r = run("check", MIM)
     assert r.exit_code == 2
+
+
+def test_marginal_poles_are_kept_and_the_error_is_finite():
+    """An integrator (pole at 0) is kept exactly; the error is that of the stable parts."""
+    stable = ct.rss(6, 1, 1, strictly_proper=True)
+    a = la.block_diag(np.asarray(stable.A) - 0.5 * np.eye(6), [[0.0]])
+    b = np.vstack([stable.B, [[1.0]]])
+    c = np.hstack([stable.C, [[2.0]]])
+    k = ct.ss(a, b, c, [[0.0]], inputs=["y:a"], outputs=["u:a"])
+    red = reduce_controller(k, 3)
+    assert red.unstable_states == 1 and np.isfinite(red.error_inf)
+    assert red.hsv[2] * (1 - 1e-6) <= red.error_inf <= red.bound * (1 + 1e-6)
+    assert np.min(np.abs(np.linalg.eigvals(red.controller.A))) < 1e-9

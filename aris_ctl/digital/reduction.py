@@ -8,8 +8,10 @@ G of order n with Hankel singular values s_1 >= ... >= s_n, truncation to order 
     ||G - G_r||_inf <= 2 (s_{r+1} + ... + s_n)
 
 (the "twice the tail" bound [1]_), and since the unstable part is kept exactly the same bound
-holds for ||K - K_r||_inf. The achieved error is the exact L-infinity norm of the error system
-K - K_r (SLICOT AB13DD, [2]_).
+holds for ||K - K_r||_inf. The achieved error is the exact H-infinity norm of the difference of
+the stable parts, which is K - K_r (SLICOT AB13DD, [2]_; the stable parts by an additive
+spectral split, :func:`stable_part`, so that marginal poles kept in both do not make the
+error system's norm infinite).
 
 References
 ----------
@@ -66,6 +68,30 @@ def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
     if dico == "D":  # AB13DD returns the discrete peak in rad per sample
         return float(peak), float(w) / (2 * np.pi * sys.dt)
     return float(peak), float(w) / (2 * np.pi)
+
+
+def stable_part(k: ct.StateSpace) -> ct.StateSpace:
+    """The strictly proper part of ``k`` with poles Re < 0 (additive spectral split).
+
+    Ordered real Schur form T = Z' A Z = [[A11, A12], [0, A22]] (A11 stable), then the
+    Sylvester equation A11 X - X A22 = -A12 block-diagonalizes it [3]_; the stable part is
+    (A11, (Z'B)_1 - X (Z'B)_2, (C Z)_1).
+
+    References
+    ----------
+    .. [3] Golub, Van Loan, *Matrix Computations*, 4th ed., sec. 7.6 (block diagonalization).
+    """
+    import scipy.linalg as la
+
+    a, b, c = (np.asarray(m, float) for m in (k.A, k.B, k.C))
+    if a.size == 0:
+        return ct.ss(np.zeros((0, 0)), np.zeros((0, k.ninputs)), np.zeros((k.noutputs, 0)),
+                     np.zeros((k.noutputs, k.ninputs)))
+    t, z, ns = la.schur(a, output="real", sort="lhp")
+    zb, cz = z.T @ b, c @ z
+    x = la.solve_sylvester(t[:ns, :ns], -t[ns:, ns:], -t[:ns, ns:])
+    return ct.ss(t[:ns, :ns], zb[:ns] - x @ zb[ns:], cz[:, :ns],
+                 np.zeros((k.noutputs, k.ninputs)))
 
 
 def hankel_split(k: ct.StateSpace) -> tuple[np.ndarray, int]:
@@ -126,6 +152,7 @@ def reduce_controller(controller, order: int) -> Reduction:
     kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),
                outputs=list(k.output_labels))
     full_norm = hinf_norm(ct.ss(k.A, k.B, k.C, k.D))[0]
-    err, f = hinf_norm(ct.ss(k.A, k.B, k.C, k.D) - ct.ss(kr.A, kr.B, kr.C, kr.D))
+    # the unstable parts are identical (kept), so K - K_r is the difference of stable parts
+    err, f = hinf_norm(stable_part(k) - stable_part(kr))
     tail = hsv[order - nu:]
     return Reduction(kr, order, n, nu, hsv, float(2 * tail.sum()), err, f, full_norm)
