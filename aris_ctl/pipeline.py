@@ -127,10 +127,14 @@ def check(config_path, controller_path, discrete: bool = False):
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
            compare=()):
     """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
+    from .errors import ConfigError
     from .io import load_npz
     from .report.pdf import write_report
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
+    if "dt" in controller:
+        raise ConfigError("--controller", f"{controller_path} is discrete (dt); the report "
+                          "draws continuous designs: judge it with check --discrete")
     others = []
     for path in compare:
         k = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))

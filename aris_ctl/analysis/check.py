@@ -439,6 +439,8 @@ def evaluate(a: Analysis) -> CheckResult:
         judged, td_info = judge_time_domain(a)
         reqs += judged
         info += td_info
+    if a.sampled is not None:
+        info += _rate_info(a)
     if not stable:
         for item in reqs:
             item.passed = False
@@ -454,6 +456,19 @@ def evaluate(a: Analysis) -> CheckResult:
                              "closed-loop poles" if a.sampled is None
                              else "sampled-data closed-loop poles (|z| < 1)")
     return CheckResult(stable, float(max_real), [stab] + reqs, info)
+
+
+def _rate_info(a: Analysis) -> list[RequirementResult]:
+    """The rate of a discrete controller against the config's ``controller.sample_rate``."""
+    rate = 1.0 / a.sampled.dt
+    spec = a.robust.controller if a.robust is not None else None
+    if spec is None or abs(rate - spec.sample_rate_hz) <= 1e-9 * rate:
+        return []
+    return [RequirementResult("controller.sample_rate", True, None,
+                              f"the controller runs at {rate:g} Hz, the config's "
+                              f"controller.sample_rate is {spec.sample_rate_hz:g} Hz", rate,
+                              spec.sample_rate_hz, "Hz", "not judged: the loop is analysed "
+                              "at the controller's rate", False)]
 
 
 def run_check(config, model, controller, f_hz=None) -> CheckResult:

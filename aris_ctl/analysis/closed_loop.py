@@ -36,6 +36,10 @@ def _lft(plant: ct.StateSpace, k: ct.StateSpace, inputs: list[str], outputs: lis
     controller output labels (the fed-back currents) or ``k:<u>`` for a ``broken`` channel,
     whose controller output is not fed back but returned.
     """
+    if bool(plant.dt) != bool(k.dt):
+        raise ConfigError("controller", "a discrete controller (dt) and a continuous model "
+                          "cannot be connected directly; check judges a discrete controller on "
+                          "the sampled-data loop (aris_ctl.analysis.sampled_loop)")
     a, b, c, d = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C, plant.D))
     ak, bk, ck, dk = (np.asarray(m, dtype=float).reshape(s) for m, s in zip(
         (k.A, k.B, k.C, k.D), ((k.nstates, k.nstates), (k.nstates, k.ninputs),
