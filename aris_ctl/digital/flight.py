@@ -55,7 +55,7 @@ def search_order(config, model, k, rate, method="tustin", prewarp=None):
 
     _, nu = hankel_split(k)
     best = _checked(config, model, k, k.nstates, rate, method, prewarp)
-    searched = [(k.nstates, best[2].ok)]
+    searched = [(best[0].order, best[2].ok)]  # the full order's minimal realization
     if not best[2].ok:
         return (*best, searched)
     lo, hi = max(nu, 1) if k.nstates else 0, k.nstates
