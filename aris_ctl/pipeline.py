@@ -365,7 +365,10 @@ def _float_loop(model, fc, spec) -> dict:
 
     amp = spec.amplifier_bandwidth / (2 * math.pi) if spec.amplifier_bandwidth else None
     delay = spec.computational_delay if spec.computational_delay is not None else fc.discrete.dt
-    zmax = sampled_loop(model, rounded(fc.discrete), delay, amp).max_abs_pole()
+    from .analysis.check import anti_alias_of
+
+    zmax = sampled_loop(model, rounded(fc.discrete), delay, amp,
+                        anti_alias_of(spec)).max_abs_pole()
     return {"float_loop_max_abs_pole": zmax, "float_loop_stable": bool(zmax < 1.0)}
 
 

@@ -322,3 +322,20 @@ def test_marginal_poles_are_kept_and_the_error_is_finite():
     assert red.unstable_states == 1 and np.isfinite(red.error_inf)
     assert red.hsv[2] * (1 - 1e-6) <= red.error_inf <= red.bound * (1 + 1e-6)
     assert np.min(np.abs(np.linalg.eigvals(red.controller.A))) < 1e-9
+
+
+def test_anti_alias_filter_is_in_series_with_the_measurements():
+    """Butterworth magnitude 1/sqrt(1 + (f/fc)^(2n)) on a measurement, other outputs as before."""
+    from aris_ctl.analysis.sampled_loop import with_anti_alias
+
+    model, _ = sdof_pd()
+    f = np.array([3.0, 30.0, 300.0])
+    filt = with_anti_alias(model, ["y:rel_pos:x"], 30.0, 2)
+    s = 2j * np.pi * f
+    i = list(model.input_labels).index("w:a_in:x")
+    for name in ("y:rel_pos:x", "a:E:x"):
+        o = list(model.output_labels).index(name)
+        h0 = freqresp(model.A, model.B[:, [i]], model.C[[o]], model.D[[o]][:, [i]], s)[:, 0, 0]
+        h1 = freqresp(filt.A, filt.B[:, [i]], filt.C[[o]], filt.D[[o]][:, [i]], s)[:, 0, 0]
+        want = 1 / np.sqrt(1 + (f / 30.0) ** 4) if name.startswith("y:") else np.ones(3)
+        assert np.allclose(np.abs(h1 / h0), want, rtol=1e-9)

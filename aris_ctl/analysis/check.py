@@ -151,6 +151,12 @@ def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
     return data
 
 
+def anti_alias_of(spec) -> tuple[float, int] | None:
+    """(corner Hz, order) of ``controller.anti_alias``, or None."""
+    aa = spec.anti_alias
+    return None if aa is None else (aa.corner / (2 * np.pi), aa.order)
+
+
 def _hz(w):
     return None if w is None else w / (2 * np.pi)
 
@@ -227,7 +233,8 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
     spec = parse_controller(config)
     delay = spec.computational_delay if spec.computational_delay is not None \
         else float(controller.dt)
-    loop = sampled_loop(model, controller, delay, _hz(spec.amplifier_bandwidth))
+    loop = sampled_loop(model, controller, delay, _hz(spec.amplifier_bandwidth),
+                        anti_alias_of(spec))
     opened = open_loop(model)
     freq = sampled_frequency_data(loop, model, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory

@@ -34,6 +34,11 @@ class SampledStability:
     slowest_pole_hz: float  # equivalent continuous frequency of the largest |z| pole
 
 
+def delay_samples(delay_s: float, dt: float) -> int:
+    """Whole samples of a computational delay (a fraction rounded up: the conservative side)."""
+    return int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
+
+
 def delay_line(n_inputs: int, samples: int, dt: float) -> ct.StateSpace:
     """z^-samples on each of n_inputs channels as a discrete state-space."""
     if samples == 0:
@@ -76,7 +81,7 @@ def sampled_stability(model, controller, sample_rate_hz: float, delay_s: float,
                     np.zeros((k.noutputs, k.noutputs)))
         p = p * lag
     pd = ct.c2d(p, dt, method="zoh")
-    samples = int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
+    samples = delay_samples(delay_s, dt)
     kd = discretize_controller(k, sample_rate_hz, method, prewarp_hz)
     forward = delay_line(k.noutputs, samples, dt) * kd
     loop = ct.feedback(pd, forward, sign=+1)

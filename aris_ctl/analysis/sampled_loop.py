@@ -1,7 +1,8 @@
 """The sampled-data isolation loop of a discrete controller, for the same gate as a continuous one.
 
 The loop: the continuous model P (with the coil amplifier, a first-order lag per coil, in
-series with the currents), a sampler on the measurements y at T, the discrete controller K_d,
+series with the currents, and the anti-alias filter, ``controller.anti_alias``, on the
+measurements when configured), a sampler on the measurements y at T, the discrete controller K_d,
 a delay of n = ceil(tau / T) samples (the computational delay) and a zero-order hold on the
 current commands. Three views of it are used:
 
@@ -42,13 +43,8 @@ import numpy as np
 
 from .closed_loop import _check_names, equivalent_poles
 from .fastfreq import freqresp
-from .sampled import delay_line
+from .sampled import delay_line, delay_samples
 from .systems import add_angular_acceleration, as_statespace, labels_with
-
-
-def delay_samples(delay_s: float, dt: float) -> int:
-    """Whole samples of a computational delay (a fraction rounded up: the conservative side)."""
-    return int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
 
 
 def with_amplifier(model: ct.StateSpace, coils, amplifier_hz: float | None) -> ct.StateSpace:
@@ -67,6 +63,34 @@ def with_amplifier(model: ct.StateSpace, coils, amplifier_hz: float | None) -> c
     d_new = d.copy()
     d_new[:, cols] = 0.0
     return ct.ss(a_new, b_new, c_new, d_new, inputs=ins, outputs=list(model.output_labels))
+
+
+def with_anti_alias(model: ct.StateSpace, measurements, corner_hz: float, order: int
+                    ) -> ct.StateSpace:
+    """``model`` with an analog Butterworth low-pass (``order``, ``corner_hz``) on each of the
+    outputs ``measurements`` (the filter before the ADC; other outputs unchanged)."""
+    from scipy import signal
+
+    num, den = signal.butter(order, 2 * np.pi * corner_hz, analog=True)
+    f = ct.tf2ss(num, den)
+    af, bf, cf, df = (np.atleast_2d(np.asarray(m, float)) for m in (f.A, f.B, f.C, f.D))
+    outs = list(model.output_labels)
+    rows = [outs.index(n) for n in measurements]
+    a, b, c, d = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
+    n, nf, m = a.shape[0], af.shape[0], len(rows)
+    a_new = np.zeros((n + m * nf, n + m * nf))
+    a_new[:n, :n] = a
+    b_new = np.vstack([b, np.zeros((m * nf, b.shape[1]))])
+    c_new, d_new = np.hstack([c, np.zeros((c.shape[0], m * nf))]), d.copy()
+    for i, r in enumerate(rows):
+        s = slice(n + i * nf, n + (i + 1) * nf)
+        a_new[s, s] = af
+        a_new[s, :n] = bf @ c[[r]]
+        b_new[s] = bf @ d[[r]]
+        c_new[r] = 0.0
+        c_new[r, :n], c_new[r, s] = df[0, 0] * c[r], cf[0]
+        d_new[r] = df[0, 0] * d[r]
+    return ct.ss(a_new, b_new, c_new, d_new, inputs=list(model.input_labels), outputs=outs)
 
 
 @dataclass
@@ -131,8 +155,8 @@ class SampledLoop:
         return out
 
 
-def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None = None
-                 ) -> SampledLoop:
+def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None = None,
+                 anti_alias: tuple[float, int] | None = None) -> SampledLoop:
     """The sampled-data loop of a continuous ``model`` and a discrete ``controller``.
 
     Parameters
@@ -145,12 +169,16 @@ def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None =
         Computational delay, rounded up to whole samples.
     amplifier_hz : float, optional
         Coil current-loop bandwidth (first-order lag), part of the sampled plant.
+    anti_alias : (corner_hz, order), optional
+        Analog Butterworth filter on every measurement before the sampler.
     """
     k = as_statespace(controller, "controller")
     plant = add_angular_acceleration(as_statespace(model, "model"))
     _check_names(plant, k)
     dt = float(k.dt)
     plant = with_amplifier(plant, k.output_labels, amplifier_hz)
+    if anti_alias is not None:
+        plant = with_anti_alias(plant, k.input_labels, *anti_alias)
     pyu = plant[list(k.input_labels), list(k.output_labels)]
     pd = ct.c2d(ct.ss(pyu.A, pyu.B, pyu.C, pyu.D), dt, method="zoh")
     pd = ct.ss(pd.A, pd.B, pd.C, pd.D, dt, inputs=list(k.output_labels),

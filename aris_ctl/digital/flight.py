@@ -87,7 +87,10 @@ def isolation_loss(config, model, k_full, kd, f_hz=LOSS_HZ) -> dict:
     full = frequency_data(model, k_full, f, point=point)
     amp = spec.amplifier_bandwidth / (2 * np.pi) if spec.amplifier_bandwidth else None
     delay = spec.computational_delay if spec.computational_delay is not None else kd.dt
-    disc = sampled_frequency_data(sampled_loop(model, kd, delay, amp), model, f, point=point)
+    from ..analysis.check import anti_alias_of
+
+    loop = sampled_loop(model, kd, delay, amp, anti_alias_of(spec))
+    disc = sampled_frequency_data(loop, model, f, point=point)
     lost = np.full(len(f), -np.inf)
     for a, b in zip(full.transmissibility, disc.transmissibility, strict=True):
         if a.name in ("x", "y", "z"):

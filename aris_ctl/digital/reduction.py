@@ -24,7 +24,7 @@ References
 from __future__ import annotations
 
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import control as ct
 import numpy as np
@@ -45,7 +45,6 @@ class Reduction:
     error_inf: float  # achieved ||K - K_r||_inf
     error_hz: float  # where it peaks
     norm_inf: float  # ||K||_inf, for the relative error
-    searched: list = field(default_factory=list)  # (order, passed) of an automatic search
 
 
 def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
