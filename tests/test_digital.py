@@ -339,3 +339,40 @@ def test_anti_alias_filter_is_in_series_with_the_measurements():
         h1 = freqresp(filt.A, filt.B[:, [i]], filt.C[[o]], filt.D[[o]][:, [i]], s)[:, 0, 0]
         want = 1 / np.sqrt(1 + (f / 30.0) ** 4) if name.startswith("y:") else np.ones(3)
         assert np.allclose(np.abs(h1 / h0), want, rtol=1e-9)
+
+
+def test_auto_order_search_returns_the_smallest_passing_checked_order(monkeypatch):
+    """Bisection with the full order first; every returned order was itself checked."""
+    from types import SimpleNamespace
+
+    from aris_ctl.digital import flight
+
+    calls = []
+
+    def fake(config, model, k, order, rate, method, prewarp):
+        calls.append(order)
+        return SimpleNamespace(order=order), None, SimpleNamespace(ok=order >= 7)
+
+    monkeypatch.setattr(flight, "_checked", fake)
+    k = ct.ss(np.diag(-np.arange(1.0, 13.0)), np.ones((12, 1)), np.ones((1, 12)), [[0.0]])
+    red, _, result, searched = flight.search_order(None, None, k, 100.0)
+    assert red.order == 7 and result.ok and (7, True) in searched and calls[0] == 12
+    monkeypatch.setattr(flight, "_checked", lambda *a: (SimpleNamespace(order=a[3]), None,
+                                                        SimpleNamespace(ok=False)))
+    red, _, result, searched = flight.search_order(None, None, k, 100.0)
+    assert searched == [(12, False)] and not result.ok  # full order fails: no search
+
+
+def test_inspect_discrete_file_gives_equivalent_continuous_modes(tmp_path):
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    assert run("export", src, "--rate", "1000", "-o", tmp_path / "f").exit_code == 0
+    r = run("inspect", tmp_path / "f" / "K_d.npz", "--json")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    assert out["dt"] == pytest.approx(1e-3)
+    # PD derivative filters: poles at -1/tau; Tustin maps each to z = (1 - T/2tau)/(1 + T/2tau)
+    T, tau = 1e-3, 1e-3
+    z = (1 - T / (2 * tau)) / (1 + T / (2 * tau))
+    assert out["modes"][0]["real"] == pytest.approx(np.log(z) / T, rel=1e-9)

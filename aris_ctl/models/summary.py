@@ -10,10 +10,16 @@ from ..io import load_npz, named_statespace, save_npz
 from ..signals import from_ct_list
 
 
-def modes(a: np.ndarray) -> list[dict]:
-    """Open-loop modes: one entry per real pole or complex pair, sorted by frequency."""
+def modes(a: np.ndarray, dt: float = 0) -> list[dict]:
+    """Open-loop modes: one entry per real pole or complex pair, sorted by frequency.
+
+    With a sample time ``dt`` (a discrete file) the poles z are given as s = ln(z)/dt.
+    """
     out = []
-    for p in np.linalg.eigvals(a):
+    poles = np.linalg.eigvals(a)
+    if dt:
+        poles = np.log(np.where(np.abs(poles) > 1e-300, poles, 1e-300).astype(complex)) / dt
+    for p in poles:
         if p.imag < -1e-12 * max(1.0, abs(p)):
             continue  # keep one of each conjugate pair
         wn = float(abs(p))
@@ -23,15 +29,19 @@ def modes(a: np.ndarray) -> list[dict]:
     return sorted(out, key=lambda m: (m["wn_rad_s"], m["zeta"]))
 
 
-def summary_of(a, state_names, input_names, output_names) -> dict:
-    """The ``--json`` summary of a model or any LTI file."""
-    return {
+def summary_of(a, state_names, input_names, output_names, dt: float = 0) -> dict:
+    """The ``--json`` summary of a model or any LTI file (``dt``: sample time of a discrete
+    file, whose modes are the equivalent continuous ones s = ln(z)/dt)."""
+    out = {
         "n_states": int(np.asarray(a).shape[0]),
         "states": list(state_names),
         "inputs": list(input_names),
         "outputs": list(output_names),
-        "modes": modes(np.asarray(a)) if np.asarray(a).size else [],
+        "modes": modes(np.asarray(a), dt) if np.asarray(a).size else [],
     }
+    if dt:
+        out["dt"] = float(dt)
+    return out
 
 
 def model_meta(config, info) -> dict:
@@ -74,6 +84,8 @@ def file_summary(path) -> dict:
     states = data.get("state_names") or [f"x{i}" for i in range(a.shape[0])]
     inputs = data.get("input_names") or [f"in{i}" for i in range(data["B"].shape[1])]
     outputs = data.get("output_names") or [f"out{i}" for i in range(data["C"].shape[0])]
-    out = summary_of(a, states, inputs, outputs)
+    from ..io import sample_time
+
+    out = summary_of(a, states, inputs, outputs, sample_time(data, str(path)))
     out["meta"] = data["meta"]
     return out
