@@ -8,6 +8,7 @@ aris-ctl is SI: m, kg, s, N, rad, A, T.
 from __future__ import annotations
 
 import math
+import re
 from functools import lru_cache
 
 import pint
@@ -46,13 +47,69 @@ def registry() -> pint.UnitRegistry:
     return ureg
 
 
+# The one number rule of a config: finite, and small enough that products of a few such
+# numbers (m l^2, k / m, ...) cannot overflow a float (1e308). 1e20 in SI is far beyond any
+# isolator (a 1e6 kg rack, 1e9 N/m, 1e6 rad/s) and keeps triple products near 1e60.
+MAX_MAGNITUDE = 1e20
+
+# ``<number> <unit expression>``: the unit part is names, ``1`` (as in ``1/s``), ``*``, ``/``,
+# spaces and single-digit exponents (``**2``, ``^-1``). Nothing else reaches pint, so no
+# arithmetic is evaluated (``9**9**9 kg``, ``10**400 kg`` are refused by the pattern).
+_NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d{1,4})?"
+_NAME = r"(?:[A-Za-z_\u00b5\u03bc\u00b0\u2126][A-Za-z0-9_\u00b5\u03bc\u00b0\u2126]*|1)"
+_FACTOR = rf"{_NAME}(?:(?:\*\*|\^)[+-]?\d)?"
+_UNIT = rf"{_FACTOR}(?:(?:\s*[*/]\s*|\s+){_FACTOR})*"
+_QUANTITY = re.compile(rf"\s*({_NUMBER})\s*({_UNIT})?\s*")
+_MAX_TEXT = 120  # a quantity string longer than this is not a quantity
+
+
+def check_number(value: float, what: str = "value", bound: float = MAX_MAGNITUDE) -> float:
+    """The one number rule: ``value`` finite and at most :data:`MAX_MAGNITUDE` in size.
+
+    Raises
+    ------
+    ValueError
+        Naming what was expected (pydantic or the caller adds the key path).
+    """
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{what} must be a finite number")
+    if abs(x) > bound:
+        raise ValueError(f"{what} is out of range (|x| <= {bound:g} in SI expected)")
+    return x
+
+
+def parse_quantity(text: str) -> pint.Quantity:
+    """``"<number> <unit>"`` -> a pint Quantity, without evaluating any expression.
+
+    Raises
+    ------
+    ValueError
+        When the text is not a finite number followed by a unit expression of names, ``*``,
+        ``/`` and single-digit powers, or pint does not know a unit.
+    """
+    match = _QUANTITY.fullmatch(text) if len(text) <= _MAX_TEXT else None
+    if match is None:
+        raise ValueError("expected '<number> <unit>' (e.g. '55.6 slug', '30 lbf/ft', "
+                         "'2.4e-3 m/s**2')")
+    magnitude = check_number(float(match.group(1)), "the number", math.inf)
+    ureg = registry()
+    if not match.group(2):
+        return ureg.Quantity(magnitude, "dimensionless")
+    try:
+        units = ureg.parse_units(match.group(2))
+    except Exception as exc:  # pint raises several types for an unknown unit
+        raise ValueError(f"unknown unit {match.group(2)!r} ({type(exc).__name__})") from None
+    return ureg.Quantity(magnitude, units)
+
+
 def to_si(value, dimension: str, system: str = "si") -> float:
     """Convert one configuration value to a float in SI.
 
     Parameters
     ----------
     value : float, int or str
-        A bare number (read in ``system``) or a string with a unit.
+        A bare number (read in ``system``) or a string ``"<number> <unit>"``.
     dimension : str
         A key of :data:`DIMENSIONS`; the unit given must have this dimension.
     system : {"si", "us"}
@@ -61,28 +118,28 @@ def to_si(value, dimension: str, system: str = "si") -> float:
     Returns
     -------
     float
-        The value in SI units.
+        The value in SI units, finite and within :data:`MAX_MAGNITUDE`.
 
     Raises
     ------
     ValueError
         With a message saying which unit was expected (pydantic turns it into a key path).
     """
+    return check_number(_convert(value, dimension, system))
+
+
+def _convert(value, dimension: str, system: str) -> float:
     si_unit, us_unit = DIMENSIONS[dimension]
     ureg = registry()
     if isinstance(value, bool):
         raise ValueError(f"expected a number or a quantity in {si_unit}")
     if isinstance(value, (int, float)):
         unit = us_unit if system == "us" else si_unit
-        return float(ureg.Quantity(float(value), unit).to(si_unit).magnitude)
+        magnitude = check_number(value, bound=math.inf)
+        return float(ureg.Quantity(magnitude, unit).to(si_unit).magnitude)
     if not isinstance(value, str):
         raise ValueError(f"expected a number or a quantity string in {si_unit}")
-    try:
-        quantity = ureg.Quantity(value)
-    except Exception as exc:  # pint raises many types for unparsable text
-        raise ValueError(f"cannot read {value!r} as a quantity ({type(exc).__name__})") from None
-    if not isinstance(quantity, pint.Quantity):
-        quantity = ureg.Quantity(float(quantity), "dimensionless")
+    quantity = parse_quantity(value)
     if quantity.unitless and dimension not in ("dimensionless", "angle"):
         unit = us_unit if system == "us" else si_unit
         quantity = ureg.Quantity(quantity.magnitude, unit)
@@ -98,3 +155,5 @@ def to_si(value, dimension: str, system: str = "si") -> float:
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
             f"(e.g. {si_unit} or {us_unit})"
         ) from None
+    except (OverflowError, ZeroDivisionError):
+        raise ValueError("the value overflows when converted to SI") from None
