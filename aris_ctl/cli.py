@@ -6,18 +6,48 @@ failed checks or verifications 1.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import json
+import math
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+from typer import _click as click
+from typer.core import TyperGroup
 
-from .errors import ArisError
+from .errors import ArisError, ConfigError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+
+class _OneLineErrors(TyperGroup):
+    """Usage errors (a bad option value, a missing argument) as one stderr line, exit 2.
+
+    Typer draws them in a multi-line box; the README promises one line for every bad input.
+    """
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            rv = super().main(*args, standalone_mode=False, **kwargs)
+        except click.exceptions.ClickException as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":
+                exc.show()  # plain help text, as before
+                sys.exit(exc.exit_code)
+            message = exc.format_message().replace("\n", " ")
+            typer.echo(f"aris-ctl: error: {message}", err=True)
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            typer.echo("aris-ctl: error: interrupted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+app = typer.Typer(cls=_OneLineErrors, add_completion=False, no_args_is_help=True,
                   help="Control-design workbench for microgravity vibration isolation "
                        "(ARIS, MIM/MIM-2).")
 
@@ -31,19 +61,54 @@ def _fail(message: str, code: int) -> None:
     raise typer.Exit(code)
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM as an exception, so that ``finally`` clean-up runs as for Ctrl-C."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _sigterm_raises():
+    """While a command runs, SIGTERM raises :class:`Terminated` (main thread only)."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread (a test runner): leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _os_message(exc: OSError) -> str:
+    """One line for an error of the OS: what, on which file."""
+    where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or type(exc).__name__}{where}"
+
+
 def guarded(func):
     """Turn domain errors into one line on stderr and their exit code (never a traceback)."""
 
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
-            return func(*args, **kwargs)
+            with _sigterm_raises():
+                return func(*args, **kwargs)
         except typer.Exit:
             raise
         except ArisError as exc:
             _fail(str(exc), exc.exit_code)
+        except Terminated:
+            _fail("terminated", 143)
         except KeyboardInterrupt:
             _fail("interrupted", 130)
+        except OSError as exc:  # read-only folder, disk full, name too long: bad input
+            _fail(_os_message(exc), 2)
+        except RecursionError:
+            _fail("input too deeply nested", 2)
         except Exception as exc:  # a bug, not bad input: still one line unless debugging
             if os.environ.get("ARIS_CTL_DEBUG"):
                 raise
@@ -51,6 +116,22 @@ def guarded(func):
                   "(set ARIS_CTL_DEBUG=1 for a traceback)", 1)
 
     return wrapper
+
+
+def positive_number(option: str, value: float | None, low: float = 0.0,
+                    high: float = 1e20) -> None:
+    """A numeric option must be finite and in (``low``, ``high``] (None: not given).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the value and the range.
+    """
+    if value is None:
+        return
+    if not (math.isfinite(value) and value > 0 and low <= value <= high):
+        what = f"in [{low:g}, {high:g}]" if low > 0 else "positive and finite"
+        raise ConfigError(option, f"must be {what}", value)
 
 
 def _print_json(data) -> None:
@@ -162,6 +243,9 @@ def synthesize_cmd(
 ):
     """Synthesize a controller from a config's design section or from a plant file."""
     from . import pipeline
+
+    positive_number("--gamma", gamma)
+    positive_number("--tol", tol, low=1e-12, high=1.0)
 
     with _progress(not as_json, f"synthesizing ({method})..."):
         result = pipeline.synthesize_and_save(method, config, plant, output, gamma=gamma,

@@ -18,12 +18,14 @@ from __future__ import annotations
 
 from typing import Literal
 
+import numpy as np
 from pydantic import Field, field_validator
 
 from ..design.weights import WeightSpec
 from .schema import Strict
 
 Axis = Literal["x", "y", "z"]
+TOL_MIN, TOL_MAX = 1e-12, 1.0  # relative gamma tolerance of the H-infinity bisection
 
 
 class Acceleration(Strict):
@@ -98,8 +100,8 @@ class Mixed(Strict):
     @field_validator("gamma")
     @classmethod
     def _pos(cls, v):
-        if v is not None and not v > 0:
-            raise ValueError("gamma must be positive")
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ValueError("gamma must be positive and finite")
         return v
 
 
@@ -137,7 +139,18 @@ class Mixsyn(Strict):
 
 
 class HinfOptions(Strict):
+    """Options of the H-infinity gamma iteration."""
+
     tolerance: float = 1e-4
+
+    @field_validator("tolerance")
+    @classmethod
+    def _tolerance(cls, v):
+        # the bisection stops at hi <= lo (1 + tol): tol <= 0 (or below float resolution)
+        # never stops
+        if not (np.isfinite(v) and TOL_MIN <= v <= TOL_MAX):
+            raise ValueError(f"tolerance must be a number in [{TOL_MIN:g}, {TOL_MAX:g}]")
+        return v
 
 
 class Lqg(Strict):

@@ -14,7 +14,15 @@ import yaml
 from pydantic import ValidationError
 
 from ..errors import ConfigError
+from ..units import check_number
 from .schema import ArisConfig, MimConfig
+
+# Structural limits of a config file, checked while it is parsed (before anything is built
+# from it): no config needs more, and each bound keeps a hostile file from costing memory or
+# time (deep nesting would overflow the recursive composer; aliases expand exponentially).
+MAX_DEPTH = 64
+MAX_NODES = 200_000
+MAX_BYTES = 10 * 2**20
 
 _SCHEMAS = {"mim": MimConfig, "aris": ArisConfig}
 
@@ -59,22 +67,123 @@ def validation_to_config_error(exc: ValidationError, prefix: str = "") -> Config
     return ConfigError(path or "(top level)", _message(err), value)
 
 
+class ConfigLoader(yaml.SafeLoader):
+    """PyYAML's SafeLoader with the limits of a config file.
+
+    Aliases are allowed (``yaml.safe_dump`` writes them for shared objects) but counted as
+    what they expand to, while the file is composed and before anything is expanded: a file
+    that would expand to more than :data:`MAX_NODES` nodes (a billion-laughs bomb) or nest
+    deeper than :data:`MAX_DEPTH` is refused at the node that crosses the limit, before the
+    recursive composer recurses further. A key given twice in one mapping is an error naming
+    the key and both lines (the last one would otherwise silently win).
+    """
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._depth = 0
+        self._extent: dict[int, tuple[int, int]] = {}  # id(node) -> (expanded nodes, height)
+
+    def compose_node(self, parent, index):
+        event = self.peek_event()
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                raise self._limit(f"nesting deeper than {MAX_DEPTH} levels", event)
+            node = super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+        extent = self._extent.get(id(node))
+        if extent is None:
+            if isinstance(event, yaml.AliasEvent):  # an alias of a node still being composed
+                raise self._limit(f"recursive alias *{event.anchor}", event)
+            extent = self._measure(node)
+        nodes, height = extent
+        if nodes > MAX_NODES or self._depth + height > MAX_DEPTH:
+            raise self._limit(f"the document expands to more than {MAX_NODES} nodes or "
+                              f"{MAX_DEPTH} levels (aliases included)", event)
+        return node
+
+    def _measure(self, node) -> tuple[int, int]:
+        children = []
+        if isinstance(node, yaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, yaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        sizes = [self._extent.get(id(c), (1, 0)) for c in children]
+        extent = (1 + sum(n for n, _ in sizes), 1 + max((h for _, h in sizes), default=0))
+        self._extent[id(node)] = extent
+        return extent
+
+    @staticmethod
+    def _limit(text: str, event) -> yaml.composer.ComposerError:
+        return yaml.composer.ComposerError(None, None, text, event.start_mark)
+
+    def construct_mapping(self, node, deep=False):
+        seen: dict = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                known = key in seen
+            except TypeError:  # an unhashable key: the base class reports it
+                continue
+            if known:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r} (first given at line {seen[key] + 1})",
+                    key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def check_numbers(data, path: str = "") -> None:
+    """The one number rule on every number of a raw config mapping, with its key path.
+
+    Every int and float (not bools) must be finite and within
+    :data:`aris_ctl.units.MAX_MAGNITUDE`; strings with units are checked by ``to_si`` when
+    their key is validated.
+
+    Raises
+    ------
+    ConfigError
+        Naming the key path, e.g. ``disturbances.environment.band_rms_ug.x[3]``.
+    """
+    if isinstance(data, dict):
+        for key, value in data.items():
+            check_numbers(value, f"{path}.{key}" if path else str(key))
+    elif isinstance(data, (list, tuple)):
+        for i, value in enumerate(data):
+            check_numbers(value, f"{path}[{i}]")
+    elif isinstance(data, (int, float)) and not isinstance(data, bool):
+        try:
+            check_number(data)
+        except (ValueError, OverflowError) as exc:
+            raise ConfigError(path or "(top level)", str(exc).replace("value ", "", 1),
+                              data if isinstance(data, float) else "a huge integer") from None
+
+
 def read_yaml(path: str | Path) -> tuple[dict, bytes]:
     """Read and parse a YAML mapping; return it with the raw bytes (for the SHA-256)."""
     p = Path(path)
     try:
+        if p.is_dir():
+            raise ConfigError("", f"config file {p} is a directory")
+        if p.stat().st_size > MAX_BYTES:
+            raise ConfigError("", f"config file {p} is larger than {MAX_BYTES >> 20} MiB")
         raw = p.read_bytes()
     except FileNotFoundError:
         raise ConfigError("", f"config file not found: {p}") from None
     except OSError as exc:
         raise ConfigError("", f"cannot read config file {p}: {exc.strerror}") from None
     try:
-        data = yaml.safe_load(raw)
+        data = yaml.load(raw, Loader=ConfigLoader)  # noqa: S506 - a SafeLoader subclass
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", exc)
         raise ConfigError("", f"invalid YAML in {p}{where}: {problem}") from None
+    except (ValueError, OverflowError, RecursionError, MemoryError) as exc:
+        # e.g. an integer of more digits than Python converts, or a date that does not exist
+        raise ConfigError("", f"invalid YAML in {p}: {type(exc).__name__}: "
+                          f"{str(exc).splitlines()[0][:100] if str(exc) else ''}") from None
     if not isinstance(data, dict):
         raise ConfigError("", f"{p} must hold a YAML mapping (key: value) at the top level")
     return data, raw
@@ -85,6 +194,7 @@ def parse_config(data: dict, sha256: str = "", source: str = "<dict>"):
     system = data.get("system")
     if system not in _SCHEMAS:
         raise ConfigError("system", "expected 'mim' or 'aris'", system)
+    check_numbers(data)
     units = data.get("units", "si")
     if units not in ("si", "us"):
         raise ConfigError("units", "expected 'si' or 'us'", units)

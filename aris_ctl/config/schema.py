@@ -49,6 +49,19 @@ def _check_psd(matrix: np.ndarray, what: str) -> None:
                       stacklevel=2)
 
 
+def _check_triangle(moments, what: str) -> None:
+    """Principal moments of a rigid body obey I1 <= I2 + I3 (and cyclically).
+
+    They are sums of the mass's second moments (I1 = Syy + Szz, ...), so no body has a moment
+    larger than the other two together; equality is a rod or a plate.
+    """
+    m = np.sort(np.asarray(moments, dtype=float))
+    if m[2] > (m[0] + m[1]) * (1.0 + 1e-9) + 1e-300:
+        raise ValueError(f"{what}: principal moments {[float(f'{x:.6g}') for x in m]} violate "
+                         "the triangle inequality (the largest must not exceed the sum of the "
+                         "other two: no rigid body has them)")
+
+
 class Flotor(Strict):
     """The isolated body (MIM flotor, ARIS rack).
 
@@ -74,6 +87,7 @@ class Flotor(Strict):
     def _spd_inertia(cls, v):
         if v is not None:
             _check_spd(np.array(v), "inertia")
+            _check_triangle(np.linalg.eigvalsh(np.array(v)), "inertia")
         return v
 
     @field_validator("principal")
@@ -81,6 +95,8 @@ class Flotor(Strict):
     def _positive_principal(cls, v):
         if v is not None and min(v) <= 0:
             raise ValueError("principal moments of inertia must be positive")
+        if v is not None:
+            _check_triangle(v, "principal")
         return v
 
     @model_validator(mode="after")
@@ -263,6 +279,8 @@ class Arm(Strict):
         m = self.inertia_matrix()
         if not np.allclose(m, m.T) or np.linalg.eigvalsh(m).min() < 0:
             raise ValueError("inertia must be symmetric positive semi-definite")
+        _check_triangle(np.linalg.eigvalsh(m), "inertia" if self.inertia is not None
+                        else "principal")
         return self
 
     def inertia_matrix(self) -> np.ndarray:
@@ -359,6 +377,14 @@ class ModelOptions(Strict):
 
     bias: Literal["shift", "input"] = "shift"
     actuator_stiffness_scale: q.Dimensionless = 1.0
+
+    @field_validator("actuator_stiffness_scale")
+    @classmethod
+    def _nonneg(cls, v):
+        # a negative scale is a negative flexure stiffness: no passive flexure has one
+        if v < 0:
+            raise ValueError("actuator_stiffness_scale must not be negative")
+        return v
 
 
 class ConfigBase(Strict):

@@ -48,6 +48,7 @@ import control
 import numpy as np
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
+MAX_DB = 400.0
 _FREQ = re.compile(r"^\s*([-+0-9.eE]+)\s*(hz|rad/s|rad/sec|1/s)?\s*$", re.IGNORECASE)
 
 
@@ -62,11 +63,19 @@ def frequency(value) -> float:
     if isinstance(value, bool):
         raise ValueError("expected a frequency (number in rad/s or '<x> Hz')")
     if isinstance(value, (int, float)):
+        if not np.isfinite(value) or abs(value) > 1e20:
+            raise ValueError(f"frequency {value!r} must be finite (|x| <= 1e20)")
         return float(value)
     m = _FREQ.match(str(value))
     if not m:
         raise ValueError(f"cannot read {value!r} as a frequency ('<x> Hz' or '<x> rad/s')")
-    x = float(m.group(1))
+    try:
+        x = float(m.group(1))
+    except ValueError:
+        raise ValueError(f"cannot read {value!r} as a frequency ('<x> Hz' or '<x> rad/s')") \
+            from None
+    if not np.isfinite(x) or abs(x) > 1e20:
+        raise ValueError(f"frequency {value!r} must be finite (|x| <= 1e20)")
     unit = (m.group(2) or "rad/s").lower()
     return 2 * np.pi * x if unit == "hz" else x
 
@@ -145,6 +154,29 @@ class WeightSpec(BaseModel):
             w = frequency(v)
             if not w > 0:
                 raise ValueError("corner frequencies must be positive")
+        return v
+
+    @field_validator("gain_db")
+    @classmethod
+    def _db(cls, v):
+        # 20 log10: 400 dB is a gain of 1e20, the one number rule's bound (10**(10000/20)
+        # overflows a float)
+        if v is not None and not (np.isfinite(v) and abs(v) <= MAX_DB):
+            raise ValueError(f"gain_db must be finite with |gain_db| <= {MAX_DB:g} dB")
+        return v
+
+    @field_validator("gain", "dc_gain", "hf_gain")
+    @classmethod
+    def _finite_gain(cls, v):
+        if v is not None and not (np.isfinite(v) and abs(v) <= 1e20):
+            raise ValueError("gains must be finite (|gain| <= 1e20)")
+        return v
+
+    @field_validator("num", "den")
+    @classmethod
+    def _finite_coefficients(cls, v):
+        if v is not None and not all(np.isfinite(x) and abs(x) <= 1e20 for x in v):
+            raise ValueError("coefficients must be finite (|c| <= 1e20)")
         return v
 
     @field_validator("order")

@@ -121,8 +121,14 @@ def gamma_bounds(test: _GammaTest, upper: float | None) -> tuple[float, float]:
 
 
 def bisect(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
-    """Log-space bisection until hi / lo <= 1 + tol (hi stays feasible)."""
-    while hi > lo * (1.0 + tol):
+    """Log-space bisection until hi / lo <= 1 + tol (hi stays feasible).
+
+    At most 200 halvings (a ratio of 2**(2**-200) is below float resolution): a tolerance at
+    or below the float resolution would otherwise never stop.
+    """
+    for _ in range(200):
+        if not hi > lo * (1.0 + max(tol, 1e-15)):
+            break
         mid = np.sqrt(lo * hi) if lo > 0 else 0.5 * hi
         if test(mid):
             hi = mid
