@@ -335,6 +335,10 @@ def simulate_cmd(
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot."""
     from . import pipeline
+    from .io import check_outputs
+
+    check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),
+                                                        ("--controller", controller)])
 
     if controller is not None:
         with _progress(not as_json, "simulating the closed loop..."):

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .config import load_config
+from .errors import ConfigError
 from .models import build_model_with_info
 from .models.summary import model_meta, save_model, summary_of
 from .signals import from_ct_list
@@ -28,6 +29,9 @@ def load(path: str | Path):
 
 def build_and_save_model(config_path, output=None, states=None):
     """``build-model``: load, build, optionally save; return (StateSpace, summary dict)."""
+    from .io import check_outputs
+
+    check_outputs(files=[("-o", output)], inputs=[("CONFIG", config_path)])
     config = load(config_path)
     sys, info = build_model_with_info(config, states)
     if output is not None:
@@ -63,12 +67,16 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     Nothing is written unless the synthesis succeeds with a stable closed loop (or
     ``allow_unstable``).
     """
-    from .design.plant import load_plant, save_plant
-    from .errors import ConfigError
-    from .synthesis.common import save_controller, synthesize, synthesize_from_config
+    from .design.plant import load_plant
+    from .io import check_outputs
+    from .synthesis.common import synthesize, synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    if output is not None:
+        check_outputs(files=[("-o", output)] + ([("-o (its plant file)", plant_path_for(
+            output))] if config_path is not None else []),
+            inputs=[("CONFIG", config_path), ("--plant", plant_path)])
     options = {k: v for k, v in options.items() if v is not None}
     config = None
     if plant_path is not None:
@@ -80,13 +88,29 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         result, plant = synthesize_from_config(method, config, model, **options)
         result.info["verdict"] = _verdict(config, model, result.controller)
     if output is not None:
-        written_plant = None
-        if config is not None:
-            written_plant = plant_path_for(output)
-            save_plant(plant, written_plant, meta=_controller_path_meta(config, method, None))
-        save_controller(output, result, meta=_controller_path_meta(config, method,
-                                                                   written_plant or plant_path))
+        _publish_controller(output, result, plant if config is not None else None, config,
+                            method, plant_path)
     return result
+
+
+def _publish_controller(output, result, plant, config, method, plant_path) -> None:
+    """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
+    from .config import config_meta
+    from .design.plant import save_plant
+    from .io import manifest_path_for, publish_set
+    from .synthesis.common import save_controller
+
+    output = Path(output)
+    targets = [output] + ([plant_path_for(output)] if plant is not None else [])
+    info = {"method": method}
+    if config is not None:
+        info.update(config_name=config.name, config_sha256=config_meta(config)["sha256"])
+    with publish_set(targets, manifest_path_for(output), info) as files:
+        if plant is not None:
+            save_plant(plant, files.stage(targets[1]),
+                       meta=_controller_path_meta(config, method, None))
+        save_controller(files.stage(output), result, meta=_controller_path_meta(
+            config, method, targets[1] if plant is not None else plant_path))
 
 
 def _verdict(config, model, controller) -> dict:
@@ -97,13 +121,36 @@ def _verdict(config, model, controller) -> dict:
     return {"meets_requirements": result.ok, "failures": result.failure_lines()}
 
 
-def load_model_and_controller(config_path, controller_path):
+def load_controller_for(config, controller_path, option: str = "--controller") -> dict:
+    """A controller file, refused when it was synthesized from another config.
+
+    The controller's ``meta`` names the config it came from (``config_name``,
+    ``config_sha256``); a controller of another config (a MIM controller judged on ARIS) has
+    signals that may even match by name, so the name is compared, not only the signals. An
+    edited copy of the same config (same name, other hash) is accepted: that is re-checking
+    a design against changed requirements.
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the file and both configs.
+    """
     from .io import load_npz
 
-    config = load(config_path)
-    model = build_model_with_info(config)[0]
     controller = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
                                                      "output_names"))
+    made_from = (controller.get("meta") or {}).get("config_name")
+    if made_from is not None and made_from != config.name:
+        raise ConfigError(option, f"{controller_path} was synthesized from config "
+                          f"{made_from!r}, not from {config.name!r} (its signals and "
+                          "requirements belong to that config)")
+    return controller
+
+
+def load_model_and_controller(config_path, controller_path):
+    config = load(config_path)
+    controller = load_controller_for(config, controller_path)
+    model = build_model_with_info(config)[0]
     return config, model, controller
 
 
@@ -118,13 +165,20 @@ def check(config_path, controller_path):
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
            compare=()):
     """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
-    from .io import load_npz
+    from .io import check_outputs
     from .report.pdf import write_report
 
+    out_pdf = Path(out_pdf)
+    png = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
+    inputs = [("CONFIG", config_path), ("--controller", controller_path)] + [
+        ("--compare", c) for c in compare]
+    check_outputs(files=[("-o", out_pdf), ("--summary", Path(summary_json) if summary_json
+                                            else png / "summary.json")],
+                  folders=[("--png-dir", png)], inputs=inputs)
     config, model, controller = load_model_and_controller(config_path, controller_path)
     others = []
     for path in compare:
-        k = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
+        k = load_controller_for(config, path, "--compare")
         others.append(((k.get("meta") or {}).get("method", Path(path).stem), k))
     return write_report(config, model, controller, controller.get("meta"), out_pdf,
                         png_dir=png_dir, summary_json=summary_json, compare=others)
@@ -205,30 +259,40 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None):
     return config, scenario, runs
 
 
-def _write_csv(path, header, data) -> str:
+def _write_csv(path, header, data) -> None:
     import numpy as np
 
-    from .io import atomic_write
-
-    with atomic_write(path, "w") as handle:
+    with open(path, "w") as handle:
         np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
-    return str(path)
-
-
-def _write_png(path, fig, dpi: int = 110) -> str:
-    import io as _io
-
-    from .io import atomic_write
-
-    buf = _io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
-    with atomic_write(path) as handle:
-        handle.write(buf.getvalue())
-    return str(path)
 
 
 def _slug(label: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
+    from .io import safe_filename
+
+    return safe_filename(label).replace("__", "_")
+
+
+def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) -> list[str]:
+    """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``.
+
+    File names come from the scenario (checked at config load) through
+    :func:`aris_ctl.io.safe_filename`, so nothing is written outside ``out_dir``.
+    """
+    from .config import config_meta
+    from .io import check_outputs, publish_set, safe_filename
+
+    out = Path(out_dir)
+    stem = safe_filename(set_name)
+    csvs = {out / f"{safe_filename(name)}.csv": table for name, table in tables.items()}
+    png = out / f"{stem}.png"
+    check_outputs(files=[(str(p), p) for p in [*csvs, png]], folders=[("-o", out)],
+                  inputs=[("CONFIG", config_meta(config)["source"])])
+    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
+    with publish_set([*csvs, png], out / f"{stem}.manifest.json", info) as files:
+        for path, (header, data) in csvs.items():
+            _write_csv(files.stage(path), header, data)
+        figure.savefig(files.stage(png), format="png", dpi=110)
+    return [str(p) for p in [*csvs, png]]
 
 
 def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
@@ -238,13 +302,12 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     from .analysis.requirements import parse_requirements
     from .report.figures import budget_runs_figure
 
-    out = Path(out_dir)
-    files, peaks = [], {}
+    tables, peaks = {}, {}
     for label, run in runs.items():
         header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
             c.replace(":", ".") for c in run.coil_names]
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
-        files.append(_write_csv(out / f"{scenario.name}_{_slug(label)}.csv", header, data))
+        tables[f"{scenario.name}_{_slug(label)}"] = (header, data)
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
                         "current_a": run.peak_current, "coil": run.peak_current_coil,
                         "saturated_fraction": run.saturated_fraction}
@@ -252,7 +315,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
-    files.append(_write_png(out / f"{scenario.name}_closed_loop.png", fig))
+    files = _publish_simulation(out_dir, config, f"{scenario.name}_closed_loop", tables, fig)
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
@@ -260,11 +323,9 @@ def write_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
     from .report.simplot import scenario_figure
 
-    out = Path(out_dir)
-    files = [_write_csv(out / f"{scenario.name}_{_slug(label)}.csv", *run.columns())
-             for label, run in runs.items()]
+    tables = {f"{scenario.name}_{_slug(label)}": run.columns() for label, run in runs.items()}
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    files.append(_write_png(out / f"{scenario.name}.png", fig))
+    files = _publish_simulation(out_dir, config, scenario.name, tables, fig)
     return {**simulation_summary(scenario, runs), "files": files}
 
 

@@ -53,6 +53,7 @@ from scipy.linalg import expm
 
 from .config.loader import validation_to_config_error
 from .errors import ConfigError
+from .io import check_name
 from .signals import from_ct_list
 from .units import to_si
 
@@ -198,9 +199,12 @@ def parse_scenario(raw: dict, units: str = "si", path: str = "simulation") -> Sc
             except ValueError as exc:
                 raise ConfigError(f"{path}.{key}", str(exc), raw[key]) from None
     try:
-        return Scenario.model_validate(data)
+        scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         raise validation_to_config_error(exc, prefix=path) from None
+    # the name names the CSV and PNG files of simulate: refused here, not made safe later
+    check_name(scenario.name, path if "name" not in raw else f"{path}.name")
+    return scenario
 
 
 def scenarios_of(config) -> dict[str, Scenario]:

@@ -2,8 +2,9 @@
 
 ``write_report(config, model, controller, controller_meta, out_pdf, png_dir)`` runs the
 analysis (:func:`aris_ctl.analysis.check.analyze`), judges it
-(:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and writes every file
-atomically (temporary file + rename, :func:`aris_ctl.io.atomic_write`).
+(:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and publishes the files as one
+set (:func:`aris_ctl.io.publish_set`: written beside their targets, renamed together, with a
+``manifest.json`` in the PNG folder).
 
 References
 ----------
@@ -28,7 +29,7 @@ from .. import __version__
 from ..analysis.check import Analysis, CheckResult, analyze, evaluate
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
-from ..io import _json_default, atomic_write
+from ..io import _json_default, publish_set, safe_filename
 from . import figures as F
 
 DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pydantic", "pint")
@@ -316,8 +317,13 @@ def summary_dict(config, a: Analysis, result: CheckResult, date: str) -> dict:
     return out
 
 
-def _slug(name: str) -> str:
-    return "".join(c if c.isalnum() else "_" for c in name).strip("_")
+def _write_pdf(path: Path, pages, name: str) -> None:
+    with open(path, "wb") as handle, PdfPages(handle) as pdf:
+        for _, fig in pages:
+            pdf.savefig(fig)
+        info = pdf.infodict()
+        info["Title"] = f"aris-ctl isolation report: {name}"
+        info["Creator"] = f"aris-ctl {__version__}"
 
 
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
@@ -355,19 +361,16 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     if compare:
         label = (controller_meta or {}).get("method", "this design")
         pages.insert(-1, ("designs compared", compare_page(a, list(compare), label)))
-    with atomic_write(out_pdf, "wb") as handle, PdfPages(handle) as pdf:
-        for _, fig in pages:
-            pdf.savefig(fig)
-        info = pdf.infodict()
-        info["Title"] = f"aris-ctl isolation report: {_config_info(config)['name']}"
-        info["Creator"] = f"aris-ctl {__version__}"
-    pngs = []
-    for i, (name, fig) in enumerate(pages, start=1):
-        path = png_dir / f"{i:02d}_{_slug(name)}.png"
-        with atomic_write(path, "wb") as handle:
-            fig.savefig(handle, format="png", dpi=png_dpi)
-        pngs.append(path)
+    pngs = [png_dir / f"{i:02d}_{safe_filename(name)}.png" for i, (name, _) in
+            enumerate(pages, start=1)]
     summary = summary_dict(config, a, result, date)
-    with atomic_write(summary_path, "w") as handle:
-        json.dump(summary, handle, indent=2, default=_json_default)
+    info = {"config_name": _config_info(config)["name"],
+            "config_sha256": _config_info(config)["sha256"], "date": date}
+    # one set: PDF, PNGs and summary.json appear together (manifest in the PNG folder)
+    with publish_set([out_pdf, *pngs, summary_path], png_dir / "manifest.json", info) as files:
+        _write_pdf(files.stage(out_pdf), pages, _config_info(config)["name"])
+        for path, (_, fig) in zip(pngs, pages, strict=True):
+            fig.savefig(files.stage(path), format="png", dpi=png_dpi)
+        with open(files.stage(summary_path), "w") as handle:
+            json.dump(summary, handle, indent=2, default=_json_default)
     return ReportResult(out_pdf, pngs, summary_path, [n for n, _ in pages], result, summary)
