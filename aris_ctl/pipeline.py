@@ -269,7 +269,8 @@ def _write_csv(path, header, data) -> None:
 def _slug(label: str) -> str:
     from .io import safe_filename
 
-    return safe_filename(label).replace("__", "_")
+    slug = "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
+    return safe_filename(slug)
 
 
 def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) -> list[str]:

@@ -317,6 +317,11 @@ def summary_dict(config, a: Analysis, result: CheckResult, date: str) -> dict:
     return out
 
 
+def _slug(name: str) -> str:
+    """A section name as a file name: every non-alphanumeric character becomes ``_``."""
+    return safe_filename("".join(c if c.isalnum() else "_" for c in name))
+
+
 def _write_pdf(path: Path, pages, name: str) -> None:
     with open(path, "wb") as handle, PdfPages(handle) as pdf:
         for _, fig in pages:
@@ -361,7 +366,7 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     if compare:
         label = (controller_meta or {}).get("method", "this design")
         pages.insert(-1, ("designs compared", compare_page(a, list(compare), label)))
-    pngs = [png_dir / f"{i:02d}_{safe_filename(name)}.png" for i, (name, _) in
+    pngs = [png_dir / f"{i:02d}_{_slug(name)}.png" for i, (name, _) in
             enumerate(pages, start=1)]
     summary = summary_dict(config, a, result, date)
     info = {"config_name": _config_info(config)["name"],
