@@ -64,6 +64,7 @@ AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "base_translation": "length", "base_rotation": "angle",
                        "impulse_base": "acceleration"}
 AXES = "xyz"
+MAX_SAMPLES = 1_000_000
 
 
 class Scenario(BaseModel):
@@ -113,8 +114,9 @@ class Scenario(BaseModel):
     @field_validator("samples")
     @classmethod
     def _enough_samples(cls, v):
-        if v < 2:
-            raise ValueError("samples must be at least 2")
+        # the response is (samples x outputs) floats: a million rows is ~0.5 GB on ARIS
+        if not 2 <= v <= MAX_SAMPLES:
+            raise ValueError(f"samples must be between 2 and {MAX_SAMPLES}")
         return v
 
     @field_validator("zeta", "frequency", "frequency_ratio")
