@@ -6,12 +6,10 @@ failed checks or verifications 1.
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import json
 import math
 import os
-import signal
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -20,7 +18,8 @@ import typer
 from typer import _click as click
 from typer.core import TyperGroup
 
-from .errors import ArisError, ConfigError
+from .errors import ArisError, ConfigError, Terminated
+from .io import sigterm_raises
 
 
 class _OneLineErrors(TyperGroup):
@@ -57,30 +56,10 @@ OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Output f
 
 
 def _fail(message: str, code: int) -> None:
-    typer.echo(f"aris-ctl: error: {message}", err=True)
+    # one line, always: some messages (YAML marks, OS errors) carry their own newlines
+    text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    typer.echo(f"aris-ctl: error: {text}", err=True)
     raise typer.Exit(code)
-
-
-class Terminated(KeyboardInterrupt):
-    """SIGTERM as an exception, so that ``finally`` clean-up runs as for Ctrl-C."""
-
-
-def _on_sigterm(signum, frame):
-    raise Terminated()
-
-
-@contextlib.contextmanager
-def _sigterm_raises():
-    """While a command runs, SIGTERM raises :class:`Terminated` (main thread only)."""
-    try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread (a test runner): leave signals alone
-        yield
-        return
-    try:
-        yield
-    finally:
-        signal.signal(signal.SIGTERM, previous)
 
 
 def _os_message(exc: OSError) -> str:
@@ -95,7 +74,7 @@ def guarded(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
-            with _sigterm_raises():
+            with sigterm_raises():
                 return func(*args, **kwargs)
         except typer.Exit:
             raise

@@ -62,3 +62,7 @@ class AssumptionError(SynthesisError):
 
 class UnstableDesign(SynthesisError):
     """The closed loop is not stable (exit code 3, nothing written)."""
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM as an exception (exit code 143), so ``finally`` clean-up runs as for Ctrl-C."""

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ConfigError
+from .errors import ConfigError, Terminated
 
 TEMP_PREFIX = ".aris-"
 TEMP_SUFFIX = ".tmp"
@@ -125,26 +125,24 @@ def check_arrays(data: dict, source: str | Path = "") -> None:
         if len(shape) != 2 and np.size(data[key]) > 0:
             raise ConfigError(key, f"{where}array {key} must be 2-D, got shape {shape}")
     n = shapes["A"][0] if np.size(data["A"]) else 0
-    m = _width(data, "B", "D", 1, "input_names")
-    p_out = _width(data, "C", "D", 0, "output_names")
+    m = _width(data, "B", "D", 1)
+    p_out = _width(data, "C", "D", 0)
+    for key, count in (("input_names", m), ("output_names", p_out)):
+        if isinstance(data.get(key), list) and len(data[key]) != count:
+            raise ConfigError(key, f"{where}{key} has {len(data[key])} names for {count} "
+                              "signals")
     expected = {"A": (n, n), "B": (n, m), "C": (p_out, n), "D": (p_out, m)}
     for key, shape in expected.items():
         got = shapes[key] if np.size(data[key]) else None
         if got is not None and got != shape:
             raise ConfigError(key, f"{where}array {key} has shape {got}, expected {shape} "
                               f"({n} states, {m} inputs, {p_out} outputs)")
-    for key, count in (("input_names", m), ("output_names", p_out)):
-        if key in data and isinstance(data[key], list) and len(data[key]) != count:
-            raise ConfigError(key, f"{where}{key} has {len(data[key])} names for {count} "
-                              "signals")
 
 
-def _width(data: dict, first: str, second: str, axis: int, names: str) -> int:
-    """Number of inputs (axis 1) or outputs (axis 0): from the names, else the arrays."""
-    if isinstance(data.get(names), list):
-        return len(data[names])
+def _width(data: dict, first: str, second: str, axis: int) -> int:
+    """Number of inputs (axis 1) or outputs (axis 0) from the arrays (an empty one says 0)."""
     for key in (first, second):
-        if np.size(data[key]) and np.ndim(data[key]) == 2:
+        if np.ndim(data[key]) == 2 and np.shape(data[key])[axis] > 0:
             return np.shape(data[key])[axis]
     return 0
 
@@ -234,6 +232,16 @@ def _name_max(folder: Path) -> int:
         return 255
 
 
+def _check_file_target(label: str, path: Path) -> None:
+    if path.is_dir():
+        raise ConfigError(label, f"{path} is an existing directory; expected a file path")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ConfigError(label, f"{parent} is a file, not a directory")
+            break
+
+
 def check_outputs(files=(), folders=(), inputs=()) -> None:
     """Refuse outputs that would destroy an input or cannot be written, before any work.
 
@@ -257,13 +265,14 @@ def check_outputs(files=(), folders=(), inputs=()) -> None:
     files = [(lbl, Path(p)) for lbl, p in files if p is not None]
     seen: list[tuple[str, Path]] = []
     for label, path in files:
-        if path.is_dir():
-            raise ConfigError(label, f"{path} is an existing directory; expected a file path")
-        if path.parent.exists() and not path.parent.is_dir():
-            raise ConfigError(label, f"{path.parent} is a file, not a directory")
+        # the length first: stat() of a name that is too long fails itself
         if len(path.name.encode()) > _name_max(path.parent):
             raise ConfigError(label, f"file name longer than {_name_max(path.parent)} bytes: "
                               f"{path.name[:40]}...")
+        try:
+            _check_file_target(label, path)
+        except OSError as exc:
+            raise ConfigError(label, f"cannot write {path}: {exc.strerror}") from None
         for other, known in inputs + seen:
             if _same_file(path, known):
                 raise ConfigError(label, f"{path} is also the {other} of this command; "
@@ -285,6 +294,32 @@ def file_sha256(path: str | Path) -> str:
         for block in iter(lambda: handle.read(1 << 20), b""):
             digest.update(block)
     return digest.hexdigest()
+
+
+def _raise_terminated(signum, frame):
+    raise Terminated()
+
+
+@contextmanager
+def sigterm_raises():
+    """While the block runs, SIGTERM raises :class:`~aris_ctl.errors.Terminated`.
+
+    Python's default for SIGTERM ends the process at once, without ``finally`` clean-up;
+    as an exception it unwinds like Ctrl-C. Only a default handler is replaced (a caller's
+    own handler stays), and only in the main thread (elsewhere signals cannot be set).
+    """
+    try:
+        if signal.getsignal(signal.SIGTERM) is not signal.SIG_DFL:
+            yield
+            return
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 @contextmanager
@@ -443,18 +478,19 @@ def publish_set(targets, manifest, info: dict | None = None):
     """
     files = FileSet(targets, manifest)
     published = False
-    try:
-        yield files
-        files.prepare(info or {})
-        # lock first (waiting for another writer stays interruptible), then hold signals
-        with _locked(files.manifest.parent), _signals_blocked():
-            files.commit()
-            published = True
-            files.cleanup(True)
-    finally:
-        if not published:
-            with _signals_blocked():
-                files.cleanup(False)
+    with sigterm_raises():
+        try:
+            yield files
+            files.prepare(info or {})
+            # lock first (waiting for another writer stays interruptible), then hold signals
+            with _locked(files.manifest.parent), _signals_blocked():
+                files.commit()
+                published = True
+                files.cleanup(True)
+        finally:
+            if not published:
+                with _signals_blocked():
+                    files.cleanup(False)
 
 
 def manifest_path_for(target: str | Path, suffix: str = ".manifest.json") -> Path:

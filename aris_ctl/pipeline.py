@@ -196,9 +196,12 @@ def _override_si(text, dimension: str, option: str):
     except ValueError:
         value = text
     try:
-        return to_si(value, dimension)
+        si = to_si(value, dimension)
     except ValueError as exc:
         raise ConfigError(option, str(exc), text) from None
+    if option != "--amplitude" and not si > 0:
+        raise ConfigError(option, "must be positive", text)
+    return si
 
 
 def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,

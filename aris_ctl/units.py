@@ -63,7 +63,7 @@ _QUANTITY = re.compile(rf"\s*({_NUMBER})\s*({_UNIT})?\s*")
 _MAX_TEXT = 120  # a quantity string longer than this is not a quantity
 
 
-def check_number(value: float, what: str = "value", bound: float = MAX_MAGNITUDE) -> float:
+def check_number(value: float, what: str = "", bound: float = MAX_MAGNITUDE) -> float:
     """The one number rule: ``value`` finite and at most :data:`MAX_MAGNITUDE` in size.
 
     Raises
@@ -73,9 +73,11 @@ def check_number(value: float, what: str = "value", bound: float = MAX_MAGNITUDE
     """
     x = float(value)
     if not math.isfinite(x):
-        raise ValueError(f"{what} must be a finite number")
+        raise ValueError(f"{what}: expected a finite number" if what else
+                         "expected a finite number")
     if abs(x) > bound:
-        raise ValueError(f"{what} is out of range (|x| <= {bound:g} in SI expected)")
+        text = f"out of range: expected |x| <= {bound:g} (in SI units)"
+        raise ValueError(f"{what}: {text}" if what else text)
     return x
 
 
@@ -92,7 +94,7 @@ def parse_quantity(text: str) -> pint.Quantity:
     if match is None:
         raise ValueError("expected '<number> <unit>' (e.g. '55.6 slug', '30 lbf/ft', "
                          "'2.4e-3 m/s**2')")
-    magnitude = check_number(float(match.group(1)), "the number", math.inf)
+    magnitude = check_number(float(match.group(1)), "", math.inf)
     ureg = registry()
     if not match.group(2):
         return ureg.Quantity(magnitude, "dimensionless")

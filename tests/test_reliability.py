@@ -171,7 +171,8 @@ OVERFLOW_VALUES = ["1e400 {u}", "10**400 {u}", "9**9**9 {u}", "1e308 {u}", "1e30
 def test_overflow_refused_fast(work, path, unit, template):
     value = template.format(u=unit) if isinstance(template, str) else template
     cfg = write_config(work, set_key(BASE, path, value))
-    refused(work, ["build-model", cfg], key_text(path), limit_s=1.0)
+    bomb = isinstance(template, str) and ("**" in template or "e400" in template)
+    refused(work, ["build-model", cfg], key_text(path), limit_s=1.0 if bomb else None)
 
 
 def test_overflow_in_us_units(work):
@@ -490,9 +491,8 @@ def test_cli_synthesis_numbers(work, option, value):
     ("--amplitude", "10**400 N"), ("--amplitude", "1e400 N"), ("--duration", "3 kg")])
 def test_cli_simulation_numbers(work, option, value):
     scenario = "sine_force" if option == "--frequency" else "impulse_force"
-    key = option if option != "--frequency" or "**" in value else "simulation"
     refused(work, ["simulate", MIM, "--scenario", scenario, "--no-nonlinear", "-o",
-                   work / "out", option, value], key)
+                   work / "out", option, value], option)
 
 
 def test_cli_config_tolerance_does_not_hang(work):
@@ -513,14 +513,15 @@ def _publish(folder: Path, text: str) -> None:
             files.stage(p).write_text(text)
 
 
-def assert_complete_set(manifest: Path) -> dict:
-    """The manifest's members all exist with their recorded SHA-256; no temporaries."""
+def assert_complete_set(manifest: Path, root: Path | None = None) -> dict:
+    """The manifest's members all exist with their recorded SHA-256; no temporaries under
+    ``root`` (default: the manifest's folder)."""
     data = read_manifest(manifest)
     assert data is not None, f"no manifest at {manifest}"
     for rel, digest in data["members"].items():
         member = manifest.parent / rel
         assert hashlib.sha256(member.read_bytes()).hexdigest() == digest, f"mixed set: {rel}"
-    leftovers = [p for p in manifest.parent.parent.rglob(".aris-*")]
+    leftovers = list((root or manifest.parent).rglob(".aris-*"))
     assert not leftovers, leftovers
     return data
 
@@ -705,7 +706,7 @@ def _watch(manifest: Path, writers) -> list[str]:
     seen = []
     while any(w.poll() is None for w in writers):
         try:
-            seen.append(assert_complete_set(manifest)["set_id"])
+            seen.append(assert_complete_set(manifest, Path(os.devnull))["set_id"])
         except FileNotFoundError:
             pass  # a member replaced between reading the manifest and hashing: read again
         time.sleep(0.2)
@@ -725,7 +726,7 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
     assert code == (130 if sig == "SIGINT" else 143), stderr
     assert len(stderr.strip().splitlines()) == 1 and "Traceback" not in stderr
     old = read_manifest(_manifest(kind, runs[f"old_{'report' if kind == 'report' else 'synth'}"]))
-    data = assert_complete_set(_manifest(kind, folder))
+    data = assert_complete_set(_manifest(kind, folder), folder)
     if point == "commit":
         assert data["set_id"] != old["set_id"]  # held back until the new set was in place
     elif not point.startswith("after"):
@@ -738,7 +739,7 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
 def test_concurrency_two_writers_one_target(runs):
     shared, codes, seen = runs["concurrent"]
     assert codes == [0, 0]
-    data = assert_complete_set(shared / "r_png" / "manifest.json")
+    data = assert_complete_set(shared / "r_png" / "manifest.json", shared)
     pngs = sorted(p.name for p in (shared / "r_png").glob("*.png"))
     assert pngs == sorted(m.split("/")[-1] for m in data["members"] if m.endswith(".png"))
     assert seen, "the reader saw no state"

@@ -7,6 +7,8 @@ what was expected; nothing here lets a traceback through for bad input.
 from __future__ import annotations
 
 import hashlib
+import math
+import re
 import warnings
 from pathlib import Path
 
@@ -25,6 +27,8 @@ MAX_NODES = 200_000
 MAX_BYTES = 10 * 2**20
 
 _SCHEMAS = {"mim": MimConfig, "aris": ArisConfig}
+_ELEMENT = re.compile(r"^((?:\[\d+\])+): ")
+_LEADING_NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(\*\*|\^)?")
 
 
 def format_loc(loc: tuple) -> str:
@@ -59,12 +63,16 @@ def validation_to_config_error(exc: ValidationError, prefix: str = "") -> Config
     """Turn the most specific pydantic error into a one-line :class:`ConfigError`."""
     err = _best_error(exc.errors())
     path = format_loc(err["loc"])
+    message = _message(err)
+    element = _ELEMENT.match(message)
+    if element:  # a vector or matrix entry: the converter names its index
+        path, message = path + element.group(1), message[element.end():]
     if prefix:
         path = f"{prefix}.{path}" if path else prefix
     value = err.get("input")
     if isinstance(value, dict) or err.get("type") == "missing":
         value = None
-    return ConfigError(path or "(top level)", _message(err), value)
+    return ConfigError(path or "(top level)", message, value)
 
 
 class ConfigLoader(yaml.SafeLoader):
@@ -152,12 +160,31 @@ def check_numbers(data, path: str = "") -> None:
     elif isinstance(data, (list, tuple)):
         for i, value in enumerate(data):
             check_numbers(value, f"{path}[{i}]")
+    elif isinstance(data, str):
+        _check_number_text(data, path)
     elif isinstance(data, (int, float)) and not isinstance(data, bool):
         try:
             check_number(data)
         except (ValueError, OverflowError) as exc:
-            raise ConfigError(path or "(top level)", str(exc).replace("value ", "", 1),
+            raise ConfigError(path or "(top level)", str(exc),
                               data if isinstance(data, float) else "a huge integer") from None
+
+
+def _check_number_text(text: str, path: str) -> None:
+    """A string that starts as a number: finite, and no power right after it.
+
+    Caught here, before any section is parsed (some sections import the analysis stack), so
+    that ``'9**9**9 kg'`` or ``'1e400 Hz'`` anywhere is refused at once; ``to_si`` checks
+    the full ``<number> <unit>`` form where the key is validated.
+    """
+    match = _LEADING_NUMBER.match(text)
+    if match is None:
+        return
+    if match.group(2):
+        raise ConfigError(path or "(top level)", "expected '<number> <unit>' (no arithmetic "
+                          "such as powers of numbers)", text)
+    if not math.isfinite(float(match.group(1))):
+        raise ConfigError(path or "(top level)", "expected a finite number", text)
 
 
 def read_yaml(path: str | Path) -> tuple[dict, bytes]:

@@ -17,6 +17,15 @@ def _system(info: ValidationInfo) -> str:
     return (info.context or {}).get("units", "si")
 
 
+def _entry(value, dimension: str, system: str, index: str) -> float:
+    """One vector or matrix entry in SI; an error names the entry (``[2]``, ``[0][1]``)."""
+    try:
+        return to_si(value, dimension, system)
+    except ValueError as exc:
+        # the loader appends the leading index to the key path
+        raise ValueError(f"{index}: {exc}") from None
+
+
 def _scalar(dimension: str):
     def convert(value, info: ValidationInfo):
         return to_si(value, dimension, _system(info))
@@ -28,7 +37,7 @@ def _vector(dimension: str, length: int):
     def convert(value, info: ValidationInfo):
         if not isinstance(value, (list, tuple)) or len(value) != length:
             raise ValueError(f"expected a list of {length} values")
-        return [to_si(v, dimension, _system(info)) for v in value]
+        return [_entry(v, dimension, _system(info), f"[{i}]") for i, v in enumerate(value)]
 
     return BeforeValidator(convert)
 
@@ -46,7 +55,7 @@ def _matrix(dimensions: list[list[str]]):
             raise ValueError(f"expected a {rows}x{cols} matrix (a list of {rows} rows of {cols})")
         system = _system(info)
         return [
-            [to_si(v, dimensions[i][j], system) for j, v in enumerate(row)]
+            [_entry(v, dimensions[i][j], system, f"[{i}][{j}]") for j, v in enumerate(row)]
             for i, row in enumerate(value)
         ]
 
@@ -74,7 +83,7 @@ def six_by_six(blocks: list[list[str]]):
             isinstance(v, (list, tuple)) for v in value
         ):
             system = _system(info)
-            diag = [to_si(v, diagonal_dims[i], system) for i, v in enumerate(value)]
+            diag = [_entry(v, diagonal_dims[i], system, f"[{i}]") for i, v in enumerate(value)]
             return np.diag(diag).tolist()
         if isinstance(value, (list, tuple)) and len(value) != 6:
             raise ValueError("expected a 6x6 matrix or a 6-vector (its diagonal)")
