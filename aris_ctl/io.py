@@ -323,32 +323,64 @@ def sigterm_raises():
 
 
 @contextmanager
-def _signals_blocked():
-    """SIGINT and SIGTERM held back (delivered on exit): a commit or clean-up runs whole."""
-    held = {signal.SIGINT, signal.SIGTERM}
+def _signals_held():
+    """SIGINT and SIGTERM held back until the block ends: a commit or clean-up runs whole.
+
+    The Python-level handlers are swapped for one that only records the signal (a signal
+    mask would not do: the process's other threads, e.g. BLAS workers, still take the
+    signal and Python then runs its handler in the main thread anyway). On exit the old
+    handlers return and a held signal is acted on as it would have been.
+    """
+    held: list[int] = []
+
+    def hold(signum, frame):
+        held.append(signum)
+
     try:
-        previous = signal.pthread_sigmask(signal.SIG_BLOCK, held)
-    except (AttributeError, ValueError, OSError):  # no signal masks here: run unprotected
+        previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:  # not the main thread: signals cannot be handled here anyway
         yield
         return
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        if held:
+            _deliver(held[0], previous[held[0]])
+
+
+def _deliver(signum: int, handler) -> None:
+    """Act on a held signal as its handler would have (default: the default action)."""
+    if callable(handler):
+        handler(signum, None)
+    elif handler == signal.SIG_DFL:
+        os.kill(os.getpid(), signum)
 
 
 @contextmanager
-def _locked(folder: Path):
-    """An exclusive advisory lock (flock) on ``folder``: one writer of a set at a time.
+def _locked(folder: Path, shared: bool = False):
+    """An advisory lock (flock) on ``folder``: one writer of a set at a time.
 
     The lock is taken on the folder itself, so no lock file is left behind.
     """
     fd = os.open(folder, os.O_RDONLY)
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        fcntl.flock(fd, fcntl.LOCK_SH if shared else fcntl.LOCK_EX)
         yield
     finally:
         os.close(fd)  # closing releases the lock
+
+
+@contextmanager
+def reading_set(manifest: str | Path):
+    """Hold a shared lock on a set's folder while reading it: no commit runs meanwhile.
+
+    A commit renames the members one by one and the manifest last, under the exclusive
+    lock; a reader that holds this shared lock sees the old set or the new one, never a mix.
+    """
+    with _locked(Path(manifest).parent, shared=True):
+        yield read_manifest(manifest)
 
 
 def read_manifest(path: str | Path) -> dict | None:
@@ -483,13 +515,13 @@ def publish_set(targets, manifest, info: dict | None = None):
             yield files
             files.prepare(info or {})
             # lock first (waiting for another writer stays interruptible), then hold signals
-            with _locked(files.manifest.parent), _signals_blocked():
+            with _locked(files.manifest.parent), _signals_held():
                 files.commit()
                 published = True
                 files.cleanup(True)
         finally:
             if not published:
-                with _signals_blocked():
+                with _signals_held():
                     files.cleanup(False)
 
 

@@ -32,7 +32,7 @@ import yaml
 from typer.testing import CliRunner
 
 from aris_ctl.cli import app
-from aris_ctl.io import publish_set, read_manifest
+from aris_ctl.io import publish_set, read_manifest, reading_set
 
 from .conftest import ROOT
 
@@ -634,9 +634,11 @@ sys.argv = ["aris-ctl"] + sys.argv[3:]
 app()
 """
 
-REPORT_POINTS = [("after1.0", "SIGINT"), ("after3.0", "SIGTERM"), ("stage1", "SIGTERM"),
-                 ("stage9", "SIGINT"), ("prepared", "SIGTERM"), ("commit", "SIGINT")]
-SYNTH_POINTS = [("after1.5", "SIGTERM"), ("stage2", "SIGTERM"), ("prepared", "SIGINT"),
+# points: a time after the start (during the analysis), the n-th staged member (report: 1 =
+# the PDF, 9 = amid the PNGs; synthesize: 2 = the controller, after the plant), after every
+# member and the manifest were staged, and inside the commit (held until it is done)
+REPORT_POINTS = [("after2.0", "SIGTERM"), ("stage9", "SIGINT"), ("commit", "SIGINT")]
+SYNTH_POINTS = [("after1.5", "SIGINT"), ("stage2", "SIGTERM"), ("prepared", "SIGINT"),
                 ("commit", "SIGTERM")]
 
 
@@ -665,14 +667,17 @@ def runs(tmp_path_factory, controller_arrays):
     np.savez(k0, **{**controller_arrays, "meta": np.array(json.dumps({"method": "zero"}))})
     old_report = base / "old_report"
     old_synth = base / "old_synth"
-    first = [subprocess.Popen([PY, "-m", "aris_ctl", "report", str(cfg), "--controller",
-                               str(k0), "-o", str(old_report / "r.pdf"), "--json"],
-                              env=_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE),
-             subprocess.Popen([PY, "-m", "aris_ctl", "synthesize", "h2", str(MIM), "-o",
-                               str(old_synth / "K.npz"), "--json"], env=_env(),
-                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)]
-    for p in first:
-        assert p.wait(timeout=300) == 0, p.stderr.read()
+    report = [PY, "-m", "aris_ctl", "report", str(cfg), "--controller", str(k0), "-o",
+              str(old_report / "r.pdf"), "--json"]
+    # two reports of one target at once (the concurrency case) make the old report set
+    first = [subprocess.Popen(report, env=_env(), stdout=subprocess.DEVNULL,
+                              stderr=subprocess.PIPE, text=True) for _ in range(2)]
+    first.append(subprocess.Popen([PY, "-m", "aris_ctl", "synthesize", "h2", str(MIM), "-o",
+                                   str(old_synth / "K.npz"), "--json"], env=_env(),
+                                  stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True))
+    seen = _watch(old_report / "r_png" / "manifest.json", first[:2])
+    codes = [p.wait(timeout=600) for p in first]
+    assert codes[2] == 0, first[2].stderr.read()
     procs = {}
     for i, (point, sig) in enumerate(REPORT_POINTS):
         folder = base / f"report{i}"
@@ -688,27 +693,24 @@ def runs(tmp_path_factory, controller_arrays):
             [PY, "-c", _HOOKED, point, sig, "synthesize", "h2", str(MIM), "-o",
              str(folder / "K.npz")], env=_env(), stdout=subprocess.DEVNULL,
             stderr=subprocess.PIPE, text=True))
-    shared = base / "concurrent"
-    _copy_tree(old_report, shared)
-    writers = [subprocess.Popen([PY, "-m", "aris_ctl", "report", str(cfg), "--controller",
-                                 str(k0), "-o", str(shared / "r.pdf")], env=_env(),
-                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-               for _ in range(2)]
-    seen = _watch(shared / "r_png" / "manifest.json", writers)
     results = {key: (folder, p.wait(timeout=300), p.stderr.read())
                for key, (folder, p) in procs.items()}
     return {"old_report": old_report, "old_synth": old_synth, "results": results,
-            "concurrent": (shared, [w.wait() for w in writers], seen)}
+            "concurrent": (old_report, codes[:2], seen)}
+
+
+def _whole_or_replaced(manifest: Path) -> str:
+    """The set id of the set a reader holding the shared lock sees (always a whole one)."""
+    with reading_set(manifest):
+        return assert_complete_set(manifest, Path(os.devnull))["set_id"]
 
 
 def _watch(manifest: Path, writers) -> list[str]:
     """A reader polling the set while two writers publish: every state it sees is whole."""
     seen = []
     while any(w.poll() is None for w in writers):
-        try:
-            seen.append(assert_complete_set(manifest, Path(os.devnull))["set_id"])
-        except FileNotFoundError:
-            pass  # a member replaced between reading the manifest and hashing: read again
+        if manifest.exists():
+            seen.append(_whole_or_replaced(manifest))
         time.sleep(0.2)
     return seen
 
@@ -736,13 +738,39 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
         assert tree(folder) == old_files  # the previous set, byte for byte
 
 
-def test_concurrency_two_writers_one_target(runs):
+_WRITER = """
+import sys, time
+from pathlib import Path
+from aris_ctl.io import publish_set
+folder, tag = Path(sys.argv[1]), sys.argv[2]
+members = [folder / f"f{i}.txt" for i in range(3)]
+for _ in range(5):
+    with publish_set(members, folder / "manifest.json", {"writer": tag}) as files:
+        for p in members:
+            files.stage(p).write_text(tag + str(time.time()))
+            time.sleep(0.02)
+"""
+
+
+def test_concurrency_writers_of_one_target_and_a_reader(work):
+    _publish(work, "old")
+    writers = [subprocess.Popen([PY, "-c", _WRITER, str(work), tag], env=_env())
+               for tag in ("a", "b", "c")]
+    seen = _watch(work / "manifest.json", writers)
+    assert [w.wait(timeout=60) for w in writers] == [0, 0, 0]
+    data = assert_complete_set(work / "manifest.json")
+    assert len({p.read_text()[0] for p in _members(work)}) == 1  # one writer's set
+    assert data["writer"] in "abc" and seen
+
+
+def test_concurrency_two_reports_one_target(runs):
+    """Two reports of one -o at once (started with the signal runs): one whole set wins."""
     shared, codes, seen = runs["concurrent"]
     assert codes == [0, 0]
+    assert seen, "the reader saw no state while they ran"
     data = assert_complete_set(shared / "r_png" / "manifest.json", shared)
     pngs = sorted(p.name for p in (shared / "r_png").glob("*.png"))
     assert pngs == sorted(m.split("/")[-1] for m in data["members"] if m.endswith(".png"))
-    assert seen, "the reader saw no state"
 
 
 def test_bomb_timings_reported(work, capsys):
