@@ -2,9 +2,9 @@
 
 ``write_report(config, model, controller, controller_meta, out_pdf, png_dir)`` runs the
 analysis (:func:`aris_ctl.analysis.check.analyze`), judges it
-(:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and publishes the files as one
-set (:func:`aris_ctl.io.publish_set`: written beside their targets, renamed together, with a
-``manifest.json`` in the PNG folder).
+(:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and publishes the
+files as one set (:func:`aris_ctl.io.publish_set`: written beside their targets, renamed
+together, with a ``manifest.json`` in the PNG folder).
 
 References
 ----------
