@@ -23,15 +23,19 @@ class ConfigError(ArisError):
         What was wrong and what was expected.
     value : object, optional
         The offending value, echoed in the message.
+    entry : str, optional
+        The index of a vector or matrix entry within the key (``[1]``, ``[0][2]``), shown
+        after the key path; ``path`` stays the key itself.
     """
 
     exit_code = 2
 
-    def __init__(self, path: str, message: str, value: object = None):
+    def __init__(self, path: str, message: str, value: object = None, entry: str = ""):
         self.path = path
         self.message = message
         self.value = value
-        text = f"{path}: " if path else ""
+        self.entry = entry
+        text = f"{path}{entry}: " if path else ""
         if value is not None:
             shown = repr(value)
             if len(shown) > 80:

@@ -63,16 +63,16 @@ def validation_to_config_error(exc: ValidationError, prefix: str = "") -> Config
     """Turn the most specific pydantic error into a one-line :class:`ConfigError`."""
     err = _best_error(exc.errors())
     path = format_loc(err["loc"])
-    message = _message(err)
+    message, entry = _message(err), ""
     element = _ELEMENT.match(message)
     if element:  # a vector or matrix entry: the converter names its index
-        path, message = path + element.group(1), message[element.end():]
+        entry, message = element.group(1), message[element.end():]
     if prefix:
         path = f"{prefix}.{path}" if path else prefix
     value = err.get("input")
     if isinstance(value, dict) or err.get("type") == "missing":
         value = None
-    return ConfigError(path or "(top level)", message, value)
+    return ConfigError(path or "(top level)", message, value, entry)
 
 
 class ConfigLoader(yaml.SafeLoader):
@@ -166,8 +166,18 @@ def check_numbers(data, path: str = "") -> None:
         try:
             check_number(data)
         except (ValueError, OverflowError) as exc:
-            raise ConfigError(path or "(top level)", str(exc),
-                              data if isinstance(data, float) else "a huge integer") from None
+            key, entry = _split_entry(path)
+            raise ConfigError(key or "(top level)", str(exc),
+                              data if isinstance(data, float) else "a huge integer",
+                              entry) from None
+
+
+def _split_entry(path: str) -> tuple[str, str]:
+    """``a.b[2][0]`` -> (``a.b``, ``[2][0]``): the key and the index of an entry in it."""
+    key = path.rstrip("]0123456789[")
+    while not path.startswith(key + "[") and key != path:  # an index-looking key name
+        key = path[:len(key) + 1]
+    return key, path[len(key):]
 
 
 def _check_number_text(text: str, path: str) -> None:
