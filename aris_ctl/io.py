@@ -131,6 +131,10 @@ def check_arrays(data: dict, source: str | Path = "") -> None:
         if isinstance(data.get(key), list) and len(data[key]) != count:
             raise ConfigError(key, f"{where}{key} has {len(data[key])} names for {count} "
                               "signals")
+    if isinstance(data.get("state_names"), list) and data["state_names"] and \
+            len(data["state_names"]) != n:
+        raise ConfigError("state_names", f"{where}state_names has {len(data['state_names'])} "
+                          f"names for {n} states")
     expected = {"A": (n, n), "B": (n, m), "C": (p_out, n), "D": (p_out, m)}
     for key, shape in expected.items():
         got = shapes[key] if np.size(data[key]) else None
@@ -235,6 +239,9 @@ def _name_max(folder: Path) -> int:
 def _check_file_target(label: str, path: Path) -> None:
     if path.is_dir():
         raise ConfigError(label, f"{path} is an existing directory; expected a file path")
+    if path.exists() and not path.is_file():
+        # a device or a pipe: renaming a new file over it would replace the node itself
+        raise ConfigError(label, f"{path} exists and is not a regular file")
     for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():

@@ -68,15 +68,16 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     ``allow_unstable``).
     """
     from .design.plant import load_plant
-    from .io import check_outputs
+    from .io import check_outputs, manifest_path_for
     from .synthesis.common import synthesize, synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
     if output is not None:
-        check_outputs(files=[("-o", output)] + ([("-o (its plant file)", plant_path_for(
-            output))] if config_path is not None else []),
-            inputs=[("CONFIG", config_path), ("--plant", plant_path)])
+        plant_file = [("-o (its plant file)", plant_path_for(output))] if config_path else []
+        check_outputs(files=[("-o", output), *plant_file,
+                             ("-o (its manifest)", manifest_path_for(output))],
+                      inputs=[("CONFIG", config_path), ("--plant", plant_path)])
     options = {k: v for k, v in options.items() if v is not None}
     config = None
     if plant_path is not None:

@@ -627,8 +627,14 @@ elif point == "commit":
         orig_commit(self)
     io.FileSet.commit = commit
 elif point.startswith("after"):
+    # the clock starts when the command has started (inside its error guard)
     import threading
-    threading.Timer(float(point[5:]), fire).start()
+    import aris_ctl.pipeline as pipeline
+    orig_load = pipeline.load
+    def load(path):
+        threading.Timer(float(point[5:]), fire).start()
+        return orig_load(path)
+    pipeline.load = load
 from aris_ctl.cli import app
 sys.argv = ["aris-ctl"] + sys.argv[3:]
 app()

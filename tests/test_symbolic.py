@@ -43,7 +43,11 @@ def _spd(rng, n, scale):
 def random_config(seed=3, n_umbilicals=3, bias=True):
     """Off-center mass center and attachment points, rotated frames, full coupled K and C."""
     rng = np.random.default_rng(seed)
-    inertia = np.array(_spd(rng, 3, 0.05))
+    # a random second-moment tensor S (SPD) and the inertia of that body, tr(S) 1 - S: the
+    # principal moments then obey the triangle inequality, as a rigid body's must (an SPD
+    # matrix alone need not: the loader refuses such an inertia)
+    second_moment = np.array(_spd(rng, 3, 0.05))
+    inertia = np.trace(second_moment) * np.eye(3) - second_moment
     umbilicals = []
     for j in range(n_umbilicals):
         umbilicals.append({
