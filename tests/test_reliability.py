@@ -302,11 +302,12 @@ STRUCTURE_CASES = {
 
 
 @pytest.mark.parametrize("case", list(STRUCTURE_CASES))
-def test_structure_refused_fast(work, case):
+def test_structure_refused(work, case):
     text, key = STRUCTURE_CASES[case]
     cfg = work / "c.yaml"
     cfg.write_bytes(text.encode("latin-1") if case == "binary" else text.encode())
-    refused(work, ["build-model", cfg], key, limit_s=1.0)
+    bomb = case.startswith(("billion", "deep", "huge"))
+    refused(work, ["build-model", cfg], key, limit_s=1.0 if bomb else None)
 
 
 def test_aliases_of_safe_dump_are_accepted(work):

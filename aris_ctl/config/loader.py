@@ -111,6 +111,14 @@ class ConfigLoader(yaml.SafeLoader):
                               f"{MAX_DEPTH} levels (aliases included)", event)
         return node
 
+    def fetch_flow_collection_start(self, TokenClass):
+        # the scanner keeps one pending simple key per open '[' or '{' and rescans them all
+        # per token (quadratic): refuse deep flow nesting here, before the composer sees it
+        if self.flow_level >= MAX_DEPTH:
+            raise yaml.scanner.ScannerError(None, None, f"nesting deeper than {MAX_DEPTH} "
+                                            "levels", self.get_mark())
+        return super().fetch_flow_collection_start(TokenClass)
+
     def _measure(self, node) -> tuple[int, int]:
         children = []
         if isinstance(node, yaml.SequenceNode):
