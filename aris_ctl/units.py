@@ -10,8 +10,10 @@ from __future__ import annotations
 import math
 import re
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
-import pint
+if TYPE_CHECKING:
+    import pint
 
 # Physical dimension name -> (SI unit, US-customary unit used by the NASA TMs).
 DIMENSIONS: dict[str, tuple[str, str]] = {
@@ -42,6 +44,8 @@ DIMENSIONS: dict[str, tuple[str, str]] = {
 @lru_cache(maxsize=1)
 def registry() -> pint.UnitRegistry:
     """The one pint registry of aris-ctl (radians are dimensionless in pint)."""
+    import pint  # imported on first use: a refused file never pays for it
+
     ureg = pint.UnitRegistry()
     ureg.define("micro_g = 1e-6 * g_0 = ug")
     return ureg
@@ -130,6 +134,12 @@ def to_si(value, dimension: str, system: str = "si") -> float:
     return check_number(_convert(value, dimension, system))
 
 
+def _dimensionality_error() -> type:
+    import pint
+
+    return pint.DimensionalityError
+
+
 def _convert(value, dimension: str, system: str) -> float:
     si_unit, us_unit = DIMENSIONS[dimension]
     ureg = registry()
@@ -152,7 +162,7 @@ def _convert(value, dimension: str, system: str) -> float:
             return float(2.0 * math.pi * quantity.to("Hz").magnitude)
     try:
         return float(quantity.to(si_unit).magnitude)
-    except pint.DimensionalityError:
+    except _dimensionality_error():
         raise ValueError(
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
             f"(e.g. {si_unit} or {us_unit})"

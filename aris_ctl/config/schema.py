@@ -20,7 +20,6 @@ from typing import Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
-from scipy.spatial.transform import Rotation
 
 from . import quantities as q
 
@@ -125,6 +124,8 @@ class EulerFrame(Strict):
         return v
 
     def matrix(self) -> np.ndarray:
+        from scipy.spatial.transform import Rotation  # on first use: slow to import
+
         # Rows of the matrix are the new unit vectors in stator components (eq. 1).
         return Rotation.from_euler(self.sequence, self.euler).as_matrix().T
 
