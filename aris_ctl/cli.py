@@ -8,16 +8,45 @@ from __future__ import annotations
 
 import functools
 import json
+import math
 import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
 
 import typer
+from typer import _click as click
+from typer.core import TyperGroup
 
-from .errors import ArisError
+from .errors import ArisError, ConfigError, Terminated
+from .io import sigterm_raises
 
-app = typer.Typer(add_completion=False, no_args_is_help=True,
+
+class _OneLineErrors(TyperGroup):
+    """Usage errors (a bad option value, a missing argument) as one stderr line, exit 2.
+
+    Typer draws them in a multi-line box; the README promises one line for every bad input.
+    """
+
+    def main(self, *args, standalone_mode: bool = True, **kwargs):
+        if not standalone_mode:
+            return super().main(*args, standalone_mode=False, **kwargs)
+        try:
+            rv = super().main(*args, standalone_mode=False, **kwargs)
+        except click.exceptions.ClickException as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":
+                exc.show()  # plain help text, as before
+                sys.exit(exc.exit_code)
+            message = exc.format_message().replace("\n", " ")
+            typer.echo(f"aris-ctl: error: {message}", err=True)
+            sys.exit(exc.exit_code)
+        except typer.Abort:
+            typer.echo("aris-ctl: error: interrupted", err=True)
+            sys.exit(130)
+        sys.exit(rv if isinstance(rv, int) else 0)
+
+
+app = typer.Typer(cls=_OneLineErrors, add_completion=False, no_args_is_help=True,
                   help="Control-design workbench for microgravity vibration isolation "
                        "(ARIS, MIM/MIM-2).")
 
@@ -27,8 +56,16 @@ OutOpt = Annotated[Optional[Path], typer.Option("-o", "--output", help="Output f
 
 
 def _fail(message: str, code: int) -> None:
-    typer.echo(f"aris-ctl: error: {message}", err=True)
+    # one line, always: some messages (YAML marks, OS errors) carry their own newlines
+    text = " ".join(part.strip() for part in str(message).splitlines() if part.strip())
+    typer.echo(f"aris-ctl: error: {text}", err=True)
     raise typer.Exit(code)
+
+
+def _os_message(exc: OSError) -> str:
+    """One line for an error of the OS: what, on which file."""
+    where = f": {exc.filename}" if getattr(exc, "filename", None) else ""
+    return f"{exc.strerror or type(exc).__name__}{where}"
 
 
 def guarded(func):
@@ -37,13 +74,20 @@ def guarded(func):
     @functools.wraps(func)
     def wrapper(*args, **kwargs):
         try:
-            return func(*args, **kwargs)
+            with sigterm_raises():
+                return func(*args, **kwargs)
         except typer.Exit:
             raise
         except ArisError as exc:
             _fail(str(exc), exc.exit_code)
+        except Terminated:
+            _fail("terminated", 143)
         except KeyboardInterrupt:
             _fail("interrupted", 130)
+        except OSError as exc:  # read-only folder, disk full, name too long: bad input
+            _fail(_os_message(exc), 2)
+        except RecursionError:
+            _fail("input too deeply nested", 2)
         except Exception as exc:  # a bug, not bad input: still one line unless debugging
             if os.environ.get("ARIS_CTL_DEBUG"):
                 raise
@@ -51,6 +95,22 @@ def guarded(func):
                   "(set ARIS_CTL_DEBUG=1 for a traceback)", 1)
 
     return wrapper
+
+
+def positive_number(option: str, value: float | None, low: float = 0.0,
+                    high: float = 1e20) -> None:
+    """A numeric option must be finite and in (``low``, ``high``] (None: not given).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the value and the range.
+    """
+    if value is None:
+        return
+    if not (math.isfinite(value) and value > 0 and low <= value <= high):
+        what = f"in [{low:g}, {high:g}]" if low > 0 else "positive and finite"
+        raise ConfigError(option, f"must be {what}", value)
 
 
 def _print_json(data) -> None:
@@ -162,6 +222,9 @@ def synthesize_cmd(
 ):
     """Synthesize a controller from a config's design section or from a plant file."""
     from . import pipeline
+
+    positive_number("--gamma", gamma)
+    positive_number("--tol", tol, low=1e-12, high=1.0)
 
     with _progress(not as_json, f"synthesizing ({method})..."):
         result = pipeline.synthesize_and_save(method, config, plant, output, gamma=gamma,
@@ -291,6 +354,10 @@ def simulate_cmd(
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot."""
     from . import pipeline
+    from .io import check_outputs
+
+    check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),
+                                                        ("--controller", controller)])
 
     if controller is not None:
         with _progress(not as_json, "simulating the closed loop..."):

@@ -53,6 +53,7 @@ from scipy.linalg import expm
 
 from .config.loader import validation_to_config_error
 from .errors import ConfigError
+from .io import check_name
 from .signals import from_ct_list
 from .units import to_si
 
@@ -63,6 +64,7 @@ AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "base_translation": "length", "base_rotation": "angle",
                        "impulse_base": "acceleration"}
 AXES = "xyz"
+MAX_SAMPLES = 1_000_000
 
 
 class Scenario(BaseModel):
@@ -112,8 +114,9 @@ class Scenario(BaseModel):
     @field_validator("samples")
     @classmethod
     def _enough_samples(cls, v):
-        if v < 2:
-            raise ValueError("samples must be at least 2")
+        # the response is (samples x outputs) floats: a million rows is ~0.5 GB on ARIS
+        if not 2 <= v <= MAX_SAMPLES:
+            raise ValueError(f"samples must be between 2 and {MAX_SAMPLES}")
         return v
 
     @field_validator("zeta", "frequency", "frequency_ratio")
@@ -198,9 +201,12 @@ def parse_scenario(raw: dict, units: str = "si", path: str = "simulation") -> Sc
             except ValueError as exc:
                 raise ConfigError(f"{path}.{key}", str(exc), raw[key]) from None
     try:
-        return Scenario.model_validate(data)
+        scenario = Scenario.model_validate(data)
     except ValidationError as exc:
         raise validation_to_config_error(exc, prefix=path) from None
+    # the name names the CSV and PNG files of simulate: refused here, not made safe later
+    check_name(scenario.name, path if "name" not in raw else f"{path}.name")
+    return scenario
 
 
 def scenarios_of(config) -> dict[str, Scenario]:
