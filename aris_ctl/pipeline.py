@@ -5,6 +5,7 @@ The CLI only parses arguments, calls one of these and prints what they return.
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from .config import load_config
@@ -402,3 +403,98 @@ def robustness(config_path, controller_path, out_dir=None) -> dict:
             mu_figure(result, config.name).savefig(files.stage(targets[1]), format="png",
                                                     dpi=110)
     return summary
+
+
+def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp=None,
+           config_path=None):
+    """``export``: reduce, discretize, (check), write the flight file set; return a summary.
+
+    Nothing is written when the inputs are bad or ``--order auto`` finds no passing order.
+    The output folder may not be, or contain, an input file.
+    """
+    import hashlib
+
+    import numpy as np
+
+    from .digital.discretize import check_rate
+    from .digital.export import file_set, precision_report, publish, refuse_overlap
+    from .digital.flight import flight_controller, parse_order
+    from .digital.sections import controller_sections
+    from .errors import ConfigError
+    from .io import load_npz, named_statespace
+
+    refuse_overlap(out_dir, [controller_path, config_path])
+    order = parse_order(order)
+    data = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
+                                               "output_names"))
+    k = named_statespace(data, "controller")
+    if k.isdtime(strict=True):
+        raise ConfigError("controller", f"{controller_path} is already discrete (dt = "
+                          f"{k.dt:g} s); export a continuous controller")
+    config = model = None
+    spec = None
+    if config_path is not None:
+        from .config.controller import parse_controller
+
+        config = load(config_path)
+        model = build_model_with_info(config)[0]
+        spec = parse_controller(config)
+    if rate is None and spec is None:
+        raise ConfigError("--rate", "required (or give --config for controller.sample_rate)")
+    rate = check_rate(rate) if rate is not None else spec.sample_rate_hz
+    method = method or (spec.discretization if spec else "tustin")
+    if prewarp is None and spec is not None and spec.prewarp and method == "tustin":
+        prewarp = spec.prewarp / (2 * np.pi)
+    fc = flight_controller(k, rate, order, method, prewarp, config, model)
+    if order == "auto" and not fc.check.ok:
+        return _export_summary(fc, controller_path, config, None, {}, written=False)
+    sections = controller_sections(fc.discrete)
+    precision = precision_report(fc.discrete, sections)
+    if model is not None:
+        precision.update(_float_loop(model, fc, spec))
+    src = open(controller_path, "rb").read()
+    meta = {**{kk: v for kk, v in (data.get("meta") or {}).items()
+               if kk in ("method", "config_name", "config_sha256", "design")},
+            "kind": "controller", "discrete": True,
+            "source_file": str(controller_path),
+            "source_sha256": hashlib.sha256(src).hexdigest()}
+    summary = _export_summary(fc, controller_path, config, precision, meta, written=True)
+    meta["export"] = summary
+    files = publish(out_dir, file_set(fc.discrete, sections, meta,
+                                      f"{Path(controller_path).name} at {rate:g} Hz"))
+    summary["files"] = files
+    return summary
+
+
+def _float_loop(model, fc, spec) -> dict:
+    """Stability of the sampled loop with single-precision state-space coefficients."""
+    from .analysis.sampled_loop import sampled_loop
+    from .digital.export import rounded
+
+    amp = spec.amplifier_bandwidth / (2 * math.pi) if spec.amplifier_bandwidth else None
+    delay = spec.computational_delay if spec.computational_delay is not None else fc.discrete.dt
+    from .analysis.check import anti_alias_of
+
+    zmax = sampled_loop(model, rounded(fc.discrete), delay, amp,
+                        anti_alias_of(spec)).max_abs_pole()
+    return {"float_loop_max_abs_pole": zmax, "float_loop_stable": bool(zmax < 1.0)}
+
+
+def _export_summary(fc, controller_path, config, precision, meta, written) -> dict:
+    red = fc.reduction
+    out = {"source": str(controller_path), "rate_hz": fc.rate_hz, "method": fc.method,
+           "prewarp_hz": fc.prewarp_hz, "order": red.order, "full_order": red.full_order,
+           "unstable_states_kept": red.unstable_states,
+           "hankel_singular_values": [float(v) for v in red.hsv],
+           "error_bound_inf": red.bound, "error_inf": red.error_inf,
+           "error_peak_hz": red.error_hz, "controller_norm_inf": red.norm_inf,
+           "orders_searched": [[int(o), bool(p)] for o, p in fc.searched],
+           "written": written}
+    if config is not None:
+        out["config"] = config.name
+        out["isolation_lost_db"] = {f"{f:g} Hz": v for f, v in fc.isolation_lost_db.items()}
+        out["check_passed"] = bool(fc.check.ok)
+        out["check_failures"] = fc.check.failure_lines()
+    if precision is not None:
+        out["precision"] = precision
+    return out

@@ -30,9 +30,6 @@ References
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -253,30 +250,28 @@ def refuse_overlap(out_dir, inputs) -> Path:
     return out
 
 
-def publish(out_dir, files: dict[str, bytes | str]) -> list[str]:
-    """Write ``files`` (name -> content) as one set: temp folder beside, then rename."""
+def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None) -> list[str]:
+    """Write ``files`` (name -> content) into ``out_dir`` as one set (:func:`io.publish_set`).
+
+    ``manifest.json`` in ``files`` (what was exported and the checks made) is merged into the
+    set's manifest, which names every member with its SHA-256 and is written last.
+    """
+    from ..io import publish_set
+
     out = Path(out_dir)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(tmp, 0o777 & ~umask)  # mkdtemp makes it private; publish with the usual mode
-    try:
-        for name, content in files.items():
+    meta = dict(info or {})
+    members = {}
+    for name, content in files.items():
+        if name == "manifest.json":
+            meta.update(json.loads(content))
+        else:
+            members[out / name] = content
+    with publish_set(list(members), out / "manifest.json", meta) as staged:
+        for path, content in members.items():
             mode = "wb" if isinstance(content, bytes) else "w"
-            with open(tmp / name, mode) as handle:
+            with open(staged.stage(path), mode) as handle:
                 handle.write(content)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(prefix=f".{out.name}.old.", dir=out.parent))
-            os.replace(out, old / out.name)
-        os.replace(tmp, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return [str(out / name) for name in files]
+    return [str(p) for p in members] + [str(out / "manifest.json")]
 
 
 def npz_bytes(kd, meta: dict) -> bytes:
