@@ -287,12 +287,17 @@ def check_cmd(config: ConfigArg,
 def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
                    output: Annotated[Optional[Path], typer.Option(
                        "-o", "--output", help="Folder for robustness.json and mu.png.")] = None,
+                   performance: Annotated[bool, typer.Option(
+                       "--performance/--no-performance",
+                       help="Also bound the worst-case transmissibility (robust isolation) "
+                            "at 0.1, 1, 10 Hz.")] = True,
                    as_json: JsonOpt = False):
-    """mu analysis over the config's uncertainty: section: exit 0 when robustly stable."""
+    """mu analysis over the config's uncertainty: section: exit 0 when robustly stable (and,
+    with --performance, robustly meeting the isolation requirement)."""
     from . import pipeline
 
     with _progress(not as_json, "mu analysis..."):
-        summary = pipeline.robustness(config, controller, output)
+        summary = pipeline.robustness(config, controller, output, performance)
     rs = summary["robust_stability"]
     if as_json:
         _print_json(summary)
@@ -307,6 +312,12 @@ def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
             worst = ", ".join(f"{k}={v:.4g}" for k, v in rs["destabilizing"].items())
             how = "verified by rebuild" if rs["destabilizing_verified"] else "LFT only"
             typer.echo(f"smallest destabilizing set found ({how}): {worst}")
+        for axis, rows in summary.get("robust_performance", {}).get(
+                "worst_case_transmissibility_db", {}).items():
+            for f, r in rows.items():
+                typer.echo(f"isolation.{axis} at {f}: nominal {r['nominal']:.1f} dB, worst "
+                           f"case {r['lower']:.1f} to {r['upper']:.1f} dB, limit "
+                           f"{r['limit']:.1f} dB: {'PASS' if r['passed'] else 'FAIL'}")
     raise typer.Exit(0 if summary["passed"] else 1)
 
 

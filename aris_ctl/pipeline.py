@@ -363,10 +363,12 @@ def simulation_summary(scenario, runs) -> dict:
     return summary
 
 
-def robustness(config_path, controller_path, out_dir=None) -> dict:
+def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
     """``robustness``: mu analysis of the loop over the config's ``uncertainty:`` section.
 
-    With ``out_dir``: ``robustness.json`` and ``mu.png`` published there as one set
+    With ``performance``, the worst-case transmissibility of every isolation axis at 0.1, 1
+    and 10 Hz against the isolation requirement (robust performance) too. With ``out_dir``:
+    ``robustness.json`` and ``mu.png`` published there as one set
     (``robustness.manifest.json``).
     """
     import json
@@ -392,6 +394,13 @@ def robustness(config_path, controller_path, out_dir=None) -> dict:
     summary = {"config": config.name, "source": spec.source,
                "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
                "robust_stability": result.to_dict(), "passed": result.robustly_stable}
+    if performance and result.robustly_stable:
+        from .analysis.requirements import parse_requirements
+        from .analysis.robustness import robust_isolation, robust_performance_summary
+
+        cases = robust_isolation(um, controller, parse_requirements(config).isolation)
+        summary["robust_performance"] = robust_performance_summary(cases)
+        summary["passed"] = summary["passed"] and summary["robust_performance"]["passed"]
     if out is not None:
         from .report.robustplot import mu_figure
 

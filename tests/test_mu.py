@@ -148,7 +148,7 @@ def test_robustness_cli(tmp_path, mim_h2):
 
     cfg = ROOT / "configs" / "mim.yaml"
     r = CliRunner().invoke(app, ["robustness", str(cfg), "--controller", str(mim_h2),
-                                 "--json", "-o", str(tmp_path / "rob")])
+                                 "--json", "--no-performance", "-o", str(tmp_path / "rob")])
     assert r.exit_code in (0, 1), r.output
     data = json.loads(r.stdout)
     rs = data["robust_stability"]
@@ -183,3 +183,33 @@ def test_check_judges_robust_stability_when_required(tmp_path, mim_h2, scale_ran
     assert (r.exit_code == 0) == passes, r.output
     if not passes:
         assert "robustness.stability" in r.output
+
+
+def test_worst_case_transmissibility_bounds_hold_on_rebuilt_models(mim_h2):
+    """Robust isolation at 1 Hz on z with a +-20 % common force-constant range: the lower
+    bound is attained by a model rebuilt at the worst scales, and no rebuilt sample of the box
+    exceeds the upper bound."""
+    from aris_ctl import load_config
+    from aris_ctl.analysis.closed_loop import close_loop
+    from aris_ctl.analysis.robustness import worst_case_gain
+    from aris_ctl.config.uncertainty import UncertaintySpec
+    from aris_ctl.io import load_npz
+    from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
+
+    config = load_config(ROOT / "configs" / "mim.yaml")
+    spec = UncertaintySpec.model_validate({"source": "test",
+                                           "umbilical_stiffness": {"all": [0.5, 2.0]}})
+    um = uncertain_model(config, spec)
+    K = load_npz(mim_h2)
+    wc = worst_case_gain(um, K, "E", "z", 0.1, -20.0)
+
+    def gain_db(scales):
+        cl = close_loop(perturbed_model(config, um.params, scales), K)
+        t = cl[["a:E:z"], ["w:a_in:z"]](2j * np.pi * 0.1)
+        return 20 * np.log10(abs(np.asarray(t).ravel()[0]))
+
+    assert wc.nominal_db <= wc.lower_db + 1e-9 <= wc.upper_db + 1e-9
+    # matrices agree to 1e-15; (jwI - A) at 0.1 Hz is ill-conditioned, hence 1e-3 dB
+    assert gain_db(wc.worst) == pytest.approx(wc.lower_db, abs=1e-3)
+    for s in np.linspace(0.5, 2.0, 7):
+        assert gain_db({"umbilical_stiffness.all": s}) <= wc.upper_db + 1e-9

@@ -217,51 +217,59 @@ def _gain(um: UncertainModel, controller, deltas: dict, point: str, axis: str, w
 
 
 def _worst_parameters(um, controller, point, axis, w, n_random, seed):
-    """Largest |T(jw)| over coordinate extremes, random vertices and a coordinate sweep."""
+    """Largest |T(jw)| over coordinate extremes, random vertices, then one coordinate sweep."""
     names = [n for n, _, kind in um.blocks if kind == "real"]
-    cands = [{}] + _directions(um, n_random, seed)
+    cands = [{}, um.nominal_deltas()] + _directions(um, n_random, seed)
     gains = [_gain(um, controller, d, point, axis, w) for d in cands]
     best = dict(cands[int(np.argmax(gains))])
     g_best = max(gains)
-    for _ in range(2):                     # coordinate ascent over the box edges and centre
-        for n in names:
-            for v in (-1.0, 0.0, 1.0):
-                trial = {**best, n: v}
-                g = _gain(um, controller, trial, point, axis, w)
-                if g > g_best:
-                    g_best, best = g, trial
+    for n in names:                        # coordinate ascent over the box edges and centre
+        for v in (-1.0, 0.0, 1.0):
+            trial = {**best, n: v}
+            g = _gain(um, controller, trial, point, axis, w)
+            if g > g_best:
+                g_best, best = g, trial
     return g_best, best
 
 
-def _rp_mu(M: np.ndarray, blocks, gamma: float) -> float:
+def _rp_mu(M: np.ndarray, blocks, gamma: float, start=None):
     """mu of [[M11, M12], [M21/gamma, M22/gamma]] with a 1x1 complex performance block."""
     scaled = M.copy()
     scaled[-1, :] /= gamma
-    return dg_bound(scaled, list(blocks) + [(1, "complex")])
+    return dg_bound(scaled, list(blocks) + [(1, "complex")], start, full=True)
 
 
-def worst_case_gain(um, controller, point, axis, f_hz, limit, n_random=8, seed=0,
-                    rel_tol=0.02) -> WorstCase:
+def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, seed=0,
+                    rel_tol=0.03) -> WorstCase:
     """Bounds on max over the box of |T(j 2 pi f)| (T: a_in -> a:point on ``axis``).
 
-    Upper: the smallest gamma with robust-performance mu < 1 (bisection; mu by D-G
-    scalings, an upper bound, so gamma is an upper bound of the worst case). Lower: the worst
-    parameter set found, its gain computed on the closed loop of the LFT.
+    Upper: the smallest gamma with robust-performance mu < 1 (main loop theorem with a
+    complex performance block; bisection, each step warm-started from the last scalings; mu
+    by D-G scalings is an upper bound, so gamma is one too). Lower: the worst parameter set
+    found, its gain computed on the closed loop of the LFT. Both are exact at this frequency
+    only: the box is searched at fixed w.
     """
     w = 2 * np.pi * f_hz
     M = np.asarray(_channel(um, controller, point, axis)(1j * w))
     blocks = _structure(um)
-    nominal = abs(M[-1, -1])
+    nominal = _gain(um, controller, um.nominal_deltas(), point, axis, w)   # the config's values
     g_low, worst = _worst_parameters(um, controller, point, axis, w, n_random, seed)
-    lo, hi = g_low, max(g_low, nominal) * 2
-    while _rp_mu(M, blocks, hi) >= 1:
-        lo, hi = hi, hi * 4
+    lo, hi = g_low, g_low * 1.5
+    mu_hi, z = _rp_mu(M, blocks, hi)
+    while mu_hi >= 1:
+        lo, hi = hi, hi * 3
+        mu_hi, z = _rp_mu(M, blocks, hi, z)
     while hi - lo > rel_tol * hi:
         mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if _rp_mu(M, blocks, mid) < 1 else (mid, hi)
+        mu_mid, z_mid = _rp_mu(M, blocks, mid, z)
+        if mu_mid < 1:
+            hi, z = mid, z_mid
+        else:
+            lo = mid
     db = lambda g: float(20 * np.log10(max(g, 1e-300)))  # noqa: E731
-    return WorstCase(axis, f_hz, db(nominal), db(g_low), db(hi), float(limit),
-                     _rp_mu(M, blocks, 10 ** (limit / 20)), um.scales(worst))
+    mu_at_limit = _rp_mu(M, blocks, 10 ** (limit_db / 20), z)[0]
+    return WorstCase(axis, f_hz, db(nominal), db(g_low), db(hi), float(limit_db),
+                     mu_at_limit, um.scales(worst))
 
 
 def robust_isolation(um, controller, requirement, f_hz=(0.1, 1.0, 10.0)) -> list[WorstCase]:
@@ -273,3 +281,23 @@ def robust_isolation(um, controller, requirement, f_hz=(0.1, 1.0, 10.0)) -> list
             if np.isfinite(limit):
                 out.append(worst_case_gain(um, controller, requirement.point, axis, f, limit))
     return out
+
+
+def robust_performance_summary(cases: list[WorstCase]) -> dict:
+    """The JSON of :func:`robust_isolation`: mu bounds and the worst-case table.
+
+    mu_lower: a verified parameter set delta (||delta|| <= 1) with gain g > limit L makes
+    diag(delta, L/g) destabilize the loop closed by the performance block, so
+    mu_RP >= 1 / max(1, L / g) (Zhou-Doyle-Glover thm. 11.9).
+    """
+    table: dict = {}
+    lower = 0.0
+    for c in cases:
+        ratio = 10 ** ((c.lower_db - c.limit_db) / 20)
+        lower = max(lower, min(1.0, ratio))
+        table.setdefault(c.axis, {})[f"{c.f_hz:g} Hz"] = {
+            "nominal": c.nominal_db, "lower": c.lower_db, "upper": c.upper_db,
+            "limit": c.limit_db, "passed": c.passed, "worst": c.worst}
+    return {"mu_upper_peak": max((c.mu_upper for c in cases), default=0.0),
+            "mu_lower_peak": lower, "worst_case_transmissibility_db": table,
+            "passed": all(c.passed for c in cases)}

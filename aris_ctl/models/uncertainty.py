@@ -160,6 +160,10 @@ class UncertainModel:
             i += size
         return close_delta(self.system, np.diag(d))
 
+    def nominal_deltas(self) -> dict[str, float]:
+        """The deltas of the config's own values (every scale 1; the box centre may differ)."""
+        return {p.name: (1.0 - p.centre) / p.half_width for p in self.params}
+
     def scales(self, deltas: dict[str, float]) -> dict[str, float]:
         """Parameter scale factors c + h delta of normalized ``deltas``."""
         return {p.name: p.centre + p.half_width * deltas.get(p.name, 0.0) for p in self.params}
