@@ -113,12 +113,18 @@ def main() -> None:  # pragma: no cover - console entry
 def verify_cmd(
     config_dir: Annotated[Path, typer.Option("--dir", help="Folder of verification configs.")]
     = Path("configs/verify"),
+    assembly_masses: Annotated[Path | None, typer.Option(
+        "--assembly-masses", help="Also run every case with the arm and pushrod masses of "
+        "this config's same-named assemblies (e.g. configs/aris.yaml).")] = None,
     as_json: JsonOpt = False,
 ):
     """Reproduce the ARIS seed's section 7 against single-DOF truth models (exit 1 on a fail)."""
     from .verify import format_table, run_verification
 
-    results = run_verification(config_dir)
+    variants = ("flotor_only", "with_assemblies")
+    if assembly_masses is not None:
+        variants += ("with_assembly_masses",)
+    results = run_verification(config_dir, variants, assembly_masses)
     if as_json:
         _print_json({"passed": all(r.passed for r in results),
                      "cases": [r.to_dict() for r in results]})

@@ -7,6 +7,11 @@ input in ``simulation:`` (:mod:`aris_ctl.scenarios`). For every case and system 
 
 * ``flotor_only``: the config without its actuator assemblies (flotor + umbilical);
 * ``with_assemblies``: the config as written (8 near-massless assemblies, k1 scaled down);
+* ``with_assembly_masses``: the config with the arm and pushrod mass properties (mass,
+  inertia, a1, a2, p2; eqs. 19-20) of the same-named assemblies of a full config
+  (``configs/aris.yaml`` by default) instead of the 1e-9 slug placeholders. The seed's section 6
+  keeps "full actuator dynamics (masses and inertias)" and section 7 only reduces stiffness;
+
 
 the response of the linear model (:func:`aris_ctl.scenarios.run_linear_scenario`, exact
 closed form) is compared with the closed-form solution of the truth model
@@ -15,8 +20,14 @@ closed form) is compared with the closed-form solution of the truth model
     z'' + 2 zeta w_n z' + w_n^2 z = -y''(t)       (base motion y, relative coordinate z)
 
 with w_n^2 = k / m (or kappa / J) from the config's umbilical along the excited axis and zeta
-from the scenario. The error is max|x - x_truth| / max|x_truth|; the natural frequency found
-is the model's undamped modal frequency (the imaginary part of its poles at C = 0) of the mode
+from the scenario. For ``with_assembly_masses`` the truth model's inertia is m + dm (or
+J + dJ), dm = e^T M_assemblies e the generalized inertia the 16 assembly bodies add along the
+excited axis e (a Rayleigh estimate: exact only if the assemblies did not couple the axes), and
+the expected natural frequencies are the shifted bands of :data:`MASSIVE_BANDS` (issue 14:
+0.7320-0.7330 and 0.4224-0.4234 rad/s instead of 0.7346 and 0.4241; measured 0.733032 and
+0.422376, 0.422513 for 7.7b; dm is checked against the exact chain kinematics in the tests).
+The error is max|x - x_truth| / max|x_truth|; the natural frequency found is the model's
+undamped modal frequency (the imaginary part of its poles at C = 0) of the mode
 that moves the excited coordinate most, against the seed's 0.7346 and 0.4241 rad/s.
 
 References
@@ -26,7 +37,7 @@ References
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -36,9 +47,15 @@ from .config import frame_matrix, load_config
 from .errors import ConfigError
 from .scenarios import Scenario, plant_for, run_linear_scenario, scenario_of
 
-THRESHOLDS = {"flotor_only": 1e-9, "with_assemblies": 1e-3}
+# with_assembly_masses: the truth model's Rayleigh inertia ignores the cross-axis coupling of
+# the assemblies (frequency 3e-4 off the mode); measured <= 3.8e-3 (base motion), limit 1e-2.
+THRESHOLDS = {"flotor_only": 1e-9, "with_assemblies": 1e-3, "with_assembly_masses": 1e-2}
 SEED_FREQUENCIES = {False: 0.7346, True: 0.4241}  # rad/s, translation / rotation (7.1, 7.3)
 SEED_ROUNDING = 5e-5  # the seed prints four decimals
+# The section 7 modes with configs/aris.yaml's assembly masses (issue 14): translation, rotation
+MASSIVE_BANDS = {False: (0.7320, 0.7330), True: (0.4224, 0.4234)}
+# with_assembly_masses: the modal frequency within this of the Rayleigh estimate (relative)
+RAYLEIGH_TOLERANCE = 1e-3
 
 
 @dataclass
@@ -136,37 +153,94 @@ def modal_frequency(mass: np.ndarray, stiffness: np.ndarray, axis, rotational: b
     return float(np.sqrt(max(eigenvalues[np.argmax(share)], 0.0)))
 
 
-def variant_config(config, variant: str):
-    """The config for a system variant (``flotor_only`` drops the actuator assemblies)."""
+def with_assembly_masses(config, source):
+    """``config`` with the arm and pushrod mass properties of ``source``'s same-named assemblies.
+
+    Mass, inertia and the mass-centre offsets a1, a2 (eq. 20), p2 (eq. 19) are copied; the
+    geometry, stiffness and the umbilicals stay those of ``config``.
+
+    Raises
+    ------
+    ConfigError
+        ``actuators[i].name`` when ``source`` has no assembly of that name.
+    """
+    from .config import parse_config
+
+    bodies = {a.name: a for a in source.actuators}
+    raw = config.model_dump()
+    raw["units"] = "si"  # model_dump holds SI numbers
+    for i, act in enumerate(raw["actuators"]):
+        if act["name"] not in bodies:
+            raise ConfigError(f"actuators[{i}].name", f"{act['name']!r} not in the assembly-"
+                              f"mass config (names {sorted(bodies)})")
+        for body in ("arm", "pushrod"):
+            act[body] = getattr(bodies[act["name"]], body).model_dump()
+    return parse_config(raw)
+
+
+def variant_config(config, variant: str, masses=None):
+    """The config for a system variant (``flotor_only`` drops the actuator assemblies;
+    ``with_assembly_masses`` takes the arm and pushrod masses of ``masses``)."""
     if variant == "flotor_only":
         return config.model_copy(update={"actuators": []})
     if variant == "with_assemblies":
         return config
+    if variant == "with_assembly_masses":
+        if masses is None:
+            raise ValueError("with_assembly_masses needs the config of the assembly masses")
+        return with_assembly_masses(config, masses)
     raise ValueError(f"unknown system variant {variant!r}; expected one of {sorted(THRESHOLDS)}")
 
 
-def run_case(config, variant: str) -> CaseResult:
-    """Run one verification config on one variant."""
+def added_inertia(config, scenario: Scenario) -> float:
+    """dm = e^T (M - M_flotor) e: the assembly bodies' generalized inertia along the axis e."""
+    full = plant_for(config).mass
+    bare = plant_for(config.model_copy(update={"actuators": []})).mass
+    e = np.zeros(6)
+    e[(3 if scenario.is_rotational else 0):(6 if scenario.is_rotational else 3)] = scenario.axis
+    return float(e @ (full - bare) @ e)
+
+
+def _frequency_check(variant, found, truth, threshold, rotational):
+    """(ok, note, reference) of the natural frequency found against truth and the seed."""
+    if variant == "with_assembly_masses":
+        low, high = MASSIVE_BANDS[rotational]
+        ok = (abs(found - truth.natural_frequency) <= RAYLEIGH_TOLERANCE * found
+              and low - SEED_ROUNDING <= found <= high + SEED_ROUNDING)
+        return ok, f"natural frequency {found:.6g} rad/s outside {low}-{high}", 0.5 * (low + high)
+    seed = SEED_FREQUENCIES[rotational]
+    ok = (abs(found - truth.natural_frequency) <= threshold * truth.natural_frequency
+          and abs(found - seed) <= SEED_ROUNDING)
+    return ok, f"natural frequency {found:.6g} rad/s off (seed {seed})", seed
+
+
+def run_case(config, variant: str, masses=None) -> CaseResult:
+    """Run one verification config on one variant (``masses``: see :func:`variant_config`)."""
     scenario = scenario_of(config)
+    system = variant_config(config, variant, masses)
     truth = truth_model(config, scenario)
+    zeta_config = truth.damping / (2.0 * np.sqrt(truth.stiffness * truth.inertia))
+    if variant == "with_assembly_masses":  # same c and k, inertia m + dm: zeta scales
+        inertia = truth.inertia + added_inertia(system, scenario)
+        truth = replace(truth, inertia=inertia, zeta=truth.zeta * np.sqrt(truth.inertia
+                                                                          / inertia))
     scenario = scenario.absolute(truth.natural_frequency)
-    plant = plant_for(variant_config(config, variant))
+    plant = plant_for(system)
     response = run_linear_scenario(plant, scenario).response
     expected = truth_response(truth, scenario)
     error = float(np.max(np.abs(response - expected)) / np.max(np.abs(expected)))
     found = modal_frequency(plant.mass, plant.stiffness, scenario.axis, scenario.is_rotational)
     threshold = THRESHOLDS[variant]
-    seed = SEED_FREQUENCIES[scenario.is_rotational]
-    zeta_config = truth.damping / (2.0 * np.sqrt(truth.stiffness * truth.inertia))
     notes = []
-    zeta_ok = abs(zeta_config - truth.zeta) <= 1e-9
+    zeta_scenario = scenario.zeta if scenario.zeta is not None else 0.0
+    zeta_ok = abs(zeta_config - zeta_scenario) <= 1e-9
     if not zeta_ok:
         notes.append(f"config damping gives zeta = {zeta_config:.6g}, scenario says "
-                     f"{truth.zeta:.6g}")
-    freq_ok = (abs(found - truth.natural_frequency) <= threshold * truth.natural_frequency
-               and abs(found - seed) <= SEED_ROUNDING)
+                     f"{zeta_scenario:.6g}")
+    freq_ok, freq_note, seed = _frequency_check(variant, found, truth, threshold,
+                                                scenario.is_rotational)
     if not freq_ok:
-        notes.append(f"natural frequency {found:.6g} rad/s off (seed {seed})")
+        notes.append(freq_note)
     ratio = config.simulation.get("frequency_ratio") if config.simulation else None
     return CaseResult(config.name.removeprefix("verify-"), _section(config), variant,
                       scenario.kind, ratio, truth.zeta, error, threshold, found,
@@ -180,16 +254,28 @@ def _section(config) -> str:
 
 
 def run_verification(config_dir="configs/verify",
-                     system_variants=("flotor_only", "with_assemblies")) -> list[CaseResult]:
+                     system_variants=("flotor_only", "with_assemblies"),
+                     assembly_masses=None) -> list[CaseResult]:
     """Every case of ``config_dir`` (sorted by file name) on every variant.
+
+    Parameters
+    ----------
+    config_dir : path
+    system_variants : sequence of str
+        ``flotor_only``, ``with_assemblies``, ``with_assembly_masses``.
+    assembly_masses : path, optional
+        The config whose arm and pushrod masses ``with_assembly_masses`` uses (default
+        ``configs/aris.yaml`` beside ``config_dir``'s parent).
 
     Returns
     -------
     list of CaseResult
         One per (case, variant); ``passed`` is False when the error exceeds the variant's
-        threshold (1e-9 flotor only, 1e-3 with assemblies), the natural frequency differs from
-        the truth model's or from the seed's 0.7346 / 0.4241 rad/s (beyond their printed
-        rounding), or the config's damping does not give the scenario's zeta.
+        threshold (1e-9 flotor only, 1e-3 with assemblies, 1e-2 with assembly masses), the
+        natural frequency differs from the truth model's or from the seed's 0.7346 / 0.4241
+        rad/s (beyond their printed rounding; with assembly masses: from the Rayleigh estimate
+        by more than 1e-3 or outside :data:`MASSIVE_BANDS`), or the config's damping does not
+        give the scenario's zeta.
 
     Raises
     ------
@@ -199,20 +285,24 @@ def run_verification(config_dir="configs/verify",
     paths = sorted(Path(config_dir).glob("*.yaml"))
     if not paths:
         raise ConfigError("", f"no verification configs (*.yaml) in {config_dir}")
+    masses = None
+    if "with_assembly_masses" in system_variants:
+        source = assembly_masses or Path(config_dir).resolve().parent / "aris.yaml"
+        masses = load_config(source)
     results = []
     for path in paths:
         config = load_config(path)
-        results.extend(run_case(config, variant) for variant in system_variants)
+        results.extend(run_case(config, variant, masses) for variant in system_variants)
     return results
 
 
 def format_table(results: list[CaseResult]) -> str:
     """Plain-text table, one row per case and variant."""
-    head = (f"{'case':28s} {'variant':16s} {'max rel err':>11s} {'limit':>7s} "
+    head = (f"{'case':28s} {'variant':20s} {'max rel err':>11s} {'limit':>7s} "
             f"{'w_n model':>10s} {'w_n seed':>8s}  result")
     rows = [head, "-" * len(head)]
     for r in results:
-        rows.append(f"{r.case:28s} {r.variant:16s} {r.max_relative_error:11.3e} "
+        rows.append(f"{r.case:28s} {r.variant:20s} {r.max_relative_error:11.3e} "
                     f"{r.threshold:7.0e} {r.natural_frequency:10.6f} {r.seed_frequency:8.4f}  "
                     f"{'pass' if r.passed else 'FAIL'}{'  ' + r.note if r.note else ''}")
     return "\n".join(rows)

@@ -86,3 +86,60 @@ def test_wrong_damping_is_reported(tmp_path):
     bad = next(r for r in results if r.case == "7_2c_sine_force")
     assert not bad.passed and "zeta" in bad.note
     assert next(r for r in results if r.case == "7_1_impulse_force").passed
+
+
+@pytest.fixture(scope="module")
+def massive():
+    return run_verification(VERIFY, system_variants=("with_assembly_masses",))
+
+
+def test_section_7_with_real_assembly_masses_shifts_the_modes(massive):
+    # Issue 14: with configs/aris.yaml's arm and pushrod masses the section 7 modes drop from
+    # 0.7346 / 0.4241 rad/s (seed) into 0.7320-0.7330 / 0.4224-0.4234 rad/s.
+    failed = [r for r in massive if not r.passed]
+    assert not failed, format_table(failed)
+    assert len(massive) == len(list(VERIFY.glob("*.yaml")))
+    for r in massive:
+        rotational = "moment" in r.kind or "rotation" in r.kind
+        low, high, massless = (0.4224, 0.4234, 0.4241) if rotational else (0.7320, 0.7330,
+                                                                            0.7346)
+        assert low - 5e-5 <= r.natural_frequency <= high + 5e-5, r
+        assert r.natural_frequency < massless - 1e-3  # a shift the seed's rounding can't hide
+        assert r.max_relative_error <= 1e-2
+        assert abs(r.natural_frequency - r.truth_frequency) <= 1e-3 * r.truth_frequency
+
+
+def _exact_added_inertia(config, twist, h=1e-6):
+    """Kinetic energy of the 16 assembly bodies for a unit flotor twist, from the exact loop
+    closure (fsolve on the chain of eqs. 17-20) by central differences: no closure_map."""
+    from scipy.spatial.transform import Rotation as R
+
+    from aris_ctl.models.aris import assembly_geometry, chain_points, solve_closure
+
+    total = 0.0
+    for act in config.actuators:
+        geom = assembly_geometry(act, config.flotor.mass_center)
+        ends = [chain_points(geom, solve_closure(geom, s * h * twist)) for s in (1, -1)]
+        for body, point, key in (("arm", "arm_center", "arm"),
+                                 ("pushrod", "pushrod_center", "pushrod")):
+            props = getattr(act, body)
+            v = (ends[0][point] - ends[1][point]) / (2 * h)
+            w = R.from_matrix(ends[0][key] @ ends[1][key].T).as_rotvec() / (2 * h)
+            inertia = geom.frame.T @ props.inertia_matrix() @ geom.frame
+            total += props.mass * v @ v + w @ inertia @ w
+    return total
+
+
+@pytest.mark.parametrize("case, rotational", [("7_1_impulse_force", False),
+                                              ("7_3_impulse_moment", True)])
+def test_added_inertia_against_exact_chain(case, rotational):
+    from aris_ctl.verify import added_inertia, with_assembly_masses
+
+    config = with_assembly_masses(load_config(VERIFY / f"{case}.yaml"),
+                                  load_config(ROOT / "configs" / "aris.yaml"))
+    scenario = scenario_of(config)
+    twist = np.zeros(6)
+    twist[(3 if rotational else 0):(6 if rotational else 3)] = scenario.axis
+    exact = _exact_added_inertia(config, twist)
+    assert added_inertia(config, scenario) == pytest.approx(exact, rel=1e-6)
+    assert exact > 1.0  # kg (kg m^2): a real shift, 0.2 % (0.7 %) of the flotor's
