@@ -79,7 +79,7 @@ from __future__ import annotations
 
 import functools
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sp
@@ -376,14 +376,32 @@ class ConfigData:
     bias_mode: str
     # MIM seed (eqs. 172, 174, 185-186): the biases act at the mass centre, not at F_U
     bias_at_mass_center: bool = False
+    # positions in input_names of the point-force currents (the derivation's current inputs)
+    point_currents: list = field(default_factory=list)
+    # ARIS assemblies with coil_reaction: arm: (position of the current, ChainNumbers)
+    assemblies: list = field(default_factory=list)
+
+    def flotor_inputs(self, w) -> np.ndarray:
+        """The derivation's inputs (point currents, base, direct) from a vector in
+        ``input_names`` order."""
+        n_cur = len(self.point_currents) + len(self.assemblies)
+        return np.concatenate([np.asarray(w)[self.point_currents], np.asarray(w)[n_cur:]])
+
+
+def is_point_actuator(config, actuator) -> bool:
+    """MIM coils and ARIS coils with ``coil_reaction: none`` are point forces on the flotor;
+    ARIS assemblies with the reaction on the arm are chains (:mod:`.assembly_chain`)."""
+    return config.system == "mim" or actuator.coil_reaction == "none"
 
 
 def actuator_points(config) -> list[tuple[str, np.ndarray, np.ndarray]]:
-    """(name, point from F*_h, force on the flotor per ampere, fixed in F) of each actuator.
+    """(name, point from F*_h, force on the flotor per ampere, fixed in F) of each point actuator.
 
-    MIM: the Lorentz force -L l x B at B_i (MIM seed eq. 14). ARIS: the coil force only,
-    -F^C a1^i at A3^i = F_i + (l1 + l4) f2^i with a1^i = f1^i at the reference (ARIS seed
-    eqs. 13-15); the assembly's arm and pushrod masses and flexure springs are not modelled.
+    MIM: the Lorentz force -L l x B at B_i (MIM seed eq. 14). ARIS with ``coil_reaction: none``
+    (massless, stiffness-free assemblies only): the coil force alone, -F^C a1^i at
+    A3^i = F_i + (l1 + l4) f2^i with a1^i = f1^i at the reference (ARIS seed eqs. 13-15).
+    ARIS assemblies with ``coil_reaction: arm`` are not point actuators (see
+    :func:`assembly_numbers`).
 
     References
     ----------
@@ -392,6 +410,8 @@ def actuator_points(config) -> list[tuple[str, np.ndarray, np.ndarray]]:
     cm = np.asarray(config.flotor.mass_center, float)
     out = []
     for a in config.actuators:
+        if not is_point_actuator(config, a):
+            continue
         if config.system == "mim":
             out.append((a.name, np.asarray(a.location) - cm, a.force_per_amp()))
         else:
@@ -419,16 +439,32 @@ def config_data(config, full: bool = False) -> ConfigData:
         params += list(points[-1])
         if full:
             params += list(ks[-1].ravel()) + list(cs[-1].ravel())
-    names = [f"u.{n}" for n, _, _ in actuators] + BASE_INPUTS + DIRECT_INPUTS
+    names = [f"u.{a.name}" for a in config.actuators] + BASE_INPUTS + DIRECT_INPUTS
     acc = config.sensors.acceleration_point
     accel = np.asarray(acc, float) - cm if acc is not None else np.zeros(3)
+    point = [k for k, a in enumerate(config.actuators) if is_point_actuator(config, a)]
     return ConfigData(np.asarray(params, float), ks, cs, bs, points, names, accel,
-                      config.model.bias, config.system == "mim")
+                      config.model.bias, config.system == "mim", point,
+                      assembly_numbers(config))
+
+
+def assembly_numbers(config) -> list:
+    """(position of its current, :class:`~.assembly_chain.ChainNumbers`) of every ARIS
+    assembly with ``coil_reaction: arm`` (arms, pushrods, cross-flexure and stinger springs,
+    coil pair on the arm: ARIS seed eqs. 4-21)."""
+    from .assembly_chain import chain_params
+
+    if config.system != "aris":
+        return []
+    scale = config.model.actuator_stiffness_scale
+    return [(k, chain_params(a, config.flotor.mass_center, scale))
+            for k, a in enumerate(config.actuators) if not is_point_actuator(config, a)]
 
 
 def derivation_of(config, full: bool = False) -> Derivation:
-    """The (cached) derivation for the shape of ``config``."""
-    return derive(len(config.umbilicals), len(config.actuators), full)
+    """The (cached) derivation for the shape of ``config`` (its point actuators)."""
+    n_point = sum(is_point_actuator(config, a) for a in config.actuators)
+    return derive(len(config.umbilicals), n_point, full)
 
 
 # --------------------------------------------------------------------------------------------
@@ -448,10 +484,15 @@ def _qu_form(deriv: Derivation, data: ConfigData):
     if np.abs(kin_rows[:, :6]).max() > 1e-12 or np.abs(kin_rows[:, 12:]).max() > 1e-12:
         raise RuntimeError("unexpected kinematic coupling at the reference")
     p_map = kin_rows[:, 6:12]  # qdot = P u
-    mass = m_lin[6:, 6:]
+    mass = m_lin[6:, 6:].copy()
     stiff, damp = -a_lin[6:, :6], -a_lin[6:, 6:]
     n_in = len(data.input_names)
-    forcing, bias = b_lin[6:, :n_in], np.zeros(6)
+    n_flotor = n_in - len(data.assemblies)  # the derivation's own inputs
+    forcing, bias = np.zeros((6, n_in)), np.zeros(6)
+    forcing[:, data.point_currents] = b_lin[6:, :len(data.point_currents)]
+    forcing[:, n_in - 12:] = b_lin[6:, n_flotor - 12:n_flotor]
+    mass, stiff, damp = _add_assemblies(data, mass, stiff, damp, forcing)
+    n_in = n_flotor
     for j in range(deriv.n_umbilicals):
         b_w = b_lin[6:, n_in + 6 * j:n_in + 6 * j + 6]
         if deriv.full:  # b_w is the map of the bias inputs b_S
@@ -465,6 +506,27 @@ def _qu_form(deriv: Derivation, data: ConfigData):
     if data.bias_at_mass_center:
         bias = _bias_at_mass_center(data, forcing)
     return mass, damp, stiff, forcing, bias, p_map
+
+
+def _add_assemblies(data: ConfigData, mass, stiff, damp, forcing):
+    """The assemblies' linear terms (:func:`.assembly_chain.linearize_assembly`), in place for
+    the forcing columns of their currents and of the base motion."""
+    from .assembly_chain import ChainAssembly, linearize_assembly
+
+    base = slice(len(data.input_names) - 12, len(data.input_names) - 6)
+    for k, numbers in data.assemblies:
+        m_a, k_a, d_a, b_a = linearize_assembly(ChainAssembly(chain_derivation(), numbers))
+        mass, stiff, damp = mass + m_a, stiff + k_a, damp + d_a
+        forcing[:, k] += b_a[:, 0]
+        forcing[:, base] += b_a[:, 1:]
+    return mass, stiff, damp
+
+
+def chain_derivation():
+    """The generic assembly's derivation (:func:`.assembly_chain.derive_chain`), cached."""
+    from .assembly_chain import derive_chain
+
+    return derive_chain()
 
 
 def _bias_at_mass_center(data: ConfigData, forcing: np.ndarray) -> np.ndarray:
@@ -581,19 +643,27 @@ class NonlinearModel:
 
     State x = [q (F* position in S, body-123 angles), u (^S v^{F*} in S, ^S omega^F in F)].
     Inputs in ``input_names`` order (as the linear model, without ``w.bias``: the umbilical
-    biases are always applied, being physical loads).
+    biases are always applied, being physical loads). ARIS assemblies with the coil reaction on
+    the arm add their terms of eq. C1 of :mod:`.assembly_chain` (arms, pushrods, flexure and
+    stinger springs, coil currents) to the flotor's mass matrix and forcing.
 
     References
     ----------
-    .. [1] Kane & Levinson (1985), chapter 6; ARIS seed eqs. 30-36; MIM seed eqs. 128-204.
+    .. [1] Kane & Levinson (1985), chapter 6; ARIS seed eqs. 4-21, 30-36; MIM seed eqs.
+       128-204.
     """
 
     def __init__(self, config):
+        from .assembly_chain import ChainAssembly
+
         self.config = config
         self.derivation = derivation_of(config)
         self.data = config_data(config)
         self.input_names = list(self.data.input_names)
         self.n_inputs = len(self.input_names)
+        self.assemblies = [(k, ChainAssembly(chain_derivation(), numbers))
+                           for k, numbers in self.data.assemblies]
+        self._base = [self.input_names.index(n) for n in BASE_INPUTS]
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -627,10 +697,14 @@ class NonlinearModel:
     def derivatives(self, x, w) -> tuple[np.ndarray, np.ndarray]:
         """(qdot, udot) at state x and input vector w."""
         q, u = x[:6], x[6:]
-        d = self.derivation
-        r = np.concatenate([np.asarray(w, float) + self.bias_inputs(), self.wrenches(q, u)])
+        d, w = self.derivation, np.asarray(w, float)
+        r = np.concatenate([self.data.flotor_inputs(w + self.bias_inputs()),
+                            self.wrenches(q, u)])
         mass = np.asarray(d.mass(q, u, self.data.params), float)
         forcing = np.asarray(d.forcing(q, u, r, self.data.params), float).ravel()
+        for k, chain in self.assemblies:
+            m_a, f_a, _ = chain.terms(q, u, np.concatenate([[w[k]], w[self._base]]))
+            mass, forcing = mass + m_a, forcing + f_a
         return np.asarray(d.qdot(q, u), float).ravel(), np.linalg.solve(mass, forcing)
 
     def rhs(self, t, x, inputs_fn) -> np.ndarray:
@@ -660,7 +734,7 @@ class NonlinearModel:
         """Physical outputs at one sample (S components)."""
         d, q, u = self.derivation, x[:6], x[6:]
         _, ud = self.derivatives(x, w)
-        r = np.concatenate([w, self.wrenches(q, u)])
+        r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)])
         accel = d.accel(q, u, ud, r, self.data.params, self.data.accel_point)
         accel_cm = d.accel(q, u, ud, r, self.data.params, np.zeros(3))
         return {"accel_cm": np.ravel(np.asarray(accel_cm, float)),

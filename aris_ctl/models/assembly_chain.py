@@ -1,0 +1,340 @@
+"""Nonlinear ARIS actuator assemblies by Kane's method: the open chain and its loop closure.
+
+Each assembly i is the serial chain stator -> pushrod P_i -> arm A_i -> flotor of the ARIS
+seed's sections 2-4, with the seed's own joint angles theta = q^i as coordinates of the chain:
+
+* lower stinger (pushrod relative to stator): theta4 about s3, theta5 about the moved 2 axis,
+  theta6 about the moved 1 axis (body-fixed 3-2-1; eqs. 7-9, 11);
+* upper stinger (arm relative to pushrod): theta2 about p1, theta3 about the moved 3 axis
+  t3 = a3 (eqs. 5-6, 10); the arm frame at the stinger, a^i, and at the cross-flexure,
+  alpha^i (= f^i at the reference), differ by the fixed rotation R_s (section 2: "fixed rotation
+  matrices relating the a to the alpha coordinate systems"; columns of R_s: a_j in f^i
+  components; ``stinger_rotation`` in the config, identity by default);
+* cross-flexure (flotor relative to arm): -theta1 about f3, so ^F w^A = theta1_dot f3 (eq. 4).
+
+At the reference the s, p, a frames coincide, p2 runs from S_i to A2, and the points are those
+of eqs. 14 and 17-20: A2 = S_i + l3 p2, F_i = A2 - l2 f1 - l1 f2, A* = A2 + a1 f1 + a2 f2,
+P* = S_i + p2 p2, A3 = F_i + (l1 + l4) f2.
+
+sympy's :class:`~sympy.physics.mechanics.KanesMethod` gives the open chain's equations
+M_t(theta) theta_ddot = f_t(theta, theta_dot, inputs) for the arm and pushrod with, as loads,
+
+* the cross-flexure spring as a torque pair: -k1 theta1 f3 on the arm, +k1 theta1 f3 on the
+  flotor (eq. 15; the flotor is a massless frame of the chain here, its inertia is in the
+  flotor's own derivation);
+* the coil (eqs. 13-15, ``coil_reaction: arm``): +F^C a1 on the arm at A3 and -F^C a1 on the
+  flotor's point coinciding with A3, F^C = force_constant * current (a1 = alpha1, arm-fixed);
+* base motion as inertia loads -m (a_in + alpha_in x r^{O b*}) at b* and -I . alpha_in on b
+  (stator angular velocity neglected, as in :mod:`.symbolic`);
+* optional stinger joint springs -k_j theta_j (j = 2..6, a potential in the joint angles,
+  added to f_t numerically).
+
+Loop closure (numeric, exact): the chain's end is the flotor, so its pose is an explicit
+function of theta, (x, R_F) = Phi(theta), with twist [v_F*; w_F] = J(theta) theta_dot and
+acceleration J theta_ddot + c(theta, theta_dot) (J, c from sympy). For the flotor's pose the
+six joint angles follow by Newton's method on Phi; with T = blockdiag(I, R_F) (the flotor's
+speeds u4..u6 are flotor components of w_F), theta_dot = G u, G = J^-1 T, and
+theta_ddot = J^-1 (T u_dot - c). The chain's partial velocities with respect to u are G times
+those with respect to theta_dot, so its contribution to the flotor's Kane equations
+M u_dot = f is (Kane & Levinson, constraint embedding)
+
+    M += G^T M_t G,     f += G^T (f_t + M_t J^-1 c).                                (C1)
+
+Linearization at theta = 0: theta = G0 q to first order (G0 = J(0)^-1), so the assembly adds
+G0^T M_t(0) G0, G0^T K_t G0 and G0^T B_t (K_t = -d f_t / d theta, B_t = d f_t / d inputs at
+zero, sympy Jacobians of the chain) -- the chain rule of :mod:`.symbolic` for the umbilicals.
+
+References
+----------
+.. [1] ARIS seed (Rupert, Hampton, Beech, NASA TM, Part Three), sections 2-4, eqs. 4-21.
+.. [2] Kane, T.R., Levinson, D.A., Dynamics: Theory and Applications, 1985, sections 4.4
+   (partial velocities), 6.1 (Kane's equations) and 6.3 (constraint forces do no work).
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+from sympy.physics import mechanics as me
+
+from ..config.schema import frame_matrix
+
+# parameter order of :func:`chain_params` (and of the symbols in :func:`derive_chain`)
+PARAM_NAMES = ("l1", "l2", "l3", "l4", "a1", "a2", "p2", "ma", "mp", "k1", "kf")
+N_PARAMS = len(PARAM_NAMES) + 9 + 3 + 3 + 6 + 6  # + R_s, c_F, S_loc, J_arm, J_rod
+
+
+@dataclass
+class ChainDerivation:
+    """Lambdified functions of the generic assembly (one derivation for every assembly)."""
+
+    pose: object  # f(theta, p) -> [x_F* (3, local), Si.dcm(Fl) (3x3)]
+    jacobian: object  # f(theta, p) -> J (6x6, local components)
+    mass: object  # f(theta, p) -> M_t (6x6)
+    forcing: object  # f(theta, thetadot, r, p) -> f_t (6); r = [current, a_in, alpha_in]
+    seconds: float = 0.0
+
+
+def _symbols():
+    scalars = sp.symbols(" ".join(PARAM_NAMES), real=True)
+    rs = sp.Matrix(3, 3, sp.symbols("rs0:9", real=True))
+    c_f = sp.Matrix(sp.symbols("cf0:3", real=True))
+    s_loc = sp.Matrix(sp.symbols("sl0:3", real=True))
+    j_arm = sp.symbols("ja0:6", real=True)
+    j_rod = sp.symbols("jr0:6", real=True)
+    params = [*scalars, *rs, *c_f, *s_loc, *j_arm, *j_rod]
+    return dict(zip(PARAM_NAMES, scalars, strict=True)), rs, c_f, s_loc, j_arm, j_rod, params
+
+
+def _vec(frame, comps):
+    return comps[0] * frame.x + comps[1] * frame.y + comps[2] * frame.z
+
+
+def _chain_frames(th, rs):
+    """Local stator frame (basis p at the reference), pushrod, T, arm (a), alpha, flotor."""
+    s = me.ReferenceFrame("Si")
+    rod = me.ReferenceFrame("P")
+    rod.orient_body_fixed(s, (th[3], th[4], th[5]), "321")
+    tee = me.ReferenceFrame("T")
+    tee.orient_axis(rod, rod.x, th[1])
+    arm_a = me.ReferenceFrame("Aa")
+    arm_a.orient_axis(tee, tee.z, th[2])
+    alpha = me.ReferenceFrame("Al")
+    alpha.orient_explicit(arm_a, rs.T)  # arm_a.dcm(alpha) = R_s^T: alpha_j = sum_k Rs[j,k] a_k
+    flotor = me.ReferenceFrame("Fl")
+    flotor.orient_axis(alpha, alpha.z, -th[0])
+    return s, rod, tee, arm_a, alpha, flotor
+
+
+def _chain_points(frames, p, c_f, s_loc):
+    """Points of eqs. 14, 17-20 along the chain (velocities by the two-point theorem)."""
+    s, rod, _, _, alpha, flotor = frames
+    origin = me.Point("O")
+    origin.set_vel(s, 0)
+    lower = origin.locatenew("S", _vec(s, s_loc))
+    lower.set_vel(s, 0)
+    upper = lower.locatenew("A2", p["l3"] * rod.y)
+    upper.v2pt_theory(lower, s, rod)
+    flexure = upper.locatenew("F", -p["l2"] * alpha.x - p["l1"] * alpha.y)
+    flexure.v2pt_theory(upper, s, alpha)
+    center = flexure.locatenew("Fstar", -_vec(flotor, c_f))
+    center.v2pt_theory(flexure, s, flotor)
+    arm_cm = upper.locatenew("Astar", p["a1"] * alpha.x + p["a2"] * alpha.y)
+    arm_cm.v2pt_theory(upper, s, alpha)
+    rod_cm = lower.locatenew("Pstar", p["p2"] * rod.y)
+    rod_cm.v2pt_theory(lower, s, rod)
+    coil = flexure.locatenew("A3", (p["l1"] + p["l4"]) * alpha.y)
+    coil.v2pt_theory(flexure, s, alpha)
+    coil_f = flexure.locatenew("A3f", (p["l1"] + p["l4"]) * alpha.y)
+    coil_f.v2pt_theory(flexure, s, flotor)  # the flotor's point at A3
+    return origin, center, arm_cm, rod_cm, coil, coil_f
+
+
+def _loads(frames, points, p, bodies, inputs):
+    s, _, _, _, alpha, flotor = frames
+    origin, _, arm_cm, rod_cm, coil, coil_f = points
+    current, a_in, alpha_in = inputs[0], _vec(s, inputs[1:4]), _vec(s, inputs[4:7])
+    th1 = me.dynamicsymbols("th1")
+    loads = [(alpha, -p["k1"] * th1 * alpha.z), (flotor, p["k1"] * th1 * alpha.z),
+             (coil, p["kf"] * current * alpha.x), (coil_f, -p["kf"] * current * alpha.x)]
+    for body, cm in zip(bodies, (arm_cm, rod_cm), strict=True):
+        loads.append((cm, -body.mass * (a_in + alpha_in.cross(cm.pos_from(origin)))))
+        loads.append((body.frame, -body.central_inertia.dot(alpha_in)))
+    return loads
+
+
+@functools.lru_cache(maxsize=None)
+def derive_chain() -> ChainDerivation:
+    """Kane's equations of the generic open chain, its closure kinematics, lambdified.
+
+    Returns
+    -------
+    ChainDerivation
+        Functions of (theta, theta_dot, inputs, parameters in :func:`chain_params` order).
+
+    References
+    ----------
+    ARIS seed sections 2-4 (eqs. 4-21); SymPy docs, ``KanesMethod.kanes_equations``.
+    """
+    start = time.perf_counter()
+    t = me.dynamicsymbols._t
+    th, w = me.dynamicsymbols("th1:7"), me.dynamicsymbols("w1:7")
+    p, rs, c_f, s_loc, j_arm, j_rod, params = _symbols()
+    frames = _chain_frames(th, rs)
+    s, rod, _, _, alpha, flotor = frames
+    points = _chain_points(frames, p, c_f, s_loc)
+    arm = me.RigidBody("arm", points[2], alpha, p["ma"], (me.inertia(alpha, *j_arm), points[2]))
+    pushrod = me.RigidBody("rod", points[3], rod, p["mp"], (me.inertia(rod, *j_rod), points[3]))
+    inputs = [me.dynamicsymbols("cur"), *me.dynamicsymbols("ain0:3"),
+              *me.dynamicsymbols("alin0:3")]
+    kane = me.KanesMethod(s, q_ind=th, u_ind=w,
+                          kd_eqs=[a.diff(t) - b for a, b in zip(th, w, strict=True)])
+    kane.kanes_equations([arm, pushrod], _loads(frames, points, p, [arm, pushrod], inputs))
+    ths, ws = [sp.Symbol(f"t{k}") for k in range(6)], [sp.Symbol(f"v{k}") for k in range(6)]
+    rr = [sp.Symbol(f"r{k}") for k in range(7)]
+    plain = {**dict(zip(th, ths, strict=True)), **dict(zip(w, ws, strict=True)),
+             **dict(zip(inputs, rr, strict=True)),
+             **{a.diff(t): b for a, b in zip(th, ws, strict=True)}}
+    twist = sp.Matrix.vstack(points[1].vel(s).to_matrix(s), flotor.ang_vel_in(s).to_matrix(s))
+    jac = me.msubs(twist, plain).jacobian(ws)  # twist = J(theta) theta_dot: linear in ws
+    pose = [me.msubs(points[1].pos_from(points[0]).to_matrix(s), plain),
+            me.msubs(s.dcm(flotor), plain)]
+    mass, forcing = me.msubs(kane.mass_matrix, plain), me.msubs(kane.forcing, plain)
+    out = ChainDerivation(_lambdify([ths, params], pose), _lambdify([ths, params], jac),
+                          _lambdify([ths, params], mass),
+                          _lambdify([ths, ws, rr, params], forcing))
+    out.seconds = time.perf_counter() - start
+    return out
+
+
+def _lambdify(args, expr):
+    return sp.lambdify(args, expr, modules="numpy", cse=True)
+
+
+# --------------------------------------------------------------------------------------------
+# Numbers of one assembly, closure, constraint embedding (C1)
+# --------------------------------------------------------------------------------------------
+
+
+def body123_matrix(angles) -> np.ndarray:
+    """S components of the flotor frame: Rx(q4) Ry(q5) Rz(q6) (body-fixed 1-2-3; complex-safe)."""
+    a, b, c = angles
+    ca, sa, cb, sb, cc, sc = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(c), np.sin(c)
+    one, nil = np.ones_like(ca), np.zeros_like(ca)
+    rx = np.array([[one, nil, nil], [nil, ca, -sa], [nil, sa, ca]])
+    ry = np.array([[cb, nil, sb], [nil, one, nil], [-sb, nil, cb]])
+    rz = np.array([[cc, -sc, nil], [sc, cc, nil], [nil, nil, one]])
+    return rx @ ry @ rz
+
+
+def _vex_skew(m: np.ndarray) -> np.ndarray:
+    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
+
+
+def stinger_matrix(actuator) -> np.ndarray:
+    """R_s: columns a_j (the arm frame at the upper stinger) in f^i components (section 2)."""
+    rotation = getattr(actuator, "stinger_rotation", None)
+    return np.eye(3) if rotation is None else frame_matrix(rotation).T
+
+
+def stinger_stiffness(actuator) -> np.ndarray:
+    """[k2, k3, k4, k5, k6] of the stinger joints (zeros when not configured)."""
+    values = getattr(actuator, "stinger_stiffness", None)
+    return np.zeros(5) if values is None else np.asarray(values, float)
+
+
+@dataclass
+class ChainNumbers:
+    """One assembly's parameter vector and constant frames (SI, relative to F*_h)."""
+
+    name: str
+    params: np.ndarray  # :data:`PARAM_NAMES`, R_s, c_F, S_loc, J_arm, J_rod
+    flexure_frame: np.ndarray  # R_f: rows f_j, S components
+    stinger_frame: np.ndarray  # P_ref = R_s^T R_f: rows p_j at the reference, S components
+    joint_stiffness: np.ndarray  # diag of the joint springs added to f_t (0, k2..k6)
+
+
+def _inertia_entries(matrix) -> list[float]:
+    m = np.asarray(matrix, float)
+    return [m[0, 0], m[1, 1], m[2, 2], m[0, 1], m[1, 2], m[2, 0]]
+
+
+def chain_params(actuator, mass_center, stiffness_scale: float = 1.0) -> ChainNumbers:
+    """The numbers of an ``ArisActuator`` in the order of :func:`derive_chain`'s symbols."""
+    a = actuator
+    r_f = frame_matrix(a.cross_flexure.frame)
+    r_s = stinger_matrix(a)
+    p_ref = r_s.T @ r_f
+    flexure = np.asarray(a.cross_flexure.point, float) - np.asarray(mass_center, float)
+    upper = flexure + a.l2 * r_f[0] + a.l1 * r_f[1]  # eq. 17
+    lower = upper - a.l3 * p_ref[1]  # eq. 18, p2 from S_i to A2
+    scalars = [a.l1, a.l2, a.l3, a.l4, a.arm.a1, a.arm.a2, a.pushrod.p2, a.arm.mass,
+               a.pushrod.mass, stiffness_scale * a.flexure_stiffness, a.force_constant]
+    params = np.array([*scalars, *r_s.ravel(), *(r_f @ flexure), *(p_ref @ lower),
+                       *_inertia_entries(a.arm.inertia_matrix()),
+                       *_inertia_entries(a.pushrod.inertia_matrix())], float)
+    joints = np.concatenate([[0.0], stiffness_scale * stinger_stiffness(a)])
+    return ChainNumbers(a.name, params, r_f, p_ref, joints)
+
+
+class ChainAssembly:
+    """One assembly of a config: loop closure and its terms (C1) in the flotor's equations."""
+
+    def __init__(self, derivation: ChainDerivation, numbers: ChainNumbers):
+        self.d, self.n = derivation, numbers
+        self.theta = np.zeros(6)  # warm start of the closure
+        block = np.zeros((6, 6))
+        block[:3, :3] = block[3:, 3:] = numbers.stinger_frame.T
+        self._to_stator = block  # local (p_ref) components -> S components
+
+    def pose(self, theta):
+        """(x_F*, R_F) in S components reached through the chain with joint angles theta."""
+        x_loc, dcm = self.d.pose(theta, self.n.params)
+        p_ref = self.n.stinger_frame
+        x = p_ref.T @ np.ravel(np.asarray(x_loc))
+        return x, p_ref.T @ np.asarray(dcm) @ self.n.flexure_frame
+
+    def jacobian(self, theta) -> np.ndarray:
+        """J (6x6): [v_F*; w_F] in S components per theta_dot."""
+        return self._to_stator @ np.asarray(self.d.jacobian(theta, self.n.params))
+
+    def closure(self, x, rotation, guess=None, tol=1e-14, max_iter=30) -> np.ndarray:
+        """Joint angles for the flotor pose (x, R_F) by Newton's method (complex-safe)."""
+        theta = self.theta.astype(np.result_type(x, rotation)) if guess is None else guess
+        for _ in range(max_iter):
+            x_c, r_c = self.pose(theta)
+            error = np.concatenate([x - x_c, _vex_skew(rotation @ r_c.T)])
+            step = np.linalg.solve(self.jacobian(theta), error)
+            theta = theta + step
+            if np.abs(step).max() <= tol * max(1.0, np.abs(theta).max()):
+                if not np.iscomplexobj(theta):
+                    self.theta = theta
+                return theta
+        raise RuntimeError(f"assembly {self.n.name}: loop closure did not converge")
+
+    def bias(self, theta, theta_dot, h=1e-30) -> np.ndarray:
+        """c = (d J / d theta . theta_dot) theta_dot by a complex step (exact to roundoff)."""
+        if np.iscomplexobj(theta_dot):  # linearization: c is quadratic in theta_dot
+            return np.zeros(6, complex)
+        return np.imag(self.jacobian(theta + 1j * h * theta_dot)) @ theta_dot / h
+
+    def terms(self, q, u, inputs, theta=None):
+        """(M_a, f_a, theta) of eq. C1 at flotor state (q, u); inputs [I, a_in, alpha_in] (S)."""
+        rotation = body123_matrix(q[3:])
+        theta = self.closure(q[:3], rotation) if theta is None else theta
+        jac = self.jacobian(theta)
+        twist_map = np.zeros((6, 6), dtype=np.result_type(rotation, float))
+        twist_map[:3, :3], twist_map[3:, 3:] = np.eye(3), rotation
+        g = np.linalg.solve(jac, twist_map)
+        theta_dot = g @ u
+        p_ref = self.n.stinger_frame
+        r = np.concatenate([[inputs[0]], p_ref @ inputs[1:4], p_ref @ inputs[4:7]])
+        m_t = np.asarray(self.d.mass(theta, self.n.params))
+        f_t = np.ravel(np.asarray(self.d.forcing(theta, theta_dot, r, self.n.params)))
+        f_t = f_t - self.n.joint_stiffness * theta
+        c = self.bias(theta, theta_dot)
+        return g.T @ m_t @ g, g.T @ (f_t + m_t @ np.linalg.solve(jac, c)), theta
+
+
+def linearize_assembly(chain: ChainAssembly, h: float = 1e-30):
+    """(M_a, K_a, D_a, B_a) of eq. C1 at the reference, in the flotor's (q, u) basis.
+
+    M_a = G0^T M_t(0) G0; K_a = -d f_a / d q and D_a = -d f_a / d u by complex steps through the
+    closure (exact to roundoff; c is quadratic in theta_dot and drops out); B_a = d f_a / d r for
+    r = [current, a_in, alpha_in] (f_a is linear in r at rest): columns current, a_in, alpha_in.
+    """
+    zero6, zero7 = np.zeros(6), np.zeros(7)
+    mass, _, _ = chain.terms(zero6, zero6, zero7, theta=zero6)
+    stiff, damp = np.zeros((6, 6)), np.zeros((6, 6))
+    for k in range(6):
+        step = np.zeros(6, complex)
+        step[k] = 1j * h
+        stiff[:, k] = -np.imag(chain.terms(step, zero6.astype(complex), zero7)[1]) / h
+        damp[:, k] = -np.imag(chain.terms(zero6.astype(complex), step, zero7)[1]) / h
+    forcing = np.column_stack([chain.terms(zero6, zero6, np.eye(7)[j], theta=zero6)[1]
+                               for j in range(7)])
+    return mass, stiff, damp, forcing
