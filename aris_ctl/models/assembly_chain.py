@@ -266,10 +266,10 @@ class ChainAssembly:
 
     def __init__(self, derivation: ChainDerivation, numbers: ChainNumbers):
         self.d, self.n = derivation, numbers
-        self.theta = np.zeros(6)  # warm start of the closure
         block = np.zeros((6, 6))
         block[:3, :3] = block[3:, 3:] = numbers.stinger_frame.T
         self._to_stator = block  # local (p_ref) components -> S components
+        self._g0 = np.linalg.inv(self.jacobian(np.zeros(6)))  # first-order closure
 
     def pose(self, theta):
         """(x_F*, R_F) in S components reached through the chain with joint angles theta."""
@@ -282,19 +282,24 @@ class ChainAssembly:
         """J (6x6): [v_F*; w_F] in S components per theta_dot."""
         return self._to_stator @ np.asarray(self.d.jacobian(theta, self.n.params))
 
-    def closure(self, x, rotation, guess=None, tol=1e-14, max_iter=30) -> np.ndarray:
-        """Joint angles for the flotor pose (x, R_F) by Newton's method (complex-safe)."""
-        theta = self.theta.astype(np.result_type(x, rotation)) if guess is None else guess
+    def closure(self, x, rotation, tol=1e-12, max_iter=30) -> np.ndarray:
+        """Joint angles for the flotor pose (x, R_F) by Newton's method (complex-safe).
+
+        The start is the first-order closure G0 [x; vex(R_F)] (G0 = J(0)^-1), so the solution
+        is the branch continuous with the reference (a warm start from the last call could
+        follow a trial step of the integrator onto another branch of the closure).
+        """
+        start = np.concatenate([x, _vex_skew(rotation)])
+        theta = self._g0 @ start
         for _ in range(max_iter):
             x_c, r_c = self.pose(theta)
             error = np.concatenate([x - x_c, _vex_skew(rotation @ r_c.T)])
             step = np.linalg.solve(self.jacobian(theta), error)
             theta = theta + step
             if np.abs(step).max() <= tol * max(1.0, np.abs(theta).max()):
-                if not np.iscomplexobj(theta):
-                    self.theta = theta
                 return theta
-        raise RuntimeError(f"assembly {self.n.name}: loop closure did not converge")
+        raise RuntimeError(f"assembly {self.n.name}: loop closure did not converge (flotor "
+                           f"pose out of the chain's reach?)")
 
     def bias(self, theta, theta_dot, h=1e-30) -> np.ndarray:
         """c = (d J / d theta . theta_dot) theta_dot by a complex step (exact to roundoff)."""

@@ -1,0 +1,124 @@
+"""The nonlinear ARIS with its assemblies (aris_ctl.models.assembly_chain) against the numeric
+linear build (aris_ctl.models.aris), the exact chain of aris.py and the bell crank's statics.
+
+(a) linearized nonlinear model = aris_second_order (M, D, K, and B of every input including
+    the coil currents), ARIS seed eqs. 4-21;
+(b) a coil's generalized force is a push force_constant (l1 + l4) / l2 along the pushrod line
+    at A2 (statics of the massless bell crank, eqs. 13-15, 17);
+(c) the Newton loop closure equals aris.solve_closure (fsolve on the chain of section 3);
+(d) current-driven nonlinear runs against the linear model: small-signal agreement and an
+    error growing as amplitude^2.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from aris_ctl.config import load_config, parse_config
+from aris_ctl.models.aris import aris_second_order, assembly_geometry, solve_closure
+from aris_ctl.models.assembly_chain import ChainAssembly, body123_matrix
+from aris_ctl.models.kinematics import point_map
+from aris_ctl.models.symbolic import (
+    chain_derivation,
+    config_data,
+    simulate_linear,
+    simulate_nonlinear,
+    symbolic_second_order,
+)
+
+from .conftest import ROOT
+
+FIELDS = ("mass", "damping", "stiffness", "forcing")
+
+
+@pytest.fixture(scope="module")
+def aris():
+    """configs/aris.yaml without umbilical biases (a run about the reference)."""
+    raw = load_config(ROOT / "configs" / "aris.yaml").model_dump()
+    raw["units"] = "si"
+    for u in raw["umbilicals"]:
+        u["bias_force"], u["bias_moment"] = [0.0] * 3, [0.0] * 3
+    return parse_config(raw)
+
+
+@pytest.fixture(scope="module")
+def linearized(aris):
+    return symbolic_second_order(aris)  # one derivation for the module (~25 s)
+
+
+def _rel(a, b):
+    return float(np.abs(a - b).max() / max(np.abs(a).max(), 1e-300))
+
+
+def test_linearized_assemblies_match_numeric_build(aris, linearized):
+    numeric = aris_second_order(aris)
+    assert numeric.input_names == linearized.input_names
+    errors = {f: _rel(getattr(numeric, f), getattr(linearized, f)) for f in FIELDS
+              if np.abs(getattr(numeric, f)).max() > 0}
+    assert max(errors.values()) <= 1e-9, errors  # measured 1e-15
+    coils = slice(0, len(aris.actuators))
+    assert _rel(numeric.forcing[:, coils], linearized.forcing[:, coils]) <= 1e-9
+    # the assemblies matter: without them the mass and stiffness differ well beyond that
+    flotor = aris_second_order(aris.model_copy(update={"actuators": []}))
+    assert _rel(numeric.mass, flotor.mass) > 1e-4
+    assert _rel(numeric.stiffness, flotor.stiffness) > 1e-3
+
+
+def test_coil_force_is_the_bell_crank_push_along_the_pushrod(aris, linearized):
+    # Massless arm, torque balance about the flexure: the coil pair kf I (l1 + l4) is carried
+    # by the pushrod as a force kf I (l1 + l4) / l2 along +f2 through A2 (eqs. 13-15, 17).
+    for k, act in enumerate(aris.actuators):
+        geom = assembly_geometry(act, aris.flotor.mass_center)
+        push = act.force_constant * (act.l1 + act.l4) / act.l2
+        expected = point_map(geom.upper_stinger).T @ (push * geom.frame[1])
+        np.testing.assert_allclose(linearized.forcing[:, k], expected, rtol=0,
+                                   atol=1e-12 * np.abs(expected).max())
+
+
+def test_newton_closure_matches_exact_chain(aris):
+    rng = np.random.default_rng(4)
+    chains = [ChainAssembly(chain_derivation(), n) for _, n in config_data(aris).assemblies]
+    for chain, act in zip(chains, aris.actuators, strict=True):
+        geom = assembly_geometry(act, aris.flotor.mass_center)
+        rho = np.concatenate([rng.uniform(-5e-3, 5e-3, 3), rng.uniform(-0.02, 0.02, 3)])
+        rotation = Rotation.from_rotvec(rho[3:]).as_matrix()
+        angles = Rotation.from_matrix(rotation).as_euler("XYZ")
+        np.testing.assert_allclose(body123_matrix(angles), rotation, atol=1e-15)
+        theta = chain.closure(rho[:3], rotation)
+        np.testing.assert_allclose(theta, solve_closure(geom, rho), atol=1e-11)
+
+
+def _current_pulse(model, amplitude):
+    """Coil currents giving a static displacement ``amplitude`` along z (I = B^+ K e_z),
+    switched on and off as a raised cosine over 8 s."""
+    coils = slice(0, 8)
+    unit = np.linalg.pinv(model.forcing[:, coils]) @ model.stiffness @ np.eye(6)[2]
+
+    def inputs(t):
+        shape = 0.5 * (1 - np.cos(2 * np.pi * t / 8.0)) if t < 8.0 else 0.0
+        return np.concatenate([amplitude * shape * unit, np.zeros(12)])
+    return inputs
+
+
+def _current_run(config, model, amplitude):
+    t = np.linspace(0.0, 12.0, 121)
+    fn = _current_pulse(model, amplitude)
+    nl = simulate_nonlinear(config, fn, (0.0, 12.0), t, x0=np.zeros(12), atol=1e-13)
+    li = simulate_linear(config, fn, (0.0, 12.0), t, atol=1e-13)
+    peak = np.abs(li.dp).max()
+    return float(np.abs(nl.dp - li.dp).max()), float(peak)
+
+
+@pytest.mark.slow
+def test_current_driven_motion_small_signal_and_second_order_growth(aris, linearized):
+    # The current -> motion channel nonlinearly: the difference grows as amplitude^2 (the bell
+    # crank's lever ratio changes with the arm angle, first order in the motion), so the
+    # relative difference is c * peak with c ~ 29 /m: 3e-5 at 1 um, 1e-6 at 30 nm (the
+    # linearization itself agrees to 1e-15, test above).
+    small, large = _current_run(aris, linearized, 1e-6), _current_run(aris, linearized, 1e-4)
+    assert small[0] <= 1e-4 * small[1], small  # measured 3.2e-5
+    ratio = (large[0] / large[1] ** 2) / (small[0] / small[1] ** 2)
+    assert 0.9 < ratio < 1.1, ratio  # measured 0.99
+    assert large[0] > 1e-3 * large[1]  # a genuine nonlinearity, not integration noise
