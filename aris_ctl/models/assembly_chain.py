@@ -147,9 +147,15 @@ def _loads(frames, points, p, bodies, inputs):
     return loads
 
 
+_FUNCTIONS = ("pose", "jacobian", "mass", "forcing")
+
+
 @functools.lru_cache(maxsize=None)
 def derive_chain() -> ChainDerivation:
     """Kane's equations of the generic open chain, its closure kinematics, lambdified.
+
+    From the disk cache of :mod:`.derivation_cache` when present (else derived, ~6 s, and
+    stored).
 
     Returns
     -------
@@ -160,6 +166,19 @@ def derive_chain() -> ChainDerivation:
     ----------
     ARIS seed sections 2-4 (eqs. 4-21); SymPy docs, ``KanesMethod.kanes_equations``.
     """
+    from . import derivation_cache as cache
+
+    start = time.perf_counter()
+    key = cache.cache_key("assembly-chain", n_params=N_PARAMS)
+    hit = cache.load(key)
+    if hit is not None:
+        return ChainDerivation(**hit[0], seconds=time.perf_counter() - start)
+    out = _derive_chain_symbolic()
+    cache.store(key, {name: getattr(out, name) for name in _FUNCTIONS}, {})
+    return out
+
+
+def _derive_chain_symbolic() -> ChainDerivation:
     start = time.perf_counter()
     t = me.dynamicsymbols._t
     th, w = me.dynamicsymbols("th1:7"), me.dynamicsymbols("w1:7")

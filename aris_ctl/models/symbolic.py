@@ -272,8 +272,32 @@ def derive(n_umbilicals: int, n_actuators: int, full: bool = False) -> Derivatio
     return _derive(int(n_umbilicals), int(n_actuators), bool(full))
 
 
+_FUNCTIONS = ("linear", "twist_jacobians", "mass", "forcing", "qdot", "twist", "accel",
+              "position", "theta", "omega")
+
+
 @functools.lru_cache(maxsize=None)
 def _derive(n_umbilicals: int, n_actuators: int, full: bool) -> Derivation:
+    """The derivation from the disk cache (:mod:`.derivation_cache`) or derived and stored."""
+    from . import derivation_cache as cache
+
+    start = time.perf_counter()
+    key = cache.cache_key("flotor", n_umbilicals=n_umbilicals, n_actuators=n_actuators,
+                          full=full)
+    hit = cache.load(key)
+    if hit is not None:
+        functions, data = hit
+        return Derivation(n_umbilicals, n_actuators, full, [], [], lin_order=data["lin_order"],
+                          theta_jacobian=np.array(data["theta_jacobian"], float),
+                          seconds=time.perf_counter() - start, **functions)
+    deriv = _derive_symbolic(n_umbilicals, n_actuators, full)
+    cache.store(key, {name: getattr(deriv, name) for name in _FUNCTIONS},
+                {"lin_order": list(deriv.lin_order),
+                 "theta_jacobian": deriv.theta_jacobian.tolist()})
+    return deriv
+
+
+def _derive_symbolic(n_umbilicals: int, n_actuators: int, full: bool) -> Derivation:
     start = time.perf_counter()
     kin = _kinematics()
     kane = me.KanesMethod(kin.stator, q_ind=kin.q, u_ind=kin.u, kd_eqs=kin.kd)
