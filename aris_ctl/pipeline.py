@@ -153,9 +153,11 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 
     ``amplitude``, ``frequency`` and ``duration`` override the scenario; they are strings
     with units (the amplitude's dimension follows the scenario kind) or SI numbers.
-    Returns (config, scenario, runs) with runs a dict label -> TimeResponse. For ARIS the
-    nonlinear model has no assembly bodies (see :func:`aris_ctl.models.symbolic.bare_assemblies`),
-    so a linear run of the same physics is added for a like-for-like comparison.
+    Returns (config, scenario, runs) with runs a dict label -> TimeResponse. The nonlinear
+    model has the same physics as the linear one (for ARIS the assemblies: arms, pushrods,
+    springs and the coil pair on the arm, :mod:`aris_ctl.models.assembly_chain`), so the two
+    are compared directly, current inputs (``sine_current``) included. The sympy derivation
+    is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
     """
     from .scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
 
@@ -168,13 +170,10 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         duration=_override_si(duration, "time", "--duration"))
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
-        from .models.symbolic import bare_assemblies, run_nonlinear_scenario
+        from .models.symbolic import run_nonlinear_scenario
 
-        wn = runs["linear"].natural_frequency
-        if config.system == "aris":
-            runs["linear (no assemblies)"] = run_linear_scenario(bare_assemblies(config),
-                                                                 scenario, wn)
-        runs["nonlinear"] = run_nonlinear_scenario(config, scenario, wn)
+        runs["nonlinear"] = run_nonlinear_scenario(config, scenario,
+                                                   runs["linear"].natural_frequency)
     return config, scenario, runs
 
 
@@ -274,7 +273,7 @@ def simulation_summary(scenario, runs) -> dict:
     summary = {"scenario": scenario.name, "kind": scenario.kind,
                "peaks": {k: float(np.max(np.abs(r.response))) for k, r in runs.items()}}
     if "nonlinear" in runs:
-        ref_label = "linear (no assemblies)" if "linear (no assemblies)" in runs else "linear"
+        ref_label = "linear"
         ref = runs[ref_label].response
         diff = np.max(np.abs(runs["nonlinear"].response - ref))
         summary["nonlinear_vs_linear"] = {"reference": ref_label,

@@ -14,6 +14,9 @@ base_translation   stator displacement A sin(w t) n (section 7.5)       length
 base_rotation      stator rotation A sin(w t) n (section 7.6)           angle
 impulse_base       stator acceleration a_in = A e^{-d t} n (a station   acceleration
                    transient such as a crew push-off)
+sine_current       coil currents A sin(w t) c_k on the coils named in   current
+                   ``coils`` (weights c_k): the current -> motion
+                   channel, e.g. the nonlinear ARIS assemblies
 =================  ==================================================  ====================
 
 n is the unit ``axis`` (``x``, ``y``, ``z`` of the stator frame or a 3-vector). ``frequency``
@@ -57,11 +60,11 @@ from .signals import from_ct_list
 from .units import to_si
 
 KINDS = ("impulse_force", "impulse_moment", "sine_force", "sine_moment", "base_translation",
-         "base_rotation", "impulse_base")
+         "base_rotation", "impulse_base", "sine_current")
 AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "sine_force": "force", "sine_moment": "moment",
                        "base_translation": "length", "base_rotation": "angle",
-                       "impulse_base": "acceleration"}
+                       "impulse_base": "acceleration", "sine_current": "current"}
 AXES = "xyz"
 
 
@@ -72,7 +75,7 @@ class Scenario(BaseModel):
 
     name: str = "default"
     kind: Literal["impulse_force", "impulse_moment", "sine_force", "sine_moment",
-                  "base_translation", "base_rotation", "impulse_base"]
+                  "base_translation", "base_rotation", "impulse_base", "sine_current"]
     amplitude: float
     axis: list[float] = Field(default_factory=lambda: [0.0, 1.0, 0.0])
     decay: float = 100.0  # d of eqs. 60-61 [1/s]
@@ -88,6 +91,8 @@ class Scenario(BaseModel):
     # the mode w_n of frequency_ratio refers to (1-based, ascending); default: the mode with the
     # largest participation on the excited axis (axis_natural_frequency)
     mode: int | None = None
+    # sine_current: weight of each coil's current (name -> weight; the amplitude scales all)
+    coils: dict[str, float] | None = None
     description: str = ""
 
     @field_validator("axis", mode="before")
@@ -129,6 +134,9 @@ class Scenario(BaseModel):
         if sine and (self.frequency is None) == (self.frequency_ratio is None):
             raise ValueError(f"{self.kind} needs exactly one of 'frequency' or "
                              "'frequency_ratio'")
+        if (self.kind == "sine_current") != (self.coils is not None):
+            raise ValueError("'coils' (coil name -> current weight) goes with kind "
+                             "sine_current, and only with it")
         if not sine and self.start == "steady":
             raise ValueError("start: steady needs a sinusoidal scenario (an impulse has no "
                              "steady state)")
@@ -327,6 +335,9 @@ def axis_natural_frequency(mass: np.ndarray, stiffness: np.ndarray, axis, rotati
 
 def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, list[str]]:
     """b with u(t) = b * (scalar input of Scenario.exponent), over the system's inputs."""
+    names = from_ct_list(plant.system.input_labels)
+    if scenario.kind == "sine_current":
+        return _current_vector(names, scenario.coils), names
     n = np.asarray(scenario.axis)
     if scenario.kind.endswith("force"):
         group, values = "w.a_d", n / plant.flotor_mass
@@ -341,6 +352,16 @@ def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, 
     for axis, value in zip(AXES, values, strict=True):
         b[names.index(f"{group}.{axis}")] = value
     return b, names
+
+
+def _current_vector(names: list[str], coils: dict[str, float]) -> np.ndarray:
+    b = np.zeros(len(names))
+    for coil, weight in coils.items():
+        if f"u.{coil}" not in names:
+            have = [n.removeprefix("u.") for n in names if n.startswith("u.")]
+            raise ConfigError(f"simulation.coils.{coil}", f"no coil of that name; have {have}")
+        b[names.index(f"u.{coil}")] = weight
+    return b
 
 
 def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool = False

@@ -372,6 +372,7 @@ simulation:
     base_rotation:      {kind: base_rotation, amplitude: 0.001 rad, frequency: 0.5 Hz, axis: y, duration: 60 s, samples: 6001}  # TM 7.6 amplitude
     # Judged by requirements.time_domain (closed loop, peaks against the budgets):
     crew_pushoff:       {kind: impulse_base, amplitude: "2.4e-3 m/s**2", decay: 10 1/s, axis: y, duration: 200 s, samples: 4001}  # rigid-body estimate: a 100 kg crew member pushing off at 1 m/s gives the 420 t ISS dv = 2.4e-4 m/s (momentum), here A/d over ~0.1 s; local structural amplification not included
+    coil_drive:         {kind: sine_current, amplitude: 0.05 A, frequency: 0.2 Hz, coils: {coil1: 1.0, coil3: 1.0, coil5: 1.0, coil7: 1.0}, axis: z, duration: 30 s, samples: 601}  # representative: the four vertical coils together, open loop (the current -> motion channel, nonlinear vs linear)
     quasi_steady:       {kind: base_translation, amplitude: 0.248 m, frequency: 0.001 Hz, axis: x, start: steady, duration: 2000 s, samples: 2001}  # SSP 41000 quasi-steady level: 1 ug (= 0.248 m x (2 pi 0.001 Hz)^2) of stator acceleration, at 0.001 Hz (steady state)
 
 # Control design (aris_ctl/config/design.py; weights: aris_ctl/design/weights.py), redesigned

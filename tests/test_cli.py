@@ -48,3 +48,29 @@ def test_verify_json_every_case_passes():
     assert out["passed"] and len(out["cases"]) >= 32
     seeds = {round(c["seed_frequency"], 4) for c in out["cases"]}
     assert seeds == {0.7346, 0.4241}
+
+
+def test_simulate_aris_coil_currents_nonlinear_with_assemblies(tmp_path):
+    # The current -> motion channel through the nonlinear assemblies (issue 14): the runs
+    # agree to the second-order difference of a ~1 mm motion (c ~ 29 /m times the peak).
+    r = run("simulate", str(ROOT / "configs" / "aris.yaml"), "--scenario", "coil_drive",
+            "--duration", "6 s", "-o", str(tmp_path), "--json")
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)
+    assert set(summary["peaks"]) == {"linear", "nonlinear"}
+    assert summary["peaks"]["linear"] > 1e-4
+    assert summary["nonlinear_vs_linear"]["max_relative_difference"] < 0.1
+
+
+def test_sine_current_needs_known_coils(tmp_path):
+    text = (ROOT / "configs" / "aris.yaml").read_text().replace("coils: {coil1: 1.0,",
+                                                                 "coils: {coil9: 1.0,")
+    (tmp_path / "bad.yaml").write_text(text)
+    r = run("simulate", str(tmp_path / "bad.yaml"), "--scenario", "coil_drive",
+            "--no-nonlinear", "-o", str(tmp_path))
+    assert r.exit_code == 2 and "simulation.coils.coil9" in r.stderr
+    text = text.replace("coils: {coil9: 1.0, coil3: 1.0, coil5: 1.0, coil7: 1.0}, ", "")
+    (tmp_path / "bad.yaml").write_text(text)
+    r = run("simulate", str(tmp_path / "bad.yaml"), "--scenario", "coil_drive",
+            "--no-nonlinear", "-o", str(tmp_path))
+    assert r.exit_code == 2 and "coils" in r.stderr

@@ -45,10 +45,11 @@ Model (what the derivation contains)
   before KanesMethod, so sympy's Linearizer does everything; it is ~10 s per umbilical and
   serves as a cross-check in the tests (both agree with the numeric build to 1e-15).
 * Actuators: a point fixed in F with a force per ampere fixed in F (MIM Lorentz actuators,
-  MIM seed eqs. 13-14, 44, 46). ARIS assemblies are reduced to their coil force (ARIS seed eqs.
-  13-14): at A3^i = F_i + (l1 + l4) f2^i, force -force_constant a1^i per ampere with
-  a1^i = f1^i at the reference; arm and pushrod masses and the cross-flexure springs are
-  ignored.
+  MIM seed eqs. 13-14, 44, 46; ARIS coils with ``coil_reaction: none``, the coil force -F^C a1
+  at A3 alone, ARIS seed eqs. 13-14). ARIS assemblies with the coil reaction on the arm (the
+  default) are Kane open chains of their own -- arm, pushrod, cross-flexure and stinger
+  springs, the coil pair on the arm and the flotor -- closed numerically and embedded in the
+  flotor's equations (:mod:`.assembly_chain`, eq. C1 there).
 * Direct disturbances (MIM seed eqs. 41-42): F_D = m a_d at F*, M_D = I^F . alpha_d (a_d,
   alpha_d in S components).
 
@@ -62,8 +63,10 @@ dtheta/dq = I at zero (checked at derivation time) and the generalized speeds to
 the linearized kinematic equations; the result is transformed into rho = [dp, theta]
 exactly (:func:`_to_rho`).
 
-Cost: derivation ~3 s for MIM (1 umbilical, 8 actuators), ~9 s for ARIS (13 umbilicals,
-8 actuators; the Linearizer's Jacobian with respect to the 104 inputs dominates).
+Cost: derivation ~3 s for MIM (1 umbilical, 8 actuators), ~20 s for ARIS (13 umbilicals; the
+Linearizer's Jacobian with respect to the inputs dominates) plus ~6 s for the generic
+assembly; both are cached on disk (:mod:`.derivation_cache`), a later process loads them in
+~30 ms.
 
 References
 ----------
@@ -825,9 +828,8 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
     The ``mim2`` (mass-center) state set is used; with ``model.bias: shift`` the equilibrium
     is added back, with ``input`` the ``w.bias`` input is 1 and the run starts at the biased
     steady state, so the result is comparable with :func:`simulate_nonlinear` (x0=None).
-    ``angles`` is theta. Same parameters as :func:`simulate_nonlinear`. For an ARIS config
-    the linear model includes the actuator assemblies; pass ``bare_assemblies(config)`` for
-    the physics of the nonlinear model.
+    ``angles`` is theta. Same parameters as :func:`simulate_nonlinear`. Both models include
+    the ARIS actuator assemblies (the nonlinear one through :mod:`.assembly_chain`).
 
     References
     ----------
@@ -887,8 +889,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
         From :func:`aris_ctl.scenarios.scenario_of`.
     natural_frequency : float, optional
         w_n for ``frequency_ratio`` [rad/s]; default that of the linear model of the same
-        physics, ``build_model(bare_assemblies(config))``
-        (:func:`aris_ctl.scenarios.axis_natural_frequency`).
+        physics, ``build_model(config)`` (:func:`aris_ctl.scenarios.axis_natural_frequency`).
 
     Returns
     -------
@@ -900,7 +901,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     """
     from .. import scenarios as sc
 
-    plant = sc.plant_for(bare_assemblies(config))
+    plant = sc.plant_for(config)
     if natural_frequency is None:
         natural_frequency = sc.axis_natural_frequency(plant.mass, plant.stiffness,
                                                       scenario.axis, scenario.is_rotational,
@@ -928,12 +929,11 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
 
 
 def bare_assemblies(config):
-    """The config with what this module does not model removed (ARIS only; MIM unchanged).
+    """The config with massless, stiffness-free point-force assemblies (ARIS; MIM unchanged).
 
     Arm and pushrod masses and inertias zero, cross-flexure stiffness zero and the coil
-    reaction on the arm off: :func:`aris_ctl.models.build_model` of the result has the same
-    physics as :func:`symbolic_second_order` / :class:`NonlinearModel` (a like-for-like
-    linear reference for :func:`run_nonlinear_scenario`).
+    reaction on the arm off (``coil_reaction: none``): the flotor + umbilicals + coil forces of
+    the ARIS seed's eq. 15 alone, the reference the tests compare the flotor derivation with.
 
     References
     ----------
