@@ -297,6 +297,28 @@ class ArisActuator(Strict):
     # assembly and drives the flotor through the lever and pushrod), or "none" (only the
     # eq. 15 flotor term -F^C a1 at A3, as if the coil were fixed to the stator).
     coil_reaction: Literal["arm", "none"] = "arm"
+    # ARIS seed section 2: the arm frame at the upper stinger (a^i, and with it the pushrod and
+    # lower-stinger frames p^i, s^i at the reference) is the flexure frame f^i turned by a fixed
+    # rotation: rows = a1, a2, a3 in f^i components (or Euler angles). p2 = a2 is the pushrod
+    # direction (from S_i to A2). Default: none (a = f, the pushrod along f2).
+    stinger_rotation: q.RotationMatrix | EulerFrame | None = None
+    # Joint springs of the stingers [k2, k3, k4, k5, k6] on the angles q2..q6 of section 3
+    # (upper: about p1, about t3; lower: about s3, r2, q1), scaled like flexure_stiffness by
+    # model.actuator_stiffness_scale. Default: none (frictionless ideal joints).
+    stinger_stiffness: q.StingerStiffness | None = None
+
+    @field_validator("stinger_rotation")
+    @classmethod
+    def _stinger_orthonormal(cls, v):
+        _check_rotation(v)
+        return v
+
+    @field_validator("stinger_stiffness")
+    @classmethod
+    def _stinger_nonneg(cls, v):
+        if v is not None and min(v) < 0:
+            raise ValueError("stinger stiffnesses must not be negative")
+        return v
 
     @field_validator("l3")
     @classmethod
@@ -331,6 +353,8 @@ class ArisActuator(Strict):
                       if np.any(getattr(self, b).inertia_matrix() != 0)]
             if self.flexure_stiffness > 0:
                 heavy.append("flexure_stiffness")
+            if self.stinger_stiffness is not None and max(self.stinger_stiffness) > 0:
+                heavy.append("stinger_stiffness")
             if heavy:
                 raise ValueError("coil_reaction: none is only for massless, stiffness-free "
                                  "assemblies (it breaks the bell crank's equilibrium); "

@@ -18,12 +18,13 @@ velocities of eqs. 5, 7, 10-12 and 28 and the linearized eqs. 43, 50 and 55-57 a
 +u4, and the module follows those equations (the minus signs read as direction-cosine, i.e.
 passive, rotations). The test ``test_seed_eqs_43_56_*`` confirms the two agree.
 
-Geometry at the reference (all frames of assembly i aligned with the flotor frame f^i, rows
-f1, f2, f3 of ``cross_flexure.frame`` in stator components, pushrod axis p2 = f2, cf. eqs. 38,
-43-45 for actuator 1):
+Geometry at the reference (rows f1, f2, f3 of ``cross_flexure.frame`` in stator components; the
+arm frame at the upper stinger and the pushrod and stator frames there, a = p = s, are f^i
+turned by the config's ``stinger_rotation`` (section 2's fixed rotation; identity by default,
+then p2 = f2, cf. eqs. 38, 43-45 for actuator 1); the pushrod runs along p2):
 
-* upper stinger A2 = F_i + l1 f2 + l2 f1 (eq. 17); lower stinger S_i = A2 - l3 f2 (eq. 18);
-* pushrod mass center P* = S_i + p2 f2 (eq. 19); arm mass center A* = A2 + a1 f1 + a2 f2
+* upper stinger A2 = F_i + l1 f2 + l2 f1 (eq. 17); lower stinger S_i = A2 - l3 p2 (eq. 18);
+* pushrod mass center P* = S_i + p2 p2 (eq. 19); arm mass center A* = A2 + a1 f1 + a2 f2
   (eq. 20); coil point A3 = F_i + (l1 + l4) f2 (eq. 14).
 
 Loop closure
@@ -33,8 +34,8 @@ through the flotor, w_F + u1 f3, with that through the stator chain, eq. 10, and
 velocity of A2 through the flotor and arm, v_A2,F + u1 f3 x r^{F_i A2}, with that through the
 pushrod, ^S w^P x l3 f2 (eqs. 11, 18). At the reference this is a linear 6x6 system
 J_i u^i = L_i rho_dot, so u^i = U_i rho_dot with U_i = J_i^-1 L_i (:func:`closure_map`). J_i is
-singular exactly when l2 = 0 or l3 = 0. In the frame f^i, with v the flotor-point velocity of
-A2: u1 = -v2/l2, u6 = v3/l3, u4 = (l1 u1 - v1)/l3, u5 = w2, u2 = w1 - u6, u3 = w3 + u1 - u4.
+singular exactly when l2 = 0 or l3 = 0. Without a stinger rotation, in the frame f^i, with v
+the flotor-point velocity of A2: u1 = -v2/l2, u6 = v3/l3, u4 = (l1 u1 - v1)/l3, u5 = w2, u2 = w1 - u6, u3 = w3 + u1 - u4.
 
 Seed's coordinates vs rho
 -------------------------
@@ -54,7 +55,8 @@ Generalized forces (Kane's method at the reference, :mod:`.rigid`)
 * inertia: flotor plus the 16 assembly bodies, each with V_b, W_b from U_i;
 * cross-flexure spring (eq. 15, k1 q1 f3 on the flotor, the opposite on the arm): the relative
   rotation is q1 = g_i rho with g_i = U_i[0], so it adds k1 g_i^T g_i to the stiffness,
-  times ``model.actuator_stiffness_scale``;
+  times ``model.actuator_stiffness_scale``; optional stinger joint springs k_j on q2..q6 add
+  U_i[1:]^T diag(k_j) U_i[1:] (same scale);
 * coil i (eqs. 13-15): sign convention F^C = force_constant * I_i > 0 is the force the flotor
   exerts on the coil along +a1; the coil exerts -F^C a1 on the flotor. Eq. 15 applies it at F_i
   together with the moment -M^C = F^C (l1 + l4) a3 (eq. 14), which is the same as the force
@@ -96,7 +98,7 @@ class AssemblyGeometry:
     """Reference geometry of one assembly, points relative to F*_h, stator components."""
 
     name: str
-    frame: np.ndarray  # rows f1, f2, f3 (= a, p, s frames at the reference)
+    frame: np.ndarray  # rows f1, f2, f3 (the flexure frame f^i = alpha^i at the reference)
     flexure: np.ndarray  # F_i
     upper_stinger: np.ndarray  # A2 (eq. 17)
     lower_stinger: np.ndarray  # S_i (eq. 18)
@@ -106,27 +108,49 @@ class AssemblyGeometry:
     l1: float
     l2: float
     l3: float
+    # rows p1, p2, p3 (= a, s frames) at the reference: f^i turned by ``stinger_rotation``
+    stinger: np.ndarray | None = None
+
+    @property
+    def stinger_frame(self) -> np.ndarray:
+        return self.frame if self.stinger is None else self.stinger
+
+
+def stinger_frame(actuator, flexure_frame: np.ndarray) -> np.ndarray:
+    """Rows p1, p2, p3 of the stinger frames at the reference (section 2): the rows of
+    ``stinger_rotation`` are a_j in f^i components, so p_j = sum_k R[j, k] f_k."""
+    rotation = getattr(actuator, "stinger_rotation", None)
+    return flexure_frame if rotation is None else frame_matrix(rotation) @ flexure_frame
 
 
 def assembly_geometry(actuator, mass_center) -> AssemblyGeometry:
-    """Points of eqs. 14 and 17-20 at the reference, from an ``ArisActuator`` config."""
+    """Points of eqs. 14 and 17-20 at the reference, from an ``ArisActuator`` config.
+
+    With a ``stinger_rotation`` the pushrod runs along p2 (eq. 18: S_i = A2 - l3 p2; eq. 19:
+    P* = S_i + p2 p2); the arm's points stay in the flexure frame (eqs. 14, 17, 20).
+    """
     frame = frame_matrix(actuator.cross_flexure.frame)
     f1, f2, _ = frame
+    rod = stinger_frame(actuator, frame)
     flexure = np.asarray(actuator.cross_flexure.point, float) - np.asarray(mass_center, float)
     upper = flexure + actuator.l1 * f2 + actuator.l2 * f1
-    lower = upper - actuator.l3 * f2
+    lower = upper - actuator.l3 * rod[1]
     return AssemblyGeometry(
         actuator.name, frame, flexure, upper, lower,
         coil=flexure + (actuator.l1 + actuator.l4) * f2,
         arm_center=upper + actuator.arm.a1 * f1 + actuator.arm.a2 * f2,
-        pushrod_center=lower + actuator.pushrod.p2 * f2,
-        l1=actuator.l1, l2=actuator.l2, l3=actuator.l3)
+        pushrod_center=lower + actuator.pushrod.p2 * rod[1],
+        l1=actuator.l1, l2=actuator.l2, l3=actuator.l3, stinger=rod)
 
 
-def joint_axes(frame: np.ndarray) -> np.ndarray:
-    """3x6: column j is the axis of u_j in ^S w^F = sum_j axis_j u_j (eqs. 4-12, 28)."""
-    f1, f2, f3 = frame
-    return np.column_stack([-f3, f1, f3, f3, f2, f1])
+def joint_axes(frame: np.ndarray, stinger: np.ndarray | None = None) -> np.ndarray:
+    """3x6: column j is the axis of u_j in ^S w^F = sum_j axis_j u_j (eqs. 4-12, 28).
+
+    u1 about -f3; at the reference p1 = q1 (u2, u6), t3 = s3 = p3 (u3, u4), r2 = p2 (u5).
+    """
+    f3 = frame[2]
+    p1, p2, p3 = frame if stinger is None else stinger
+    return np.column_stack([-f3, p1, p3, p3, p2, p1])
 
 
 def closure_map(geom: AssemblyGeometry) -> np.ndarray:
@@ -135,12 +159,13 @@ def closure_map(geom: AssemblyGeometry) -> np.ndarray:
     Rows 0-2 of the closure: w_F = -u1 f3 + u2 p1 + u3 t3 + u4 s3 + u5 r2 + u6 q1 (eq. 28).
     Rows 3-5: u1 f3 x r^{F_i A2} - (u4 s3 + u5 r2 + u6 q1) x l3 p2 = -v_A2,F.
     """
-    f1, f2, f3 = geom.frame
+    f3 = geom.frame[2]
+    p1, p2, p3 = geom.stinger_frame
     jac = np.zeros((6, 6))
-    jac[:3] = joint_axes(geom.frame)
-    rod = geom.l3 * f2
+    jac[:3] = joint_axes(geom.frame, geom.stinger_frame)
+    rod = geom.l3 * p2
     jac[3:, 0] = np.cross(f3, geom.upper_stinger - geom.flexure)
-    for j, axis in ((3, f3), (4, f2), (5, f1)):
+    for j, axis in ((3, p3), (4, p2), (5, p1)):
         jac[3:, j] = -np.cross(axis, rod)
     rhs = np.vstack([rotation_map(), -point_map(geom.upper_stinger)])
     if np.linalg.cond(jac) > 1e12:
@@ -167,14 +192,14 @@ def arm_body(actuator, geom: AssemblyGeometry, closure: np.ndarray) -> Body:
 
 def pushrod_body(actuator, geom: AssemblyGeometry, closure: np.ndarray) -> Body:
     """Pushrod P_i: ^S w^P = u4 s3 + u5 r2 + u6 q1 (eq. 11), mass center P* (eq. 19)."""
-    f1, f2, f3 = geom.frame
+    p1, p2, p3 = rod_frame = geom.stinger_frame
     arm = geom.pushrod_center - geom.lower_stinger
     angular = np.zeros((3, 6))
     velocity = np.zeros((3, 6))
-    for j, axis in ((3, f3), (4, f2), (5, f1)):
+    for j, axis in ((3, p3), (4, p2), (5, p1)):
         angular += np.outer(axis, closure[j])
         velocity += np.outer(np.cross(axis, arm), closure[j])
-    inertia = geom.frame.T @ actuator.pushrod.inertia_matrix() @ geom.frame
+    inertia = rod_frame.T @ actuator.pushrod.inertia_matrix() @ rod_frame
     return Body(f"pushrod.{geom.name}", actuator.pushrod.mass, inertia, geom.pushrod_center,
                 velocity, angular)
 
@@ -230,6 +255,8 @@ def aris_second_order(config) -> SecondOrderModel:
         bodies += [arm_body(act, geom, closure), pushrod_body(act, geom, closure)]
         gradient = closure[0]  # g_i = d q1 / d rho
         stiffness += scale * act.flexure_stiffness * np.outer(gradient, gradient)
+        if act.stinger_stiffness is not None:  # joint springs on q2..q6 (section 3)
+            stiffness += scale * closure[1:].T @ np.diag(act.stinger_stiffness) @ closure[1:]
         coils.append((act.name, geom.coil, -act.force_constant * geom.frame[0]))
         reactions.append(coil_reaction_column(act, geom, closure)
                          if act.coil_reaction == "arm" else np.zeros(6))
@@ -276,11 +303,12 @@ def chain_points(geom: AssemblyGeometry, q) -> dict[str, np.ndarray]:
     flotor -q1 about the moved f3. Keys: ``pushrod``, ``arm``, ``flotor`` (rotation matrices),
     ``upper_stinger``, ``flexure``, ``center`` (F*), ``arm_center``, ``pushrod_center``.
     """
-    f1, f2, f3 = geom.frame
-    rod = _axis_rotation(f3, q[3]) @ _axis_rotation(f2, q[4]) @ _axis_rotation(f1, q[5])
-    arm = rod @ _axis_rotation(f1, q[1]) @ _axis_rotation(f3, q[2])
+    f3 = geom.frame[2]
+    p1, p2, p3 = geom.stinger_frame
+    rod = _axis_rotation(p3, q[3]) @ _axis_rotation(p2, q[4]) @ _axis_rotation(p1, q[5])
+    arm = rod @ _axis_rotation(p1, q[1]) @ _axis_rotation(p3, q[2])
     flotor = arm @ _axis_rotation(f3, -q[0])
-    upper = geom.lower_stinger + rod @ (geom.l3 * f2)  # eq. 18
+    upper = geom.lower_stinger + rod @ (geom.l3 * p2)  # eq. 18
     flexure = upper - arm @ (geom.upper_stinger - geom.flexure)  # eq. 17
     return {"pushrod": rod, "arm": arm, "flotor": flotor, "upper_stinger": upper,
             "flexure": flexure, "center": flexure - flotor @ geom.flexure,
