@@ -35,7 +35,8 @@ velocity of A2 through the flotor and arm, v_A2,F + u1 f3 x r^{F_i A2}, with tha
 pushrod, ^S w^P x l3 f2 (eqs. 11, 18). At the reference this is a linear 6x6 system
 J_i u^i = L_i rho_dot, so u^i = U_i rho_dot with U_i = J_i^-1 L_i (:func:`closure_map`). J_i is
 singular exactly when l2 = 0 or l3 = 0. Without a stinger rotation, in the frame f^i, with v
-the flotor-point velocity of A2: u1 = -v2/l2, u6 = v3/l3, u4 = (l1 u1 - v1)/l3, u5 = w2, u2 = w1 - u6, u3 = w3 + u1 - u4.
+the flotor-point velocity of A2: u1 = -v2/l2, u6 = v3/l3, u4 = (l1 u1 - v1)/l3, u5 = w2,
+u2 = w1 - u6, u3 = w3 + u1 - u4.
 
 Seed's coordinates vs rho
 -------------------------
