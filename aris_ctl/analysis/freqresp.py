@@ -122,6 +122,16 @@ def loop_shapes(model, controller, f_hz) -> LoopShapes:
     return LoopShapes(sv(s), sv(eye[None] - s), sv(-g), channels)
 
 
+def isolation_pairs(outs, ins, point: str) -> tuple[list, list]:
+    """(transmissibility, compliance) channel pairs: a_in / alpha_in and a_d / alpha_d to the
+    acceleration at ``point`` and the angular acceleration, per axis."""
+    trans = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_in:{}", AXES)
+    trans += _pairs(outs, ins, "a:alpha:{}", "w:alpha_in:{}", ("rx", "ry", "rz"))
+    comp = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_d:{}", AXES)
+    comp += _pairs(outs, ins, "a:alpha:{}", "w:alpha_d:{}", ("rx", "ry", "rz"))
+    return trans, comp
+
+
 def frequency_data(model, controller, f_hz=None, point: str = "E") -> FrequencyData:
     """Transmissibility, compliance and loop shapes of a model and a controller.
 
@@ -141,11 +151,7 @@ def frequency_data(model, controller, f_hz=None, point: str = "E") -> FrequencyD
         f_hz = log_grid(extra_hz=np.concatenate([pole_frequencies_hz(cl),
                                                  pole_frequencies_hz(ol)]))
     f_hz = np.asarray(f_hz, dtype=float)
-    outs, ins = list(cl.output_labels), list(cl.input_labels)
-    trans = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_in:{}", AXES)
-    trans += _pairs(outs, ins, "a:alpha:{}", "w:alpha_in:{}", ("rx", "ry", "rz"))
-    comp = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_d:{}", AXES)
-    comp += _pairs(outs, ins, "a:alpha:{}", "w:alpha_d:{}", ("rx", "ry", "rz"))
+    trans, comp = isolation_pairs(list(cl.output_labels), list(cl.input_labels), point)
     return FrequencyData(
         f_hz=f_hz, point=point,
         transmissibility=axis_responses(ol, cl, trans, f_hz, "-"),

@@ -201,10 +201,9 @@ def sampled_frequency_data(loop: SampledLoop, model, f_hz=None, point: str = "E"
     """
     from .closed_loop import open_loop
     from .freqresp import (
-        AXES,
         FrequencyData,
-        _pairs,
         axis_responses,
+        isolation_pairs,
         log_grid,
         loop_shapes,
         pole_frequencies_hz,
@@ -215,11 +214,7 @@ def sampled_frequency_data(loop: SampledLoop, model, f_hz=None, point: str = "E"
         f_hz = log_grid(extra_hz=np.concatenate([pole_frequencies_hz(loop),
                                                  pole_frequencies_hz(ol)]))
     f_hz = np.asarray(f_hz, dtype=float)
-    outs, ins = loop.output_labels, loop.input_labels
-    trans = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_in:{}", AXES)
-    trans += _pairs(outs, ins, "a:alpha:{}", "w:alpha_in:{}", ("rx", "ry", "rz"))
-    comp = _pairs(outs, ins, f"a:{point}:{{}}", "w:a_d:{}", AXES)
-    comp += _pairs(outs, ins, "a:alpha:{}", "w:alpha_d:{}", ("rx", "ry", "rz"))
+    trans, comp = isolation_pairs(loop.output_labels, loop.input_labels, point)
     return FrequencyData(
         f_hz=f_hz, point=point,
         transmissibility=axis_responses(ol, loop, trans, f_hz, "-"),
