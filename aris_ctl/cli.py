@@ -278,3 +278,92 @@ def simulate_cmd(
         typer.echo(f"nonlinear vs {d['reference']}: max difference {d['max_abs_difference']:.3g}"
                    f" ({d['max_relative_difference']:.3g} relative)")
     typer.echo("wrote " + ", ".join(summary["files"]))
+
+
+WorkersOpt = Annotated[int, typer.Option(
+    "--workers", help="LocalCluster worker processes (one BLAS thread each); 0: serial, "
+    "in this process.")]
+SchedulerOpt = Annotated[Optional[str], typer.Option(
+    "--scheduler", help="Address of an existing Dask scheduler, e.g. tcp://host:8786 "
+    "(--workers is then unused).")]
+ChecksOpt = Annotated[str, typer.Option(
+    "--checks", help="light: stability, isolation, ISS bands, budgets, input disk margin "
+    "(~0.2 s/point on ARIS); full: the whole gate of aris-ctl check (~6-9 s/point).")]
+ChunkOpt = Annotated[Optional[int], typer.Option(
+    "--chunk-size", help="Points per Dask task (default: ~8 tasks per worker, <= 50).")]
+DirOpt = Annotated[Path, typer.Option("-o", "--output", help="Study folder (results.parquet, "
+                                      "plots, summary.json); a rerun resumes.")]
+
+
+@app.command("montecarlo")
+@guarded
+def montecarlo_cmd(
+    config: ConfigArg,
+    controller: ControllerOpt,
+    output: DirOpt,
+    samples: Annotated[int, typer.Option("--samples", help="Number of samples.")] = 100,
+    seed: Annotated[int, typer.Option("--seed", help="Seed: sample i is drawn from "
+                                      "(seed, i) only.")] = 0,
+    lhs: Annotated[bool, typer.Option("--lhs", help="Latin hypercube over all samples.")]
+    = False,
+    workers: WorkersOpt = 2,
+    scheduler: SchedulerOpt = None,
+    checks: ChecksOpt = "light",
+    chunk_size: ChunkOpt = None,
+    as_json: JsonOpt = False,
+):
+    """Monte Carlo over the config's uncertainty: section with a fixed controller."""
+    from . import pipeline
+
+    summary = pipeline.montecarlo(config, controller, output, samples, seed, lhs, workers,
+                                  scheduler, checks, chunk_size, progress=not as_json)
+    if as_json:
+        _print_json(summary)
+        return
+    run = summary["run"]
+    typer.echo(summary["yield_text"])
+    typer.echo(f"{run['points']} samples run, {run['skipped']} already done, "
+               f"{summary['errors']} failed with an error, {summary['unstable']} unstable; "
+               f"{run['wall_seconds']:.1f} s wall")
+    for line in summary["first_errors"]:
+        typer.echo(f"error: {line}", err=True)
+    typer.echo("wrote " + ", ".join(summary["files"].values()))
+
+
+@app.command("sweep")
+@guarded
+def sweep_cmd(
+    config: ConfigArg,
+    grid: Annotated[Path, typer.Option("--grid", help="Grid YAML: dotted config paths -> "
+                                       "lists of values (optional methods:).")],
+    output: DirOpt,
+    method: Annotated[Optional[str], typer.Option(
+        "--method", help="Synthesis method (overrides the grid's methods; default h2).")]
+    = None,
+    random: Annotated[Optional[int], typer.Option(
+        "--random", help="N random points instead of the full grid.")] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of --random.")] = 0,
+    workers: WorkersOpt = 2,
+    scheduler: SchedulerOpt = None,
+    checks: ChecksOpt = "light",
+    chunk_size: ChunkOpt = None,
+    as_json: JsonOpt = False,
+):
+    """Design trade study: synthesize and check each grid point; Pareto plot and configs."""
+    from . import pipeline
+
+    summary = pipeline.sweep(config, grid, output, method, random, seed, workers, scheduler,
+                             checks, chunk_size, progress=not as_json)
+    if as_json:
+        _print_json(summary)
+        return
+    run = summary["run"]
+    typer.echo(f"{summary['points']} designs ({run['points']} run, {run['skipped']} already "
+               f"done): {summary['passed']} meet every requirement, {summary['errors']} failed "
+               f"with an error, {len(summary['non_dominated'])} non-dominated; "
+               f"{run['wall_seconds']:.1f} s wall")
+    for line in summary["first_errors"]:
+        typer.echo(f"error: {line}", err=True)
+    typer.echo("wrote " + ", ".join([summary["files"]["table"], summary["files"]["pareto_plot"],
+                                     summary["files"]["summary"]]) +
+               f" and {len(summary['files']['pareto_configs'])} configs in pareto/")

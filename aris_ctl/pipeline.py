@@ -282,3 +282,128 @@ def simulation_summary(scenario, runs) -> dict:
                                           "max_relative_difference":
                                           float(diff / max(np.max(np.abs(ref)), 1e-300))}
     return summary
+
+
+# --------------------------------------------------------------------------- batch studies
+def _study_dir(out_dir, key: str, inputs) -> Path:
+    """The output folder: not an input, and any table in it is of this very study."""
+    from .batch.engine import read_results, table_dir
+    from .errors import ConfigError
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("-o", "expected a folder, not an existing file", str(out))
+    for p in inputs:
+        if p is not None and Path(p).resolve() in (out.resolve(), table_dir(out).resolve()):
+            raise ConfigError("-o", "the output folder would overwrite an input", str(out))
+    table = read_results(out)
+    if table is not None:
+        other = set(table.column("study_key").to_pylist()) - {key}
+        if other:
+            raise ConfigError("-o", f"{table_dir(out)} holds the results of another study "
+                              "(different config, controller, seed, sampling or grid); "
+                              "give a new folder", str(out))
+    return out
+
+
+def _write_json(path, data) -> str:
+    import json
+
+    from .io import atomic_write
+
+    with atomic_write(path, "w") as fh:
+        json.dump(data, fh, indent=2, default=float)
+        fh.write("\n")
+    return str(path)
+
+
+def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 0,
+               lhs: bool = False, workers: int = 2, scheduler: str | None = None,
+               checks: str = "light", chunk_size: int | None = None, progress: bool = True,
+               client=None) -> dict:
+    """``montecarlo``: sample the uncertainty section, run, plot the envelope, write summary.
+
+    Returns the summary dict (also ``DIR/summary.json``); the table is ``DIR/results.parquet``,
+    the envelope ``DIR/envelope.png``.
+    """
+    import numpy as np
+
+    from .analysis.requirements import parse_requirements
+    from .batch.engine import read_results, run_study
+    from .batch.metrics import envelope_grid
+    from .batch.montecarlo import montecarlo_study, summarize
+    from .config.loader import read_yaml
+    from .report.batch import envelope_figure
+    from .synthesis.common import load_controller
+
+    config = load(config_path)
+    raw, _ = read_yaml(config_path)
+    controller, _ = load_controller(controller_path)
+    study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
+    out = _study_dir(out_dir, study.key, (config_path, controller_path))
+    stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
+                      meta={"config_sha256": study.sha256})
+    table = read_results(out, study.key)
+    table = table.filter(np.asarray(table.column("index").to_pylist()) < samples)
+    summary = summarize(table, study, stats)
+    f = envelope_grid(config)
+    curves = {}
+    for col in table.column_names:
+        if col.startswith("T_db:"):
+            good = [v for v in table.column(col).to_pylist() if v is not None]
+            curves[col.removeprefix("T_db:")] = np.array(good).reshape(len(good), len(f))
+    iso = parse_requirements(config).isolation
+    title = (f"{config.name}: transmissibility over {table.num_rows} uncertain models "
+             f"({summary['yield_text']})")
+    fig = envelope_figure(f, curves, iso.limit_db(f) if iso.enabled else None, title)
+    summary["files"] = {"table": str(out / "results.parquet"),
+                        "envelope": _write_png(out / "envelope.png", fig)}
+    summary["files"]["summary"] = str(out / "summary.json")
+    _write_json(out / "summary.json", summary)
+    return summary
+
+
+def sweep(config_path, grid_path, out_dir, method: str | None = None,
+          n_random: int | None = None, seed: int = 0, workers: int = 2,
+          scheduler: str | None = None, checks: str = "light", chunk_size: int | None = None,
+          progress: bool = True, client=None) -> dict:
+    """``sweep``: synthesize and check every grid point; Pareto plot and non-dominated configs.
+
+    Every path and value of the grid is validated before any point runs.
+    """
+    import numpy as np
+
+    from .batch.engine import read_results, run_study, to_numpy
+    from .batch.sweep import pareto_front, sweep_study, write_pareto_configs
+    from .report.batch import pareto_figure
+
+    study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
+    out = _study_dir(out_dir, study.key, (config_path, grid_path))
+    stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
+                      meta={"config_sha256": study.sha256})
+    table = read_results(out, study.key)
+    x, y = to_numpy(table, "isolation_1hz_db"), to_numpy(table, "rattlespace_3sigma_m")
+    ok = np.array([e is None for e in table.column("error").to_pylist()])
+    front = pareto_front(np.where(ok, x, np.nan), np.where(ok, y, np.nan))
+    passed = np.array(table.column("passed").to_pylist(), bool)
+    index = table.column("index").to_pylist()
+    fig = pareto_figure(x, y, front, passed, index,
+                        f"{Path(config_path).name}: {len(index)} designs, "
+                        f"{int(front.sum())} non-dominated")
+    files = {"table": str(out / "results.parquet"),
+             "pareto_plot": _write_png(out / "pareto.png", fig),
+             "pareto_configs": write_pareto_configs(study, table, front, out)}
+    rows = table.to_pylist()
+    summary = {"config": str(config_path), "grid": str(grid_path), "study_key": study.key,
+               "points": len(rows), "passed": int(passed.sum()), "errors": int((~ok).sum()),
+               "first_errors": [f"point {r['index']}: {r['error']}" for r in rows
+                                if r["error"]][:5],
+               "non_dominated": [{"index": index[i], "method": rows[i]["method"],
+                                  "isolation_1hz_db": float(x[i]),
+                                  "rattlespace_3sigma_m": float(y[i]),
+                                  "passed": bool(passed[i]),
+                                  "overrides": study.points[index[i]][1]}
+                                 for i in np.flatnonzero(front)],
+               "run": stats, "files": files}
+    files["summary"] = _write_json(out / "summary.json", summary)
+    return summary

@@ -1,0 +1,248 @@
+"""The batch engine: points of a study in chunks on ``dask.distributed``, streamed to Parquet.
+
+A *study* is an object with ``key`` (a hash of everything that decides its results: config,
+controller, sampling), ``n_points`` and ``run_point(index) -> dict`` (one row; picklable, the
+same object is sent once to every worker). :func:`run_study`
+
+* starts a ``LocalCluster`` (``n_workers`` processes, one thread and one BLAS thread each) or
+  connects to ``scheduler`` (an existing cluster: dask-jobqueue, Kubernetes, ``dask
+  scheduler``);
+* skips the points already in ``DIR/results.parquet/`` under the same study key (resume);
+* submits the rest in chunks of ``chunk_size`` points (default: about 8 chunks per worker, at
+  most 50 points: per-task scheduling costs ~1-5 ms against 0.05-1 s per point);
+* writes one part file per finished chunk (to a temporary name, then renamed: a killed run
+  leaves whole part files only), with a rich progress bar (rate, ETA);
+* records a point that raises as a row with its ``error`` (the study goes on).
+
+``n_workers=0`` runs the points in this process, in order, without Dask (the serial reference).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+import traceback
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from ..errors import ConfigError
+
+BLAS_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+TABLE = "results.parquet"
+
+
+def versions() -> dict:
+    """Versions of the packages that decide a point's numbers."""
+    import importlib.metadata as md
+
+    out = {}
+    for pkg in ("aris-ctl", "control", "numpy", "scipy", "slycot", "dask", "pyarrow"):
+        try:
+            out[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            pass
+    return out
+
+
+def safe_point(study, index: int) -> dict:
+    """``study.run_point(index)`` with its wall time; an exception becomes the row's ``error``."""
+    t0 = time.perf_counter()
+    try:
+        row = study.run_point(index)
+        error = None
+    except Exception as exc:  # a failing point never kills the study
+        row = study.failed_row(index) if hasattr(study, "failed_row") else {}
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        error = f"{type(exc).__name__}: {exc} ({Path(last.filename).name}:{last.lineno})"
+        row["passed"] = False
+    row.update(index=int(index), study_key=study.key, error=error,
+               seconds=time.perf_counter() - t0)
+    return row
+
+
+def run_chunk(study, indices: list[int]) -> list[dict]:
+    """The rows of ``indices`` (the unit of work sent to a worker)."""
+    return [safe_point(study, i) for i in indices]
+
+
+def table_dir(out_dir) -> Path:
+    return Path(out_dir) / TABLE
+
+
+def _read_parts(path: Path) -> list[pa.Table]:
+    parts = sorted(path.glob("part-*.parquet")) if path.is_dir() else []
+    return [pq.read_table(p) for p in parts]
+
+
+def read_results(out_dir, key: str | None = None) -> pa.Table | None:
+    """The study table of ``DIR`` (rows of ``key`` only, when given), sorted by index."""
+    tables = _read_parts(table_dir(out_dir))
+    if not tables:
+        return None
+    table = pa.concat_tables(tables, promote_options="default")
+    if key is not None:
+        table = table.filter(pa.compute.equal(table["study_key"], key))
+    return table.sort_by("index")
+
+
+def done_indices(out_dir, key: str) -> set[int]:
+    """Indices already recorded under ``key`` (what a rerun skips)."""
+    done = set()
+    for t in _read_parts(table_dir(out_dir)):
+        keys = t.column("study_key").to_pylist()
+        done.update(i for i, k in zip(t.column("index").to_pylist(), keys, strict=True)
+                    if k == key)
+    return done
+
+
+def write_part(out_dir, rows: list[dict], meta: dict) -> Path:
+    """Write one chunk's rows as a part file (temporary name, then rename)."""
+    path = table_dir(out_dir)
+    path.mkdir(parents=True, exist_ok=True)
+    rows = sorted(rows, key=lambda r: r["index"])
+    table = pa.Table.from_pylist([{**meta, **r} for r in rows])
+    name = f"part-{rows[0]['index']:07d}-{rows[-1]['index']:07d}-{uuid.uuid4().hex[:8]}.parquet"
+    tmp = path / f".{name}.tmp"
+    pq.write_table(table, tmp)
+    os.replace(tmp, path / name)
+    return path / name
+
+
+def chunks(indices: list[int], size: int) -> list[list[int]]:
+    return [indices[i:i + size] for i in range(0, len(indices), size)]
+
+
+def default_chunk_size(n: int, workers: int) -> int:
+    """About 8 chunks per worker (load balance, resume granularity), 1..50 points each."""
+    return max(1, min(50, math.ceil(n / (8 * max(workers, 1)))))
+
+
+def _progress(total: int, done: int, enabled: bool):
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    console = Console(stderr=True)
+    progress = Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(),
+                        TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                        TextColumn("ETA"), TimeRemainingColumn(), console=console,
+                        disable=not (enabled and console.is_terminal))
+    task = progress.add_task("points", total=total, completed=done, rate="")
+    return progress, task
+
+
+def make_client(n_workers: int, scheduler: str | None):
+    """A ``distributed.Client``: on ``scheduler`` or on a new ``LocalCluster``."""
+    import dask
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="20s")
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ConfigError("--scheduler", f"cannot connect to the Dask scheduler ({exc})",
+                              scheduler) from None
+    if n_workers < 1:
+        raise ConfigError("--workers", "expected a positive number of workers", n_workers)
+    with dask.config.set({"distributed.worker.daemon": False}):
+        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, env=dict(BLAS_ENV),
+                               silence_logs=40)
+    return Client(cluster)
+
+
+def close_client(client) -> None:
+    cluster = client.cluster
+    client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def run_study(study, out_dir, n_workers: int = 2, scheduler: str | None = None,
+              chunk_size: int | None = None, progress: bool = True, client=None,
+              meta: dict | None = None) -> dict:
+    """Run every point of ``study`` not yet in ``DIR/results.parquet``; return run statistics.
+
+    Parameters
+    ----------
+    study : object
+        ``key``, ``n_points``, ``run_point(index)`` (see the module docstring).
+    out_dir : path
+        The study folder; the table is ``out_dir/results.parquet/`` (a Parquet dataset: one
+        part file per finished chunk; ``pyarrow.parquet.read_table`` reads it as one table).
+    n_workers : int
+        ``LocalCluster`` workers (processes); 0 runs serially in this process.
+    scheduler : str, optional
+        Address of an existing scheduler (``tcp://host:8786``); ``n_workers`` is then unused.
+    client : distributed.Client, optional
+        An open client to use (left open).
+    meta : dict, optional
+        Constant columns of every row (versions, config hash).
+
+    Returns
+    -------
+    dict
+        ``points`` (run now), ``skipped`` (already done), ``chunks``, ``chunk_size``,
+        ``wall_seconds``, ``point_seconds`` (sum of the per-point times), ``workers``.
+    """
+    meta = {"versions": str(versions()), **(meta or {})}
+    done = done_indices(out_dir, study.key)
+    todo = [i for i in range(study.n_points) if i not in done]
+    stats = {"points": len(todo), "skipped": len(done & set(range(study.n_points))),
+             "chunks": 0, "wall_seconds": 0.0, "point_seconds": 0.0, "workers": n_workers}
+    t0 = time.perf_counter()
+    bar, task = _progress(study.n_points, stats["skipped"], progress)
+    if not todo:
+        return stats
+    own = client is None and (n_workers > 0 or scheduler)
+    if own:
+        client = make_client(n_workers, scheduler)
+    workers = len(client.scheduler_info()["workers"]) if client is not None else 1
+    size = chunk_size or default_chunk_size(len(todo), workers)
+    batches = chunks(todo, size)
+    stats.update(chunks=len(batches), chunk_size=size, workers=workers if client else 0)
+    n_done = 0
+    try:
+        with bar:
+            for rows in _results(client, study, batches):
+                write_part(out_dir, rows, meta)
+                stats["point_seconds"] += sum(r["seconds"] for r in rows)
+                n_done += len(rows)
+                rate = n_done / (time.perf_counter() - t0)
+                bar.update(task, advance=len(rows), rate=f"{rate:.2f} pt/s")
+    finally:
+        if own:
+            close_client(client)
+    stats["wall_seconds"] = time.perf_counter() - t0
+    return stats
+
+
+def _results(client, study, batches):
+    """Yield the rows of each chunk as it finishes (serial without a client)."""
+    if client is None:
+        for b in batches:
+            yield run_chunk(study, b)
+        return
+    from distributed import as_completed
+
+    [remote] = client.scatter([study], broadcast=True)
+    futures = [client.submit(run_chunk, remote, b, pure=False) for b in batches]
+    for fut in as_completed(futures):
+        yield fut.result()
+        fut.release()
+
+
+def to_numpy(table: pa.Table, column: str) -> np.ndarray:
+    """One column as a float array (nulls: NaN)."""
+    return np.asarray(table.column(column).to_numpy(zero_copy_only=False), dtype=float)
