@@ -353,8 +353,8 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
             good = [v for v in table.column(col).to_pylist() if v is not None]
             curves[col.removeprefix("T_db:")] = np.array(good).reshape(len(good), len(f))
     iso = parse_requirements(config).isolation
-    title = (f"{config.name}: transmissibility over {table.num_rows} uncertain models "
-             f"({summary['yield_text']})")
+    title = (f"{config.name}: transmissibility over {table.num_rows} uncertain models\n"
+             f"{summary['yield_text']}")
     fig = envelope_figure(f, curves, iso.limit_db(f) if iso.enabled else None, title)
     summary["files"] = {"table": str(out / "results.parquet"),
                         "envelope": _write_png(out / "envelope.png", fig)}
@@ -384,26 +384,33 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     table = read_results(out, study.key)
     x, y = to_numpy(table, "isolation_1hz_db"), to_numpy(table, "rattlespace_3sigma_m")
     ok = np.array([e is None for e in table.column("error").to_pylist()])
-    front = pareto_front(np.where(ok, x, np.nan), np.where(ok, y, np.nan))
     passed = np.array(table.column("passed").to_pylist(), bool)
+    front = pareto_front(np.where(ok, x, np.nan), np.where(ok, y, np.nan))
+    front_ok = pareto_front(np.where(passed, x, np.nan), np.where(passed, y, np.nan))
     index = table.column("index").to_pylist()
     fig = pareto_figure(x, y, front, passed, index,
                         f"{Path(config_path).name}: {len(index)} designs, "
-                        f"{int(front.sum())} non-dominated")
+                        f"{int(front.sum())} non-dominated, {int(front_ok.sum())} among "
+                        "those meeting every requirement", front_ok)
     files = {"table": str(out / "results.parquet"),
              "pareto_plot": _write_png(out / "pareto.png", fig),
-             "pareto_configs": write_pareto_configs(study, table, front, out)}
+             "pareto_configs": write_pareto_configs(study, table, front | front_ok, out)}
     rows = table.to_pylist()
+
+    def entries(mask):
+        return [{"index": index[i], "method": rows[i]["method"],
+                 "isolation_1hz_db": float(x[i]), "rattlespace_3sigma_m": float(y[i]),
+                 "passed": bool(passed[i]), "overrides": study.points[index[i]][1]}
+                for i in np.flatnonzero(mask)]
+
     summary = {"config": str(config_path), "grid": str(grid_path), "study_key": study.key,
                "points": len(rows), "passed": int(passed.sum()), "errors": int((~ok).sum()),
                "first_errors": [f"point {r['index']}: {r['error']}" for r in rows
                                 if r["error"]][:5],
-               "non_dominated": [{"index": index[i], "method": rows[i]["method"],
-                                  "isolation_1hz_db": float(x[i]),
-                                  "rattlespace_3sigma_m": float(y[i]),
-                                  "passed": bool(passed[i]),
-                                  "overrides": study.points[index[i]][1]}
-                                 for i in np.flatnonzero(front)],
+               "pareto_axes": ["isolation_1hz_db (worst axis |T(1 Hz)|, dB)",
+                               "rattlespace_3sigma_m (worst axis, m)"],
+               "non_dominated": entries(front),
+               "non_dominated_meeting_requirements": entries(front_ok),
                "run": stats, "files": files}
     files["summary"] = _write_json(out / "summary.json", summary)
     return summary

@@ -158,7 +158,7 @@ def make_client(n_workers: int, scheduler: str | None):
     with dask.config.set({"distributed.worker.daemon": False}):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, env=dict(BLAS_ENV),
-                               silence_logs=40)
+                               silence_logs=50)
     return Client(cluster)
 
 

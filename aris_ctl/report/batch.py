@@ -30,13 +30,17 @@ def envelope_figure(f_hz, curves: dict, limit_db=None, title: str = "") -> Figur
         ax.grid(True, which="both", alpha=0.3)
     axs[0].set_ylabel("transmissibility |a_flotor / a_stator| (dB)")
     axs[0].legend(loc="lower left", fontsize=8)
-    fig.suptitle(title, fontsize=11, weight="bold")
+    fig.suptitle(title, fontsize=10, weight="bold")
     fig.tight_layout()
     return fig
 
 
-def pareto_figure(x, y, front, passed, labels, title: str = "") -> Figure:
-    """Isolation at 1 Hz (dB) against 3-sigma rattlespace (mm); non-dominated designs marked."""
+def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -> Figure:
+    """Isolation at 1 Hz (dB) against 3-sigma rattlespace (mm); non-dominated designs marked.
+
+    ``front``: non-dominated among every completed design; ``front_ok``: among the designs
+    that meet every requirement.
+    """
     x, y = np.asarray(x, float), np.asarray(y, float)
     front, passed = np.asarray(front, bool), np.asarray(passed, bool)
     fig = Figure(figsize=(8.5, 6))
@@ -47,6 +51,13 @@ def pareto_figure(x, y, front, passed, labels, title: str = "") -> Figure:
     order = np.argsort(x[front])
     ax.plot(x[front][order], 1e3 * y[front][order], "o-", mfc="none", mec="tab:red",
             color="tab:red", ms=10, label="non-dominated")
+    if front_ok is not None and np.any(front_ok):
+        front_ok = np.asarray(front_ok, bool)
+        order = np.argsort(x[front_ok])
+        ax.plot(x[front_ok][order], 1e3 * y[front_ok][order], "s--", mfc="none",
+                mec="tab:green", color="tab:green", ms=12,
+                label="non-dominated among those meeting requirements")
+        front = front | front_ok
     for i in np.flatnonzero(front):
         ax.annotate(str(labels[i]), (x[i], 1e3 * y[i]), textcoords="offset points",
                     xytext=(5, 5), fontsize=8)

@@ -1,0 +1,199 @@
+"""Batch studies on a real Dask LocalCluster (2 worker processes): Monte Carlo and sweep.
+
+One cluster for the module; each test that needs it runs its study on it (``client=`` or
+``--scheduler``), the serial references run in this process (``n_workers=0``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import cloudpickle
+import numpy as np
+import pyarrow.parquet as pq
+import pytest
+from typer.testing import CliRunner
+
+from aris_ctl import pipeline
+from aris_ctl.batch import engine
+from aris_ctl.batch.montecarlo import MonteCarloStudy, clopper_pearson, lhs_design
+from aris_ctl.batch.sweep import pareto_front
+from aris_ctl.cli import app
+
+from .conftest import ROOT
+
+MIM = str(ROOT / "configs" / "mim.yaml")
+ARIS_CTL = [sys.executable, "-m", "aris_ctl"]
+VOLATILE = ["seconds"]  # wall time of a point: the only column allowed to differ
+
+
+@pytest.fixture(scope="module")
+def client():
+    c = engine.make_client(2, None)
+    yield c
+    engine.close_client(c)
+
+
+@pytest.fixture(scope="module")
+def mim_h2(tmp_path_factory):
+    path = tmp_path_factory.mktemp("k") / "mim_h2.npz"
+    pipeline.synthesize_and_save("h2", MIM, output=path)
+    return str(path)
+
+
+@pytest.fixture(scope="module")
+def reference(client, mim_h2, tmp_path_factory):
+    """An uninterrupted 8-sample Monte Carlo on the cluster."""
+    out = tmp_path_factory.mktemp("mc_ref")
+    summary = pipeline.montecarlo(MIM, mim_h2, out, 8, seed=7, client=client, chunk_size=3,
+                                  progress=False)
+    return out, summary
+
+
+def _table(out):
+    return engine.read_results(out).drop_columns(VOLATILE)
+
+
+def test_montecarlo_on_cluster_equals_serial_to_the_bit(reference, mim_h2, tmp_path):
+    out, summary = reference
+    table = pq.read_table(out / "results.parquet")  # the dataset reads back as one table
+    assert table.num_rows == 8 and table.schema.field("passed").type == "bool"
+    assert summary["run"]["workers"] == 2 and summary["run"]["chunks"] == 3
+    assert summary["errors"] == 0 and all(e is None for e in table.column("error").to_pylist())
+    k = summary["passed"]
+    assert summary["yield"] == k / 8 and summary["yield_ci95"] == list(clopper_pearson(k, 8))
+    assert (out / "envelope.png").stat().st_size > 10_000
+    assert json.loads((out / "summary.json").read_text())["study_key"] == summary["study_key"]
+    # Same seed, serial in this process, other chunking: identical numbers, every column.
+    serial = pipeline.montecarlo(MIM, mim_h2, tmp_path, 8, seed=7, workers=0, chunk_size=8,
+                                 progress=False)
+    assert serial["run"]["workers"] == 0
+    assert _table(tmp_path).equals(_table(out))
+    scales = np.array(engine.read_results(out).column("scale:umbilical_stiffness.all"))
+    assert np.all((scales >= 0.5) & (scales <= 2.0)) and len(set(scales)) == 8
+
+
+def test_resume_after_subset_and_after_a_kill(reference, client, mim_h2, tmp_path):
+    ref, _ = reference
+    # (1) a run of the first 4 samples, then the full 8: only the last 4 run.
+    first = pipeline.montecarlo(MIM, mim_h2, tmp_path / "a", 4, seed=7, client=client,
+                                chunk_size=2, progress=False)
+    assert first["run"]["points"] == 4
+    (tmp_path / "a" / "results.parquet" / ".part-half-written.parquet.tmp").write_bytes(b"xx")
+    again = pipeline.montecarlo(MIM, mim_h2, tmp_path / "a", 8, seed=7, client=client,
+                                chunk_size=2, progress=False)
+    assert again["run"]["skipped"] == 4 and again["run"]["points"] == 4
+    assert _table(tmp_path / "a").equals(_table(ref))
+    # (2) a CLI run killed once some chunks are written, then rerun: the same table.
+    out = tmp_path / "b"
+    cmd = ARIS_CTL + ["montecarlo", MIM, "--controller", mim_h2, "--samples", "8", "--seed",
+                      "7", "--chunk-size", "1", "--scheduler", client.scheduler.address,
+                      "-o", str(out), "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and len(list(out.glob("results.parquet/part-*"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    parts = len(list(out.glob("results.parquet/part-*")))
+    assert 2 <= parts < 8, "the kill should land mid-run"
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)["run"]["skipped"] == parts
+    assert _table(out).equals(_table(ref))
+
+
+class FailingStudy(MonteCarloStudy):
+    """Sample 2 raises (a stand-in for a point whose rebuild or check blows up)."""
+
+    def run_point(self, index):
+        if index == 2:
+            raise FloatingPointError("injected failure")
+        return super().run_point(index)
+
+
+def test_a_failing_point_is_recorded_and_the_rest_finish(client, mim_h2, tmp_path):
+    import sys as _sys
+
+    from aris_ctl.batch.montecarlo import montecarlo_study
+    from aris_ctl.config import load_config
+    from aris_ctl.config.loader import read_yaml
+    from aris_ctl.synthesis.common import load_controller
+
+    cloudpickle.register_pickle_by_value(_sys.modules[__name__])
+    config = load_config(MIM)
+    base = montecarlo_study(config, read_yaml(MIM)[0], load_controller(mim_h2)[0], 5, seed=1)
+    study = FailingStudy(**{f: getattr(base, f) for f in base.__dataclass_fields__})
+    stats = engine.run_study(study, tmp_path, client=client, chunk_size=2, progress=False)
+    assert stats["points"] == 5
+    rows = engine.read_results(tmp_path).to_pylist()
+    assert [r["index"] for r in rows] == [0, 1, 2, 3, 4]
+    bad = rows[2]
+    assert "FloatingPointError: injected failure" in bad["error"] and bad["passed"] is False
+    assert bad["scale:umbilical_stiffness.all"] is not None  # its inputs are still recorded
+    assert [r["error"] for r in rows if r["index"] != 2] == [None] * 4, rows
+
+
+def test_sweep_three_points_pareto_and_configs(client, tmp_path):
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("grid:\n  design.performance.rattlespace.weight.gain: [3.0, 10.0, 30.0]\n")
+    out = tmp_path / "sweep"
+    r = CliRunner().invoke(app, ["sweep", MIM, "--grid", str(grid), "--method", "h2", "-o",
+                                 str(out), "--scheduler", client.scheduler.address, "--json"])
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)
+    table = engine.read_results(out)
+    assert table.num_rows == 3 and summary["errors"] == 0
+    assert table.column("param:design.performance.rattlespace.weight.gain").to_pylist() == [
+        3.0, 10.0, 30.0]
+    assert (out / "pareto.png").exists() and summary["non_dominated"]
+    from aris_ctl.config import load_config
+
+    for path in summary["files"]["pareto_configs"]:
+        cfg = load_config(path)  # a written design is a valid config with its override
+        i = int(path.split("point-")[1][:5])
+        assert cfg.design["performance"]["rattlespace"]["weight"]["gain"] == [3.0, 10.0,
+                                                                              30.0][i]
+    assert grid.read_text().startswith("grid:")  # inputs untouched
+
+
+@pytest.mark.parametrize("key, expect", [
+    ("design.performance.ratlespace.weight.gain", "design.performance has no 'ratlespace'"),
+    ("design.performance.rattlespace.weight.gian", "design.performance.rattlespace.weight.gian"),
+])
+def test_bad_grid_key_exits_2_naming_it_before_any_work(tmp_path, key, expect):
+    grid = tmp_path / "grid.yaml"
+    grid.write_text(f"grid:\n  design.performance.rattlespace.weight.gain: [3.0]\n"
+                    f"  {key}: [1.0, 2.0]\n")
+    r = CliRunner().invoke(app, ["sweep", MIM, "--grid", str(grid), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2
+    assert r.stderr.count("\n") == 1 and f"grid.{key}" in r.stderr and expect in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_bad_value_and_bad_samples_exit_2(tmp_path, mim_h2):
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("design.performance.rattlespace.weight.shape: [constant, wobbly]\n")
+    r = CliRunner().invoke(app, ["sweep", MIM, "--grid", str(grid), "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "grid.design.performance.rattlespace.weight.shape" in r.stderr
+    assert "'wobbly'" in r.stderr
+    r = CliRunner().invoke(app, ["montecarlo", MIM, "--controller", mim_h2, "--samples", "0",
+                                 "-o", str(tmp_path / "m")])
+    assert r.exit_code == 2 and "--samples" in r.stderr
+
+
+def test_lhs_is_stratified_and_statistics():
+    u = lhs_design(10, 3, seed=4)
+    assert np.array_equal(np.sort(np.floor(u * 10), axis=0), np.tile(np.arange(10.0), (3, 1)).T)
+    assert np.array_equal(u, lhs_design(10, 3, seed=4))
+    lo, hi = clopper_pearson(8, 10)
+    assert abs(lo - 0.4439045) < 1e-6 and abs(hi - 0.9747893) < 1e-6  # tabulated
+    assert clopper_pearson(0, 5)[0] == 0.0 and clopper_pearson(5, 5)[1] == 1.0
+    front = pareto_front(np.array([1, 2, 3, 2, np.nan]), np.array([3, 1, 0, 2, 0]))
+    assert front.tolist() == [True, True, True, False, False]
