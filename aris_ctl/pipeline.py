@@ -333,7 +333,7 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     from .batch.metrics import envelope_grid
     from .batch.montecarlo import montecarlo_study, summarize
     from .config.loader import read_yaml
-    from .report.batch import envelope_figure
+    from .report.batch import envelope_figure, pass_rate_figure, write_pdf
     from .synthesis.common import load_controller
 
     config = load(config_path)
@@ -356,8 +356,11 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     title = (f"{config.name}: transmissibility over {table.num_rows} uncertain models\n"
              f"{summary['yield_text']}")
     fig = envelope_figure(f, curves, iso.limit_db(f) if iso.enabled else None, title)
+    rates = pass_rate_figure(summary, f"{config.name}: requirements over the samples")
     summary["files"] = {"table": str(out / "results.parquet"),
-                        "envelope": _write_png(out / "envelope.png", fig)}
+                        "envelope": _write_png(out / "envelope.png", fig),
+                        "pass_rates": _write_png(out / "pass_rates.png", rates),
+                        "report": write_pdf(out / "report.pdf", [fig, rates])}
     summary["files"]["summary"] = str(out / "summary.json")
     _write_json(out / "summary.json", summary)
     return summary
@@ -375,7 +378,7 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
 
     from .batch.engine import read_results, run_study, to_numpy
     from .batch.sweep import pareto_front, sweep_study, write_pareto_configs
-    from .report.batch import pareto_figure
+    from .report.batch import pareto_figure, write_pdf
 
     study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
     out = _study_dir(out_dir, study.key, (config_path, grid_path))
@@ -394,6 +397,7 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
                         "those meeting every requirement", front_ok)
     files = {"table": str(out / "results.parquet"),
              "pareto_plot": _write_png(out / "pareto.png", fig),
+             "report": write_pdf(out / "report.pdf", [fig]),
              "pareto_configs": write_pareto_configs(study, table, front | front_ok, out)}
     rows = table.to_pylist()
 

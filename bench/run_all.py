@@ -4,11 +4,13 @@ the whole run is designed to finish in well under 15 minutes on the 2-core machi
 
 from __future__ import annotations
 
+import os
 import time
 import traceback
 import warnings
 
 from . import (
+    bench_batch,
     bench_compleib,
     bench_demo,
     bench_freqresp,
@@ -21,7 +23,7 @@ from .common import machine, write_result
 
 BENCHMARKS = [("model_build", bench_model), ("freqresp", bench_freqresp), ("h2", bench_h2),
               ("hinf", bench_hinf), ("mixed", bench_mixed), ("compleib", bench_compleib),
-              ("demo", bench_demo)]
+              ("demo", bench_demo), ("batch", bench_batch)]
 
 
 def main() -> int:
@@ -34,7 +36,11 @@ def main() -> int:
         t = time.perf_counter()
         print(f"\n=== {name} ===", flush=True)
         try:
-            module.run()
+            if module is bench_batch:  # 1000/200 points take ~25 min: a shorter default here
+                module.run(int(os.environ.get("BENCH_MC_SAMPLES", "200")),
+                           int(os.environ.get("BENCH_SWEEP_POINTS", "40")))
+            else:
+                module.run()
         except Exception:  # noqa: BLE001 - one broken benchmark must not hide the others
             traceback.print_exc()
             failed.append(name)

@@ -68,3 +68,42 @@ def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -
     ax.set_title(title, fontsize=10)
     fig.tight_layout()
     return fig
+
+
+def pass_rate_figure(summary: dict, title: str = "") -> Figure:
+    """Share of the samples meeting each requirement, with the yield and its interval."""
+    per = summary["requirements"]
+    names = [n for n in per if per[n]["pass_fraction"] is not None]
+    frac = np.array([per[n]["pass_fraction"] for n in names])
+    fig = Figure(figsize=(11.7, 0.6 + 0.22 * max(len(names), 8)))
+    ax = fig.subplots()
+    ax.barh(range(len(names)), 100 * frac,
+            color=["tab:green" if f == 1 else "tab:orange" for f in frac])
+    ax.set_yticks(range(len(names)), names, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlim(0, 100)
+    ax.set_xlabel("samples meeting the requirement (%)")
+    lo, hi = summary["yield_ci95"]
+    ax.axvline(100 * summary["yield"], color="k", lw=1)
+    ax.axvspan(100 * lo, 100 * hi, color="k", alpha=0.1)
+    ax.set_title(f"{title}\n{summary['yield_text']} (black line and band)", fontsize=9)
+    ax.grid(True, axis="x", alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def write_pdf(path, figures) -> str:
+    """One page per figure, written atomically."""
+    import io
+
+    from matplotlib.backends.backend_pdf import PdfPages
+
+    from ..io import atomic_write
+
+    buf = io.BytesIO()
+    with PdfPages(buf) as pdf:
+        for fig in figures:
+            pdf.savefig(fig)
+    with atomic_write(path) as fh:
+        fh.write(buf.getvalue())
+    return str(path)
