@@ -19,11 +19,13 @@ same object is sent once to every worker). :func:`run_study`
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import time
 import traceback
 import uuid
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -144,7 +146,6 @@ def _progress(total: int, done: int, enabled: bool):
 
 def make_client(n_workers: int, scheduler: str | None):
     """A ``distributed.Client``: on ``scheduler`` or on a new ``LocalCluster``."""
-    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -155,7 +156,8 @@ def make_client(n_workers: int, scheduler: str | None):
                               scheduler) from None
     if n_workers < 1:
         raise ConfigError("--workers", "expected a positive number of workers", n_workers)
-    with dask.config.set({"distributed.worker.daemon": False}):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # "port 8787 in use": not ours to show
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, env=dict(BLAS_ENV),
                                silence_logs=50)
@@ -196,7 +198,11 @@ def run_study(study, out_dir, n_workers: int = 2, scheduler: str | None = None,
         ``points`` (run now), ``skipped`` (already done), ``chunks``, ``chunk_size``,
         ``wall_seconds``, ``point_seconds`` (sum of the per-point times), ``workers``.
     """
-    meta = {"versions": str(versions()), **(meta or {})}
+    if n_workers < 0:
+        raise ConfigError("--workers", "expected 0 (serial) or a positive number", n_workers)
+    if chunk_size is not None and chunk_size < 1:
+        raise ConfigError("--chunk-size", "expected a positive number of points", chunk_size)
+    meta = {"versions": json.dumps(versions(), sort_keys=True), **(meta or {})}
     done = done_indices(out_dir, study.key)
     todo = [i for i in range(study.n_points) if i not in done]
     stats = {"points": len(todo), "skipped": len(done & set(range(study.n_points))),
