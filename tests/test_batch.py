@@ -137,7 +137,10 @@ def test_a_failing_point_is_recorded_and_the_rest_finish(client, mim_h2, tmp_pat
     bad = rows[2]
     assert "FloatingPointError: injected failure" in bad["error"] and bad["passed"] is False
     assert bad["scale:umbilical_stiffness.all"] is not None  # its inputs are still recorded
-    assert [r["error"] for r in rows if r["index"] != 2] == [None] * 4, rows
+    good = [r for r in rows if r["index"] != 2]
+    assert [r["error"] for r in good] == [None] * 4
+    # sample 3 shares a chunk (and a part file) with the failed one: its metrics are all there
+    assert all(r["stable"] is True and r["margin_db:isolation.x"] is not None for r in good)
 
 
 def test_sweep_three_points_pareto_and_configs(client, tmp_path):

@@ -107,7 +107,9 @@ def write_part(out_dir, rows: list[dict], meta: dict) -> Path:
     path = table_dir(out_dir)
     path.mkdir(parents=True, exist_ok=True)
     rows = sorted(rows, key=lambda r: r["index"])
-    table = pa.Table.from_pylist([{**meta, **r} for r in rows])
+    rows = [{**meta, **r} for r in rows]
+    names = list(dict.fromkeys(k for r in rows for k in r))  # a failed row has fewer columns
+    table = pa.Table.from_pydict({k: [r.get(k) for r in rows] for k in names})
     name = f"part-{rows[0]['index']:07d}-{rows[-1]['index']:07d}-{uuid.uuid4().hex[:8]}.parquet"
     tmp = path / f".{name}.tmp"
     pq.write_table(table, tmp)
