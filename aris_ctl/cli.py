@@ -296,7 +296,7 @@ def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
                    performance: Annotated[bool, typer.Option(
                        "--performance/--no-performance",
                        help="Also bound the worst-case transmissibility (robust isolation) "
-                            "at 0.1, 1, 10 Hz.")] = True,
+                            "at 0.01, 0.1, 1, 10 Hz.")] = True,
                    as_json: JsonOpt = False):
     """mu analysis over the config's uncertainty: section: exit 0 when robustly stable (and,
     with --performance, robustly meeting the isolation requirement)."""

@@ -365,7 +365,7 @@ def simulation_summary(scenario, runs) -> dict:
 def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
     """``robustness``: mu analysis of the loop over the config's ``uncertainty:`` section.
 
-    With ``performance``, the worst-case transmissibility of every isolation axis at 0.1, 1
+    With ``performance``, the worst-case transmissibility of every isolation axis at 0.01, 0.1, 1
     and 10 Hz against the isolation requirement (robust performance) too. With ``out_dir``:
     ``robustness.json`` and ``mu.png`` published there as one set
     (``robustness.manifest.json``).

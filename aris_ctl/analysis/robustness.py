@@ -272,7 +272,8 @@ def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, see
                      mu_at_limit, um.scales(worst))
 
 
-def robust_isolation(um, controller, requirement, f_hz=(0.1, 1.0, 10.0)) -> list[WorstCase]:
+def robust_isolation(um, controller, requirement, f_hz=(0.01, 0.1, 1.0, 10.0)
+                     ) -> list[WorstCase]:
     """Worst-case transmissibility of every isolation axis at the requirement frequencies."""
     out = []
     for axis in requirement.axes:
