@@ -308,7 +308,7 @@ def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
     if as_json:
         _print_json(summary)
     else:
-        verdict = "PASS: robustly stable" if summary["passed"] else \
+        verdict = "PASS: robustly stable" if rs["robustly_stable"] else \
             "FAIL: robust stability not proven"
         typer.echo(f"{verdict} over the uncertainty ranges ({summary['source']}): mu upper "
                    f"{rs['mu_upper_peak']:.4g} at {rs['frequency_hz']:.4g} Hz, lower "
@@ -324,6 +324,11 @@ def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
                 typer.echo(f"isolation.{axis} at {f}: nominal {r['nominal']:.1f} dB, worst "
                            f"case {r['lower']:.1f} to {r['upper']:.1f} dB, limit "
                            f"{r['limit']:.1f} dB: {'PASS' if r['passed'] else 'FAIL'}")
+        rp = summary.get("robust_performance")
+        if rp is not None:
+            typer.echo(f"{'PASS' if rp['passed'] else 'FAIL'}: robust isolation (mu with the "
+                       f"performance block {rp['mu_lower_peak']:.3g} to "
+                       f"{rp['mu_upper_peak']:.3g}; < 1 proves it)")
     raise typer.Exit(0 if summary["passed"] else 1)
 
 
