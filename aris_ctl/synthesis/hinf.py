@@ -205,13 +205,16 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
         upper = _achieved(p, Kn) * (1 + 1e-6)
     except SynthesisError:
         upper = None
-    lo, hi = gamma_bounds(test, upper)
-    lo, hi = bisect(test, lo, hi, tol / 4)
-    if gamma is not None:
-        if gamma < hi / (1 + tol) and not test(gamma):
-            raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest feasible "
-                             f"gamma is about {hi:.6g}", smallest_feasible_gamma=hi)
-        hi = max(gamma, hi)
+    if gamma is not None and test(gamma):
+        lo, hi = None, gamma   # a feasible given gamma needs no bisection (only the build)
+    else:
+        lo, hi = gamma_bounds(test, upper)
+        lo, hi = bisect(test, lo, hi, tol / 4)
+        if gamma is not None:   # infeasible: the bisection names the smallest feasible gamma
+            if gamma < hi / (1 + tol):
+                raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
+                                 f"feasible gamma is about {hi:.6g}", smallest_feasible_gamma=hi)
+            hi = max(gamma, hi)  # within the tolerance of the optimum: build there
     for factor in (1.0, 1.0 + tol, 1.0 + 10 * tol, 1.01, 1.1):
         g = hi * factor
         K = _build(p, g, test)
@@ -222,8 +225,8 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     else:
         if not allow_unstable:
             raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = {hi:.6g}")
-    info = {"gamma_lower": lo, "gamma_opt": hi, "gamma_tests": test.count,
-            "parrott": test.parrott}
+    info = {"gamma_lower": lo, "gamma_opt": hi if lo is not None else None,
+            "gamma_tests": test.count, "parrott": test.parrott}
     return make_result(plant, norm.controller(K), "hinf", g, t0,
                        allow_unstable=allow_unstable, info=info)
 
