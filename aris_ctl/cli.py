@@ -158,14 +158,23 @@ def synthesize_cmd(
     tol: Annotated[Optional[float], typer.Option(help="Relative gamma tolerance (hinf).")]
     = None,
     allow_unstable: Annotated[bool, typer.Option("--allow-unstable")] = False,
+    solver: Annotated[Optional[str], typer.Option(
+        help="mixed: youla, lmi or auto (default: both, the better verified result).")]
+    = None,
     as_json: JsonOpt = False,
 ):
     """Synthesize a controller from a config's design section or from a plant file."""
     from . import pipeline
+    from .errors import ConfigError
 
+    if solver is not None and method != "mixed":
+        raise ConfigError("--solver", "only the mixed method takes --solver", solver)
+    if solver is not None and solver not in ("youla", "lmi", "auto"):
+        raise ConfigError("--solver", "expected youla, lmi or auto", solver)
     with _progress(not as_json, f"synthesizing ({method})..."):
         result = pipeline.synthesize_and_save(method, config, plant, output, gamma=gamma,
-                                              tol=tol, allow_unstable=allow_unstable or None)
+                                              tol=tol, allow_unstable=allow_unstable or None,
+                                              solver=solver)
     summary = result.summary()
     if as_json:
         _print_json(summary)

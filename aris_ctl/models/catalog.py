@@ -99,3 +99,30 @@ def generalized(name: str):
     from ..design.generalized import build_generalized_plant
 
     return build_generalized_plant(MODELS[name](), default_design(name))
+
+
+def scherer_ex7():
+    """Scherer, Gahinet & Chilali (1997), Example 7, with both objectives on one channel.
+
+    ``x' = A x + B1 w + B2 u``, ``z = [x2; x3; u]``, ``y = x2 + 2 w``; the mixed problem
+    puts the H2 and the H-infinity objective on the same w -> z channel (H2 optimum 7.74835,
+    H-infinity optimum 5.21506).
+
+    References
+    ----------
+    .. [1] C. Scherer, P. Gahinet, M. Chilali, "Multiobjective output-feedback control via LMI
+       optimization", IEEE TAC 42(7), 896-911, 1997, Example 7.
+    """
+    import numpy as np
+
+    from ..design.plant import PartitionedPlant
+
+    A = np.array([[0.0, 10.0, 2.0], [-1.0, 1.0, 0.0], [0.0, 2.0, -5.0]])
+    C1 = np.array([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [0.0, 0.0, 0.0]])
+    z = ["z.x2", "z.x3", "z.u"]
+    return PartitionedPlant(A, np.array([[1.0], [0.0], [1.0]]), np.array([[0.0], [1.0], [0.0]]),
+                            C1, np.array([[0.0, 1.0, 0.0]]), np.zeros((3, 1)),
+                            np.array([[0.0], [0.0], [1.0]]), np.array([[2.0]]),
+                            np.zeros((1, 1)), ["w.w"], ["u.u"], z, ["y.y"],
+                            h2_w=["w.w"], h2_z=z, hinf_w=["w.w"], hinf_z=z,
+                            meta={"source": "Scherer, Gahinet & Chilali 1997, Example 7"})

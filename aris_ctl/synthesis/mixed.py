@@ -435,10 +435,10 @@ def _lmi_design(p, h2, hi, has_h2, gs, g_opt, eps, solver):
     return Kn, prob, g, passes
 
 
-def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, allow_unstable: bool = False,
-             solver: str = "CLARABEL", eps: float = 1e-7, lmi: str = "auto",
-             lmi_max_condition: float = 1e10, **_ignored):
-    """Mixed H2/H-infinity controller: minimize ||T_2||_2 subject to ||T_inf||_inf < gamma.
+def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
+                 allow_unstable: bool = False, cvx_solver: str = "CLARABEL", eps: float = 1e-7,
+                 lmi: str = "auto", lmi_max_condition: float = 1e10, **_ignored):
+    """Mixed H2/H-infinity controller by the SGC LMIs and Riccati candidates (``solver="lmi"``).
 
     Order of work (every norm is recomputed from the closed loop of the original plant):
 
@@ -463,7 +463,7 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, allow_unstable
         H-infinity bound; default ``plant.meta["gamma"]`` or, if none, 1.1 x the H-infinity
         optimum of the H-infinity channel.
     allow_unstable : bool
-    solver : str
+    cvx_solver : str
         cvxpy solver (default Clarabel).
     eps : float
         Strictness margin of the LMIs (after scaling).
@@ -477,6 +477,7 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, allow_unstable
         attached) or no controller meeting gamma was found and the LMIs are infeasible.
     """
     t0 = time.perf_counter()
+    solver = cvx_solver
     has_h2 = not plant.meta.get("no_h2_channel", False)
     gamma = gamma if gamma is not None else plant.meta.get("gamma")
     norm = _normalize_lmi(plant)
@@ -563,6 +564,8 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, allow_unstable
     else:
         source, Kn, _ = cands[0]
     info["source"] = source
+    if has_h2:
+        info["candidate_h2"] = {c[0]: float(c[2]["h2_norm"]) for c in cands}
     if bound and has_h2:
         best = min(c[2]["h2_norm"] for c in cands)
         info["h2_gap_to_lower_bound"] = best / info["h2_lower_bound"] - 1.0
@@ -580,4 +583,59 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, allow_unstable
                        mixed=True, info=info)
 
 
-__all__ = ["mixedsyn", "AssumptionError"]
+SOLVERS = ("auto", "youla", "lmi")
+
+
+def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = "auto",
+             allow_unstable: bool = False, **options):
+    """Mixed H2/H-infinity controller: minimize ||T_2||_2 subject to ||T_inf||_inf <= gamma.
+
+    Parameters
+    ----------
+    plant : PartitionedPlant
+        With the ``h2``/``hinf`` channel split (see :func:`lmi_mixedsyn`).
+    gamma : float, optional
+        The bound (default ``plant.meta["gamma"]`` or 1.1 x the channel optimum).
+    solver : {"auto", "youla", "lmi"}
+        ``youla``: :func:`aris_ctl.synthesis.youla.youlasyn` (convex in Q, exact H2 cost,
+        verified exact H-infinity norm); ``lmi``: :func:`lmi_mixedsyn` (SGC LMIs where well
+        conditioned, Riccati H2 / central H-infinity candidates); ``auto``: both, the verified
+        result with the smaller H2 norm (the LMI path alone when the H2 optimum already meets
+        gamma or there is no H2 channel; Youla is skipped where the H2 channel violates the
+        Riccati assumptions, e.g. COMPleib's noise-free measurements).
+    **options
+        Passed on (``lmi``, ``order``, ``pole``, ``cvx_solver``, ...).
+
+    References
+    ----------
+    .. [1] S. P. Boyd, C. H. Barratt, "Linear controller design: limits of performance",
+       Prentice Hall 1991.
+    .. [2] C. Scherer, P. Gahinet, M. Chilali, IEEE TAC 42(7), 896-911, 1997.
+    """
+    from ..errors import ConfigError
+    from .youla import youlasyn
+
+    if solver not in SOLVERS:
+        raise ConfigError("solver", f"unknown mixed solver; expected one of {SOLVERS}", solver)
+    if solver == "youla":
+        return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
+    base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
+    base.info.setdefault("solver", "lmi")
+    if solver == "lmi" or base.h2_norm is None or base.info.get("source") == "h2":
+        return base
+    try:
+        alt = youlasyn(plant, gamma=base.gamma, allow_unstable=allow_unstable, **options)
+    except (SynthesisError, np.linalg.LinAlgError, ValueError) as exc:
+        base.info["youla_status"] = f"not used: {exc}"
+        return base
+    both = {"lmi": base.h2_norm, "youla": alt.h2_norm}
+    best = alt if alt.h2_norm < base.h2_norm else base
+    best.info.update(solver_h2=both, solver=best.info.get("solver", "youla"))
+    if best is alt:
+        best.info["lmi_path"] = {k: base.info.get(k) for k in ("source", "lmi_status",
+                                                               "candidate_h2")}
+    best.solve_seconds = base.solve_seconds + alt.solve_seconds
+    return best
+
+
+__all__ = ["mixedsyn", "lmi_mixedsyn", "SOLVERS", "AssumptionError"]

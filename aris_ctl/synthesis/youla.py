@@ -310,9 +310,10 @@ def _pole_candidates(data: YoulaData) -> list[float]:
 
 
 def _order_search(data, gamma, a, orders, tol_gain, max_vars):
-    """Increase the basis order until the H2 gain per step is below ``tol_gain``."""
+    """Increase the basis order until the H2 gain per step is below ``tol_gain`` (twice in
+    a row: one small step can be a plateau of a slowly converging basis)."""
     nuy = len(data.plant.u) * len(data.plant.y)
-    best, history = None, []
+    best, history, small = None, [], 0
     for N in orders:
         if N * nuy > max_vars:
             break
@@ -323,10 +324,10 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars):
             history.append((N, None))
             continue
         history.append((N, res[2]))
-        if best is not None and best[2] - res[2] < tol_gain * best[2]:
-            best = min(best, res + (N,), key=lambda r: r[2])
-            break
+        small = small + 1 if best is not None and best[2] - res[2] < tol_gain * best[2] else 0
         best = res + (N,) if best is None or res[2] < best[2] else best
+        if small >= 2:   # two successive steps gained less than tol_gain
+            break
     return best, history
 
 
@@ -357,7 +358,7 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
 
 
 # --------------------------------------------------------------------------- entry point
-ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24)
+ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32, 40)
 
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
@@ -374,7 +375,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
         H-infinity bound; default ``plant.meta["gamma"]`` or 1.1 x the channel optimum.
     order, pole : optional
         Fix the Laguerre order N and pole a; by default a is the best of three candidates at
-        N = 4 and N grows (2, 4, 6, ...) until the H2 gain per step is below ``tol_gain``.
+        N = 8 (fewer on large plants) and N grows (2, 4, 6, ...) until the H2 gain per step
+        is below ``tol_gain`` twice in a row.
     max_vars : int
         Largest number of scalar Q coefficients (N nu ny).
 
@@ -427,10 +429,11 @@ def _best_design(data, gamma, order, pole, tol_gain, max_vars):
     """The verified design for a fixed (order, pole) or from the automatic search."""
     poles = [pole] if pole is not None else _pole_candidates(data)
     orders = (order,) if order is not None else ORDERS
-    if len(poles) > 1:   # pick the pole at a low order (the cheapest informative solve)
-        scores = []
+    nuy = len(data.plant.u) * len(data.plant.y)
+    if len(poles) > 1:   # pick the pole at a moderate order (cheap, yet informative)
+        scores, n_pick = [], max(2, min(8, max_vars // (4 * nuy)))
         for a in poles:
-            res, _ = _order_search(data, gamma, a, (4,), tol_gain, max_vars)
+            res, _ = _order_search(data, gamma, a, (n_pick,), tol_gain, max_vars)
             scores.append(np.inf if res is None else res[2])
         if np.isfinite(min(scores)):
             poles = [poles[int(np.argmin(scores))]]
