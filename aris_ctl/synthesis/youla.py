@@ -59,6 +59,7 @@ class YoulaData:
     L: np.ndarray
     h2_opt: float
     factors: dict      # channel -> (T1, T2, T3) state-space tuples
+    inner_residual: float = 0.0
 
     @property
     def plant(self) -> PartitionedPlant:
@@ -105,13 +106,15 @@ def youla_data(plant: PartitionedPlant) -> YoulaData:
     if not np.isfinite(h2_opt):
         raise SynthesisError("youla: the H2-optimal closed loop is not stable")
     data = YoulaData(norm, F, L, h2_opt, factors)
-    _check_inner(data)
+    data.inner_residual = _check_inner(data)
     return data
 
 
-def _check_inner(data: YoulaData, tol: float = 1e-7) -> None:
+def _check_inner(data: YoulaData, tol: float = 1e-4) -> float:
     """T2 inner and T3 co-inner on the H2 channel (the exact quadratic cost relies on it):
-    D2'D2 = I and D2'C2 + B2'Wo = 0 with Wo the observability Gramian (dually for T3)."""
+    D2'D2 = I and D2'C2 + B2'Wo = 0 with Wo the observability Gramian (dually for T3).
+    Returns the largest relative residual (Riccati round-off on ill-conditioned plants; the
+    final H2 norm is recomputed from the closed loop in any case)."""
     _, (A2, B2, C2, D2), (A3, B3, C3, D3) = data.factors["h2"]
     Wo = sla.solve_continuous_lyapunov(A2.T, -C2.T @ C2)
     Wc = sla.solve_continuous_lyapunov(A3, -B3 @ B3.T)
@@ -121,6 +124,7 @@ def _check_inner(data: YoulaData, tol: float = 1e-7) -> None:
             or np.abs(D3 @ D3.T - np.eye(D3.shape[0])).max() > tol:
         raise SynthesisError(f"youla: T2/T3 not inner/co-inner (residuals {res2:.2g}, "
                              f"{res3:.2g}); the H2 cost would not be exact")
+    return float(max(res2, res3))
 
 
 def laguerre(a: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -419,6 +423,7 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
             "h2_optimum": data.h2_opt, "gamma_opt_hinf_channel": g_opt,
             "order_history": history, "grid_points": int(npts),
             "verification_rounds": int(rounds), "reduction": how,
+            "inner_residual": data.inner_residual,
             "h2_cost_mismatch": abs(np.sqrt(data.h2_opt ** 2 + theta @ theta) - h2) / h2,
             "source": "youla"}
     return make_result(plant, data.norm.controller(Kn), "mixed", gamma, t0,

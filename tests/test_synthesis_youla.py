@@ -1,0 +1,106 @@
+"""Youla-parametrized mixed H2/H-infinity synthesis on Scherer, Gahinet & Chilali (1997) Ex. 7.
+
+Every comparison is basis independent: closed-loop norms recomputed from the closed loop of the
+original plant with the returned controller.
+"""
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from aris_ctl.errors import Infeasible
+from aris_ctl.models.catalog import scherer_ex7
+from aris_ctl.synthesis.common import channel_norms
+from aris_ctl.synthesis.mixed import lmi_mixedsyn, mixedsyn
+from aris_ctl.synthesis.youla import laguerre, youla_controller, youla_data, youlasyn
+
+GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
+H2_OPT, HINF_OPT = 7.74835, 5.21506
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return scherer_ex7()
+
+
+@pytest.fixture(scope="module")
+def designs(plant):
+    """gamma -> (Youla result, norms at twice its basis order, LMI-path results)."""
+    out = {}
+    for g in GAMMAS:
+        res = youlasyn(plant, gamma=g)
+        twice = youlasyn(plant, gamma=g, order=2 * res.info["basis_order"],
+                         pole=res.info["laguerre_pole"])
+        today = lmi_mixedsyn(plant, gamma=g)                    # today's mixed (auto LMI)
+        sgc = lmi_mixedsyn(plant, gamma=g, lmi="always")        # the SGC LMI candidate
+        out[g] = (res, twice, today, sgc)
+    return out
+
+
+def test_reference_optima(plant):
+    d = youla_data(plant)
+    assert d.h2_opt == pytest.approx(H2_OPT, rel=1e-5)
+    assert d.inner_residual < 1e-8
+
+
+def test_laguerre_orthonormal():
+    A, B, C = laguerre(2.5, 7)
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    assert np.allclose(C @ P @ C.T, np.eye(7), atol=1e-12)
+
+
+def test_zero_q_is_the_h2_controller(plant):
+    d = youla_data(plant)
+    nu, ny = len(d.plant.u), len(d.plant.y)
+    K = youla_controller(d, (np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)),
+                             np.zeros((nu, ny))))
+    assert channel_norms(d.plant, K, mixed=True)["h2_norm"] == pytest.approx(H2_OPT, rel=1e-5)
+
+
+@pytest.mark.parametrize("gamma", GAMMAS)
+def test_youla_verified_and_better(plant, designs, gamma):
+    res, _, today, sgc = designs[gamma]
+    norms = channel_norms(plant, res.controller, mixed=True)
+    assert norms["closed_loop_stable"]
+    assert norms["hinf_norm"] <= gamma                       # exact (AB13DD), no slack
+    assert norms["h2_norm"] == pytest.approx(res.h2_norm, rel=1e-9)
+    assert H2_OPT * (1 - 1e-6) <= res.h2_norm
+    lmi_h2 = sgc.info["candidate_h2"].get("lmi", np.inf)
+    assert res.h2_norm <= min(lmi_h2, today.h2_norm)
+    assert res.info["h2_cost_mismatch"] < 1e-6               # the quadratic cost is exact
+
+
+@pytest.mark.parametrize("gamma", GAMMAS)
+def test_youla_converged(designs, gamma):
+    res, twice, _, _ = designs[gamma]
+    assert channel_norms(scherer_ex7(), twice.controller, mixed=True)["hinf_norm"] <= gamma
+    assert res.h2_norm <= 1.005 * twice.h2_norm
+
+
+def test_auto_returns_the_better(plant, designs):
+    res = mixedsyn(plant, gamma=8.0)
+    assert res.info["solver"] == "youla"
+    assert res.h2_norm == pytest.approx(designs[8.0][0].h2_norm, rel=1e-6)
+    assert res.info["solver_h2"]["lmi"] >= res.h2_norm
+
+
+def test_infeasible_gamma(plant):
+    with pytest.raises(Infeasible) as err:
+        youlasyn(plant, gamma=5.0)
+    assert err.value.smallest_feasible_gamma == pytest.approx(HINF_OPT, rel=1e-3)
+
+
+def test_cli_solver_option(tmp_path, plant):
+    from typer.testing import CliRunner
+
+    from aris_ctl.cli import app
+    from aris_ctl.design.plant import save_plant
+
+    path = tmp_path / "p.npz"
+    save_plant(plant, path)
+    runner = CliRunner()
+    bad = runner.invoke(app, ["synthesize", "mixed", "--plant", str(path), "--solver", "x"])
+    assert bad.exit_code == 2
+    low = runner.invoke(app, ["synthesize", "mixed", "--plant", str(path), "--gamma", "5",
+                              "--solver", "youla"])
+    assert low.exit_code == 3
