@@ -197,6 +197,59 @@ def synthesize_cmd(
 ControllerOpt = Annotated[Path, typer.Option("--controller", help="Controller .npz.")]
 
 
+def _gamma_list(text: str | None) -> list[float] | None:
+    """``"5.5,6,7"`` -> [5.5, 6.0, 7.0]; ConfigError (exit 2) on anything else."""
+    from .errors import ConfigError
+
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError("--gammas", "expected comma-separated positive numbers",
+                          text) from None
+    if not values or not all(v > 0 and v < float("inf") for v in values):
+        raise ConfigError("--gammas", "expected comma-separated positive numbers", text)
+    return values
+
+
+@app.command("tradeoff")
+@guarded
+def tradeoff_cmd(
+    config: Annotated[Optional[Path], typer.Argument(help="YAML config (or use --plant).")]
+    = None,
+    plant: Annotated[Optional[Path], typer.Option("--plant", help="Generalized plant .npz.")]
+    = None,
+    output: Annotated[Path, typer.Option("-o", "--output", help="Curve CSV (+ .png).")]
+    = Path("curve.csv"),
+    gammas: Annotated[Optional[str], typer.Option(
+        help="Comma-separated H-infinity bounds (default: a sweep from the H-infinity "
+             "optimum to the H2 design's norm).")] = None,
+    points: Annotated[int, typer.Option(help="Points of the default sweep.")] = 10,
+    as_json: JsonOpt = False,
+):
+    """Mixed H2/H-infinity trade-off: Youla and SGC LMI points over a gamma sweep."""
+    from . import pipeline
+    from .errors import ConfigError
+
+    if points < 2:
+        raise ConfigError("--points", "at least 2", points)
+    values = _gamma_list(gammas)
+    with _progress(not as_json, "trade-off sweep..."):
+        rows, info = pipeline.tradeoff(config, plant, output, values, points)
+    if as_json:
+        _print_json({"bounds": info, "points": rows})
+        return
+    g_opt = "unknown" if info["hinf_optimum"] is None else f"{info['hinf_optimum']:.6g}"
+    typer.echo(f"H2 optimum {info['h2_optimum']:.6g}; H-inf optimum {g_opt}; "
+               f"H2 design's H-inf {info['hinf_of_h2_design']:.6g}")
+    for r in rows:
+        typer.echo(f"gamma {r['gamma']:10.6g}  youla H2 {r['youla_h2']:10.6g} (H-inf "
+                   f"{r['youla_hinf']:.6g})  LMI H2 {r['lmi_h2']:10.6g}")
+    typer.echo(f"{info['verified_points']} verified points, monotone: {info['monotone']}; "
+               f"wrote {info['csv']}, {info['png']}")
+
+
 @app.command("check")
 @guarded
 def check_cmd(config: ConfigArg, controller: ControllerOpt, as_json: JsonOpt = False):

@@ -317,3 +317,33 @@ def robustness(config_path, controller_path, out_dir=None) -> dict:
         with atomic_write(out / "robustness.json", "w") as handle:
             json.dump(summary, handle, indent=2, default=float)
     return summary
+
+
+def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points: int = 10):
+    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG."""
+    from .design.plant import load_plant
+    from .errors import ConfigError
+    from .synthesis import tradeoff as tr
+
+    if (config_path is None) == (plant_path is None):
+        raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    if plant_path is not None:
+        plant = load_plant(plant_path)
+    else:
+        plant = _mixed_design_plant(load(config_path))
+    rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points)
+    tr.write_csv(rows, output)
+    png = Path(output).with_suffix(".png")
+    tr.figure(rows, info).savefig(png, dpi=120)
+    return rows, {**info, "csv": str(output), "png": str(png)}
+
+
+def _mixed_design_plant(config):
+    """The generalized plant ``synthesize mixed CONFIG`` designs on."""
+    from .config.design import parse_design
+    from .design.generalized import design_from_config
+    from .synthesis.common import _design_model
+
+    model = build_model_with_info(config)[0]
+    spec = parse_design(getattr(config, "design", None))
+    return design_from_config(config, _design_model(config, model, spec))

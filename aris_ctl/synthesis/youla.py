@@ -300,7 +300,7 @@ def _verified(data, a, order, w, gamma, rounds: int = 8):
             return theta, Kn, h2, hi, len(w), rnd + 1
         if np.isfinite(fpk):
             w = np.unique(np.concatenate([w, fpk * np.array([0.995, 1.0, 1.005])]))
-        if rnd >= 2 or not np.isfinite(fpk):   # grid refinement alone did not do it: back off
+        if rnd >= 1 or not np.isfinite(fpk):   # grid refinement alone did not do it: back off
             g_grid *= min(gamma / hi, 1.0) * (1 - 1e-6) if np.isfinite(hi) else 0.99
     raise SynthesisError(f"youla: order {order}: could not verify ||T||_inf <= {gamma:.6g}")
 

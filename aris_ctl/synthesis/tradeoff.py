@@ -1,0 +1,141 @@
+"""The mixed H2/H-infinity trade-off curve: achieved H2 against the H-infinity bound.
+
+For a sweep of gamma from just above the H-infinity optimum of the H-infinity channel to the
+H-infinity norm of the unconstrained H2 design, the Youla synthesis
+(:func:`aris_ctl.synthesis.youla.youlasyn`) and the SGC LMI (where it solves) are run; every
+point is verified (exact closed-loop norms). Both lower bounds are drawn: the unconstrained H2
+optimum (no controller does better in H2) and the H-infinity optimum (no controller does better
+in H-infinity).
+
+References
+----------
+.. [1] S. P. Boyd, C. H. Barratt, "Linear controller design: limits of performance",
+   Prentice Hall 1991, ch. 12 (trade-off curves of convex specifications).
+.. [2] C. Scherer, P. Gahinet, M. Chilali, "Multiobjective output-feedback control via LMI
+   optimization", IEEE TAC 42(7), 896-911, 1997.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+
+import numpy as np
+
+from ..design.plant import PartitionedPlant
+from ..errors import SynthesisError
+
+COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "lmi_h2",
+           "lmi_hinf", "lmi_status")
+
+
+def default_gammas(g_opt: float, g_h2: float, points: int = 10) -> list[float]:
+    """``points`` bounds, geometric from 1.02 x the H-infinity optimum to the H2 design's norm."""
+    lo, hi = 1.02 * g_opt, g_h2
+    if not hi > lo:
+        return [lo]
+    return [float(g) for g in np.geomspace(lo, hi, points)]
+
+
+def bounds(plant: PartitionedPlant) -> dict:
+    """Both lower bounds and the H2 design's H-infinity norm (the end of the sweep)."""
+    from .common import hinf_norm
+    from .hinf import hinf_gamma
+    from .youla import youla_data
+
+    d = youla_data(plant)
+    q = d.plant
+    T1 = d.factors["hinf"][0]
+    try:
+        g_opt = hinf_gamma(q.subplant(*q.channel("hinf")))
+    except SynthesisError:
+        g_opt = None
+    return {"h2_optimum": d.h2_opt, "hinf_of_h2_design": hinf_norm(*T1), "hinf_optimum": g_opt}
+
+
+def _lmi_point(plant, gamma) -> dict:
+    from .common import channel_norms
+    from .mixed import lmi_mixedsyn
+
+    try:
+        res = lmi_mixedsyn(plant, gamma=gamma, lmi="always")
+    except SynthesisError as exc:
+        return {"lmi_h2": np.nan, "lmi_hinf": np.nan, "lmi_status": f"failed: {exc}"}
+    cand = res.info.get("candidate_h2", {})
+    if "lmi" not in cand:
+        return {"lmi_h2": np.nan, "lmi_hinf": np.nan,
+                "lmi_status": str(res.info.get("lmi_status", "no LMI candidate"))}
+    status = "solved" if res.info.get("source") == "lmi" else "solved (not the best)"
+    # the LMI candidate's norms: recomputed only when it is the returned controller
+    hinf = channel_norms(plant, res.controller, mixed=True)["hinf_norm"] \
+        if res.info.get("source") == "lmi" else np.nan
+    return {"lmi_h2": cand["lmi"], "lmi_hinf": hinf, "lmi_status": status}
+
+
+def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
+                   points: int = 10, lmi: bool = True) -> tuple[list[dict], dict]:
+    """Rows of :data:`COLUMNS` over the gamma sweep and the bounds.
+
+    A gamma where Youla fails is kept with NaN norms and its reason; no point is reported
+    without an exact H-infinity check (``youla_hinf`` <= gamma).
+    """
+    from .youla import youlasyn
+
+    info = bounds(plant)
+    if gammas is None:
+        if info["hinf_optimum"] is None:
+            raise SynthesisError("tradeoff: the H-infinity optimum of the channel is unknown "
+                                 "(Riccati assumptions fail on it); give the bounds (--gammas)")
+        gammas = default_gammas(info["hinf_optimum"], info["hinf_of_h2_design"], points)
+    rows = []
+    for g in sorted(gammas):
+        t0 = time.perf_counter()
+        row = {"gamma": g}
+        try:
+            r = youlasyn(plant, gamma=g)
+            row.update(youla_h2=r.h2_norm, youla_hinf=r.hinf_norm,
+                       youla_order=r.controller_order)
+        except SynthesisError as exc:
+            row.update(youla_h2=np.nan, youla_hinf=np.nan, youla_order=0,
+                       lmi_status=f"youla failed: {exc}")
+        row["youla_seconds"] = time.perf_counter() - t0
+        row.update(_lmi_point(plant, g) if lmi else
+                   {"lmi_h2": np.nan, "lmi_hinf": np.nan, "lmi_status": "not run"})
+        rows.append(row)
+    h2 = [r["youla_h2"] for r in rows if np.isfinite(r["youla_h2"])]
+    info["monotone"] = bool(all(b <= a * (1 + 1e-9) for a, b in zip(h2, h2[1:])))
+    info["verified_points"] = len(h2)
+    return rows, info
+
+
+def write_csv(rows: list[dict], path: str | Path) -> None:
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in COLUMNS})
+
+
+def figure(rows: list[dict], info: dict):
+    """H2 against the achieved H-infinity norm, with both lower bounds (a Figure)."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 4.8))
+    ax = fig.add_subplot()
+    yh = np.array([[r["youla_hinf"], r["youla_h2"]] for r in rows], dtype=float)
+    lm = np.array([[r["gamma"], r["lmi_h2"]] for r in rows], dtype=float)
+    ax.plot(yh[:, 0], yh[:, 1], "o-", label="Youla (exact H-inf, H2)")
+    if np.isfinite(lm[:, 1]).any():
+        ax.plot(lm[:, 0], lm[:, 1], "s", mfc="none", label="SGC LMI (at its gamma)")
+    ax.axhline(info["h2_optimum"], color="k", ls="--", lw=0.8, label="H2 optimum")
+    if info["hinf_optimum"] is not None:
+        ax.axvline(info["hinf_optimum"], color="r", ls="--", lw=0.8, label="H-inf optimum")
+    ax.set_xlabel("closed-loop H-infinity norm (H-inf channel)")
+    ax.set_ylabel("closed-loop H2 norm (H2 channel)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return fig
+
+
+__all__ = ["tradeoff_curve", "write_csv", "figure", "default_gammas", "bounds", "COLUMNS"]
