@@ -36,7 +36,7 @@ SWEEP_ORDER = 6
 
 
 def _solve(p, tmp, tag, solver, timeout, gamma=None):
-    opts = {"solver": solver}
+    opts = {"solver": "lmi", "cvx_solver": solver}
     if gamma is not None:
         opts["gamma"] = gamma
     r = worker("mixed", p, timeout, tmp, tag, options=opts)

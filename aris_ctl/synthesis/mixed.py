@@ -584,6 +584,7 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
 
 
 SOLVERS = ("auto", "youla", "lmi")
+AUTO_YOULA_BUDGET = 30.0   # seconds of conic solves the auto mode grants the Youla path
 
 
 def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = "auto",
@@ -602,7 +603,8 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
         conditioned, Riccati H2 / central H-infinity candidates); ``auto``: both, the verified
         result with the smaller H2 norm (the LMI path alone when the H2 optimum already meets
         gamma or there is no H2 channel; Youla is skipped where the H2 channel violates the
-        Riccati assumptions, e.g. COMPleib's noise-free measurements).
+        Riccati assumptions, e.g. COMPleib's noise-free measurements, and given
+        ``AUTO_YOULA_BUDGET`` seconds).
     **options
         Passed on (``lmi``, ``order``, ``pole``, ``cvx_solver``, ...).
 
@@ -624,7 +626,8 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
     if solver == "lmi" or base.h2_norm is None or base.info.get("source") == "h2":
         return base
     try:
-        alt = youlasyn(plant, gamma=base.gamma, allow_unstable=allow_unstable, **options)
+        opts = {"time_budget": AUTO_YOULA_BUDGET, **options}
+        alt = youlasyn(plant, gamma=base.gamma, allow_unstable=allow_unstable, **opts)
     except (SynthesisError, np.linalg.LinAlgError, ValueError) as exc:
         base.info["youla_status"] = f"not used: {exc}"
         return base

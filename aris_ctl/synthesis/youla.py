@@ -60,6 +60,7 @@ class YoulaData:
     h2_opt: float
     factors: dict      # channel -> (T1, T2, T3) state-space tuples
     inner_residual: float = 0.0
+    deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
 
     @property
     def plant(self) -> PartitionedPlant:
@@ -252,6 +253,9 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
         No Q of this basis meets the bound on the grid.
     """
     q = data.plant
+    remaining = data.deadline - time.perf_counter()
+    if remaining <= 0:
+        raise SynthesisError("youla: time budget exhausted")
     nvar = order * len(q.u) * len(q.y)
     T1v, M, shape = affine_map(data, "hinf", a, order, w)
     theta = cp.Variable(nvar)
@@ -260,11 +264,14 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         try:
-            prob.solve(solver="CLARABEL")
+            kw = {} if not np.isfinite(remaining) else {"time_limit": float(remaining)}
+            prob.solve(solver="CLARABEL", **kw)
         except cp.SolverError as exc:
             raise SynthesisError(f"youla: the conic solver failed ({exc})") from None
-    if prob.status in ("infeasible", "infeasible_inaccurate") or theta.value is None:
+    if prob.status in ("infeasible", "infeasible_inaccurate"):
         raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
+    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
+        raise SynthesisError(f"youla: conic solver status '{prob.status}'")
     return np.asarray(theta.value, dtype=float)
 
 
@@ -327,6 +334,10 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars):
         except Infeasible:
             history.append((N, None))
             continue
+        except SynthesisError:
+            if best is None or time.perf_counter() < data.deadline:
+                raise
+            break   # out of time: keep the best verified design
         history.append((N, res[2]))
         small = small + 1 if best is not None and best[2] - res[2] < tol_gain * best[2] else 0
         best = res + (N,) if best is None or res[2] < best[2] else best
@@ -367,7 +378,7 @@ ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32, 40)
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
              pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
-             allow_unstable: bool = False, **_ignored):
+             time_budget: float | None = None, allow_unstable: bool = False, **_ignored):
     """Mixed H2/H-infinity controller by the Youla parametrization (see the module docstring).
 
     Parameters
@@ -383,6 +394,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
         is below ``tol_gain`` twice in a row.
     max_vars : int
         Largest number of scalar Q coefficients (N nu ny).
+    time_budget : float, optional
+        Seconds after which no new conic solve starts (the best verified design so far is
+        kept; :class:`SynthesisError` if there is none).
 
     Returns
     -------
@@ -402,6 +416,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
 
     t0 = time.perf_counter()
     data = youla_data(plant)
+    if time_budget is not None:
+        data.deadline = t0 + time_budget
     q = data.plant
     gamma = gamma if gamma is not None else plant.meta.get("gamma")
     try:

@@ -1,0 +1,146 @@
+"""Mixed H2/H-infinity: the Youla solver against the SGC LMI path, one BLAS thread.
+
+* Scherer, Gahinet & Chilali (1997) Example 7 at gamma in {5.5, 6, 7, 8, 9.5}: Youla, the SGC
+  LMI candidate alone, and the pre-Youla ``mixed`` (the LMI path's best verified candidate).
+* Random plants (bench.common.random_plant) of 24 and 48 states at gamma = 1.2 x the
+  H-infinity optimum.
+* MIM/ARIS: the default ``mixed`` design (auto) and Youla at an active bound (0.9 x the H2
+  design's H-infinity norm).
+* COMPleib (vendored subset) at gamma = 1.2 x the H-infinity optimum of the H-infinity channel
+  (Riccati bisection; where it does not exist, 1.2 x the LMI level of the channel, as in
+  tests/test_synthesis_mixed.py): lmi, youla and auto, each in a subprocess with a timeout.
+
+Every norm is recomputed here from the closed loop; "equal gamma" means both solvers were run
+at the same bound; "peer failed" marks a row where only one of them returned a controller.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+from .common import achieved, design_plants, print_table, random_plant, worker, write_result  # noqa: E402,E501
+
+ROOT = Path(__file__).resolve().parents[1]
+COMPLEIB = ROOT / "tests" / "data" / "compleib"
+GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
+TIMEOUT = 40.0
+TIMEOUT_COMPLEIB = 20.0
+
+
+def _run(plant, tmp, tag, timeout, **opts):
+    r = worker("mixed", plant, timeout, tmp, tag, options=opts)
+    n = achieved(plant, r["K"], mixed=True)
+    status = r["status"] if r["status"] != "timeout" else f"timeout (> {timeout:.0f} s)"
+    return {"status": status, "h2": n["h2_norm"], "hinf": n["hinf_norm"],
+            "s": r["seconds"]}
+
+
+def scherer() -> list[dict]:
+    from aris_ctl.models.catalog import scherer_ex7
+    from aris_ctl.synthesis.mixed import lmi_mixedsyn
+    from aris_ctl.synthesis.youla import youlasyn
+
+    p, rows = scherer_ex7(), []
+    for g in GAMMAS:
+        t0 = time.perf_counter()
+        y = youlasyn(p, gamma=g)
+        ty = time.perf_counter() - t0
+        old = lmi_mixedsyn(p, gamma=g)
+        sgc = lmi_mixedsyn(p, gamma=g, lmi="always").info["candidate_h2"].get("lmi")
+        rows.append({"gamma": g, "youla_h2": y.h2_norm, "youla_hinf": y.hinf_norm,
+                     "order": y.info["basis_order"], "K_order": y.controller_order,
+                     "youla_s": ty, "sgc_lmi_h2": sgc, "old_mixed_h2": old.h2_norm,
+                     "old_hinf": old.hinf_norm})
+    return rows
+
+
+def _gamma_level(p) -> float | None:
+    from aris_ctl.errors import SynthesisError
+    from aris_ctl.synthesis.hinf import hinf_gamma
+    from aris_ctl.synthesis.mixed import lmi_mixedsyn
+
+    try:
+        return hinf_gamma(p.subplant(*p.channel("hinf")))
+    except SynthesisError:
+        pass
+    try:
+        return lmi_mixedsyn(p.with_blocks(meta={"no_h2_channel": True})).hinf_norm
+    except SynthesisError:
+        return None
+
+
+def compleib(tmp) -> list[dict]:
+    from aris_ctl.design.plant import PartitionedPlant
+
+    rows = []
+    for path in sorted(COMPLEIB.glob("*.json")):
+        p = PartitionedPlant.from_compleib_json(path)
+        level = _gamma_level(p)
+        row = {"problem": path.stem, "nx": p.n}
+        g = None if level is None or not np.isfinite(level) else 1.2 * level
+        row["gamma"] = g
+        for solver in ("lmi", "youla", "auto"):
+            opts = {"solver": solver} | ({"gamma": g} if g is not None else {})
+            r = _run(p, tmp, f"c{path.stem}", TIMEOUT_COMPLEIB, **opts)
+            row[f"{solver}_h2"] = r["h2"] if r["status"] == "ok" else None
+            row[f"{solver}_s"] = r["s"]
+            row[f"{solver}_status"] = r["status"][:60]
+        both = row["lmi_h2"] is not None and row["youla_h2"] is not None
+        one = (row["lmi_h2"] is None) != (row["youla_h2"] is None)
+        row["label"] = "equal gamma" if both else ("peer failed" if one else "both failed")
+        rows.append(row)
+    return rows
+
+
+def large(tmp) -> list[dict]:
+    from aris_ctl.synthesis.common import synthesize
+
+    rows = []
+    for n in (24, 48):
+        p = random_plant(n, seed=n)
+        g = 1.2 * synthesize("hinf", p).gamma
+        for solver in ("youla", "lmi"):
+            rows.append({"plant": f"random n={n}", "solver": solver, "gamma": g,
+                         **_run(p, tmp, f"r{n}", TIMEOUT, solver=solver, gamma=g)})
+    for name, p in design_plants().items():
+        rows.append({"plant": f"{name} default", "solver": "auto", "gamma": None,
+                     **_run(p, tmp, f"d{name}", TIMEOUT)})
+        K = synthesize("h2", p.subplant(*p.channel("h2")))
+        g = 0.9 * achieved(p, tuple(np.asarray(m) for m in (K.controller.A, K.controller.B,
+                                                           K.controller.C, K.controller.D)),
+                           mixed=True)["hinf_norm"]
+        rows.append({"plant": f"{name} active", "solver": "youla", "gamma": g,
+                     **_run(p, tmp, f"d{name}", TIMEOUT, solver="youla", gamma=g)})
+    return rows
+
+
+def run() -> dict:
+    warnings.simplefilter("ignore")
+    out = {"scherer": scherer()}
+    print_table("Scherer Ex. 7 (one BLAS thread)", out["scherer"], list(out["scherer"][0]))
+    with tempfile.TemporaryDirectory() as tmp:
+        out["large"] = large(tmp)
+        print_table("large plants", out["large"], ["plant", "solver", "gamma", "status", "h2",
+                                                   "hinf", "s"])
+        out["compleib"] = compleib(tmp)
+    cols = ["problem", "nx", "gamma", "lmi_h2", "youla_h2", "auto_h2", "label", "lmi_s",
+            "youla_s", "auto_s", "youla_status"]
+    print_table("COMPleib at gamma = 1.2 x Hinf optimum", out["compleib"], cols)
+    solved = {s: sum(r[f"{s}_h2"] is not None for r in out["compleib"])
+              for s in ("lmi", "youla", "auto")}
+    print("solved:", solved)
+    write_result("youla", out["compleib"], {"scherer": out["scherer"], "large": out["large"],
+                                            "solved": solved})
+    return out
+
+
+if __name__ == "__main__":
+    run()
