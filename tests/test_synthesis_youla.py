@@ -104,3 +104,30 @@ def test_cli_solver_option(tmp_path, plant):
     low = runner.invoke(app, ["synthesize", "mixed", "--plant", str(path), "--gamma", "5",
                               "--solver", "youla"])
     assert low.exit_code == 3
+
+
+def test_pole_region(plant):
+    """Youla loop poles = nominal H2 loop poles + the Laguerre pole: refused when the nominal
+    loop is outside the region (naming the pole), else every closed-loop pole is inside."""
+    from aris_ctl.errors import SynthesisError
+    from aris_ctl.synthesis.common import closed_loop
+
+    tight = plant.with_blocks(meta={**plant.meta, "pole_region": {"min_damping": 0.3}})
+    with pytest.raises(SynthesisError, match="damping 0.232"):
+        mixedsyn(tight, gamma=8.0, solver="youla")
+    region = {"min_damping": 0.15, "max_natural_frequency": 6.0}
+    ok = plant.with_blocks(meta={**plant.meta, "pole_region": region})
+    res = mixedsyn(ok, gamma=8.0, solver="youla", order=8)
+    poles = np.linalg.eigvals(closed_loop(plant, res.controller)[0])
+    zeta = -poles.real / np.abs(poles)
+    assert zeta.min() >= 0.15 and np.abs(poles).max() <= 6.0
+    assert res.info["laguerre_pole"] <= 6.0
+
+
+def test_pole_region_config_keys():
+    from aris_ctl.config.design import Mixed
+
+    m = Mixed.model_validate({"min_damping": 0.2, "max_natural_frequency": "1 Hz"})
+    assert m.max_natural_frequency == pytest.approx(2 * np.pi)
+    with pytest.raises(ValueError):
+        Mixed.model_validate({"min_damping": 1.5})

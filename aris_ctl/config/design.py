@@ -21,6 +21,7 @@ from typing import Literal
 from pydantic import Field, field_validator
 
 from ..design.weights import WeightSpec
+from . import quantities as q
 from .schema import Strict
 
 Axis = Literal["x", "y", "z"]
@@ -94,12 +95,23 @@ class Mixed(Strict):
     h2: Channel | None = Field(default_factory=Channel)
     hinf: Channel = Field(default_factory=Channel)
     gamma: float | None = None
+    # pole region (MATLAB h2hinfsyn's REGION): closed-loop damping >= min_damping and natural
+    # frequency <= max_natural_frequency; checked on the result (exit 3 naming the pole)
+    min_damping: float | None = None
+    max_natural_frequency: q.Frequency | None = None
 
-    @field_validator("gamma")
+    @field_validator("gamma", "max_natural_frequency")
     @classmethod
     def _pos(cls, v):
         if v is not None and not v > 0:
-            raise ValueError("gamma must be positive")
+            raise ValueError("must be positive")
+        return v
+
+    @field_validator("min_damping")
+    @classmethod
+    def _damping(cls, v):
+        if v is not None and not 0.0 <= v <= 1.0:
+            raise ValueError("min_damping must be in [0, 1]")
         return v
 
 

@@ -193,7 +193,9 @@ def apply_channels(plant: PartitionedPlant, design: DesignSpec) -> PartitionedPl
         if val == []:
             raise ConfigError("design.mixed", f"{key}: no signal matches the prefixes")
     meta = {**plant.meta, "no_h2_channel": mixed.h2 is None,
-            "gamma": mixed.gamma, "hinf_tolerance": design.hinf.tolerance}
+            "gamma": mixed.gamma, "hinf_tolerance": design.hinf.tolerance,
+            "pole_region": {"min_damping": mixed.min_damping,
+                            "max_natural_frequency": mixed.max_natural_frequency}}
     return plant.with_blocks(meta=meta, **chans)
 
 

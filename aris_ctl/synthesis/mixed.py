@@ -620,7 +620,28 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
     if solver not in SOLVERS:
         raise ConfigError("solver", f"unknown mixed solver; expected one of {SOLVERS}", solver)
     if solver == "youla":
-        return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
+        return _in_region(plant, youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable,
+                                          **options))
+    return _in_region(plant, _mixed_auto(plant, gamma, solver, allow_unstable, options))
+
+
+def _in_region(plant: PartitionedPlant, res):
+    """The pole region of ``plant.meta`` checked on the returned closed loop (exit 3)."""
+    from .common import closed_loop
+    from .youla import check_region
+
+    region = plant.meta.get("pole_region") or {}
+    if any(v is not None for v in region.values()):
+        poles = np.linalg.eigvals(closed_loop(plant, res.controller)[0])
+        check_region(poles, region, f"mixed ({res.info.get('solver', 'lmi')})")
+        res.info["pole_region"] = region
+    return res
+
+
+def _mixed_auto(plant, gamma, solver, allow_unstable, options):
+    """The LMI path, and with ``auto`` the Youla path too: the better verified H2 norm."""
+    from .youla import youlasyn
+
     base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
     base.info.setdefault("solver", "lmi")
     if solver == "lmi" or base.h2_norm is None or base.info.get("source") == "h2":

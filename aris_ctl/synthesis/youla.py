@@ -346,6 +346,38 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars):
     return best, history
 
 
+# --------------------------------------------------------------------------- pole region
+def region_violations(poles: np.ndarray, region: dict | None) -> list[str]:
+    """Poles outside {damping >= min_damping, |s| <= max_natural_frequency}, in words."""
+    region = region or {}
+    zmin, wmax = region.get("min_damping"), region.get("max_natural_frequency")
+    bad = []
+    for lam in poles:
+        wn = abs(lam)
+        zeta = -lam.real / wn if wn > 0 else 1.0
+        if zmin is not None and zeta < zmin - 1e-12:
+            bad.append(f"s = {lam.real:.4g}{lam.imag:+.4g}j (damping {zeta:.3g} < {zmin:.3g})")
+        elif wmax is not None and wn > wmax * (1 + 1e-12):
+            bad.append(f"s = {lam.real:.4g}{lam.imag:+.4g}j (|s| = {wn:.4g} rad/s > "
+                       f"{wmax:.4g})")
+    return bad
+
+
+def check_region(poles: np.ndarray, region: dict | None, what: str) -> None:
+    """Raise SynthesisError (exit 3) naming the first pole outside the region."""
+    bad = region_violations(poles, region)
+    if bad:
+        raise SynthesisError(f"{what}: closed-loop pole outside the pole region: {bad[0]}"
+                             + (f" (+{len(bad) - 1} more)" if len(bad) > 1 else ""))
+
+
+def _nominal_poles(data: YoulaData) -> np.ndarray:
+    """Poles of every Youla closed loop besides Q's own: eig(A + B2 F) and eig(A + L C2)."""
+    q = data.plant
+    return np.concatenate([np.linalg.eigvals(q.A + q.B2 @ data.F),
+                           np.linalg.eigvals(q.A + data.L @ q.C2)])
+
+
 # --------------------------------------------------------------------------- minimal form
 def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: float,
                        tol: float = 1e-9) -> tuple[tuple, str]:
@@ -373,7 +405,7 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
 
 
 # --------------------------------------------------------------------------- entry point
-ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32, 40)
+ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32)
 
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
@@ -416,6 +448,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
 
     t0 = time.perf_counter()
     data = youla_data(plant)
+    region = plant.meta.get("pole_region") or {}
+    check_region(_nominal_poles(data), region, "youla (nominal H2 loop)")
     if time_budget is not None:
         data.deadline = t0 + time_budget
     q = data.plant
@@ -431,7 +465,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     if g_opt is not None and gamma < g_opt * (1 - 1e-4):
         raise Infeasible(f"youla: gamma = {gamma:.6g} is infeasible; the smallest feasible "
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
-    best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars)
+    best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
+                                    region.get("max_natural_frequency"))
     theta, Kn, h2, hi, npts, rounds, N = best
     ref = channel_norms(q, Kn, mixed=True)
     Kn, how = minimal_controller(q, Kn, ref, gamma)
@@ -446,9 +481,12 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
                        allow_unstable=allow_unstable, mixed=True, info=info)
 
 
-def _best_design(data, gamma, order, pole, tol_gain, max_vars):
-    """The verified design for a fixed (order, pole) or from the automatic search."""
+def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
+    """The verified design for a fixed (order, pole) or from the automatic search (Laguerre
+    poles kept inside the region: -a is real, damping 1, natural frequency a)."""
     poles = [pole] if pole is not None else _pole_candidates(data)
+    if wmax is not None:
+        poles = sorted({min(a, wmax) for a in poles})
     orders = (order,) if order is not None else ORDERS
     nuy = len(data.plant.u) * len(data.plant.y)
     if len(poles) > 1:   # pick the pole at a moderate order (cheap, yet informative)
