@@ -104,7 +104,7 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
                    {"lmi_h2": np.nan, "lmi_hinf": np.nan, "lmi_status": "not run"})
         rows.append(row)
     h2 = [r["youla_h2"] for r in rows if np.isfinite(r["youla_h2"])]
-    info["monotone"] = bool(all(b <= a * (1 + 1e-9) for a, b in zip(h2, h2[1:])))
+    info["monotone"] = bool(all(b <= a * (1 + 1e-9) for a, b in zip(h2[:-1], h2[1:], strict=True)))
     info["verified_points"] = len(h2)
     return rows, info
 
