@@ -44,7 +44,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..design.plant import PartitionedPlant
-from ..errors import AssumptionError, Infeasible, SynthesisError
+from ..errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from .common import Normalization, balance_states, channel_norms, make_result, normalize
 
 
@@ -584,7 +584,7 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
 
 
 SOLVERS = ("auto", "youla", "lmi")
-AUTO_YOULA_BUDGET = 30.0   # seconds of conic solves the auto mode grants the Youla path
+AUTO_YOULA_BUDGET = 10.0   # seconds of conic solves the auto mode grants the Youla path
 
 
 def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = "auto",
@@ -649,7 +649,8 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
     try:
         opts = {"time_budget": AUTO_YOULA_BUDGET, **options}
         alt = youlasyn(plant, gamma=base.gamma, allow_unstable=allow_unstable, **opts)
-    except (SynthesisError, np.linalg.LinAlgError, ValueError) as exc:
+    except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
+            cp.error.SolverError) as exc:   # optional improvement: the LMI result stands
         base.info["youla_status"] = f"not used: {exc}"
         return base
     both = {"lmi": base.h2_norm, "youla": alt.h2_norm}
