@@ -131,3 +131,32 @@ def test_pole_region_config_keys():
     assert m.max_natural_frequency == pytest.approx(2 * np.pi)
     with pytest.raises(ValueError):
         Mixed.model_validate({"min_damping": 1.5})
+
+
+def test_real_form_lmi_is_the_spectral_norm():
+    from aris_ctl.synthesis.youla import _real_form_maps
+
+    rng = np.random.default_rng(3)
+    T = rng.standard_normal((3, 2)) + 1j * rng.standard_normal((3, 2))
+    s = np.linalg.norm(T, 2)
+    SR, SI = _real_form_maps(3, 2)
+    for g, psd in ((1.001 * s, True), (0.999 * s, False)):
+        v = SR @ T.real.reshape(-1, order="F") + SI @ T.imag.reshape(-1, order="F")
+        H = (v + g * np.eye(10).reshape(-1, order="F")).reshape((10, 10), order="F")
+        assert np.allclose(H, H.T)
+        assert (np.linalg.eigvalsh(H).min() >= 0) == psd
+
+
+def test_mimo_channel_verified():
+    """A 3x3 channel (one LMI per frequency, cutting planes): the exact norm meets gamma, and
+    auto returns the better of the two paths."""
+    from aris_ctl.models.catalog import generalized
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    base = lmi_mixedsyn(p, gamma=None)
+    res = youlasyn(p, gamma=base.gamma, order=4, pole=0.68)
+    norms = channel_norms(p, res.controller, mixed=True)
+    assert norms["closed_loop_stable"] and norms["hinf_norm"] <= base.gamma
+    assert res.h2_norm >= res.info["h2_optimum"] * (1 - 1e-9)
+    auto = mixedsyn(p, gamma=base.gamma, order=4, pole=0.68)
+    assert auto.h2_norm == pytest.approx(min(base.h2_norm, res.h2_norm), rel=1e-6)

@@ -231,20 +231,41 @@ def _hinf_constraints(theta, T1v, M, shape, gamma):
         T1R = np.concatenate([T1v.real, T1v.imag], axis=1).reshape(K * 2 * m)
         X = cp.reshape(MR @ theta + T1R, (K, 2 * m), order="C")
         return [cp.SOC(gamma * np.ones(K), X, axis=1)]
+    SR, SI = _real_form_maps(nz, nw)
+    msz = 2 * (nz + nw)
+    h_id = gamma * np.eye(msz).reshape(-1, order="F")
     cons = []
-    Iz, Iw = gamma * np.eye(nz), gamma * np.eye(nw)
-    for k in range(K):
-        Tr = cp.reshape(M[k].real @ theta + T1v[k].real, (nz, nw), order="F")
-        Ti = cp.reshape(M[k].imag @ theta + T1v[k].imag, (nz, nw), order="F")
-        Hr = cp.bmat([[Iz, Tr], [Tr.T, Iw]])
-        Hi = cp.bmat([[np.zeros((nz, nz)), Ti], [-Ti.T, np.zeros((nw, nw))]])
-        H = cp.bmat([[Hr, -Hi], [Hi, Hr]])
+    for k in range(K):   # one affine matrix expression per frequency (cheap to canonicalize)
+        G = SR @ M[k].real + SI @ M[k].imag
+        h0 = SR @ T1v[k].real + SI @ T1v[k].imag + h_id
+        H = cp.reshape(G @ theta + h0, (msz, msz), order="F")
         cons.append(0.5 * (H + H.T) >> 0)
     return cons
 
 
+def _real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
+    """vec([[Hr, -Hi], [Hi, Hr]]) = SR vec(Re T) + SI vec(Im T) (+ gamma I), the real form of
+    the Hermitian [[gamma I, T], [T^H, gamma I]] (column-major vec)."""
+    P = nz + nw
+    m = 2 * P
+    SR, SI = np.zeros((m * m, nz * nw)), np.zeros((m * m, nz * nw))
+
+    def put(S, r, c, j, v):
+        S[r + m * c, j] += v
+
+    for b in range(nw):
+        for a in range(nz):
+            j = a + nz * b
+            for r, c in ((a, nz + b), (nz + b, a), (P + a, P + nz + b), (P + nz + b, P + a)):
+                put(SR, r, c, j, 1.0)
+            for r, c, v in ((a, P + nz + b, -1.0), (nz + b, P + a, 1.0),
+                            (P + a, nz + b, 1.0), (P + nz + b, a, -1.0)):
+                put(SI, r, c, j, v)
+    return SR, SI
+
+
 def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
-                  gamma: float) -> np.ndarray:
+                  gamma: float, pre: tuple | None = None) -> np.ndarray:
     """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound.
 
     Raises
@@ -257,7 +278,7 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     if remaining <= 0:
         raise SynthesisError("youla: time budget exhausted")
     nvar = order * len(q.u) * len(q.y)
-    T1v, M, shape = affine_map(data, "hinf", a, order, w)
+    T1v, M, shape = pre if pre is not None else affine_map(data, "hinf", a, order, w)
     theta = cp.Variable(nvar)
     prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
                       _hinf_constraints(theta, T1v, M, shape, gamma))
@@ -289,6 +310,33 @@ def _peak(sys: tuple) -> tuple[float, float]:
     return float(g), float(f)
 
 
+def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 12) -> np.ndarray:
+    """theta meeting the bound at every point of ``w``.
+
+    A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel (one LMI per
+    frequency, the cost driver) by cutting planes: solve on every 6th point plus the lightly
+    damped clusters, evaluate the spectral norm on all of ``w`` (cheap: affine in theta),
+    add the local maxima above the bound, repeat until none is left.
+    """
+    T1v, M, shape = affine_map(data, "hinf", a, order, w)
+    if min(shape) == 1:
+        return solve_program(data, a, order, w, gamma, pre=(T1v, M, shape))
+    active = np.zeros(len(w), dtype=bool)
+    active[::6] = True
+    for _ in range(max_cuts):
+        idx = np.flatnonzero(active)
+        theta = solve_program(data, a, order, w[idx], gamma, pre=(T1v[idx], M[idx], shape))
+        T = (T1v + M @ theta).reshape((len(w),) + shape[::-1]).transpose(0, 2, 1)
+        sig = np.linalg.norm(T, 2, axis=(1, 2))
+        over = sig > gamma * (1 + 1e-9)
+        if not over.any():
+            return theta
+        peak = over & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
+        peak[np.argmax(sig)] = True
+        active |= peak
+    return solve_program(data, a, order, w, gamma, pre=(T1v, M, shape))
+
+
 def _verified(data, a, order, w, gamma, rounds: int = 8):
     """Solve, verify the exact norm, refine the grid at the peak and back off until the
     closed loop meets gamma. Returns (theta, Kn, h2, hinf, grid size, rounds used)."""
@@ -297,7 +345,7 @@ def _verified(data, a, order, w, gamma, rounds: int = 8):
     wi, zi = q.channel("hinf")
     g_grid = gamma
     for rnd in range(rounds):
-        theta = solve_program(data, a, order, w, g_grid)
+        theta = _solve_on_grid(data, a, order, w, g_grid)
         Kn = youla_controller(data, q_system(theta, a, order, nu, ny))
         Acl, Bcl, Ccl, Dcl = closed_loop(q, Kn)
         hi, fpk = _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
@@ -492,7 +540,10 @@ def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
     if len(poles) > 1:   # pick the pole at a moderate order (cheap, yet informative)
         scores, n_pick = [], max(2, min(8, max_vars // (4 * nuy)))
         for a in poles:
-            res, _ = _order_search(data, gamma, a, (n_pick,), tol_gain, max_vars)
+            try:
+                res, _ = _order_search(data, gamma, a, (n_pick,), tol_gain, max_vars)
+            except SynthesisError:   # solver trouble or out of time: not this pole
+                res = None
             scores.append(np.inf if res is None else res[2])
         if np.isfinite(min(scores)):
             poles = [poles[int(np.argmin(scores))]]
