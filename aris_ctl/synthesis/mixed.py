@@ -20,6 +20,10 @@ plants the LMIs are intrinsically ill-conditioned (lambda(XY) ~ 1e15 at the opti
 1e-6 sensor noise against metres of stator-following motion; invariant under state, u/y and
 channel scaling) and are skipped; on well-conditioned plants they run and usually win.
 
+Solvers (:func:`mixedsyn`, ``solver=``): ``lmi`` is this module's path (:func:`lmi_mixedsyn`);
+``youla`` the Q-parametrization of :mod:`aris_ctl.synthesis.youla` (convex in Q, no X/Y
+coupling); ``auto`` (default) runs both and returns the better verified H2 norm.
+
 Numerics: the plant is loop-shifted (D22 = 0), D12/D21 scaled and the states balanced
 (:func:`~aris_ctl.synthesis.common.normalize`); the H2 channel is scaled by the unconstrained H2
 optimum and the H-infinity channel by gamma so that both bounds are of order one. The LMI
