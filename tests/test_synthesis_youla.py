@@ -160,3 +160,28 @@ def test_mimo_channel_verified():
     assert res.h2_norm >= res.info["h2_optimum"] * (1 - 1e-9)
     auto = mixedsyn(p, gamma=base.gamma, order=4, pole=0.68)
     assert auto.h2_norm == pytest.approx(min(base.h2_norm, res.h2_norm), rel=1e-6)
+
+
+def test_tradeoff_cli(tmp_path, plant):
+    """Verified, monotone points between both lower bounds; CSV + PNG; bad --gammas exit 2."""
+    import csv
+
+    from typer.testing import CliRunner
+
+    from aris_ctl.cli import app
+    from aris_ctl.design.plant import save_plant
+
+    path, out = tmp_path / "p.npz", tmp_path / "curve.csv"
+    save_plant(plant, path)
+    runner = CliRunner()
+    assert runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,x",
+                               "-o", str(out)]).exit_code == 2
+    r = runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,7.5,9.5",
+                            "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(out.open()))
+    h2 = [float(x["youla_h2"]) for x in rows]
+    assert len(rows) == 3 and h2 == sorted(h2, reverse=True)
+    assert all(float(x["youla_hinf"]) <= float(x["gamma"]) for x in rows)
+    assert all(H2_OPT * (1 - 1e-6) <= v for v in h2)
+    assert out.with_suffix(".png").exists()
