@@ -224,17 +224,26 @@ def synthesize_cmd(
     tol: Annotated[Optional[float], typer.Option(help="Relative gamma tolerance (hinf).")]
     = None,
     allow_unstable: Annotated[bool, typer.Option("--allow-unstable")] = False,
+    solver: Annotated[Optional[str], typer.Option(
+        help="mixed: youla, lmi or auto (default: both, the better verified result).")]
+    = None,
     as_json: JsonOpt = False,
 ):
     """Synthesize a controller from a config's design section or from a plant file."""
     from . import pipeline
+    from .errors import ConfigError
 
     positive_number("--gamma", gamma)
     positive_number("--tol", tol, low=1e-12, high=1.0)
 
+    if solver is not None and method != "mixed":
+        raise ConfigError("--solver", "only the mixed method takes --solver", solver)
+    if solver is not None and solver not in ("youla", "lmi", "auto"):
+        raise ConfigError("--solver", "expected youla, lmi or auto", solver)
     with _progress(not as_json, f"synthesizing ({method})..."):
         result = pipeline.synthesize_and_save(method, config, plant, output, gamma=gamma,
-                                              tol=tol, allow_unstable=allow_unstable or None)
+                                              tol=tol, allow_unstable=allow_unstable or None,
+                                              solver=solver)
     summary = result.summary()
     if as_json:
         _print_json(summary)
@@ -255,6 +264,59 @@ def synthesize_cmd(
 
 
 ControllerOpt = Annotated[Path, typer.Option("--controller", help="Controller .npz.")]
+
+
+def _gamma_list(text: str | None) -> list[float] | None:
+    """``"5.5,6,7"`` -> [5.5, 6.0, 7.0]; ConfigError (exit 2) on anything else."""
+    from .errors import ConfigError
+
+    if text is None:
+        return None
+    try:
+        values = [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise ConfigError("--gammas", "expected comma-separated positive numbers",
+                          text) from None
+    if not values or not all(v > 0 and v < float("inf") for v in values):
+        raise ConfigError("--gammas", "expected comma-separated positive numbers", text)
+    return values
+
+
+@app.command("tradeoff")
+@guarded
+def tradeoff_cmd(
+    config: Annotated[Optional[Path], typer.Argument(help="YAML config (or use --plant).")]
+    = None,
+    plant: Annotated[Optional[Path], typer.Option("--plant", help="Generalized plant .npz.")]
+    = None,
+    output: Annotated[Path, typer.Option("-o", "--output", help="Curve CSV (+ .png).")]
+    = Path("curve.csv"),
+    gammas: Annotated[Optional[str], typer.Option(
+        help="Comma-separated H-infinity bounds (default: a sweep from the H-infinity "
+             "optimum to the H2 design's norm).")] = None,
+    points: Annotated[int, typer.Option(help="Points of the default sweep.")] = 10,
+    as_json: JsonOpt = False,
+):
+    """Mixed H2/H-infinity trade-off: Youla and SGC LMI points over a gamma sweep."""
+    from . import pipeline
+    from .errors import ConfigError
+
+    if points < 2:
+        raise ConfigError("--points", "at least 2", points)
+    values = _gamma_list(gammas)
+    with _progress(not as_json, "trade-off sweep..."):
+        rows, info = pipeline.tradeoff(config, plant, output, values, points)
+    if as_json:
+        _print_json({"bounds": info, "points": rows})
+        return
+    g_opt = "unknown" if info["hinf_optimum"] is None else f"{info['hinf_optimum']:.6g}"
+    typer.echo(f"H2 optimum {info['h2_optimum']:.6g}; H-inf optimum {g_opt}; "
+               f"H2 design's H-inf {info['hinf_of_h2_design']:.6g}")
+    for r in rows:
+        typer.echo(f"gamma {r['gamma']:10.6g}  youla H2 {r['youla_h2']:10.6g} (H-inf "
+                   f"{r['youla_hinf']:.6g})  LMI H2 {r['lmi_h2']:10.6g}")
+    typer.echo(f"{info['verified_points']} verified points, monotone: {info['monotone']}; "
+               f"wrote {info['csv']}, {info['png']}")
 
 
 @app.command("check")

@@ -1,0 +1,187 @@
+"""Youla-parametrized mixed H2/H-infinity synthesis on Scherer, Gahinet & Chilali (1997) Ex. 7.
+
+Every comparison is basis independent: closed-loop norms recomputed from the closed loop of the
+original plant with the returned controller.
+"""
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from aris_ctl.errors import Infeasible
+from aris_ctl.models.catalog import scherer_ex7
+from aris_ctl.synthesis.common import channel_norms
+from aris_ctl.synthesis.mixed import lmi_mixedsyn, mixedsyn
+from aris_ctl.synthesis.youla import laguerre, youla_controller, youla_data, youlasyn
+
+GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
+H2_OPT, HINF_OPT = 7.74835, 5.21506
+
+
+@pytest.fixture(scope="module")
+def plant():
+    return scherer_ex7()
+
+
+@pytest.fixture(scope="module")
+def designs(plant):
+    """gamma -> (Youla result, norms at twice its basis order, LMI-path results)."""
+    out = {}
+    for g in GAMMAS:
+        res = youlasyn(plant, gamma=g)
+        twice = youlasyn(plant, gamma=g, order=2 * res.info["basis_order"],
+                         pole=res.info["laguerre_pole"])
+        today = lmi_mixedsyn(plant, gamma=g)                    # today's mixed (auto LMI)
+        sgc = lmi_mixedsyn(plant, gamma=g, lmi="always")        # the SGC LMI candidate
+        out[g] = (res, twice, today, sgc)
+    return out
+
+
+def test_reference_optima(plant):
+    d = youla_data(plant)
+    assert d.h2_opt == pytest.approx(H2_OPT, rel=1e-5)
+    assert d.inner_residual < 1e-8
+
+
+def test_laguerre_orthonormal():
+    A, B, C = laguerre(2.5, 7)
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    assert np.allclose(C @ P @ C.T, np.eye(7), atol=1e-12)
+
+
+def test_zero_q_is_the_h2_controller(plant):
+    d = youla_data(plant)
+    nu, ny = len(d.plant.u), len(d.plant.y)
+    K = youla_controller(d, (np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)),
+                             np.zeros((nu, ny))))
+    assert channel_norms(d.plant, K, mixed=True)["h2_norm"] == pytest.approx(H2_OPT, rel=1e-5)
+
+
+@pytest.mark.parametrize("gamma", GAMMAS)
+def test_youla_verified_and_better(plant, designs, gamma):
+    res, _, today, sgc = designs[gamma]
+    norms = channel_norms(plant, res.controller, mixed=True)
+    assert norms["closed_loop_stable"]
+    assert norms["hinf_norm"] <= gamma                       # exact (AB13DD), no slack
+    assert norms["h2_norm"] == pytest.approx(res.h2_norm, rel=1e-9)
+    assert H2_OPT * (1 - 1e-6) <= res.h2_norm
+    lmi_h2 = sgc.info["candidate_h2"].get("lmi", np.inf)
+    assert res.h2_norm <= min(lmi_h2, today.h2_norm)
+    assert res.info["h2_cost_mismatch"] < 1e-6               # the quadratic cost is exact
+
+
+@pytest.mark.parametrize("gamma", GAMMAS)
+def test_youla_converged(designs, gamma):
+    res, twice, _, _ = designs[gamma]
+    assert channel_norms(scherer_ex7(), twice.controller, mixed=True)["hinf_norm"] <= gamma
+    assert res.h2_norm <= 1.005 * twice.h2_norm
+
+
+def test_auto_returns_the_better(plant, designs):
+    res = mixedsyn(plant, gamma=8.0)
+    assert res.info["solver"] == "youla"
+    assert res.h2_norm == pytest.approx(designs[8.0][0].h2_norm, rel=1e-6)
+    assert res.info["solver_h2"]["lmi"] >= res.h2_norm
+
+
+def test_infeasible_gamma(plant):
+    with pytest.raises(Infeasible) as err:
+        youlasyn(plant, gamma=5.0)
+    assert err.value.smallest_feasible_gamma == pytest.approx(HINF_OPT, rel=1e-3)
+
+
+def test_cli_solver_option(tmp_path, plant):
+    from typer.testing import CliRunner
+
+    from aris_ctl.cli import app
+    from aris_ctl.design.plant import save_plant
+
+    path = tmp_path / "p.npz"
+    save_plant(plant, path)
+    runner = CliRunner()
+    bad = runner.invoke(app, ["synthesize", "mixed", "--plant", str(path), "--solver", "x"])
+    assert bad.exit_code == 2
+    low = runner.invoke(app, ["synthesize", "mixed", "--plant", str(path), "--gamma", "5",
+                              "--solver", "youla"])
+    assert low.exit_code == 3
+
+
+def test_pole_region(plant):
+    """Youla loop poles = nominal H2 loop poles + the Laguerre pole: refused when the nominal
+    loop is outside the region (naming the pole), else every closed-loop pole is inside."""
+    from aris_ctl.errors import SynthesisError
+    from aris_ctl.synthesis.common import closed_loop
+
+    tight = plant.with_blocks(meta={**plant.meta, "pole_region": {"min_damping": 0.3}})
+    with pytest.raises(SynthesisError, match="damping 0.232"):
+        mixedsyn(tight, gamma=8.0, solver="youla")
+    region = {"min_damping": 0.15, "max_natural_frequency": 6.0}
+    ok = plant.with_blocks(meta={**plant.meta, "pole_region": region})
+    res = mixedsyn(ok, gamma=8.0, solver="youla", order=8)
+    poles = np.linalg.eigvals(closed_loop(plant, res.controller)[0])
+    zeta = -poles.real / np.abs(poles)
+    assert zeta.min() >= 0.15 and np.abs(poles).max() <= 6.0
+    assert res.info["laguerre_pole"] <= 6.0
+
+
+def test_pole_region_config_keys():
+    from aris_ctl.config.design import Mixed
+
+    m = Mixed.model_validate({"min_damping": 0.2, "max_natural_frequency": "1 Hz"})
+    assert m.max_natural_frequency == pytest.approx(2 * np.pi)
+    with pytest.raises(ValueError):
+        Mixed.model_validate({"min_damping": 1.5})
+
+
+def test_real_form_lmi_is_the_spectral_norm():
+    from aris_ctl.synthesis.youla import _real_form_maps
+
+    rng = np.random.default_rng(3)
+    T = rng.standard_normal((3, 2)) + 1j * rng.standard_normal((3, 2))
+    s = np.linalg.norm(T, 2)
+    SR, SI = _real_form_maps(3, 2)
+    for g, psd in ((1.001 * s, True), (0.999 * s, False)):
+        v = SR @ T.real.reshape(-1, order="F") + SI @ T.imag.reshape(-1, order="F")
+        H = (v + g * np.eye(10).reshape(-1, order="F")).reshape((10, 10), order="F")
+        assert np.allclose(H, H.T)
+        assert (np.linalg.eigvalsh(H).min() >= 0) == psd
+
+
+def test_mimo_channel_verified():
+    """A 3x3 channel (one LMI per frequency, cutting planes): the exact norm meets gamma, and
+    auto returns the better of the two paths."""
+    from aris_ctl.models.catalog import generalized
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    base = lmi_mixedsyn(p, gamma=None)
+    res = youlasyn(p, gamma=base.gamma, order=4, pole=0.68)
+    norms = channel_norms(p, res.controller, mixed=True)
+    assert norms["closed_loop_stable"] and norms["hinf_norm"] <= base.gamma
+    assert res.h2_norm >= res.info["h2_optimum"] * (1 - 1e-9)
+    auto = mixedsyn(p, gamma=base.gamma, order=4, pole=0.68)
+    assert auto.h2_norm == pytest.approx(min(base.h2_norm, res.h2_norm), rel=1e-6)
+
+
+def test_tradeoff_cli(tmp_path, plant):
+    """Verified, monotone points between both lower bounds; CSV + PNG; bad --gammas exit 2."""
+    import csv
+
+    from typer.testing import CliRunner
+
+    from aris_ctl.cli import app
+    from aris_ctl.design.plant import save_plant
+
+    path, out = tmp_path / "p.npz", tmp_path / "curve.csv"
+    save_plant(plant, path)
+    runner = CliRunner()
+    assert runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,x",
+                               "-o", str(out)]).exit_code == 2
+    r = runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,7.5,9.5",
+                            "-o", str(out)])
+    assert r.exit_code == 0, r.output
+    rows = list(csv.DictReader(out.open()))
+    h2 = [float(x["youla_h2"]) for x in rows]
+    assert len(rows) == 3 and h2 == sorted(h2, reverse=True)
+    assert all(float(x["youla_hinf"]) <= float(x["gamma"]) for x in rows)
+    assert all(H2_OPT * (1 - 1e-6) <= v for v in h2)
+    assert out.with_suffix(".png").exists()
