@@ -133,14 +133,7 @@ class Mixsyn(Strict):
     w1: WeightSpec | None = None
     w2: WeightSpec | None = Field(default_factory=lambda: WeightSpec(shape="constant", gain=1.0))
     w3: WeightSpec | None = None
-    noise: float = 0.0
-
-    @field_validator("noise")
-    @classmethod
-    def _noise(cls, v):
-        if v < 0:
-            raise ValueError("noise must not be negative")
-        return v
+    noise: float = Field(default=0.0, ge=0)
 
     @field_validator("inputs", "outputs")
     @classmethod

@@ -401,15 +401,8 @@ class ModelOptions(Strict):
     """How the linear model is built."""
 
     bias: Literal["shift", "input"] = "shift"
-    actuator_stiffness_scale: q.Dimensionless = 1.0
-
-    @field_validator("actuator_stiffness_scale")
-    @classmethod
-    def _nonneg(cls, v):
-        # a negative scale is a negative flexure stiffness: no passive flexure has one
-        if v < 0:
-            raise ValueError("actuator_stiffness_scale must not be negative")
-        return v
+    # a negative scale is a negative flexure stiffness: no passive flexure has one
+    actuator_stiffness_scale: q.Dimensionless = Field(default=1.0, ge=0)
 
 
 class ConfigBase(Strict):
