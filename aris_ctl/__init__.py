@@ -24,10 +24,11 @@ if "numpy" not in _sys.modules:
     for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         _os.environ.setdefault(_var, "1")
 
-from .config import load_config  # noqa: E402
-from .models import build_model  # noqa: E402
-
+# Every entry, even load_config, is imported on first use: `aris-ctl --help` and a bad-input
+# exit should not pay for pydantic, numpy and the schemas (~0.18 s).
 _LAZY = {
+    "load_config": ("aris_ctl.config", "load_config"),
+    "build_model": ("aris_ctl.models", "build_model"),
     "design_from_config": ("aris_ctl.design.generalized", "design_from_config"),
     "synthesize": ("aris_ctl.synthesis.common", "synthesize"),
     "synthesize_from_config": ("aris_ctl.synthesis.common", "synthesize_from_config"),
@@ -35,7 +36,7 @@ _LAZY = {
     "write_report": ("aris_ctl.report.pdf", "write_report"),
 }
 
-__all__ = ["__version__", "build_model", "load_config", *_LAZY]
+__all__ = ["__version__", *_LAZY]
 
 
 def __getattr__(name):
