@@ -383,7 +383,8 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
     targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
     check_outputs(files=[(str(t), t) for t in targets], folders=[("-o", out)],
                   inputs=[("CONFIG", config_path), ("--controller", controller_path)])
-    config, _, controller = load_model_and_controller(config_path, controller_path)
+    config = load(config_path)   # the uncertain model rebuilds the model itself
+    controller = load_controller_for(config, controller_path)
     spec = parse_uncertainty(config)
     if spec is None:
         raise ConfigError("uncertainty", f"{config_path} has no uncertainty: section "

@@ -10,10 +10,11 @@ blocks only) with
 
     M^H D M + j (G M - M^H G) - beta^2 D <= 0.                                   (DG)
 
-For fixed beta (DG) is an LMI; beta is bisected (cvxpy + Clarabel). A cheap first bound is
-sigma_max(S M S^-1) with scalar scalings S from Osborne balancing, valid for the same
-structure (S commutes with Delta); the LMI is solved only where the cheap bound could raise
-the peak (frequencies in descending order of the cheap bound).
+Three bounds of (DG) are here: sigma_max(S M S^-1) with Osborne's scalings S (cheap, valid
+for the same structure since S commutes with Delta); :func:`dg_bound`, D and G optimized
+locally (every iterate a valid bound); and :func:`dg_lmi_bound`, the LMI for fixed beta with
+beta bisected (cvxpy + Clarabel; global, slow beyond ~10 x 10). The analysis uses the local
+one where Osborne's could raise the peak (:func:`aris_ctl.analysis.robustness.mu_bounds`).
 
 Lower bound: a perturbation Delta with det(I - M Delta) = 0 gives mu >= 1/||Delta||. For the
 complex blocks alone, Delta = v u^H / sigma_1 at each frequency (exact for one full block);
@@ -21,8 +22,8 @@ for the real parameters, the smallest destabilizing scaling k of a direction v (
 F_u(M(s), k diag(v)) with a pole on the imaginary axis), bisected on the closed-loop
 eigenvalues (:func:`destabilizing_scale`).
 
-Frequencies are a grid: the peak is that of the grid (real mu can be discontinuous in
-frequency; the grid is refined around the peak).
+Frequencies are a grid: the peak is that of the grid. Real mu can be discontinuous in
+frequency, so the analysis adds the crossing frequency of every destabilizing set it finds.
 
 References
 ----------

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from ..models.uncertainty import UncertainModel, close_delta, perturbed_model
+from ..models.uncertainty import UncertainModel, perturbed_model
 from .closed_loop import close_loop
 from .mu import complex_lower_bound, dg_bound, osborne_bound, real_scalar_lower_bound
 
@@ -63,11 +63,13 @@ class RobustStability:
                 "dg_frequencies": self.dg_frequencies, "robustly_stable": self.robustly_stable}
 
 
-def delta_loop(um: UncertainModel, controller) -> ct.StateSpace:
-    """M(s): the closed loop from every ``w:delta*`` input to every ``z:delta*`` output."""
-    cl = close_loop(um.system, controller)
-    ins = [n for n in cl.input_labels if n.startswith("w:delta")]
-    outs = [n for n in cl.output_labels if n.startswith("z:delta")]
+def delta_loop(um: UncertainModel, controller, extra_in=(), extra_out=(),
+               closed: ct.StateSpace | None = None) -> ct.StateSpace:
+    """M(s): the closed loop from every ``w:delta*`` input (then ``extra_in``) to every
+    ``z:delta*`` output (then ``extra_out``); ``closed``: that loop, when already closed."""
+    cl = close_loop(um.system, controller) if closed is None else closed
+    ins = [n for n in cl.input_labels if n.startswith("w:delta")] + list(extra_in)
+    outs = [n for n in cl.output_labels if n.startswith("z:delta")] + list(extra_out)
     return cl[outs, ins]
 
 
@@ -181,9 +183,6 @@ def _verify(config, um: UncertainModel, controller, deltas: dict) -> bool:
     return bool(np.max(np.linalg.eigvals(close_loop(model, controller).A).real) >= 0)
 
 
-__all__ = ["RobustStability", "close_delta", "delta_loop", "destabilizing_scale", "mu_bounds",
-           "robust_stability"]
-
 
 @dataclass
 class WorstCase:
@@ -201,13 +200,6 @@ class WorstCase:
     @property
     def passed(self) -> bool:
         return self.upper_db <= self.limit_db
-
-
-def _channel(um: UncertainModel, controller, point: str, axis: str) -> ct.StateSpace:
-    cl = close_loop(um.system, controller)
-    ins = [n for n in cl.input_labels if n.startswith("w:delta")] + [f"w:a_in:{axis}"]
-    outs = [n for n in cl.output_labels if n.startswith("z:delta")] + [f"a:{point}:{axis}"]
-    return cl[outs, ins]
 
 
 def _gain(um: UncertainModel, controller, deltas: dict, point: str, axis: str, w: float):
@@ -240,7 +232,7 @@ def _rp_mu(M: np.ndarray, blocks, gamma: float, start=None):
 
 
 def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, seed=0,
-                    rel_tol=0.03) -> WorstCase:
+                    rel_tol=0.03, closed: ct.StateSpace | None = None) -> WorstCase:
     """Bounds on max over the box of |T(j 2 pi f)| (T: a_in -> a:point on ``axis``).
 
     Upper: the smallest gamma with robust-performance mu < 1 (main loop theorem with a
@@ -250,7 +242,8 @@ def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, see
     only: the box is searched at fixed w.
     """
     w = 2 * np.pi * f_hz
-    M = np.asarray(_channel(um, controller, point, axis)(1j * w))
+    M = np.asarray(delta_loop(um, controller, [f"w:a_in:{axis}"], [f"a:{point}:{axis}"],
+                              closed)(1j * w))
     blocks = _structure(um)
     nominal = _gain(um, controller, um.nominal_deltas(), point, axis, w)   # the config's values
     g_low, worst = _worst_parameters(um, controller, point, axis, w, n_random, seed)
@@ -275,12 +268,14 @@ def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, see
 def robust_isolation(um, controller, requirement, f_hz=(0.01, 0.1, 1.0, 10.0)
                      ) -> list[WorstCase]:
     """Worst-case transmissibility of every isolation axis at the requirement frequencies."""
+    closed = close_loop(um.system, controller)   # one loop for every axis and frequency
     out = []
     for axis in requirement.axes:
         for f in f_hz:
             limit = float(requirement.limit_db(np.array([f]))[0])
             if np.isfinite(limit):
-                out.append(worst_case_gain(um, controller, requirement.point, axis, f, limit))
+                out.append(worst_case_gain(um, controller, requirement.point, axis, f, limit,
+                                           closed=closed))
     return out
 
 

@@ -62,7 +62,8 @@ class UncertaintySpec(Strict):
         return v
 
 
-def _members(config, kind: str) -> list[str]:
+def members(config, kind: str) -> list[str]:
+    """What the scale map ``kind`` can name: umbilicals, actuators or measurement groups."""
     if kind.startswith("umbilical"):
         return [u.name for u in config.umbilicals]
     if kind == "force_constant":
@@ -72,8 +73,8 @@ def _members(config, kind: str) -> list[str]:
 
 def _check_keys(config, spec: UncertaintySpec) -> None:
     for kind in SCALE_MAPS:
-        members = _members(config, kind)
-        allowed = set(members) | ({"all", "each"} if kind != "sensor_scale" else set())
+        names = members(config, kind)
+        allowed = set(names) | ({"all", "each"} if kind != "sensor_scale" else set())
         for key in getattr(spec, kind):
             if key not in allowed:
                 raise ConfigError(f"uncertainty.{kind}.{key}", "names no "

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..config.uncertainty import SENSOR_GROUPS, UncertaintySpec
+from ..config.uncertainty import SCALE_MAPS, UncertaintySpec, members
 from ..errors import ConfigError
 
 AFFINE_TOL = 1e-9
@@ -61,16 +61,11 @@ class Parameter:
 def parameters(config, spec: UncertaintySpec) -> list[Parameter]:
     """The uncertain parameters of ``spec`` (explicit names first, then ``each``/``all``)."""
     out = []
-    for kind in ("umbilical_stiffness", "umbilical_damping", "force_constant", "sensor_scale"):
+    for kind in SCALE_MAPS:
         ranges = getattr(spec, kind)
-        if kind.startswith("umbilical"):
-            members = [u.name for u in config.umbilicals]
-        elif kind == "force_constant":
-            members = [a.name for a in config.actuators]
-        else:
-            members = list(SENSOR_GROUPS)
-        named = [m for m in members if m in ranges]
-        rest = [m for m in members if m not in ranges]
+        names = members(config, kind)
+        named = [m for m in names if m in ranges]
+        rest = [m for m in names if m not in ranges]
         for m in named:
             out.append(Parameter(f"{kind}.{m}", kind, (m,), *ranges[m]))
         if "each" in ranges:
