@@ -16,10 +16,10 @@ References
 from __future__ import annotations
 
 import warnings
-from typing import Any, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from . import quantities as q
 
@@ -139,15 +139,21 @@ def frame_matrix(frame: list[list[float]] | EulerFrame | None) -> np.ndarray:
     return np.array(frame, dtype=float)
 
 
-def _check_rotation(matrix: list[list[float]] | EulerFrame | None) -> None:
-    if matrix is None or isinstance(matrix, EulerFrame):
-        return
+def _check_rotation(matrix: list[list[float]] | EulerFrame):
+    if isinstance(matrix, EulerFrame):
+        return matrix
     r = np.array(matrix, dtype=float)
     err = np.abs(r @ r.T - np.eye(3)).max()
     if err > 1e-6:
         raise ValueError(f"rotation matrix must be orthonormal (max |R R^T - I| = {err:.3g})")
     if np.linalg.det(r) < 0:
         raise ValueError("rotation matrix must be proper (det = +1), not a reflection")
+    return matrix
+
+
+# A frame given as a rotation matrix (checked proper orthonormal) or as Euler angles: the
+# one type of every frame key (umbilical frames, cross-flexure frames, stinger rotations).
+Rotation = Annotated[q.RotationMatrix | EulerFrame, AfterValidator(_check_rotation)]
 
 
 class Umbilical(Strict):
@@ -162,7 +168,7 @@ class Umbilical(Strict):
     name: str
     flotor_point: q.Point
     stator_point: q.Point | None = None
-    frame: q.RotationMatrix | EulerFrame | None = None
+    frame: Rotation | None = None
     stiffness: q.Stiffness6
     damping: q.Damping6 = Field(default_factory=lambda: np.zeros((6, 6)).tolist())
     bias_force: q.ForceVector = Field(default_factory=lambda: [0.0, 0.0, 0.0])
@@ -172,12 +178,6 @@ class Umbilical(Strict):
     # (below it the model is under-damped relative to hysteresis, above it over-damped).
     loss_factor: q.Dimensionless | None = None
     loss_reference: q.Frequency | None = None
-
-    @field_validator("frame")
-    @classmethod
-    def _orthonormal(cls, v):
-        _check_rotation(v)
-        return v
 
     @model_validator(mode="after")
     def _structural_damping(self):
@@ -248,13 +248,7 @@ class CrossFlexure(Strict):
     """Cross-flexure center F_i and its flotor-fixed frame f^i (rows f1, f2, f3)."""
 
     point: q.Point
-    frame: q.RotationMatrix | EulerFrame | None = None
-
-    @field_validator("frame")
-    @classmethod
-    def _orthonormal(cls, v):
-        _check_rotation(v)
-        return v
+    frame: Rotation | None = None
 
 
 class Arm(Strict):
@@ -320,17 +314,11 @@ class ArisActuator(Strict):
     # lower-stinger frames p^i, s^i at the reference) is the flexure frame f^i turned by a fixed
     # rotation: rows = a1, a2, a3 in f^i components (or Euler angles). p2 = a2 is the pushrod
     # direction (from S_i to A2). Default: none (a = f, the pushrod along f2).
-    stinger_rotation: q.RotationMatrix | EulerFrame | None = None
+    stinger_rotation: Rotation | None = None
     # Joint springs of the stingers [k2, k3, k4, k5, k6] on the angles q2..q6 of section 3
     # (upper: about p1, about t3; lower: about s3, r2, q1), scaled like flexure_stiffness by
     # model.actuator_stiffness_scale. Default: none (frictionless ideal joints).
     stinger_stiffness: q.StingerStiffness | None = None
-
-    @field_validator("stinger_rotation")
-    @classmethod
-    def _stinger_orthonormal(cls, v):
-        _check_rotation(v)
-        return v
 
     @field_validator("stinger_stiffness")
     @classmethod
