@@ -64,9 +64,16 @@ model:
 #   controller poles at -0.002 1/s and a near-cancelled centering loop: gain margin 0.03 dB).
 # * a_d / alpha_d shelf, large below 0.05 Hz: a low-frequency force disturbance punishes a
 #   near-zero net centering stiffness (input PM 0.3 deg -> 84 deg); small above 0.05 Hz.
-# * current weight 10 /A at DC, +20 dB/dec from 1 Hz (phase kept at the ~32 Hz crossover),
-#   +40 dB/dec above 60 Hz: the controller's roll-off (loop gain -36 dB at 250 Hz).
+# * current weight 10 /A at DC, +20 dB/dec from 0.1 Hz, +40 dB/dec above 150 Hz, and the
+#   implementation lag (1 ms delay + T/2 hold) in the design plant (implementation_delay): the
+#   sampled 1 kHz loop keeps 7.3 dB / 46 deg disk margins at a ~17 Hz crossover. The earlier
+#   zero at 1 Hz (+40 dB/dec from 60 Hz) crossed over at 32 Hz with 40 deg of continuous phase
+#   margin, of which the 1.5 ms lag of the flight loop ate 23 deg (discrete disk 2.3 dB).
+#   Below 0.1 Hz the weight stays at 10 /A: a lower corner (0.03-0.05 Hz) softens the
+#   centering loop until the quasi-steady rattlespace fails. Passive isolation meets -60 dB at
+#   10 Hz (-61 dB open loop on z), so the loop needs little gain there.
 design:
+  implementation_delay: true
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
@@ -74,7 +81,7 @@ design:
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
-    current: {weight: {shape: zpk, zeros: ["-1 Hz", "-60 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 1.5e+6}}
+    current: {weight: {shape: zpk, zeros: ["-0.1 Hz", "-150 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 6.0e+6}}
   disturbances:
     a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
     a_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
@@ -86,12 +93,13 @@ design:
     acc: {shape: constant, gain: 1.0e-5}       # m/s^2/sqrt(Hz) = 1 ug/sqrt(Hz)
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force disturbances -> weighted currents (close to the input complementary sensitivity, the
-  # robust-stability channel of an input multiplicative uncertainty). Its H-infinity optimum is
-  # 0.711 and the h2 design already reaches 0.739 (4 % above it), so the default gamma
-  # (1.1 x optimum = 0.782) is inactive and mixed returns the h2 design. An active gamma (0.725)
-  # needs the SGC LMIs on this 46-state plant, which do not finish in minutes (see the mixed
-  # Youla issue).
+  # robust-stability channel of an input multiplicative uncertainty). On this plant (with the
+  # implementation lag) the channel alone violates the Riccati assumptions (D21: a_d reaches
+  # only the accelerometers), so no optimum is estimated for a default bound and the SGC LMIs
+  # on the 62-state plant do not finish; the bound is given: 0.9, which the h2 design meets
+  # (0.879), so mixed returns the h2 design (an active bound: the mixed Youla issue).
   mixed:
+    gamma: 0.9
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
   # Mixed sensitivity (MATLAB mixsyn): a relative-position centering loop only; it is not an
@@ -117,7 +125,7 @@ design:
       x_a: 100.0
       x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
       x_d: 36.0
-    current_weight: {shape: zpk, zeros: ["-1 Hz", "-60 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 1.5e+6}
+    current_weight: {shape: zpk, zeros: ["-0.1 Hz", "-150 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 6.0e+6}
     process_noise:
       a_in: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}
       a_d: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}

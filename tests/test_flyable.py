@@ -96,3 +96,34 @@ def test_simulate_with_controller_matches_the_time_domain_check(built, tmp_path)
               if q["name"] == "time_domain.crew_pushoff.rattlespace")
     assert td["value"] == pytest.approx(linear["rel_pos_m"], rel=1e-9)
     assert all((tmp_path / f).exists() for f in map(lambda p: p.split("/")[-1], out["files"]))
+
+
+# The default designs as flight code: reduced (smallest order that passes check), discretized at
+# the config's rate and judged on the sampled-data loop (1 ms delay, ZOH plant, amplifier).
+EXPORTED = [("mim.yaml", "h2"), ("mim.yaml", "lqg"), ("aris.yaml", "h2"), ("aris.yaml", "lqg")]
+# ARIS at 1 kHz with 1 ms latency: no h2 weighting found so far keeps the 6 dB / 35 deg disk on
+# the sampled loop and the -60 dB z isolation at 10 Hz (passive z floor -49 dB above 5 Hz) and
+# at 0.01 Hz at once (the trade-off is in the export issue's closing note).
+_ARIS_WHY = "ARIS sampled loop at 1 kHz / 1 ms: disk margin vs z isolation at 10 Hz"
+NOT_YET_DISCRETE: dict[tuple[str, str], str] = {("aris.yaml", "h2"): _ARIS_WHY,
+                                                ("aris.yaml", "lqg"): _ARIS_WHY}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("config", "method"), [
+    pytest.param(*key, id=f"{key[0]}-{key[1]}", marks=[pytest.mark.xfail(
+        reason=NOT_YET_DISCRETE[key], strict=True)] if key in NOT_YET_DISCRETE else [])
+    for key in EXPORTED])
+def test_default_design_exports_to_a_reduced_discrete_controller_that_passes_check(
+        built, config, method, tmp_path):
+    cfg, _, k, _ = built(config, method)
+    r = _run("export", k, "--config", cfg, "--order", "auto", "-o", tmp_path / "x", "--json")
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)
+    kd = tmp_path / "x" / "K_d.npz"
+    assert summary["order"] < summary["full_order"]
+    chk = _run("check", cfg, "--discrete", kd, "--json")
+    assert chk.exit_code == 0, chk.output
+    judged = {q["name"]: q for q in json.loads(chk.stdout)["requirements"]}
+    assert judged["margins.disk_input"]["value"] >= 6.0
+    assert "sampled-data loop" in judged["stability"]["where"]

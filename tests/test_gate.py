@@ -31,13 +31,20 @@ def shipped_design(request, tmp_path_factory):
     return config, out, json.loads(r.stdout)
 
 
-def test_shipped_design_passes_check(shipped_design):
-    config, controller, summary = shipped_design
+def test_shipped_design_passes_check(shipped_design, tmp_path):
+    from .robust_probe import loop_parts, perturbed_max_real
+
+    config, controller, _ = shipped_design
     r = run("check", config, "--controller", controller, "--json")
     assert r.exit_code == 0, r.output
     verdict = json.loads(r.stdout)
     assert verdict["stable"] and verdict["max_real_pole"] < 0
-    assert verdict["max_real_pole"] == pytest.approx(summary["max_real_pole"], rel=1e-6)
+    # the physical loop (the synthesis summary's poles are those of the design plant, which
+    # may hold the implementation lag): closed independently from the saved files
+    assert run("build-model", config, "-o", tmp_path / "m.npz").exit_code == 0
+    g, k = loop_parts(tmp_path / "m.npz", controller)
+    nominal = perturbed_max_real(g, k, np.ones(k.noutputs), 0.0)
+    assert verdict["max_real_pole"] == pytest.approx(nominal, rel=1e-6)
     names = {q["name"].split(".")[0] for q in verdict["requirements"]}
     assert {"isolation", "iss_vibratory"} <= names
     assert all(q["passed"] for q in verdict["requirements"] if q.get("judged", True))
