@@ -19,7 +19,7 @@ from typer import _click as click
 from typer.core import TyperGroup
 
 from .errors import ArisError, ConfigError, Terminated
-from .io import sigterm_raises
+from .interrupts import sigterm_raises
 
 # Relative response error above which the exported single-precision sections are flagged: the
 # state-space form is then the one to fly (digital/export.py, Oppenheim-Schafer sec. 6.9).
