@@ -158,6 +158,41 @@ class HinfOptions(Strict):
         return v
 
 
+class MuOptions(Strict):
+    """Options of mu synthesis by D-K iteration (``aris-ctl synthesize mu``).
+
+    The problem: the design plant of this section with the ``uncertainty:`` channels of the
+    config, the performance channels ``performance`` (name prefixes; empty = every w and z of
+    the design plant) as one full complex block, their outputs scaled by
+    ``performance_scale`` (>1 asks for more performance relative to robustness).
+    """
+
+    iterations: int = Field(default=5, ge=1, le=30)       # K steps, the first plain H-inf
+    order: int = Field(default=2, ge=0, le=8)             # states of each D-scale fit
+    frequencies: int = Field(default=40, ge=8, le=400)    # D-step grid points
+    f_min: q.Frequency = 2 * np.pi * 1e-3                 # D-step grid (rad/s inside)
+    f_max: q.Frequency = 2 * np.pi * 1e3
+    improvement: float = Field(default=0.01, gt=0, lt=1)  # stop below this relative gain
+    performance: Channel = Field(default_factory=Channel)
+    performance_scale: float = Field(default=1.0, gt=0)
+    reduce_order: int | None = Field(default=None, ge=1)  # balanced truncation of the result
+
+    @field_validator("f_min", "f_max")
+    @classmethod
+    def _positive(cls, v):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError("must be a positive finite frequency")
+        return v
+
+    @field_validator("f_max")
+    @classmethod
+    def _above(cls, v, info):
+        low = info.data.get("f_min")
+        if low is not None and not v > low:
+            raise ValueError("f_max must be above f_min")
+        return v
+
+
 # An LQG weight: a number is an intensity (q_i, r, W_j, V_k: the cost q x'x, the noise
 # covariance W), a weight spec is an amplitude filter (z = W(s) x, w = W(s) white): the
 # frequency-shaped cost and coloured noise of Gupta (1980), which Hampton et al. (1996) use for
@@ -230,6 +265,7 @@ class DesignSpec(Strict):
     mixsyn: Mixsyn | None = None
     hinf: HinfOptions = Field(default_factory=HinfOptions)
     lqg: Lqg = Field(default_factory=Lqg)
+    mu: MuOptions = Field(default_factory=MuOptions)
     # Design against the flight loop's lag: a Pade block of the controller's delay + T/2 on
     # every coil (aris_ctl.design.implementation; the values come from controller:).
     implementation_delay: bool = False

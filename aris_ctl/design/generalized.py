@@ -104,7 +104,8 @@ def with_input_disturbance(model: control.StateSpace) -> control.StateSpace:
                       states=list(model.state_labels))
 
 
-def build_generalized_plant(model: control.StateSpace, design: DesignSpec) -> PartitionedPlant:
+def build_generalized_plant(model: control.StateSpace, design: DesignSpec,
+                            passthrough: tuple[str, ...] = ()) -> PartitionedPlant:
     """The partitioned generalized plant of ``design`` around the physical ``model``.
 
     Parameters
@@ -113,6 +114,10 @@ def build_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Pa
         Named physical model (docs/conventions.md).
     design : DesignSpec
         The ``design:`` section.
+    passthrough : tuple of str
+        Prefixes of model inputs and outputs that become w and z channels unweighted and
+        first, under their own names (``("w:delta", "z:delta")``: the uncertainty channels of
+        an :class:`~aris_ctl.models.uncertainty.UncertainModel`, for mu synthesis).
 
     Returns
     -------
@@ -125,6 +130,9 @@ def build_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Pa
         A requested signal group does not exist in the model.
     """
     b = _Builder(model)
+    for prefix in passthrough:
+        b.ext_in += [(n, n) for n in model.input_labels if n.startswith(prefix)]
+        b.ext_out += [(n, n) for n in model.output_labels if n.startswith(prefix)]
     ax, rot = design.axes, design.rotations
     dist = design.disturbances
     for key, axes in (("a_in", ax), ("alpha_in", rot), ("a_d", ax), ("alpha_d", rot)):

@@ -126,3 +126,41 @@ def scherer_ex7():
                             np.zeros((1, 1)), ["w.w"], ["u.u"], z, ["y.y"],
                             h2_w=["w.w"], h2_z=z, hinf_w=["w.w"], hinf_z=z,
                             meta={"source": "Scherer, Gahinet & Chilali 1997, Example 7"})
+
+
+def distillation_rp(M: float = 2.0, wb: float = 0.05, A: float = 2e-5):
+    """Skogestad & Postlethwaite's distillation column, robust performance with input
+    uncertainty (the D-K iteration example of sec. 8.12.4).
+
+    G(s) = 1/(75 s + 1) [[87.8, -86.4], [108.2, -109.6]], diagonal complex input uncertainty
+    G (I + w_I Delta_I) with w_I = (s + 0.2)/(0.5 s + 1), performance w_P S with
+    w_P = (s/M + wb)/(s + wb A) (the book's code, Table 8.1: 0.5 (10 s + 1)/(10 s + 1e-5)).
+    Channels: w = [w.delta.1, w.delta.2, w.r.1, w.r.2],
+    z = [z.delta.1, z.delta.2, z.e.1, z.e.2], y = r - G (u + w_delta) (2 channels), u (2).
+    Structure: two 1 x 1 complex blocks, then a 2 x 2 performance block. The book reports
+    mu_RP = 1.18 for the gamma-optimal H-infinity controller and 0.974 after D-K iteration.
+
+    References
+    ----------
+    .. [1] S. Skogestad, I. Postlethwaite, *Multivariable Feedback Control*, 2nd ed., 2005,
+       sec. 8.12.4 (Table 8.2).
+    """
+    from ..design.plant import PartitionedPlant
+
+    g = np.array([[87.8, -86.4], [108.2, -109.6]])
+    wi = control.ss(control.tf([1, 0.2], [0.5, 1]))
+    wp = control.ss(control.tf([1 / M, wb], [1, wb * A]))
+    wi_a, wi_b, wi_c, wi_d = (float(np.asarray(m).item()) for m in (wi.A, wi.B, wi.C, wi.D))
+    wp_a, wp_b, wp_c, wp_d = (float(np.asarray(m).item()) for m in (wp.A, wp.B, wp.C, wp.D))
+    I2, Z2 = np.eye(2), np.zeros((2, 2))
+    # states [x_G (G = g / (75 s + 1), output x_G), x_I, x_P]; inputs [w_delta, r, u];
+    # outputs [z_delta = w_I u, z_e = w_P (x_G - r), y = r - x_G]
+    Aa = np.block([[-I2 / 75, Z2, Z2], [Z2, wi_a * I2, Z2], [wp_b * I2, Z2, wp_a * I2]])
+    B = np.block([[g / 75, Z2, g / 75], [Z2, Z2, wi_b * I2], [Z2, -wp_b * I2, Z2]])
+    C = np.block([[Z2, wi_c * I2, Z2], [wp_d * I2, Z2, wp_c * I2], [-I2, Z2, Z2]])
+    D = np.block([[Z2, Z2, wi_d * I2], [Z2, -wp_d * I2, Z2], [Z2, I2, Z2]])
+    w, u = ["w.delta.1", "w.delta.2", "w.r.1", "w.r.2"], ["u.1", "u.2"]
+    z, y = ["z.delta.1", "z.delta.2", "z.e.1", "z.e.2"], ["y.1", "y.2"]
+    return PartitionedPlant(Aa, B[:, :4], B[:, 4:], C[:4], C[4:], D[:4, :4], D[:4, 4:],
+                            D[4:, :4], D[4:, 4:], w, u, z, y,
+                            meta={"source": "Skogestad & Postlethwaite 2005, sec. 8.12.4"})

@@ -181,7 +181,12 @@ class SynthesisResult:
                 "closed_loop_stable": bool(self.closed_loop_stable),
                 "max_real_pole": _f(self.max_real_pole),
                 "controller_order": int(self.controller_order),
-                "solve_seconds": float(self.solve_seconds)}
+                "solve_seconds": float(self.solve_seconds),
+                **{k: _f(self.info[k]) for k in MU_KEYS if k in self.info}}
+
+
+# the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn)
+MU_KEYS = ("mu_complex_peak", "mu_verified_upper", "mu_verified_lower", "best_iteration")
 
 
 def _f(v):
@@ -388,7 +393,7 @@ def check_stabilizable(A, B, what: str, dual: bool = False) -> None:
 
 
 # --------------------------------------------------------------------------- dispatcher
-METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn")
+METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 
 
 def synthesize(method: str, plant: PartitionedPlant, **options) -> SynthesisResult:
@@ -396,18 +401,21 @@ def synthesize(method: str, plant: PartitionedPlant, **options) -> SynthesisResu
 
     Parameters
     ----------
-    method : {"h2", "lqg", "hinf", "mixed", "mixsyn"}
+    method : {"h2", "lqg", "hinf", "mixed", "mixsyn", "mu"}
         ``lqg`` solves the plant as an LQG problem (LQR and Kalman filter with cross terms);
         ``mixsyn`` expects a mixed-sensitivity plant (see
-        :func:`aris_ctl.synthesis.mixsyn.mixsyn_plant`) and runs the H-infinity engine.
+        :func:`aris_ctl.synthesis.mixsyn.mixsyn_plant`) and runs the H-infinity engine;
+        ``mu`` expects a plant from :func:`aris_ctl.synthesis.mu.mu_problem` (its block
+        structure and D-K options in ``meta``) and runs the D-K iteration.
     plant : PartitionedPlant
     **options
         Passed to the method (``gamma``, ``tol``, ``allow_unstable``, ...).
     """
-    from . import h2, hinf, lqg, mixed, mixsyn
+    from . import h2, hinf, lqg, mixed, mixsyn, mu
 
     table = {"h2": h2.h2syn, "lqg": lqg.lqg_plant_syn, "hinf": hinf.hinfsyn,
-             "mixed": mixed.mixedsyn, "mixsyn": mixsyn.mixsyn_from_plant}
+             "mixed": mixed.mixedsyn, "mixsyn": mixsyn.mixsyn_from_plant,
+             "mu": mu.musyn_from_plant}
     if method not in table:
         raise ConfigError("method", f"unknown synthesis method; expected one of {METHODS}",
                           method)
@@ -423,7 +431,9 @@ def synthesize_from_config(method: str, config, model, **options):
     """Synthesize from a loaded config and its physical model.
 
     ``lqg`` uses Hampton's formulation from ``design.lqg`` (state and current weights, noise
-    intensities, :func:`aris_ctl.design.generalized.lqg_generalized_plant`); every other method
+    intensities, :func:`aris_ctl.design.generalized.lqg_generalized_plant`); ``mu`` the design
+    plant with the ``uncertainty:`` channels (:func:`aris_ctl.synthesis.mu.mu_problem`, its
+    own model: the centre of the uncertainty ranges); every other method
     uses the weighted generalized plant of the ``design:`` section
     (:func:`aris_ctl.design.generalized.design_from_config`), except ``mixsyn`` with a
     ``design.mixsyn`` section: the mixed-sensitivity plant of the chosen model channels
@@ -438,19 +448,10 @@ def synthesize_from_config(method: str, config, model, **options):
         :func:`aris_ctl.design.plant.save_plant` (``K.plant.npz``).
     """
     from ..config.design import parse_design
-    from ..design.generalized import design_from_config, lqg_generalized_plant
 
     spec = parse_design(getattr(config, "design", None))
-    model = _design_model(config, model, spec)
-    if method == "lqg":
-        plant = lqg_generalized_plant(model, spec)
-    elif method == "mixsyn" and spec.mixsyn is not None:
-        from .mixsyn import mixsyn_from_config_plant
-
-        plant = mixsyn_from_config_plant(model, spec.mixsyn, getattr(config, "name", ""))
-    else:
-        plant = design_from_config(config, model)
-    if method in ("hinf", "mixsyn"):
+    plant = _config_plant(method, config, model, spec)
+    if method in ("hinf", "mixsyn", "mu"):
         options.setdefault("tol", spec.hinf.tolerance)
     if options.get("gamma") is None:
         options.pop("gamma", None)
@@ -462,6 +463,24 @@ def synthesize_from_config(method: str, config, model, **options):
         result.controller_order = result.controller.nstates
         result.info["rolloff"] = "controller = rolloff filter x design controller"
     return result, plant
+
+
+def _config_plant(method: str, config, model, spec) -> PartitionedPlant:
+    """The generalized plant ``method`` designs on (see :func:`synthesize_from_config`)."""
+    from ..design.generalized import design_from_config, lqg_generalized_plant
+
+    if method == "mu":
+        from .mu import mu_problem
+
+        return mu_problem(config, spec)[0]
+    model = _design_model(config, model, spec)
+    if method == "lqg":
+        return lqg_generalized_plant(model, spec)
+    if method == "mixsyn" and spec.mixsyn is not None:
+        from .mixsyn import mixsyn_from_config_plant
+
+        return mixsyn_from_config_plant(model, spec.mixsyn, getattr(config, "name", ""))
+    return design_from_config(config, model)
 
 
 def _design_model(config, model, spec):

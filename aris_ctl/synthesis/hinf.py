@@ -162,7 +162,10 @@ def _build(p: PartitionedPlant, g: float, test: _GammaTest):
     if sol is None:
         return None
     if np.abs(p.D11).max(initial=0.0) > 1e-14:
-        return _slicot_controller(p, g)
+        try:
+            return _slicot_controller(p, g)
+        except (ArithmeticError, ValueError):   # SB10FD's own Riccati test fails this close
+            return None                         # to the optimum: the caller steps gamma up
     return central_controller(p, g, *sol)
 
 
