@@ -196,7 +196,7 @@ def verify_cmd(
         raise typer.Exit(1)
 
 
-MethodArg = Annotated[str, typer.Argument(help="h2, lqg, hinf, mixed or mixsyn.")]
+MethodArg = Annotated[str, typer.Argument(help="h2, lqg, hinf, mixed, mixsyn or mu.")]
 
 
 def _progress(enabled: bool, text: str):
@@ -236,6 +236,9 @@ def synthesize_cmd(
     positive_number("--gamma", gamma)
     positive_number("--tol", tol, low=1e-12, high=1.0)
 
+    if gamma is not None and method == "mu":
+        raise ConfigError("--gamma", "mu synthesis takes no --gamma (each D-K step is "
+                          "gamma-optimal)", gamma)
     if solver is not None and method != "mixed":
         raise ConfigError("--solver", "only the mixed method takes --solver", solver)
     if solver is not None and solver not in ("youla", "lmi", "auto"):

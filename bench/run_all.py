@@ -18,12 +18,13 @@ from . import (
     bench_hinf,
     bench_mixed,
     bench_model,
+    bench_mu,
 )
 from .common import machine, write_result
 
 BENCHMARKS = [("model_build", bench_model), ("freqresp", bench_freqresp), ("h2", bench_h2),
               ("hinf", bench_hinf), ("mixed", bench_mixed), ("compleib", bench_compleib),
-              ("demo", bench_demo), ("batch", bench_batch)]
+              ("demo", bench_demo), ("mu", bench_mu), ("batch", bench_batch)]
 
 
 def main() -> int:

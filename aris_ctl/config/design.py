@@ -158,13 +158,29 @@ class HinfOptions(Strict):
         return v
 
 
+class MuWeights(Strict):
+    """Weights of the mu problem that replace the design's (omitted: the design's own).
+
+    The design weights are tuned for H2 (an average); robust performance is a worst case,
+    so the isolation channel may be given the requirement's own shape, e.g.
+    ``acceleration: {shape: shelf, corner: "100 Hz", dc_gain: 1, hf_gain: 1e4}`` with
+    ``a_in: {shape: constant, gain: 1}``: |W| = f / 0.01 Hz = 1 / limit up to 100 Hz.
+    ``noise`` replaces the sensor noise weights (all three groups) in the mu problem.
+    """
+
+    acceleration: WeightSpec | None = None
+    a_in: WeightSpec | None = None
+    noise: Noise | None = None
+
+
 class MuOptions(Strict):
     """Options of mu synthesis by D-K iteration (``aris-ctl synthesize mu``).
 
-    The problem: the design plant of this section with the ``uncertainty:`` channels of the
-    config, the performance channels ``performance`` (name prefixes; empty = every w and z of
-    the design plant) as one full complex block, their outputs scaled by
-    ``performance_scale`` (>1 asks for more performance relative to robustness).
+    The problem: the design plant of this section (with ``weights`` replacing some of its
+    weights) with the ``uncertainty:`` channels of the config, the performance channels
+    ``performance`` (name prefixes; empty = every w and z of the design plant) as one full
+    complex block, their outputs scaled by ``performance_scale`` (>1 asks for more
+    performance relative to robustness).
     """
 
     iterations: int = Field(default=5, ge=1, le=30)       # K steps, the first plain H-inf
@@ -175,7 +191,10 @@ class MuOptions(Strict):
     improvement: float = Field(default=0.01, gt=0, lt=1)  # stop below this relative gain
     performance: Channel = Field(default_factory=Channel)
     performance_scale: float = Field(default=1.0, gt=0)
+    weights: MuWeights = Field(default_factory=MuWeights)
     reduce_order: int | None = Field(default=None, ge=1)  # balanced truncation of the result
+    # first D-scales: from the H2 design of the design weights (h2) or from D = I (identity)
+    start: Literal["h2", "identity"] = "h2"
 
     @field_validator("f_min", "f_max")
     @classmethod
@@ -281,6 +300,19 @@ class DesignSpec(Strict):
         if len(set(v)) != len(v):
             raise ValueError("measurement groups must be unique")
         return v
+
+
+def mu_design(spec: DesignSpec) -> DesignSpec:
+    """``spec`` with the weights of ``spec.mu.weights`` in place of its own."""
+    w = spec.mu.weights
+    perf, dist = spec.performance, spec.disturbances
+    if w.acceleration is not None:
+        acc = (perf.acceleration or Acceleration()).model_copy(update={"weight": w.acceleration})
+        perf = perf.model_copy(update={"acceleration": acc})
+    if w.a_in is not None:
+        dist = dist.model_copy(update={"a_in": Shaped(weight=w.a_in)})
+    noise = spec.noise if w.noise is None else w.noise
+    return spec.model_copy(update={"performance": perf, "disturbances": dist, "noise": noise})
 
 
 def parse_design(section: dict | None) -> DesignSpec:

@@ -453,6 +453,10 @@ def synthesize_from_config(method: str, config, model, **options):
     plant = _config_plant(method, config, model, spec)
     if method in ("hinf", "mixsyn", "mu"):
         options.setdefault("tol", spec.hinf.tolerance)
+    if method == "mu" and spec.mu.start == "h2":
+        from .mu import nominal_start
+
+        options.setdefault("start", nominal_start(config, spec))
     if options.get("gamma") is None:
         options.pop("gamma", None)
     result = synthesize(method, plant, **options)

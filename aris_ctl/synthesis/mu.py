@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..analysis.mu import Blocks, dg_bound
+from ..analysis.mu import Blocks, osborne_scaling
 from ..design.plant import PartitionedPlant
 from ..errors import SynthesisError
 from .common import SynthesisResult, closed_loop, make_result
@@ -113,8 +113,44 @@ def _freqresp(mats: tuple[np.ndarray, ...], w: np.ndarray) -> np.ndarray:
     return out
 
 
+def _smax_grad(x: np.ndarray, M: np.ndarray, idx: np.ndarray, tau: float):
+    """Soft maximum tau log sum exp(sigma_k / tau) of the singular values of D M D^-1,
+    D = diag(exp(x[idx])), and its gradient: d sigma / d x_g = sigma sum_{i in g}
+    (|u_i|^2 - |v_i|^2) for singular vectors u, v."""
+    e = np.exp(x[idx])
+    U, sv, Vh = np.linalg.svd((e[:, None] * M) / e[None, :])
+    p = np.exp((sv - sv[0]) / tau)
+    value = sv[0] + tau * np.log(p.sum())
+    p /= p.sum()
+    per = (np.abs(U) ** 2 - np.abs(Vh.conj().T) ** 2) @ (p * sv)
+    grad = np.bincount(idx, weights=per, minlength=len(x))
+    grad[-1] = 0.0                     # the performance block's scaling stays 1
+    return value, grad
+
+
+def _best_scaling(M: np.ndarray, idx: np.ndarray, x0: np.ndarray) -> tuple[float, np.ndarray]:
+    """inf over D of sigma_max(D M D^-1) by L-BFGS on the soft maximum (convex in log d)."""
+    from scipy.optimize import minimize
+
+    sig = lambda x: np.linalg.svd((np.exp(x[idx])[:, None] * M)  # noqa: E731
+                                  / np.exp(x[idx])[None, :], compute_uv=False)[0]
+    best, x = sig(x0), x0
+    for rel in (1e-2, 1e-3):
+        res = minimize(_smax_grad, x, args=(M, idx, rel * best), jac=True, method="L-BFGS-B",
+                       options={"maxiter": 200})
+        value = sig(res.x)
+        if value < best:
+            best, x = value, res.x
+    return float(best), x
+
+
 def complex_mu(M: np.ndarray, st: MuStructure) -> tuple[np.ndarray, np.ndarray]:
-    """Complex mu upper bound and its D-scales per frequency.
+    """Complex mu upper bound inf_D sigma_max(D M D^-1) (D-scales only), per frequency.
+
+    Every channel of a block shares its scaling (real channels are their own 1 x 1 complex
+    blocks); the bound is convex in log D, minimized from Osborne's balancing
+    (:func:`aris_ctl.analysis.mu.osborne_scaling`) or the previous frequency's optimum,
+    whichever is lower. Every D gives a valid upper bound.
 
     Parameters
     ----------
@@ -124,17 +160,25 @@ def complex_mu(M: np.ndarray, st: MuStructure) -> tuple[np.ndarray, np.ndarray]:
     Returns
     -------
     mu : ndarray (nf,)
-        inf_D sigma_max(D M D^-1) (D-scales only), at each frequency.
     d : ndarray (n_groups, nf)
         The scalings of the uncertainty groups, the performance block's scaled to 1.
     """
     blocks = st.complex_blocks()
+    idx = np.repeat(np.arange(len(blocks)), [size for size, _ in blocks])
+    starts = np.cumsum([0] + [size for size, _ in blocks])[:-1]
     nf = M.shape[2]
     mu, d = np.empty(nf), np.empty((len(blocks) - 1, nf))
-    z = None
+    prev = None
     for k in range(nf):
-        mu[k], z = dg_bound(st.pad(M[:, :, k]), blocks, z, full=True)
-        d[:, k] = np.exp(z[:-1] - z[-1])    # complex blocks: z = log s per block
+        Mk = st.pad(M[:, :, k])
+        x0 = np.log(osborne_scaling(Mk, blocks)[starts])
+        x0 -= x0[-1]
+        if prev is not None:
+            sig = lambda x: np.linalg.svd((np.exp(x[idx])[:, None] * Mk)  # noqa: E731, B023
+                                          / np.exp(x[idx])[None, :], compute_uv=False)[0]
+            x0 = min((x0, prev), key=sig)
+        mu[k], prev = _best_scaling(Mk, idx, x0)
+        d[:, k] = np.exp(prev[:-1] - prev[-1])
     return mu, d
 
 
@@ -158,7 +202,7 @@ def _own_fit(w: np.ndarray, d: np.ndarray, order: int, weight: np.ndarray) -> co
         return control.ss([], [], [], [[float(np.exp(np.average(logd, weights=weight)))]])
     corners = np.log(np.geomspace(w[0], w[-1], order + 2)[1:-1])
     theta0 = np.concatenate([[np.mean(logd)], corners, corners + 1e-3])
-    lo, hi = np.log(w[0]) - 3, np.log(w[-1]) + 3
+    lo, hi = np.log(w[0]), np.log(w[-1])     # corners inside the grid: no slow, fast modes
     bounds = ([-np.inf] + [lo] * 2 * order, [np.inf] + [hi] * 2 * order)
     res = least_squares(lambda t: sw * (_zpk_mag(t, w, order) - logd), theta0, bounds=bounds)
     t = res.x
@@ -175,18 +219,20 @@ def _slicot_fit(w: np.ndarray, d: np.ndarray, order: int) -> control.StateSpace 
     except Exception:  # noqa: BLE001 - slycot missing or SB10YD failed: the own fit remains
         return None
     sys = control.ss(A[:n, :n], B[:n], C[:, :n], D) if n else control.ss([], [], [], D)
-    return sys if _stable_minphase(sys) else None
+    return sys if _stable_minphase(sys, (w[0] / 3, 3 * w[-1])) else None
 
 
-def _stable_minphase(sys: control.StateSpace) -> bool:
+def _stable_minphase(sys: control.StateSpace, band: tuple[float, float]) -> bool:
+    """Poles and zeros in the open left half plane with moduli in ``band`` (rad/s)."""
     D = float(np.asarray(sys.D).ravel()[0])
     if not np.isfinite(D) or abs(D) < 1e-12:
         return False
     if sys.nstates == 0:
-        return D > 0
+        return True
     A, B, C = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
-    zeros = np.linalg.eigvals(A - B @ C / D)
-    return bool(np.all(np.linalg.eigvals(A).real < 0) and np.all(zeros.real < 0))
+    roots = np.concatenate([np.linalg.eigvals(A), np.linalg.eigvals(A - B @ C / D)])
+    return bool(np.all(roots.real < 0) and np.all(np.abs(roots) >= band[0])
+                and np.all(np.abs(roots) <= band[1]))
 
 
 def fit_scaling(w: np.ndarray, d: np.ndarray, order: int,
@@ -273,21 +319,55 @@ class DkResult:
     best: int = 0
     scalings: np.ndarray | None = None
     fits: list = field(default_factory=list)
+    stop: str = "iteration limit"
 
 
-def _k_step(plant, st, fits, w, tol):
+def _k_step(plant, st, fits, w, tol, start: str = "scaled"):
+    """One K step, then the complex mu and D-scales of the unscaled closed loop.
+
+    ``start``: ``scaled`` hinfsyn on the D-scaled plant (``fits``; none: D = I);
+    ``nominal`` hinfsyn on the performance channels alone; ``h2`` the H2 optimum of the
+    performance channels (a start only: the D-scales of a nominal design).
+    """
     t0 = time.perf_counter()
-    p = plant if not fits else scaled_plant(plant, st, fits)
-    res = hinfsyn(p, tol=tol)
+    n = st.n_delta
+    if start == "scaled":
+        p = plant if not fits else scaled_plant(plant, st, fits)
+    else:
+        p = plant.subplant(list(range(n, len(plant.w))), list(range(n, len(plant.z))))
+    if start == "h2":
+        from .h2 import h2syn
+
+        res = h2syn(p)
+    else:
+        res = hinfsyn(p, tol=tol)
     K = (res.controller.A, res.controller.B, res.controller.C, res.controller.D)
     M = _freqresp(closed_loop(plant, K), w)
     mu, d = complex_mu(M, st)
-    return K, res.gamma, mu, d, time.perf_counter() - t0
+    gamma = res.gamma if res.gamma is not None else res.hinf_norm
+    return K, gamma, mu, d, time.perf_counter() - t0
+
+
+def _first_step(plant, st, w, tol):
+    """Iterate 0: the lowest-mu of plain H-infinity on the whole plant (D = I), H-infinity
+    and H2 on the performance channels alone (nominal designs: D = I is arbitrary when the
+    LFT's channels are in physical units, and a nominal design gives the first D-scales)."""
+    out = None
+    for start in ("scaled", "nominal", "h2"):
+        try:
+            step = _k_step(plant, st, [], w, tol, start)
+        except SynthesisError:
+            continue
+        if out is None or step[2].max() < out[2].max():
+            out = step
+    if out is None:
+        raise SynthesisError("mu: no stabilizing controller for the first K step")
+    return out
 
 
 def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: int = 2,
           f_hz: np.ndarray | None = None, improvement: float = 0.01,
-          tol: float = 1e-3) -> DkResult:
+          tol: float = 1e-3, start=None) -> DkResult:
     """D-K iteration (module docstring): the best iterate by peak complex mu on the grid.
 
     Parameters
@@ -296,7 +376,7 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
         Uncertainty channels first (in the order of ``st.blocks``), then performance.
     st : MuStructure
     iterations : int
-        Largest number of K steps (the first is plain H-infinity, D = I).
+        Largest number of K steps (the first is plain H-infinity: :func:`_first_step`).
     order : int
         Order of each D-scale fit.
     f_hz : ndarray, optional
@@ -305,6 +385,9 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
         Stop when the peak mu improves by no more than this fraction on the best.
     tol : float
         Relative gamma tolerance of each K step.
+    start : controller, optional
+        A stabilizing controller whose closed loop gives the first D-scales (mu-Tools'
+        initial D); without it the first K step is :func:`_first_step`.
 
     Returns
     -------
@@ -313,22 +396,57 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
     st.check(plant)
     f = np.geomspace(*F_DEFAULT[:2], F_DEFAULT[2]) if f_hz is None else np.asarray(f_hz, float)
     w = 2 * np.pi * f
-    K, g, mu, d, sec = _k_step(plant, st, [], w, tol)
-    out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0], 0.0, sec)], 0, d)
+    if start is None:
+        K, g, mu, d, sec = _first_step(plant, st, w, tol)
+        plant, d = _prescaled(plant, st, d)
+    else:   # the first D-scales from a given controller, then a scaled K step
+        mu, d = complex_mu(_freqresp(closed_loop(plant, start), w), st)
+        plant, d = _prescaled(plant, st, d)
+        K, g, mu, d, sec, err0 = _k_step_fallback(plant, st, w, mu, d, order, tol)
+    out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0],
+                                     0.0 if start is None else err0, sec)], 0, d)
     for it in range(1, iterations):
-        weight = (mu / mu.max()) ** 4
-        fitted = [fit_scaling(w, d[i], order, weight) for i in range(d.shape[0])]
-        fits, err = [f_ for f_, _ in fitted], max((e for _, e in fitted), default=0.0)
         try:
-            K, g, mu, d, sec = _k_step(plant, st, fits, w, tol)
-        except SynthesisError:
+            K, g, mu, d, sec, err = _k_step_fallback(plant, st, w, mu, d, order, tol)
+        except SynthesisError as exc:
+            out.stop = f"K step {it} failed: {exc}"
             break
         out.steps.append(DkStep(g, float(mu.max()), K[0].shape[0], err, sec))
         if mu.max() < out.steps[out.best].mu_peak * (1 - improvement):
             out.controller, out.mu, out.best, out.scalings, out.fits = K, mu, it, d, fits
         else:
+            out.stop = f"no improvement > {improvement:g} at step {it}"
             break
     return out
+
+
+def _k_step_fallback(plant, st, w, mu, d, order, tol):
+    """A scaled K step with fits of ``order``, or of lower orders when hinfsyn fails on the
+    scaled plant (Riccati solvers on ill-conditioned fits); the last error is raised."""
+    for o in range(order, -1, -1):
+        fits, err = _fits(w, mu, d, o)
+        try:
+            return (*_k_step(plant, st, fits, w, tol), err)
+        except SynthesisError as exc:
+            last = exc
+    raise last
+
+
+def _prescaled(plant: PartitionedPlant, st: MuStructure, d: np.ndarray):
+    """The plant with constant scalings (the geometric mean of each group's d over the grid)
+    on its uncertainty channels, and the scalings left: the LFT's channels are in physical
+    units and d can span decades, which the K step's rank tests and Riccati solvers dislike.
+    mu, and so the iteration, does not change (constant D commutes with Delta)."""
+    d0 = np.exp(np.mean(np.log(d), axis=1))
+    fits = [control.ss([], [], [], [[float(v)]]) for v in d0]
+    return scaled_plant(plant, st, fits), d / d0[:, None]
+
+
+def _fits(w, mu, d, order):
+    """Fits of every group's scalings, weighted by (mu / peak)^4; and the largest error."""
+    weight = (mu / mu.max()) ** 4
+    fitted = [fit_scaling(w, d[i], order, weight) for i in range(d.shape[0])]
+    return [f for f, _ in fitted], max((e for _, e in fitted), default=0.0)
 
 
 def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
@@ -369,6 +487,7 @@ def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
     dk = dksyn(plant, st, **options)
     K, mu = dk.controller, dk.mu
     info = {"dk_iterations": [s.__dict__ for s in dk.steps], "best_iteration": dk.best,
+            "dk_stop": dk.stop,
             "mu_complex_peak_full_order": float(mu.max()),
             "note": "D-K on the complex mu upper bound (real parameters as complex), "
                     "D-scales only"}
@@ -413,7 +532,7 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     ConfigError
         No ``uncertainty:`` section, or a performance prefix that matches nothing.
     """
-    from ..config.design import parse_design
+    from ..config.design import mu_design, parse_design
     from ..config.uncertainty import parse_uncertainty
     from ..design.generalized import _select, build_generalized_plant
     from ..errors import ConfigError
@@ -427,7 +546,7 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
                           "ranges to be robust against)")
     um = uncertain_model(config, unc)
     model = _design_model(config, um.system, spec)
-    full = build_generalized_plant(model, spec, passthrough=("w:delta", "z:delta"))
+    full = build_generalized_plant(model, mu_design(spec), passthrough=("w:delta", "z:delta"))
     is_delta = lambda n: n.startswith(("w.delta", "z.delta"))  # noqa: E731
     wd = [n for n in full.w if is_delta(n)]
     zd = [n for n in full.z if is_delta(n)]
@@ -452,7 +571,8 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     return plant, MuStructure(blocks, len(zp), len(wp)), um
 
 
-def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, **_ignored) -> SynthesisResult:
+def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
+                     **_ignored) -> SynthesisResult:
     """:func:`musyn` on a plant of :func:`mu_problem`: structure and options from its ``meta``.
 
     Raises
@@ -474,4 +594,25 @@ def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, **_ignored) -> 
     f_hz = np.geomspace(o.f_min, o.f_max, o.frequencies) / (2 * np.pi)
     return musyn(plant, st, reduce_order=o.reduce_order, iterations=o.iterations,
                  order=o.order, f_hz=f_hz, improvement=o.improvement,
-                 tol=max(float(tol), 1e-3))
+                 tol=max(float(tol), 1e-3), start=start)
+
+
+def nominal_start(config, spec=None):
+    """The first D-scales' controller: the H2 design of the config's own ``design:`` weights
+    on the centre model of the uncertainty ranges (None when that design fails)."""
+    from ..config.design import parse_design
+    from ..config.uncertainty import parse_uncertainty
+    from ..design.generalized import build_generalized_plant
+    from ..models.uncertainty import uncertain_model
+    from .common import _design_model
+    from .h2 import h2syn
+
+    spec = parse_design(getattr(config, "design", None)) if spec is None else spec
+    unc = parse_uncertainty(config)
+    if unc is None:
+        return None
+    model = _design_model(config, uncertain_model(config, unc).system, spec)
+    try:
+        return h2syn(build_generalized_plant(model, spec)).controller
+    except SynthesisError:
+        return None
