@@ -429,6 +429,21 @@ design:
     w2: {shape: constant, gain: 1.0e-3}
     w3: {shape: highpass, corner: "1 Hz", gain: 1.0}
   hinf: {tolerance: 1.0e-4}
+  # mu synthesis (`aris-ctl synthesize mu`, D-K iteration over the uncertainty: section below).
+  # The H2 weights average over frequency; robust performance is a worst case, so the
+  # isolation channel gets the requirement's own shape: a_in (1e-4, 100 Hz low-pass) x this
+  # acceleration weight = f / 0.01 Hz = 1 / limit from 0.01 to 10 Hz, rolled off above 20 Hz
+  # (where the requirement ends). The performance block is a_in and the sensor noises -> every
+  # design output; the accelerometer noise is priced 100 x lower than in the H2 design (in the
+  # worst-case block it would otherwise dominate the isolation channel). Representative tuning.
+  mu:
+    order: 2
+    iterations: 5
+    reduce_order: 50
+    performance: {inputs: [w.a_in, w.n], outputs: []}
+    weights:
+      acceleration: {shape: zpk, zeros: ["-0.01 Hz"], poles: ["-10 Hz", "-20 Hz"], gain: 1.2566e+9}
+      noise: {rel_pos: {gain: 1.0e-6}, rel_rot: {gain: 1.0e-6}, acc: {gain: 1.0e-7}}
   # LQG (Hampton et al. 1996): the frequency-shaped cost of Gupta (1980). A number is an
   # intensity, a weight spec a filter on that state group (the LQG problem is posed on the model
   # plus the filter states). Constant weights cannot isolate and stay robust at once: the

@@ -154,7 +154,8 @@ def test_cli_mu_on_a_plant_file(tmp_path):
     assert r.exit_code == 0, r.output
     s = json.loads(r.stdout)
     assert s["method"] == "mu" and s["closed_loop_stable"]
-    assert s["mu_complex_peak"] < 1.1 and s["mu_verified_upper"] < 1.1
+    assert s["mu_complex_peak"] < 1.1       # plain H-infinity: 1.18
+    assert s["mu_verified_upper"] == pytest.approx(s["mu_complex_peak"], rel=0.01)
     assert s["mu_verified_lower"] <= s["mu_verified_upper"]
 
 
@@ -165,18 +166,26 @@ def _aris_with(tmp_path, old: str, new: str):
     return str(tmp_path / "bad.yaml")
 
 
-@pytest.mark.parametrize("old, new, key", [
-    ("  mu:\n    order: ", "  mu:\n    order: -1\n    iterations: ", "design.mu.order"),
-    ("  mu:\n    order: ", "  mu:\n    sweeps: 3\n    order: ", "design.mu.sweeps"),
-    ("  mu:\n    order: ", "  mu:\n    f_min: 10 Hz\n    f_max: 1 Hz\n    order: ",
-     "design.mu.f_max"),
-    ("  mu:\n    order: ", "  mu:\n    performance: {inputs: [w.nothing]}\n    order: ",
-     "design.mu.performance.inputs"),
+MU = "  mu:\n    order: 2\n"
+
+
+@pytest.mark.parametrize("new, key", [
+    ("  mu:\n    order: -1\n", "design.mu.order"),
+    ("  mu:\n    sweeps: 3\n    order: 2\n", "design.mu.sweeps"),
+    ("  mu:\n    f_min: 10 Hz\n    f_max: 1 Hz\n    order: 2\n", "design.mu.f_max"),
 ])
-def test_cli_bad_mu_config_exits_2(tmp_path, old, new, key):
-    r = run("synthesize", "mu", _aris_with(tmp_path, old, new), "-o", str(tmp_path / "K.npz"))
+def test_cli_bad_mu_config_exits_2(tmp_path, new, key):
+    r = run("synthesize", "mu", _aris_with(tmp_path, MU, new), "-o", str(tmp_path / "K.npz"))
     assert r.exit_code == 2, r.output
     assert key in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_cli_mu_performance_prefix_must_match(tmp_path):
+    cfg = _aris_with(tmp_path, "    performance: {inputs: [w.a_in, w.n], outputs: []}\n",
+                     "    performance: {inputs: [w.nothing], outputs: []}\n")
+    r = run("synthesize", "mu", cfg, "-o", str(tmp_path / "K.npz"))
+    assert r.exit_code == 2 and "design.mu.performance.inputs" in r.stderr
+    assert "w.nothing" in r.stderr
 
 
 def test_cli_mu_needs_an_uncertainty_section_and_no_gamma(tmp_path):

@@ -182,7 +182,8 @@ class SynthesisResult:
                 "max_real_pole": _f(self.max_real_pole),
                 "controller_order": int(self.controller_order),
                 "solve_seconds": float(self.solve_seconds),
-                **{k: _f(self.info[k]) for k in MU_KEYS if k in self.info}}
+                **{k: (int(self.info[k]) if k == "best_iteration" else _f(self.info[k]))
+                   for k in MU_KEYS if k in self.info}}
 
 
 # the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn)

@@ -50,6 +50,7 @@ from .common import SynthesisResult, closed_loop, make_result
 from .hinf import hinfsyn
 
 F_DEFAULT = (1e-3, 1e3, 40)    # Hz: first, last, number of the D-step grid
+VERIFY_BUDGET = 12             # D-G frequencies of the verification (Osborne's at the rest)
 
 
 # --------------------------------------------------------------------------- structure
@@ -402,12 +403,12 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
     else:   # the first D-scales from a given controller, then a scaled K step
         mu, d = complex_mu(_freqresp(closed_loop(plant, start), w), st)
         plant, d = _prescaled(plant, st, d)
-        K, g, mu, d, sec, err0 = _k_step_fallback(plant, st, w, mu, d, order, tol)
+        K, g, mu, d, sec, err0, _ = _k_step_fallback(plant, st, w, mu, d, order, tol)
     out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0],
                                      0.0 if start is None else err0, sec)], 0, d)
     for it in range(1, iterations):
         try:
-            K, g, mu, d, sec, err = _k_step_fallback(plant, st, w, mu, d, order, tol)
+            K, g, mu, d, sec, err, fits = _k_step_fallback(plant, st, w, mu, d, order, tol)
         except SynthesisError as exc:
             out.stop = f"K step {it} failed: {exc}"
             break
@@ -426,7 +427,7 @@ def _k_step_fallback(plant, st, w, mu, d, order, tol):
     for o in range(order, -1, -1):
         fits, err = _fits(w, mu, d, o)
         try:
-            return (*_k_step(plant, st, fits, w, tol), err)
+            return (*_k_step(plant, st, fits, w, tol), err, fits)
         except SynthesisError as exc:
             last = exc
     raise last
@@ -481,7 +482,9 @@ def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
     balanced truncation (:func:`aris_ctl.digital.reduction.reduce_controller`) and everything
     after (stability, mu) is of the reduced controller. ``info`` holds the history (gamma,
     complex mu peak, order, fit error per step), the best iterate and, with ``verify``, the
-    mixed real/complex mu bounds of :func:`verify_mu` on the same grid.
+    mixed real/complex mu bounds of :func:`verify_mu` on the same grid (for structures above
+    16 channels the D-G bound at the ``VERIFY_BUDGET`` frequencies of largest Osborne bound
+    and Osborne's elsewhere: valid, tight where the peak is).
     """
     t0 = time.perf_counter()
     dk = dksyn(plant, st, **options)
@@ -497,7 +500,9 @@ def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
         info["reduced_from"] = int(dk.controller[0].shape[0])
     info["mu_complex_peak"] = float(mu.max())
     if verify:
-        upper, lower = verify_mu(plant, st, K, dk.f_hz, budget=len(dk.f_hz))
+        small = st.n_delta + st.perf_size <= 16      # D-G everywhere when it is cheap
+        upper, lower = verify_mu(plant, st, K, dk.f_hz,
+                                 budget=len(dk.f_hz) if small else VERIFY_BUDGET)
         info.update(mu_verified_upper=float(upper.max()), mu_verified_lower=float(lower.max()),
                     mu_verified_hz=float(dk.f_hz[int(np.argmax(upper))]))
     return make_result(plant, K, "mu", dk.steps[dk.best].gamma, t0, info=info)
