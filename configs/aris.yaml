@@ -436,6 +436,10 @@ design:
   # (where the requirement ends). The performance block is a_in and the sensor noises -> every
   # design output; the accelerometer noise is priced 100 x lower than in the H2 design (in the
   # worst-case block it would otherwise dominate the isolation channel). Representative tuning.
+  # Measured (issue 11): complex mu of this problem 2.04 (the h2/mixed controller: 3.56), verified
+  # mixed real/complex 2.01; but robust isolation (`aris-ctl robustness`) mu 1.39 against the
+  # mixed design's 1.21: the D-K bound treats the real K/C/force ranges as complex discs, and
+  # its peak sits below 0.01 Hz (rattlespace/current), not in the isolation band.
   mu:
     order: 2
     iterations: 5
