@@ -6,17 +6,21 @@ remaining w -> z channels are the performance channels, closed by one full compl
 performance block. Robust performance holds iff mu(F_l(P, K)(jw)) < 1 at every w for the
 structure diag(Delta, Delta_p) (main loop theorem, Zhou-Doyle-Glover thm. 11.9).
 
-D-K iteration (Doyle 1985; Zhou-Doyle-Glover sec. 11.5 / ch. 18 of the book, Skogestad-
-Postlethwaite sec. 8.12, mu-Tools ``dkit``):
+D-K iteration (Doyle 1985; Zhou-Doyle-Glover ch. 11, Skogestad-Postlethwaite sec. 8.12,
+mu-Tools ``dkit``):
 
 * K step: our gamma-optimal :func:`~aris_ctl.synthesis.hinf.hinfsyn` on the D-scaled plant
   diag(D(s), I) P diag(D(s)^-1, I);
 * D step: at each grid frequency the complex mu upper bound inf_D sigma_max(D M D^-1) of the
-  closed loop (:func:`aris_ctl.analysis.mu.dg_bound` on an all-complex structure: every real
-  channel a 1 x 1 complex block, every complex block as is, the performance block padded to
-  square, its scaling normalized to 1), then each scaling d_i(w) is fitted by a stable,
-  minimum-phase transfer function of order ``order`` (SLICOT SB10YD, or a log-magnitude least
-  squares fit of poles and zeros; the better of the two on log |d|);
+  closed loop on an all-complex structure (every real channel a 1 x 1 complex block, every
+  complex block as is, the performance block padded to square, its scaling normalized to 1),
+  minimized over log D by L-BFGS from Osborne's balancing (:func:`complex_mu`; convex), then
+  each scaling d_i(w) is fitted by a stable, minimum-phase transfer function of order
+  ``order`` (SLICOT SB10YD, or a weighted log-magnitude least squares fit of real poles and
+  zeros; the better of the two where mu is near its peak), lower orders if the K step fails;
+* the first D-scales come from a given controller (``start``: from a config, the H2 design
+  of its weights) or from the best of plain H-infinity (D = I) and nominal designs; the
+  LFT channels are first scaled by the geometric mean of those D-scales (:func:`_prescaled`);
 * stop when the peak mu of an iterate does not improve on the best by more than
   ``improvement`` (relative), or after ``iterations`` K steps; the best iterate is returned.
 
