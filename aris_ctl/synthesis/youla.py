@@ -60,6 +60,7 @@ class YoulaData:
     h2_opt: float
     factors: dict      # channel -> (T1, T2, T3) state-space tuples
     inner_residual: float = 0.0
+    q_rank: float | None = None   # matrix channels: largest rank of L, R in Theta = L X R^T
     deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
 
     @property
@@ -265,7 +266,7 @@ def _real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
-                  gamma: float, pre: tuple | None = None) -> np.ndarray:
+                  gamma: float, pre: tuple | None = None, nvar: int | None = None) -> np.ndarray:
     """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound.
 
     Raises
@@ -277,23 +278,29 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     remaining = data.deadline - time.perf_counter()
     if remaining <= 0:
         raise SynthesisError("youla: time budget exhausted")
-    nvar = order * len(q.u) * len(q.y)
+    nvar = nvar or order * len(q.u) * len(q.y)
     T1v, M, shape = pre if pre is not None else affine_map(data, "hinf", a, order, w)
+    # scaled: theta = s phi, bound 1 (Clarabel's tolerances are absolute; the random plants
+    # have gamma ~ 1e4 and the design plants theta ~ 1e-2)
+    s = data.h2_opt if data.h2_opt > 0 else 1.0
     theta = cp.Variable(nvar)
     prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
-                      _hinf_constraints(theta, T1v, M, shape, gamma))
+                      _hinf_constraints(theta, T1v / gamma, M * (s / gamma), shape, 1.0))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         try:
             kw = {} if not np.isfinite(remaining) else {"time_limit": float(remaining)}
             prob.solve(solver="CLARABEL", **kw)
-        except cp.SolverError as exc:
-            raise SynthesisError(f"youla: the conic solver failed ({exc})") from None
+        except cp.SolverError:
+            # Clarabel's NumericalError here is (in every case seen) an objective diverging
+            # towards an infeasible grid problem: no bounded Q of this basis was found
+            raise Infeasible(f"youla: no bounded order-{order} Q meets gamma = {gamma:.6g} "
+                             f"on the grid (the conic solver diverged)") from None
     if prob.status in ("infeasible", "infeasible_inaccurate"):
         raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
     if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
         raise SynthesisError(f"youla: conic solver status '{prob.status}'")
-    return np.asarray(theta.value, dtype=float)
+    return s * np.asarray(theta.value, dtype=float)
 
 
 def _peak(sys: tuple) -> tuple[float, float]:
@@ -310,31 +317,125 @@ def _peak(sys: tuple) -> tuple[float, float]:
     return float(g), float(f)
 
 
-def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 12) -> np.ndarray:
+def channel_response(data: YoulaData, w: np.ndarray) -> tuple[np.ndarray, ...]:
+    """T1(jw), T2(jw), T3(jw) of the H-infinity channel (basis independent), shapes
+    (K, nz, nw), (K, nz, nu), (K, ny, nw)."""
+    return tuple(_freqresp(f, w) for f in data.factors["hinf"])
+
+
+def grid_sigma(resp: tuple, Phi: np.ndarray, theta: np.ndarray, nu: int,
+               ny: int) -> np.ndarray:
+    """sigma_max(T1 + T2 Q T3) at every grid point, Q(jw) = sum_k Theta_k Phi_k(jw).
+
+    Evaluated from the factor responses (no (K, nz nw, N nu ny) map is formed), so the dense
+    grid costs O(K (nz nu ny + nz ny nw)) per candidate.
+    """
+    G1, G2, G3 = resp
+    order = Phi.shape[1]
+    Theta = theta.reshape(order, ny, nu).transpose(0, 2, 1)   # vec(Theta_k) column-major
+    Qw = np.einsum("wk,kij->wij", Phi, Theta)
+    return np.linalg.norm(G1 + G2 @ Qw @ G3, 2, axis=(1, 2))
+
+
+def _new_cuts(sig: np.ndarray, gamma: float, active: np.ndarray, seed: int = 0) -> np.ndarray:
+    """Grid points to add: the local maxima of sigma above gamma (and the global maximum),
+    excluding the points already constrained. ``seed`` > 0 (first round) also spreads up to
+    ``seed`` points evenly over each band where sigma exceeds gamma: a flat band (the design
+    plants' quasi-static current response) otherwise costs one round per pair of points."""
+    over = sig > gamma * (1 + 1e-9)
+    peak = over & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
+    if over.any():
+        peak[np.argmax(sig)] = True
+    if seed and over.sum() > 2:
+        idx = np.flatnonzero(over)
+        peak[idx[np.unique(np.linspace(0, len(idx) - 1, seed).round().astype(int))]] = True
+    return peak & ~active
+
+
+SEED_CUTS = 8   # first-round frequencies spread over each violated band (matrix channels)
+
+
+def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 40,
+                   warm: list | None = None) -> np.ndarray:
     """theta meeting the bound at every point of ``w``.
 
     A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel (one LMI per
-    frequency, the cost driver) by cutting planes: solve on every 6th point plus the lightly
-    damped clusters, evaluate the spectral norm on all of ``w`` (cheap: affine in theta),
-    add the local maxima above the bound, repeat until none is left.
+    frequency, the cost driver) by cutting planes started at the H2 optimum theta = 0: the
+    local maxima of sigma_max(T(jw)) above gamma on the dense grid (evaluated from the factor
+    responses, see :func:`grid_sigma`) are added as LMIs and the program re-solved until no
+    grid point exceeds gamma (``warm``: frequencies of a previous solve, constrained from
+    the start and updated in place). Only the near-active frequencies are ever constrained
+    (typically a handful), which keeps the conic program small (Boyd & Barratt 1991,
+    ch. 14-15: cutting-plane methods for specifications on a frequency grid).
     """
-    T1v, M, shape = affine_map(data, "hinf", a, order, w)
-    if min(shape) == 1:
-        return solve_program(data, a, order, w, gamma, pre=(T1v, M, shape))
-    active = np.zeros(len(w), dtype=bool)
-    active[::6] = True
-    for _ in range(max_cuts):
-        idx = np.flatnonzero(active)
-        theta = solve_program(data, a, order, w[idx], gamma, pre=(T1v[idx], M[idx], shape))
-        T = (T1v + M @ theta).reshape((len(w),) + shape[::-1]).transpose(0, 2, 1)
-        sig = np.linalg.norm(T, 2, axis=(1, 2))
-        over = sig > gamma * (1 + 1e-9)
-        if not over.any():
+    q = data.plant
+    nu, ny = len(q.u), len(q.y)
+    wi, zi = q.channel("hinf")
+    if min(len(wi), len(zi)) == 1:
+        return solve_program(data, a, order, w, gamma)
+    resp = channel_response(data, w)
+    Phi = laguerre_freq(a, order, w)
+    theta = np.zeros(order * nu * ny)
+    warm = [] if warm is None else warm
+    active = np.isin(w, warm)
+    P = None
+    for rnd in range(max_cuts):
+        new = _new_cuts(grid_sigma(resp, Phi, theta, nu, ny), gamma, active,
+                        seed=SEED_CUTS if rnd == 0 and not warm else 0)
+        if rnd == 0 and active.any():
+            new |= active
+            active[:] = False
+        if not new.any():
+            warm[:] = list(w[active])
             return theta
-        peak = over & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
-        peak[np.argmax(sig)] = True
-        active |= peak
-    return solve_program(data, a, order, w, gamma, pre=(T1v, M, shape))
+        if P is None:
+            P = _q_directions(resp, np.flatnonzero(new), gamma, order, data.q_rank)
+        active |= new
+        idx = np.flatnonzero(active)
+        T1v, M, shape = _affine_from_resp(resp, Phi, idx)
+        xi = solve_program(data, a, order, w[idx], gamma, pre=(T1v, M @ P, shape),
+                           nvar=P.shape[1])
+        theta = P @ xi
+    raise SynthesisError(f"youla: the cutting planes did not converge in {max_cuts} rounds")
+
+
+def _q_directions(resp: tuple, idx: np.ndarray, gamma: float, order: int,
+                  rank: float | None) -> np.ndarray:
+    """theta = P xi: Q restricted to Theta_k = L X_k R^T (orthonormal L, R, so the H2 cost
+    stays ||xi||^2), L and R spanning the input/output directions of Q that cancel the
+    dominant part of T1 at the violated frequencies ``idx`` (Q ~ -T2^+ U S V^H T3^+).
+    ``rank`` None: no restriction (P = I)."""
+    G1, G2, G3 = resp
+    nu, ny = G2.shape[2], G3.shape[1]
+    if rank is None:
+        return np.eye(order * nu * ny)
+    Ls, Rs = [], []
+    for k in idx:
+        U, S, Vh = np.linalg.svd(G1[k])
+        m = max(1, int((S > 0.3 * gamma).sum()))
+        Ls.append(np.linalg.pinv(G2[k]) @ U[:, :m])
+        Rs.append(np.linalg.pinv(G3[k]).conj().T @ Vh[:m].conj().T)
+    L = _orth_real(np.hstack(Ls), int(rank))
+    R = _orth_real(np.hstack(Rs), int(rank))
+    return np.kron(np.eye(order), np.kron(R, L))
+
+
+def _orth_real(X: np.ndarray, rank: int) -> np.ndarray:
+    """Orthonormal real basis (at most ``rank`` columns) of the real and imaginary parts."""
+    U, S, _ = np.linalg.svd(np.hstack([X.real, X.imag]), full_matrices=False)
+    r = min(rank, int((S > 1e-6 * S[0]).sum()))
+    return U[:, :r]
+
+
+def _affine_from_resp(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
+    """:func:`affine_map` at the grid points ``idx`` from precomputed factor responses."""
+    G1, G2, G3 = (G[idx] for G in resp)
+    Lk = Phi[idx]
+    kr = np.einsum("wjb,wai->wbaji", G3, G2)
+    K, nw, nz, ny, nu = kr.shape
+    kr = kr.reshape(K, nw * nz, ny * nu)
+    M = (Lk[:, None, :, None] * kr[:, :, None, :]).reshape(K, nw * nz, Lk.shape[1] * ny * nu)
+    return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
 
 
 def _verified(data, a, order, w, gamma, rounds: int = 8):
@@ -343,9 +444,9 @@ def _verified(data, a, order, w, gamma, rounds: int = 8):
     q = data.plant
     nu, ny = len(q.u), len(q.y)
     wi, zi = q.channel("hinf")
-    g_grid = gamma
+    g_grid, warm = gamma, []
     for rnd in range(rounds):
-        theta = _solve_on_grid(data, a, order, w, g_grid)
+        theta = _solve_on_grid(data, a, order, w, g_grid, warm=warm)
         Kn = youla_controller(data, q_system(theta, a, order, nu, ny))
         Acl, Bcl, Ccl, Dcl = closed_loop(q, Kn)
         hi, fpk = _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
@@ -355,22 +456,40 @@ def _verified(data, a, order, w, gamma, rounds: int = 8):
             return theta, Kn, h2, hi, len(w), rnd + 1
         if np.isfinite(fpk):
             w = np.unique(np.concatenate([w, fpk * np.array([0.995, 1.0, 1.005])]))
+            warm.append(fpk)
         if rnd >= 1 or not np.isfinite(fpk):   # grid refinement alone did not do it: back off
             g_grid *= min(gamma / hi, 1.0) * (1 - 1e-6) if np.isfinite(hi) else 0.99
     raise SynthesisError(f"youla: order {order}: could not verify ||T||_inf <= {gamma:.6g}")
 
 
-def _pole_candidates(data: YoulaData) -> list[float]:
-    """Laguerre poles to try: around the geometric mean of the closed-loop pole magnitudes."""
+def _matrix_channel(data: YoulaData) -> bool:
+    wi, zi = data.plant.channel("hinf")
+    return min(len(wi), len(zi)) > 1
+
+
+def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]:
+    """Laguerre poles to try: around the geometric mean of the closed-loop pole magnitudes.
+
+    Matrix channels (each trial is a cutting-plane SDP): the upper edge of the band where
+    the H2 design violates gamma, and 3 x it -- the bandwidth Q must have (the design plants
+    violate it only in a quasi-static band far below their pole magnitudes' mean).
+    """
     ev = np.linalg.eigvals(data.factors["hinf"][0][0])
     mag = np.abs(ev[np.abs(ev) > 1e-9])
     wc = float(np.exp(np.mean(np.log(mag)))) if mag.size else 1.0
+    if gamma is not None and _matrix_channel(data):
+        w = frequency_grid(data, wc)
+        sig = np.linalg.norm(_freqresp(data.factors["hinf"][0], w), 2, axis=(1, 2))
+        edge = w[sig > gamma].max(initial=0.0)
+        if edge > 0:
+            return [edge, 3.0 * edge]
     return [wc / 3.0, wc, 3.0 * wc]
 
 
-def _order_search(data, gamma, a, orders, tol_gain, max_vars):
+def _order_search(data, gamma, a, orders, tol_gain, max_vars, known=None):
     """Increase the basis order until the H2 gain per step is below ``tol_gain`` (twice in
-    a row: one small step can be a plateau of a slowly converging basis)."""
+    a row: one small step can be a plateau of a slowly converging basis). ``known``: order
+    -> result already computed for this pole."""
     nuy = len(data.plant.u) * len(data.plant.y)
     best, history, small = None, [], 0
     for N in orders:
@@ -378,7 +497,7 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars):
             break
         grid = frequency_grid(data, a)
         try:
-            res = _verified(data, a, N, grid, gamma)
+            res = (known or {}).get(N) or _verified(data, a, N, grid, gamma)
         except Infeasible:
             history.append((N, None))
             continue
@@ -454,6 +573,7 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
 
 # --------------------------------------------------------------------------- entry point
 ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32)
+MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-plane SDP series
 
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
@@ -532,22 +652,27 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
 def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
     """The verified design for a fixed (order, pole) or from the automatic search (Laguerre
     poles kept inside the region: -a is real, damping 1, natural frequency a)."""
-    poles = [pole] if pole is not None else _pole_candidates(data)
+    poles = [pole] if pole is not None else _pole_candidates(data, gamma)
     if wmax is not None:
         poles = sorted({min(a, wmax) for a in poles})
-    orders = (order,) if order is not None else ORDERS
+    big = _matrix_channel(data)
+    orders = (order,) if order is not None else (MATRIX_ORDERS if big else ORDERS)
     nuy = len(data.plant.u) * len(data.plant.y)
+    known = {}
     if len(poles) > 1:   # pick the pole at a moderate order (cheap, yet informative)
-        scores, n_pick = [], max(2, min(8, max_vars // (4 * nuy)))
+        scores = []
+        n_pick = orders[0] if big else max(2, min(8, max_vars // (4 * nuy)))
         for a in poles:
             try:
                 res, _ = _order_search(data, gamma, a, (n_pick,), tol_gain, max_vars)
             except SynthesisError:   # solver trouble or out of time: not this pole
                 res = None
             scores.append(np.inf if res is None else res[2])
+            known[a] = {} if res is None else {n_pick: res[:-1]}
         if np.isfinite(min(scores)):
             poles = [poles[int(np.argmin(scores))]]
-    results = [(_order_search(data, gamma, a, orders, tol_gain, max_vars), a) for a in poles]
+    results = [(_order_search(data, gamma, a, orders, tol_gain, max_vars, known.get(a)), a)
+               for a in poles]
     found = [(r, h, a) for (r, h), a in results if r is not None]
     if not found:
         raise Infeasible(f"youla: no basis order up to the limit meets gamma = {gamma:.6g} "
