@@ -295,6 +295,12 @@ def tradeoff_cmd(
         help="Comma-separated H-infinity bounds (default: a sweep from the H-infinity "
              "optimum to the H2 design's norm).")] = None,
     points: Annotated[int, typer.Option(help="Points of the default sweep.")] = 10,
+    order: Annotated[Optional[int], typer.Option(
+        help="Youla basis order at every point (default: the automatic order search).")]
+    = None,
+    budget: Annotated[Optional[float], typer.Option(
+        help="Seconds of Youla solves per point (the best verified design within it).")]
+    = None,
     as_json: JsonOpt = False,
 ):
     """Mixed H2/H-infinity trade-off: Youla and SGC LMI points over a gamma sweep."""
@@ -305,7 +311,8 @@ def tradeoff_cmd(
         raise ConfigError("--points", "at least 2", points)
     values = _gamma_list(gammas)
     with _progress(not as_json, "trade-off sweep..."):
-        rows, info = pipeline.tradeoff(config, plant, output, values, points)
+        opts = {k: v for k, v in (("order", order), ("time_budget", budget)) if v is not None}
+        rows, info = pipeline.tradeoff(config, plant, output, values, points, opts)
     if as_json:
         _print_json({"bounds": info, "points": rows})
         return

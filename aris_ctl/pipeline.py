@@ -659,8 +659,10 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     return summary
 
 
-def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points: int = 10):
-    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG."""
+def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points: int = 10,
+             youla_options: dict | None = None):
+    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG
+    (``youla_options``: per-point Youla options, e.g. ``order``, ``time_budget``)."""
     from .design.plant import load_plant
     from .errors import ConfigError
     from .synthesis import tradeoff as tr
@@ -671,7 +673,8 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
         plant = load_plant(plant_path)
     else:
         plant = _mixed_design_plant(load(config_path))
-    rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points)
+    rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points,
+                                   youla_options=youla_options)
     tr.write_csv(rows, output)
     png = Path(output).with_suffix(".png")
     tr.figure(rows, info).savefig(png, dpi=120)

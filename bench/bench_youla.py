@@ -31,7 +31,7 @@ from .common import achieved, design_plants, print_table, random_plant, worker, 
 ROOT = Path(__file__).resolve().parents[1]
 COMPLEIB = ROOT / "tests" / "data" / "compleib"
 GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
-TIMEOUT = 40.0
+TIMEOUT = 60.0   # random n = 24/48 and the design plants at an active gamma (target 30 / 10 s)
 TIMEOUT_COMPLEIB = 20.0
 
 
@@ -108,8 +108,9 @@ def large(tmp) -> list[dict]:
         p = random_plant(n, seed=n)
         g = 1.2 * synthesize("hinf", p).gamma
         for solver in ("youla", "lmi"):
+            opts = {"time_budget": 25.0} if solver == "youla" else {}
             rows.append({"plant": f"random n={n}", "solver": solver, "gamma": g,
-                         **_run(p, tmp, f"r{n}", TIMEOUT, solver=solver, gamma=g)})
+                         **_run(p, tmp, f"r{n}", TIMEOUT, solver=solver, gamma=g, **opts)})
     for name, p in design_plants().items():
         rows.append({"plant": f"{name} default", "solver": "auto", "gamma": None,
                      **_run(p, tmp, f"d{name}", TIMEOUT)})
@@ -118,11 +119,32 @@ def large(tmp) -> list[dict]:
                                                            K.controller.C, K.controller.D)),
                            mixed=True)["hinf_norm"]
         rows.append({"plant": f"{name} active", "solver": "youla", "gamma": g,
-                     **_run(p, tmp, f"d{name}", TIMEOUT, solver="youla", gamma=g)})
+                     **_run(p, tmp, f"d{name}", TIMEOUT, solver="youla", gamma=g,
+                            order=4, time_budget=8.0)})
     return rows
 
 
-def run() -> dict:
+def tradeoff_rows(points: int = 10, order: int = 4, budget: float = 150.0) -> list[dict]:
+    """The ARIS and MIM trade-off curves (``aris-ctl tradeoff CONFIG --order 4``), in process:
+    every point's H2 and exact H-infinity norm recomputed here from the closed loop."""
+    from aris_ctl.synthesis.tradeoff import tradeoff_curve
+
+    rows = []
+    for name, p in design_plants().items():
+        t0 = time.perf_counter()
+        pts, info = tradeoff_curve(p, points=points, lmi=False,
+                                   youla_options={"order": order, "time_budget": budget})
+        for r in pts:
+            rows.append({"plant": name, "gamma": r["gamma"], "youla_h2": r["youla_h2"],
+                         "youla_hinf": r["youla_hinf"], "s": r["youla_seconds"],
+                         "h2_optimum": info["h2_optimum"], "hinf_optimum": info["hinf_optimum"],
+                         "monotone": info["monotone"], "curve_s": time.perf_counter() - t0})
+    return rows
+
+
+def run(compleib_set: bool = True, curves: bool = False) -> dict:
+    """All rows; ``make bench`` (bench.run_all) runs it without the COMPleib set (that is
+    bench_compleib's) to stay within its time budget."""
     warnings.simplefilter("ignore")
     out = {"scherer": scherer()}
     print_table("Scherer Ex. 7 (one BLAS thread)", out["scherer"], list(out["scherer"][0]))
@@ -130,6 +152,14 @@ def run() -> dict:
         out["large"] = large(tmp)
         print_table("large plants", out["large"], ["plant", "solver", "gamma", "status", "h2",
                                                    "hinf", "s"])
+        if curves:
+            out["tradeoff"] = tradeoff_rows()
+            print_table("ARIS/MIM trade-off", out["tradeoff"], ["plant", "gamma", "youla_h2",
+                                                                "youla_hinf", "s"])
+        if not compleib_set:
+            write_result("youla_quick", out["large"], {"scherer": out["scherer"],
+                                                       "tradeoff": out.get("tradeoff")})
+            return out
         out["compleib"] = compleib(tmp)
     cols = ["problem", "nx", "gamma", "lmi_h2", "youla_h2", "auto_h2", "label", "lmi_s",
             "youla_s", "auto_s", "youla_status"]

@@ -18,12 +18,13 @@ from . import (
     bench_hinf,
     bench_mixed,
     bench_model,
+    bench_youla,
 )
 from .common import machine, write_result
 
 BENCHMARKS = [("model_build", bench_model), ("freqresp", bench_freqresp), ("h2", bench_h2),
               ("hinf", bench_hinf), ("mixed", bench_mixed), ("compleib", bench_compleib),
-              ("demo", bench_demo), ("batch", bench_batch)]
+              ("demo", bench_demo), ("batch", bench_batch), ("youla", bench_youla)]
 
 
 def main() -> int:
@@ -39,6 +40,8 @@ def main() -> int:
             if module is bench_batch:  # 1000/200 points take ~25 min: a shorter default here
                 module.run(int(os.environ.get("BENCH_MC_SAMPLES", "200")),
                            int(os.environ.get("BENCH_SWEEP_POINTS", "40")))
+            elif module is bench_youla:  # Scherer + large plants; COMPleib is bench_compleib's
+                module.run(compleib_set=False)
             else:
                 module.run()
         except Exception:  # noqa: BLE001 - one broken benchmark must not hide the others

@@ -185,3 +185,34 @@ def test_tradeoff_cli(tmp_path, plant):
     assert all(float(x["youla_hinf"]) <= float(x["gamma"]) for x in rows)
     assert all(H2_OPT * (1 - 1e-6) <= v for v in h2)
     assert out.with_suffix(".png").exists()
+
+
+def test_tradeoff_zero_hinf_optimum():
+    """A stable plant whose H-infinity channel vanishes at K = 0 (the design plants' currents
+    channel) has optimum 0; the default sweep then starts at a fraction of the H2 design's
+    norm instead of a geometric sweep from 0."""
+    from aris_ctl.synthesis.tradeoff import ZERO_OPT_START, _zero_optimum, default_gammas
+
+    p = scherer_ex7()
+    assert _zero_optimum(p, 1.0) is None                 # K = 0 leaves a nonzero channel
+    g = default_gammas(0.0, 2.0, points=5)
+    assert g[0] == pytest.approx(ZERO_OPT_START * 2.0) and g[-1] == pytest.approx(2.0)
+    assert g == sorted(g)
+
+
+def test_cutting_planes_meet_the_grid():
+    """Matrix channel: the cutting-plane theta meets the bound at every grid point (dense
+    sigma from the factor responses), with only a few frequencies constrained."""
+    from aris_ctl.models.catalog import generalized
+    from aris_ctl.synthesis import youla as Y
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    d = Y.youla_data(p)
+    base = lmi_mixedsyn(p, gamma=None)
+    w = Y.frequency_grid(d, 0.68)
+    warm: list = []
+    theta = Y._solve_on_grid(d, 0.68, 4, w, base.gamma, warm=warm)
+    nu, ny = len(d.plant.u), len(d.plant.y)
+    sig = Y.grid_sigma(Y.channel_response(d, w), Y.laguerre_freq(0.68, 4, w), theta, nu, ny)
+    assert sig.max() <= base.gamma * (1 + 1e-6)
+    assert 0 < len(warm) < len(w) // 4

@@ -30,9 +30,16 @@ COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "l
            "lmi_hinf", "lmi_status")
 
 
+ZERO_OPT_START = 0.7   # sweep start / H2 design's norm where the H-infinity optimum is 0
+
+
 def default_gammas(g_opt: float, g_h2: float, points: int = 10) -> list[float]:
-    """``points`` bounds, geometric from 1.02 x the H-infinity optimum to the H2 design's norm."""
+    """``points`` bounds, geometric from 1.02 x the H-infinity optimum to the H2 design's norm
+    (from ``ZERO_OPT_START`` x that norm where the optimum is 0: a geometric sweep cannot
+    start at 0, and the design plants' currents channel has optimum 0 at K = 0)."""
     lo, hi = 1.02 * g_opt, g_h2
+    if g_opt <= 1e-9 * g_h2:
+        lo = ZERO_OPT_START * g_h2
     if not hi > lo:
         return [lo]
     return [float(g) for g in np.geomspace(lo, hi, points)]
@@ -47,19 +54,36 @@ def bounds(plant: PartitionedPlant) -> dict:
     d = youla_data(plant)
     q = d.plant
     T1 = d.factors["hinf"][0]
+    sub = q.subplant(*q.channel("hinf"))
     try:
-        g_opt = hinf_gamma(q.subplant(*q.channel("hinf")))
+        g_opt = hinf_gamma(sub)
     except SynthesisError:
-        g_opt = None
+        g_opt = _zero_optimum(plant, hinf_norm(*T1))
     return {"h2_optimum": d.h2_opt, "hinf_of_h2_design": hinf_norm(*T1), "hinf_optimum": g_opt}
 
 
-def _lmi_point(plant, gamma) -> dict:
+def _zero_optimum(plant: PartitionedPlant, scale: float) -> float | None:
+    """0 where the Riccati bisection cannot run (singular channel) but K = 0 stabilizes the
+    plant and gives the H-infinity channel a norm below 1e-9 x ``scale`` (then 0 is the exact
+    optimum: no norm is negative, and K = 0 attains it to round-off); else None."""
+    from .common import hinf_norm, is_stable
+
+    if not is_stable(plant.A):
+        return None
+    wi, zi = plant.channel("hinf")
+    sub = plant.subplant(wi, zi)
+    level = hinf_norm(sub.A, sub.B1, sub.C1, sub.D11)
+    return 0.0 if level <= 1e-9 * scale else None
+
+
+def _lmi_point(plant, gamma, lmi: str = "auto") -> dict:
+    """The SGC LMI candidate at ``gamma`` (``lmi="auto"``: skipped, with the reason, where
+    lambda_max(XY) says the solver cannot resolve the LMIs, as in ``mixed``)."""
     from .common import channel_norms
     from .mixed import lmi_mixedsyn
 
     try:
-        res = lmi_mixedsyn(plant, gamma=gamma, lmi="always")
+        res = lmi_mixedsyn(plant, gamma=gamma, lmi=lmi)
     except SynthesisError as exc:
         return {"lmi_h2": np.nan, "lmi_hinf": np.nan, "lmi_status": f"failed: {exc}"}
     cand = res.info.get("candidate_h2", {})
@@ -74,8 +98,10 @@ def _lmi_point(plant, gamma) -> dict:
 
 
 def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
-                   points: int = 10, lmi: bool = True) -> tuple[list[dict], dict]:
-    """Rows of :data:`COLUMNS` over the gamma sweep and the bounds.
+                   points: int = 10, lmi: bool = True,
+                   youla_options: dict | None = None) -> tuple[list[dict], dict]:
+    """Rows of :data:`COLUMNS` over the gamma sweep and the bounds (``youla_options``:
+    passed to :func:`~aris_ctl.synthesis.youla.youlasyn`, e.g. ``order``, ``time_budget``).
 
     A gamma where Youla fails is kept with NaN norms and its reason; no point is reported
     without an exact H-infinity check (``youla_hinf`` <= gamma).
@@ -93,7 +119,7 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
         t0 = time.perf_counter()
         row = {"gamma": g}
         try:
-            r = youlasyn(plant, gamma=g)
+            r = youlasyn(plant, gamma=g, **(youla_options or {}))
             row.update(youla_h2=r.h2_norm, youla_hinf=r.hinf_norm,
                        youla_order=r.controller_order)
         except SynthesisError as exc:
