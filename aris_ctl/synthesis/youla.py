@@ -18,7 +18,11 @@ and T3 co-inner on that channel and T2~ T1 T3~ is anti-causal, so the H2 cost is
 by Lyapunov equations, not by frequency sampling). ``||T_inf(jw)|| <= gamma`` is imposed on a
 frequency grid: a second-order cone where the channel is a vector (exact spectral norm), else
 the LMI ``[[gamma I, T], [T^H, gamma I]] >= 0`` in its real form (exact spectral norm, not the
-conservative Frobenius bound). Every candidate is verified by the exact H-infinity norm
+conservative Frobenius bound). A matrix channel is solved by cutting planes started at the
+H2 optimum theta = 0 (the unconstrained minimizer of the quadratic cost): only the local
+maxima of sigma_max(T(jw)) above gamma on a dense grid, evaluated from the factor responses
+without forming the affine map, become LMIs, and the frequencies of one verification round
+seed the next. Every candidate is verified by the exact H-infinity norm
 (slycot AB13DD): if it exceeds gamma the peak frequency is added to the grid and the program
 re-solved, and after a few refinements the grid bound is backed off. Nothing unverified is
 returned.
@@ -438,13 +442,16 @@ def _affine_from_resp(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
     return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
 
 
-def _verified(data, a, order, w, gamma, rounds: int = 8):
+def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = None):
     """Solve, verify the exact norm, refine the grid at the peak and back off until the
-    closed loop meets gamma. Returns (theta, Kn, h2, hinf, grid size, rounds used)."""
+    closed loop meets gamma. Returns (theta, Kn, h2, hinf, grid size, rounds used).
+    ``warm``: constrained frequencies carried between calls (matrix channels; updated)."""
     q = data.plant
     nu, ny = len(q.u), len(q.y)
     wi, zi = q.channel("hinf")
-    g_grid, warm = gamma, []
+    g_grid = gamma
+    warm = [] if warm is None else warm
+    w = np.unique(np.concatenate([w, warm]))
     for rnd in range(rounds):
         theta = _solve_on_grid(data, a, order, w, g_grid, warm=warm)
         Kn = youla_controller(data, q_system(theta, a, order, nu, ny))
@@ -491,13 +498,13 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars, known=None):
     a row: one small step can be a plateau of a slowly converging basis). ``known``: order
     -> result already computed for this pole."""
     nuy = len(data.plant.u) * len(data.plant.y)
-    best, history, small = None, [], 0
+    best, history, small, warm = None, [], 0, []   # warm: active frequencies, order to order
     for N in orders:
         if N * nuy > max_vars:
             break
         grid = frequency_grid(data, a)
         try:
-            res = (known or {}).get(N) or _verified(data, a, N, grid, gamma)
+            res = (known or {}).get(N) or _verified(data, a, N, grid, gamma, warm=warm)
         except Infeasible:
             history.append((N, None))
             continue
