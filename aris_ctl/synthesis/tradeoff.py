@@ -26,8 +26,8 @@ import numpy as np
 from ..design.plant import PartitionedPlant
 from ..errors import SynthesisError
 
-COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "lmi_h2",
-           "lmi_hinf", "lmi_status")
+COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "youla_status",
+           "lmi_h2", "lmi_hinf", "lmi_status")
 
 
 ZERO_OPT_START = 0.7   # sweep start / H2 design's norm where the H-infinity optimum is 0
@@ -120,11 +120,13 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
         row = {"gamma": g}
         try:
             r = youlasyn(plant, gamma=g, **(youla_options or {}))
+            if not r.hinf_norm <= g:
+                raise SynthesisError(f"exact H-inf {r.hinf_norm:.9g} > gamma")
             row.update(youla_h2=r.h2_norm, youla_hinf=r.hinf_norm,
-                       youla_order=r.controller_order)
+                       youla_order=r.controller_order, youla_status="verified")
         except SynthesisError as exc:
             row.update(youla_h2=np.nan, youla_hinf=np.nan, youla_order=0,
-                       lmi_status=f"youla failed: {exc}")
+                       youla_status=f"failed: {exc}")
         row["youla_seconds"] = time.perf_counter() - t0
         row.update(_lmi_point(plant, g) if lmi else
                    {"lmi_h2": np.nan, "lmi_hinf": np.nan, "lmi_status": "not run"})

@@ -66,6 +66,7 @@ class YoulaData:
     inner_residual: float = 0.0
     q_rank: float | None = None   # matrix channels: largest rank of L, R in Theta = L X R^T
     deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
+    original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
 
     @property
     def plant(self) -> PartitionedPlant:
@@ -111,7 +112,7 @@ def youla_data(plant: PartitionedPlant) -> YoulaData:
     h2_opt = h2_norm(*factors["h2"][0])
     if not np.isfinite(h2_opt):
         raise SynthesisError("youla: the H2-optimal closed loop is not stable")
-    data = YoulaData(norm, F, L, h2_opt, factors)
+    data = YoulaData(norm, F, L, h2_opt, factors, original=plant)
     data.inner_residual = _check_inner(data)
     return data
 
@@ -457,6 +458,7 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
         Kn = youla_controller(data, q_system(theta, a, order, nu, ny))
         Acl, Bcl, Ccl, Dcl = closed_loop(q, Kn)
         hi, fpk = _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
+        hi = max(hi, _original_peak(data, Kn))
         if hi <= gamma:
             w2, z2 = q.channel("h2")
             h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
@@ -472,6 +474,17 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
 def _matrix_channel(data: YoulaData) -> bool:
     wi, zi = data.plant.channel("hinf")
     return min(len(wi), len(zi)) > 1
+
+
+def _original_peak(data: YoulaData, Kn: tuple) -> float:
+    """The exact H-infinity norm on the plant as given (the reported one): on badly scaled
+    plants (the design plants' C1 ~ 1e5) it differs from the normal-form value by ~1e-6."""
+    if data.original is None:
+        return 0.0
+    p = data.original
+    Acl, Bcl, Ccl, Dcl = closed_loop(p, data.norm.controller(Kn))
+    wi, zi = p.channel("hinf")
+    return _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0]
 
 
 def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]:
@@ -652,8 +665,12 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
             "inner_residual": data.inner_residual,
             "h2_cost_mismatch": abs(np.sqrt(data.h2_opt ** 2 + theta @ theta) - h2) / h2,
             "source": "youla"}
-    return make_result(plant, data.norm.controller(Kn), "mixed", gamma, t0,
-                       allow_unstable=allow_unstable, mixed=True, info=info)
+    res = make_result(plant, data.norm.controller(Kn), "mixed", gamma, t0,
+                      allow_unstable=allow_unstable, mixed=True, info=info)
+    if not res.hinf_norm <= gamma:   # never report a bound that was not verified
+        raise SynthesisError(f"youla: the returned controller gives ||T||_inf = "
+                             f"{res.hinf_norm:.9g} > gamma = {gamma:.9g}")
+    return res
 
 
 def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
