@@ -64,7 +64,6 @@ class YoulaData:
     h2_opt: float
     factors: dict      # channel -> (T1, T2, T3) state-space tuples
     inner_residual: float = 0.0
-    q_rank: float | None = None   # matrix channels: largest rank of L, R in Theta = L X R^T
     deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
     original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
 
@@ -271,7 +270,7 @@ def _real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
-                  gamma: float, pre: tuple | None = None, nvar: int | None = None) -> np.ndarray:
+                  gamma: float, pre: tuple | None = None) -> np.ndarray:
     """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound.
 
     Raises
@@ -283,7 +282,7 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     remaining = data.deadline - time.perf_counter()
     if remaining <= 0:
         raise SynthesisError("youla: time budget exhausted")
-    nvar = nvar or order * len(q.u) * len(q.y)
+    nvar = order * len(q.u) * len(q.y)
     T1v, M, shape = pre if pre is not None else affine_map(data, "hinf", a, order, w)
     # scaled: theta = s phi, bound 1 (Clarabel's tolerances are absolute; the random plants
     # have gamma ~ 1e4 and the design plants theta ~ 1e-2)
@@ -383,7 +382,6 @@ def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 40,
     theta = np.zeros(order * nu * ny)
     warm = [] if warm is None else warm
     active = np.isin(w, warm)
-    P = None
     for rnd in range(max_cuts):
         new = _new_cuts(grid_sigma(resp, Phi, theta, nu, ny), gamma, active,
                         seed=SEED_CUTS if rnd == 0 and not warm else 0)
@@ -393,43 +391,11 @@ def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 40,
         if not new.any():
             warm[:] = list(w[active])
             return theta
-        if P is None:
-            P = _q_directions(resp, np.flatnonzero(new), gamma, order, data.q_rank)
         active |= new
         idx = np.flatnonzero(active)
-        T1v, M, shape = _affine_from_resp(resp, Phi, idx)
-        xi = solve_program(data, a, order, w[idx], gamma, pre=(T1v, M @ P, shape),
-                           nvar=P.shape[1])
-        theta = P @ xi
+        theta = solve_program(data, a, order, w[idx], gamma,
+                              pre=_affine_from_resp(resp, Phi, idx))
     raise SynthesisError(f"youla: the cutting planes did not converge in {max_cuts} rounds")
-
-
-def _q_directions(resp: tuple, idx: np.ndarray, gamma: float, order: int,
-                  rank: float | None) -> np.ndarray:
-    """theta = P xi: Q restricted to Theta_k = L X_k R^T (orthonormal L, R, so the H2 cost
-    stays ||xi||^2), L and R spanning the input/output directions of Q that cancel the
-    dominant part of T1 at the violated frequencies ``idx`` (Q ~ -T2^+ U S V^H T3^+).
-    ``rank`` None: no restriction (P = I)."""
-    G1, G2, G3 = resp
-    nu, ny = G2.shape[2], G3.shape[1]
-    if rank is None:
-        return np.eye(order * nu * ny)
-    Ls, Rs = [], []
-    for k in idx:
-        U, S, Vh = np.linalg.svd(G1[k])
-        m = max(1, int((S > 0.3 * gamma).sum()))
-        Ls.append(np.linalg.pinv(G2[k]) @ U[:, :m])
-        Rs.append(np.linalg.pinv(G3[k]).conj().T @ Vh[:m].conj().T)
-    L = _orth_real(np.hstack(Ls), int(rank))
-    R = _orth_real(np.hstack(Rs), int(rank))
-    return np.kron(np.eye(order), np.kron(R, L))
-
-
-def _orth_real(X: np.ndarray, rank: int) -> np.ndarray:
-    """Orthonormal real basis (at most ``rank`` columns) of the real and imaginary parts."""
-    U, S, _ = np.linalg.svd(np.hstack([X.real, X.imag]), full_matrices=False)
-    r = min(rank, int((S > 1e-6 * S[0]).sum()))
-    return U[:, :r]
 
 
 def _affine_from_resp(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
