@@ -223,8 +223,10 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
         K = _build(p, g, test)
         if K is None:
             continue
-        if _achieved(p, K) <= g * (1 + tol):  # the central controller is ill-conditioned
-            break                              # very close to the optimum: step up a little
+        achieved = _achieved(p, K)
+        if achieved <= g * (1 + tol):  # the central controller is ill-conditioned
+            g = max(g, achieved)       # very close to the optimum: step up a little; the
+            break                      # reported gamma is a bound the loop meets
     else:
         if not allow_unstable:
             raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = {hi:.6g}")
