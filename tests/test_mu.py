@@ -106,7 +106,7 @@ def mim_h2(tmp_path_factory):
 
 
 def test_margin_brackets_the_destabilizing_scale_of_rebuilt_models(mim_h2):
-    """A common force-constant scale in [1, 5] (centre 3, half-width 2): the mu margin
+    """A common force-constant scale in [1, 9] (centre 5, half-width 4): the mu margin
     [1/mu_upper, 1/mu_lower] brackets the smallest destabilizing scale, found here by
     bisection on models rebuilt from the scaled config (no LFT)."""
     from aris_ctl import load_config
@@ -117,7 +117,7 @@ def test_margin_brackets_the_destabilizing_scale_of_rebuilt_models(mim_h2):
     from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
 
     config = load_config(ROOT / "configs" / "mim.yaml")
-    spec = UncertaintySpec.model_validate({"source": "test", "force_constant": {"all": [1, 5]}})
+    spec = UncertaintySpec.model_validate({"source": "test", "force_constant": {"all": [1, 9]}})
     um = uncertain_model(config, spec)
     K = load_npz(mim_h2)
     res = robust_stability(um, K, config, f_hz=np.logspace(-2, 3, 61))
@@ -126,12 +126,12 @@ def test_margin_brackets_the_destabilizing_scale_of_rebuilt_models(mim_h2):
         model = perturbed_model(config, um.params, {"force_constant.all": scale})
         return np.linalg.eigvals(close_loop(model, K).A).real.max() >= 0
 
-    lo, hi = 3.0, 5.0                       # stable at the centre, unstable at the top
+    lo, hi = 5.0, 9.0                       # stable at the centre, unstable at the top
     assert not unstable(lo) and unstable(hi)
     while hi - lo > 1e-4:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if unstable(mid) else (mid, hi)
-    k_rebuild = (hi - 3.0) / 2.0
+    k_rebuild = (hi - 5.0) / 4.0
     assert res.margin_lower <= k_rebuild * (1 + 1e-3)
     assert k_rebuild <= res.margin_upper * (1 + 1e-3)
     assert res.destabilizing_verified
@@ -165,10 +165,10 @@ def test_robustness_cli(tmp_path, mim_h2):
     assert r.exit_code == 2 and "uncertainty" in r.stderr
 
 
-@pytest.mark.parametrize("scale_range, passes", [([0.8, 1.2], True), ([1.0, 5.0], False)])
+@pytest.mark.parametrize("scale_range, passes", [([0.8, 1.2], True), ([1.0, 10.0], False)])
 def test_check_judges_robust_stability_when_required(tmp_path, mim_h2, scale_range, passes):
     """requirements.robustness.stability: a common force-constant scale up to 1.2 is proven
-    safe; up to 5 it is not (the loop goes unstable near 4.36, see the bracket test)."""
+    safe; up to 10 it is not (the loop goes unstable between 7 and 9, see the bracket test)."""
     import yaml
     from typer.testing import CliRunner
 
