@@ -21,10 +21,6 @@ from typer.core import TyperGroup
 from .errors import ArisError, ConfigError, Terminated
 from .interrupts import sigterm_raises
 
-# Relative response error above which the exported single-precision sections are flagged: the
-# state-space form is then the one to fly (digital/export.py, Oppenheim-Schafer sec. 6.9).
-SOS_FLOAT_USABLE = 1e-2
-
 
 class _OneLineErrors(TyperGroup):
     """Usage errors (a bad option value, a missing argument) as one stderr line, exit 2.
@@ -544,7 +540,7 @@ def _print_export(s: dict) -> None:
         typer.echo(f"single precision: state-space response within "
                    f"{p['ss_float_max_relative_error']:.2g} (relative), sections "
                    f"{p['sos_float_max_relative_error']:.2g}"
-                   + ("" if p['sos_float_max_relative_error'] < SOS_FLOAT_USABLE else
+                   + ("" if p["sos_float_usable"] else
                       " (float sections not usable: fly the state-space form)") + (
                        f", float loop max |z| {p['float_loop_max_abs_pole']:.6g}"
                        if "float_loop_max_abs_pole" in p else ""))

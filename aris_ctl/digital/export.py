@@ -38,6 +38,9 @@ from ..errors import ConfigError
 from ..signals import from_ct_list
 
 HEADER = "aris_ctl_controller.h"
+# Relative response error above which the single-precision sections are reported unusable (the
+# state-space form is then the one to fly, module docstring).
+SOS_FLOAT_USABLE = 1e-2
 SOURCE = "aris_ctl_controller.c"
 VECTOR = "test_vector.csv"
 
@@ -316,9 +319,11 @@ def precision_report(kd, sections, points: int = 400) -> dict:
     s32 = [ChannelSections(c.output, c.input, c.sos.astype(np.float32).astype(float))
            for c in sections]
     outs, ins = kd.output_labels, kd.input_labels
+    sos_float = rel(sections_response(s32, outs, ins, z))
     return {"ss_float_max_relative_error": rel(freqresp(k32.A, k32.B, k32.C, k32.D, z)),
             "sos_double_max_relative_error": rel(sections_response(sections, outs, ins, z)),
-            "sos_float_max_relative_error": rel(sections_response(s32, outs, ins, z)),
+            "sos_float_max_relative_error": sos_float,
+            "sos_float_usable": bool(sos_float < SOS_FLOAT_USABLE),
             "grid_hz": [float(f[0]), float(f[-1]), points]}
 
 
