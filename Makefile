@@ -18,7 +18,7 @@ $(STAMP): pyproject.toml
 setup: $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/python -m aris_ctl.demo $(DEMO_CONFIG) $(DEMO_DIR)
+	$(BIN)/python -m aris_ctl.app.demo $(DEMO_CONFIG) $(DEMO_DIR)
 
 test: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -x --durations=10

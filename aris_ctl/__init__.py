@@ -12,10 +12,10 @@ Public API (the pipeline config -> models -> design -> synthesis -> analysis -> 
 The heavier entries are imported on first use (cvxpy and matplotlib load slowly).
 """
 
-__version__ = "0.1.0"
-
 import os as _os
 import sys as _sys
+
+from .core.version import __version__
 
 # Every matrix here is small (n < 200): a multithreaded BLAS only adds overhead, and on a
 # loaded machine a lot of it (a 31 x 31 eigh: 0.2 ms on one thread, 27 ms on two busy cores).

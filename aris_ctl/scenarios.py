@@ -23,8 +23,8 @@ n is the unit ``axis`` (``x``, ``y``, ``z`` of the stator frame or a 3-vector). 
 (rad/s, or a quantity such as ``"0.1 Hz"``) or ``frequency_ratio`` w/w_n; w_n is the natural
 frequency of the excited coordinate (:func:`axis_natural_frequency`) unless the caller gives
 one. ``zeta`` is the damping ratio the case is meant to have (the truth model of
-:mod:`aris_ctl.verify` uses it; a simulation ignores it). Values are read in the config's unit
-system like every other key.
+:mod:`aris_ctl.simulation.verify` uses it; a simulation ignores it). Values are read in the
+config's unit system like every other key.
 
 Every run starts from the zero relative state (flotor at home, at rest relative to the stator),
 as the truth models of section 7 do (figs. 4, 13); with base motion A sin(w t) the stator, and so
@@ -55,10 +55,10 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 from scipy.linalg import expm
 
 from .config.loader import validation_to_config_error
-from .errors import ConfigError
-from .io import check_name
-from .signals import from_ct_list
-from .units import to_si
+from .core.errors import ConfigError
+from .core.io import check_name
+from .core.signals import from_ct_list
+from .core.units import to_si
 
 KINDS = ("impulse_force", "impulse_moment", "sine_force", "sine_moment", "base_translation",
          "base_rotation", "impulse_base", "sine_current")

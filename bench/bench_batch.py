@@ -25,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from aris_ctl import pipeline
+from aris_ctl.app import pipeline
 from aris_ctl.batch import engine
 from aris_ctl.batch.montecarlo import montecarlo_study
 from aris_ctl.batch.sweep import sweep_study

@@ -1,4 +1,4 @@
-"""The whole ``make demo`` pipeline: wall time of ``python -m aris_ctl.demo configs/aris.yaml
+"""The whole ``make demo`` pipeline: wall time of ``python -m aris_ctl.app.demo configs/aris.yaml
 <tmpdir>`` in a subprocess, interpreter start included (median of a few runs)."""
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ def run() -> list[dict]:
     walls, status = [], "ok"
     for _ in range(REPEAT):
         with tempfile.TemporaryDirectory() as tmp:
-            r = run_bounded([sys.executable, "-m", "aris_ctl.demo", "configs/aris.yaml", tmp],
+            r = run_bounded([sys.executable, "-m", "aris_ctl.app.demo", "configs/aris.yaml", tmp],
                             TIMEOUT, cwd=ROOT)
         if r["timeout"]:
             status = f"timeout (> {TIMEOUT:.0f} s)"
@@ -29,8 +29,8 @@ def run() -> list[dict]:
             status = f"failed (exit {r['rc']}): {tail[:100]}"
             break
         walls.append(r["wall"])
-    t_import = run_bounded([sys.executable, "-c", "import aris_ctl.demo"], TIMEOUT, cwd=ROOT)
-    rows = [{"pipeline": "python -m aris_ctl.demo configs/aris.yaml", "runs": len(walls),
+    t_import = run_bounded([sys.executable, "-c", "import aris_ctl.app.demo"], TIMEOUT, cwd=ROOT)
+    rows = [{"pipeline": "python -m aris_ctl.app.demo configs/aris.yaml", "runs": len(walls),
              "status": status, "median_wall_s": statistics.median(walls) if walls else None,
              "min_wall_s": min(walls) if walls else None,
              "import_only_s": t_import["wall"]}]

@@ -1,7 +1,7 @@
 """mu synthesis: our D-K iteration against dkpy on the same small problem (issue 11).
 
 Problem: the distillation column with diagonal input uncertainty and a 2 x 2 performance block
-(Skogestad & Postlethwaite sec. 8.12.4; :func:`aris_ctl.models.catalog.distillation_rp`, the
+(Skogestad & Postlethwaite sec. 8.12.4; :func:`aris_ctl.testing.catalog.distillation_rp`, the
 plant of dkpy's own doctest). Both get the same plant, the same 61-point grid 1e-3..1e3 rad/s,
 4th-order D fits and up to 4 K steps (dkpy: ``DkIterFixedOrder`` with ``HinfSynSlicot``,
 ``SsvLmiBisection`` and ``DScaleFitSlicot``, 3 D-K iterations after its first K step). The
@@ -21,8 +21,8 @@ import warnings
 
 import numpy as np
 
-from aris_ctl.models.catalog import distillation_rp
 from aris_ctl.synthesis.mu import MuStructure, dksyn, verify_mu
+from aris_ctl.testing.catalog import distillation_rp
 
 from .common import print_table, write_result
 

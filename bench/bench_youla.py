@@ -44,9 +44,9 @@ def _run(plant, tmp, tag, timeout, **opts):
 
 
 def scherer() -> list[dict]:
-    from aris_ctl.models.catalog import scherer_ex7
     from aris_ctl.synthesis.mixed import lmi_mixedsyn
     from aris_ctl.synthesis.youla import youlasyn
+    from aris_ctl.testing.catalog import scherer_ex7
 
     p, rows = scherer_ex7(), []
     for g in GAMMAS:
@@ -63,7 +63,7 @@ def scherer() -> list[dict]:
 
 
 def _gamma_level(p) -> float | None:
-    from aris_ctl.errors import SynthesisError
+    from aris_ctl.core.errors import SynthesisError
     from aris_ctl.synthesis.hinf import hinf_gamma
     from aris_ctl.synthesis.mixed import lmi_mixedsyn
 

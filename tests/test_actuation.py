@@ -10,7 +10,7 @@ import yaml
 
 from aris_ctl import load_config
 from aris_ctl.config.loader import parse_config
-from aris_ctl.errors import ConfigError
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.models import build_model, build_model_with_info, config_actuation
 from aris_ctl.models.actuation import actuation
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop, closed_loop_poles
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator, zero_controller
 from aris_ctl.analysis.freqresp import frequency_data
 from aris_ctl.analysis.margins import disk_from_alpha, margin_data
+from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_controller
 
 FN, ZETA = 0.05, 0.1
 

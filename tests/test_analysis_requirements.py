@@ -13,9 +13,9 @@ from aris_ctl.analysis.environment import (
     parse_environment,
     representative_band_rms,
 )
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator, zero_controller
 from aris_ctl.analysis.requirements import parse_requirements
-from aris_ctl.errors import ConfigError
+from aris_ctl.core.errors import ConfigError
+from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_controller
 
 G0 = 9.80665
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator, zero_controller
 from aris_ctl.analysis.timeresp import section7_responses
-from aris_ctl.errors import ConfigError
-from aris_ctl.signals import from_ct_list
+from aris_ctl.core.errors import ConfigError
+from aris_ctl.core.signals import from_ct_list
+from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_controller
 
 
 def test_impulse_force_matches_seed_truth_model():

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from aris_ctl.config import load_config, parse_config, read_yaml
-from aris_ctl.errors import ConfigError
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.models import second_order
 
 from .conftest import ROOT

@@ -9,6 +9,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from aris_ctl.config import frame_matrix, parse_config, read_yaml
+from aris_ctl.core.signals import from_ct_list
 from aris_ctl.models import build_model, second_order
 from aris_ctl.models.aris import (
     assembly_geometry,
@@ -19,7 +20,6 @@ from aris_ctl.models.aris import (
     solve_closure,
 )
 from aris_ctl.models.kinematics import frame_twist_map, point_map
-from aris_ctl.signals import from_ct_list
 
 from .conftest import ROOT, freqresp
 

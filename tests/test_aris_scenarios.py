@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from aris_ctl.config import load_config
+from aris_ctl.core.signals import to_ct
 from aris_ctl.scenarios import (
     exponential_response,
     parse_scenario,
@@ -13,7 +14,6 @@ from aris_ctl.scenarios import (
     run_linear_scenario,
     scenario_of,
 )
-from aris_ctl.signals import to_ct
 
 from .conftest import ROOT
 
@@ -74,7 +74,7 @@ def test_run_linear_scenario_outputs(aris_config):
 
 def test_undamped_resonance_is_refused():
     a = np.array([[0.0, 1.0], [-1.0, 0.0]])
-    from aris_ctl.errors import ConfigError
+    from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match="undamped pole"):
         exponential_response(a, np.array([0.0, 1.0]), np.eye(2), np.zeros(2),

@@ -19,11 +19,11 @@ import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
-from aris_ctl import pipeline
+from aris_ctl.app import pipeline
+from aris_ctl.app.cli import app
 from aris_ctl.batch import engine
 from aris_ctl.batch.montecarlo import MonteCarloStudy, clopper_pearson, lhs_design
 from aris_ctl.batch.sweep import pareto_front
-from aris_ctl.cli import app
 
 from .conftest import ROOT
 

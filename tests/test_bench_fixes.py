@@ -14,8 +14,8 @@ import control
 import numpy as np
 import pytest
 
+from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.errors import AssumptionError
 from aris_ctl.synthesis.common import closed_loop, h2_norm, synthesize
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared

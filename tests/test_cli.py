@@ -7,7 +7,7 @@ import json
 import numpy as np
 from typer.testing import CliRunner
 
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
 
 from .conftest import ROOT
 

@@ -9,11 +9,11 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
 from aris_ctl.config import parse_config
-from aris_ctl.errors import ConfigError
+from aris_ctl.core.errors import ConfigError
+from aris_ctl.core.units import registry
 from aris_ctl.models import build_model
-from aris_ctl.units import registry
 
 from .conftest import ROOT, freqresp
 

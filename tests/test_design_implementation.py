@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from aris_ctl.config.controller import parse_controller
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.design.generalized import with_input_disturbance
 from aris_ctl.design.implementation import (
     delayed_model,
@@ -13,7 +14,6 @@ from aris_ctl.design.implementation import (
     lag_filter,
     with_output_filter,
 )
-from aris_ctl.errors import ConfigError
 
 
 def _model(seed=0):

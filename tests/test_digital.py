@@ -20,16 +20,16 @@ import scipy.linalg as la
 from typer.testing import CliRunner
 
 from aris_ctl.analysis.check import run_check
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator
 from aris_ctl.analysis.fastfreq import freqresp
 from aris_ctl.analysis.sampled_loop import sampled_loop
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
+from aris_ctl.core.io import load_npz, named_statespace, save_npz
+from aris_ctl.core.signals import from_ct_list
 from aris_ctl.digital.discretize import discretize
 from aris_ctl.digital.export import rounded
 from aris_ctl.digital.reduction import reduce_controller
 from aris_ctl.digital.sections import controller_sections, sections_response
-from aris_ctl.io import load_npz, named_statespace, save_npz
-from aris_ctl.signals import from_ct_list
+from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
 from .conftest import ROOT
 

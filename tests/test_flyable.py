@@ -16,7 +16,7 @@ import json
 import pytest
 from typer.testing import CliRunner
 
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
 
 from .conftest import ROOT
 from .robust_probe import probe

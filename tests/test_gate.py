@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from aris_ctl.cli import app
-from aris_ctl.io import load_npz, save_npz
+from aris_ctl.app.cli import app
+from aris_ctl.core.io import load_npz, save_npz
 
 from .conftest import ROOT
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.config import parse_config
+from aris_ctl.core.signals import to_ct
 from aris_ctl.models import build_model
 from aris_ctl.models.statespace import mim_to_mim2
-from aris_ctl.signals import to_ct
 
 from .conftest import freqresp, single_umbilical_config
 

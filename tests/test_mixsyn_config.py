@@ -36,7 +36,7 @@ def test_mixsyn_from_config(name):
 
 def test_mixsyn_schema_rejects_bad_keys():
     from aris_ctl.config.design import parse_design
-    from aris_ctl.errors import ConfigError
+    from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError):
         parse_design({"mixsyn": {"at": "middle"}})

@@ -98,7 +98,7 @@ def test_local_dg_bound_is_valid_and_near_the_lmi(seed):
 
 @pytest.fixture(scope="module")
 def mim_h2(tmp_path_factory):
-    from aris_ctl import pipeline
+    from aris_ctl.app import pipeline
 
     out = tmp_path_factory.mktemp("mu") / "K.npz"
     pipeline.synthesize_and_save("h2", config_path=ROOT / "configs" / "mim.yaml", output=out)
@@ -113,7 +113,7 @@ def test_margin_brackets_the_destabilizing_scale_of_rebuilt_models(mim_h2):
     from aris_ctl.analysis.closed_loop import close_loop
     from aris_ctl.analysis.robustness import robust_stability
     from aris_ctl.config.uncertainty import UncertaintySpec
-    from aris_ctl.io import load_npz
+    from aris_ctl.core.io import load_npz
     from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
 
     config = load_config(ROOT / "configs" / "mim.yaml")
@@ -144,7 +144,7 @@ def test_robustness_cli(tmp_path, mim_h2):
 
     from typer.testing import CliRunner
 
-    from aris_ctl.cli import app
+    from aris_ctl.app.cli import app
 
     cfg = ROOT / "configs" / "mim.yaml"
     r = CliRunner().invoke(app, ["robustness", str(cfg), "--controller", str(mim_h2),
@@ -172,7 +172,7 @@ def test_check_judges_robust_stability_when_required(tmp_path, mim_h2, scale_ran
     import yaml
     from typer.testing import CliRunner
 
-    from aris_ctl.cli import app
+    from aris_ctl.app.cli import app
 
     data = yaml.safe_load((ROOT / "configs" / "mim.yaml").read_text())
     data["uncertainty"] = {"source": "test", "force_constant": {"all": scale_range}}
@@ -193,7 +193,7 @@ def test_worst_case_transmissibility_bounds_hold_on_rebuilt_models(mim_h2):
     from aris_ctl.analysis.closed_loop import close_loop
     from aris_ctl.analysis.robustness import worst_case_gain
     from aris_ctl.config.uncertainty import UncertaintySpec
-    from aris_ctl.io import load_npz
+    from aris_ctl.core.io import load_npz
     from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
 
     config = load_config(ROOT / "configs" / "mim.yaml")

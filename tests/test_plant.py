@@ -6,9 +6,9 @@ import control
 import numpy as np
 import pytest
 
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.design.plant import PartitionedPlant, load_plant, save_plant
-from aris_ctl.errors import ConfigError
-from aris_ctl.models import catalog
+from aris_ctl.testing import catalog
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 

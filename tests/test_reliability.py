@@ -31,8 +31,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from aris_ctl.cli import app
-from aris_ctl.io import publish_set, read_manifest, reading_set
+from aris_ctl.app.cli import app
+from aris_ctl.core.io import publish_set, read_manifest, reading_set
 
 from .conftest import ROOT
 
@@ -326,7 +326,7 @@ def test_aliases_of_safe_dump_are_accepted(work):
 @pytest.fixture(scope="module")
 def controller_arrays():
     """A static controller of the MIM config (no states: fast to judge)."""
-    from aris_ctl.pipeline import build_and_save_model
+    from aris_ctl.app.pipeline import build_and_save_model
 
     sys_, summary = build_and_save_model(MIM)
     ins = [n for n in summary["outputs"] if n.startswith("y.")]
@@ -571,7 +571,7 @@ def test_publish_set_stale_entry_outside_is_not_deleted(work):
 _SLOW_WRITER = """
 import sys, time
 from pathlib import Path
-from aris_ctl.io import publish_set
+from aris_ctl.core.io import publish_set
 folder = Path(sys.argv[1])
 members = [folder / f"f{i}.txt" for i in range(3)]
 print("ready", flush=True)
@@ -603,7 +603,7 @@ def test_signal_publish_set_at_several_points(work, sig, delay):
 # signal, delivered by the OS), so each point is hit whatever the machine's speed.
 _HOOKED = """
 import os, signal, sys, time
-import aris_ctl.io as io
+import aris_ctl.core.io as io
 point, sig = sys.argv[1], getattr(signal, sys.argv[2])
 fire = lambda: os.kill(os.getpid(), sig)
 if point.startswith("stage"):
@@ -630,13 +630,13 @@ elif point == "commit":
 elif point.startswith("after"):
     # the clock starts when the command has started (inside its error guard)
     import threading
-    import aris_ctl.pipeline as pipeline
+    import aris_ctl.app.pipeline as pipeline
     orig_load = pipeline.load
     def load(path):
         threading.Timer(float(point[5:]), fire).start()
         return orig_load(path)
     pipeline.load = load
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
 sys.argv = ["aris-ctl"] + sys.argv[3:]
 app()
 """
@@ -748,7 +748,7 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
 _WRITER = """
 import sys, time
 from pathlib import Path
-from aris_ctl.io import publish_set
+from aris_ctl.core.io import publish_set
 folder, tag = Path(sys.argv[1]), sys.argv[2]
 members = [folder / f"f{i}.txt" for i in range(3)]
 for _ in range(5):

@@ -6,8 +6,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator
 from aris_ctl.report.pdf import write_report
+from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
 SECTIONS = ["title", "model summary", "design summary", "transmissibility translational",
             "transmissibility rotational", "compliance", "loop shapes", "one-third-octave bands",

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from aris_ctl.config import load_config, parse_config
-from aris_ctl.errors import ConfigError
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.models.aris import (
     aris_second_order,
     assembly_geometry,

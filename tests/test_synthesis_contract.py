@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.design.plant import load_plant, save_plant
-from aris_ctl.models import catalog
 from aris_ctl.synthesis.common import channel_norms, load_controller, save_controller, synthesize
 from aris_ctl.synthesis.mixsyn import mixsyn_plant
+from aris_ctl.testing import catalog
 
 METHODS = ["h2", "lqg", "hinf", "mixed", "mixsyn"]
 PLANTS = list(catalog.MODELS)

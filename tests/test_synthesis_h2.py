@@ -4,11 +4,11 @@ import control
 import numpy as np
 import pytest
 
+from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.errors import AssumptionError
-from aris_ctl.models import catalog
 from aris_ctl.synthesis.common import closed_loop, h2_norm
 from aris_ctl.synthesis.h2 import h2syn
+from aris_ctl.testing import catalog
 
 
 def damped_mass(c=0.5, m=1.0, q=1.0, r=1.0, v=1.0, d22=0.0):

@@ -8,9 +8,9 @@ import control
 import numpy as np
 import pytest
 
+from aris_ctl.core.errors import AssumptionError, Infeasible
 from aris_ctl.design import weights as W
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.errors import AssumptionError, Infeasible
 from aris_ctl.synthesis.common import closed_loop, hinf_norm
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixsyn import mixsyn

@@ -5,12 +5,12 @@ import numpy as np
 import pytest
 
 from aris_ctl.config.design import DesignSpec
+from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.weights import weight
-from aris_ctl.errors import AssumptionError
-from aris_ctl.models import catalog
 from aris_ctl.synthesis.common import closed_loop
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.lqg import lqg_design
+from aris_ctl.testing import catalog
 
 
 def spec(measurements):
@@ -121,7 +121,7 @@ def test_shaped_cost_is_the_weighted_spectrum_integral():
                                         ("sensor_noise", {"gyro": 1.0})])
 def test_unknown_lqg_group_is_a_config_error(key, value):
     from aris_ctl.config.design import parse_design
-    from aris_ctl.errors import ConfigError
+    from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match=f"design.lqg.{key}"):
         parse_design({"lqg": {key: value}})

@@ -2,11 +2,11 @@
 
 import pytest
 
-from aris_ctl.errors import Infeasible
-from aris_ctl.models import catalog
+from aris_ctl.core.errors import Infeasible
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixed import mixedsyn
+from aris_ctl.testing import catalog
 
 pytestmark = pytest.mark.lmi
 
@@ -99,7 +99,7 @@ def test_mim_design(mim, gamma):
 def test_infeasible_gamma_names_the_smallest_feasible(name):
     # catalog plants whose H-infinity channel is the whole (regular) plant: its optimum is
     # computable alone, and a gamma below it is refused before any LMI is set up
-    from aris_ctl.models.catalog import generalized
+    from aris_ctl.testing.catalog import generalized
 
     plant = generalized(name)
     opt = hinfsyn(plant.subplant(*plant.channel("hinf"))).gamma

@@ -16,8 +16,7 @@ import pytest
 from typer.testing import CliRunner
 
 from aris_ctl.analysis.mu import dg_lmi_bound
-from aris_ctl.cli import app
-from aris_ctl.models.catalog import distillation_rp
+from aris_ctl.app.cli import app
 from aris_ctl.synthesis.common import closed_loop
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mu import (
@@ -29,6 +28,7 @@ from aris_ctl.synthesis.mu import (
     scaled_plant,
     verify_mu,
 )
+from aris_ctl.testing.catalog import distillation_rp
 
 from .conftest import ROOT
 
@@ -130,7 +130,7 @@ def test_scaled_plant_is_d_f_dinv():
 
 
 def test_structure_checks_the_plant():
-    from aris_ctl.errors import SynthesisError
+    from aris_ctl.core.errors import SynthesisError
 
     with pytest.raises(SynthesisError, match="uncertainty first"):
         dksyn(distillation_rp(), MuStructure([(1, "complex")], 2, 2))

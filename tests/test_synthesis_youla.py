@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from aris_ctl.errors import Infeasible
-from aris_ctl.models.catalog import scherer_ex7
+from aris_ctl.core.errors import Infeasible
 from aris_ctl.synthesis.common import channel_norms
 from aris_ctl.synthesis.mixed import lmi_mixedsyn, mixedsyn
 from aris_ctl.synthesis.youla import laguerre, youla_controller, youla_data, youlasyn
+from aris_ctl.testing.catalog import scherer_ex7
 
 GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
 H2_OPT, HINF_OPT = 7.74835, 5.21506
@@ -93,7 +93,7 @@ def test_infeasible_gamma(plant):
 def test_cli_solver_option(tmp_path, plant):
     from typer.testing import CliRunner
 
-    from aris_ctl.cli import app
+    from aris_ctl.app.cli import app
     from aris_ctl.design.plant import save_plant
 
     path = tmp_path / "p.npz"
@@ -109,7 +109,7 @@ def test_cli_solver_option(tmp_path, plant):
 def test_pole_region(plant):
     """Youla loop poles = nominal H2 loop poles + the Laguerre pole: refused when the nominal
     loop is outside the region (naming the pole), else every closed-loop pole is inside."""
-    from aris_ctl.errors import SynthesisError
+    from aris_ctl.core.errors import SynthesisError
     from aris_ctl.synthesis.common import closed_loop
 
     tight = plant.with_blocks(meta={**plant.meta, "pole_region": {"min_damping": 0.3}})
@@ -150,7 +150,7 @@ def test_real_form_lmi_is_the_spectral_norm():
 def test_mimo_channel_verified():
     """A 3x3 channel (one LMI per frequency, cutting planes): the exact norm meets gamma, and
     auto returns the better of the two paths."""
-    from aris_ctl.models.catalog import generalized
+    from aris_ctl.testing.catalog import generalized
 
     p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
     base = lmi_mixedsyn(p, gamma=None)
@@ -168,7 +168,7 @@ def test_tradeoff_cli(tmp_path, plant):
 
     from typer.testing import CliRunner
 
-    from aris_ctl.cli import app
+    from aris_ctl.app.cli import app
     from aris_ctl.design.plant import save_plant
 
     path, out = tmp_path / "p.npz", tmp_path / "curve.csv"
@@ -203,8 +203,8 @@ def test_tradeoff_zero_hinf_optimum():
 def test_cutting_planes_meet_the_grid():
     """Matrix channel: the cutting-plane theta meets the bound at every grid point (dense
     sigma from the factor responses), with only a few frequencies constrained."""
-    from aris_ctl.models.catalog import generalized
     from aris_ctl.synthesis import youla as Y
+    from aris_ctl.testing.catalog import generalized
 
     p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
     d = Y.youla_data(p)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop
-from aris_ctl.analysis.examples import pd_controller, sdof_isolator
 from aris_ctl.analysis.timedomain import closed_loop_run, saturated_run
 from aris_ctl.scenarios import ScenarioPlant, parse_scenario
+from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
 
 def _setup():

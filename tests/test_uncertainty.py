@@ -8,7 +8,7 @@ import yaml
 from typer.testing import CliRunner
 
 from aris_ctl import load_config
-from aris_ctl.cli import app
+from aris_ctl.app.cli import app
 from aris_ctl.config.uncertainty import UncertaintySpec, parse_uncertainty
 from aris_ctl.models.uncertainty import close_delta, parameters, perturbed_model, uncertain_model
 

@@ -10,7 +10,7 @@ from scipy.integrate import solve_ivp
 
 from aris_ctl.config import load_config
 from aris_ctl.scenarios import plant_for, run_linear_scenario, scenario_of
-from aris_ctl.verify import format_table, run_verification, single_dof_response
+from aris_ctl.simulation.verify import format_table, run_verification, single_dof_response
 
 from .conftest import ROOT
 
@@ -133,7 +133,7 @@ def _exact_added_inertia(config, twist, h=1e-6):
 @pytest.mark.parametrize("case, rotational", [("7_1_impulse_force", False),
                                               ("7_3_impulse_moment", True)])
 def test_added_inertia_against_exact_chain(case, rotational):
-    from aris_ctl.verify import added_inertia, with_assembly_masses
+    from aris_ctl.simulation.verify import added_inertia, with_assembly_masses
 
     config = with_assembly_masses(load_config(VERIFY / f"{case}.yaml"),
                                   load_config(ROOT / "configs" / "aris.yaml"))

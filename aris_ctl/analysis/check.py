@@ -2,7 +2,7 @@
 
 ``run_check(config, model, controller)`` returns a :class:`CheckResult`; the CLI prints
 ``result.failure_lines()`` and exits with ``result.exit_code`` (0: stable and every judged
-requirement passes, 1: otherwise); bad input raises :class:`~aris_ctl.errors.ConfigError`
+requirement passes, 1: otherwise); bad input raises :class:`~aris_ctl.core.errors.ConfigError`
 (exit 2) before anything is judged.
 
 References
@@ -190,7 +190,7 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
     config : MimConfig or ArisConfig or None
         Its ``requirements`` and ``disturbances.environment`` are validated here (defaults
         when absent or when ``config`` is None).
-    model, controller : control.StateSpace or dict (``aris_ctl.io.load_npz`` output)
+    model, controller : control.StateSpace or dict (``aris_ctl.core.io.load_npz`` output)
     f_hz : array, optional
         Frequency grid in Hz (default: see :func:`~aris_ctl.analysis.freqresp.frequency_data`).
     """
@@ -225,7 +225,7 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
 
 def _mu_analysis(config, controller):
     from ..config.uncertainty import parse_uncertainty
-    from ..errors import ConfigError
+    from ..core.errors import ConfigError
     from ..models.uncertainty import uncertain_model
     from .robustness import robust_stability
 
@@ -517,7 +517,7 @@ def run_check(config, model, controller, f_hz=None) -> CheckResult:
     model : control.StateSpace or dict
         ``aris_ctl.models.build_model(config)`` or a model .npz loaded with ``load_npz``.
     controller : control.StateSpace or dict
-        A controller .npz loaded with ``aris_ctl.io.load_npz``.
+        A controller .npz loaded with ``aris_ctl.core.io.load_npz``.
 
     Returns
     -------

@@ -12,7 +12,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from .systems import add_angular_acceleration, as_statespace, labels_with
 
 

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
-from ..signals import from_ct_list
+from ..core.signals import from_ct_list
 from .timedomain import ClosedLoopRun, _resolve, _result
 
 

@@ -1,7 +1,7 @@
 """Coerce models and controllers to named python-control StateSpace objects.
 
 A model or controller may arrive as a :class:`control.StateSpace` (colon-separated names,
-see :mod:`aris_ctl.signals`) or as the dict that :func:`aris_ctl.io.load_npz` returns
+see :mod:`aris_ctl.core.signals`) or as the dict that :func:`aris_ctl.core.io.load_npz` returns
 (``A, B, C, D, input_names, output_names, meta`` with dotted names).
 """
 
@@ -10,8 +10,8 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-from ..errors import ConfigError
-from ..io import named_statespace
+from ..core.errors import ConfigError
+from ..core.io import named_statespace
 
 AXES = ("x", "y", "z")
 

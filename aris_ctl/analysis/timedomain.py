@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.signals import from_ct_list
 from ..scenarios import ScenarioPlant, axis_natural_frequency, exponential_response, input_vector
-from ..signals import from_ct_list
 from .closed_loop import close_loop
 
 

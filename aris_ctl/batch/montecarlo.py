@@ -28,7 +28,7 @@ import numpy as np
 
 from ..config.loader import config_meta, parse_config
 from ..config.uncertainty import parse_uncertainty
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from ..models.uncertainty import parameters, perturbed_model
 from .metrics import CHECKS, point_metrics
 

@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 
 from ..config.loader import parse_config, read_yaml
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from ..models import build_model_with_info
 from ..synthesis.common import METHODS, synthesize_from_config
 from .metrics import CHECKS, point_metrics
@@ -227,7 +227,7 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 def write_pareto_configs(study: SweepStudy, table, front: np.ndarray, out_dir) -> list[str]:
     """The config of every non-dominated design as ``DIR/pareto/point-NNNNN-<method>.yaml``."""
-    from ..io import atomic_write
+    from ..core.io import atomic_write
 
     files = []
     index = table.column("index").to_pylist()

@@ -1,6 +1,6 @@
 """Read a YAML config file into a validated :class:`~aris_ctl.config.schema.Config`.
 
-Every failure becomes a :class:`~aris_ctl.errors.ConfigError` with a key path, the value and
+Every failure becomes a :class:`~aris_ctl.core.errors.ConfigError` with a key path, the value and
 what was expected; nothing here lets a traceback through for bad input.
 """
 
@@ -15,8 +15,8 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
-from ..errors import ConfigError
-from ..units import check_number
+from ..core.errors import ConfigError
+from ..core.units import check_number
 from .schema import ArisConfig, MimConfig
 
 # Structural limits of a config file, checked while it is parsed (before anything is built
@@ -154,7 +154,7 @@ def check_numbers(data, path: str = "") -> None:
     """The one number rule on every number of a raw config mapping, with its key path.
 
     Every int and float (not bools) must be finite and within
-    :data:`aris_ctl.units.MAX_MAGNITUDE`; strings with units are checked by ``to_si`` when
+    :data:`aris_ctl.core.units.MAX_MAGNITUDE`; strings with units are checked by ``to_si`` when
     their key is validated.
 
     Raises

@@ -10,7 +10,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import BeforeValidator, ValidationInfo
 
-from ..units import to_si
+from ..core.units import to_si
 
 
 def _system(info: ValidationInfo) -> str:

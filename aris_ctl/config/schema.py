@@ -3,7 +3,7 @@
 Every model forbids unknown keys. Physical checks (positive mass, symmetric positive-definite
 inertia, orthonormal rotations, positive semi-definite stiffness and damping) raise with a
 message naming what was expected; :func:`aris_ctl.config.load_config` turns them into a
-:class:`~aris_ctl.errors.ConfigError` carrying the key path.
+:class:`~aris_ctl.core.errors.ConfigError` carrying the key path.
 
 References
 ----------

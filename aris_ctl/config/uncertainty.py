@@ -31,8 +31,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, field_validator
 
+from ..core.errors import ConfigError
 from ..design.weights import WeightSpec
-from ..errors import ConfigError
 from .schema import Strict
 
 SENSOR_GROUPS = ("rel_pos", "rel_rot", "acc")

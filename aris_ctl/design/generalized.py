@@ -25,8 +25,8 @@ import control
 import numpy as np
 
 from ..config.design import DesignSpec
-from ..errors import ConfigError
-from ..signals import group
+from ..core.errors import ConfigError
+from ..core.signals import group
 from .plant import PartitionedPlant
 from .weights import diag_weight
 

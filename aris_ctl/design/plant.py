@@ -26,9 +26,9 @@ from pathlib import Path
 import control
 import numpy as np
 
-from ..errors import ConfigError
-from ..io import load_npz, save_npz
-from ..signals import from_ct, from_ct_list, to_ct_list
+from ..core.errors import ConfigError
+from ..core.io import load_npz, save_npz
+from ..core.signals import from_ct, from_ct_list, to_ct_list
 
 _PREFIX = {"w": "w.", "u": "u.", "z": "z.", "y": "y."}
 

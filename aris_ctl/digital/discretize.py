@@ -22,7 +22,7 @@ import control as ct
 import numpy as np
 
 from ..analysis.sampled import discretize_controller
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 
 METHODS = ("tustin", "zoh", "matched")
 

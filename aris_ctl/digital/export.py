@@ -34,8 +34,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import ConfigError
-from ..signals import from_ct_list
+from ..core.errors import ConfigError
+from ..core.signals import from_ct_list
 
 HEADER = "aris_ctl_controller.h"
 # Relative response error above which the single-precision sections are reported unusable (the
@@ -259,7 +259,7 @@ def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None) ->
     ``manifest.json`` in ``files`` (what was exported and the checks made) is merged into the
     set's manifest, which names every member with its SHA-256 and is written last.
     """
-    from ..io import publish_set
+    from ..core.io import publish_set
 
     out = Path(out_dir)
     meta = dict(info or {})

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from .discretize import discretize
 from .reduction import Reduction, reduce_controller
 

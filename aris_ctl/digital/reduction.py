@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 
 
 @dataclass

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from .actuation import Actuation, actuation, moment_length, require_full_authority, wrench_matrix
 from .rigid import SecondOrderModel
 from .statespace import build_statespace, mim_to_mim2, transform_states

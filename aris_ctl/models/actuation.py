@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 
 WRENCH_NAMES = ("Fx", "Fy", "Fz", "Mx", "My", "Mz")
 RANK_TOL = 1e-9  # relative to the largest singular value

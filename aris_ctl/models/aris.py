@@ -88,7 +88,7 @@ from scipy.optimize import fsolve
 from scipy.spatial.transform import Rotation
 
 from ..config.schema import frame_matrix
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 from .kinematics import point_map, rotation_map
 from .mim import umbilicals_of
 from .rigid import Body, OutputRows, SecondOrderModel, assemble

@@ -20,7 +20,7 @@ too and re-lambdifying costs seconds). To keep it the user's own: the directory 
 ``0700``; an entry is read only if it and its directory are owned by the current user and not
 writable by group or others; the JSON records a SHA-256 of every source (a truncated or
 corrupted entry is ignored and rebuilt); entries are written atomically (temporary file +
-rename, :func:`aris_ctl.io.atomic_write`). Anything unexpected means a cache miss, never an
+rename, :func:`aris_ctl.core.io.atomic_write`). Anything unexpected means a cache miss, never an
 error.
 
 Location: ``$ARIS_CTL_CACHE`` if set (``off`` disables the cache), else
@@ -99,7 +99,7 @@ def load(key: str):
 
 def store(key: str, functions: dict, data: dict) -> Path | None:
     """Write a derivation's function sources and JSON-able data (atomic); None if disabled."""
-    from ..io import atomic_write
+    from ..core.io import atomic_write
 
     folder = cache_dir()
     if folder is None:

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..signals import to_ct_list
+from ..core.signals import to_ct_list
 from .kinematics import point_map, rotation_map, skew
 from .rigid import SecondOrderModel
 

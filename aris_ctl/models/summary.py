@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import __version__
 from ..config import config_meta
-from ..io import load_npz, named_statespace, save_npz
-from ..signals import from_ct_list
+from ..core.io import load_npz, named_statespace, save_npz
+from ..core.signals import from_ct_list
+from ..core.version import __version__
 
 
 def modes(a: np.ndarray, dt: float = 0) -> list[dict]:
@@ -84,7 +84,7 @@ def file_summary(path) -> dict:
     states = data.get("state_names") or [f"x{i}" for i in range(a.shape[0])]
     inputs = data.get("input_names") or [f"in{i}" for i in range(data["B"].shape[1])]
     outputs = data.get("output_names") or [f"out{i}" for i in range(data["C"].shape[0])]
-    from ..io import sample_time
+    from ..core.io import sample_time
 
     out = summary_of(a, states, inputs, outputs, sample_time(data, str(path)))
     out["meta"] = data["meta"]

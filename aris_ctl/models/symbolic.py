@@ -815,7 +815,7 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
 
 
 def _linear_rows(sys, names: list[str]) -> np.ndarray:
-    from ..signals import to_ct
+    from ..core.signals import to_ct
 
     labels = list(sys.output_labels)
     return np.array([labels.index(to_ct(n)) for n in names])
@@ -837,7 +837,7 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
     """
     from scipy.integrate import solve_ivp
 
-    from ..signals import from_ct
+    from ..core.signals import from_ct
     from . import build_model_with_info
 
     start = time.perf_counter()

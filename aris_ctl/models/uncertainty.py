@@ -34,7 +34,7 @@ import control
 import numpy as np
 
 from ..config.uncertainty import SCALE_MAPS, UncertaintySpec, members
-from ..errors import ConfigError
+from ..core.errors import ConfigError
 
 AFFINE_TOL = 1e-9
 

@@ -98,7 +98,7 @@ def write_pdf(path, figures) -> str:
 
     from matplotlib.backends.backend_pdf import PdfPages
 
-    from ..io import atomic_write
+    from ..core.io import atomic_write
 
     buf = io.BytesIO()
     with PdfPages(buf) as pdf:

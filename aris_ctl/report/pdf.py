@@ -3,7 +3,7 @@
 ``write_report(config, model, controller, controller_meta, out_pdf, png_dir)`` runs the
 analysis (:func:`aris_ctl.analysis.check.analyze`), judges it
 (:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and publishes the
-files as one set (:func:`aris_ctl.io.publish_set`: written beside their targets, renamed
+files as one set (:func:`aris_ctl.core.io.publish_set`: written beside their targets, renamed
 together, with a ``manifest.json`` in the PNG folder).
 
 References
@@ -25,11 +25,11 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 
-from .. import __version__
 from ..analysis.check import Analysis, CheckResult, analyze, evaluate
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
-from ..io import _json_default, publish_set, safe_filename
+from ..core.io import _json_default, publish_set, safe_filename
+from ..core.version import __version__
 from . import figures as F
 
 DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pydantic", "pint")
@@ -341,7 +341,7 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     config : MimConfig or ArisConfig
         Supplies the name, SHA-256, flotor mass/inertia (time responses), requirements and
         ``disturbances.environment``.
-    model, controller : control.StateSpace or dict (``aris_ctl.io.load_npz`` output)
+    model, controller : control.StateSpace or dict (``aris_ctl.core.io.load_npz`` output)
     controller_meta : dict or None
         The controller file's ``meta`` (method, norms, weights) for the design summary.
     out_pdf : path

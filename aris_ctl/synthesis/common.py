@@ -26,10 +26,10 @@ import control
 import numpy as np
 import scipy.linalg as sla
 
+from ..core.errors import AssumptionError, ConfigError, SynthesisError, UnstableDesign
+from ..core.io import load_npz, named_statespace, save_npz
+from ..core.signals import from_ct_list, to_ct_list
 from ..design.plant import PartitionedPlant
-from ..errors import AssumptionError, ConfigError, SynthesisError, UnstableDesign
-from ..io import load_npz, named_statespace, save_npz
-from ..signals import from_ct_list, to_ct_list
 
 
 # --------------------------------------------------------------------------- closed loop

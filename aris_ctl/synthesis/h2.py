@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
+from ..core.errors import AssumptionError, SynthesisError
 from ..design.plant import PartitionedPlant
-from ..errors import AssumptionError, SynthesisError
 from .common import (
     Normalization,
     check_stabilizable,

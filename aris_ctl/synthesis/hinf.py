@@ -34,8 +34,8 @@ import time
 
 import numpy as np
 
+from ..core.errors import Infeasible, SynthesisError, UnstableDesign
 from ..design.plant import PartitionedPlant
-from ..errors import Infeasible, SynthesisError, UnstableDesign
 from .common import closed_loop, hamiltonian, hinf_norm, make_result, ric
 from .h2 import check_h2_assumptions, h2_controller, h2_riccati
 

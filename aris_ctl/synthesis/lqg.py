@@ -27,8 +27,8 @@ import time
 import control
 import numpy as np
 
+from ..core.errors import AssumptionError
 from ..design.plant import PartitionedPlant
-from ..errors import AssumptionError
 from .common import check_stabilizable, make_result, normalize
 
 

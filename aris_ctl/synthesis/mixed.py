@@ -47,8 +47,8 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
+from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
-from ..errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from .common import Normalization, balance_states, channel_norms, make_result, normalize
 
 
@@ -618,7 +618,7 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
        Prentice Hall 1991.
     .. [2] C. Scherer, P. Gahinet, M. Chilali, IEEE TAC 42(7), 896-911, 1997.
     """
-    from ..errors import ConfigError
+    from ..core.errors import ConfigError
     from .youla import youlasyn
 
     if solver not in SOLVERS:

@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import control
 
+from ..core.errors import ConfigError
 from ..design.plant import PartitionedPlant
 from ..design.weights import diag_weight
-from ..errors import ConfigError
 
 
 def mixsyn_plant(G: control.StateSpace, w1=None, w2=None, w3=None,
@@ -112,7 +112,7 @@ def mixsyn_from_plant(plant: PartitionedPlant, **options):
 def plant_channels(model: control.StateSpace, inputs: list[str], outputs: list[str]):
     """The sub-system of the named physical model from the ``inputs`` to the ``outputs``
     (dotted or colon prefixes, e.g. ``u.coil`` -> ``y.rel_pos``)."""
-    from ..signals import group, to_ct
+    from ..core.signals import group, to_ct
 
     ins, outs = list(model.input_labels), list(model.output_labels)
 

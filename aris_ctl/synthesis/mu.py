@@ -48,8 +48,8 @@ import control
 import numpy as np
 
 from ..analysis.mu import Blocks, osborne_scaling
+from ..core.errors import SynthesisError
 from ..design.plant import PartitionedPlant
-from ..errors import SynthesisError
 from .common import SynthesisResult, closed_loop, make_result
 from .hinf import hinfsyn
 
@@ -543,8 +543,8 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     """
     from ..config.design import mu_design, parse_design
     from ..config.uncertainty import parse_uncertainty
+    from ..core.errors import ConfigError
     from ..design.generalized import _select, build_generalized_plant
-    from ..errors import ConfigError
     from ..models.uncertainty import uncertain_model
     from .common import _design_model
 
@@ -590,7 +590,7 @@ def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
         The plant carries no block structure (not made by :func:`mu_problem`).
     """
     from ..config.design import MuOptions
-    from ..errors import ConfigError
+    from ..core.errors import ConfigError
 
     meta = plant.meta or {}
     if "mu_structure" not in meta:

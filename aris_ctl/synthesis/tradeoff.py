@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.errors import SynthesisError
 from ..design.plant import PartitionedPlant
-from ..errors import SynthesisError
 
 COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "youla_status",
            "lmi_h2", "lmi_hinf", "lmi_status")

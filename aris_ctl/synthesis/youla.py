@@ -48,8 +48,8 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
+from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
-from ..errors import AssumptionError, Infeasible, SynthesisError
 from .common import Normalization, channel_norms, closed_loop, h2_norm, make_result, normalize
 
 

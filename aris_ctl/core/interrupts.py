@@ -1,6 +1,6 @@
 """SIGTERM as an exception, and SIGINT/SIGTERM held back while a commit runs.
 
-Kept apart from :mod:`aris_ctl.io` (and free of numpy) so that the CLI can install the
+Kept apart from :mod:`aris_ctl.core.io` (and free of numpy) so that the CLI can install the
 handlers without paying for the numerical stack (``aris-ctl --help``).
 """
 
@@ -19,7 +19,7 @@ def _raise_terminated(signum, frame):
 
 @contextmanager
 def sigterm_raises():
-    """While the block runs, SIGTERM raises :class:`~aris_ctl.errors.Terminated`.
+    """While the block runs, SIGTERM raises :class:`~aris_ctl.core.errors.Terminated`.
 
     Python's default for SIGTERM ends the process at once, without ``finally`` clean-up;
     as an exception it unwinds like Ctrl-C. Only a default handler is replaced (a caller's

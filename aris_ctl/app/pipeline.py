@@ -8,11 +8,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .config import load_config
-from .errors import ConfigError
-from .models import build_model_with_info
-from .models.summary import model_meta, save_model, summary_of
-from .signals import from_ct_list
+from ..config import load_config
+from ..core.errors import ConfigError
+from ..core.signals import from_ct_list
+from ..models import build_model_with_info
+from ..models.summary import model_meta, save_model, summary_of
 
 _last = {}
 
@@ -30,7 +30,7 @@ def load(path: str | Path):
 
 def build_and_save_model(config_path, output=None, states=None):
     """``build-model``: load, build, optionally save; return (StateSpace, summary dict)."""
-    from .io import check_outputs
+    from ..core.io import check_outputs
 
     check_outputs(files=[("-o", output)], inputs=[("CONFIG", config_path)])
     config = load(config_path)
@@ -43,7 +43,7 @@ def build_and_save_model(config_path, output=None, states=None):
 
 
 def _controller_path_meta(config, method: str, plant_file: str | None) -> dict:
-    from .config import config_meta
+    from ..config import config_meta
 
     meta = {"kind": "controller", "method": method}
     if config is not None:
@@ -68,9 +68,9 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     Nothing is written unless the synthesis succeeds with a stable closed loop (or
     ``allow_unstable``).
     """
-    from .design.plant import load_plant
-    from .io import check_outputs, manifest_path_for
-    from .synthesis.common import synthesize, synthesize_from_config
+    from ..core.io import check_outputs, manifest_path_for
+    from ..design.plant import load_plant
+    from ..synthesis.common import synthesize, synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
@@ -97,10 +97,10 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
 
 def _publish_controller(output, result, plant, config, method, plant_path) -> None:
     """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
-    from .config import config_meta
-    from .design.plant import save_plant
-    from .io import manifest_path_for, publish_set
-    from .synthesis.common import save_controller
+    from ..config import config_meta
+    from ..core.io import manifest_path_for, publish_set
+    from ..design.plant import save_plant
+    from ..synthesis.common import save_controller
 
     output = Path(output)
     targets = [output] + ([plant_path_for(output)] if plant is not None else [])
@@ -117,7 +117,7 @@ def _publish_controller(output, result, plant, config, method, plant_path) -> No
 
 def _verdict(config, model, controller) -> dict:
     """The config's requirements judged on a new controller (what ``check`` would say)."""
-    from .analysis.check import run_check
+    from ..analysis.check import run_check
 
     result = run_check(config, model, controller)
     return {"meets_requirements": result.ok, "failures": result.failure_lines()}
@@ -137,7 +137,7 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     ConfigError
         Naming the option, the file and both configs.
     """
-    from .io import load_npz
+    from ..core.io import load_npz
 
     controller = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
                                                      "output_names"))
@@ -162,8 +162,8 @@ def check(config_path, controller_path, discrete: bool = False):
     A controller file with ``dt`` is judged on the sampled-data loop; ``discrete=True``
     (``--discrete``) requires such a file.
     """
-    from .analysis.check import run_check
-    from .errors import ConfigError
+    from ..analysis.check import run_check
+    from ..core.errors import ConfigError
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
     if discrete and "dt" not in controller:
@@ -175,9 +175,9 @@ def check(config_path, controller_path, discrete: bool = False):
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
            compare=()):
     """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
-    from .errors import ConfigError
-    from .io import check_outputs
-    from .report.pdf import write_report
+    from ..core.errors import ConfigError
+    from ..core.io import check_outputs
+    from ..report.pdf import write_report
 
     out_pdf = Path(out_pdf)
     png = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
@@ -202,8 +202,8 @@ def _override_si(text, dimension: str, option: str):
     """A command-line quantity ('0.1 Hz', '3 lbf'; bare numbers in SI) in SI."""
     if text is None:
         return None
-    from .errors import ConfigError
-    from .units import to_si
+    from ..core.errors import ConfigError
+    from ..core.units import to_si
 
     try:
         value = float(text)
@@ -230,7 +230,7 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
     is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
     """
-    from .scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
+    from ..scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
 
     config = load(config_path)
     kind = scenario_of(config, scenario_name).kind
@@ -241,7 +241,7 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         duration=_override_si(duration, "time", "--duration"))
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
-        from .models.symbolic import run_nonlinear_scenario
+        from ..models.symbolic import run_nonlinear_scenario
 
         runs["nonlinear"] = run_nonlinear_scenario(config, scenario,
                                                    runs["linear"].natural_frequency)
@@ -251,14 +251,14 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 def simulate_closed_loop(config_path, controller_path, scenario_name=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
     saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
-    from .analysis.requirements import parse_requirements
-    from .analysis.timedomain import closed_loop_run, saturated_run
-    from .errors import ConfigError
-    from .scenarios import ScenarioPlant, scenario_of
+    from ..analysis.requirements import parse_requirements
+    from ..analysis.timedomain import closed_loop_run, saturated_run
+    from ..core.errors import ConfigError
+    from ..scenarios import ScenarioPlant, scenario_of
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
-    from .analysis.closed_loop import close_loop
-    from .models import second_order
+    from ..analysis.closed_loop import close_loop
+    from ..models import second_order
 
     scenario = scenario_of(config, scenario_name)
     limit = parse_requirements(config).budgets.current_limit
@@ -283,7 +283,7 @@ def _write_csv(path, header, data) -> None:
 
 
 def _slug(label: str) -> str:
-    from .io import safe_filename
+    from ..core.io import safe_filename
 
     slug = "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
     return safe_filename(slug)
@@ -293,10 +293,10 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) ->
     """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``.
 
     File names come from the scenario (checked at config load) through
-    :func:`aris_ctl.io.safe_filename`, so nothing is written outside ``out_dir``.
+    :func:`aris_ctl.core.io.safe_filename`, so nothing is written outside ``out_dir``.
     """
-    from .config import config_meta
-    from .io import check_outputs, publish_set, safe_filename
+    from ..config import config_meta
+    from ..core.io import check_outputs, publish_set, safe_filename
 
     out = Path(out_dir)
     stem = safe_filename(set_name)
@@ -316,8 +316,8 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
     import numpy as np
 
-    from .analysis.requirements import parse_requirements
-    from .report.figures import budget_runs_figure
+    from ..analysis.requirements import parse_requirements
+    from ..report.figures import budget_runs_figure
 
     tables, peaks = {}, {}
     for label, run in runs.items():
@@ -338,7 +338,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
 
 def write_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
-    from .report.simplot import scenario_figure
+    from ..report.simplot import scenario_figure
 
     tables = {f"{scenario.name}_{_slug(label)}": run.columns() for label, run in runs.items()}
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
@@ -372,12 +372,12 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
     """
     import json
 
-    from .analysis.robustness import robust_stability
-    from .config import config_meta
-    from .config.uncertainty import parse_uncertainty
-    from .errors import ConfigError
-    from .io import check_outputs, publish_set
-    from .models.uncertainty import uncertain_model
+    from ..analysis.robustness import robust_stability
+    from ..config import config_meta
+    from ..config.uncertainty import parse_uncertainty
+    from ..core.errors import ConfigError
+    from ..core.io import check_outputs, publish_set
+    from ..models.uncertainty import uncertain_model
 
     out = Path(out_dir) if out_dir is not None else None
     targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
@@ -395,14 +395,14 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
                "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
                "robust_stability": result.to_dict(), "passed": result.robustly_stable}
     if performance and result.robustly_stable:
-        from .analysis.requirements import parse_requirements
-        from .analysis.robustness import robust_isolation, robust_performance_summary
+        from ..analysis.requirements import parse_requirements
+        from ..analysis.robustness import robust_isolation, robust_performance_summary
 
         cases = robust_isolation(um, controller, parse_requirements(config).isolation)
         summary["robust_performance"] = robust_performance_summary(cases)
         summary["passed"] = summary["passed"] and summary["robust_performance"]["passed"]
     if out is not None:
-        from .report.robustplot import mu_figure
+        from ..report.robustplot import mu_figure
 
         summary["files"] = [str(t) for t in targets]
         info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
@@ -425,12 +425,12 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
 
     import numpy as np
 
-    from .digital.discretize import check_rate
-    from .digital.export import file_set, precision_report, publish, refuse_overlap
-    from .digital.flight import flight_controller, parse_order
-    from .digital.sections import controller_sections
-    from .errors import ConfigError
-    from .io import load_npz, named_statespace
+    from ..core.errors import ConfigError
+    from ..core.io import load_npz, named_statespace
+    from ..digital.discretize import check_rate
+    from ..digital.export import file_set, precision_report, publish, refuse_overlap
+    from ..digital.flight import flight_controller, parse_order
+    from ..digital.sections import controller_sections
 
     refuse_overlap(out_dir, [controller_path, config_path])
     order = parse_order(order)
@@ -443,7 +443,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     config = model = None
     spec = None
     if config_path is not None:
-        from .config.controller import parse_controller
+        from ..config.controller import parse_controller
 
         config = load(config_path)
         model = build_model_with_info(config)[0]
@@ -477,12 +477,12 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
 
 def _float_loop(model, fc, spec) -> dict:
     """Stability of the sampled loop with single-precision state-space coefficients."""
-    from .analysis.sampled_loop import sampled_loop
-    from .digital.export import rounded
+    from ..analysis.sampled_loop import sampled_loop
+    from ..digital.export import rounded
 
     amp = spec.amplifier_bandwidth / (2 * math.pi) if spec.amplifier_bandwidth else None
     delay = spec.computational_delay if spec.computational_delay is not None else fc.discrete.dt
-    from .analysis.check import anti_alias_of
+    from ..analysis.check import anti_alias_of
 
     zmax = sampled_loop(model, rounded(fc.discrete), delay, amp,
                         anti_alias_of(spec)).max_abs_pole()
@@ -515,7 +515,7 @@ def _write_png(path, fig, dpi: int = 110) -> str:
     figures are single files, not a published set)."""
     import io as _io
 
-    from .io import atomic_write
+    from ..core.io import atomic_write
 
     buf = _io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
@@ -526,8 +526,8 @@ def _write_png(path, fig, dpi: int = 110) -> str:
 
 def _study_dir(out_dir, key: str, inputs) -> Path:
     """The output folder: not an input, and any table in it is of this very study."""
-    from .batch.engine import read_results, table_dir
-    from .errors import ConfigError
+    from ..batch.engine import read_results, table_dir
+    from ..core.errors import ConfigError
 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -548,7 +548,7 @@ def _study_dir(out_dir, key: str, inputs) -> Path:
 def _write_json(path, data) -> str:
     import json
 
-    from .io import atomic_write
+    from ..core.io import atomic_write
 
     with atomic_write(path, "w") as fh:
         json.dump(data, fh, indent=2, default=float)
@@ -567,13 +567,13 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     """
     import numpy as np
 
-    from .analysis.requirements import parse_requirements
-    from .batch.engine import read_results, run_study
-    from .batch.metrics import envelope_grid
-    from .batch.montecarlo import montecarlo_study, summarize
-    from .config.loader import read_yaml
-    from .report.batch import envelope_figure, pass_rate_figure, write_pdf
-    from .synthesis.common import load_controller
+    from ..analysis.requirements import parse_requirements
+    from ..batch.engine import read_results, run_study
+    from ..batch.metrics import envelope_grid
+    from ..batch.montecarlo import montecarlo_study, summarize
+    from ..config.loader import read_yaml
+    from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
+    from ..synthesis.common import load_controller
 
     config = load(config_path)
     raw, _ = read_yaml(config_path)
@@ -615,9 +615,9 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     """
     import numpy as np
 
-    from .batch.engine import read_results, run_study, to_numpy
-    from .batch.sweep import pareto_front, sweep_study, write_pareto_configs
-    from .report.batch import pareto_figure, write_pdf
+    from ..batch.engine import read_results, run_study, to_numpy
+    from ..batch.sweep import pareto_front, sweep_study, write_pareto_configs
+    from ..report.batch import pareto_figure, write_pdf
 
     study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
     out = _study_dir(out_dir, study.key, (config_path, grid_path))
@@ -663,9 +663,9 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
              youla_options: dict | None = None):
     """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG
     (``youla_options``: per-point Youla options, e.g. ``order``, ``time_budget``)."""
-    from .design.plant import load_plant
-    from .errors import ConfigError
-    from .synthesis import tradeoff as tr
+    from ..core.errors import ConfigError
+    from ..design.plant import load_plant
+    from ..synthesis import tradeoff as tr
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
@@ -683,9 +683,9 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
 
 def _mixed_design_plant(config):
     """The generalized plant ``synthesize mixed CONFIG`` designs on."""
-    from .config.design import parse_design
-    from .design.generalized import design_from_config
-    from .synthesis.common import _design_model
+    from ..config.design import parse_design
+    from ..design.generalized import design_from_config
+    from ..synthesis.common import _design_model
 
     model = build_model_with_info(config)[0]
     spec = parse_design(getattr(config, "design", None))

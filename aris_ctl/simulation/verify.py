@@ -43,9 +43,9 @@ from pathlib import Path
 import numpy as np
 from scipy.linalg import eigh
 
-from .config import frame_matrix, load_config
-from .errors import ConfigError
-from .scenarios import Scenario, plant_for, run_linear_scenario, scenario_of
+from ..config import frame_matrix, load_config
+from ..core.errors import ConfigError
+from ..scenarios import Scenario, plant_for, run_linear_scenario, scenario_of
 
 # with_assembly_masses: the truth model's Rayleigh inertia ignores the cross-axis coupling of
 # the assemblies (frequency 3e-4 off the mode); measured <= 3.8e-3 (base motion), limit 1e-2.
@@ -164,7 +164,7 @@ def with_assembly_masses(config, source):
     ConfigError
         ``actuators[i].name`` when ``source`` has no assembly of that name.
     """
-    from .config import parse_config
+    from ..config import parse_config
 
     bodies = {a.name: a for a in source.actuators}
     raw = config.model_dump()

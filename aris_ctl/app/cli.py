@@ -18,8 +18,8 @@ import typer
 from typer import _click as click
 from typer.core import TyperGroup
 
-from .errors import ArisError, ConfigError, Terminated
-from .interrupts import sigterm_raises
+from ..core.errors import ArisError, ConfigError, Terminated
+from ..core.interrupts import sigterm_raises
 
 
 class _OneLineErrors(TyperGroup):
@@ -118,7 +118,7 @@ def _print_json(data) -> None:
 
 
 def _warn_config(config) -> None:
-    from .config import config_meta
+    from ..config import config_meta
 
     for w in config_meta(config)["warnings"]:
         typer.echo(f"aris-ctl: warning: {w}", err=True)
@@ -152,7 +152,7 @@ def build_model_cmd(
 def inspect_cmd(file: Annotated[Path, typer.Argument(help="A model, plant or controller .npz.")],
                 as_json: JsonOpt = False):
     """Print the summary of a saved model, plant or controller file."""
-    from .models.summary import file_summary
+    from ..models.summary import file_summary
 
     summary = file_summary(file)
     if as_json:
@@ -179,7 +179,7 @@ def verify_cmd(
     as_json: JsonOpt = False,
 ):
     """Reproduce the ARIS seed's section 7 against single-DOF truth models (exit 1 on a fail)."""
-    from .verify import format_table, run_verification
+    from ..simulation.verify import format_table, run_verification
 
     variants = ("flotor_only", "with_assemblies")
     if assembly_masses is not None:
@@ -230,8 +230,8 @@ def synthesize_cmd(
     as_json: JsonOpt = False,
 ):
     """Synthesize a controller from a config's design section or from a plant file."""
+    from ..core.errors import ConfigError
     from . import pipeline
-    from .errors import ConfigError
 
     positive_number("--gamma", gamma)
     positive_number("--tol", tol, low=1e-12, high=1.0)
@@ -271,7 +271,7 @@ ControllerOpt = Annotated[Path, typer.Option("--controller", help="Controller .n
 
 def _gamma_list(text: str | None) -> list[float] | None:
     """``"5.5,6,7"`` -> [5.5, 6.0, 7.0]; ConfigError (exit 2) on anything else."""
-    from .errors import ConfigError
+    from ..core.errors import ConfigError
 
     if text is None:
         return None
@@ -307,8 +307,8 @@ def tradeoff_cmd(
     as_json: JsonOpt = False,
 ):
     """Mixed H2/H-infinity trade-off: Youla and SGC LMI points over a gamma sweep."""
+    from ..core.errors import ConfigError
     from . import pipeline
-    from .errors import ConfigError
 
     if points < 2:
         raise ConfigError("--points", "at least 2", points)
@@ -342,8 +342,8 @@ def check_cmd(config: ConfigArg,
     A discrete controller (``--discrete``, or any controller file with ``dt``) is judged on the
     sampled-data loop at its rate with the configured delay and amplifier.
     """
+    from ..core.errors import ConfigError
     from . import pipeline
-    from .errors import ConfigError
 
     if (controller is None) == (discrete is None):
         raise ConfigError("", "give exactly one of --controller K.npz or --discrete K_d.npz")
@@ -447,8 +447,8 @@ def simulate_cmd(
     as_json: JsonOpt = False,
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot."""
+    from ..core.io import check_outputs
     from . import pipeline
-    from .io import check_outputs
 
     check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),
                                                         ("--controller", controller)])

@@ -1,6 +1,6 @@
 """Domain errors and the exit codes the CLI maps them to.
 
-Only :mod:`aris_ctl.cli` turns these into exit codes; library code raises them.
+Only :mod:`aris_ctl.app.cli` turns these into exit codes; library code raises them.
 """
 
 from __future__ import annotations
