@@ -25,7 +25,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from aris_ctl.app import pipeline
+from aris_ctl.app import pipeline, studies
 from aris_ctl.batch import engine
 from aris_ctl.batch.montecarlo import montecarlo_study
 from aris_ctl.batch.sweep import sweep_study
@@ -107,10 +107,10 @@ def run(n_mc: int | None = None, n_sw: int | None = None) -> list[dict]:
         print(f"serial per point (median, this process): Monte Carlo {serial['montecarlo']:.3f}"
               f" s, sweep {serial['sweep']:.3f} s", flush=True)
         for workers in (1, 2):
-            rows.append(_run("montecarlo", workers, work, lambda out, c: pipeline.montecarlo(
+            rows.append(_run("montecarlo", workers, work, lambda out, c: studies.montecarlo(
                 ARIS, k, out, n_mc, seed=0, client=c, progress=False)))
             print(rows[-1], flush=True)
-            rows.append(_run("sweep", workers, work, lambda out, c: pipeline.sweep(
+            rows.append(_run("sweep", workers, work, lambda out, c: studies.sweep(
                 ARIS, grid, out, n_random=n_sw, seed=0, client=c, progress=False)))
             print(rows[-1], flush=True)
     for r in rows:

@@ -5,7 +5,8 @@ import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop, closed_loop_poles
 from aris_ctl.analysis.freqresp import frequency_data
-from aris_ctl.analysis.margins import disk_from_alpha, margin_data
+from aris_ctl.analysis.margins import margin_data
+from aris_ctl.analysis.robust_margins import disk_from_alpha
 from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_controller
 
 FN, ZETA = 0.05, 0.1

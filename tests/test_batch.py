@@ -19,7 +19,7 @@ import pyarrow.parquet as pq
 import pytest
 from typer.testing import CliRunner
 
-from aris_ctl.app import pipeline
+from aris_ctl.app import pipeline, studies
 from aris_ctl.app.cli import app
 from aris_ctl.batch import engine
 from aris_ctl.batch.montecarlo import MonteCarloStudy, clopper_pearson, lhs_design
@@ -50,7 +50,7 @@ def mim_h2(tmp_path_factory):
 def reference(client, mim_h2, tmp_path_factory):
     """An uninterrupted 8-sample Monte Carlo on the cluster."""
     out = tmp_path_factory.mktemp("mc_ref")
-    summary = pipeline.montecarlo(MIM, mim_h2, out, 8, seed=7, client=client, chunk_size=3,
+    summary = studies.montecarlo(MIM, mim_h2, out, 8, seed=7, client=client, chunk_size=3,
                                   progress=False)
     return out, summary
 
@@ -70,7 +70,7 @@ def test_montecarlo_on_cluster_equals_serial_to_the_bit(reference, mim_h2, tmp_p
     assert (out / "envelope.png").stat().st_size > 10_000
     assert json.loads((out / "summary.json").read_text())["study_key"] == summary["study_key"]
     # Same seed, serial in this process, other chunking: identical numbers, every column.
-    serial = pipeline.montecarlo(MIM, mim_h2, tmp_path, 8, seed=7, workers=0, chunk_size=8,
+    serial = studies.montecarlo(MIM, mim_h2, tmp_path, 8, seed=7, workers=0, chunk_size=8,
                                  progress=False)
     assert serial["run"]["workers"] == 0
     assert _table(tmp_path).equals(_table(out))
@@ -81,11 +81,11 @@ def test_montecarlo_on_cluster_equals_serial_to_the_bit(reference, mim_h2, tmp_p
 def test_resume_after_subset_and_after_a_kill(reference, client, mim_h2, tmp_path):
     ref, _ = reference
     # (1) a run of the first 4 samples, then the full 8: only the last 4 run.
-    first = pipeline.montecarlo(MIM, mim_h2, tmp_path / "a", 4, seed=7, client=client,
+    first = studies.montecarlo(MIM, mim_h2, tmp_path / "a", 4, seed=7, client=client,
                                 chunk_size=2, progress=False)
     assert first["run"]["points"] == 4
     (tmp_path / "a" / "results.parquet" / ".part-half-written.parquet.tmp").write_bytes(b"xx")
-    again = pipeline.montecarlo(MIM, mim_h2, tmp_path / "a", 8, seed=7, client=client,
+    again = studies.montecarlo(MIM, mim_h2, tmp_path / "a", 8, seed=7, client=client,
                                 chunk_size=2, progress=False)
     assert again["run"]["skipped"] == 4 and again["run"]["points"] == 4
     assert _table(tmp_path / "a").equals(_table(ref))

@@ -25,6 +25,7 @@ import numpy as np
 
 from .closed_loop import closed_loop_poles, loop_at_a_time
 from .freqresp import response
+from .robust_margins import _frf, classical_from_response, disk_from_alpha, disk_margin, loop_grid
 from .systems import as_statespace
 
 
@@ -62,15 +63,6 @@ class MarginData:
     multiloop_disk: object = None  # the robust_margins.DiskMargin behind the three numbers
 
 
-def disk_from_alpha(alpha: float) -> tuple[float, float]:
-    """Disk-based (gain margin in dB, phase margin in degrees) of a skew-0 disk of size alpha."""
-    if not np.isfinite(alpha) or alpha >= 2:
-        return float("inf"), 90.0 if not np.isfinite(alpha) else float(
-            np.degrees(2 * np.arctan(alpha / 2)))
-    gm = 20 * np.log10((2 + alpha) / (2 - alpha))
-    return float(gm), float(np.degrees(2 * np.arctan(alpha / 2)))
-
-
 def _classical(loop: ct.StateSpace) -> tuple[float, float, float, float]:
     """(gain margin dB, its frequency Hz, phase margin deg, its frequency Hz) of a SISO loop.
 
@@ -80,8 +72,6 @@ def _classical(loop: ct.StateSpace) -> tuple[float, float, float, float]:
     ``control.stability_margins`` is not used: on these 40-60-state loops it missed crossings
     (a coil of the shipped ARIS design: inf reported, 24 dB at 102 Hz actual).
     """
-    from .robust_margins import _frf, classical_from_response, loop_grid
-
     f = loop_grid(loop, 100)
     return classical_from_response(_frf(loop, f)[:, 0, 0], f,
                                    lambda x: complex(_frf(loop, x)[0, 0, 0]))
@@ -111,7 +101,6 @@ def pole_table(sys: ct.StateSpace) -> list[Pole]:
 
 def margin_data(model, controller, closed_loop: ct.StateSpace, f_hz) -> MarginData:
     """Margins of every plant-input channel, the multiloop disk bound and the pole table."""
-    from .robust_margins import disk_margin
 
     k = as_statespace(controller, "controller")
     loops = [loop_margin(model, k, u, f_hz) for u in k.output_labels]

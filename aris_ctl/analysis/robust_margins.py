@@ -57,6 +57,15 @@ class DelayMargin:
     frequency_hz: float  # the crossover that limits it
 
 
+def disk_from_alpha(alpha: float) -> tuple[float, float]:
+    """Disk-based (gain margin in dB, phase margin in degrees) of a skew-0 disk of size alpha."""
+    if not np.isfinite(alpha) or alpha >= 2:
+        return float("inf"), 90.0 if not np.isfinite(alpha) else float(
+            np.degrees(2 * np.arctan(alpha / 2)))
+    gm = 20 * np.log10((2 + alpha) / (2 - alpha))
+    return float(gm), float(np.degrees(2 * np.arctan(alpha / 2)))
+
+
 def loop_system(model, controller, where: str) -> ct.StateSpace:
     """K P (``input``) or P K (``output``) as a state-space, positive-feedback sense."""
     k = as_statespace(controller, "controller")
@@ -70,7 +79,6 @@ def disk_margin(model, controller, where: str = "input") -> DiskMargin:
     """Exact simultaneous disk margin alpha = 1 / ||S - I/2||_inf at the input or output."""
     from slycot import ab13dd
 
-    from .margins import disk_from_alpha
 
     loop = loop_system(model, controller, where)
     n = loop.ninputs

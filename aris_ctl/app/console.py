@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 
@@ -11,7 +12,7 @@ def _signal_table(title: str, names: list[str]) -> Table:
     table.add_column("#", justify="right")
     table.add_column("name")
     for i, n in enumerate(names):
-        table.add_row(str(i), n)
+        table.add_row(str(i), escape(n))
     return table
 
 
@@ -25,7 +26,7 @@ def print_summary(summary: dict, title: str = "") -> None:
     console.print(_signal_table("outputs", summary["outputs"]))
     modes = Table(title="open-loop modes")
     for col in ("wn [rad/s]", "wn [Hz]", "zeta"):
-        modes.add_column(col, justify="right")
+        modes.add_column(escape(col), justify="right")  # "[rad/s]" is not markup
     for m in summary["modes"]:
         modes.add_row(f"{m['wn_rad_s']:.5g}", f"{m['wn_hz']:.5g}", f"{m['zeta']:.4g}")
     console.print(modes)

@@ -32,6 +32,13 @@ MANIFEST_KIND = "aris-ctl file set"
 _FILE_NAME_CHARS = 120  # a file name made from a config name is cut to this many characters
 
 
+def default_file_mode() -> int:
+    """The mode ``open()`` would give a new file: 0o666 without the process umask bits."""
+    mask = os.umask(0o022)  # reading the umask means setting it; put it straight back
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
 @contextmanager
 def atomic_write(path: str | Path, mode: str = "wb"):
     """Open a temporary file next to ``path``; rename it over ``path`` only on success."""
@@ -41,6 +48,7 @@ def atomic_write(path: str | Path, mode: str = "wb"):
     try:
         with os.fdopen(fd, mode) as handle:
             yield handle
+        os.chmod(tmp, default_file_mode())  # mkstemp makes 0600; a result is an ordinary file
         os.replace(tmp, target)
     except BaseException:
         try:

@@ -1,0 +1,138 @@
+"""The time-domain and flight-code commands: ``simulate`` and ``export``.
+
+Registered on the ``aris-ctl`` app in :mod:`.cli`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .cli_support import ConfigArg, JsonOpt, guarded, print_json, progress
+
+
+@guarded
+def simulate_cmd(
+    config: ConfigArg,
+    scenario: Annotated[Optional[str], typer.Option(help="Scenario name in simulation:.")]
+    = None,
+    output_dir: Annotated[Path, typer.Option("-o", "--output", help="Output folder.")]
+    = Path("reports/simulate"),
+    amplitude: Annotated[Optional[str], typer.Option(help="Override, e.g. '3 lbf'.")] = None,
+    frequency: Annotated[Optional[str], typer.Option(help="Override, e.g. '0.1 Hz'.")] = None,
+    duration: Annotated[Optional[str], typer.Option(help="Override, e.g. '60 s'.")] = None,
+    nonlinear: Annotated[bool, typer.Option(help="Also run the sympy nonlinear model.")]
+    = True,
+    controller: Annotated[Optional[Path], typer.Option(
+        "--controller", help="Close the loop with K.npz (linear, and currents saturated at "
+        "the config's current_limit).")] = None,
+    as_json: JsonOpt = False,
+):
+    """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot.
+
+    Example: aris-ctl simulate configs/aris.yaml --scenario sine_force --no-nonlinear -o sim/
+    """
+    from ..core.io import check_outputs
+    from . import simulate
+
+    check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),
+                                                        ("--controller", controller)])
+
+    if controller is not None:
+        with progress(not as_json, "simulating the closed loop..."):
+            cfg, found, runs = simulate.simulate_closed_loop(config, controller, scenario)
+            summary = simulate.write_closed_loop_simulation(output_dir, cfg, found, runs)
+        if as_json:
+            print_json(summary)
+            return
+        for label, peak in summary["peaks"].items():
+            typer.echo(f"{label:34s} peak |rel_pos| {peak['rel_pos_m']:.4g} m, peak |current| "
+                       f"{peak['current_a']:.4g} A ({peak['coil'].replace(':', '.')})")
+        typer.echo("wrote " + ", ".join(summary["files"]))
+        return
+    with progress(not as_json, "simulating..."):
+        cfg, found, runs = simulate.simulate(config, scenario, nonlinear, amplitude=amplitude,
+                                             frequency=frequency, duration=duration)
+        summary = simulate.write_simulation(output_dir, cfg, found, runs)
+    if as_json:
+        print_json(summary)
+        return
+    for label, peak in summary["peaks"].items():
+        typer.echo(f"peak |response| {label:24s} {peak:.6g}")
+    if "nonlinear_vs_linear" in summary:
+        d = summary["nonlinear_vs_linear"]
+        typer.echo(f"nonlinear vs {d['reference']}: max difference {d['max_abs_difference']:.3g}"
+                   f" ({d['max_relative_difference']:.3g} relative)")
+    typer.echo("wrote " + ", ".join(summary["files"]))
+
+
+@guarded
+def export_cmd(
+    controller: Annotated[Path, typer.Argument(help="Continuous controller .npz.")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Folder of the file set.")],
+    rate: Annotated[Optional[str], typer.Option(
+        "--rate", help="Sample rate in Hz (default: the config's controller.sample_rate).")]
+    = None,
+    order: Annotated[Optional[str], typer.Option(
+        "--order", help="States of the reduced controller, or 'auto' (needs --config).")]
+    = None,
+    method: Annotated[Optional[str], typer.Option(
+        "--method", help="tustin, zoh or matched (default: the config's, else tustin).")]
+    = None,
+    prewarp: Annotated[Optional[float], typer.Option(
+        "--prewarp", help="Tustin pre-warping frequency in Hz.")] = None,
+    config: Annotated[Optional[Path], typer.Option(
+        "--config", help="Config: --order auto, the discrete check, the isolation lost.")]
+    = None,
+    as_json: JsonOpt = False,
+):
+    """Reduce, discretize and export a controller: npz, JSON, C header and code, test vector.
+
+    Exit 0 when written (and, with --config, the discrete controller passes check), 1 when the
+    check fails (the set is still written, except for --order auto with no passing order),
+    2 on bad input. Example:
+    aris-ctl export K_h2.npz --config configs/mim.yaml --order auto -o flight/
+    """
+    from . import studies
+
+    with progress(not as_json, "reducing, discretizing, checking..."):
+        s = studies.export(controller, output, rate, order, method, prewarp, config)
+    if as_json:
+        print_json(s)
+    else:
+        print_export(s)
+    if "check_passed" in s and not s["check_passed"]:
+        raise typer.Exit(1)
+
+
+def print_export(s: dict) -> None:
+    typer.echo(f"order {s['order']} of {s['full_order']} ({s['unstable_states_kept']} "
+               f"unstable kept), {s['method']} at {s['rate_hz']:g} Hz")
+    typer.echo(f"||K - K_r||_inf = {s['error_inf']:.4g} (a priori bound "
+               f"{s['error_bound_inf']:.4g}; ||K||_inf = {s['controller_norm_inf']:.4g})")
+    if s.get("orders_searched"):
+        typer.echo("orders checked: " + ", ".join(
+            f"{o} {'pass' if p else 'fail'}" for o, p in s["orders_searched"]))
+    if "isolation_lost_db" in s:
+        typer.echo("isolation lost (worst axis) vs the continuous design: " + ", ".join(
+            f"{v:+.3g} dB at {f}" for f, v in s["isolation_lost_db"].items()))
+        for line in s["check_failures"]:
+            typer.echo(line)
+        if s["check_passed"]:
+            typer.echo(f"PASS: check (discrete, {s['config']})")
+    if s.get("precision"):
+        p = s["precision"]
+        typer.echo(f"single precision: state-space response within "
+                   f"{p['ss_float_max_relative_error']:.2g} (relative), sections "
+                   f"{p['sos_float_max_relative_error']:.2g}"
+                   + ("" if p["sos_float_usable"] else
+                      " (float sections not usable: fly the state-space form)") + (
+                       f", float loop max |z| {p['float_loop_max_abs_pole']:.6g}"
+                       if "float_loop_max_abs_pole" in p else ""))
+    if s["written"]:
+        typer.echo("wrote " + ", ".join(s["files"]))
+    else:
+        typer.echo("aris-ctl: no order passes check; nothing written", err=True)
+

@@ -1,0 +1,170 @@
+"""``simulate``: scenario time responses, open and closed loop, published as one file set."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..core.errors import ConfigError
+from .pipeline import load, load_model_and_controller
+
+
+def _override_si(text, dimension: str, option: str):
+    """A command-line quantity ('0.1 Hz', '3 lbf'; bare numbers in SI) in SI."""
+    if text is None:
+        return None
+    from ..core.units import to_si
+
+    try:
+        value = float(text)
+    except ValueError:
+        value = text
+    try:
+        si = to_si(value, dimension)
+    except ValueError as exc:
+        raise ConfigError(option, str(exc), text) from None
+    if option != "--amplitude" and not si > 0:
+        raise ConfigError(option, "must be positive", text)
+    return si
+
+
+def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,
+             duration=None):
+    """``simulate``: a scenario on the linear model and (optionally) the nonlinear model.
+
+    ``amplitude``, ``frequency`` and ``duration`` override the scenario; they are strings
+    with units (the amplitude's dimension follows the scenario kind) or SI numbers.
+    Returns (config, scenario, runs) with runs a dict label -> TimeResponse. The nonlinear
+    model has the same physics as the linear one (for ARIS the assemblies: arms, pushrods,
+    springs and the coil pair on the arm, :mod:`aris_ctl.models.assembly_chain`), so the two
+    are compared directly, current inputs (``sine_current``) included. The sympy derivation
+    is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
+    """
+    from ..scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
+
+    config = load(config_path)
+    kind = scenario_of(config, scenario_name).kind
+    scenario = scenario_of(
+        config, scenario_name,
+        amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
+        frequency=_override_si(frequency, "frequency", "--frequency"),
+        duration=_override_si(duration, "time", "--duration"))
+    runs = {"linear": run_linear_scenario(config, scenario)}
+    if nonlinear:
+        from ..models.symbolic import run_nonlinear_scenario
+
+        runs["nonlinear"] = run_nonlinear_scenario(config, scenario,
+                                                   runs["linear"].natural_frequency)
+    return config, scenario, runs
+
+
+def simulate_closed_loop(config_path, controller_path, scenario_name=None):
+    """``simulate --controller``: the scenario on the closed loop, linear and with currents
+    saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
+    from ..analysis.requirements import parse_requirements
+    from ..analysis.timedomain import closed_loop_run, saturated_run
+    from ..scenarios import ScenarioPlant, scenario_of
+
+    config, model, controller = load_model_and_controller(config_path, controller_path)
+    from ..analysis.closed_loop import close_loop
+    from ..models import second_order
+
+    scenario = scenario_of(config, scenario_name)
+    limit = parse_requirements(config).budgets.current_limit
+    so = second_order(config)
+    closed = close_loop(model, controller)
+    plant = ScenarioPlant(closed, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
+    runs = {"closed loop (linear)": closed_loop_run(closed, plant, scenario, limit)}
+    if limit is not None:
+        try:
+            runs[f"currents saturated at {limit:g} A"] = saturated_run(model, controller, plant,
+                                                                       scenario, limit)
+        except ValueError as exc:
+            raise ConfigError("controller", str(exc)) from None
+    return config, scenario, runs
+
+
+def _write_csv(path, header, data) -> None:
+    import numpy as np
+
+    with open(path, "w") as handle:
+        np.savetxt(handle, data, delimiter=",", header=",".join(header), comments="")
+
+
+def _slug(label: str) -> str:
+    from ..core.io import safe_filename
+
+    slug = "".join(c if c.isalnum() else "_" for c in label).strip("_").replace("__", "_")
+    return safe_filename(slug)
+
+
+def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) -> list[str]:
+    """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``.
+
+    File names come from the scenario (checked at config load) through
+    :func:`aris_ctl.core.io.safe_filename`, so nothing is written outside ``out_dir``.
+    """
+    from ..config import config_meta
+    from ..core.io import check_outputs, publish_set, safe_filename
+
+    out = Path(out_dir)
+    stem = safe_filename(set_name)
+    csvs = {out / f"{safe_filename(name)}.csv": table for name, table in tables.items()}
+    png = out / f"{stem}.png"
+    check_outputs(files=[(str(p), p) for p in [*csvs, png]], folders=[("-o", out)],
+                  inputs=[("CONFIG", config_meta(config)["source"])])
+    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
+    with publish_set([*csvs, png], out / f"{stem}.manifest.json", info) as files:
+        for path, (header, data) in csvs.items():
+            _write_csv(files.stage(path), header, data)
+        figure.savefig(files.stage(png), format="png", dpi=110)
+    return [str(p) for p in [*csvs, png]]
+
+
+def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
+    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
+    import numpy as np
+
+    from ..analysis.requirements import parse_requirements
+    from ..report.figures import budget_runs_figure
+
+    tables, peaks = {}, {}
+    for label, run in runs.items():
+        header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
+            c.replace(":", ".") for c in run.coil_names]
+        data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
+        tables[f"{scenario.name}_{_slug(label)}"] = (header, data)
+        peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
+                        "current_a": run.peak_current, "coil": run.peak_current_coil,
+                        "saturated_fraction": run.saturated_fraction}
+    b = parse_requirements(config).budgets
+    fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
+    fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
+                 "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
+    files = _publish_simulation(out_dir, config, f"{scenario.name}_closed_loop", tables, fig)
+    return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
+
+
+def write_simulation(out_dir, config, scenario, runs) -> dict:
+    """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
+    from ..report.simplot import scenario_figure
+
+    tables = {f"{scenario.name}_{_slug(label)}": run.columns() for label, run in runs.items()}
+    fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
+    files = _publish_simulation(out_dir, config, scenario.name, tables, fig)
+    return {**simulation_summary(scenario, runs), "files": files}
+
+
+def simulation_summary(scenario, runs) -> dict:
+    import numpy as np
+
+    summary = {"scenario": scenario.name, "kind": scenario.kind,
+               "peaks": {k: float(np.max(np.abs(r.response))) for k, r in runs.items()}}
+    if "nonlinear" in runs:
+        ref_label = "linear"
+        ref = runs[ref_label].response
+        diff = np.max(np.abs(runs["nonlinear"].response - ref))
+        summary["nonlinear_vs_linear"] = {"reference": ref_label,
+                                          "max_abs_difference": float(diff),
+                                          "max_relative_difference":
+                                          float(diff / max(np.max(np.abs(ref)), 1e-300))}
+    return summary

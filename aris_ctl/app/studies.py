@@ -1,0 +1,337 @@
+"""The study commands' pipelines: ``robustness``, ``export``, ``montecarlo``, ``sweep``,
+``tradeoff`` (each returns its summary; the CLI prints it)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from ..core.errors import ConfigError
+from ..models import build_model_with_info
+from .pipeline import load, load_controller_for
+
+
+def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
+    """``robustness``: mu analysis of the loop over the config's ``uncertainty:`` section.
+
+    With ``performance``, the worst-case transmissibility of every isolation axis at 0.01, 0.1, 1
+    and 10 Hz against the isolation requirement (robust performance) too. With ``out_dir``:
+    ``robustness.json`` and ``mu.png`` published there as one set
+    (``robustness.manifest.json``).
+    """
+    import json
+
+    from ..analysis.robustness import robust_stability
+    from ..config import config_meta
+    from ..config.uncertainty import parse_uncertainty
+    from ..core.io import check_outputs, publish_set
+    from ..models.uncertainty import uncertain_model
+
+    out = Path(out_dir) if out_dir is not None else None
+    targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
+    check_outputs(files=[(str(t), t) for t in targets], folders=[("-o", out)],
+                  inputs=[("CONFIG", config_path), ("--controller", controller_path)])
+    config = load(config_path)   # the uncertain model rebuilds the model itself
+    controller = load_controller_for(config, controller_path)
+    spec = parse_uncertainty(config)
+    if spec is None:
+        raise ConfigError("uncertainty", f"{config_path} has no uncertainty: section "
+                          "(the ranges to analyse)")
+    um = uncertain_model(config, spec)
+    result = robust_stability(um, controller, config)
+    summary = {"config": config.name, "source": spec.source,
+               "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
+               "robust_stability": result.to_dict(), "passed": result.robustly_stable}
+    if performance and result.robustly_stable:
+        from ..analysis.requirements import parse_requirements
+        from ..analysis.robustness import robust_isolation, robust_performance_summary
+
+        cases = robust_isolation(um, controller, parse_requirements(config).isolation)
+        summary["robust_performance"] = robust_performance_summary(cases)
+        summary["passed"] = summary["passed"] and summary["robust_performance"]["passed"]
+    if out is not None:
+        from ..report.robustplot import mu_figure
+
+        summary["files"] = [str(t) for t in targets]
+        info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
+        with publish_set(targets, out / "robustness.manifest.json", info) as files:
+            with open(files.stage(targets[0]), "w") as handle:
+                json.dump(summary, handle, indent=2, default=float)
+            mu_figure(result, config.name).savefig(files.stage(targets[1]), format="png",
+                                                    dpi=110)
+    return summary
+
+
+def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp=None,
+           config_path=None):
+    """``export``: reduce, discretize, (check), write the flight file set; return a summary.
+
+    Nothing is written when the inputs are bad or ``--order auto`` finds no passing order.
+    The output folder may not be, or contain, an input file.
+    """
+    import hashlib
+
+    import numpy as np
+
+    from ..core.io import load_npz, named_statespace
+    from ..digital.discretize import check_rate
+    from ..digital.export import file_set, precision_report, publish, refuse_overlap
+    from ..digital.flight import flight_controller, parse_order
+    from ..digital.sections import controller_sections
+
+    refuse_overlap(out_dir, [controller_path, config_path])
+    order = parse_order(order)
+    data = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
+                                               "output_names"))
+    k = named_statespace(data, "controller")
+    if k.isdtime(strict=True):
+        raise ConfigError("controller", f"{controller_path} is already discrete (dt = "
+                          f"{k.dt:g} s); export a continuous controller")
+    config = model = None
+    spec = None
+    if config_path is not None:
+        from ..config.controller import parse_controller
+
+        config = load(config_path)
+        model = build_model_with_info(config)[0]
+        spec = parse_controller(config)
+    if rate is None and spec is None:
+        raise ConfigError("--rate", "required (or give --config for controller.sample_rate)")
+    rate = check_rate(rate) if rate is not None else spec.sample_rate_hz
+    method = method or (spec.discretization if spec else "tustin")
+    if prewarp is None and spec is not None and spec.prewarp and method == "tustin":
+        prewarp = spec.prewarp / (2 * np.pi)
+    fc = flight_controller(k, rate, order, method, prewarp, config, model)
+    if order == "auto" and not fc.check.ok:
+        return _export_summary(fc, controller_path, config, None, {}, written=False)
+    sections = controller_sections(fc.discrete)
+    precision = precision_report(fc.discrete, sections)
+    if model is not None:
+        precision.update(_float_loop(model, fc, spec))
+    src = open(controller_path, "rb").read()
+    meta = {**{kk: v for kk, v in (data.get("meta") or {}).items()
+               if kk in ("method", "config_name", "config_sha256", "design")},
+            "kind": "controller", "discrete": True,
+            "source_file": str(controller_path),
+            "source_sha256": hashlib.sha256(src).hexdigest()}
+    summary = _export_summary(fc, controller_path, config, precision, meta, written=True)
+    meta["export"] = summary
+    files = publish(out_dir, file_set(fc.discrete, sections, meta,
+                                      f"{Path(controller_path).name} at {rate:g} Hz"))
+    summary["files"] = files
+    return summary
+
+
+def _float_loop(model, fc, spec) -> dict:
+    """Stability of the sampled loop with single-precision state-space coefficients."""
+    from ..analysis.sampled_loop import sampled_loop
+    from ..digital.export import rounded
+
+    amp = spec.amplifier_bandwidth / (2 * math.pi) if spec.amplifier_bandwidth else None
+    delay = spec.computational_delay if spec.computational_delay is not None else fc.discrete.dt
+    from ..analysis.check import anti_alias_of
+
+    zmax = sampled_loop(model, rounded(fc.discrete), delay, amp,
+                        anti_alias_of(spec)).max_abs_pole()
+    return {"float_loop_max_abs_pole": zmax, "float_loop_stable": bool(zmax < 1.0)}
+
+
+def _export_summary(fc, controller_path, config, precision, meta, written) -> dict:
+    red = fc.reduction
+    out = {"source": str(controller_path), "rate_hz": fc.rate_hz, "method": fc.method,
+           "prewarp_hz": fc.prewarp_hz, "order": red.order, "full_order": red.full_order,
+           "unstable_states_kept": red.unstable_states,
+           "hankel_singular_values": [float(v) for v in red.hsv],
+           "error_bound_inf": red.bound, "error_inf": red.error_inf,
+           "error_peak_hz": red.error_hz, "controller_norm_inf": red.norm_inf,
+           "orders_searched": [[int(o), bool(p)] for o, p in fc.searched],
+           "written": written}
+    if config is not None:
+        out["config"] = config.name
+        out["isolation_lost_db"] = {f"{f:g} Hz": v for f, v in fc.isolation_lost_db.items()}
+        out["check_passed"] = bool(fc.check.ok)
+        out["check_failures"] = fc.check.failure_lines()
+    if precision is not None:
+        out["precision"] = precision
+    return out
+
+
+# --------------------------------------------------------------------------- batch studies
+def _write_png(path, fig, dpi: int = 110) -> str:
+    """One figure as a PNG, written atomically (study folders stream their table, so their
+    figures are single files, not a published set)."""
+    import io as _io
+
+    from ..core.io import atomic_write
+
+    buf = _io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    with atomic_write(path) as handle:
+        handle.write(buf.getvalue())
+    return str(path)
+
+
+def _study_dir(out_dir, key: str, inputs) -> Path:
+    """The output folder: not an input, and any table in it is of this very study."""
+    from ..batch.engine import read_results, table_dir
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise ConfigError("-o", "expected a folder, not an existing file", str(out))
+    for p in inputs:
+        if p is not None and Path(p).resolve() in (out.resolve(), table_dir(out).resolve()):
+            raise ConfigError("-o", "the output folder would overwrite an input", str(out))
+    table = read_results(out)
+    if table is not None:
+        other = set(table.column("study_key").to_pylist()) - {key}
+        if other:
+            raise ConfigError("-o", f"{table_dir(out)} holds the results of another study "
+                              "(different config, controller, seed, sampling or grid); "
+                              "give a new folder", str(out))
+    return out
+
+
+def _write_json(path, data) -> str:
+    import json
+
+    from ..core.io import atomic_write
+
+    with atomic_write(path, "w") as fh:
+        json.dump(data, fh, indent=2, default=float)
+        fh.write("\n")
+    return str(path)
+
+
+def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 0,
+               lhs: bool = False, workers: int = 2, scheduler: str | None = None,
+               checks: str = "light", chunk_size: int | None = None, progress: bool = True,
+               client=None) -> dict:
+    """``montecarlo``: sample the uncertainty section, run, plot the envelope, write summary.
+
+    Returns the summary dict (also ``DIR/summary.json``); the table is ``DIR/results.parquet``,
+    the envelope ``DIR/envelope.png``.
+    """
+    import numpy as np
+
+    from ..analysis.requirements import parse_requirements
+    from ..batch.engine import read_results, run_study
+    from ..batch.metrics import envelope_grid
+    from ..batch.montecarlo import montecarlo_study, summarize
+    from ..config.loader import read_yaml
+    from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
+    from ..synthesis.common import load_controller
+
+    config = load(config_path)
+    raw, _ = read_yaml(config_path)
+    controller, _ = load_controller(controller_path)
+    study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
+    out = _study_dir(out_dir, study.key, (config_path, controller_path))
+    stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
+                      meta={"config_sha256": study.sha256})
+    table = read_results(out, study.key)
+    table = table.filter(np.asarray(table.column("index").to_pylist()) < samples)
+    summary = summarize(table, study, stats)
+    f = envelope_grid(config)
+    curves = {}
+    for col in table.column_names:
+        if col.startswith("T_db:"):
+            good = [v for v in table.column(col).to_pylist() if v is not None]
+            curves[col.removeprefix("T_db:")] = np.array(good).reshape(len(good), len(f))
+    iso = parse_requirements(config).isolation
+    title = (f"{config.name}: transmissibility over {table.num_rows} uncertain models\n"
+             f"{summary['yield_text']}")
+    fig = envelope_figure(f, curves, iso.limit_db(f) if iso.enabled else None, title)
+    rates = pass_rate_figure(summary, f"{config.name}: requirements over the samples")
+    summary["files"] = {"table": str(out / "results.parquet"),
+                        "envelope": _write_png(out / "envelope.png", fig),
+                        "pass_rates": _write_png(out / "pass_rates.png", rates),
+                        "report": write_pdf(out / "report.pdf", [fig, rates])}
+    summary["files"]["summary"] = str(out / "summary.json")
+    _write_json(out / "summary.json", summary)
+    return summary
+
+
+def sweep(config_path, grid_path, out_dir, method: str | None = None,
+          n_random: int | None = None, seed: int = 0, workers: int = 2,
+          scheduler: str | None = None, checks: str = "light", chunk_size: int | None = None,
+          progress: bool = True, client=None) -> dict:
+    """``sweep``: synthesize and check every grid point; Pareto plot and non-dominated configs.
+
+    Every path and value of the grid is validated before any point runs.
+    """
+    import numpy as np
+
+    from ..batch.engine import read_results, run_study, to_numpy
+    from ..batch.sweep import pareto_front, sweep_study, write_pareto_configs
+    from ..report.batch import pareto_figure, write_pdf
+
+    study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
+    out = _study_dir(out_dir, study.key, (config_path, grid_path))
+    stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
+                      meta={"config_sha256": study.sha256})
+    table = read_results(out, study.key)
+    x, y = to_numpy(table, "isolation_1hz_db"), to_numpy(table, "rattlespace_3sigma_m")
+    ok = np.array([e is None for e in table.column("error").to_pylist()])
+    passed = np.array(table.column("passed").to_pylist(), bool)
+    front = pareto_front(np.where(ok, x, np.nan), np.where(ok, y, np.nan))
+    front_ok = pareto_front(np.where(passed, x, np.nan), np.where(passed, y, np.nan))
+    index = table.column("index").to_pylist()
+    fig = pareto_figure(x, y, front, passed, index,
+                        f"{Path(config_path).name}: {len(index)} designs, "
+                        f"{int(front.sum())} non-dominated, {int(front_ok.sum())} among "
+                        "those meeting every requirement", front_ok)
+    files = {"table": str(out / "results.parquet"),
+             "pareto_plot": _write_png(out / "pareto.png", fig),
+             "report": write_pdf(out / "report.pdf", [fig]),
+             "pareto_configs": write_pareto_configs(study, table, front | front_ok, out)}
+    rows = table.to_pylist()
+
+    def entries(mask):
+        return [{"index": index[i], "method": rows[i]["method"],
+                 "isolation_1hz_db": float(x[i]), "rattlespace_3sigma_m": float(y[i]),
+                 "passed": bool(passed[i]), "overrides": study.points[index[i]][1]}
+                for i in np.flatnonzero(mask)]
+
+    summary = {"config": str(config_path), "grid": str(grid_path), "study_key": study.key,
+               "points": len(rows), "passed": int(passed.sum()), "errors": int((~ok).sum()),
+               "first_errors": [f"point {r['index']}: {r['error']}" for r in rows
+                                if r["error"]][:5],
+               "pareto_axes": ["isolation_1hz_db (worst axis |T(1 Hz)|, dB)",
+                               "rattlespace_3sigma_m (worst axis, m)"],
+               "non_dominated": entries(front),
+               "non_dominated_meeting_requirements": entries(front_ok),
+               "run": stats, "files": files}
+    files["summary"] = _write_json(out / "summary.json", summary)
+    return summary
+
+
+def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points: int = 10,
+             youla_options: dict | None = None):
+    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG
+    (``youla_options``: per-point Youla options, e.g. ``order``, ``time_budget``)."""
+    from ..design.plant import load_plant
+    from ..synthesis import tradeoff as tr
+
+    if (config_path is None) == (plant_path is None):
+        raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    if plant_path is not None:
+        plant = load_plant(plant_path)
+    else:
+        plant = _mixed_design_plant(load(config_path))
+    rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points,
+                                   youla_options=youla_options)
+    tr.write_csv(rows, output)
+    png = Path(output).with_suffix(".png")
+    tr.figure(rows, info).savefig(png, dpi=120)
+    return rows, {**info, "csv": str(output), "png": str(png)}
+
+
+def _mixed_design_plant(config):
+    """The generalized plant ``synthesize mixed CONFIG`` designs on."""
+    from ..config.design import parse_design
+    from ..design.generalized import design_from_config
+    from ..synthesis.common import _design_model
+
+    model = build_model_with_info(config)[0]
+    spec = parse_design(getattr(config, "design", None))
+    return design_from_config(config, _design_model(config, model, spec))
