@@ -16,7 +16,7 @@ from aris_ctl.models.aris import (
     closure_map,
     solve_closure,
 )
-from aris_ctl.models.symbolic import symbolic_second_order
+from aris_ctl.models.symbolic_model import symbolic_second_order
 
 from .conftest import ROOT
 
@@ -110,7 +110,7 @@ def test_bad_stinger_keys_are_config_errors(raw, key, value, text):
 
 
 def test_coil_reaction_none_refuses_stinger_springs(raw):
-    from aris_ctl.models.symbolic import bare_assemblies
+    from aris_ctl.models.symbolic_model import bare_assemblies
 
     bare = bare_assemblies(parse_config(raw)).model_dump()
     bare["units"] = "si"

@@ -16,14 +16,9 @@ from scipy.spatial.transform import Rotation
 
 from aris_ctl.config import parse_config
 from aris_ctl.models.mim import mim_second_order
-from aris_ctl.models.symbolic import (
-    NonlinearModel,
-    bare_assemblies,
-    derive,
-    simulate_linear,
-    simulate_nonlinear,
-    symbolic_second_order,
-)
+from aris_ctl.models.symbolic import derive
+from aris_ctl.models.symbolic_model import bare_assemblies, symbolic_second_order
+from aris_ctl.simulation.nonlinear import NonlinearModel, simulate_linear, simulate_nonlinear
 
 from .conftest import ROOT, single_umbilical_config
 
@@ -200,8 +195,8 @@ def test_aris_flotor_umbilicals_coils_match_numeric_build_with_bare_assemblies()
 
 def test_nonlinear_scenario_matches_linear_scenario(mim_config):
     # The CLI's simulate path: same Scenario on both models (aris_ctl.scenarios).
-    from aris_ctl.models.symbolic import run_nonlinear_scenario
     from aris_ctl.scenarios import Scenario, run_linear_scenario
+    from aris_ctl.simulation.nonlinear import run_nonlinear_scenario
 
     cfg = _unbiased(mim_config)
     for kind, amp in (("sine_moment", 1e-3), ("base_translation", 1e-4)):

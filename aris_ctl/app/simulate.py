@@ -50,7 +50,7 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         duration=_override_si(duration, "time", "--duration"))
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
-        from ..models.symbolic import run_nonlinear_scenario
+        from ..simulation.nonlinear import run_nonlinear_scenario
 
         runs["nonlinear"] = run_nonlinear_scenario(config, scenario,
                                                    runs["linear"].natural_frequency)

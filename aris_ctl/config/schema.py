@@ -353,7 +353,7 @@ class ArisActuator(Strict):
     def _reaction_needs_bare_assembly(self):
         # Without the coil's reaction on the arm, the bell crank is out of static equilibrium:
         # the model is only meaningful when the assembly has no mass, inertia or stiffness
-        # (the like-for-like reference of aris_ctl.models.symbolic.bare_assemblies).
+        # (the like-for-like reference of aris_ctl.models.symbolic_model.bare_assemblies).
         if self.coil_reaction == "none":
             heavy = [f"{b}.mass" for b in ("arm", "pushrod") if getattr(self, b).mass > 0]
             heavy += [f"{b}.inertia" for b in ("arm", "pushrod")

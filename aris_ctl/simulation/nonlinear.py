@@ -1,0 +1,337 @@
+"""The nonlinear flotor model of :mod:`aris_ctl.models.symbolic` with a config's numbers, and
+its simulation (``solve_ivp``), beside the linear model on the same inputs.
+
+The derivation (Kane's method, sympy) stays in the models layer; what integrates it in time
+lives here, so a scenario run (the seed's section 7 cases, ``aris-ctl simulate
+--nonlinear``) can use the analysis layer's scenario inputs and :class:`TimeResponse`.
+
+References
+----------
+.. [1] Kane & Levinson (1985), chapter 6; ARIS seed eqs. 4-21, 30-36; MIM seed eqs. 128-204.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
+from ..models.symbolic import AXES
+from ..models.symbolic_model import (
+    chain_derivation,
+    config_data,
+    derivation_of,
+    symbolic_second_order,
+)
+
+
+@dataclass
+class SimulationResult:
+    """Time histories (rows: samples), S components, absolute (not about the equilibrium).
+
+    ``dp``: displacement of F* from F*_h; ``theta``: rotation vector (eq. 51, = 2 beta);
+    ``angles``: body-123 angles (nonlinear) or theta (linear); ``velocity``: ^S v^{F*};
+    ``omega``: ^S omega^F; ``accel``: inertial acceleration of the sensor point E
+    (``sensors.acceleration_point``, F* if absent), ``accel_cm``: of F*.
+    """
+
+    t: np.ndarray
+    dp: np.ndarray
+    theta: np.ndarray
+    angles: np.ndarray
+    velocity: np.ndarray
+    omega: np.ndarray
+    accel: np.ndarray
+    accel_cm: np.ndarray  # inertial acceleration of F*
+    model: str
+    seconds: float
+    message: str = ""
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Named columns (``dp.x`` ... ``a.E.z``), e.g. for a CSV file."""
+        out = {"t": self.t}
+        for key, arr in (("dp", self.dp), ("theta", self.theta), ("v", self.velocity),
+                         ("omega", self.omega), ("a.E", self.accel)):
+            out.update({f"{key}.{a}": arr[:, k] for k, a in enumerate(AXES)})
+        return out
+
+
+def _input_vector(names: list[str], value) -> np.ndarray:
+    """An input sample as a vector in ``names`` order; a dict may give any subset by name."""
+    if isinstance(value, dict):
+        unknown = set(value) - set(names)
+        if unknown:
+            raise KeyError(f"unknown inputs {sorted(unknown)}; expected names from {names}")
+        return np.array([float(value.get(n, 0.0)) for n in names])
+    vec = np.asarray(value, float).ravel()
+    if vec.shape != (len(names),):
+        raise ValueError(f"expected {len(names)} inputs ({names}), got {vec.shape}")
+    return vec
+
+
+class NonlinearModel:
+    """The nonlinear equations of :func:`derive` with the numbers of one config.
+
+    State x = [q (F* position in S, body-123 angles), u (^S v^{F*} in S, ^S omega^F in F)].
+    Inputs in ``input_names`` order (as the linear model, without ``w.bias``: the umbilical
+    biases are always applied, being physical loads). ARIS assemblies with the coil reaction on
+    the arm add their terms of eq. C1 of :mod:`aris_ctl.models.assembly_chain` (arms,
+    pushrods, flexure and stinger springs, coil currents) to the flotor's mass matrix and
+    forcing.
+
+    References
+    ----------
+    .. [1] Kane & Levinson (1985), chapter 6; ARIS seed eqs. 4-21, 30-36; MIM seed eqs.
+       128-204.
+    """
+
+    def __init__(self, config):
+        from ..models.assembly_chain import ChainAssembly
+
+        self.config = config
+        self.derivation = derivation_of(config)
+        self.data = config_data(config)
+        self.input_names = list(self.data.input_names)
+        self.n_inputs = len(self.input_names)
+        self.assemblies = [(k, ChainAssembly(chain_derivation(), numbers))
+                           for k, numbers in self.data.assemblies]
+        self._base = [self.input_names.index(n) for n in BASE_INPUTS]
+
+    @staticmethod
+    def input_names_of(config) -> list[str]:
+        """Input names of the nonlinear model of ``config`` (no derivation needed)."""
+        names = [f"u.{a.name}" for a in config.actuators]
+        return names + BASE_INPUTS + DIRECT_INPUTS
+
+    def wrenches(self, q, u) -> np.ndarray:
+        """Umbilical wrenches -(Ks s + Cs s_dot) + b_S (S components), stacked (eq. 36)."""
+        d = self.data
+        out = []
+        for j in range(self.derivation.n_umbilicals):
+            s = np.asarray(self.derivation.twist(q, u, d.umbilical_points[j]), float).ravel()
+            sj, sdj = s[:6], s[6:]
+            bias = 0.0 if d.bias_at_mass_center else d.bias[j]
+            out.append(-(d.stiffness[j] @ sj + d.damping[j] @ sdj) + bias)
+        return np.concatenate(out) if out else np.zeros(0)
+
+    def bias_inputs(self) -> np.ndarray:
+        """MIM convention: the biases as direct-disturbance inputs at F* (a_d = F/m,
+        alpha_d = J^-1 M, stator components); zeros for ARIS (they act at F_U, in wrenches)."""
+        d, w = self.data, np.zeros(self.n_inputs)
+        if not d.bias_at_mass_center or not d.bias:
+            return w
+        total = sum(d.bias, np.zeros(6))
+        w[[self.input_names.index(f"w.a_d.{a}") for a in "xyz"]] = total[:3] / d.params[0]
+        w[[self.input_names.index(f"w.alpha_d.{a}") for a in "xyz"]] = np.linalg.solve(
+            self.config.flotor.inertia_matrix(), total[3:])
+        return w
+
+    def derivatives(self, x, w) -> tuple[np.ndarray, np.ndarray]:
+        """(qdot, udot) at state x and input vector w."""
+        q, u = x[:6], x[6:]
+        d, w = self.derivation, np.asarray(w, float)
+        r = np.concatenate([self.data.flotor_inputs(w + self.bias_inputs()),
+                            self.wrenches(q, u)])
+        mass = np.asarray(d.mass(q, u, self.data.params), float)
+        forcing = np.asarray(d.forcing(q, u, r, self.data.params), float).ravel()
+        for k, chain in self.assemblies:
+            m_a, f_a, _ = chain.terms(q, u, np.concatenate([[w[k]], w[self._base]]))
+            mass, forcing = mass + m_a, forcing + f_a
+        return np.asarray(d.qdot(q, u), float).ravel(), np.linalg.solve(mass, forcing)
+
+    def rhs(self, t, x, inputs_fn) -> np.ndarray:
+        w = _input_vector(self.input_names, inputs_fn(t))
+        return np.concatenate(self.derivatives(x, w))
+
+    def equilibrium(self, w=None) -> np.ndarray:
+        """Static equilibrium state under the biases (and constant inputs ``w``)."""
+        from scipy.optimize import fsolve
+
+        w = np.zeros(self.n_inputs) if w is None else _input_vector(self.input_names, w)
+        zero = np.zeros(6)
+
+        def residual(q):
+            return self.derivatives(np.concatenate([q, zero]), w)[1]
+
+        lin = symbolic_second_order(self.config)
+        guess = np.linalg.lstsq(lin.stiffness, lin.bias + lin.forcing[:, :self.n_inputs] @ w,
+                                rcond=None)[0]
+        q, info, ok, msg = fsolve(residual, guess, xtol=1e-12, full_output=True)
+        scale = max(np.abs(residual(np.zeros(6))).max(), 1e-300)
+        if np.abs(info["fvec"]).max() > 1e-8 * scale:
+            raise RuntimeError(f"no static equilibrium found under the biases: {msg}")
+        return np.concatenate([q, zero])
+
+    def outputs(self, t, x, w) -> dict[str, np.ndarray]:
+        """Physical outputs at one sample (S components)."""
+        d, q, u = self.derivation, x[:6], x[6:]
+        _, ud = self.derivatives(x, w)
+        r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)])
+        accel = d.accel(q, u, ud, r, self.data.params, self.data.accel_point)
+        accel_cm = d.accel(q, u, ud, r, self.data.params, np.zeros(3))
+        return {"accel_cm": np.ravel(np.asarray(accel_cm, float)),
+                "dp": q[:3], "angles": q[3:], "theta": np.ravel(d.theta(q)),
+                "velocity": u[:3], "omega": np.ravel(d.omega(q, u)),
+                "accel": np.ravel(np.asarray(accel, float))}
+
+
+def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str = "LSODA",
+                       rtol: float = 1e-10, atol: float = 1e-13) -> SimulationResult:
+    """Integrate the nonlinear Kane model of ``config`` with :func:`scipy.integrate.solve_ivp`.
+
+    Parameters
+    ----------
+    config : MimConfig or ArisConfig
+    inputs_fn : callable
+        ``inputs_fn(t)`` -> vector in ``NonlinearModel(config).input_names`` order
+        (``u.<coil>`` [A], ``w.a_in.*`` [m/s^2], ``w.alpha_in.*``, ``w.a_d.*``, ``w.alpha_d.*``)
+        or a dict giving any of them by name (others zero).
+    t_span : (float, float)
+    t_eval : array_like
+    x0 : array_like, optional
+        Initial state [q, u] (12). Default: the static equilibrium under the umbilical biases.
+    method, rtol, atol
+        Passed to ``solve_ivp`` (LSODA switches to a stiff method when needed).
+
+    Returns
+    -------
+    SimulationResult
+
+    References
+    ----------
+    .. [1] SciPy docs, ``scipy.integrate.solve_ivp``.
+    """
+    from scipy.integrate import solve_ivp
+
+    start = time.perf_counter()
+    model = NonlinearModel(config)
+    x0 = model.equilibrium() if x0 is None else np.asarray(x0, float)
+    sol = solve_ivp(model.rhs, t_span, x0, method=method, t_eval=t_eval, rtol=rtol,
+                    atol=atol, args=(inputs_fn,))
+    if not sol.success:
+        raise RuntimeError(f"nonlinear simulation failed: {sol.message}")
+    rows = [model.outputs(t, x, _input_vector(model.input_names, inputs_fn(t)))
+            for t, x in zip(sol.t, sol.y.T, strict=True)]
+    stacked = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    return SimulationResult(sol.t, stacked["dp"], stacked["theta"], stacked["angles"],
+                            stacked["velocity"], stacked["omega"], stacked["accel"],
+                            stacked["accel_cm"], "nonlinear", time.perf_counter() - start,
+                            sol.message)
+
+
+def _linear_rows(sys, names: list[str]) -> np.ndarray:
+    from ..core.signals import to_ct
+
+    labels = list(sys.output_labels)
+    return np.array([labels.index(to_ct(n)) for n in names])
+
+
+def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
+                    rtol: float = 1e-10, atol: float = 1e-13) -> SimulationResult:
+    """Integrate the linear model of :func:`aris_ctl.models.build_model` with the same inputs.
+
+    The ``mim2`` (mass-center) state set is used; with ``model.bias: shift`` the equilibrium
+    is added back, with ``input`` the ``w.bias`` input is 1 and the run starts at the biased
+    steady state, so the result is comparable with :func:`simulate_nonlinear` (x0=None).
+    ``angles`` is theta. Same parameters as :func:`simulate_nonlinear`. Both models include
+    the ARIS actuator assemblies (the nonlinear one through :mod:`aris_ctl.models.assembly_chain`).
+
+    References
+    ----------
+    .. [1] MIM seed eqs. 96-127 (state sets); SciPy docs, ``solve_ivp``.
+    """
+    from scipy.integrate import solve_ivp
+
+    from ..core.signals import from_ct
+    from ..models import build_model_with_info
+
+    start = time.perf_counter()
+    sys, info = build_model_with_info(config, "mim2")
+    a, b, c, d = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C, sys.D))
+    names = NonlinearModel.input_names_of(config)
+    labels = [from_ct(x) for x in sys.input_labels]
+    select = np.zeros((len(labels), len(names)))
+    for k, n in enumerate(names):
+        select[labels.index(n), k] = 1.0
+    const = np.array([1.0 if n == "w.bias" else 0.0 for n in labels])
+    x0 = -np.linalg.solve(a, b @ const) if const.any() else np.zeros(a.shape[0])
+
+    def input_of(t):
+        return select @ _input_vector(names, inputs_fn(t)) + const
+
+    sol = solve_ivp(lambda t, x: a @ x + b @ input_of(t), t_span, x0, method=method,
+                    t_eval=t_eval, rtol=rtol, atol=atol)
+    if not sol.success:
+        raise RuntimeError(f"linear simulation failed: {sol.message}")
+    uu = np.array([input_of(t) for t in sol.t])
+    y = sol.y.T @ c.T + uu @ d.T
+    eq = np.asarray(info.equilibrium) if info.bias_mode == "shift" else np.zeros(6)
+
+    def group(prefix, scale=1.0):
+        rows = _linear_rows(sys, [f"{prefix}.{ax}" for ax in AXES])
+        return scale * y[:, rows]
+
+    dp, theta = group("x.x_a") + eq[:3], group("x.x_d", 2.0) + eq[3:]
+    return SimulationResult(sol.t, dp, theta, theta, group("x.x_b"), group("x.x_e", 2.0),
+                            group("a.E"), group("a.cm"), "linear", time.perf_counter() - start,
+                            sol.message)
+
+
+def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = None):
+    """A simulation scenario (:mod:`aris_ctl.scenarios`) on the nonlinear model.
+
+    The counterpart of :func:`aris_ctl.scenarios.run_linear_scenario`: the same input
+    u(t) = Re(c e^{s t}) b over the same inputs and time grid, the same
+    :class:`~aris_ctl.scenarios.TimeResponse` fields. The run starts at rest at the static
+    equilibrium under the umbilical biases, and displacement and rotation are reported
+    relative to it (the linear model's states with ``model.bias: shift``); ``acceleration``
+    is the inertial acceleration of F*.
+
+    Parameters
+    ----------
+    config : MimConfig or ArisConfig
+    scenario : Scenario
+        From :func:`aris_ctl.scenarios.scenario_of`.
+    natural_frequency : float, optional
+        w_n for ``frequency_ratio`` [rad/s]; default that of the linear model of the same
+        physics, ``build_model(config)`` (:func:`aris_ctl.scenarios.axis_natural_frequency`).
+
+    Returns
+    -------
+    TimeResponse
+
+    References
+    ----------
+    .. [1] ARIS seed section 7, eqs. 60-61 (the scenarios).
+    """
+    from .. import scenarios as sc
+
+    plant = sc.plant_for(config)
+    if natural_frequency is None:
+        natural_frequency = sc.axis_natural_frequency(plant.mass, plant.stiffness,
+                                                      scenario.axis, scenario.is_rotational,
+                                                      scenario.mode)
+    scenario = scenario.absolute(natural_frequency)
+    bvec, names = sc.input_vector(plant, scenario)
+    coef, s = scenario.exponent()
+    model_names = NonlinearModel.input_names_of(config)
+    b_model = np.array([bvec[names.index(n)] for n in model_names])
+
+    def inputs(t):
+        return np.real(coef * np.exp(s * t)) * b_model
+
+    t = scenario.time()
+    model = NonlinearModel(config)
+    x_eq = model.equilibrium()
+    res = simulate_nonlinear(config, inputs, (t[0], t[-1]), t, x0=x_eq)
+    theta_eq = np.ravel(model.derivation.theta(x_eq[:6]))
+    disp, rot = res.dp - x_eq[:3], res.theta - theta_eq
+    axis = np.asarray(scenario.axis)
+    return sc.TimeResponse(scenario, t, names, np.outer(np.real(coef * np.exp(s * t)), bvec),
+                           scenario.waveform(t), disp, rot, res.accel_cm,
+                           (rot if scenario.is_rotational else disp) @ axis,
+                           natural_frequency=natural_frequency)
+
+
