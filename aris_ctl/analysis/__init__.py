@@ -10,13 +10,14 @@ Public API
 - :func:`section7_responses` (:mod:`.timeresp`).
 """
 
-from .check import Analysis, CheckResult, RequirementResult, analyze, evaluate, run_check
+from .check import Analysis, analyze, evaluate, run_check
 from .closed_loop import close_loop, closed_loop_poles, loop_at_a_time, open_loop
 from .environment import environment_psd, parse_environment
 from .freqresp import frequency_data
 from .margins import margin_data
 from .requirements import Requirements, parse_requirements
 from .timeresp import section7_responses
+from .verdict import CheckResult, RequirementResult
 
 __all__ = [
     "Analysis", "CheckResult", "RequirementResult", "Requirements", "analyze", "close_loop",

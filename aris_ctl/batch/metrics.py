@@ -26,20 +26,15 @@ import numpy as np
 
 from ..analysis.bands import band_grid, band_rms, third_octave_bands
 from ..analysis.budgets import BandPrediction, BudgetItem, Budgets, environment_grid
-from ..analysis.check import (
-    RequirementResult,
-    _margin_result,
-    judge_budgets,
-    judge_isolation,
-    judge_iss,
-    run_check,
-)
+from ..analysis.check import run_check
 from ..analysis.closed_loop import close_loop
 from ..analysis.environment import environment_psd, parse_environment
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
+from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
 from ..analysis.requirements import TWO_PI, parse_requirements
 from ..analysis.robust_margins import disk_margin
 from ..analysis.systems import AXES
+from ..analysis.verdict import RequirementResult
 
 CHECKS = ("light", "full")
 ENVELOPE_PER_DECADE = 25
@@ -135,7 +130,7 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
     if m.enabled and (m.disk_gain_db is not None or m.disk_phase_deg is not None):
         d = disk_margin(model, controller, "input")
         gmin, pmin = m.disk_gain_db or 0.0, m.disk_phase_deg or 0.0
-        out.append(_margin_result("margins.disk_input", d.gain_margin_db >= gmin and
+        out.append(margin_result("margins.disk_input", d.gain_margin_db >= gmin and
                                   d.phase_margin_deg >= pmin, d.gain_margin_db, gmin, "dB",
                                   "simultaneous input disk", m))
     return out, extras

@@ -25,9 +25,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_pdf import PdfPages
 
-from ..analysis.check import Analysis, CheckResult, analyze, evaluate
+from ..analysis.check import analyze, evaluate
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
+from ..analysis.verdict import Analysis, CheckResult
 from ..core.io import _json_default, publish_set, safe_filename
 from ..core.version import __version__
 from . import figures as F

@@ -1,0 +1,211 @@
+"""The judges of ``check``: each turns one part of an :class:`~.check.Analysis` into
+:class:`~.verdict.RequirementResult` rows (pure functions of the analysis, nothing computed
+twice).
+
+References
+----------
+.. [1] Calhoun & Hampton, AIAA 2002-5020 (isolation requirement).
+.. [2] SSP 41000 / PIMS (ISS vibratory requirement); IEC 61260-1 (bands).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .verdict import Analysis, RequirementResult
+
+
+def judge_robustness(a: Analysis) -> list[RequirementResult]:
+    """The proven robust-stability margin 1/mu_upper against the required one."""
+    if a.mu is None:
+        return []
+    need, mu = a.requirements.robustness.margin, a.mu
+    return [RequirementResult(
+        "robustness.stability", bool(mu.margin_lower >= need),
+        float(20 * np.log10(max(mu.margin_lower, 1e-300) / need)),
+        f"mu upper {mu.mu_upper_peak:.4g} at {mu.frequency_hz:.4g} Hz (lower "
+        f"{mu.mu_lower_peak:.4g}): stable for at least {mu.margin_lower:.4g} x the "
+        f"uncertainty ranges, at most {mu.margin_upper:.4g}", float(mu.margin_lower), need,
+        "x ranges", "requirements.robustness (mu upper bound, D-G scalings)")]
+
+
+def judge_isolation(a: Analysis) -> list[RequirementResult]:
+    req = a.requirements.isolation
+    out = []
+    for resp in a.freq.transmissibility:
+        if resp.name not in req.axes:
+            continue
+        limit = req.limit_db(a.freq.f_hz)
+        ok = np.isfinite(limit)
+        if not ok.any():
+            continue
+        margin = limit[ok] - resp.db(resp.closed)[ok]
+        j = int(np.argmin(margin))
+        f = a.freq.f_hz[ok][j]
+        out.append(RequirementResult(
+            f"isolation.{resp.name}", bool(margin[j] >= req.margin_db), float(margin[j]),
+            f"axis {resp.name} at {f:.4g} Hz: |T| = {resp.db(resp.closed)[ok][j]:.2f} dB, "
+            f"limit {limit[ok][j] + 0.0:.2f} dB", float(resp.db(resp.closed)[ok][j]),
+            float(limit[ok][j]), "dB", req.source))
+    return out
+
+
+def judge_iss(a: Analysis) -> list[RequirementResult]:
+    req, bp = a.requirements.iss_vibratory, a.bands
+    limit = req.limit_rms(bp.bands.center)
+    out = []
+    for ax, flotor in bp.flotor.items():
+        if ax not in req.axes:
+            continue
+        margin = 20 * np.log10(limit / np.maximum(flotor, 1e-300))
+        j = int(np.argmin(margin))
+        ug = 1e6 / 9.80665
+        out.append(RequirementResult(
+            f"iss_vibratory.{ax}", bool(margin[j] >= req.margin_db), float(margin[j]),
+            f"axis {ax}, band {bp.bands.nominal[j]} Hz: {flotor[j] * ug:.4g} ug RMS, "
+            f"limit {limit[j] * ug:.4g} ug", float(flotor[j] * ug), float(limit[j] * ug),
+            "ug", req.source + f"; environment: {bp.source}"))
+    return out
+
+
+def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[RequirementResult]]:
+    req, b = a.requirements.budgets, a.budgets
+    judged, info = [], []
+    groups = ((b.displacement, req.rattlespace, "rattlespace"),
+              (b.current, req.current_limit, "current limit"))
+    for items, limit, what in groups:
+        for it in items:
+            where = (f"{it.name}: RMS {it.rms:.4g} {it.unit}, "
+                     f"{b.sigma:g} sigma {it.peak:.4g} {it.unit}")
+            if limit is None:
+                info.append(RequirementResult(f"budget.{it.name}", True, None, where, it.peak,
+                                              None, it.unit, f"no {what} configured", False))
+                continue
+            margin = 20 * np.log10(limit / max(it.peak, 1e-300))
+            judged.append(RequirementResult(
+                f"budget.{it.name}", bool(margin >= 0), float(margin),
+                where + f", {what} {limit:.4g} {it.unit}", it.peak, limit, it.unit,
+                f"requirements.budgets ({what})"))
+    return judged, info
+
+
+def margin_result(name, passed, value, limit, unit, where, req, detail="") -> RequirementResult:
+    margin_db = float(value - limit) if unit == "dB" and np.isfinite(value) else None
+    if req.loosened and req.loosened_keys():
+        detail = (detail + "; " if detail else "") + \
+            f"LOOSENED by the config: {', '.join(req.loosened_keys())}"
+    return RequirementResult(name, bool(passed), margin_db, where, float(value), float(limit),
+                             unit, req.source, detail=detail)
+
+
+def _classical_rows(a: Analysis) -> list[tuple[str, float, float, float, float]]:
+    """(channel, GM dB, f, PM deg, f) of every judged loop-at-a-time break point."""
+    req = a.requirements.margins
+    rows = []
+    if "input" in req.at:
+        rows += [(m.channel, m.gain_margin_db, m.gain_margin_hz, m.phase_margin_deg,
+                  m.phase_margin_hz) for m in a.margins.loops]
+    if "output" in req.at and a.robust is not None:
+        rows += list(a.robust.output_loops)
+    return rows
+
+
+def judge_margins(a: Analysis) -> list[RequirementResult]:
+    """Loop-at-a-time, disk, delay and sampled-data margins (see MarginRequirement)."""
+    req, rob = a.requirements.margins, a.robust
+    out = []
+    rows = _classical_rows(a)
+    if req.gain_db is not None and rows:
+        w = min(rows, key=lambda r: abs(r[1]))
+        out.append(margin_result(
+            "margins.gain", abs(w[1]) >= req.gain_db, abs(w[1]), req.gain_db, "dB",
+            f"{w[0].replace(':', '.')}: {w[1]:.3g} dB at {w[2]:.4g} Hz "
+            f"(minimum {req.gain_db:g} dB each way)", req))
+    if req.phase_deg is not None and rows:
+        w = min(rows, key=lambda r: r[3])
+        out.append(margin_result(
+            "margins.phase", w[3] >= req.phase_deg, w[3], req.phase_deg, "deg",
+            f"{w[0].replace(':', '.')}: {w[3]:.3g} deg at {w[4]:.4g} Hz "
+            f"(minimum {req.phase_deg:g} deg)", req))
+    if rob is None:
+        return out
+    for d in rob.disks:
+        # The simultaneous disk is judged at the plant input only: the coils share one unit
+        # (A), so a full complex block there is a physical perturbation. At the output it
+        # would mix positions, rotations and accelerations (m, rad, m/s^2) in one block and
+        # its size would depend on the units; it is reported (info), not judged.
+        if d.where != "input" or req.disk_gain_db is None and req.disk_phase_deg is None:
+            continue
+        gmin, pmin = req.disk_gain_db or 0.0, req.disk_phase_deg or 0.0
+        out.append(margin_result(
+            f"margins.disk_{d.where}", d.gain_margin_db >= gmin and d.phase_margin_deg >= pmin,
+            d.gain_margin_db, gmin, "dB",
+            f"all loops at the plant {d.where} at once: alpha {d.alpha:.3g}, "
+            f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg, limited at "
+            f"{d.frequency_hz:.4g} Hz (minimum {gmin:g} dB / {pmin:g} deg)", req))
+    if req.delay_factor is not None and rob.delay is not None:
+        tau, fs = rob.delay_s, rob.sample_rate_hz
+        need = req.delay_factor * tau + 0.5 / fs
+        have = rob.delay.seconds + rob.included_lag_s
+        how = (f" = {rob.delay.seconds * 1e3:.4g} ms extra on the sampled loop + "
+               f"{rob.included_lag_s * 1e3:.3g} ms in it (delay samples + T/2)"
+               if rob.included_lag_s else "")
+        out.append(margin_result(
+            "margins.delay", have >= need, have * 1e3, need * 1e3,
+            "ms", f"same delay on every coil: {have * 1e3:.4g} ms{how} (crossover "
+            f"{rob.delay.frequency_hz:.4g} Hz), minimum {need * 1e3:.3g} ms = "
+            f"{req.delay_factor:g} x {tau * 1e3:.3g} ms + T/2", req))
+    if req.sampled_data and rob.sampled is not None:
+        sd = rob.sampled
+        out.append(margin_result(
+            "margins.sampled_data", sd.stable, sd.max_abs_pole, 1.0, "|z|",
+            f"{sd.sample_rate_hz:g} Hz, {sd.method}, {sd.delay_samples} sample(s) delay: "
+            f"max |z| = {sd.max_abs_pole:.6g} (at {sd.slowest_pole_hz:.4g} Hz)", req))
+    return out
+
+
+def margin_info(a: Analysis) -> list[RequirementResult]:
+    """Margins reported but not judged (the output disk: see judge_margins)."""
+    if a.robust is None:
+        return []
+    return [RequirementResult(
+        f"margins.disk_{d.where}", True, None,
+        f"all loops at the plant {d.where} at once (full block over mixed units): alpha "
+        f"{d.alpha:.3g}, {d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg at "
+        f"{d.frequency_hz:.4g} Hz", d.alpha, None, "", "not judged: unit-dependent", False)
+        for d in a.robust.disks if d.where == "output"]
+
+
+def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[RequirementResult]]:
+    """Peak |rel_pos| and |current| of each listed scenario against the budgets."""
+    b = a.requirements.budgets
+    judged, info = [], []
+    for run in a.runs:
+        for what, value, limit, unit, where in (
+                ("rattlespace", run.peak_displacement, b.rattlespace, "m", "peak |rel_pos|"),
+                ("current", run.peak_current, b.current_limit, "A",
+                 f"peak |current| ({run.peak_current_coil.replace(':', '.')})")):
+            text = f"scenario {run.name}: {where} {value:.4g} {unit}"
+            name = f"time_domain.{run.name}.{what}"
+            if limit is None:
+                info.append(RequirementResult(name, True, None, text, value, None, unit,
+                                              f"no {what} budget configured", False))
+                continue
+            margin = 20 * np.log10(limit / max(value, 1e-300))
+            judged.append(RequirementResult(
+                name, bool(margin >= 0), float(margin), text + f", limit {limit:.4g} {unit}",
+                value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
+    return judged, info
+
+
+def rate_info(a: Analysis) -> list[RequirementResult]:
+    """The rate of a discrete controller against the config's ``controller.sample_rate``."""
+    rate = 1.0 / a.sampled.dt
+    spec = a.robust.controller if a.robust is not None else None
+    if spec is None or abs(rate - spec.sample_rate_hz) <= 1e-9 * rate:
+        return []
+    return [RequirementResult("controller.sample_rate", True, None,
+                              f"the controller runs at {rate:g} Hz, the config's "
+                              f"controller.sample_rate is {spec.sample_rate_hz:g} Hz", rate,
+                              spec.sample_rate_hz, "Hz", "not judged: the loop is analysed "
+                              "at the controller's rate", False)]
