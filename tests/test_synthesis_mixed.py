@@ -22,7 +22,8 @@ def test_loose_gamma_reaches_h2_optimum(name):
     ref = h2syn(p).h2_norm
     res = mixedsyn(p, gamma=1e3)
     assert res.closed_loop_stable
-    assert ref <= res.h2_norm * (1 + 1e-9) and res.h2_norm <= 1.01 * ref
+    # gamma = 1e3 is inactive: the mixed controller is the h2 one (measured 1.8e-13)
+    assert res.h2_norm == pytest.approx(ref, rel=2e-12)
 
 
 @pytest.mark.parametrize("name", ["sdof", "two_mass"])
@@ -31,7 +32,9 @@ def test_no_h2_channel_reaches_hinf_optimum(name):
     ref = hinfsyn(p).gamma
     res = mixedsyn(p.with_blocks(meta={"no_h2_channel": True}))
     assert res.h2_norm is None
-    assert res.hinf_norm <= 1.01 * ref and res.hinf_norm >= ref * (1 - 1e-3)
+    # measured +9.0e-5 (two_mass, the LMI solver's accuracy) and -9.4e-6 (sdof); hinfsyn's
+    # gamma (tol 1e-4) lies within 1e-4 above the optimum the LMIs may reach
+    assert ref * (1 - 2e-4) <= res.hinf_norm <= ref * (1 + 1e-3)
 
 
 def test_channel_split_meets_bound():
@@ -46,7 +49,7 @@ def test_infeasible_gamma_reports_smallest():
     opt = hinfsyn(p.subplant(*p.channel("hinf"))).gamma
     with pytest.raises(Infeasible) as err:
         mixedsyn(p, gamma=0.8 * opt)
-    assert err.value.smallest_feasible_gamma == pytest.approx(opt, rel=1e-3)
+    assert err.value.smallest_feasible_gamma == pytest.approx(opt, rel=3e-12)  # measured 2.5e-13
 
 
 # --------------------------------------------------------------------------- shipped MIM design
@@ -71,14 +74,11 @@ def _channel_values(plant, K):
 
 @pytest.mark.parametrize("gamma", [None, 1e6])
 def test_mim_design(mim, gamma):
-    """Default gamma (active bound) and a loose gamma: stable, bound met, H2 near the h2 design."""
-    import time
-
+    """Default gamma (active bound) and a loose gamma: stable, bound met, H2 near the h2 design.
+    (The solve time is bench.bench_mixed's: MIM default design.)"""
     plant, ref = mim
     ref_h2 = _channel_values(plant, ref.controller)["h2_norm"]
-    t0 = time.perf_counter()
     res = mixedsyn(plant, gamma=gamma)
-    assert time.perf_counter() - t0 < 15.0
     norms = _channel_values(plant, res.controller)
     assert res.closed_loop_stable and norms["closed_loop_stable"]
     assert norms["hinf_norm"] <= res.gamma * (1 + 1e-6)
@@ -86,13 +86,13 @@ def test_mim_design(mim, gamma):
     if gamma is None and plant.meta["gamma"] is not None:
         assert res.gamma == plant.meta["gamma"]
         assert ref.hinf_norm > res.gamma  # the bound is active for the shipped gamma
-        assert norms["h2_norm"] <= 1.03 * ref_h2
+        assert norms["h2_norm"] == pytest.approx(ref_h2, rel=5e-5)  # measured -4.2e-6
     elif gamma is None:
         # no gamma in the config: 1.1 x the channel optimum; for the shipped MIM design the
         # h2 controller already meets it, so mixed returns it (configs/mim.yaml comment)
         assert norms["h2_norm"] <= 1.0001 * ref_h2
     else:
-        assert norms["h2_norm"] <= 1.01 * ref_h2
+        assert norms["h2_norm"] == pytest.approx(ref_h2, rel=5e-5)  # measured -4.2e-6
 
 
 @pytest.mark.parametrize("name", ["sdof", "two_mass"])
@@ -105,15 +105,16 @@ def test_infeasible_gamma_names_the_smallest_feasible(name):
     opt = hinfsyn(plant.subplant(*plant.channel("hinf"))).gamma
     with pytest.raises(Infeasible) as err:
         mixedsyn(plant, gamma=0.7 * opt)
-    assert err.value.smallest_feasible_gamma == pytest.approx(opt, rel=1e-3)
+    # measured 2.5e-13 (sdof), 3.1e-7 (two_mass)
+    assert err.value.smallest_feasible_gamma == pytest.approx(opt, rel=4e-6)
 
 
 # --------------------------------------------------------------------------- singular COMPleib
 @pytest.mark.parametrize("name", ["HE1", "AC2", "DIS1"])
 def test_compleib_rank_deficient_d12_d21(name):
     """D21 = 0 (noise-free measurements, D12/D21 rank-deficient): the Riccati assumptions fail,
-    the SGC LMIs do not need them. gamma = 1.5 x the pure H-infinity LMI level."""
-    import time
+    the SGC LMIs do not need them. gamma = 1.5 x the pure H-infinity LMI level. (The solve time
+    is bench.bench_compleib's.)"""
     from pathlib import Path
 
     from aris_ctl.design.plant import PartitionedPlant
@@ -121,11 +122,9 @@ def test_compleib_rank_deficient_d12_d21(name):
 
     path = Path(__file__).resolve().parent / "data" / "compleib" / f"{name}.json"
     plant = PartitionedPlant.from_compleib_json(path)
-    t0 = time.perf_counter()
     level = mixedsyn(plant.with_blocks(meta={"no_h2_channel": True})).hinf_norm
     gamma = 1.5 * level
     res = mixedsyn(plant, gamma=gamma)
-    assert time.perf_counter() - t0 < 10.0
     norms = channel_norms(plant, res.controller, mixed=True)
     assert res.closed_loop_stable and norms["closed_loop_stable"]
     assert norms["hinf_norm"] <= gamma
