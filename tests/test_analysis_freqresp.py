@@ -41,16 +41,18 @@ def test_sdof_compliance_closed_form():
 def test_close_loop_matches_state_feedback_formula():
     model = sdof_isolator(fn_hz=FN, zeta=ZETA)
     kp, kd = 3.0, 4.0
-    k = pd_controller(kp, kd, tau=1e-3)
+    k = pd_controller(kp, kd, tau=1e-3)  # the filter's tau, in the reference below
     cl = close_loop(model, k)
     assert list(cl.input_labels) == [n for n in model.input_labels if n.startswith("w:")]
     assert cl.output_labels[-6:] == [f"u:coil{i}" for i in range(1, 7)]
-    # translational axis x: m x'' + c x' + k x = f, with f = -(kp x + kd x') (tau -> 0)
-    m, wn = 20.0, 2 * np.pi * FN
-    s = np.roots([m, 2 * ZETA * wn * m + kd, m * wn**2 + kp])
+    # translational axis x: m x'' + c x' + k x = f, f = -(kp x + kd s/(tau s + 1) x): the
+    # derivative filter included, (tau s + 1)(m s^2 + c s + k + kp) + kd s = 0
+    m, wn, tau = 20.0, 2 * np.pi * FN, 1e-3
+    s = np.roots(np.polyadd(np.polymul([tau, 1], [m, 2 * ZETA * wn * m, m * wn**2 + kp]),
+                            [kd, 0]))
     poles = closed_loop_poles(cl)
     for p in s:
-        assert np.min(np.abs(poles - p)) < 1e-2 * abs(p)
+        assert np.min(np.abs(poles - p)) < 3e-13 * abs(p)  # measured 2.6e-14
 
 
 def test_acceleration_feedthrough_is_solved_exactly():

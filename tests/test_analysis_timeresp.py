@@ -11,14 +11,19 @@ from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_control
 
 
 def test_impulse_force_matches_seed_truth_model():
-    # ARIS seed sec. 7.1: m = 811.94 kg, wn = 0.7346 rad/s, no damping, F = A e^{-dt};
-    # for d >> wn the response is the impulse A/d: x(t) ~ A/(m d wn) sin(wn t)
-    m, wn = 811.94, 0.7346
+    # ARIS seed sec. 7.1: m = 811.94 kg, wn = 0.7346 rad/s, no damping, F = A e^{-dt}
+    # (A = 444.82 N, d = 100 /s); exact: x'' + wn^2 x = (A/m) e^{-dt} from rest,
+    # x(t) = A / (m (d^2 + wn^2)) (e^{-dt} - cos(wn t) + (d / wn) sin(wn t))
+    m, wn, amp, d = 811.94, 0.7346, 444.82, 100.0
     model = sdof_isolator(mass=m, inertia=226.34, fn_hz=wn / (2 * np.pi), zeta=0.0)
     cl = close_loop(model, zero_controller(model))
     runs = {r.name: r for r in section7_responses(cl, m, 226.34 * np.eye(3), duration=20.0)}
-    x = runs["impulse_force"].outputs["x:x_a:y"]
-    assert np.abs(x).max() == pytest.approx(444.82 / (m * 100.0 * wn), rel=1e-2)
+    x, t = runs["impulse_force"].outputs["x:x_a:y"], runs["impulse_force"].t
+    exact = amp / (m * (d**2 + wn**2)) * (np.exp(-d * t) - np.cos(wn * t) + d / wn * np.sin(wn * t))
+    peak = np.abs(exact).max()
+    assert np.abs(x - exact).max() <= 1e-12 * peak  # measured 9.3e-14
+    # the seed's d >> wn approximation (the impulse A/d): x ~ A/(m d wn) sin(wn t)
+    assert peak == pytest.approx(amp / (m * d * wn), rel=3e-4)  # measured 2.8e-5
     assert np.abs(runs["impulse_force"].outputs["x:x_a:y"][0]) < 1e-12  # starts at rest
     assert set(runs) == {"impulse_force", "sine_force", "impulse_moment", "base_translation",
                          "base_rotation"}
