@@ -251,21 +251,22 @@ def test_arm_angle_outputs_are_closure_rows(aris_config):
         np.testing.assert_allclose(rows.on_position[k], expected, atol=1e-12)
 
 
-def test_cost_grows_linearly_with_the_number_of_umbilicals(aris_dict):
-    import time
-
-    def build_time(copies):
+def test_umbilical_copies_add_their_terms(aris_dict):
+    """Each umbilical adds its own stiffness and damping: c copies of the 13 add c times one
+    set's share (the build time against the count is bench.bench_model's linear fit)."""
+    def build(copies):
         data = copy.deepcopy(aris_dict)
         data["umbilicals"] = [{**u, "name": f"{u['name']}_{k}"} for k in range(copies)
                               for u in aris_dict["umbilicals"]]
-        cfg = parse_config(data)
-        best = np.inf
-        for _ in range(3):
-            start = time.perf_counter()
-            model = second_order(cfg)
-            best = min(best, time.perf_counter() - start)
+        model = second_order(parse_config(data))
         assert len(model.umbilicals) == 13 * copies
-        return best
+        return model
 
-    small, large = build_time(1), build_time(10)
-    assert large < 30 * small  # linear: ~10x at most plus overhead; quadratic would be ~100x
+    one, two, ten = build(1), build(2), build(10)
+    for name in ("stiffness", "damping"):
+        a1, a2, a10 = (getattr(m, name) for m in (one, two, ten))
+        share = a2 - a1  # one set of 13 umbilicals
+        assert np.abs(share).max() > 0.5 * np.abs(a1).max()  # measured 0.95 and 1: most of it
+        # measured 7.2e-16 of the largest entry
+        np.testing.assert_allclose(a10 - a1, 9 * share, rtol=0, atol=8e-15 * np.abs(a10).max())
+    np.testing.assert_array_equal(ten.mass, one.mass)  # massless umbilicals
