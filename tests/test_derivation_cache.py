@@ -43,9 +43,13 @@ def test_store_load_round_trip_and_refusals(tmp_path, monkeypatch):
 def test_second_derivation_comes_from_the_cache(tmp_path, monkeypatch):
     monkeypatch.setenv("ARIS_CTL_CACHE", str(tmp_path))
     fresh = symbolic._derive.__wrapped__(1, 1, False)  # the lru_cache bypassed
-    again = symbolic._derive.__wrapped__(1, 1, False)
     assert len(list(tmp_path.glob("flotor-*.json"))) == 1
-    assert again.seconds < 0.2 * fresh.seconds
+
+    def no_sympy(*args):
+        raise AssertionError("derived again instead of loaded from the cache")
+
+    monkeypatch.setattr(symbolic, "_derive_symbolic", no_sympy)
+    again = symbolic._derive.__wrapped__(1, 1, False)  # served by the disk cache alone
     params = np.arange(1.0, 17.0) / 7.0  # m, J (6), coil point and force, umbilical point
     for a, b in zip(fresh.linear(params), again.linear(params), strict=True):
         np.testing.assert_array_equal(np.asarray(a, float), np.asarray(b, float))

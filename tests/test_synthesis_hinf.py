@@ -1,6 +1,5 @@
 """H-infinity: our gamma iteration against python-control hinfsyn / mixsyn (gamma to 1e-4)."""
 
-import time
 import warnings
 from pathlib import Path
 
@@ -19,12 +18,11 @@ COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../s
 
 
 def reference(p: PartitionedPlant):
-    """hinfsyn's gamma, its achieved closed-loop norm and its time."""
-    t0 = time.perf_counter()
+    """hinfsyn's gamma and its achieved closed-loop norm (its time is bench.bench_hinf's)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         K, _, gamma, _ = control.hinfsyn(control.ss(p.A, p.B, p.C, p.D), len(p.y), len(p.u))
-    return float(gamma), hinf_norm(*closed_loop(p, K)), time.perf_counter() - t0
+    return float(gamma), hinf_norm(*closed_loop(p, K))
 
 
 def random_plant(seed, d11=False):
@@ -62,18 +60,17 @@ CASES = {"HE5": lambda: compleib("HE5"), "NN13_d11": lambda: compleib("NN13"),
 def test_gamma_matches_hinfsyn(case):
     p = CASES[case]()
     ours = hinfsyn(p)
-    g_ref, _, t_ref = reference(p)
+    g_ref, _ = reference(p)
     assert abs(ours.gamma / g_ref - 1) < 1e-4
     assert ours.hinf_norm <= ours.gamma * (1 + 1e-4)
     assert ours.closed_loop_stable
-    assert ours.solve_seconds < t_ref
 
 
 def test_hinfsyn_reference_can_be_wrong_ours_is_checked_by_lmi():
     """EB1: SB10AD reports a gamma its controller does not achieve; ours is feasible."""
     p = compleib("EB1")
     ours = hinfsyn(p)
-    g_ref, achieved_ref, _ = reference(p)
+    g_ref, achieved_ref = reference(p)
     assert achieved_ref > g_ref * 1.2          # the reference's own closed loop misses it
     assert ours.hinf_norm <= ours.gamma * (1 + 1e-6) < achieved_ref
 
