@@ -1,5 +1,6 @@
 """PartitionedPlant: block-size checks, conversions, files, COMPleib."""
 
+import json
 from pathlib import Path
 
 import control
@@ -68,6 +69,14 @@ def test_file_roundtrip(tmp_path):
 def test_compleib_loads():
     files = sorted(COMPLEIB.glob("*.json"))
     assert files
+    # against the file itself (MATLAB naming: B is B2, C is C2), not the loader's own shapes
+    pairs = {"A": "A", "B1": "B1", "B2": "B", "C1": "C1", "C2": "C", "D11": "D11",
+             "D12": "D12", "D21": "D21", "D22": "D22"}
     for f in files:
         p = PartitionedPlant.from_compleib_json(f)
-        assert p.n == p.A.shape[0] and p.meta["name"] == f.stem
+        data = json.loads(f.read_text())
+        assert (p.n, len(p.w), len(p.u), len(p.z), len(p.y)) == tuple(
+            data[k] for k in ("nx", "nw", "nu", "nz", "ny"))
+        for block, key in pairs.items():
+            np.testing.assert_array_equal(getattr(p, block), np.array(data[key], float))
+        assert p.meta["name"] == data["name"] == f.stem
