@@ -44,8 +44,9 @@ def dk():
 def test_first_step_is_the_hinf_optimum_with_the_book_value(dk):
     p = distillation_rp()
     step0 = dk.steps[0]
-    assert step0.gamma == pytest.approx(hinfsyn(p, tol=1e-3).gamma, rel=2e-3)
-    assert step0.mu_peak == pytest.approx(1.18, abs=0.01)       # S&P Table 8.2: 1.1818
+    assert step0.gamma == pytest.approx(hinfsyn(p, tol=1e-3).gamma, rel=1e-12)  # measured 0
+    # S&P Table 8.2: 1.1818; measured 1.17967 (-2.1e-3: the peak between the 60 grid points)
+    assert step0.mu_peak == pytest.approx(1.18, abs=0.01)
     assert step0.mu_peak <= step0.gamma * (1 + 1e-3)            # mu <= H-inf norm (D = I)
 
 
@@ -53,10 +54,12 @@ def test_dk_improves_mu_over_hinf(dk):
     assert dk.best >= 1
     best = dk.steps[dk.best].mu_peak
     assert best < 0.9 * dk.steps[0].mu_peak
-    assert best == pytest.approx(1.03, abs=0.02)                 # dkpy's doctest: 1.03
-    # the scaled H-infinity norm bounds mu of that K step (fits are exact up to fit error)
+    # dkpy's doctest: 1.03 (two digits); measured 1.03487
+    assert best == pytest.approx(1.03, abs=0.02)
+    # the scaled H-infinity norm bounds mu of that K step (fits are exact up to fit error);
+    # measured mu / gamma - 1 <= -4.7e-7, the bound held to the gamma tolerance 1e-3
     for s in dk.steps[1:]:
-        assert s.mu_peak <= s.gamma * 1.01
+        assert s.mu_peak <= s.gamma * (1 + 1e-3)
 
 
 def test_verified_mu_is_recomputed_independently(dk):
@@ -64,12 +67,12 @@ def test_verified_mu_is_recomputed_independently(dk):
     LMI at the peak: both agree with the iteration's bound."""
     p = distillation_rp()
     upper, lower = verify_mu(p, ST, dk.controller, F_HZ, budget=len(F_HZ))
-    assert upper.max() == pytest.approx(dk.mu.max(), rel=0.01)
+    assert upper.max() == pytest.approx(dk.mu.max(), rel=5e-3)  # measured 4.2e-4
     assert np.all(lower <= upper * (1 + 1e-9))
     k = int(np.argmax(dk.mu))
     M = _freqresp(closed_loop(p, dk.controller), np.array([2 * np.pi * F_HZ[k]]))[:, :, 0]
     lmi = dg_lmi_bound(ST.pad(M), ST.complex_blocks(), rel_tol=1e-4)
-    assert lmi == pytest.approx(dk.mu[k], rel=5e-3)
+    assert lmi == pytest.approx(dk.mu[k], rel=3e-4)  # measured 2.1e-5 (LMI rel_tol 1e-4)
     # the unscaled H-infinity controller does worse on the same independent bound
     k0 = hinfsyn(p, tol=1e-3).controller
     assert verify_mu(p, ST, k0, F_HZ, budget=len(F_HZ))[0].max() > 1.1 * upper.max()
@@ -82,7 +85,7 @@ def test_complex_mu_matches_the_lmi_on_random_matrices():
     mu, d = complex_mu(M, st)
     for k in range(3):
         lmi = dg_lmi_bound(st.pad(M[:, :, k]), st.complex_blocks(), rel_tol=1e-5)
-        assert mu[k] == pytest.approx(lmi, rel=2e-3)
+        assert mu[k] == pytest.approx(lmi, rel=6e-5)  # measured 5.2e-6 (LMI rel_tol 1e-5)
         # mu is the sigma_max of the scaled matrix with the returned scalings
         s = np.concatenate([np.repeat(d[:, k], [1, 2, 1]), np.ones(3)])
         Ms = st.pad(M[:, :, k])
