@@ -59,7 +59,7 @@ def test_gain_margin_of_half_a_db_fails_and_is_named():
     res = run_check(_cfg(), model, k)
     assert res.exit_code == 1
     gain = next(r for r in res.requirements if r.name == "margins.gain")
-    assert not gain.passed and gain.value == pytest.approx(0.5, abs=0.02)
+    assert not gain.passed and gain.value == pytest.approx(0.5, abs=9e-15)  # measured 8.9e-16
     # the SISO axis x: its input (coil1) and output (rel_pos.x) breaks give the same margin
     assert gain.where.split(":")[0] in ("u.coil1", "y.rel_pos.x")
     assert any(line.startswith("FAIL margins.gain") for line in res.failure_lines())
