@@ -72,6 +72,14 @@ def third_octave_bands(f_min: float = 0.01, f_max: float = 300.0, base: int = 10
     Returns
     -------
     Bands
+
+    Examples
+    --------
+    >>> b = third_octave_bands(0.9, 11)
+    >>> b.nominal[:5], round(float(b.center[-1]), 12)
+    (('1', '1.25', '1.6', '2', '2.5'), 10.0)
+    >>> round(float(b.upper[0] / b.lower[0]), 6)  # base 10: 10**(1/10) wide
+    1.258925
     """
     g = octave_ratio(base)
     if not 0 < f_min < f_max:

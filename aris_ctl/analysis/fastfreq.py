@@ -26,7 +26,17 @@ ROUNDING = 1e-15
 
 
 def freqresp(a, b, c, d, s) -> np.ndarray:
-    """Complex response at the points ``s``: array (len(s), outputs, inputs)."""
+    """Complex response at the points ``s``: array (len(s), outputs, inputs).
+
+    Examples
+    --------
+    1/(s + 1) at s = j:
+
+    >>> import numpy as np
+    >>> one = np.array([[1.0]])
+    >>> freqresp(-one, one, one, 0 * one, np.array([1j]))
+    array([[[0.5-0.5j]]])
+    """
     a, b, c, d = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (a, b, c, d))
     s = np.atleast_1d(np.asarray(s, dtype=complex))
     if a.size == 0:

@@ -29,7 +29,13 @@ from .systems import AXES, as_statespace
 
 def log_grid(f_min: float = 1e-3, f_max: float = 1e3, per_decade: int = 100,
              extra_hz=()) -> np.ndarray:
-    """Log-spaced frequencies (Hz), with ``extra_hz`` inside the range merged in (sorted)."""
+    """Log-spaced frequencies (Hz), with ``extra_hz`` inside the range merged in (sorted).
+
+    Examples
+    --------
+    >>> log_grid(0.1, 10, 2)
+    array([ 0.1       ,  0.31622777,  1.        ,  3.16227766, 10.        ])
+    """
     n = int(round(per_decade * np.log10(f_max / f_min))) + 1
     f = np.geomspace(f_min, f_max, n)
     extra = np.asarray([e for e in np.ravel(extra_hz) if f_min < e < f_max], dtype=float)

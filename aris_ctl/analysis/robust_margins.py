@@ -58,7 +58,16 @@ class DelayMargin:
 
 
 def disk_from_alpha(alpha: float) -> tuple[float, float]:
-    """Disk-based (gain margin in dB, phase margin in degrees) of a skew-0 disk of size alpha."""
+    """Disk-based (gain margin in dB, phase margin in degrees) of a skew-0 disk of size alpha.
+
+    Examples
+    --------
+    A disk of size 1 guarantees 9.54 dB (a factor 3) and 53.13 degrees:
+
+    >>> gm, pm = disk_from_alpha(1.0)
+    >>> round(gm, 4), round(pm, 2)
+    (9.5424, 53.13)
+    """
     if not np.isfinite(alpha) or alpha >= 2:
         return float("inf"), 90.0 if not np.isfinite(alpha) else float(
             np.degrees(2 * np.arctan(alpha / 2)))

@@ -35,7 +35,13 @@ class SampledStability:
 
 
 def delay_samples(delay_s: float, dt: float) -> int:
-    """Whole samples of a computational delay (a fraction rounded up: the conservative side)."""
+    """Whole samples of a computational delay (a fraction rounded up: the conservative side).
+
+    Examples
+    --------
+    >>> delay_samples(1e-3, 1e-3), delay_samples(1.5e-3, 1e-3)
+    (1, 2)
+    """
     return int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
 
 

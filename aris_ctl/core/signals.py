@@ -10,12 +10,24 @@ from collections.abc import Iterable
 
 
 def to_ct(name: str) -> str:
-    """File/CLI name -> python-control name (``w.a_in.x`` -> ``w:a_in:x``)."""
+    """File/CLI name -> python-control name (``w.a_in.x`` -> ``w:a_in:x``).
+
+    Examples
+    --------
+    >>> to_ct("y.rel_pos.x")
+    'y:rel_pos:x'
+    """
     return name.replace(".", ":")
 
 
 def from_ct(name: str) -> str:
-    """python-control name -> file/CLI name (``w:a_in:x`` -> ``w.a_in.x``)."""
+    """python-control name -> file/CLI name (``w:a_in:x`` -> ``w.a_in.x``).
+
+    Examples
+    --------
+    >>> from_ct("u:coil1")
+    'u.coil1'
+    """
     return name.replace(":", ".")
 
 

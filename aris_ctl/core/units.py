@@ -93,6 +93,11 @@ def parse_quantity(text: str) -> pint.Quantity:
     ValueError
         When the text is not a finite number followed by a unit expression of names, ``*``,
         ``/`` and single-digit powers, or pint does not know a unit.
+
+    Examples
+    --------
+    >>> parse_quantity("100 mHz")
+    <Quantity(100.0, 'millihertz')>
     """
     match = _QUANTITY.fullmatch(text) if len(text) <= _MAX_TEXT else None
     if match is None:
@@ -130,6 +135,13 @@ def to_si(value, dimension: str, system: str = "si") -> float:
     ------
     ValueError
         With a message saying which unit was expected (pydantic turns it into a key path).
+
+    Examples
+    --------
+    >>> round(to_si("3 lbf", "force"), 6)
+    13.344665
+    >>> to_si("0.1 Hz", "frequency")  # frequencies are rad/s inside
+    0.6283185307179586
     """
     return check_number(_convert(value, dimension, system))
 

@@ -57,6 +57,15 @@ def discretize(controller: ct.StateSpace, rate_hz: float, method: str = "tustin"
     ------
     ConfigError
         Unknown method, bad rate, pre-warping at or above Nyquist, matched on a MIMO controller.
+
+    Examples
+    --------
+    Tustin of 1/(s + 1) at 10 Hz: pole (1 - T/2)/(1 + T/2) = 0.9047619...
+
+    >>> import control as ct
+    >>> kd = discretize(ct.ss(ct.tf([1], [1, 1])), 10.0, "tustin")
+    >>> kd.dt, round(float(kd.A[0, 0]), 7)
+    (0.1, 0.9047619)
     """
     rate = check_rate(rate_hz)
     if method not in METHODS:

@@ -122,5 +122,21 @@ def build_model(config, states: str | None = None):
     -------
     control.StateSpace
         15 states x_a..x_e, inputs u:/w:, outputs x:/a:/y:/f: (docs/conventions.md).
+
+    Examples
+    --------
+    The ARIS seed's section-7 rack: its two natural frequencies, 0.4241 and 0.7346 rad/s (TM
+    section 7), are poles of the model (the 628 rad/s ones are the 100 Hz acceleration filter):
+
+    >>> from pathlib import Path
+    >>> import control as ct
+    >>> import numpy as np
+    >>> import aris_ctl
+    >>> configs = Path(aris_ctl.__file__).parents[1] / "configs"
+    >>> model = build_model(aris_ctl.load_config(configs / "verify" / "7_1_impulse_force.yaml"))
+    >>> model.nstates
+    15
+    >>> sorted({round(float(w), 4) for w in np.abs(ct.poles(model)) if w < 100})
+    [0.4241, 0.7346]
     """
     return build_model_with_info(config, states)[0]

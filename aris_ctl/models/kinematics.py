@@ -17,7 +17,13 @@ import numpy as np
 
 
 def skew(r) -> np.ndarray:
-    """Cross-product matrix: ``skew(r) @ v == np.cross(r, v)`` (MIM seed eq. 68)."""
+    """Cross-product matrix: ``skew(r) @ v == np.cross(r, v)`` (MIM seed eq. 68).
+
+    Examples
+    --------
+    >>> skew([1, 2, 3]) @ [4, 5, 6]  # r x v
+    array([-3.,  6., -3.])
+    """
     x, y, z = np.asarray(r, dtype=float)
     return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
 

@@ -16,7 +16,17 @@ import numpy as np
 
 
 def sdof(m: float = 1.0, k: float = 1.0, c: float = 0.2, kf: float = 1.0) -> control.StateSpace:
-    """Single DOF: r'' = -(k r + c r')/m + kf u/m - a_in + a_d, r = relative position."""
+    """Single DOF: r'' = -(k r + c r')/m + kf u/m - a_in + a_d, r = relative position.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> plant = sdof()
+    >>> plant.input_labels
+    ['u:coil1', 'w:a_in:x', 'w:a_d:x']
+    >>> ct.poles(plant)  # s**2 + 0.2 s + 1
+    array([-0.1+0.99498744j, -0.1-0.99498744j])
+    """
     A = np.array([[0.0, 1.0], [-k / m, -c / m]])
     B = np.array([[0.0, 0.0, 0.0], [kf / m, -1.0, 1.0]])  # u, a_in, a_d
     acc = np.array([[-k / m, -c / m]])                      # inertial = a_in + r''
