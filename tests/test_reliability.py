@@ -31,7 +31,7 @@ import yaml
 from typer.testing import CliRunner
 
 from aris_ctl.app.cli import app
-from aris_ctl.core.io import publish_set, read_manifest, reading_set
+from aris_ctl.core.fileset import publish_set, read_manifest, reading_set
 
 from .conftest import ROOT
 
@@ -562,7 +562,7 @@ def test_publish_set_stale_entry_outside_is_not_deleted(work):
 _SLOW_WRITER = """
 import sys, time
 from pathlib import Path
-from aris_ctl.core.io import publish_set
+from aris_ctl.core.fileset import publish_set
 folder = Path(sys.argv[1])
 members = [folder / f"f{i}.txt" for i in range(3)]
 print("ready", flush=True)
@@ -594,7 +594,7 @@ def test_signal_publish_set_at_several_points(work, sig, delay):
 # signal, delivered by the OS), so each point is hit whatever the machine's speed.
 _HOOKED = """
 import os, signal, sys, time
-import aris_ctl.core.io as io
+import aris_ctl.core.fileset as io
 point, sig = sys.argv[1], getattr(signal, sys.argv[2])
 fire = lambda: os.kill(os.getpid(), sig)
 if point.startswith("stage"):
@@ -739,7 +739,7 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
 _WRITER = """
 import sys, time
 from pathlib import Path
-from aris_ctl.core.io import publish_set
+from aris_ctl.core.fileset import publish_set
 folder, tag = Path(sys.argv[1]), sys.argv[2]
 members = [folder / f"f{i}.txt" for i in range(3)]
 for _ in range(5):

@@ -34,7 +34,7 @@ def simulate_cmd(
 
     Example: aris-ctl simulate configs/aris.yaml --scenario sine_force --no-nonlinear -o sim/
     """
-    from ..core.io import check_outputs
+    from ..core.fileset import check_outputs
     from . import simulate
 
     check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),

@@ -29,7 +29,7 @@ def load(path: str | Path):
 
 def build_and_save_model(config_path, output=None, states=None):
     """``build-model``: load, build, optionally save; return (StateSpace, summary dict)."""
-    from ..core.io import check_outputs
+    from ..core.fileset import check_outputs
 
     check_outputs(files=[("-o", output)], inputs=[("CONFIG", config_path)])
     config = load(config_path)
@@ -67,7 +67,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     Nothing is written unless the synthesis succeeds with a stable closed loop (or
     ``allow_unstable``).
     """
-    from ..core.io import check_outputs, manifest_path_for
+    from ..core.fileset import check_outputs, manifest_path_for
     from ..design.plant import load_plant
     from ..synthesis.common import synthesize, synthesize_from_config
 
@@ -97,7 +97,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
 def _publish_controller(output, result, plant, config, method, plant_path) -> None:
     """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
     from ..config import config_meta
-    from ..core.io import manifest_path_for, publish_set
+    from ..core.fileset import manifest_path_for, publish_set
     from ..design.plant import save_plant
     from ..synthesis.common import save_controller
 
@@ -220,7 +220,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
            compare=()):
     """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
     from ..core.errors import ConfigError
-    from ..core.io import check_outputs
+    from ..core.fileset import check_outputs
     from ..report.pdf import write_report
 
     out_pdf = Path(out_pdf)

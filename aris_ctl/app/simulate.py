@@ -104,7 +104,8 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) ->
     :func:`aris_ctl.core.io.safe_filename`, so nothing is written outside ``out_dir``.
     """
     from ..config import config_meta
-    from ..core.io import check_outputs, publish_set, safe_filename
+    from ..core.fileset import check_outputs, publish_set
+    from ..core.io import safe_filename
 
     out = Path(out_dir)
     stem = safe_filename(set_name)

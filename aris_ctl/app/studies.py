@@ -24,7 +24,7 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
     from ..analysis.robustness import robust_stability
     from ..config import config_meta
     from ..config.uncertainty import parse_uncertainty
-    from ..core.io import check_outputs, publish_set
+    from ..core.fileset import check_outputs, publish_set
     from ..models.uncertainty import uncertain_model
 
     out = Path(out_dir) if out_dir is not None else None

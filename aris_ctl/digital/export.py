@@ -254,12 +254,12 @@ def refuse_overlap(out_dir, inputs) -> Path:
 
 
 def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None) -> list[str]:
-    """Write ``files`` (name -> content) into ``out_dir`` as one set (:func:`io.publish_set`).
+    """Write ``files`` (name -> content) into ``out_dir`` as one set (``publish_set``).
 
     ``manifest.json`` in ``files`` (what was exported and the checks made) is merged into the
     set's manifest, which names every member with its SHA-256 and is written last.
     """
-    from ..core.io import publish_set
+    from ..core.fileset import publish_set
 
     out = Path(out_dir)
     meta = dict(info or {})

@@ -3,7 +3,7 @@
 ``write_report(config, model, controller, controller_meta, out_pdf, png_dir)`` runs the
 analysis (:func:`aris_ctl.analysis.check.analyze`), judges it
 (:func:`~aris_ctl.analysis.check.evaluate`), draws it (:mod:`.figures`) and publishes the
-files as one set (:func:`aris_ctl.core.io.publish_set`: written beside their targets, renamed
+files as one set (:func:`aris_ctl.core.fileset.publish_set`: written beside their targets, renamed
 together, with a ``manifest.json`` in the PNG folder).
 
 References
@@ -29,7 +29,8 @@ from ..analysis.check import analyze, evaluate
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
 from ..analysis.verdict import Analysis, CheckResult
-from ..core.io import _json_default, publish_set, safe_filename
+from ..core.fileset import publish_set
+from ..core.io import _json_default, safe_filename
 from ..core.version import __version__
 from . import figures as F
 
