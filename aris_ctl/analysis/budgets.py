@@ -20,10 +20,10 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..core.constants import AXES
 from .bands import Bands, band_grid, band_rms, third_octave_bands
 from .environment import EnvironmentPSD
 from .freqresp import pole_frequencies_hz, response
-from .systems import AXES
 
 
 @dataclass

@@ -21,10 +21,11 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
+from ..core.constants import AXES
 from .closed_loop import close_loop, closed_loop_poles, input_loop, open_loop
 from .fastfreq import freqresp as fast_freqresp
 from .fastfreq import points
-from .systems import AXES, as_statespace
+from .systems import as_statespace
 
 
 def log_grid(f_min: float = 1e-3, f_max: float = 1e3, per_decade: int = 100,

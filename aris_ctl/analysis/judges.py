@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.signals import from_ct
 from .verdict import Analysis, RequirementResult
 
 
@@ -119,13 +120,13 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
         w = min(rows, key=lambda r: abs(r[1]))
         out.append(margin_result(
             "margins.gain", abs(w[1]) >= req.gain_db, abs(w[1]), req.gain_db, "dB",
-            f"{w[0].replace(':', '.')}: {w[1]:.3g} dB at {w[2]:.4g} Hz "
+            f"{from_ct(w[0])}: {w[1]:.3g} dB at {w[2]:.4g} Hz "
             f"(minimum {req.gain_db:g} dB each way)", req))
     if req.phase_deg is not None and rows:
         w = min(rows, key=lambda r: r[3])
         out.append(margin_result(
             "margins.phase", w[3] >= req.phase_deg, w[3], req.phase_deg, "deg",
-            f"{w[0].replace(':', '.')}: {w[3]:.3g} deg at {w[4]:.4g} Hz "
+            f"{from_ct(w[0])}: {w[3]:.3g} deg at {w[4]:.4g} Hz "
             f"(minimum {req.phase_deg:g} deg)", req))
     if rob is None:
         return out
@@ -184,7 +185,7 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
         for what, value, limit, unit, where in (
                 ("rattlespace", run.peak_displacement, b.rattlespace, "m", "peak |rel_pos|"),
                 ("current", run.peak_current, b.current_limit, "A",
-                 f"peak |current| ({run.peak_current_coil.replace(':', '.')})")):
+                 f"peak |current| ({from_ct(run.peak_current_coil)})")):
             text = f"scenario {run.name}: {where} {value:.4g} {unit}"
             name = f"time_domain.{run.name}.{what}"
             if limit is None:

@@ -10,10 +10,9 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
+from ..core.constants import AXES
 from ..core.errors import ConfigError
 from ..core.io import named_statespace
-
-AXES = ("x", "y", "z")
 
 
 def as_statespace(obj, what: str = "system") -> ct.StateSpace:

@@ -10,6 +10,7 @@ from typing import Annotated, Optional
 
 import typer
 
+from ..core.signals import from_ct
 from .cli_support import ConfigArg, JsonOpt, guarded, print_json, progress
 
 
@@ -49,7 +50,7 @@ def simulate_cmd(
             return
         for label, peak in summary["peaks"].items():
             typer.echo(f"{label:34s} peak |rel_pos| {peak['rel_pos_m']:.4g} m, peak |current| "
-                       f"{peak['current_a']:.4g} A ({peak['coil'].replace(':', '.')})")
+                       f"{peak['current_a']:.4g} A ({from_ct(peak['coil'])})")
         typer.echo("wrote " + ", ".join(summary["files"]))
         return
     with progress(not as_json, "simulating..."):

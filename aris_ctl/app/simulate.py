@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..core.errors import ConfigError
+from ..core.signals import from_ct
 from .pipeline import load, load_model_and_controller
 
 
@@ -131,7 +132,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     tables, peaks = {}, {}
     for label, run in runs.items():
         header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
-            c.replace(":", ".") for c in run.coil_names]
+            from_ct(c) for c in run.coil_names]
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
         tables[f"{scenario.name}_{_slug(label)}"] = (header, data)
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,

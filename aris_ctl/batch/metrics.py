@@ -33,8 +33,8 @@ from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz
 from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
 from ..analysis.requirements import TWO_PI, parse_requirements
 from ..analysis.robust_margins import disk_margin
-from ..analysis.systems import AXES
 from ..analysis.verdict import RequirementResult
+from ..core.constants import AXES
 
 CHECKS = ("light", "full")
 ENVELOPE_PER_DECADE = 25

@@ -35,7 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.errors import ConfigError
-from ..core.signals import from_ct_list
+from ..core.signals import from_ct, from_ct_list
 
 HEADER = "aris_ctl_controller.h"
 # Relative response error above which the single-precision sections are reported unusable (the
@@ -232,7 +232,7 @@ def controller_json(kd, sections, meta: dict) -> dict:
             "output_names": from_ct_list(kd.output_labels),
             "state_space": {k: np.atleast_2d(np.asarray(getattr(kd, k), float)).tolist()
                             for k in "ABCD"},
-            "sos": [{"output": ch.output.replace(":", "."), "input": ch.input.replace(":", "."),
+            "sos": [{"output": from_ct(ch.output), "input": from_ct(ch.input),
                      "sections": np.asarray(ch.sos, float).tolist()} for ch in sections],
             "meta": meta}
 

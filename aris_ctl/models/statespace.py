@@ -23,12 +23,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.constants import AXES
 from ..core.signals import to_ct_list
 from .kinematics import point_map, rotation_map, skew
 from .rigid import SecondOrderModel
 
 STATE_GROUPS = ("x_a", "x_b", "x_c", "x_d", "x_e")
-AXES = "xyz"
 
 
 def state_names() -> list[str]:

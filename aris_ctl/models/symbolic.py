@@ -88,9 +88,6 @@ import numpy as np
 import sympy as sp
 from sympy.physics import mechanics as me
 
-AXES = "xyz"
-
-
 # --------------------------------------------------------------------------------------------
 # Symbolic derivation (one per structure)
 # --------------------------------------------------------------------------------------------

@@ -10,13 +10,15 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..core.constants import MICRO_G
+from ..core.signals import from_ct
+
 PAGE = (11.69, 8.27)  # A4 landscape, inches
 REQ = dict(color="#d62728", lw=2.4, ls="--", zorder=5)
 REQ_FILL = dict(color="#d62728", alpha=0.10, lw=0, zorder=1)
 OPEN = dict(color="0.55", lw=1.4)
 CLOSED = dict(color="#1f77b4", lw=1.8)
 STATOR = dict(color="#2ca02c", lw=1.4)
-UG = 1e6 / 9.80665  # (m/s^2) -> ug
 AXIS_NAMES = {"x": "x", "y": "y", "z": "z", "rx": "about x", "ry": "about y", "rz": "about z"}
 
 
@@ -92,7 +94,7 @@ def transmissibility_figure(f_hz, responses, limit_db=None, title: str = "",
             ax.fill_between(f_hz, limit_db, 200, where=np.isfinite(limit_db), **REQ_FILL)
             ax.semilogx(f_hz, limit_db, label=req_label, **REQ)
         ax.set_title(f"axis {AXIS_NAMES.get(r.name, r.name)}: "
-                     f"{r.output.replace(':', '.')} / {r.input.replace(':', '.')}", fontsize=10)
+                     f"{from_ct(r.output)} / {from_ct(r.input)}", fontsize=10)
         ax.set_xlabel("frequency [Hz]")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel(ylabel)
@@ -132,7 +134,7 @@ def loop_shapes_figure(f_hz, shapes) -> Figure:
 
 def _steps(ax, bands, values, **style):
     edges = np.concatenate([bands.lower, bands.upper[-1:]])
-    ax.stairs(values * UG, edges, baseline=None, **style)
+    ax.stairs(values / MICRO_G, edges, baseline=None, **style)
 
 
 def bands_figure(prediction, limit_rms, title: str) -> Figure:
@@ -212,7 +214,7 @@ def time_figure(responses) -> Figure:
         for ax, key, unit in ((row[0], motion, mu), (row[1], accel, au)):
             if key is not None:
                 ax.plot(r.t, r.outputs[key], lw=1.2, color="#1f77b4")
-                ax.set_ylabel(f"{key.replace(':', '.')}\n[{unit}]", fontsize=7)
+                ax.set_ylabel(f"{from_ct(key)}\n[{unit}]", fontsize=7)
         for k in (k for k in r.outputs if k.startswith("u:")):
             row[2].plot(r.t, r.outputs[k], lw=0.9)
         row[2].set_ylabel("currents [A]", fontsize=7)
@@ -280,7 +282,7 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
                         label=f"rel_pos.{ax_name}")
         for j, coil in enumerate(run.coil_names):
             row[1].plot(run.time, run.currents[:, j], lw=0.8,
-                        label=coil.replace(":", ".") if j < 8 else None)
+                        label=from_ct(coil) if j < 8 else None)
         for ax, limit, scale in ((row[0], rattlespace, 1e3), (row[1], current_limit, 1.0)):
             if limit is not None:
                 for sign in (1, -1):
@@ -291,7 +293,7 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
         row[1].set_ylabel("coil current [A]", fontsize=8)
         sat = "" if run.saturated_fraction is None else \
             f", at the limit {100 * run.saturated_fraction:.1f} % of samples"
-        coil = run.peak_current_coil.replace(":", ".")
+        coil = from_ct(run.peak_current_coil)
         row[1].set_title(f"peak {run.peak_current:.3g} A ({coil}){sat}", fontsize=8, loc="left")
         row[0].set_title(f"peak {run.peak_displacement * 1e3:.3g} mm", fontsize=8, loc="left")
     for ax in axes[-1]:

@@ -31,6 +31,7 @@ from ..analysis.timeresp import section7_responses
 from ..analysis.verdict import Analysis, CheckResult
 from ..core.fileset import publish_set
 from ..core.io import _json_default, safe_filename
+from ..core.signals import from_ct
 from ..core.version import __version__
 from . import figures as F
 
@@ -86,7 +87,7 @@ def model_page(a: Analysis):
     m = a.model
     groups: dict[str, list[str]] = {}
     for n in list(m.input_labels) + list(m.output_labels):
-        groups.setdefault(n.split(":")[0], []).append(n.replace(":", "."))
+        groups.setdefault(n.split(":")[0], []).append(from_ct(n))
     modes = [p for p in pole_table(a.opened) if p.imag >= 0]
     lines = [f"states {m.nstates}, inputs {m.ninputs}, outputs {m.noutputs}", ""]
     for g, names in groups.items():
@@ -116,7 +117,7 @@ def design_page(a: Analysis, meta: dict | None):
     keys = ("method", "h2_norm", "hinf_norm", "gamma", "controller_order", "closed_loop_stable",
             "max_real_pole", "solve_seconds")
     lines = [f"controller: {a.controller.nstates} states, inputs "
-             f"{', '.join(n.replace(':', '.') for n in a.controller.input_labels[:6])}"
+             f"{', '.join(from_ct(n) for n in a.controller.input_labels[:6])}"
              f"{' ...' if a.controller.ninputs > 6 else ''}", ""]
     lines += [f"{k:<20} {_fmt(meta.get(k))}" for k in keys if k in meta]
     for k in ("weights", "design"):
@@ -154,7 +155,7 @@ def budgets_page(a: Analysis, result: CheckResult):
 
 def margins_page(a: Analysis):
     m = a.margins
-    rows = [[lm.channel.replace(":", "."), _fmt(lm.gain_margin_db, ".2f"),
+    rows = [[from_ct(lm.channel), _fmt(lm.gain_margin_db, ".2f"),
              _fmt(lm.gain_margin_hz, ".3g"), _fmt(lm.phase_margin_deg, ".1f"),
              _fmt(lm.phase_margin_hz, ".3g"), _fmt(lm.disk_alpha, ".3f"),
              _fmt(lm.disk_gain_margin_db, ".2f"), _fmt(lm.disk_phase_margin_deg, ".1f")]
@@ -190,7 +191,7 @@ def robust_margins_page(a: Analysis, result: CheckResult):
                 "GM none (no phase crossover)"
             pm_text = f"PM {pm:.3g} deg at {f_pm:.3g} Hz" if np.isfinite(pm) else \
                 "PM none (no gain crossover)"
-            rows.append([f"output loop {name.replace(':', '.')}", "-", f"{gm_text}, {pm_text}"])
+            rows.append([f"output loop {from_ct(name)}", "-", f"{gm_text}, {pm_text}"])
             status.append(None)
     spec = a.robust.controller if a.robust is not None else None
     note = "" if spec is None else (

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.constants import AXES
 from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
-from ..models.symbolic import AXES
 from ..models.symbolic_model import (
     chain_derivation,
     config_data,

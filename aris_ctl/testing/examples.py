@@ -11,7 +11,7 @@ from __future__ import annotations
 import control as ct
 import numpy as np
 
-AXES = ("x", "y", "z")
+from ..core.constants import AXES
 
 
 def _names():
