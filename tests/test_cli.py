@@ -74,3 +74,58 @@ def test_sine_current_needs_known_coils(tmp_path):
     r = run("simulate", str(tmp_path / "bad.yaml"), "--scenario", "coil_drive",
             "--no-nonlinear", "-o", str(tmp_path))
     assert r.exit_code == 2 and "coils" in r.stderr
+
+
+def test_version_and_every_command_help_has_an_example():
+    """The front door: --version, and each command's --help ends with an example of itself."""
+    from aris_ctl.core.version import __version__
+
+    result = run("--version")
+    assert result.exit_code == 0 and result.output.strip() == f"aris-ctl {__version__}"
+    assert len(app.registered_commands) >= 12
+    for command in app.registered_commands:
+        text = run(command.name, "--help").output
+        assert "Example" in text, command.name
+        assert f"aris-ctl {command.name}" in text.split("Example")[-1], command.name
+
+
+def test_synthesize_without_output_says_nothing_was_written(tmp_path):
+    from aris_ctl.testing.catalog import generalized
+
+    plant = tmp_path / "sdof.npz"
+    generalized("sdof").save(plant)
+    result = run("synthesize", "h2", "--plant", str(plant))
+    assert result.exit_code == 0, result.output
+    assert "nothing written" in result.output
+    assert not list(tmp_path.glob("K*.npz"))
+
+
+def test_check_refuses_foreign_signals_and_warns_on_an_edited_config(tmp_path):
+    """A controller must read the model's outputs and drive its inputs (exit 2, first name);
+    one made from another version of the same config is judged with a one-line warning."""
+    import os
+    import stat
+
+    k = tmp_path / "K.npz"
+    assert run("synthesize", "h2", MIM, "-o", str(k)).exit_code == 0
+    mode = stat.S_IMODE(os.stat(k).st_mode)
+    umask = os.umask(0)
+    os.umask(umask)
+    assert mode == 0o666 & ~umask  # not mkstemp's 0600
+
+    data = dict(np.load(k))
+    names = list(data["input_names"])
+    names[1] = "y.rel_pos.q"
+    data["input_names"] = np.array(names)
+    bad = tmp_path / "K_bad.npz"
+    np.savez(bad, **data)
+    r = run("check", MIM, "--controller", str(bad))
+    assert r.exit_code == 2
+    assert r.stderr.strip().count("\n") == 0 and "'y.rel_pos.q'" in r.stderr
+    assert "input_names" in r.stderr
+
+    edited = tmp_path / "mim.yaml"
+    edited.write_text((ROOT / "configs" / "mim.yaml").read_text() + "\n# edited\n")
+    r = run("check", str(edited), "--controller", str(k))
+    assert r.exit_code == 0, r.output
+    assert "config hash differs" in r.stderr and r.stderr.count("warning") == 1

@@ -26,7 +26,7 @@ from .cli_support import (
     warn_config,
 )
 
-app = typer.Typer(cls=OneLineErrors, no_args_is_help=True,
+app = typer.Typer(cls=OneLineErrors, no_args_is_help=True, rich_markup_mode=None,
                   help="Control-design workbench for microgravity vibration isolation "
                        "(ARIS, MIM/MIM-2). Bad input exits 2, a failed check 1, a synthesis "
                        "failure 3.")
