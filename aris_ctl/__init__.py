@@ -5,7 +5,8 @@ Public API (the pipeline config -> models -> design -> synthesis -> analysis -> 
 * :func:`load_config` - YAML file to a validated, SI-valued config;
 * :func:`build_model` - linearized StateSpace of a config (MIM seed eqs. 96-127, ARIS seed);
 * :func:`design_from_config` - the weighted generalized plant of a config's ``design:``;
-* :func:`synthesize` - run ``h2``, ``lqg``, ``hinf``, ``mixed`` or ``mixsyn`` on a plant;
+* :func:`synthesize` - run ``h2``, ``lqg``, ``hinf``, ``mixed``, ``mixsyn`` or ``mu`` on a plant;
+* :func:`synthesize_from_config` - the same from a config and its model;
 * :func:`run_check` - closed-loop stability and requirements verdict;
 * :func:`write_report` - the PDF/PNG/summary.json report.
 
@@ -30,8 +31,8 @@ _LAZY = {
     "load_config": ("aris_ctl.config", "load_config"),
     "build_model": ("aris_ctl.models", "build_model"),
     "design_from_config": ("aris_ctl.design.generalized", "design_from_config"),
-    "synthesize": ("aris_ctl.synthesis.common", "synthesize"),
-    "synthesize_from_config": ("aris_ctl.synthesis.common", "synthesize_from_config"),
+    "synthesize": ("aris_ctl.synthesis", "synthesize"),
+    "synthesize_from_config": ("aris_ctl.app.synthesize", "synthesize_from_config"),
     "run_check": ("aris_ctl.analysis.check", "run_check"),
     "write_report": ("aris_ctl.report.pdf", "write_report"),
 }

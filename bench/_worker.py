@@ -40,7 +40,7 @@ def main(argv: list[str]) -> int:
             res["seconds"] = time.perf_counter() - t0
             mats = (K.A, K.B, K.C, K.D)
         else:
-            from aris_ctl.synthesis.common import synthesize
+            from aris_ctl.synthesis import synthesize
 
             t0 = time.perf_counter()
             r = synthesize(method, plant, **options)

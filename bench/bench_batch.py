@@ -31,7 +31,7 @@ from aris_ctl.batch.montecarlo import montecarlo_study
 from aris_ctl.batch.sweep import sweep_study
 from aris_ctl.config import load_config
 from aris_ctl.config.loader import read_yaml
-from aris_ctl.synthesis.common import load_controller
+from aris_ctl.core.io import load_controller
 
 from .common import print_table, write_result
 

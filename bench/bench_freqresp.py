@@ -10,7 +10,7 @@ from aris_ctl import build_model, load_config
 from aris_ctl.analysis.closed_loop import close_loop
 from aris_ctl.analysis.fastfreq import freqresp
 from aris_ctl.design.generalized import design_from_config
-from aris_ctl.synthesis.common import synthesize
+from aris_ctl.synthesis import synthesize
 
 from .common import median_time, print_table, write_result
 

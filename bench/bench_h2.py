@@ -8,7 +8,7 @@ import warnings
 
 import control
 
-from aris_ctl.synthesis.common import synthesize
+from aris_ctl.synthesis import synthesize
 
 from .bench_hinf import plants
 from .common import achieved, median_time, print_table, write_result

@@ -15,7 +15,7 @@ import warnings
 
 import numpy as np
 
-from aris_ctl.synthesis.common import synthesize
+from aris_ctl.synthesis import synthesize
 
 from .common import (
     RESULTS,

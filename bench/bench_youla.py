@@ -101,7 +101,7 @@ def compleib(tmp) -> list[dict]:
 
 
 def large(tmp) -> list[dict]:
-    from aris_ctl.synthesis.common import synthesize
+    from aris_ctl.synthesis import synthesize
 
     rows = []
     for n in (24, 48):

@@ -149,7 +149,7 @@ def achieved(plant, K, mixed: bool = False) -> dict:
     """Closed-loop norms of ``plant`` with controller tuple ``K`` (None -> all None)."""
     if K is None:
         return {"h2_norm": None, "hinf_norm": None, "closed_loop_stable": None}
-    from aris_ctl.synthesis.common import channel_norms
+    from aris_ctl.synthesis.result import channel_norms
 
     try:
         n = channel_norms(plant, K, mixed=mixed)

@@ -124,7 +124,7 @@ def test_a_failing_point_is_recorded_and_the_rest_finish(client, mim_h2, tmp_pat
     from aris_ctl.batch.montecarlo import montecarlo_study
     from aris_ctl.config import load_config
     from aris_ctl.config.loader import read_yaml
-    from aris_ctl.synthesis.common import load_controller
+    from aris_ctl.core.io import load_controller
 
     cloudpickle.register_pickle_by_value(_sys.modules[__name__])
     config = load_config(MIM)

@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 
 from aris_ctl.core.errors import AssumptionError
+from aris_ctl.core.lti import h2_norm
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.synthesis.common import closed_loop, h2_norm, synthesize
+from aris_ctl.synthesis import synthesize
+from aris_ctl.synthesis.result import closed_loop
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 

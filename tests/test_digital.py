@@ -27,8 +27,8 @@ from aris_ctl.core.io import load_npz, named_statespace, save_npz
 from aris_ctl.core.signals import from_ct_list
 from aris_ctl.digital.discretize import discretize
 from aris_ctl.digital.export import rounded
-from aris_ctl.digital.reduction import reduce_controller
 from aris_ctl.digital.sections import controller_sections, sections_response
+from aris_ctl.synthesis.reduction import reduce_controller
 from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
 from .conftest import ROOT
@@ -215,8 +215,8 @@ _CACHE = {}
 
 def _mim_h2(config):
     if "k" not in _CACHE:
+        from aris_ctl.app.synthesize import synthesize_from_config
         from aris_ctl.models import build_model_with_info
-        from aris_ctl.synthesis.common import synthesize_from_config
 
         result, _ = synthesize_from_config("h2", config, build_model_with_info(config)[0])
         _CACHE["k"] = result.controller

@@ -51,8 +51,9 @@ def test_shipped_design_passes_check(shipped_design, tmp_path):
 
 
 def test_reported_norms_recompute_from_saved_files(shipped_design):
+    from aris_ctl.core.io import load_controller
     from aris_ctl.design.plant import load_plant
-    from aris_ctl.synthesis.common import channel_norms, load_controller
+    from aris_ctl.synthesis.result import channel_norms
 
     _, controller, summary = shipped_design
     plant = load_plant(str(controller).replace(".npz", ".plant.npz"))

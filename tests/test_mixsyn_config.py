@@ -6,7 +6,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aris_ctl.synthesis.common import closed_loop, hinf_norm, synthesize_from_config
+from aris_ctl.app.synthesize import synthesize_from_config
+from aris_ctl.core.lti import hinf_norm
+from aris_ctl.synthesis.result import closed_loop
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -6,15 +6,16 @@ import control as ct
 import numpy as np
 import pytest
 
-from aris_ctl.analysis.mu import (
+from aris_ctl.analysis.mu import dg_lmi_bound
+from aris_ctl.analysis.robustness import delta_loop, destabilizing_scale
+from aris_ctl.models.uncertainty import UncertainModel
+from aris_ctl.synthesis.dscales import (
     complex_lower_bound,
     dg_bound,
-    dg_lmi_bound,
+    mu_bounds,
     osborne_bound,
     real_scalar_lower_bound,
 )
-from aris_ctl.analysis.robustness import delta_loop, destabilizing_scale, mu_bounds
-from aris_ctl.models.uncertainty import UncertainModel
 
 from .conftest import ROOT
 

@@ -8,9 +8,11 @@ import control
 import numpy as np
 import pytest
 
+from aris_ctl.core.io import load_controller, save_controller
 from aris_ctl.design.plant import load_plant, save_plant
-from aris_ctl.synthesis.common import channel_norms, load_controller, save_controller, synthesize
+from aris_ctl.synthesis import synthesize
 from aris_ctl.synthesis.mixsyn import mixsyn_plant
+from aris_ctl.synthesis.result import channel_norms
 from aris_ctl.testing import catalog
 
 METHODS = ["h2", "lqg", "hinf", "mixed", "mixsyn"]
@@ -70,6 +72,6 @@ def test_positive_feedback_convention():
     P = p.to_statespace()
     cl = control.interconnect([P, res.controller], inplist=[s.replace(".", ":") for s in p.w],
                               outlist=[s.replace(".", ":") for s in p.z])
-    from aris_ctl.synthesis.common import h2_norm
+    from aris_ctl.core.lti import h2_norm
     assert h2_norm(cl.A, cl.B, cl.C, cl.D) == pytest.approx(res.h2_norm, rel=1e-8)
     assert np.max(np.linalg.eigvals(cl.A).real) < 0

@@ -5,9 +5,10 @@ import numpy as np
 import pytest
 
 from aris_ctl.core.errors import AssumptionError
+from aris_ctl.core.lti import h2_norm
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.synthesis.common import closed_loop, h2_norm
 from aris_ctl.synthesis.h2 import h2syn
+from aris_ctl.synthesis.result import closed_loop
 from aris_ctl.testing import catalog
 
 

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from aris_ctl.core.errors import AssumptionError, Infeasible
+from aris_ctl.core.lti import hinf_norm
 from aris_ctl.design import weights as W
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.synthesis.common import closed_loop, hinf_norm
 from aris_ctl.synthesis.hinf import hinfsyn
-from aris_ctl.synthesis.mixsyn import mixsyn
+from aris_ctl.synthesis.mixsyn import mixsyn_design
+from aris_ctl.synthesis.result import closed_loop
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 
@@ -104,7 +105,7 @@ def test_rank_assumption_in_words():
 def test_mixsyn_matches_python_control():
     G = control.tf([200], [10, 1]) * control.tf([1], [0.05, 1]) ** 2
     w1, w2 = W.shelf(1.0, 1e3, 0.5), W.constant(0.1)
-    ours, _ = mixsyn(G, w1, w2)
+    ours, _ = mixsyn_design(G, w1, w2)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         _, _, info = control.mixsyn(control.ss(G), control.ss(w1), control.ss(w2))

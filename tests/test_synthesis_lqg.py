@@ -7,9 +7,9 @@ import pytest
 from aris_ctl.config.design import DesignSpec
 from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.weights import weight
-from aris_ctl.synthesis.common import closed_loop
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.lqg import lqg_design
+from aris_ctl.synthesis.result import closed_loop
 from aris_ctl.testing import catalog
 
 

@@ -64,7 +64,7 @@ def mim():
 
 
 def _channel_values(plant, K):
-    from aris_ctl.synthesis.common import channel_norms
+    from aris_ctl.synthesis.result import channel_norms
 
     return channel_norms(plant, K, mixed=True)
 
@@ -117,7 +117,7 @@ def test_compleib_rank_deficient_d12_d21(name):
     from pathlib import Path
 
     from aris_ctl.design.plant import PartitionedPlant
-    from aris_ctl.synthesis.common import channel_norms
+    from aris_ctl.synthesis.result import channel_norms
 
     path = Path(__file__).resolve().parent / "data" / "compleib" / f"{name}.json"
     plant = PartitionedPlant.from_compleib_json(path)

@@ -17,17 +17,10 @@ from typer.testing import CliRunner
 
 from aris_ctl.analysis.mu import dg_lmi_bound
 from aris_ctl.app.cli import app
-from aris_ctl.synthesis.common import closed_loop
 from aris_ctl.synthesis.hinf import hinfsyn
-from aris_ctl.synthesis.mu import (
-    MuStructure,
-    _freqresp,
-    complex_mu,
-    dksyn,
-    fit_scaling,
-    scaled_plant,
-    verify_mu,
-)
+from aris_ctl.synthesis.mu import MuStructure, complex_mu, dksyn, verify_mu
+from aris_ctl.synthesis.mu_fit import fit_scaling, freqresp, scaled_plant
+from aris_ctl.synthesis.result import closed_loop
 from aris_ctl.testing.catalog import distillation_rp
 
 from .conftest import ROOT
@@ -67,7 +60,7 @@ def test_verified_mu_is_recomputed_independently(dk):
     assert upper.max() == pytest.approx(dk.mu.max(), rel=0.01)
     assert np.all(lower <= upper * (1 + 1e-9))
     k = int(np.argmax(dk.mu))
-    M = _freqresp(closed_loop(p, dk.controller), np.array([2 * np.pi * F_HZ[k]]))[:, :, 0]
+    M = freqresp(closed_loop(p, dk.controller), np.array([2 * np.pi * F_HZ[k]]))[:, :, 0]
     lmi = dg_lmi_bound(ST.pad(M), ST.complex_blocks(), rel_tol=1e-4)
     assert lmi == pytest.approx(dk.mu[k], rel=5e-3)
     # the unscaled H-infinity controller does worse on the same independent bound
@@ -93,7 +86,7 @@ def test_complex_mu_matches_the_lmi_on_random_matrices():
 def test_fit_recovers_a_known_scaling():
     true = control.ss(control.zpk([-0.3, -20.0], [-2.0, -5.0], 4.0))
     w = np.logspace(-3, 3, 80)
-    d = np.abs(_freqresp((true.A, true.B, true.C, true.D), w)[0, 0])
+    d = np.abs(freqresp((true.A, true.B, true.C, true.D), w)[0, 0])
     fit, err = fit_scaling(w, d, 2)
     assert err < 2e-3            # log10 magnitude: 0.5 %
     A, B, C, D = (np.asarray(m) for m in (fit.A, fit.B, fit.C, fit.D))
@@ -109,7 +102,7 @@ def test_fit_of_the_iteration_scalings(dk):
     weight = (dk.mu / dk.mu.max()) ** 4
     for i in range(dk.scalings.shape[0]):
         fit, _ = fit_scaling(w, dk.scalings[i], 4, weight)
-        mag = np.abs(_freqresp((fit.A, fit.B, fit.C, fit.D), w)[0, 0])
+        mag = np.abs(freqresp((fit.A, fit.B, fit.C, fit.D), w)[0, 0])
         assert np.max(np.abs(np.log10(mag / dk.scalings[i]))[near]) < 0.1
 
 
@@ -121,8 +114,8 @@ def test_scaled_plant_is_d_f_dinv():
     ps = scaled_plant(p, ST, fits)
     K = hinfsyn(p, tol=1e-3).controller
     w = np.array([0.05, 1.3])
-    M = _freqresp(closed_loop(p, K), w)
-    Ms = _freqresp(closed_loop(ps, K), w)
+    M = freqresp(closed_loop(p, K), w)
+    Ms = freqresp(closed_loop(ps, K), w)
     for k, wk in enumerate(w):
         d = [complex(f(1j * wk)) for f in fits]
         D = np.diag(d + [1.0, 1.0])

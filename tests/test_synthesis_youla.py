@@ -9,9 +9,10 @@ import pytest
 import scipy.linalg as sla
 
 from aris_ctl.core.errors import Infeasible
-from aris_ctl.synthesis.common import channel_norms
 from aris_ctl.synthesis.mixed import lmi_mixedsyn, mixedsyn
-from aris_ctl.synthesis.youla import laguerre, youla_controller, youla_data, youlasyn
+from aris_ctl.synthesis.result import channel_norms
+from aris_ctl.synthesis.youla import youlasyn
+from aris_ctl.synthesis.youla_basis import laguerre, youla_controller, youla_data
 from aris_ctl.testing.catalog import scherer_ex7
 
 GAMMAS = (5.5, 6.0, 7.0, 8.0, 9.5)
@@ -110,7 +111,7 @@ def test_pole_region(plant):
     """Youla loop poles = nominal H2 loop poles + the Laguerre pole: refused when the nominal
     loop is outside the region (naming the pole), else every closed-loop pole is inside."""
     from aris_ctl.core.errors import SynthesisError
-    from aris_ctl.synthesis.common import closed_loop
+    from aris_ctl.synthesis.result import closed_loop
 
     tight = plant.with_blocks(meta={**plant.meta, "pole_region": {"min_damping": 0.3}})
     with pytest.raises(SynthesisError, match="damping 0.232"):
@@ -134,7 +135,7 @@ def test_pole_region_config_keys():
 
 
 def test_real_form_lmi_is_the_spectral_norm():
-    from aris_ctl.synthesis.youla import _real_form_maps
+    from aris_ctl.synthesis.youla_cuts import _real_form_maps
 
     rng = np.random.default_rng(3)
     T = rng.standard_normal((3, 2)) + 1j * rng.standard_normal((3, 2))
@@ -203,16 +204,17 @@ def test_tradeoff_zero_hinf_optimum():
 def test_cutting_planes_meet_the_grid():
     """Matrix channel: the cutting-plane theta meets the bound at every grid point (dense
     sigma from the factor responses), with only a few frequencies constrained."""
-    from aris_ctl.synthesis import youla as Y
+    from aris_ctl.synthesis import youla_basis as B
+    from aris_ctl.synthesis import youla_cuts as C
     from aris_ctl.testing.catalog import generalized
 
     p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
-    d = Y.youla_data(p)
+    d = B.youla_data(p)
     base = lmi_mixedsyn(p, gamma=None)
-    w = Y.frequency_grid(d, 0.68)
+    w = B.frequency_grid(d, 0.68)
     warm: list = []
-    theta = Y._solve_on_grid(d, 0.68, 4, w, base.gamma, warm=warm)
+    theta = C.solve_on_grid(d, 0.68, 4, w, base.gamma, warm=warm)
     nu, ny = len(d.plant.u), len(d.plant.y)
-    sig = Y.grid_sigma(Y.channel_response(d, w), Y.laguerre_freq(0.68, 4, w), theta, nu, ny)
+    sig = C.grid_sigma(C.channel_response(d, w), B.laguerre_freq(0.68, 4, w), theta, nu, ny)
     assert sig.max() <= base.gamma * (1 + 1e-6)
     assert 0 < len(warm) < len(w) // 4

@@ -1,5 +1,9 @@
 """Close the isolation loop by signal name (positive feedback u = K y).
 
+The interconnection itself is the one LFT of the package,
+:func:`aris_ctl.core.lti.connect_by_name` (on :func:`aris_ctl.core.lti.lower_lft`); this
+module checks the names and chooses the loop's inputs and outputs.
+
 References
 ----------
 .. [1] docs/conventions.md: model inputs/outputs and the positive-feedback convention.
@@ -13,6 +17,7 @@ import control as ct
 import numpy as np
 
 from ..core.errors import ConfigError
+from ..core.lti import connect_by_name
 from .systems import add_angular_acceleration, as_statespace, labels_with
 
 
@@ -26,58 +31,6 @@ def _check_names(model: ct.StateSpace, controller: ct.StateSpace) -> None:
     if missing_u:
         raise ConfigError("controller.output_names", "not inputs of the model",
                           [n.replace(":", ".") for n in missing_u])
-
-
-def _lft(plant: ct.StateSpace, k: ct.StateSpace, inputs: list[str], outputs: list[str],
-         broken: tuple[str, ...] = ()) -> ct.StateSpace:
-    """Close u = K y by name, solving the algebraic loop (I - D_k D_yu) u = ... exactly.
-
-    ``inputs`` are plant input labels kept external; ``outputs`` are plant output labels,
-    controller output labels (the fed-back currents) or ``k:<u>`` for a ``broken`` channel,
-    whose controller output is not fed back but returned.
-    """
-    if bool(plant.dt) != bool(k.dt):
-        raise ConfigError("controller", "a discrete controller (dt) and a continuous model "
-                          "cannot be connected directly; check judges a discrete controller on "
-                          "the sampled-data loop (aris_ctl.analysis.sampled_loop)")
-    a, b, c, d = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C, plant.D))
-    ak, bk, ck, dk = (np.asarray(m, dtype=float).reshape(s) for m, s in zip(
-        (k.A, k.B, k.C, k.D), ((k.nstates, k.nstates), (k.nstates, k.ninputs),
-                               (k.noutputs, k.nstates), (k.noutputs, k.ninputs)), strict=False))
-    pin, pout, kout = list(plant.input_labels), list(plant.output_labels), list(k.output_labels)
-    rows_y = [pout.index(n) for n in k.input_labels]
-    conn = [i for i, n in enumerate(kout) if n not in broken]
-    cols_u = [pin.index(kout[i]) for i in conn]
-    cols_w = [pin.index(n) for n in inputs]
-    cy, dyw, dyu = c[rows_y], d[rows_y][:, cols_w], d[rows_y][:, cols_u]
-    try:
-        m = np.linalg.inv(np.eye(len(conn)) - dk[conn] @ dyu)
-    except np.linalg.LinAlgError:
-        raise ConfigError("controller", "the loop is ill-posed: I - D_K D_yu is singular") from None
-    gx, gk, gw = m @ dk[conn] @ cy, m @ ck[conn], m @ dk[conn] @ dyw
-    yx, yk, yw = cy + dyu @ gx, dyu @ gk, dyw + dyu @ gw
-    bu = b[:, cols_u]
-    a_cl = np.block([[a + bu @ gx, bu @ gk], [bk @ yx, ak + bk @ yk]])
-    b_cl = np.vstack([b[:, cols_w] + bu @ gw, bk @ yw])
-    c_rows, d_rows = [], []
-    for name in outputs:
-        if name in pout:
-            r = pout.index(name)
-            du = d[r, cols_u]
-            c_rows.append(np.concatenate([c[r] + du @ gx, du @ gk]))
-            d_rows.append(d[r, cols_w] + du @ gw)
-        elif name in kout and name not in broken:
-            j = conn.index(kout.index(name))
-            c_rows.append(np.concatenate([gx[j], gk[j]]))
-            d_rows.append(gw[j])
-        else:
-            j = kout.index(name.removeprefix("k:"))
-            c_rows.append(np.concatenate([dk[j] @ yx, ck[j] + dk[j] @ yk]))
-            d_rows.append(dk[j] @ yw)
-    n = a_cl.shape[0]
-    c_cl = np.array(c_rows).reshape(len(outputs), n)
-    d_cl = np.array(d_rows).reshape(len(outputs), len(inputs))
-    return ct.ss(a_cl, b_cl, c_cl, d_cl, plant.dt, inputs=inputs, outputs=outputs)
 
 
 def close_loop(model, controller) -> ct.StateSpace:
@@ -110,7 +63,7 @@ def close_loop(model, controller) -> ct.StateSpace:
     _check_names(plant, k)
     w = labels_with(plant.input_labels, "w")
     outs = list(plant.output_labels) + list(k.output_labels)
-    return _lft(plant, k, w, outs)
+    return connect_by_name(plant, k, w, outs)
 
 
 def open_loop(model) -> ct.StateSpace:
@@ -131,7 +84,7 @@ def input_loop(model, controller) -> ct.StateSpace:
     k = as_statespace(controller, "controller")
     _check_names(plant, k)
     u = list(k.output_labels)
-    return _lft(plant, k, u, ["k:" + n for n in u], broken=tuple(u))
+    return connect_by_name(plant, k, u, ["k:" + n for n in u], broken=tuple(u))
 
 
 def loop_at_a_time(model, controller, channel: str) -> ct.StateSpace:
@@ -145,7 +98,7 @@ def loop_at_a_time(model, controller, channel: str) -> ct.StateSpace:
     plant = as_statespace(model, "model")
     k = as_statespace(controller, "controller")
     _check_names(plant, k)
-    return -_lft(plant, k, [channel], ["k:" + channel], broken=(channel,))
+    return -connect_by_name(plant, k, [channel], ["k:" + channel], broken=(channel,))
 
 
 def equivalent_poles(z, dt: float) -> np.ndarray:

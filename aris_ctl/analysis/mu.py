@@ -1,29 +1,10 @@
-"""Structured singular value bounds for real repeated scalars and full complex blocks.
+"""The D-G upper bound of mu as an LMI (global, slow beyond ~10 x 10).
 
-The block structure is a list of (size, kind) with kind ``real`` (delta I_size, delta real)
-or ``complex`` (a full size x size complex block).
-
-Upper bound (Fan, Tits & Doyle 1991 [1]; Young, Newlin & Doyle 1995 [2]): at one frequency,
-mu(M) <= beta if there are D = blkdiag(D_k) > 0 commuting with Delta (a full Hermitian block
-per real repeated scalar, d_k I per complex block) and G = blkdiag(G_k) Hermitian (real
-blocks only) with
-
-    M^H D M + j (G M - M^H G) - beta^2 D <= 0.                                   (DG)
-
-Three bounds of (DG) are here: sigma_max(S M S^-1) with Osborne's scalings S (cheap, valid
-for the same structure since S commutes with Delta); :func:`dg_bound`, D and G optimized
-locally (every iterate a valid bound); and :func:`dg_lmi_bound`, the LMI for fixed beta with
-beta bisected (cvxpy + Clarabel; global, slow beyond ~10 x 10). The analysis uses the local
-one where Osborne's could raise the peak (:func:`aris_ctl.analysis.robustness.mu_bounds`).
-
-Lower bound: a perturbation Delta with det(I - M Delta) = 0 gives mu >= 1/||Delta||. For the
-complex blocks alone, Delta = v u^H / sigma_1 at each frequency (exact for one full block);
-for the real parameters, the smallest destabilizing scaling k of a direction v (closed loop
-F_u(M(s), k diag(v)) with a pole on the imaginary axis), bisected on the closed-loop
-eigenvalues (:func:`destabilizing_scale`).
-
-Frequencies are a grid: the peak is that of the grid. Real mu can be discontinuous in
-frequency, so the analysis adds the crossing frequency of every destabilizing set it finds.
+At one frequency mu(M) <= beta if there are D > 0 commuting with Delta and G Hermitian (real
+blocks only) with M^H D M + j (G M - M^H G) - beta^2 D <= 0 (DG). :func:`dg_lmi_bound`
+bisects beta on this LMI (cvxpy + Clarabel). The cheap bounds (Osborne, the locally
+optimized D-G bound) and the lower bounds are the kernels of :mod:`aris_ctl.synthesis.dscales`,
+shared with the D-K iteration.
 
 References
 ----------
@@ -31,65 +12,13 @@ References
    uncertainty and unmodeled dynamics", IEEE TAC 36(1), 1991.
 .. [2] P. M. Young, M. P. Newlin, J. C. Doyle, "Computing bounds for the mixed mu problem",
    Int. J. Robust Nonlinear Control 5, 1995.
-.. [3] S. Skogestad, I. Postlethwaite, *Multivariable Feedback Control*, 2nd ed., 2005,
-   ch. 8 (the spinning satellite, Example 3.12 / 8.x).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-Blocks = list[tuple[int, str]]
-
-
-def _offsets(blocks: Blocks) -> list[slice]:
-    out, i = [], 0
-    for size, _ in blocks:
-        out.append(slice(i, i + size))
-        i += size
-    return out
-
-
-def _scaling_groups(blocks: Blocks) -> list[slice]:
-    """Index groups that may carry their own positive scalar in D.
-
-    D must commute with Delta: a full complex block allows d I (one group); a real repeated
-    scalar delta I_r allows any D_r > 0, so each of its channels is a group of its own.
-    """
-    groups, i = [], 0
-    for size, kind in blocks:
-        if kind == "real":
-            groups += [slice(i + k, i + k + 1) for k in range(size)]
-        else:
-            groups.append(slice(i, i + size))
-        i += size
-    return groups
-
-
-def osborne_scaling(M: np.ndarray, blocks: Blocks, sweeps: int = 40) -> np.ndarray:
-    """Positive diagonal d (constant on each scaling group) balancing |M| (Osborne)."""
-    groups = _scaling_groups(blocks)
-    A2 = np.abs(M) ** 2
-    # block sums of |M_ij|^2 between groups: balancing works on this small matrix
-    S = np.array([[A2[gi, gj].sum() for gj in groups] for gi in groups])
-    np.fill_diagonal(S, 0.0)
-    s = np.ones(len(groups))
-    for _ in range(sweeps):
-        for k in range(len(groups)):
-            col = np.dot(S[:, k], s ** 2)
-            row = np.dot(S[k, :], 1.0 / s ** 2)
-            if col > 0 and row > 0:
-                s[k] = (col / row) ** 0.25   # minimizes s^2 row + col / s^2
-    d = np.empty(M.shape[0])
-    for k, g in enumerate(groups):
-        d[g] = s[k]
-    return d
-
-
-def osborne_bound(M: np.ndarray, blocks: Blocks) -> float:
-    """sigma_max(S M S^-1) with the Osborne scaling S (commutes with Delta): mu <= it."""
-    d = osborne_scaling(M, blocks)
-    return float(np.linalg.svd((d[:, None] * M) / d[None, :], compute_uv=False)[0])
+from ..synthesis.dscales import Blocks, osborne_bound, osborne_scaling
 
 
 def _hermitian_basis(blocks: Blocks, n: int, which: str) -> list[np.ndarray]:
@@ -171,148 +100,3 @@ def dg_lmi_bound(M: np.ndarray, blocks: Blocks, rel_tol: float = 1e-3, lower: fl
         else:
             lo = mid
     return hi
-
-
-class _Scalings:
-    """(T, G_hat) of the D-G bound packed in one real vector.
-
-    Per real block a full real T_k (D_k = T_k' T_k) and a full real P_k with
-    G_hat_k = (P_k + P_k')/2 + j (P_k - P_k')/2 (Hermitian); per complex block log s_k
-    (T = s_k I, G = 0).
-    """
-
-    def __init__(self, blocks: Blocks, d0: np.ndarray):
-        self.blocks, self.n = blocks, int(sum(size for size, _ in blocks))
-        parts, i = [], 0
-        for size, kind in blocks:
-            if kind == "real":
-                parts += [np.diag(d0[i:i + size]).ravel(), np.zeros(size * size)]
-            else:
-                parts.append([np.log(d0[i])])
-            i += size
-        self.z0 = np.concatenate(parts)
-
-    def unpack(self, z):
-        T = np.zeros((self.n, self.n))
-        G = np.zeros((self.n, self.n), complex)
-        i = k = 0
-        for size, kind in self.blocks:
-            sl = slice(i, i + size)
-            if kind == "real":
-                T[sl, sl] = z[k:k + size * size].reshape(size, size)
-                P = z[k + size * size:k + 2 * size * size].reshape(size, size)
-                G[sl, sl] = 0.5 * (P + P.T) + 0.5j * (P - P.T)
-                k += 2 * size * size
-            else:
-                T[sl, sl] = np.exp(z[k]) * np.eye(size)
-                k += 1
-            i += size
-        return T, G
-
-    def pack_grad(self, gT: np.ndarray, gS: np.ndarray, gK: np.ndarray) -> np.ndarray:
-        out, i = [], 0
-        for size, kind in self.blocks:
-            sl = slice(i, i + size)
-            if kind == "real":
-                out += [gT[sl, sl].ravel(),
-                        (0.5 * (gS[sl, sl] + gS[sl, sl].T)
-                         + 0.5 * (gK[sl, sl] - gK[sl, sl].T)).ravel()]
-            else:
-                out.append([np.trace(gT[sl, sl])])   # d/dlog s with T = s I: tr(G_X)
-            i += size
-        return np.concatenate(out)
-
-
-def _eig_grad(A, Ti, G, v, sc: _Scalings) -> np.ndarray:
-    """Gradient of v^H H v in the packed scalings (v a unit eigenvector of H)."""
-    w, u = A @ v, G @ v
-    c = 2 * (w - 1j * u)
-    ahc = A.conj().T @ c
-    gX = np.real(np.outer(np.conj(c), w) - np.outer(np.conj(ahc), v))   # d/dX, X = dT T^-1
-    gT = gX @ Ti.T
-    for (_, kind), sl in zip(sc.blocks, _offsets(sc.blocks), strict=True):
-        if kind != "real":
-            gT[sl, sl] = gX[sl, sl]           # log-scale parameter: d/dlog s = tr(gX)
-    vw = np.outer(np.conj(v), w)
-    return sc.pack_grad(gT, -2 * vw.imag, -2 * vw.real)
-
-
-def _dg_value_grad(M: np.ndarray, sc: _Scalings, z: np.ndarray, tau: float = 0.0):
-    """Soft maximum tau log sum exp(lambda_i / tau) of the eigenvalues of
-    H = A^H A + j(G A - A^H G), A = T M T^-1 (tau = 0: lambda_max), and its gradient."""
-    T, G = sc.unpack(z)
-    try:
-        Ti = np.linalg.inv(T)
-    except np.linalg.LinAlgError:
-        return np.inf, np.zeros_like(z)
-    A = T @ M @ Ti
-    H = A.conj().T @ A + 1j * (G @ A - A.conj().T @ G)
-    lam, vecs = np.linalg.eigh(0.5 * (H + H.conj().T))
-    if tau <= 0:
-        return lam[-1], _eig_grad(A, Ti, G, vecs[:, -1], sc)
-    x = (lam - lam[-1]) / tau
-    p = np.exp(x)
-    value = lam[-1] + tau * np.log(p.sum())
-    p /= p.sum()
-    grad = sum(p[k] * _eig_grad(A, Ti, G, vecs[:, k], sc) for k in np.nonzero(p > 1e-10)[0])
-    return value, grad
-
-
-def dg_bound(M: np.ndarray, blocks: Blocks, start: np.ndarray | None = None,
-             full: bool = False):
-    """mu upper bound from D-G scalings optimized locally (valid for every iterate).
-
-    Substituting D = T^H T, G = T^H G_hat T in (DG) gives the equivalent condition
-    lambda_max(A^H A + j (G_hat A - A^H G_hat)) <= beta^2 with A = T M T^-1, for any T
-    commuting with Delta (full per real repeated block, s I per complex block) and Hermitian
-    G_hat (real blocks). Every (T, G_hat) thus gives a valid bound, and a local minimization
-    only tightens it: L-BFGS on a soft maximum of the eigenvalues (smooth; its temperature
-    lowered in steps) with the exact gradient, started at Osborne's scaling and at ``start``
-    (the packed scalings of a neighbouring frequency); :func:`dg_lmi_bound` solves the same
-    problem as an LMI (slower, global).
-
-    Returns
-    -------
-    float, or (float, ndarray) with ``full``
-        The bound (and the packed scalings that reach it, to warm-start a neighbour).
-    """
-    from scipy.optimize import minimize
-
-    sc = _Scalings(blocks, osborne_scaling(M, blocks))
-    starts = [sc.z0] + ([start] if start is not None and start.shape == sc.z0.shape else [])
-    values = [_dg_value_grad(M, sc, z)[0] for z in starts]
-    best, z = min(zip(values, starts, strict=True), key=lambda t: t[0])
-    for rel in (1e-1, 1e-2):
-        tau = rel * max(best, 1e-300)
-        res = minimize(lambda q: _dg_value_grad(M, sc, q, tau), z, jac=True,  # noqa: B023
-                       method="L-BFGS-B", options={"maxiter": 150})
-        value = _dg_value_grad(M, sc, res.x)[0]
-        if value < best:
-            best, z = value, res.x
-    bound = float(np.sqrt(max(best, 0.0)))
-    return (bound, z) if full else bound
-
-
-def complex_lower_bound(M: np.ndarray, blocks: Blocks) -> float:
-    """max over complex blocks of sigma_max(M_kk): Delta = v u^H / sigma on that block alone."""
-    best = 0.0
-    for ik, (_, kind) in zip(_offsets(blocks), blocks, strict=True):
-        if kind == "complex":
-            best = max(best, float(np.linalg.svd(M[ik, ik], compute_uv=False)[0]))
-    return best
-
-
-def real_scalar_lower_bound(M: np.ndarray, blocks: Blocks) -> float:
-    """mu of the real blocks from the real eigenvalues of M restricted to them, per scalar.
-
-    A real eigenvalue lambda of M_kk (one real repeated block alone) gives det(I - M delta)
-    = 0 with delta = 1/lambda, so mu >= |lambda|: exact for a single real scalar block.
-    """
-    best = 0.0
-    for ik, (_, kind) in zip(_offsets(blocks), blocks, strict=True):
-        if kind == "real":
-            lam = np.linalg.eigvals(M[ik, ik])
-            real = lam[np.abs(lam.imag) <= 1e-9 * np.maximum(1.0, np.abs(lam))]
-            if real.size:
-                best = max(best, float(np.abs(real.real).max()))
-    return best

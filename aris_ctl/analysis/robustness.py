@@ -7,7 +7,7 @@ margin k_m = 1 / max_w mu(M(jw)) is the largest box scaling k for which every De
 ||Delta|| <= k leaves the loop stable (main loop theorem, Zhou-Doyle-Glover thm. 11.8), so
 k_m >= 1 means robustly stable over the ranges.
 
-Bounds (:mod:`aris_ctl.analysis.mu`): the upper bound is Osborne's scaled sigma_max at every
+Bounds (:mod:`aris_ctl.synthesis.dscales`): the upper bound is Osborne's scaled sigma_max at every
 grid frequency, tightened by the D-G LMI where it sets the peak; the lower bound is the
 largest of the single-block exact values per frequency and 1/k of the smallest destabilizing
 real perturbation found along trial directions, each verified by rebuilding the model from
@@ -26,8 +26,8 @@ import control as ct
 import numpy as np
 
 from ..models.uncertainty import UncertainModel, perturbed_model
+from ..synthesis.dscales import dg_bound, mu_bounds
 from .closed_loop import close_loop
-from .mu import complex_lower_bound, dg_bound, osborne_bound, real_scalar_lower_bound
 
 
 @dataclass
@@ -75,33 +75,6 @@ def delta_loop(um: UncertainModel, controller, extra_in=(), extra_out=(),
 
 def _structure(um: UncertainModel) -> list[tuple[int, str]]:
     return [(size, kind) for _, size, kind in um.blocks]
-
-
-def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
-              ) -> tuple[np.ndarray, np.ndarray, int]:
-    """Upper and lower mu bounds on the grid.
-
-    Osborne's bound everywhere; the D-G bound at the frequencies in descending order of it
-    until the next Osborne value cannot raise the peak (or ``budget`` is spent: the rest keep
-    Osborne's, still valid). Returns (upper, lower, number of D-G frequencies).
-    """
-    resp = M.frequency_response(2 * np.pi * f_hz).complex
-    mats = [resp[:, :, i] for i in range(len(f_hz))]
-    upper = np.array([osborne_bound(m, blocks) for m in mats])
-    lower = np.array([max(complex_lower_bound(m, blocks), real_scalar_lower_bound(m, blocks))
-                      for m in mats])
-    order = np.argsort(-upper)
-    done, peak, solved = 0, 0.0, {}
-    for i in order:
-        if upper[i] <= peak or done >= budget:
-            break
-        near = min(solved, key=lambda j: abs(j - i)) if solved else None  # noqa: B023
-        bound, z = dg_bound(mats[i], blocks, solved.get(near), full=True)
-        upper[i] = min(upper[i], bound)
-        solved[i] = z
-        peak = max(peak, upper[i])
-        done += 1
-    return upper, np.minimum(lower, upper), done
 
 
 def _closed_poles(um: UncertainModel, controller, deltas: dict) -> np.ndarray:

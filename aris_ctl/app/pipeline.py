@@ -70,7 +70,8 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     """
     from ..core.io import check_outputs, manifest_path_for
     from ..design.plant import load_plant
-    from ..synthesis.common import synthesize, synthesize_from_config
+    from ..synthesis import synthesize
+    from .synthesize import synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
@@ -98,9 +99,8 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
 def _publish_controller(output, result, plant, config, method, plant_path) -> None:
     """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
     from ..config import config_meta
-    from ..core.io import manifest_path_for, publish_set
+    from ..core.io import manifest_path_for, publish_set, save_controller
     from ..design.plant import save_plant
-    from ..synthesis.common import save_controller
 
     output = Path(output)
     targets = [output] + ([plant_path_for(output)] if plant is not None else [])
@@ -572,8 +572,8 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     from ..batch.metrics import envelope_grid
     from ..batch.montecarlo import montecarlo_study, summarize
     from ..config.loader import read_yaml
+    from ..core.io import load_controller
     from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
-    from ..synthesis.common import load_controller
 
     config = load(config_path)
     raw, _ = read_yaml(config_path)
@@ -685,7 +685,7 @@ def _mixed_design_plant(config):
     """The generalized plant ``synthesize mixed CONFIG`` designs on."""
     from ..config.design import parse_design
     from ..design.generalized import design_from_config
-    from ..synthesis.common import _design_model
+    from ..synthesis.problem import design_model as _design_model
 
     model = build_model_with_info(config)[0]
     spec = parse_design(getattr(config, "design", None))

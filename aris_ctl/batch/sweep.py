@@ -11,7 +11,8 @@ A grid is the Cartesian product (the first key varies slowest, the methods slowe
 With ``--random N`` point ``i`` picks each key's value from ``default_rng([seed, i])``: an
 item of its list, or for a range ``{low: a, high: b, log: true}`` a (log-)uniform number.
 Every path and every value is validated against the config schema before any point runs.
-Each point synthesizes from the modified config and judges the result (:mod:`.metrics`);
+Each point synthesizes from the modified config (the steps of :mod:`aris_ctl.synthesis.problem`)
+and judges the result (:mod:`.metrics`);
 :func:`pareto_front` picks the designs not dominated in (isolation at 1 Hz, 3-sigma
 rattlespace).
 """
@@ -26,10 +27,12 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from ..config.design import parse_design
 from ..config.loader import parse_config, read_yaml
 from ..core.errors import ConfigError
 from ..models import build_model_with_info
-from ..synthesis.common import METHODS, synthesize_from_config
+from ..synthesis import METHODS, synthesize
+from ..synthesis.problem import design_options, design_plant, with_rolloff
 from .metrics import CHECKS, point_metrics
 from .montecarlo import _digest
 
@@ -121,10 +124,20 @@ class SweepStudy:
         method = self.points[index][0]
         config = parse_config(self.config_dict(index), self.sha256, self.source)
         model = build_model_with_info(config)[0]
-        result, _ = synthesize_from_config(method, config, model)
+        result = _synthesized(method, config, model)
         return {**self.failed_row(index), "h2_norm": _f(result.h2_norm),
                 "hinf_norm": _f(result.hinf_norm),
                 **point_metrics(config, model, result.controller, self.checks)}
+
+
+def _synthesized(method: str, config, model):
+    """The controller ``synthesize METHOD CONFIG`` designs (the steps of
+    :func:`aris_ctl.app.synthesize.synthesize_from_config`, which this layer may not import:
+    plant, options and roll-off of :mod:`aris_ctl.synthesis.problem`)."""
+    spec = parse_design(getattr(config, "design", None))
+    plant = design_plant(method, config, model, spec)
+    return with_rolloff(synthesize(method, plant, **design_options(method, config, spec, {})),
+                        spec, method)
 
 
 def _f(v) -> float:

@@ -493,3 +493,28 @@ def manifest_path_for(target: str | Path, suffix: str = ".manifest.json") -> Pat
     """``K.npz`` -> ``K.manifest.json`` (the manifest of the set a file leads)."""
     p = Path(target)
     return p.with_name(p.stem + suffix)
+
+
+def save_controller(path: str | Path, result, meta: dict | None = None) -> None:
+    """Write a synthesis result's controller .npz (A, B, C, D, input_names = y, output_names
+    = u, meta JSON: ``result.summary()``, package versions, ``meta``)."""
+    import importlib.metadata as md
+
+    versions = {}
+    for pkg in ("aris-ctl", "control", "numpy", "scipy", "cvxpy", "slycot"):
+        try:
+            versions[pkg] = md.version(pkg)
+        except md.PackageNotFoundError:
+            pass
+    K = result.controller
+    payload = {**result.summary(), "versions": versions, **(meta or {})}
+    save_npz(path, meta=payload, A=np.asarray(K.A).reshape(K.nstates, K.nstates),
+             B=np.asarray(K.B).reshape(K.nstates, K.ninputs),
+             C=np.asarray(K.C).reshape(K.noutputs, K.nstates), D=np.asarray(K.D),
+             input_names=np.array(result.y_names), output_names=np.array(result.u_names))
+
+
+def load_controller(path: str | Path):
+    """Read a controller .npz; returns (named StateSpace u = K y, meta)."""
+    data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
+    return named_statespace(data, "controller"), data["meta"]

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import ConfigError
+from ..synthesis.reduction import Reduction, reduce_controller
 from .discretize import discretize
-from .reduction import Reduction, reduce_controller
 
 LOSS_HZ = (0.1, 1.0, 10.0)
 
@@ -51,7 +51,7 @@ def search_order(config, model, k, rate, method="tustin", prewarp=None):
 
     Returns the full-order result (failing) when the full order fails (module docstring).
     """
-    from .reduction import hankel_split
+    from ..synthesis.reduction import hankel_split
 
     _, nu = hankel_split(k)
     best = _checked(config, model, k, k.nstates, rate, method, prewarp)

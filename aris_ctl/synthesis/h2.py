@@ -1,6 +1,6 @@
 """Optimal H2 synthesis by two algebraic Riccati equations.
 
-The plant is first brought to normal form (:func:`~aris_ctl.synthesis.common.normalize`):
+The plant is first brought to normal form (:func:`~aris_ctl.synthesis.normalize.normalize`):
 D22 is loop-shifted away, D12 and D21 are scaled to orthonormal columns/rows and the states are
 balanced. With F = -(B2'X + D12'C1) and L = -(Y C2' + B1 D21') the optimal controller is the
 observer-based ``xk' = (A + B2 F + L C2) xk - L y, u = F xk`` (u = K y, positive feedback).
@@ -21,14 +21,9 @@ import numpy as np
 
 from ..core.errors import AssumptionError, SynthesisError
 from ..design.plant import PartitionedPlant
-from .common import (
-    Normalization,
-    check_stabilizable,
-    hamiltonian,
-    make_result,
-    normalize,
-    ric,
-)
+from .normalize import Normalization, normalize
+from .result import make_result
+from .riccati import check_stabilizable, hamiltonian, ric
 
 
 def check_h2_assumptions(plant: PartitionedPlant, what: str = "h2",
@@ -47,11 +42,11 @@ def check_h2_assumptions(plant: PartitionedPlant, what: str = "h2",
     d11 = float(np.abs(plant.D11).max(initial=0.0))
     if d11 > 1e-12 and not cancel_d11:
         raise AssumptionError(_d11_message(plant, d11, what))
-    norm = normalize(plant, what=what)
-    p = norm.plant
+    normalization = normalize(plant, what=what)
+    p = normalization.plant
     check_stabilizable(p.A, p.B2, what)
     check_stabilizable(p.A, p.C2, what, dual=True)
-    return norm
+    return normalization
 
 
 def _d11_message(plant: PartitionedPlant, d11: float, what: str) -> str:
@@ -69,14 +64,14 @@ def _d11_message(plant: PartitionedPlant, d11: float, what: str) -> str:
             "closed-loop H2 norm is infinite; use strictly proper weights on that path")
 
 
-def fold_d11(norm: Normalization, what: str = "h2") -> np.ndarray | None:
+def fold_d11(normalization: Normalization, what: str = "h2") -> np.ndarray | None:
     """Cancel D11 != 0 by the only feedthrough that makes the H2 norm finite.
 
     On the normal form (D12'D12 = I, D21 D21' = I, D22 = 0) a controller with feedthrough Dk
     gives the closed-loop feedthrough D11 + D12 Dk D21, which must vanish for a finite H2
     norm; its only solution is Dk0 = -D12' D11 D21' and it exists iff
     (I - D12 D12') D11 = 0 and D11 (I - D21' D21) = 0. The static loop u = Dk0 y + v is folded
-    into ``norm.plant`` in place (D11 becomes 0, the rest stays in normal form) and Dk0 is
+    into ``normalization.plant`` in place (D11 becomes 0, the rest stays in normal form) and Dk0 is
     returned, to be added to the controller found for the folded plant (None if D11 = 0).
 
     Raises
@@ -85,7 +80,7 @@ def fold_d11(norm: Normalization, what: str = "h2") -> np.ndarray | None:
         D11 != 0 and no controller feedthrough cancels it: the H2 norm is infinite for every
         controller.
     """
-    p = norm.plant
+    p = normalization.plant
     d11 = float(np.abs(p.D11).max(initial=0.0))
     if d11 <= 1e-12:
         return None
@@ -97,7 +92,7 @@ def fold_d11(norm: Normalization, what: str = "h2") -> np.ndarray | None:
                               "can cancel it (D11 + D12 Dk D21 = 0 has no solution; residual "
                               f"{resid:.3g}), so every closed-loop H2 norm is infinite; use "
                               "strictly proper weights on that path")
-    norm.plant = p.with_blocks(A=p.A + p.B2 @ Dk0 @ p.C2, B1=p.B1 + p.B2 @ Dk0 @ p.D21,
+    normalization.plant = p.with_blocks(A=p.A + p.B2 @ Dk0 @ p.C2, B1=p.B1 + p.B2 @ Dk0 @ p.D21,
                                C1=p.C1 + p.D12 @ Dk0 @ p.C2, D11=np.zeros_like(p.D11))
     return Dk0
 
@@ -167,24 +162,24 @@ def h2syn(plant: PartitionedPlant, allow_unstable: bool = False, cancel_d11: boo
         The closed loop is not stable.
     """
     t0 = time.perf_counter()
-    norm = check_h2_assumptions(plant, cancel_d11=cancel_d11)
-    Dk0 = fold_d11(norm)
-    sol = h2_riccati(norm.plant)
-    Ak, Bk, Ck, Dk = h2_controller(norm.plant, sol)
+    normalization = check_h2_assumptions(plant, cancel_d11=cancel_d11)
+    Dk0 = fold_d11(normalization)
+    sol = h2_riccati(normalization.plant)
+    Ak, Bk, Ck, Dk = h2_controller(normalization.plant, sol)
     if Dk0 is not None:  # D11 != 0 cancelled by the controller feedthrough
         Dk = Dk + Dk0
-    K = norm.controller((Ak, Bk, Ck, Dk))
-    info = h2_gains(norm, sol)
+    K = normalization.controller((Ak, Bk, Ck, Dk))
+    info = h2_gains(normalization, sol)
     if Dk0 is not None:
-        info["d11_feedthrough"] = norm.Tu @ Dk0 @ norm.Ty
+        info["d11_feedthrough"] = normalization.Tu @ Dk0 @ normalization.Ty
     return make_result(plant, K, "h2", None, t0, allow_unstable=allow_unstable, info=info)
 
 
-def h2_gains(norm: Normalization, sol: dict) -> dict:
+def h2_gains(normalization: Normalization, sol: dict) -> dict:
     """Gains in the original coordinates: u = F x (state feedback, with y0 = y - D22 u)
     and the filter gain L with xhat' = ... + L (C2 xhat - y0)."""
-    T = norm.T
+    T = normalization.T
     Ti = np.linalg.inv(T)
-    F = norm.Tu @ sol["F"] @ Ti
-    L = T @ sol["L"] @ norm.Ty
+    F = normalization.Tu @ sol["F"] @ Ti
+    L = T @ sol["L"] @ normalization.Ty
     return {"F": F, "L": L}

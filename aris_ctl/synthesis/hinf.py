@@ -35,9 +35,12 @@ import time
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError, UnstableDesign
+from ..core.lti import hinf_norm
 from ..design.plant import PartitionedPlant
-from .common import closed_loop, hamiltonian, hinf_norm, make_result, ric
 from .h2 import check_h2_assumptions, h2_controller, h2_riccati
+from .normalize import Normalization
+from .result import closed_loop, make_result
+from .riccati import hamiltonian, ric
 
 
 class _GammaTest:
@@ -173,6 +176,35 @@ def _achieved(p, K) -> float:
     return hinf_norm(*closed_loop(p, K))
 
 
+def _gamma_problem(plant: PartitionedPlant) -> tuple[Normalization, _GammaTest]:
+    """Normal form of ``plant`` (D11 kept) and its gamma test."""
+    normalization = check_h2_assumptions(plant.with_blocks(D11=0 * plant.D11), what="hinf")
+    normalization.plant = normalization.plant.with_blocks(D11=plant.D11)
+    return normalization, _GammaTest(normalization.plant)
+
+
+def _h2_level(p: PartitionedPlant) -> float | None:
+    """A feasible level: the closed-loop H-infinity norm of the H2-optimal controller of the
+    normal form ``p`` (None if that loop is ill-posed).
+
+    Raises
+    ------
+    AssumptionError
+        The H2 Riccati equations fail (a jw-axis zero of P12 or P21).
+    """
+    K = h2_controller(p, h2_riccati(p, what="hinf"))
+    try:
+        return _achieved(p, K) * (1 + 1e-6)
+    except SynthesisError:
+        return None
+
+
+def optimal_gamma(test: _GammaTest, upper: float | None, tol: float) -> tuple[float, float]:
+    """The gamma search shared by :func:`hinfsyn` and :func:`hinf_gamma`: bounds
+    (:func:`gamma_bounds`), then log-space bisection to ``tol / 4``; (infeasible, feasible)."""
+    return bisect(test, *gamma_bounds(test, upper), tol / 4)
+
+
 def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = None,
             allow_unstable: bool = False, **_ignored):
     """Gamma-optimal (or, with ``gamma``, sub-optimal) H-infinity controller.
@@ -200,19 +232,13 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     AssumptionError, Infeasible, UnstableDesign
     """
     t0 = time.perf_counter()
-    norm = check_h2_assumptions(plant.with_blocks(D11=0 * plant.D11), what="hinf")
-    p = norm.plant.with_blocks(D11=plant.D11)
-    test = _GammaTest(p)
-    Kn = h2_controller(p, h2_riccati(p, what="hinf"))
-    try:
-        upper = _achieved(p, Kn) * (1 + 1e-6)
-    except SynthesisError:
-        upper = None
+    normalization, test = _gamma_problem(plant)
+    p = normalization.plant
+    upper = _h2_level(p)
     if gamma is not None and test(gamma):
         lo, hi = None, gamma   # a feasible given gamma needs no bisection (only the build)
     else:
-        lo, hi = gamma_bounds(test, upper)
-        lo, hi = bisect(test, lo, hi, tol / 4)
+        lo, hi = optimal_gamma(test, upper, tol)
         if gamma is not None:   # infeasible: the bisection names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
@@ -232,18 +258,15 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
             raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = {hi:.6g}")
     info = {"gamma_lower": lo, "gamma_opt": hi if lo is not None else None,
             "gamma_tests": test.count, "parrott": test.parrott}
-    return make_result(plant, norm.controller(K), "hinf", g, t0,
+    return make_result(plant, normalization.controller(K), "hinf", g, t0,
                        allow_unstable=allow_unstable, info=info)
 
 
 def hinf_gamma(plant: PartitionedPlant, tol: float = 1e-4) -> float:
     """Only the optimal gamma (no controller), e.g. for the smallest feasible mixed bound."""
-    norm = check_h2_assumptions(plant.with_blocks(D11=0 * plant.D11), what="hinf")
-    p = norm.plant.with_blocks(D11=plant.D11)
-    test = _GammaTest(p)
+    normalization, test = _gamma_problem(plant)
     try:
-        upper = _achieved(p, h2_controller(p, h2_riccati(p, what="hinf"))) * (1 + 1e-6)
+        upper = _h2_level(normalization.plant)
     except SynthesisError:
         upper = None
-    lo, hi = bisect(test, *gamma_bounds(test, upper), tol / 4)
-    return hi
+    return optimal_gamma(test, upper, tol)[1]

@@ -29,7 +29,9 @@ import numpy as np
 
 from ..core.errors import AssumptionError
 from ..design.plant import PartitionedPlant
-from .common import check_stabilizable, make_result, normalize
+from .normalize import normalize
+from .result import make_result
+from .riccati import check_stabilizable
 
 
 def lqg_gains(plant: PartitionedPlant) -> dict:
@@ -56,14 +58,15 @@ def lqg_gains(plant: PartitionedPlant) -> dict:
     check_stabilizable(p.A, p.B2, "lqg")
     check_stabilizable(p.A, p.C2, "lqg", dual=True)
     # solve on the scaled, balanced form (same problem), map the gains back
-    norm = normalize(p, what="lqg")
-    q = norm.plant
+    normalization = normalize(p, what="lqg")
+    q = normalization.plant
     R, V = q.D12.T @ q.D12, q.D21 @ q.D21.T
     K = _lqr_gain(q.A, q.B2, q.C1.T @ q.C1, R, q.C1.T @ q.D12)
     # Kalman filter with cross-covariance = LQR of the dual system (lqe has no cross term)
     L = _lqr_gain(q.A.T, q.C2.T, q.B1 @ q.B1.T, V, q.B1 @ q.D21.T).T
-    Ti = np.linalg.inv(norm.T)
-    return {"K_lqr": norm.Tu @ np.asarray(K) @ Ti, "L_kf": norm.T @ L @ norm.Ty}
+    Ti = np.linalg.inv(normalization.T)
+    return {"K_lqr": normalization.Tu @ np.asarray(K) @ Ti,
+            "L_kf": normalization.T @ L @ normalization.Ty}
 
 
 def _lqr_gain(A, B, Q, R, N) -> np.ndarray:
@@ -94,7 +97,7 @@ def lqg_controller(plant: PartitionedPlant, gains: dict) -> tuple[np.ndarray, ..
     return Ak, L, -K, np.zeros((len(p.u), len(p.y)))
 
 
-def lqg_plant_syn(plant: PartitionedPlant, allow_unstable: bool = False, **_ignored):
+def lqgsyn(plant: PartitionedPlant, allow_unstable: bool = False, **_ignored):
     """LQG controller for the LQG problem posed as a generalized plant.
 
     Q = C1'C1, R = D12'D12, N = C1'D12 (cost), W = B1 B1', V = D21 D21', cross B1 D21'
@@ -116,4 +119,4 @@ def lqg_design(model: control.StateSpace, design, allow_unstable: bool = False):
     from ..design.generalized import lqg_generalized_plant
 
     plant = lqg_generalized_plant(model, design)
-    return lqg_plant_syn(plant, allow_unstable=allow_unstable), plant
+    return lqgsyn(plant, allow_unstable=allow_unstable), plant

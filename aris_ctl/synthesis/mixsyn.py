@@ -88,7 +88,8 @@ def mixsyn_plant(G: control.StateSpace, w1=None, w2=None, w3=None,
     return PartitionedPlant.from_statespace(control.ss(sys), meta={"mixsyn": at})
 
 
-def mixsyn(G, w1=None, w2=None, w3=None, at: str = "output", noise: float = 0.0, **options):
+def mixsyn_design(G, w1=None, w2=None, w3=None, at: str = "output", noise: float = 0.0,
+                  **options):
     """Mixed-sensitivity H-infinity controller (u = K e, e = r - y at the output).
 
     Returns
@@ -97,10 +98,10 @@ def mixsyn(G, w1=None, w2=None, w3=None, at: str = "output", noise: float = 0.0,
         (SynthesisResult, PartitionedPlant); ``result.gamma`` is the optimal gamma.
     """
     plant = mixsyn_plant(G, w1, w2, w3, at, noise)
-    return mixsyn_from_plant(plant, **options), plant
+    return mixsyn(plant, **options), plant
 
 
-def mixsyn_from_plant(plant: PartitionedPlant, **options):
+def mixsyn(plant: PartitionedPlant, **options):
     """Solve an already assembled mixed-sensitivity plant with the hinf engine."""
     from .hinf import hinfsyn
 

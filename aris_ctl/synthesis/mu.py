@@ -27,7 +27,8 @@ mu-Tools ``dkit``):
 Real parameters are treated as complex (a complex mu upper bound with D-scales only, no G
 scalings): the iteration is conservative for real parameters. The result is verified by a
 fresh mixed real/complex mu analysis of its closed loop (:func:`verify_mu`, D-G scalings of
-:mod:`aris_ctl.analysis.mu`), independent of the iteration's scalings.
+:mod:`aris_ctl.synthesis.dscales`, shared with the robustness analysis), independent of the
+iteration's scalings.
 
 References
 ----------
@@ -47,11 +48,12 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..analysis.mu import Blocks, osborne_scaling
 from ..core.errors import SynthesisError
 from ..design.plant import PartitionedPlant
-from .common import SynthesisResult, closed_loop, make_result
+from .dscales import Blocks, mu_bounds, osborne_scaling
 from .hinf import hinfsyn
+from .mu_fit import fit_scaling, freqresp, scaled_plant
+from .result import SynthesisResult, closed_loop, make_result
 
 F_DEFAULT = (1e-3, 1e3, 40)    # Hz: first, last, number of the D-step grid
 VERIFY_BUDGET = 12             # D-G frequencies of the verification (Osborne's at the rest)
@@ -108,16 +110,6 @@ class MuStructure:
 
 
 # --------------------------------------------------------------------------- D step
-def _freqresp(mats: tuple[np.ndarray, ...], w: np.ndarray) -> np.ndarray:
-    """Frequency response (out, in, len(w)) of (A, B, C, D)."""
-    A, B, C, D = mats
-    out = np.empty(D.shape + (len(w),), dtype=complex)
-    eye = np.eye(A.shape[0])
-    for k, wk in enumerate(w):
-        out[:, :, k] = D + (C @ np.linalg.solve(1j * wk * eye - A, B) if A.size else 0)
-    return out
-
-
 def _smax_grad(x: np.ndarray, M: np.ndarray, idx: np.ndarray, tau: float):
     """Soft maximum tau log sum exp(sigma_k / tau) of the singular values of D M D^-1,
     D = diag(exp(x[idx])), and its gradient: d sigma / d x_g = sigma sum_{i in g}
@@ -154,7 +146,7 @@ def complex_mu(M: np.ndarray, st: MuStructure) -> tuple[np.ndarray, np.ndarray]:
 
     Every channel of a block shares its scaling (real channels are their own 1 x 1 complex
     blocks); the bound is convex in log D, minimized from Osborne's balancing
-    (:func:`aris_ctl.analysis.mu.osborne_scaling`) or the previous frequency's optimum,
+    (:func:`aris_ctl.synthesis.dscales.osborne_scaling`) or the previous frequency's optimum,
     whichever is lower. Every D gives a valid upper bound.
 
     Parameters
@@ -185,120 +177,6 @@ def complex_mu(M: np.ndarray, st: MuStructure) -> tuple[np.ndarray, np.ndarray]:
         mu[k], prev = _best_scaling(Mk, idx, x0)
         d[:, k] = np.exp(prev[:-1] - prev[-1])
     return mu, d
-
-
-# --------------------------------------------------------------------------- D fit
-def _zpk_mag(theta: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:
-    """log |k prod (s + z_i) / (s + p_i)| at s = jw, z_i = exp(.), p_i = exp(.) > 0."""
-    out = np.full(w.shape, theta[0])
-    for i in range(order):
-        out += 0.5 * (np.log(w ** 2 + np.exp(2 * theta[1 + i]))
-                      - np.log(w ** 2 + np.exp(2 * theta[1 + order + i])))
-    return out
-
-
-def _own_fit(w: np.ndarray, d: np.ndarray, order: int, weight: np.ndarray) -> control.StateSpace:
-    """Stable, minimum-phase fit of |d(jw)| by weighted least squares on log |.| (real poles
-    and zeros, parametrized by their logarithms: stable and minimum phase by construction)."""
-    from scipy.optimize import least_squares
-
-    logd, sw = np.log(d), np.sqrt(weight)
-    if order == 0:
-        return control.ss([], [], [], [[float(np.exp(np.average(logd, weights=weight)))]])
-    corners = np.log(np.geomspace(w[0], w[-1], order + 2)[1:-1])
-    theta0 = np.concatenate([[np.mean(logd)], corners, corners + 1e-3])
-    lo, hi = np.log(w[0]), np.log(w[-1])     # corners inside the grid: no slow, fast modes
-    bounds = ([-np.inf] + [lo] * 2 * order, [np.inf] + [hi] * 2 * order)
-    res = least_squares(lambda t: sw * (_zpk_mag(t, w, order) - logd), theta0, bounds=bounds)
-    t = res.x
-    zeros, poles = -np.exp(t[1:1 + order]), -np.exp(t[1 + order:])
-    gain = np.exp(t[0])    # |k prod (s+z)/(s+p)| -> k at high frequency
-    return control.ss(control.zpk(zeros, poles, gain))
-
-
-def _slicot_fit(w: np.ndarray, d: np.ndarray, order: int) -> control.StateSpace | None:
-    try:
-        from slycot import sb10yd
-
-        n, A, B, C, D = sb10yd(0, 1, len(w), d.astype(float), np.zeros_like(d), w, order, 0)
-    except Exception:  # noqa: BLE001 - slycot missing or SB10YD failed: the own fit remains
-        return None
-    sys = control.ss(A[:n, :n], B[:n], C[:, :n], D) if n else control.ss([], [], [], D)
-    return sys if _stable_minphase(sys, (w[0] / 3, 3 * w[-1])) else None
-
-
-def _stable_minphase(sys: control.StateSpace, band: tuple[float, float]) -> bool:
-    """Poles and zeros in the open left half plane with moduli in ``band`` (rad/s)."""
-    D = float(np.asarray(sys.D).ravel()[0])
-    if not np.isfinite(D) or abs(D) < 1e-12:
-        return False
-    if sys.nstates == 0:
-        return True
-    A, B, C = (np.asarray(m, float) for m in (sys.A, sys.B, sys.C))
-    roots = np.concatenate([np.linalg.eigvals(A), np.linalg.eigvals(A - B @ C / D)])
-    return bool(np.all(roots.real < 0) and np.all(np.abs(roots) >= band[0])
-                and np.all(np.abs(roots) <= band[1]))
-
-
-def fit_scaling(w: np.ndarray, d: np.ndarray, order: int,
-                weight: np.ndarray | None = None) -> tuple[control.StateSpace, float]:
-    """Stable, minimum-phase SISO D(s) with |D(jw)| ~ d (SB10YD or own fit, the better).
-
-    Parameters
-    ----------
-    w : ndarray
-        Frequencies (rad/s), increasing.
-    d : ndarray
-        Positive scalings at ``w``.
-    order : int
-    weight : ndarray, optional
-        Relative importance of each frequency in (0, 1] (the iteration uses (mu / peak)^4:
-        the fit matters where mu is near its peak); default 1.
-
-    Returns
-    -------
-    (control.StateSpace, float)
-        The fit and its largest weighted log10 magnitude error on the data.
-    """
-    weight = np.ones_like(d) if weight is None else np.asarray(weight, float)
-    cands = [c for c in (_slicot_fit(w, d, order), _own_fit(w, d, order, weight))
-             if c is not None]
-    best, err = None, np.inf
-    for c in cands:
-        mag = np.abs(_freqresp((np.asarray(c.A), np.asarray(c.B), np.asarray(c.C),
-                                np.asarray(c.D)), w)[0, 0])
-        e = float(np.max(weight * np.abs(np.log10(mag / d))))
-        if e < err:
-            best, err = c, e
-    if float(np.asarray(best.D).ravel()[0]) < 0:
-        best = -best
-    return best, err
-
-
-def _inverse(sys: control.StateSpace) -> control.StateSpace:
-    A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in (sys.A, sys.B, sys.C, sys.D))
-    Di = 1.0 / D[0, 0]
-    if sys.nstates == 0:
-        return control.ss([], [], [], [[Di]])
-    return control.ss(A - B @ C * Di, B * Di, -C * Di, [[Di]])
-
-
-def scaled_plant(plant: PartitionedPlant, st: MuStructure, fits: list) -> PartitionedPlant:
-    """diag(D(s), I) P diag(D(s)^-1, I): each group's fit on its z and its inverse on its w."""
-    left = [control.ss([], [], [], [[1.0]])] * (len(plant.z) + len(plant.y))
-    right = [control.ss([], [], [], [[1.0]])] * (len(plant.w) + len(plant.u))
-    for g, fit in zip(st.groups(), fits, strict=True):
-        inv = _inverse(fit)
-        for i in g:
-            left[i], right[i] = fit, inv
-    L, R = control.append(*left), control.append(*right)
-    P = control.ss(plant.A, plant.B, plant.C, plant.D)
-    S = L * P * R
-    A, B, C, D = (np.asarray(m, float) for m in (S.A, S.B, S.C, S.D))
-    nw, nz = len(plant.w), len(plant.z)
-    return PartitionedPlant(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
-                            D[nz:, :nw], D[nz:, nw:], plant.w, plant.u, plant.z, plant.y,
-                            meta=plant.meta)
 
 
 # --------------------------------------------------------------------------- iteration
@@ -347,7 +225,7 @@ def _k_step(plant, st, fits, w, tol, start: str = "scaled"):
     else:
         res = hinfsyn(p, tol=tol)
     K = (res.controller.A, res.controller.B, res.controller.C, res.controller.D)
-    M = _freqresp(closed_loop(plant, K), w)
+    M = freqresp(closed_loop(plant, K), w)
     mu, d = complex_mu(M, st)
     gamma = res.gamma if res.gamma is not None else res.hinf_norm
     return K, gamma, mu, d, time.perf_counter() - t0
@@ -405,7 +283,7 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
         K, g, mu, d, sec = _first_step(plant, st, w, tol)
         plant, d = _prescaled(plant, st, d)
     else:   # the first D-scales from a given controller, then a scaled K step
-        mu, d = complex_mu(_freqresp(closed_loop(plant, start), w), st)
+        mu, d = complex_mu(freqresp(closed_loop(plant, start), w), st)
         plant, d = _prescaled(plant, st, d)
         K, g, mu, d, sec, err0, _ = _k_step_fallback(plant, st, w, mu, d, order, tol)
     out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0],
@@ -459,14 +337,13 @@ def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
     """Fresh mixed real/complex mu bounds of the closed loop (analysis D-G scalings).
 
     Independent of the iteration: the closed loop is recomputed from ``K`` and the plant, the
-    real parameters stay real and the bound is :func:`aris_ctl.analysis.mu.mu_bounds`.
+    real parameters stay real and the bound is :func:`aris_ctl.synthesis.dscales.mu_bounds`
+    (the kernels of the robustness analysis).
 
     Returns
     -------
     (upper, lower) : ndarray on ``f_hz``
     """
-    from ..analysis.robustness import mu_bounds
-
     A, B, C, D = closed_loop(plant, K)
     n = st.n_delta + st.perf_size
     Bp = np.zeros((A.shape[0], n))
@@ -478,12 +355,12 @@ def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
     return upper, lower
 
 
-def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
+def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
           reduce_order: int | None = None, **options) -> SynthesisResult:
     """D-K iteration wrapped as a :class:`SynthesisResult` (``gamma``: the best K step's).
 
     With ``reduce_order`` below the controller's order the best iterate is reduced by
-    balanced truncation (:func:`aris_ctl.digital.reduction.reduce_controller`) and everything
+    balanced truncation (:func:`aris_ctl.synthesis.reduction.reduce_controller`) and everything
     after (stability, mu) is of the reduced controller. ``info`` holds the history (gamma,
     complex mu peak, order, fit error per step), the best iterate and, with ``verify``, the
     mixed real/complex mu bounds of :func:`verify_mu` on the same grid (for structures above
@@ -500,7 +377,7 @@ def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
                     "D-scales only"}
     if reduce_order is not None and reduce_order < K[0].shape[0]:
         K = _reduced(plant, K, reduce_order)
-        mu = complex_mu(_freqresp(closed_loop(plant, K), 2 * np.pi * dk.f_hz), st)[0]
+        mu = complex_mu(freqresp(closed_loop(plant, K), 2 * np.pi * dk.f_hz), st)[0]
         info["reduced_from"] = int(dk.controller[0].shape[0])
     info["mu_complex_peak"] = float(mu.max())
     if verify:
@@ -513,7 +390,7 @@ def musyn(plant: PartitionedPlant, st: MuStructure, verify: bool = True,
 
 
 def _reduced(plant: PartitionedPlant, K: tuple, order: int) -> tuple:
-    from ..digital.reduction import reduce_controller
+    from .reduction import reduce_controller
 
     ks = control.ss(*K, inputs=[f"y{i}" for i in range(len(plant.y))],
                     outputs=[f"u{i}" for i in range(len(plant.u))])
@@ -521,68 +398,10 @@ def _reduced(plant: PartitionedPlant, K: tuple, order: int) -> tuple:
     return tuple(np.asarray(m, float) for m in (kr.A, kr.B, kr.C, kr.D))
 
 
-# --------------------------------------------------------------------------- from a config
-def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object]:
-    """The D-K problem of a config: design plant + uncertainty channels + performance block.
-
-    The design model is the centre model of the config's ``uncertainty:`` LFT
-    (:func:`~aris_ctl.models.uncertainty.uncertain_model`) with its ``w:delta*`` inputs and
-    ``z:delta*`` outputs passed through the design weights unweighted (the LFT is already
-    normalized to ||Delta|| <= 1); the performance channels are those of ``design.mu.
-    performance`` (default every design w and z), their outputs times
-    ``design.mu.performance_scale``.
-
-    Returns
-    -------
-    (PartitionedPlant, MuStructure, UncertainModel)
-
-    Raises
-    ------
-    ConfigError
-        No ``uncertainty:`` section, or a performance prefix that matches nothing.
-    """
-    from ..config.design import mu_design, parse_design
-    from ..config.uncertainty import parse_uncertainty
-    from ..core.errors import ConfigError
-    from ..design.generalized import _select, build_generalized_plant
-    from ..models.uncertainty import uncertain_model
-    from .common import _design_model
-
-    spec = parse_design(getattr(config, "design", None)) if spec is None else spec
-    unc = parse_uncertainty(config)
-    if unc is None:
-        raise ConfigError("uncertainty", "mu synthesis needs an uncertainty: section (the "
-                          "ranges to be robust against)")
-    um = uncertain_model(config, unc)
-    model = _design_model(config, um.system, spec)
-    full = build_generalized_plant(model, mu_design(spec), passthrough=("w:delta", "z:delta"))
-    is_delta = lambda n: n.startswith(("w.delta", "z.delta"))  # noqa: E731
-    wd = [n for n in full.w if is_delta(n)]
-    zd = [n for n in full.z if is_delta(n)]
-    perf = spec.mu.performance
-    wp = _select([n for n in full.w if not is_delta(n)], perf.inputs)
-    zp = _select([n for n in full.z if not is_delta(n)], perf.outputs)
-    wp = [n for n in full.w if not is_delta(n)] if wp is None else wp
-    zp = [n for n in full.z if not is_delta(n)] if zp is None else zp
-    for key, names in (("inputs", wp), ("outputs", zp)):
-        if not names:
-            raise ConfigError(f"design.mu.performance.{key}", "no signal matches the prefixes",
-                              getattr(perf, key))
-    plant = full.subplant([full.w.index(n) for n in wd + wp], [full.z.index(n) for n in zd + zp])
-    scale = np.concatenate([np.ones(len(zd)), np.full(len(zp), spec.mu.performance_scale)])
-    blocks = [(size, kind) for _, size, kind in um.blocks]
-    structure = {"blocks": [list(b) for b in blocks], "n_perf_z": len(zp), "n_perf_w": len(wp),
-                 "names": [n for n, _, _ in um.blocks]}
-    plant = plant.with_blocks(C1=scale[:, None] * plant.C1, D11=scale[:, None] * plant.D11,
-                              D12=scale[:, None] * plant.D12,
-                              meta={**full.meta, "config": getattr(config, "name", ""),
-                                    "mu": spec.mu.model_dump(), "mu_structure": structure})
-    return plant, MuStructure(blocks, len(zp), len(wp)), um
-
-
-def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
-                     **_ignored) -> SynthesisResult:
-    """:func:`musyn` on a plant of :func:`mu_problem`: structure and options from its ``meta``.
+def musyn(plant: PartitionedPlant, tol: float = 1e-3, start=None,
+          **_ignored) -> SynthesisResult:
+    """mu synthesis (:func:`musyn_structured`) on a plant of
+    :func:`aris_ctl.synthesis.problem.mu_problem`: structure and options from its ``meta``.
 
     Raises
     ------
@@ -601,27 +420,6 @@ def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
                      int(s["n_perf_w"]))
     o = MuOptions.model_validate(meta.get("mu", {}))
     f_hz = np.geomspace(o.f_min, o.f_max, o.frequencies) / (2 * np.pi)
-    return musyn(plant, st, reduce_order=o.reduce_order, iterations=o.iterations,
+    return musyn_structured(plant, st, reduce_order=o.reduce_order, iterations=o.iterations,
                  order=o.order, f_hz=f_hz, improvement=o.improvement,
                  tol=max(float(tol), 1e-3), start=start)
-
-
-def nominal_start(config, spec=None):
-    """The first D-scales' controller: the H2 design of the config's own ``design:`` weights
-    on the centre model of the uncertainty ranges (None when that design fails)."""
-    from ..config.design import parse_design
-    from ..config.uncertainty import parse_uncertainty
-    from ..design.generalized import build_generalized_plant
-    from ..models.uncertainty import uncertain_model
-    from .common import _design_model
-    from .h2 import h2syn
-
-    spec = parse_design(getattr(config, "design", None)) if spec is None else spec
-    unc = parse_uncertainty(config)
-    if unc is None:
-        return None
-    model = _design_model(config, uncertain_model(config, unc).system, spec)
-    try:
-        return h2syn(build_generalized_plant(model, spec)).controller
-    except SynthesisError:
-        return None

@@ -47,7 +47,7 @@ def default_gammas(g_opt: float, g_h2: float, points: int = 10) -> list[float]:
 
 def bounds(plant: PartitionedPlant) -> dict:
     """Both lower bounds and the H2 design's H-infinity norm (the end of the sweep)."""
-    from .common import hinf_norm
+    from ..core.lti import hinf_norm
     from .hinf import hinf_gamma
     from .youla import youla_data
 
@@ -66,7 +66,7 @@ def _zero_optimum(plant: PartitionedPlant, scale: float) -> float | None:
     """0 where the Riccati bisection cannot run (singular channel) but K = 0 stabilizes the
     plant and gives the H-infinity channel a norm below 1e-9 x ``scale`` (then 0 is the exact
     optimum: no norm is negative, and K = 0 attains it to round-off); else None."""
-    from .common import hinf_norm, is_stable
+    from ..core.lti import hinf_norm, is_stable
 
     if not is_stable(plant.A):
         return None
@@ -79,8 +79,8 @@ def _zero_optimum(plant: PartitionedPlant, scale: float) -> float | None:
 def _lmi_point(plant, gamma, lmi: str = "auto") -> dict:
     """The SGC LMI candidate at ``gamma`` (``lmi="auto"``: skipped, with the reason, where
     lambda_max(XY) says the solver cannot resolve the LMIs, as in ``mixed``)."""
-    from .common import channel_norms
     from .mixed import lmi_mixedsyn
+    from .result import channel_norms
 
     try:
         res = lmi_mixedsyn(plant, gamma=gamma, lmi=lmi)

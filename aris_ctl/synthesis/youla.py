@@ -1,5 +1,9 @@
 """Mixed H2/H-infinity synthesis by a Youla (Q) parametrization and a convex program.
 
+Modules: :mod:`.youla_basis` (the parametrization and its factors), :mod:`.youla_cuts` (the
+gridded conic program, cutting planes), this one (verification, basis order and pole search,
+pole region, the method :func:`youlasyn`).
+
 All stabilizing controllers are ``K = F_l(J, Q)`` with ``Q`` stable, ``J`` the observer-based
 H2-optimal controller of the H2 channel with its innovation ``eta = y - C2 xhat`` as an extra
 output and ``r`` added to ``u = F xhat + r`` (Boyd & Barratt 1991, ch. 7; Zhou, Doyle & Glover
@@ -41,377 +45,21 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
 
 import control
-import cvxpy as cp
 import numpy as np
-import scipy.linalg as sla
 
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
+from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
-from .common import Normalization, channel_norms, closed_loop, h2_norm, make_result, normalize
-
-
-# --------------------------------------------------------------------------- parametrization
-@dataclass
-class YoulaData:
-    """The normal-form plant, the H2-optimal gains and the affine closed-loop factors."""
-
-    norm: Normalization
-    F: np.ndarray
-    L: np.ndarray
-    h2_opt: float
-    factors: dict      # channel -> (T1, T2, T3) state-space tuples
-    inner_residual: float = 0.0
-    deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
-    original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
-
-    @property
-    def plant(self) -> PartitionedPlant:
-        return self.norm.plant
-
-
-def h2_normal_form(plant: PartitionedPlant) -> Normalization:
-    """Loop shift and u/y scaling that normalize the H2 channel (D12'D12 = I, D21 D21' = I),
-    applied to the whole plant (u and y are shared by both channels)."""
-    sub = plant.subplant(*plant.channel("h2"))
-    if np.abs(sub.D11).max(initial=0.0) > 1e-12:
-        raise AssumptionError("youla: D11 must be 0 on the H2 channel")
-    n = normalize(sub, balance=False, what="youla")
-    p = plant
-    q = p.with_blocks(B2=p.B2 @ n.Tu, C2=n.Ty @ p.C2, D12=p.D12 @ n.Tu, D21=n.Ty @ p.D21,
-                      D22=np.zeros_like(p.D22))
-    return Normalization(q, np.eye(p.n), n.Tu, n.Ty, p.D22.copy())
-
-
-def youla_data(plant: PartitionedPlant) -> YoulaData:
-    """Normal form, H2-optimal F and L of the H2 channel, and T1, T2, T3 of both channels.
-
-    Raises
-    ------
-    AssumptionError
-        The H2 channel violates the Riccati assumptions (the Youla path needs its optimum).
-    """
-    from .h2 import h2_riccati
-
-    norm = h2_normal_form(plant)
-    q = norm.plant
-    sol = h2_riccati(q.subplant(*q.channel("h2")), what="youla")
-    F, L = sol["F"], sol["L"]
-    K0 = (q.A + q.B2 @ F + L @ q.C2, -L, F, np.zeros((len(q.u), len(q.y))))
-    factors = {}
-    for ch in ("h2", "hinf"):
-        wi, zi = q.channel(ch)
-        sub = q.subplant(wi, zi)
-        T1 = closed_loop(sub, K0)
-        T2 = (q.A + q.B2 @ F, q.B2, sub.C1 + sub.D12 @ F, sub.D12)
-        T3 = (q.A + L @ q.C2, sub.B1 + L @ sub.D21, q.C2, sub.D21)
-        factors[ch] = (T1, T2, T3)
-    h2_opt = h2_norm(*factors["h2"][0])
-    if not np.isfinite(h2_opt):
-        raise SynthesisError("youla: the H2-optimal closed loop is not stable")
-    data = YoulaData(norm, F, L, h2_opt, factors, original=plant)
-    data.inner_residual = _check_inner(data)
-    return data
-
-
-def _check_inner(data: YoulaData, tol: float = 1e-4) -> float:
-    """T2 inner and T3 co-inner on the H2 channel (the exact quadratic cost relies on it):
-    D2'D2 = I and D2'C2 + B2'Wo = 0 with Wo the observability Gramian (dually for T3).
-    Returns the largest relative residual (Riccati round-off on ill-conditioned plants; the
-    final H2 norm is recomputed from the closed loop in any case)."""
-    _, (A2, B2, C2, D2), (A3, B3, C3, D3) = data.factors["h2"]
-    Wo = sla.solve_continuous_lyapunov(A2.T, -C2.T @ C2)
-    Wc = sla.solve_continuous_lyapunov(A3, -B3 @ B3.T)
-    res2 = np.abs(D2.T @ C2 + B2.T @ Wo).max() / max(1.0, np.abs(B2.T @ Wo).max())
-    res3 = np.abs(B3 @ D3.T + Wc @ C3.T).max() / max(1.0, np.abs(Wc @ C3.T).max())
-    if max(res2, res3) > tol or np.abs(D2.T @ D2 - np.eye(D2.shape[1])).max() > tol \
-            or np.abs(D3 @ D3.T - np.eye(D3.shape[0])).max() > tol:
-        raise SynthesisError(f"youla: T2/T3 not inner/co-inner (residuals {res2:.2g}, "
-                             f"{res3:.2g}); the H2 cost would not be exact")
-    return float(max(res2, res3))
-
-
-def laguerre(a: float, order: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C) of the stacked orthonormal Laguerre functions ``[L_1; ...; L_N]`` (SISO in).
-
-    ``L_1 = sqrt(2a)/(s+a)``, ``L_(k+1) = L_k (s-a)/(s+a)``: a chain of all-pass sections
-    ``1 - 2a/(s+a)``; the controllability Gramian makes ``C P C' = I`` (orthonormal in H2).
-    """
-    A = -a * np.eye(order)
-    C = np.zeros((order, order))
-    for k in range(order):
-        C[k, 0] = 1.0
-        C[k, 1:k + 1] = -2.0 * a
-    A[1:, :] += C[:-1, :]
-    B = np.zeros((order, 1))
-    B[0, 0] = np.sqrt(2.0 * a)
-    return A, B, C
-
-
-def laguerre_freq(a: float, order: int, w: np.ndarray) -> np.ndarray:
-    """L_k(jw), shape (len(w), order)."""
-    s = 1j * w[:, None]
-    k = np.arange(order)[None, :]
-    return np.sqrt(2 * a) / (s + a) * ((s - a) / (s + a)) ** k
-
-
-def q_system(theta: np.ndarray, a: float, order: int, nu: int, ny: int) -> tuple:
-    """Q(s) = sum_k Theta_k L_k(s) as (Aq, Bq, Cq, Dq); theta = [vec(Theta_1); ...]."""
-    Al, Bl, Cl = laguerre(a, order)
-    I = np.eye(ny)
-    Theta = np.hstack([theta[k * nu * ny:(k + 1) * nu * ny].reshape((nu, ny), order="F")
-                       for k in range(order)])
-    return (np.kron(Al, I), np.kron(Bl, I), Theta @ np.kron(Cl, I), np.zeros((nu, ny)))
-
-
-def youla_controller(data: YoulaData, Qss: tuple) -> tuple[np.ndarray, ...]:
-    """K = F_l(J, Q) on the normal-form plant (u = K y), by the shared LFT."""
-    q, F, L = data.plant, data.F, data.L
-    nu, ny = len(q.u), len(q.y)
-    J = PartitionedPlant(q.A + q.B2 @ F + L @ q.C2, -L, q.B2, F, -q.C2, np.zeros((nu, ny)),
-                         np.eye(nu), np.eye(ny), np.zeros((ny, nu)),
-                         [f"w.y{i}" for i in range(ny)], [f"u.r{i}" for i in range(nu)],
-                         [f"z.u{i}" for i in range(nu)], [f"y.e{i}" for i in range(ny)])
-    return closed_loop(J, Qss)
-
-
-# --------------------------------------------------------------------------- frequency data
-def _freqresp(sys: tuple, w: np.ndarray) -> np.ndarray:
-    """C (jwI - A)^-1 B + D, shape (len(w), p, m)."""
-    A, B, C, D = sys
-    if A.shape[0] == 0:
-        return np.broadcast_to(D, (len(w),) + D.shape).astype(complex)
-    ev, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
-        Bt, Ct = np.linalg.solve(V, B), C @ V
-        return np.einsum("pn,wn,nm->wpm", Ct, 1.0 / (1j * w[:, None] - ev[None, :]), Bt) + D
-    n = A.shape[0]
-    R = np.linalg.solve(1j * w[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (len(w),)
-                                                                               + B.shape))
-    return C @ R + D
-
-
-def affine_map(data: YoulaData, ch: str, a: float, order: int, w: np.ndarray):
-    """T(jw) = T1(jw) + M(jw) theta: returns T1 (K, nz*nw) and M (K, nz*nw, N*nu*ny), with
-    column-major vec (vec(T2 Theta T3) = (T3^T kron T2) vec(Theta))."""
-    T1, T2, T3 = data.factors[ch]
-    G1, G2, G3 = _freqresp(T1, w), _freqresp(T2, w), _freqresp(T3, w)
-    Lk = laguerre_freq(a, order, w)
-    # (T3^T kron T2)[b*nz + a, j*nu + i] = T3[j, b] T2[a, i]
-    kr = np.einsum("wjb,wai->wbaji", G3, G2)
-    K, nw, nz, ny, nu = kr.shape
-    kr = kr.reshape(K, nw * nz, ny * nu)
-    M = (Lk[:, None, :, None] * kr[:, :, None, :]).reshape(K, nw * nz, order * ny * nu)
-    return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
-
-
-def frequency_grid(data: YoulaData, a: float, points: int = 160) -> np.ndarray:
-    """Log grid over the closed-loop and basis poles, refined near lightly damped poles."""
-    T1 = data.factors["hinf"][0]
-    ev = np.linalg.eigvals(T1[0]) if T1[0].size else np.array([-a])
-    mag = np.abs(ev[np.abs(ev) > 1e-9])
-    lo = min(mag.min(initial=a), a) / 30.0
-    hi = max(mag.max(initial=a), a) * 30.0
-    w = [np.logspace(np.log10(lo), np.log10(hi), points), [0.0]]
-    for lam in ev:
-        wn = abs(lam)
-        zeta = -lam.real / wn if wn > 0 else 1.0
-        if lam.imag > 0 and zeta < 0.3:
-            d = max(zeta, 1e-4) * wn
-            w.append(abs(lam.imag) + d * np.array([-2, -1, -0.5, 0, 0.5, 1, 2]))
-    w = np.concatenate(w)
-    return np.unique(w[w >= 0])
-
-
-# --------------------------------------------------------------------------- convex program
-def _hinf_constraints(theta, T1v, M, shape, gamma):
-    """||T(jw_k)|| <= gamma at every grid point: SOC if the channel is a vector, else the
-    real form of the LMI [[gamma I, T], [T^H, gamma I]] >= 0 (both exact spectral norms)."""
-    nz, nw = shape
-    K, m, nvar = M.shape
-    if min(nz, nw) == 1:
-        MR = np.concatenate([M.real, M.imag], axis=1).reshape(K * 2 * m, nvar)
-        T1R = np.concatenate([T1v.real, T1v.imag], axis=1).reshape(K * 2 * m)
-        X = cp.reshape(MR @ theta + T1R, (K, 2 * m), order="C")
-        return [cp.SOC(gamma * np.ones(K), X, axis=1)]
-    SR, SI = _real_form_maps(nz, nw)
-    msz = 2 * (nz + nw)
-    h_id = gamma * np.eye(msz).reshape(-1, order="F")
-    cons = []
-    for k in range(K):   # one affine matrix expression per frequency (cheap to canonicalize)
-        G = SR @ M[k].real + SI @ M[k].imag
-        h0 = SR @ T1v[k].real + SI @ T1v[k].imag + h_id
-        H = cp.reshape(G @ theta + h0, (msz, msz), order="F")
-        cons.append(0.5 * (H + H.T) >> 0)
-    return cons
-
-
-def _real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
-    """vec([[Hr, -Hi], [Hi, Hr]]) = SR vec(Re T) + SI vec(Im T) (+ gamma I), the real form of
-    the Hermitian [[gamma I, T], [T^H, gamma I]] (column-major vec)."""
-    P = nz + nw
-    m = 2 * P
-    SR, SI = np.zeros((m * m, nz * nw)), np.zeros((m * m, nz * nw))
-
-    def put(S, r, c, j, v):
-        S[r + m * c, j] += v
-
-    for b in range(nw):
-        for a in range(nz):
-            j = a + nz * b
-            for r, c in ((a, nz + b), (nz + b, a), (P + a, P + nz + b), (P + nz + b, P + a)):
-                put(SR, r, c, j, 1.0)
-            for r, c, v in ((a, P + nz + b, -1.0), (nz + b, P + a, 1.0),
-                            (P + a, nz + b, 1.0), (P + nz + b, a, -1.0)):
-                put(SI, r, c, j, v)
-    return SR, SI
-
-
-def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
-                  gamma: float, pre: tuple | None = None) -> np.ndarray:
-    """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound.
-
-    Raises
-    ------
-    Infeasible
-        No Q of this basis meets the bound on the grid.
-    """
-    q = data.plant
-    remaining = data.deadline - time.perf_counter()
-    if remaining <= 0:
-        raise SynthesisError("youla: time budget exhausted")
-    nvar = order * len(q.u) * len(q.y)
-    T1v, M, shape = pre if pre is not None else affine_map(data, "hinf", a, order, w)
-    # scaled: theta = s phi, bound 1 (Clarabel's tolerances are absolute; the random plants
-    # have gamma ~ 1e4 and the design plants theta ~ 1e-2)
-    s = data.h2_opt if data.h2_opt > 0 else 1.0
-    theta = cp.Variable(nvar)
-    prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
-                      _hinf_constraints(theta, T1v / gamma, M * (s / gamma), shape, 1.0))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        try:
-            kw = {} if not np.isfinite(remaining) else {"time_limit": float(remaining)}
-            prob.solve(solver="CLARABEL", **kw)
-        except cp.SolverError:
-            # Clarabel's NumericalError here is (in every case seen) an objective diverging
-            # towards an infeasible grid problem: no bounded Q of this basis was found
-            raise Infeasible(f"youla: no bounded order-{order} Q meets gamma = {gamma:.6g} "
-                             f"on the grid (the conic solver diverged)") from None
-    if prob.status in ("infeasible", "infeasible_inaccurate"):
-        raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
-    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
-        raise SynthesisError(f"youla: conic solver status '{prob.status}'")
-    return s * np.asarray(theta.value, dtype=float)
-
-
-def _peak(sys: tuple) -> tuple[float, float]:
-    """Exact H-infinity norm and peak frequency (slycot AB13DD); (inf, nan) if unstable."""
-    import slycot
-
-    from .common import is_stable
-
-    A, B, C, D = sys
-    if not is_stable(A):
-        return np.inf, np.nan
-    n, m, p = A.shape[0], B.shape[1], C.shape[0]
-    g, f = slycot.ab13dd("C", "I", "N", "D", n, m, p, A, np.eye(n), B, C, D, tol=1e-10)
-    return float(g), float(f)
-
-
-def channel_response(data: YoulaData, w: np.ndarray) -> tuple[np.ndarray, ...]:
-    """T1(jw), T2(jw), T3(jw) of the H-infinity channel (basis independent), shapes
-    (K, nz, nw), (K, nz, nu), (K, ny, nw)."""
-    return tuple(_freqresp(f, w) for f in data.factors["hinf"])
-
-
-def grid_sigma(resp: tuple, Phi: np.ndarray, theta: np.ndarray, nu: int,
-               ny: int) -> np.ndarray:
-    """sigma_max(T1 + T2 Q T3) at every grid point, Q(jw) = sum_k Theta_k Phi_k(jw).
-
-    Evaluated from the factor responses (no (K, nz nw, N nu ny) map is formed), so the dense
-    grid costs O(K (nz nu ny + nz ny nw)) per candidate.
-    """
-    G1, G2, G3 = resp
-    order = Phi.shape[1]
-    Theta = theta.reshape(order, ny, nu).transpose(0, 2, 1)   # vec(Theta_k) column-major
-    Qw = np.einsum("wk,kij->wij", Phi, Theta)
-    return np.linalg.norm(G1 + G2 @ Qw @ G3, 2, axis=(1, 2))
-
-
-def _new_cuts(sig: np.ndarray, gamma: float, active: np.ndarray, seed: int = 0) -> np.ndarray:
-    """Grid points to add: the local maxima of sigma above gamma (and the global maximum),
-    excluding the points already constrained. ``seed`` > 0 (first round) also spreads up to
-    ``seed`` points evenly over each band where sigma exceeds gamma: a flat band (the design
-    plants' quasi-static current response) otherwise costs one round per pair of points."""
-    over = sig > gamma * (1 + 1e-9)
-    peak = over & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
-    if over.any():
-        peak[np.argmax(sig)] = True
-    if seed and over.sum() > 2:
-        idx = np.flatnonzero(over)
-        peak[idx[np.unique(np.linspace(0, len(idx) - 1, seed).round().astype(int))]] = True
-    return peak & ~active
-
-
-SEED_CUTS = 8   # first-round frequencies spread over each violated band (matrix channels)
-
-
-def _solve_on_grid(data, a, order, w, gamma, max_cuts: int = 40,
-                   warm: list | None = None) -> np.ndarray:
-    """theta meeting the bound at every point of ``w``.
-
-    A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel (one LMI per
-    frequency, the cost driver) by cutting planes started at the H2 optimum theta = 0: the
-    local maxima of sigma_max(T(jw)) above gamma on the dense grid (evaluated from the factor
-    responses, see :func:`grid_sigma`) are added as LMIs and the program re-solved until no
-    grid point exceeds gamma (``warm``: frequencies of a previous solve, constrained from
-    the start and updated in place). Only the near-active frequencies are ever constrained
-    (typically a handful), which keeps the conic program small (Boyd & Barratt 1991,
-    ch. 14-15: cutting-plane methods for specifications on a frequency grid).
-    """
-    q = data.plant
-    nu, ny = len(q.u), len(q.y)
-    wi, zi = q.channel("hinf")
-    if min(len(wi), len(zi)) == 1:
-        return solve_program(data, a, order, w, gamma)
-    resp = channel_response(data, w)
-    Phi = laguerre_freq(a, order, w)
-    theta = np.zeros(order * nu * ny)
-    warm = [] if warm is None else warm
-    active = np.isin(w, warm)
-    for rnd in range(max_cuts):
-        new = _new_cuts(grid_sigma(resp, Phi, theta, nu, ny), gamma, active,
-                        seed=SEED_CUTS if rnd == 0 and not warm else 0)
-        if rnd == 0 and active.any():
-            new |= active
-            active[:] = False
-        if not new.any():
-            warm[:] = list(w[active])
-            return theta
-        active |= new
-        idx = np.flatnonzero(active)
-        theta = solve_program(data, a, order, w[idx], gamma,
-                              pre=_affine_from_resp(resp, Phi, idx))
-    raise SynthesisError(f"youla: the cutting planes did not converge in {max_cuts} rounds")
-
-
-def _affine_from_resp(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
-    """:func:`affine_map` at the grid points ``idx`` from precomputed factor responses."""
-    G1, G2, G3 = (G[idx] for G in resp)
-    Lk = Phi[idx]
-    kr = np.einsum("wjb,wai->wbaji", G3, G2)
-    K, nw, nz, ny, nu = kr.shape
-    kr = kr.reshape(K, nw * nz, ny * nu)
-    M = (Lk[:, None, :, None] * kr[:, :, None, :]).reshape(K, nw * nz, Lk.shape[1] * ny * nu)
-    return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
+from .result import channel_norms, closed_loop, make_result
+from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
+from .youla_cuts import peak, solve_on_grid
 
 
 def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = None):
     """Solve, verify the exact norm, refine the grid at the peak and back off until the
-    closed loop meets gamma. Returns (theta, Kn, h2, hinf, grid size, rounds used).
+    closed loop meets gamma. Returns (theta, K, h2, hinf, grid size, rounds used).
     ``warm``: constrained frequencies carried between calls (matrix channels; updated)."""
     q = data.plant
     nu, ny = len(q.u), len(q.y)
@@ -420,15 +68,15 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
     warm = [] if warm is None else warm
     w = np.unique(np.concatenate([w, warm]))
     for rnd in range(rounds):
-        theta = _solve_on_grid(data, a, order, w, g_grid, warm=warm)
-        Kn = youla_controller(data, q_system(theta, a, order, nu, ny))
-        Acl, Bcl, Ccl, Dcl = closed_loop(q, Kn)
-        hi, fpk = _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
-        hi = max(hi, _original_peak(data, Kn))
+        theta = solve_on_grid(data, a, order, w, g_grid, warm=warm)
+        K = youla_controller(data, q_system(theta, a, order, nu, ny))
+        Acl, Bcl, Ccl, Dcl = closed_loop(q, K)
+        hi, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
+        hi = max(hi, _originalpeak(data, K))
         if hi <= gamma:
             w2, z2 = q.channel("h2")
             h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
-            return theta, Kn, h2, hi, len(w), rnd + 1
+            return theta, K, h2, hi, len(w), rnd + 1
         if np.isfinite(fpk):
             w = np.unique(np.concatenate([w, fpk * np.array([0.995, 1.0, 1.005])]))
             warm.append(fpk)
@@ -442,15 +90,15 @@ def _matrix_channel(data: YoulaData) -> bool:
     return min(len(wi), len(zi)) > 1
 
 
-def _original_peak(data: YoulaData, Kn: tuple) -> float:
+def _originalpeak(data: YoulaData, K: tuple) -> float:
     """The exact H-infinity norm on the plant as given (the reported one): on badly scaled
     plants (the design plants' C1 ~ 1e5) it differs from the normal-form value by ~1e-6."""
     if data.original is None:
         return 0.0
     p = data.original
-    Acl, Bcl, Ccl, Dcl = closed_loop(p, data.norm.controller(Kn))
+    Acl, Bcl, Ccl, Dcl = closed_loop(p, data.normalization.controller(K))
     wi, zi = p.channel("hinf")
-    return _peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0]
+    return peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0]
 
 
 def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]:
@@ -465,7 +113,7 @@ def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]
     wc = float(np.exp(np.mean(np.log(mag)))) if mag.size else 1.0
     if gamma is not None and _matrix_channel(data):
         w = frequency_grid(data, wc)
-        sig = np.linalg.norm(_freqresp(data.factors["hinf"][0], w), 2, axis=(1, 2))
+        sig = np.linalg.norm(freqresp(data.factors["hinf"][0], w), 2, axis=(1, 2))
         edge = w[sig > gamma].max(initial=0.0)
         if edge > 0:
             return [edge, 3.0 * edge]
@@ -546,15 +194,15 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
             r = control.minreal(control.ss(Ak, Bk, Ck, Dk), tol=tol, verbose=False)
     except (ValueError, np.linalg.LinAlgError, ImportError):
         return K, "minreal failed"
-    Kr = tuple(np.atleast_2d(np.asarray(m, dtype=float)) for m in (r.A, r.B, r.C, r.D))
-    if Kr[0].shape[0] >= Ak.shape[0]:
+    reduced = tuple(np.atleast_2d(np.asarray(m, dtype=float)) for m in (r.A, r.B, r.C, r.D))
+    if reduced[0].shape[0] >= Ak.shape[0]:
         return K, "already minimal"
-    if Kr[0].size == 0:
-        Kr = (np.zeros((0, 0)), np.zeros((0, Bk.shape[1])), np.zeros((Ck.shape[0], 0)), Dk)
-    nr = channel_norms(plant, Kr, mixed=True)
+    if reduced[0].size == 0:
+        reduced = (np.zeros((0, 0)), np.zeros((0, Bk.shape[1])), np.zeros((Ck.shape[0], 0)), Dk)
+    nr = channel_norms(plant, reduced, mixed=True)
     ok = (nr["closed_loop_stable"] and nr["hinf_norm"] <= gamma
           and abs(nr["h2_norm"] - ref["h2_norm"]) <= 1e-6 * ref["h2_norm"])
-    return (Kr, "minreal (verified)") if ok else (K, "minreal rejected by verification")
+    return (reduced, "minreal (verified)") if ok else (K, "minreal rejected by verification")
 
 
 # --------------------------------------------------------------------------- entry point
@@ -621,9 +269,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
     best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
                                     region.get("max_natural_frequency"))
-    theta, Kn, h2, hi, npts, rounds, N = best
-    ref = channel_norms(q, Kn, mixed=True)
-    Kn, how = minimal_controller(q, Kn, ref, gamma)
+    theta, K, h2, hi, npts, rounds, N = best
+    ref = channel_norms(q, K, mixed=True)
+    K, how = minimal_controller(q, K, ref, gamma)
     info = {"solver": "youla", "basis_order": int(N), "laguerre_pole": float(a),
             "h2_optimum": data.h2_opt, "gamma_opt_hinf_channel": g_opt,
             "order_history": history, "grid_points": int(npts),
@@ -631,7 +279,7 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
             "inner_residual": data.inner_residual,
             "h2_cost_mismatch": abs(np.sqrt(data.h2_opt ** 2 + theta @ theta) - h2) / h2,
             "source": "youla"}
-    res = make_result(plant, data.norm.controller(Kn), "mixed", gamma, t0,
+    res = make_result(plant, data.normalization.controller(K), "mixed", gamma, t0,
                       allow_unstable=allow_unstable, mixed=True, info=info)
     if not res.hinf_norm <= gamma:   # never report a bound that was not verified
         raise SynthesisError(f"youla: the returned controller gives ||T||_inf = "
@@ -671,4 +319,4 @@ def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
     return r, h, a
 
 
-__all__ = ["youlasyn", "youla_data", "laguerre", "youla_controller", "solve_program"]
+__all__ = ["youlasyn", "check_region", "region_violations", "minimal_controller"]

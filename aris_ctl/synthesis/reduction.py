@@ -47,7 +47,7 @@ class Reduction:
     norm_inf: float  # ||K||_inf, for the relative error
 
 
-def hinf_norm(sys: ct.StateSpace) -> tuple[float, float]:
+def peak_gain(sys: ct.StateSpace) -> tuple[float, float]:
     """(L-infinity norm, peak frequency in Hz) of a continuous or discrete state-space.
 
     SLICOT AB13DD on the realization; inf when a pole lies on the stability boundary.
@@ -150,8 +150,8 @@ def reduce_controller(controller, order: int) -> Reduction:
         kr = ct.ss(ar[:nr, :nr], br[:nr], cr[:, :nr], k.D)
     kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),
                outputs=list(k.output_labels))
-    full_norm = hinf_norm(ct.ss(k.A, k.B, k.C, k.D))[0]
+    full_norm = peak_gain(ct.ss(k.A, k.B, k.C, k.D))[0]
     # the unstable parts are identical (kept), so K - K_r is the difference of stable parts
-    err, f = hinf_norm(stable_part(k) - stable_part(kr))
+    err, f = peak_gain(stable_part(k) - stable_part(kr))
     tail = hsv[order - nu:]
     return Reduction(kr, order, n, nu, hsv, float(2 * tail.sum()), err, f, full_norm)

@@ -1,0 +1,192 @@
+"""Generic LTI helpers: one lower LFT (feedback interconnection u = K y), the same loop closed
+by signal name, stability tests and the H2 / H-infinity norms of a realization.
+
+The lower LFT of a partitioned plant P = [[P11, P12], [P21, P22]] with a controller K in
+positive feedback (u = K y) is F_l(P, K) = P11 + P12 K (I - P22 K)^-1 P21, realized exactly
+(the algebraic loop I - Dk D22 is solved, not approximated). Synthesis closes the loop of a
+generalized plant with :func:`lower_lft`; analysis closes the physical loop by signal name
+with :func:`connect_by_name`, which calls the same :func:`lower_lft`.
+
+References
+----------
+.. [1] K. Zhou, J. C. Doyle, K. Glover, *Robust and Optimal Control*, Prentice Hall 1996,
+   ch. 10 (linear fractional transformations).
+.. [2] docs/conventions.md: model inputs/outputs and the positive-feedback convention.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from .errors import ConfigError
+
+
+def abcd(K) -> tuple[np.ndarray, ...]:
+    """(Ak, Bk, Ck, Dk) of a StateSpace or a 4-tuple, as 2-D float arrays (a static gain has
+    empty A, B, C of consistent sizes)."""
+    if isinstance(K, control.StateSpace):
+        mats = (K.A, K.B, K.C, K.D)
+    else:
+        mats = K
+    Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in mats)
+    nk = Ak.shape[0] if Ak.size else 0
+    if nk == 0:
+        Ak = np.zeros((0, 0))
+        Bk = np.zeros((0, Dk.shape[1]))
+        Ck = np.zeros((Dk.shape[0], 0))
+    return Ak, Bk, Ck, Dk
+
+
+@dataclass
+class Loop:
+    """A closed loop u = K y: the map w -> z and the maps w -> u, w -> y of the loop signals.
+
+    States are the plant's then the controller's. ``Cu, Du`` give the fed-back u, ``Cy, Dy``
+    the measured y (both in closed-loop states and w).
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    Cu: np.ndarray
+    Du: np.ndarray
+    Cy: np.ndarray
+    Dy: np.ndarray
+
+    def abcd(self) -> tuple[np.ndarray, ...]:
+        return self.A, self.B, self.C, self.D
+
+
+def lower_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, max_cond: float = np.inf) -> Loop:
+    """Lower LFT F_l(P, K) of a partitioned plant with ``u = K y`` (positive feedback).
+
+    Parameters
+    ----------
+    A, B1, B2, C1, C2, D11, D12, D21, D22 : ndarray
+        The plant x' = A x + B1 w + B2 u, z = C1 x + D11 w + D12 u, y = C2 x + D21 w + D22 u.
+    K : control.StateSpace or tuple (Ak, Bk, Ck, Dk)
+    max_cond : float
+        Largest condition number of I - Dk D22 accepted.
+
+    Returns
+    -------
+    Loop
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        The loop is ill-posed (I - Dk D22 singular or worse conditioned than ``max_cond``).
+    """
+    Ak, Bk, Ck, Dk = abcd(K)
+    n, nk = A.shape[0], Ak.shape[0]
+    M = np.eye(Dk.shape[0]) - Dk @ D22
+    if max_cond < np.inf and M.size and np.linalg.cond(M) > max_cond:
+        raise np.linalg.LinAlgError("I - Dk D22 is singular")
+    Mi = np.linalg.inv(M)
+    # u = Fu [x; xk] + Gu w ;  y = Fy [x; xk] + Gy w
+    Fu = Mi @ np.hstack([Dk @ C2, Ck])
+    Gu = Mi @ Dk @ D21
+    Fy = np.hstack([C2, np.zeros((C2.shape[0], nk))]) + D22 @ Fu
+    Gy = D21 + D22 @ Gu
+    Acl = np.block([[A, np.zeros((n, nk))], [np.zeros((nk, n)), Ak]])
+    Acl = Acl + np.vstack([B2 @ Fu, Bk @ Fy])
+    Bcl = np.vstack([B1 + B2 @ Gu, Bk @ Gy])
+    Ccl = np.hstack([C1, np.zeros((C1.shape[0], nk))]) + D12 @ Fu
+    Dcl = D11 + D12 @ Gu
+    return Loop(Acl, Bcl, Ccl, Dcl, Fu, Gu, Fy, Gy)
+
+
+def connect_by_name(plant: control.StateSpace, k: control.StateSpace, inputs: list[str],
+                    outputs: list[str], broken: tuple[str, ...] = ()) -> control.StateSpace:
+    """Close u = K y by signal name (:func:`lower_lft`, the algebraic loop solved exactly).
+
+    ``inputs`` are plant input labels kept external; ``outputs`` are plant output labels,
+    controller output labels (the fed-back currents) or ``k:<u>`` for a ``broken`` channel,
+    whose controller output is not fed back but returned.
+
+    Raises
+    ------
+    ConfigError
+        A discrete controller on a continuous plant, or an ill-posed loop.
+    """
+    if bool(plant.dt) != bool(k.dt):
+        raise ConfigError("controller", "a discrete controller (dt) and a continuous model "
+                          "cannot be connected directly; check judges a discrete controller on "
+                          "the sampled-data loop (aris_ctl.analysis.sampled_loop)")
+    a, b, c, d = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C, plant.D))
+    ak, bk, ck, dk = (np.asarray(m, dtype=float).reshape(s) for m, s in zip(
+        (k.A, k.B, k.C, k.D), ((k.nstates, k.nstates), (k.nstates, k.ninputs),
+                               (k.noutputs, k.nstates), (k.noutputs, k.ninputs)), strict=False))
+    pin, pout, kout = list(plant.input_labels), list(plant.output_labels), list(k.output_labels)
+    rows_y = [pout.index(n) for n in k.input_labels]
+    conn = [i for i, n in enumerate(kout) if n not in broken]
+    cols_u = [pin.index(kout[i]) for i in conn]
+    cols_w = [pin.index(n) for n in inputs]
+    rows_z = [pout.index(n) for n in outputs if n in pout]
+    try:
+        loop = lower_lft(a, b[:, cols_w], b[:, cols_u], c[rows_z], c[rows_y],
+                         d[np.ix_(rows_z, cols_w)], d[np.ix_(rows_z, cols_u)],
+                         d[np.ix_(rows_y, cols_w)], d[np.ix_(rows_y, cols_u)],
+                         (ak, bk, ck[conn], dk[conn]))
+    except np.linalg.LinAlgError:
+        raise ConfigError("controller", "the loop is ill-posed: I - D_K D_yu is singular") from None
+    yx = loop.Cy
+    c_rows, d_rows = [], []
+    for name in outputs:
+        if name in pout:
+            r = rows_z.index(pout.index(name))
+            c_rows.append(loop.C[r])
+            d_rows.append(loop.D[r])
+        elif name in kout and name not in broken:
+            j = conn.index(kout.index(name))
+            c_rows.append(loop.Cu[j])
+            d_rows.append(loop.Du[j])
+        else:
+            j = kout.index(name.removeprefix("k:"))
+            c_rows.append(dk[j] @ yx + np.concatenate([np.zeros(a.shape[0]), ck[j]]))
+            d_rows.append(dk[j] @ loop.Dy)
+    n = loop.A.shape[0]
+    c_cl = np.array(c_rows).reshape(len(outputs), n)
+    d_cl = np.array(d_rows).reshape(len(outputs), len(inputs))
+    return control.ss(loop.A, loop.B, c_cl, d_cl, plant.dt, inputs=inputs, outputs=outputs)
+
+
+def max_real_pole(A: np.ndarray) -> float:
+    """Largest real part of the eigenvalues of ``A`` (-inf for an empty matrix)."""
+    return float(np.max(np.linalg.eigvals(A).real)) if A.size else -np.inf
+
+
+def is_stable(A: np.ndarray) -> bool:
+    """Hurwitz test with a small scale-aware margin."""
+    if not A.size:
+        return True
+    ev = np.linalg.eigvals(A)
+    scale = max(1.0, float(np.max(np.abs(ev))))
+    return bool(np.max(ev.real) < -1e-12 * scale)
+
+
+def h2_norm(A, B, C, D) -> float:
+    """H2 norm of a stable system (inf if unstable or D != 0)."""
+    if np.abs(D).max(initial=0.0) > 1e-12 * max(1.0, np.abs(C).max(initial=0.0)):
+        return np.inf
+    if not is_stable(A):
+        return np.inf
+    if not A.size:
+        return 0.0
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    return float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0)))
+
+
+def hinf_norm(A, B, C, D, tol: float = 1e-10) -> float:
+    """H-infinity norm (slycot AB13DD through python-control; inf if unstable)."""
+    if not is_stable(A):
+        return np.inf
+    if not A.size or not B.size or not C.size:
+        return float(np.linalg.norm(D, 2)) if D.size else 0.0
+    sys = control.ss(A, B, C, D)
+    return float(control.norm(sys, p="inf", tol=tol, print_warning=False))

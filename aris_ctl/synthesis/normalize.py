@@ -1,0 +1,101 @@
+"""Normal form of a generalized plant: loop shifting of D22, scaling of D12, D21 to orthonormal
+columns/rows (undone on the controller on the way out), state balancing.
+
+References
+----------
+.. [1] M. G. Safonov, D. J. N. Limebeer, R. Y. Chiang, "Simplifying the H-infinity theory via
+   loop-shifting, matrix-pencil and descriptor concepts", Int. J. Control 50(6), 1989.
+.. [2] K. Zhou, J. C. Doyle, K. Glover, "Robust and Optimal Control", Prentice Hall 1996,
+   sec. 17.2 (relaxing the assumptions: loop shifting and scaling).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..core.errors import AssumptionError, SynthesisError
+from ..core.lti import abcd
+from ..design.plant import PartitionedPlant
+
+
+@dataclass
+class Normalization:
+    """A plant in normal form and the maps back to the original u, y and states.
+
+    The normal form has D22 = 0, D12' D12 = I, D21 D21' = I and balanced states:
+    x = T xt, u = Tu ut, yt = Ty (y - D22 u).
+    """
+
+    plant: PartitionedPlant
+    T: np.ndarray
+    Tu: np.ndarray
+    Ty: np.ndarray
+    D22: np.ndarray
+
+    def controller(self, K) -> tuple[np.ndarray, ...]:
+        """Controller of the normal form -> controller of the original plant (u = K y)."""
+        Ak, Bk, Ck, Dk = abcd(K)
+        # scaling: u = Tu ut, yt = Ty y0 with y0 = y - D22 u
+        Bk, Ck, Dk = Bk @ self.Ty, self.Tu @ Ck, self.Tu @ Dk @ self.Ty
+        # loop shift: u = K0 (y - D22 u)
+        M = np.eye(Dk.shape[0]) + Dk @ self.D22
+        if np.linalg.cond(M) > 1e12:
+            raise SynthesisError("cannot undo the D22 loop shift: I + Dk D22 is singular")
+        Mi = np.linalg.inv(M)
+        A2 = Ak - Bk @ self.D22 @ Mi @ Ck
+        B2 = Bk @ (np.eye(Dk.shape[1]) - self.D22 @ Mi @ Dk)
+        return A2, B2, Mi @ Ck, Mi @ Dk
+
+
+def balance_states(p: PartitionedPlant) -> np.ndarray:
+    """Diagonal state scaling T (x = T xt) that balances [[A, B], [C, 0]]."""
+    n = p.n
+    if n == 0:
+        return np.zeros((0, 0))
+    big = np.zeros((n + 1, n + 1))
+    big[:n, :n] = np.abs(p.A)
+    big[:n, n] = np.abs(p.B).max(axis=1) if p.B.size else 0.0
+    big[n, :n] = np.abs(p.C).max(axis=0) if p.C.size else 0.0
+    big[n, n] = 1.0
+    _, (scale, _) = sla.matrix_balance(big, permute=False, separate=True)
+    s = scale[:n] / scale[n]
+    return np.diag(s)
+
+
+def normalize(plant: PartitionedPlant, balance: bool = True,
+              what: str = "synthesis") -> Normalization:
+    """Loop-shift D22 away, scale D12/D21 to orthonormal columns/rows, balance the states.
+
+    Raises
+    ------
+    AssumptionError
+        D12 lacks full column rank or D21 full row rank (said in words).
+    """
+    p = plant
+    U12, s12, V12t = np.linalg.svd(p.D12, full_matrices=False)
+    U21, s21, V21t = np.linalg.svd(p.D21, full_matrices=False)
+    nu, ny = len(p.u), len(p.y)
+    r12, r21 = _rank(s12), _rank(s21)
+    if r12 < nu:
+        raise AssumptionError(f"{what}: D12 does not have full column rank (rank {r12} < "
+                              f"nu = {nu}): some control input is not penalized in z (add a "
+                              "weight on it)")
+    if r21 < ny:
+        raise AssumptionError(f"{what}: D21 does not have full row rank (rank {r21} < "
+                              f"ny = {ny}): some measurement is noise-free (add sensor noise "
+                              "on it)")
+    Tu = V12t.T @ np.diag(1.0 / s12)          # u = Tu ut
+    Ty = np.diag(1.0 / s21) @ U21.T           # yt = Ty y0
+    q = p.with_blocks(B2=p.B2 @ Tu, C2=Ty @ p.C2, D12=p.D12 @ Tu, D21=Ty @ p.D21,
+                      D22=np.zeros_like(p.D22))
+    T = balance_states(q) if balance else np.eye(p.n)
+    Ti = np.diag(1.0 / np.diag(T))
+    q = q.with_blocks(A=Ti @ q.A @ T, B1=Ti @ q.B1, B2=Ti @ q.B2, C1=q.C1 @ T, C2=q.C2 @ T)
+    return Normalization(q, T, Tu, Ty, p.D22.copy())
+
+
+def _rank(s: np.ndarray) -> int:
+    return int(np.sum(s > 1e-10 * max(1.0, float(s.max(initial=0.0)))))

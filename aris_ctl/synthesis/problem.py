@@ -1,0 +1,167 @@
+"""The synthesis problem of a config: the design model, the generalized plant of a method and
+the method's options (from the parsed ``design:`` section), and the roll-off on the way out.
+
+The config-to-controller front door that strings these together is
+:func:`aris_ctl.app.synthesize.synthesize_from_config`; :mod:`aris_ctl.batch.sweep` composes
+the same steps (it may not import the app layer).
+
+References
+----------
+.. [1] K. Zhou, J. C. Doyle, K. Glover, *Robust and Optimal Control*, Prentice Hall 1996,
+   ch. 11 (the main loop theorem: uncertainty channels first, then performance).
+.. [2] S. Skogestad, I. Postlethwaite, *Multivariable Feedback Control*, 2nd ed., Wiley 2005,
+   sec. 3.8 (generalized plant), sec. 8.12 (mu synthesis).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.errors import ConfigError, SynthesisError
+from ..design.plant import PartitionedPlant
+from .mu import MuStructure
+
+
+def design_model(config, model, spec):
+    """The model the design sees: + implementation lag and roll-off filter on the coils.
+
+    The roll-off filter is part of the design plant (so the synthesis accounts for its phase)
+    and of the controller that is returned; the implementation lag (delay + T/2 of the
+    ``controller:`` section) only of the design plant: the flight loop supplies it.
+    """
+    from ..design.implementation import delayed_model, filtered_model, implementation_lag
+
+    if spec.implementation_delay:
+        from ..config.controller import parse_controller
+
+        model = delayed_model(model, implementation_lag(parse_controller(config)))
+    if spec.rolloff is not None:
+        model = filtered_model(model, spec.rolloff.tf(), "rolloff")
+    return model
+
+
+def design_plant(method: str, config, model, spec) -> PartitionedPlant:
+    """The generalized plant ``method`` designs on.
+
+    ``lqg`` uses Hampton's formulation from ``design.lqg`` (state and current weights, noise
+    intensities, :func:`aris_ctl.design.generalized.lqg_generalized_plant`); ``mu`` the design
+    plant with the ``uncertainty:`` channels (:func:`mu_problem`, its own model: the centre of
+    the uncertainty ranges); every other method uses the weighted generalized plant of the
+    ``design:`` section (:func:`aris_ctl.design.generalized.design_from_config`), except
+    ``mixsyn`` with a ``design.mixsyn`` section: the mixed-sensitivity plant of the chosen
+    model channels (:func:`aris_ctl.synthesis.mixsyn.mixsyn_from_config_plant`).
+    """
+    from ..design.generalized import design_from_config, lqg_generalized_plant
+
+    if method == "mu":
+        return mu_problem(config, spec)[0]
+    model = design_model(config, model, spec)
+    if method == "lqg":
+        return lqg_generalized_plant(model, spec)
+    if method == "mixsyn" and spec.mixsyn is not None:
+        from .mixsyn import mixsyn_from_config_plant
+
+        return mixsyn_from_config_plant(model, spec.mixsyn, getattr(config, "name", ""))
+    return design_from_config(config, model)
+
+
+def design_options(method: str, config, spec, options: dict) -> dict:
+    """The method's options: ``hinf``/``mixsyn``/``mu`` take ``tol`` from
+    ``design.hinf.tolerance`` unless given, ``mu`` its first controller from the config
+    (``design.mu.start: h2``); a ``gamma`` of None is dropped (the method's default)."""
+    options = dict(options)
+    if method in ("hinf", "mixsyn", "mu"):
+        options.setdefault("tol", spec.hinf.tolerance)
+    if method == "mu" and spec.mu.start == "h2":
+        options.setdefault("start", nominal_start(config, spec))
+    if options.get("gamma") is None:
+        options.pop("gamma", None)
+    return options
+
+
+def with_rolloff(result, spec, method: str):
+    """The returned controller = roll-off filter x design controller (not for ``mixsyn``,
+    whose plant has no roll-off)."""
+    if spec.rolloff is not None and method != "mixsyn":
+        from ..design.implementation import with_output_filter
+
+        result.controller = with_output_filter(result.controller, spec.rolloff.tf())
+        result.controller_order = result.controller.nstates
+        result.info["rolloff"] = "controller = rolloff filter x design controller"
+    return result
+
+
+def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object]:
+    """The D-K problem of a config: design plant + uncertainty channels + performance block.
+
+    The design model is the centre model of the config's ``uncertainty:`` LFT
+    (:func:`~aris_ctl.models.uncertainty.uncertain_model`) with its ``w:delta*`` inputs and
+    ``z:delta*`` outputs passed through the design weights unweighted (the LFT is already
+    normalized to ||Delta|| <= 1); the performance channels are those of ``design.mu.
+    performance`` (default every design w and z), their outputs times
+    ``design.mu.performance_scale``.
+
+    Returns
+    -------
+    (PartitionedPlant, MuStructure, UncertainModel)
+
+    Raises
+    ------
+    ConfigError
+        No ``uncertainty:`` section, or a performance prefix that matches nothing.
+    """
+    from ..config.design import mu_design, parse_design
+    from ..config.uncertainty import parse_uncertainty
+    from ..design.generalized import _select, build_generalized_plant
+    from ..models.uncertainty import uncertain_model
+
+    spec = parse_design(getattr(config, "design", None)) if spec is None else spec
+    unc = parse_uncertainty(config)
+    if unc is None:
+        raise ConfigError("uncertainty", "mu synthesis needs an uncertainty: section (the "
+                          "ranges to be robust against)")
+    um = uncertain_model(config, unc)
+    model = design_model(config, um.system, spec)
+    full = build_generalized_plant(model, mu_design(spec), passthrough=("w:delta", "z:delta"))
+    is_delta = lambda n: n.startswith(("w.delta", "z.delta"))  # noqa: E731
+    wd = [n for n in full.w if is_delta(n)]
+    zd = [n for n in full.z if is_delta(n)]
+    perf = spec.mu.performance
+    wp = _select([n for n in full.w if not is_delta(n)], perf.inputs)
+    zp = _select([n for n in full.z if not is_delta(n)], perf.outputs)
+    wp = [n for n in full.w if not is_delta(n)] if wp is None else wp
+    zp = [n for n in full.z if not is_delta(n)] if zp is None else zp
+    for key, names in (("inputs", wp), ("outputs", zp)):
+        if not names:
+            raise ConfigError(f"design.mu.performance.{key}", "no signal matches the prefixes",
+                              getattr(perf, key))
+    plant = full.subplant([full.w.index(n) for n in wd + wp], [full.z.index(n) for n in zd + zp])
+    scale = np.concatenate([np.ones(len(zd)), np.full(len(zp), spec.mu.performance_scale)])
+    blocks = [(size, kind) for _, size, kind in um.blocks]
+    structure = {"blocks": [list(b) for b in blocks], "n_perf_z": len(zp), "n_perf_w": len(wp),
+                 "names": [n for n, _, _ in um.blocks]}
+    plant = plant.with_blocks(C1=scale[:, None] * plant.C1, D11=scale[:, None] * plant.D11,
+                              D12=scale[:, None] * plant.D12,
+                              meta={**full.meta, "config": getattr(config, "name", ""),
+                                    "mu": spec.mu.model_dump(), "mu_structure": structure})
+    return plant, MuStructure(blocks, len(zp), len(wp)), um
+
+
+def nominal_start(config, spec=None):
+    """The first D-scales' controller: the H2 design of the config's own ``design:`` weights
+    on the centre model of the uncertainty ranges (None when that design fails)."""
+    from ..config.design import parse_design
+    from ..config.uncertainty import parse_uncertainty
+    from ..design.generalized import build_generalized_plant
+    from ..models.uncertainty import uncertain_model
+    from .h2 import h2syn
+
+    spec = parse_design(getattr(config, "design", None)) if spec is None else spec
+    unc = parse_uncertainty(config)
+    if unc is None:
+        return None
+    model = design_model(config, uncertain_model(config, unc).system, spec)
+    try:
+        return h2syn(build_generalized_plant(model, spec)).controller
+    except SynthesisError:
+        return None

@@ -1,0 +1,151 @@
+"""The result of every synthesis method and the closed-loop figures it carries.
+
+* :func:`closed_loop`: the lower LFT of a generalized plant and a controller
+  (:func:`aris_ctl.core.lti.lower_lft`), :func:`channel_norms`: its norms.
+* :class:`SynthesisResult`: the controller (u = K y, positive feedback) with its signal names
+  and the closed-loop figures, always recomputed from the closed loop (:func:`make_result`).
+
+References
+----------
+.. [1] J. C. Doyle, K. Glover, P. P. Khargonekar, B. A. Francis, "State-space solutions to
+   standard H2 and H-infinity control problems", IEEE TAC 34(8), 831-847, 1989.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from ..core.errors import SynthesisError, UnstableDesign
+from ..core.lti import abcd, h2_norm, hinf_norm, is_stable, lower_lft, max_real_pole
+from ..core.signals import to_ct_list
+from ..design.plant import PartitionedPlant
+
+
+def closed_loop(plant: PartitionedPlant, K) -> tuple[np.ndarray, ...]:
+    """Closed loop w -> z of ``plant`` with ``u = K y`` (positive feedback).
+
+    Parameters
+    ----------
+    plant : PartitionedPlant
+    K : control.StateSpace or tuple (Ak, Bk, Ck, Dk)
+
+    Returns
+    -------
+    tuple of ndarray
+        (Acl, Bcl, Ccl, Dcl).
+
+    Raises
+    ------
+    SynthesisError
+        The loop is ill-posed (I - Dk D22 singular).
+    """
+    p = plant
+    try:
+        loop = lower_lft(p.A, p.B1, p.B2, p.C1, p.C2, p.D11, p.D12, p.D21, p.D22, K,
+                         max_cond=1e12)
+    except np.linalg.LinAlgError:
+        raise SynthesisError("the feedback loop is ill-posed: I - Dk D22 is singular") from None
+    return loop.abcd()
+
+
+def channel_norms(plant: PartitionedPlant, K, mixed: bool = False) -> dict:
+    """Closed-loop norms; for ``mixed`` on the H2 and the H-infinity channel."""
+    Acl, Bcl, Ccl, Dcl = closed_loop(plant, K)
+    if mixed:
+        w2, z2 = plant.channel("h2")
+        wi, zi = plant.channel("hinf")
+    else:
+        w2 = wi = list(range(len(plant.w)))
+        z2 = zi = list(range(len(plant.z)))
+    has_h2 = not (mixed and plant.meta.get("no_h2_channel"))
+    h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)]) if has_h2 else None
+    hi = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)])
+    return {"h2_norm": h2, "hinf_norm": hi, "max_real_pole": max_real_pole(Acl),
+            "closed_loop_stable": is_stable(Acl)}
+
+
+@dataclass
+class SynthesisResult:
+    """A controller and the closed-loop figures recomputed from the closed loop.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        u = K y (positive feedback); inputs are the y names, outputs the u names (colon form).
+    y_names, u_names : list of str
+        Dotted names of the controller inputs/outputs.
+    h2_norm, hinf_norm : float or None
+        Closed-loop norms w -> z (mixed: of the H2 and H-infinity channels).
+    gamma : float or None
+        The H-infinity bound the method worked with (hinf: the gamma reached).
+    """
+
+    controller: control.StateSpace
+    y_names: list[str]
+    u_names: list[str]
+    method: str
+    h2_norm: float | None
+    hinf_norm: float | None
+    gamma: float | None
+    closed_loop_stable: bool
+    max_real_pole: float
+    controller_order: int
+    solve_seconds: float
+    info: dict = field(default_factory=dict)
+
+    def summary(self) -> dict:
+        """The JSON summary the CLI prints (``meets_requirements`` when judged on a config)."""
+        verdict = self.info.get("verdict")
+        extra = {} if verdict is None else {
+            "meets_requirements": bool(verdict["meets_requirements"]),
+            "failed_requirements": [ln.split(":")[0].removeprefix("FAIL ")
+                                    for ln in verdict["failures"]]}
+        return {**extra, "method": self.method, "h2_norm": _f(self.h2_norm),
+                "hinf_norm": _f(self.hinf_norm), "gamma": _f(self.gamma),
+                "closed_loop_stable": bool(self.closed_loop_stable),
+                "max_real_pole": _f(self.max_real_pole),
+                "controller_order": int(self.controller_order),
+                "solve_seconds": float(self.solve_seconds),
+                **{k: (int(self.info[k]) if k == "best_iteration" else _f(self.info[k]))
+                   for k in MU_KEYS if k in self.info}}
+
+
+# the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn)
+MU_KEYS = ("mu_complex_peak", "mu_verified_upper", "mu_verified_lower", "best_iteration")
+
+
+def _f(v):
+    if v is None:
+        return None
+    v = float(v)
+    return v if np.isfinite(v) else None if np.isnan(v) else (1e308 if v > 0 else -1e308)
+
+
+def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | None,
+                t0: float, allow_unstable: bool = False, mixed: bool = False,
+                info: dict | None = None) -> SynthesisResult:
+    """Wrap (Ak, Bk, Ck, Dk), recompute the closed loop and check its stability.
+
+    Raises
+    ------
+    UnstableDesign
+        The closed loop is unstable (unless ``allow_unstable``).
+    """
+    Ak, Bk, Ck, Dk = abcd(K)
+    if not all(np.all(np.isfinite(m)) for m in (Ak, Bk, Ck, Dk)):
+        raise UnstableDesign(f"{method}: the controller has non-finite entries")
+    sys = control.ss(Ak, Bk, Ck, Dk, inputs=to_ct_list(plant.y), outputs=to_ct_list(plant.u),
+                     states=[f"xk{i}" for i in range(Ak.shape[0])])
+    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed)
+    seconds = time.perf_counter() - t0
+    if not norms["closed_loop_stable"] and not allow_unstable:
+        raise UnstableDesign(f"{method}: closed loop unstable (max real pole "
+                             f"{norms['max_real_pole']:.4g}); no controller written")
+    return SynthesisResult(sys, list(plant.y), list(plant.u), method, norms["h2_norm"],
+                           norms["hinf_norm"], gamma, norms["closed_loop_stable"],
+                           norms["max_real_pole"], Ak.shape[0], seconds, info or {})
+

@@ -1,0 +1,86 @@
+"""Riccati and Hamiltonian tools shared by the synthesis methods.
+
+* :func:`ric`: stabilizing Riccati solution from a Hamiltonian by an ordered real Schur form
+  (symplectic balancing first).
+* :func:`hamiltonian`: the Hamiltonian of a Riccati equation with cross term.
+* :func:`pbh_fails`, :func:`check_stabilizable`: the PBH test of stabilizability/detectability,
+  failures said in words.
+
+References
+----------
+.. [1] J. C. Doyle, K. Glover, P. P. Khargonekar, B. A. Francis, "State-space solutions to
+   standard H2 and H-infinity control problems", IEEE TAC 34(8), 831-847, 1989.
+.. [2] K. Zhou, J. C. Doyle, K. Glover, "Robust and Optimal Control", Prentice Hall 1996,
+   ch. 13 (algebraic Riccati equations, dom(Ric)).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..core.errors import AssumptionError, SynthesisError
+
+
+def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
+    """Stabilizing solution X = X2 X1^-1 of the Riccati equation of Hamiltonian ``H``.
+
+    Raises
+    ------
+    SynthesisError
+        ``H`` has eigenvalues on the imaginary axis (message contains 'imaginary axis') or
+        X1 is singular (message contains 'singular').
+    """
+    n = H.shape[0] // 2
+    d = _symplectic_scaling(H)
+    Hs = H * np.concatenate([1.0 / d, d])[:, None] * np.concatenate([d, 1.0 / d])[None, :]
+    eps = 1e-11 * max(1.0, float(np.abs(Hs).sum(axis=0).max()))
+    T, Z, sdim = sla.schur(Hs, output="real", sort=lambda re, im: re < -eps)
+    if sdim != n:
+        raise SynthesisError(f"{what}: Hamiltonian has eigenvalues on the imaginary axis")
+    X1, X2 = Z[:n, :n], Z[n:, :n]
+    if np.linalg.cond(X1) > 1e12:
+        raise SynthesisError(f"{what}: stable subspace is not complementary (X1 singular)")
+    X = np.linalg.solve(X1.T, X2.T).T / d[:, None] / d[None, :]
+    return 0.5 * (X + X.T)
+
+
+def _symplectic_scaling(H: np.ndarray) -> np.ndarray:
+    """d such that diag(1/d, d) H diag(d, 1/d) is balanced and still Hamiltonian."""
+    n = H.shape[0] // 2
+    _, (s, _) = sla.matrix_balance(np.abs(H), permute=False, separate=True)
+    d = np.sqrt(s[:n] / s[n:])
+    return np.clip(d, 1e-150, 1e150)
+
+
+def hamiltonian(A, B, Q, R, S) -> np.ndarray:
+    """Hamiltonian of A'X + XA + Q - (XB + S) R^-1 (B'X + S') = 0."""
+    Ri = np.linalg.inv(R)
+    Ah = A - B @ Ri @ S.T
+    return np.block([[Ah, -B @ Ri @ B.T], [-(Q - S @ Ri @ S.T), -Ah.T]])
+
+
+def pbh_fails(A, B) -> list[complex]:
+    """Eigenvalues of A with Re >= 0 at which rank [A - lambda I, B] < n (PBH test)."""
+    n = A.shape[0]
+    bad = []
+    scale = max(1.0, np.abs(A).max(initial=0.0), np.abs(B).max(initial=0.0))
+    for lam in np.linalg.eigvals(A):
+        if lam.real < -1e-9 * max(1.0, abs(lam)):
+            continue
+        s = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
+        if s[n - 1] < 1e-9 * scale:
+            bad.append(complex(lam))
+    return bad
+
+
+def check_stabilizable(A, B, what: str, dual: bool = False) -> None:
+    """Raise AssumptionError if (A, B) is not stabilizable ((C, A) detectable if ``dual``)."""
+    bad = pbh_fails(A.T, B.T) if dual else pbh_fails(A, B)
+    if bad:
+        lam = ", ".join(f"{v.real:.3g}{v.imag:+.3g}j" for v in bad[:3])
+        if dual:
+            raise AssumptionError(f"{what}: (C2, A) is not detectable: the measurements y do "
+                                  f"not see the mode(s) at s = {lam}")
+        raise AssumptionError(f"{what}: (A, B2) is not stabilizable: the control inputs u "
+                              f"cannot reach the mode(s) at s = {lam}")
