@@ -392,10 +392,10 @@ def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = Tr
 def _reduced(plant: PartitionedPlant, K: tuple, order: int) -> tuple:
     from .reduction import reduce_controller
 
-    ks = control.ss(*K, inputs=[f"y{i}" for i in range(len(plant.y))],
-                    outputs=[f"u{i}" for i in range(len(plant.u))])
-    kr = reduce_controller(ks, order).controller
-    return tuple(np.asarray(m, float) for m in (kr.A, kr.B, kr.C, kr.D))
+    full = control.ss(*K, inputs=[f"y{i}" for i in range(len(plant.y))],
+                      outputs=[f"u{i}" for i in range(len(plant.u))])
+    reduced = reduce_controller(full, order).controller
+    return tuple(np.asarray(m, float) for m in (reduced.A, reduced.B, reduced.C, reduced.D))
 
 
 def musyn(plant: PartitionedPlant, tol: float = 1e-3, start=None,
