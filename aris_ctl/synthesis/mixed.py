@@ -306,8 +306,8 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
        feasible by construction) and the SGC LMIs (cvxpy/Clarabel) compete; the controller with
        the smallest verified H2 norm that meets gamma is returned. The LMIs are skipped (``lmi
        = "auto"``) when ``lambda_max(XY)`` at the H2 optimum exceeds ``lmi_max_condition``
-       (see :func:`_lmi_conditioning`): the solver cannot resolve them there and would only
-       burn time; ``lmi = "always"`` forces them, ``"never"`` skips them.
+       (see :func:`aris_ctl.synthesis.mixed_lmi.lmi_conditioning`): the solver cannot resolve
+       them there and would only burn time; ``lmi = "always"`` forces them, ``"never"`` skips them.
 
     Parameters
     ----------

@@ -28,7 +28,9 @@ Real parameters are treated as complex (a complex mu upper bound with D-scales o
 scalings): the iteration is conservative for real parameters. The result is verified by a
 fresh mixed real/complex mu analysis of its closed loop (:func:`verify_mu`, D-G scalings of
 :mod:`aris_ctl.synthesis.dscales`, shared with the robustness analysis), independent of the
-iteration's scalings.
+iteration's scalings. The D fit and the D-scaled plant are in :mod:`aris_ctl.synthesis.mu_fit`,
+the problem of a config (:func:`aris_ctl.synthesis.problem.mu_problem`) in
+:mod:`aris_ctl.synthesis.problem`.
 
 References
 ----------
@@ -406,7 +408,7 @@ def musyn(plant: PartitionedPlant, tol: float = 1e-3, start=None,
     Raises
     ------
     ConfigError
-        The plant carries no block structure (not made by :func:`mu_problem`).
+        The plant carries no block structure (not made by ``mu_problem``).
     """
     from ..config.design import MuOptions
     from ..core.errors import ConfigError
