@@ -69,7 +69,8 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     """
     from ..core.fileset import check_outputs, manifest_path_for
     from ..design.plant import load_plant
-    from ..synthesis.common import synthesize, synthesize_from_config
+    from ..synthesis import synthesize
+    from .synthesize import synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
@@ -98,8 +99,8 @@ def _publish_controller(output, result, plant, config, method, plant_path) -> No
     """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
     from ..config import config_meta
     from ..core.fileset import manifest_path_for, publish_set
+    from ..core.io import save_controller
     from ..design.plant import save_plant
-    from ..synthesis.common import save_controller
 
     output = Path(output)
     targets = [output] + ([plant_path_for(output)] if plant is not None else [])

@@ -218,8 +218,8 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     from ..batch.metrics import envelope_grid
     from ..batch.montecarlo import montecarlo_study, summarize
     from ..config.loader import read_yaml
+    from ..core.io import load_controller
     from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
-    from ..synthesis.common import load_controller
 
     config = load(config_path)
     raw, _ = read_yaml(config_path)
@@ -330,7 +330,7 @@ def _mixed_design_plant(config):
     """The generalized plant ``synthesize mixed CONFIG`` designs on."""
     from ..config.design import parse_design
     from ..design.generalized import design_from_config
-    from ..synthesis.common import _design_model
+    from ..synthesis.problem import design_model as _design_model
 
     model = build_model_with_info(config)[0]
     spec = parse_design(getattr(config, "design", None))
