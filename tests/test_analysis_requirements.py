@@ -7,13 +7,9 @@ from aris_ctl.analysis.bands import band_grid, band_rms, third_octave_bands
 from aris_ctl.analysis.budgets import budgets
 from aris_ctl.analysis.check import run_check
 from aris_ctl.analysis.closed_loop import close_loop
-from aris_ctl.analysis.environment import (
-    UG,
-    environment_psd,
-    parse_environment,
-    representative_band_rms,
-)
-from aris_ctl.analysis.requirements import parse_requirements
+from aris_ctl.analysis.environment import environment_psd, representative_band_rms
+from aris_ctl.config.sections.environment import UG, parse_environment
+from aris_ctl.config.sections.requirements import parse_requirements
 from aris_ctl.core.errors import ConfigError
 from aris_ctl.testing.examples import pd_controller, sdof_isolator, zero_controller
 

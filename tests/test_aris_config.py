@@ -41,7 +41,7 @@ def test_aris_yaml_marks_sources_and_carries_a_design(aris_dict):
     cfg = load_config(ARIS_YAML)
     assert cfg.sensors.acceleration_point is not None
 
-    from aris_ctl.scenarios import KINDS, scenarios_of
+    from aris_ctl.config.sections.scenarios import KINDS, scenarios_of
 
     assert {s.kind for s in scenarios_of(cfg).values()} == set(KINDS)
 
@@ -105,7 +105,7 @@ def test_degenerate_closure_at_build_names_the_actuator(aris_dict):
                           "duration": 1}}}, "simulation.scenarios.a.amplitude"),
 ])
 def test_bad_scenarios_name_the_key(verify_config, simulation, path):
-    from aris_ctl.scenarios import scenarios_of
+    from aris_ctl.config.sections.scenarios import scenarios_of
 
     cfg = verify_config.model_copy(update={"simulation": simulation})
     with pytest.raises(ConfigError) as info:

@@ -5,15 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from aris_ctl.analysis.scenario_response import exponential_response, plant_for, run_linear_scenario
 from aris_ctl.config import load_config
+from aris_ctl.config.sections.scenarios import parse_scenario, scenario_of
 from aris_ctl.core.signals import to_ct
-from aris_ctl.scenarios import (
-    exponential_response,
-    parse_scenario,
-    plant_for,
-    run_linear_scenario,
-    scenario_of,
-)
 
 from .conftest import ROOT
 
@@ -82,8 +77,8 @@ def test_undamped_resonance_is_refused():
 
 
 def test_frequency_ratio_refers_to_a_mode_not_the_rayleigh_quotient(aris_config):
+    from aris_ctl.analysis.scenario_response import axis_natural_frequency
     from aris_ctl.models import second_order
-    from aris_ctl.scenarios import axis_natural_frequency
 
     so = second_order(aris_config)
     modes = np.sqrt(np.sort(np.linalg.eigvals(np.linalg.solve(so.mass, so.stiffness)).real))

@@ -5,7 +5,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from aris_ctl.config.controller import parse_controller
+from aris_ctl.config.sections.controller import parse_controller
 from aris_ctl.core.errors import ConfigError
 from aris_ctl.design.generalized import with_input_disturbance
 from aris_ctl.design.implementation import (

@@ -13,8 +13,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("name", ["mim", "aris"])
 def test_mixsyn_from_config(name):
-    from aris_ctl.config.design import parse_design
     from aris_ctl.config.loader import load_config
+    from aris_ctl.config.sections.design import parse_design
     from aris_ctl.models import build_model
 
     config = load_config(ROOT / "configs" / f"{name}.yaml")
@@ -35,7 +35,7 @@ def test_mixsyn_from_config(name):
 
 
 def test_mixsyn_schema_rejects_bad_keys():
-    from aris_ctl.config.design import parse_design
+    from aris_ctl.config.sections.design import parse_design
     from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError):

@@ -14,7 +14,7 @@ from aris_ctl.analysis.mu import (
     real_scalar_lower_bound,
 )
 from aris_ctl.analysis.robustness import delta_loop, destabilizing_scale, mu_bounds
-from aris_ctl.models.uncertainty import UncertainModel
+from aris_ctl.design.uncertainty import UncertainModel
 
 from .conftest import ROOT
 
@@ -112,9 +112,9 @@ def test_margin_brackets_the_destabilizing_scale_of_rebuilt_models(mim_h2):
     from aris_ctl import load_config
     from aris_ctl.analysis.closed_loop import close_loop
     from aris_ctl.analysis.robustness import robust_stability
-    from aris_ctl.config.uncertainty import UncertaintySpec
+    from aris_ctl.config.sections.uncertainty import UncertaintySpec
     from aris_ctl.core.io import load_npz
-    from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
+    from aris_ctl.design.uncertainty import perturbed_model, uncertain_model
 
     config = load_config(ROOT / "configs" / "mim.yaml")
     spec = UncertaintySpec.model_validate({"source": "test", "force_constant": {"all": [1, 9]}})
@@ -192,9 +192,9 @@ def test_worst_case_transmissibility_bounds_hold_on_rebuilt_models(mim_h2):
     from aris_ctl import load_config
     from aris_ctl.analysis.closed_loop import close_loop
     from aris_ctl.analysis.robustness import worst_case_gain
-    from aris_ctl.config.uncertainty import UncertaintySpec
+    from aris_ctl.config.sections.uncertainty import UncertaintySpec
     from aris_ctl.core.io import load_npz
-    from aris_ctl.models.uncertainty import perturbed_model, uncertain_model
+    from aris_ctl.design.uncertainty import perturbed_model, uncertain_model
 
     config = load_config(ROOT / "configs" / "mim.yaml")
     spec = UncertaintySpec.model_validate({"source": "test",

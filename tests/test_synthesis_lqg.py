@@ -4,7 +4,7 @@ import control
 import numpy as np
 import pytest
 
-from aris_ctl.config.design import DesignSpec
+from aris_ctl.config.sections.design import DesignSpec
 from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.weights import weight
 from aris_ctl.synthesis.common import closed_loop
@@ -120,7 +120,7 @@ def test_shaped_cost_is_the_weighted_spectrum_integral():
                                         ("process_noise", {"a_out": 1.0}),
                                         ("sensor_noise", {"gyro": 1.0})])
 def test_unknown_lqg_group_is_a_config_error(key, value):
-    from aris_ctl.config.design import parse_design
+    from aris_ctl.config.sections.design import parse_design
     from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match=f"design.lqg.{key}"):

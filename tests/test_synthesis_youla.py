@@ -125,7 +125,7 @@ def test_pole_region(plant):
 
 
 def test_pole_region_config_keys():
-    from aris_ctl.config.design import Mixed
+    from aris_ctl.config.sections.design import Mixed
 
     m = Mixed.model_validate({"min_damping": 0.2, "max_natural_frequency": "1 Hz"})
     assert m.max_natural_frequency == pytest.approx(2 * np.pi)

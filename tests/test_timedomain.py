@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop
+from aris_ctl.analysis.scenario_response import ScenarioPlant
 from aris_ctl.analysis.timedomain import closed_loop_run, saturated_run
-from aris_ctl.scenarios import ScenarioPlant, parse_scenario
+from aris_ctl.config.sections.scenarios import parse_scenario
 from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
 

@@ -9,8 +9,8 @@ from typer.testing import CliRunner
 
 from aris_ctl import load_config
 from aris_ctl.app.cli import app
-from aris_ctl.config.uncertainty import UncertaintySpec, parse_uncertainty
-from aris_ctl.models.uncertainty import close_delta, parameters, perturbed_model, uncertain_model
+from aris_ctl.config.sections.uncertainty import UncertaintySpec, parse_uncertainty
+from aris_ctl.design.uncertainty import close_delta, parameters, perturbed_model, uncertain_model
 
 from .conftest import ROOT
 

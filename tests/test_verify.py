@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from aris_ctl.analysis.scenario_response import plant_for, run_linear_scenario
 from aris_ctl.config import load_config
-from aris_ctl.scenarios import plant_for, run_linear_scenario, scenario_of
+from aris_ctl.config.sections.scenarios import scenario_of
 from aris_ctl.simulation.verify import format_table, run_verification, single_dof_response
 
 from .conftest import ROOT

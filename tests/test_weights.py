@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from aris_ctl.config.sections.weights import WeightSpec
 from aris_ctl.design import weights as W
 
 
@@ -37,9 +38,9 @@ def test_shapes():
 
 
 def test_schema_db_and_tf():
-    w = W.WeightSpec(shape="lowpass", corner="1 Hz", gain_db=60)
+    w = WeightSpec(shape="lowpass", corner="1 Hz", gain_db=60)
     assert mag(w.tf(), 1e-6) == pytest.approx(1e3)
-    t = W.WeightSpec(shape="tf", num=[1, 2], den=[1, 4])
+    t = WeightSpec(shape="tf", num=[1, 2], den=[1, 4])
     assert mag(t.tf(), 0.0) == pytest.approx(0.5)
     assert mag(W.weight({"shape": "constant", "gain": 4}), 1.0) == 4.0
     d = W.diag_weight(W.lowpass(1.0), 3, ["a", "b", "c"], ["x", "y", "z"])
@@ -56,4 +57,4 @@ def test_schema_db_and_tf():
 ])
 def test_schema_errors(bad, msg):
     with pytest.raises(ValidationError, match=msg):
-        W.WeightSpec(**bad)
+        WeightSpec(**bad)

@@ -5,22 +5,20 @@ Public API
 - :func:`close_loop` (:mod:`.closed_loop`): model + controller -> closed-loop StateSpace.
 - :func:`frequency_data` (:mod:`.freqresp`): transmissibility, compliance, S/T/L.
 - :func:`margin_data` (:mod:`.margins`): loop-at-a-time and disk margins, poles.
-- :func:`parse_requirements`, :func:`parse_environment`: config schemas.
+- :func:`environment_psd` (:mod:`.environment`): the disturbance environment as PSDs.
 - :func:`analyze`, :func:`evaluate`, :func:`run_check` (:mod:`.check`).
 - :func:`section7_responses` (:mod:`.timeresp`).
 """
 
 from .check import Analysis, CheckResult, RequirementResult, analyze, evaluate, run_check
 from .closed_loop import close_loop, closed_loop_poles, loop_at_a_time, open_loop
-from .environment import environment_psd, parse_environment
+from .environment import environment_psd
 from .freqresp import frequency_data
 from .margins import margin_data
-from .requirements import Requirements, parse_requirements
 from .timeresp import section7_responses
 
 __all__ = [
-    "Analysis", "CheckResult", "RequirementResult", "Requirements", "analyze", "close_loop",
+    "Analysis", "CheckResult", "RequirementResult", "analyze", "close_loop",
     "closed_loop_poles", "environment_psd", "evaluate", "frequency_data", "loop_at_a_time",
-    "margin_data", "open_loop", "parse_environment", "parse_requirements", "run_check",
-    "section7_responses",
+    "margin_data", "open_loop", "run_check", "section7_responses",
 ]

@@ -18,13 +18,14 @@ from dataclasses import asdict, dataclass, field
 import control as ct
 import numpy as np
 
+from ..config.sections.environment import parse_environment
+from ..config.sections.requirements import TWO_PI, Requirements, parse_requirements
 from .bands import third_octave_bands
 from .budgets import BandPrediction, Budgets, budgets, predict_bands
 from .closed_loop import close_loop, open_loop
-from .environment import EnvironmentPSD, environment_psd, parse_environment
+from .environment import EnvironmentPSD, environment_psd
 from .freqresp import FrequencyData, frequency_data
 from .margins import MarginData, margin_data
-from .requirements import TWO_PI, Requirements, parse_requirements
 from .robust_margins import DelayMargin, DiskMargin, delay_margin, disk_margin, output_loop_margins
 from .sampled import SampledStability, sampled_stability
 from .systems import as_statespace
@@ -108,7 +109,7 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
 
     The input disk is the one :func:`~.margins.margin_data` already computed.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
 
     spec = parse_controller(config)
     data = RobustData(spec, delay_s=spec.delay_s, sample_rate_hz=spec.sample_rate_hz)
@@ -130,7 +131,7 @@ def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
     is the extra delay it tolerates, judged as extra + n T + T/2 (the hold's average lag)
     against the same requirement as for a continuous design.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
 
     spec, dt = parse_controller(config), loop.dt
     n = loop.delay_samples
@@ -224,9 +225,9 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
 
 
 def _mu_analysis(config, controller):
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..core.errors import ConfigError
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
     from .robustness import robust_stability
 
     spec = parse_uncertainty(config) if config is not None else None
@@ -255,7 +256,7 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
 
     See :mod:`.sampled_loop` for what is exact and what is approximated.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
     from .sampled_loop import sampled_frequency_data, sampled_loop
     from .sampled_time import sampled_scenario_runs
 

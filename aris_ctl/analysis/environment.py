@@ -1,16 +1,9 @@
 """Stator disturbance environment (config ``disturbances.environment``) as one-sided PSDs.
 
-Config forms (exactly one)::
-
-    disturbances:
-      environment: {preset: iss_representative}          # the default
-      environment: {band_rms_ug: {centers_hz: [...], x: [...], y: [...], z: [...]}}
-      environment: {psd_g2_per_hz: {frequency_hz: [...], x: [...], all: [...]}}
-
-``all`` applies to every axis not given. Band RMS levels are spread flat over each band
-(base-10 one-third-octave edges around the given centers). The environment is the stator
-translational acceleration ``w.a_in`` at the flotor home mass center; stator angular
-acceleration is taken as zero.
+The section is validated by :mod:`aris_ctl.config.sections.environment`. Band RMS levels are
+spread flat over each band (base-10 one-third-octave edges around the given centers). The
+environment is the stator translational acceleration ``w.a_in`` at the flotor home mass
+center; stator angular acceleration is taken as zero.
 
 The shipped ``iss_representative`` environment is **representative, not measured**: a
 synthetic one-third-octave spectrum with the shape PIMS reports for ISS racks (below the
@@ -23,73 +16,18 @@ Replace it with measured PIMS data for a real design.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
-from pydantic import ValidationError, model_validator
 
-from ..config.loader import validation_to_config_error
-from ..config.schema import Strict
+from ..config.sections.environment import AXES, UG, Environment
+from ..config.sections.requirements import G0, IssVibratoryRequirement
 from .bands import loglog_interp, octave_ratio, third_octave_bands
-from .requirements import G0, IssVibratoryRequirement
-
-AXES = ("x", "y", "z")
-UG = 1e-6 * G0
 
 REPRESENTATIVE_SOURCE = (
     "representative ISS environment (synthetic, NOT measured): one-third-octave RMS = "
     "factor(f) x the 1.8 ug ISS requirement, factor 0.5 below 0.1 Hz rising to 5 at 1-50 Hz, "
     "10 in the 16-25 Hz bands (equipment tones), 2 at 300 Hz; shape after PIMS ISS summaries "
     "(NASA TM-107486, NASA/TM-2006-213896)")
-
-
-class _AxisTable(Strict):
-    x: list[float] | None = None
-    y: list[float] | None = None
-    z: list[float] | None = None
-    all: list[float] | None = None
-
-    def column(self, axis: str) -> list[float] | None:
-        return getattr(self, axis) if getattr(self, axis) is not None else self.all
-
-
-class BandTable(_AxisTable):
-    """Band RMS levels in ug at one-third-octave band centers (Hz)."""
-
-    centers_hz: list[float]
-
-
-class PsdTable(_AxisTable):
-    """One-sided acceleration PSD in g^2/Hz at frequencies (Hz, increasing)."""
-
-    frequency_hz: list[float]
-
-
-class Environment(Strict):
-    """The ``disturbances.environment`` section."""
-
-    preset: Literal["iss_representative"] | None = None
-    band_rms_ug: BandTable | None = None
-    psd_g2_per_hz: PsdTable | None = None
-    source: str = ""
-
-    @model_validator(mode="after")
-    def _exactly_one(self):
-        given = [k for k in ("preset", "band_rms_ug", "psd_g2_per_hz") if getattr(self, k)]
-        if len(given) > 1:
-            raise ValueError("give exactly one of preset, band_rms_ug, psd_g2_per_hz")
-        table = self.band_rms_ug or self.psd_g2_per_hz
-        if table is not None:
-            grid = table.centers_hz if self.band_rms_ug else table.frequency_hz
-            if len(grid) < 2 or np.any(np.diff(grid) <= 0) or min(grid) <= 0:
-                raise ValueError("frequencies must be positive and increasing (2 or more)")
-            for ax in AXES:
-                col = table.column(ax)
-                if col is None:
-                    raise ValueError(f"no levels for axis {ax} (give {ax}: or all:)")
-                if len(col) != len(grid) or min(col) < 0:
-                    raise ValueError(f"axis {ax}: need {len(grid)} non-negative levels")
-        return self
 
 
 @dataclass(frozen=True)
@@ -103,24 +41,6 @@ class EnvironmentPSD:
     def at(self, f_hz, axis: str) -> np.ndarray:
         """Log-log interpolated PSD at ``f_hz`` (0 outside the tabulated range)."""
         return loglog_interp(f_hz, self.freq_hz, self.psd[axis])
-
-
-def parse_environment(config_or_dict) -> Environment:
-    """Validate ``config.disturbances['environment']`` (or the section itself as a dict).
-
-    Raises
-    ------
-    ConfigError
-        With a key path such as ``disturbances.environment.band_rms_ug.x``.
-    """
-    if isinstance(config_or_dict, dict) or config_or_dict is None:
-        data = config_or_dict
-    else:
-        data = (config_or_dict.disturbances or {}).get("environment")
-    try:
-        return Environment.model_validate(data or {"preset": "iss_representative"})
-    except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="disturbances.environment") from None
 
 
 def representative_factor(f_hz) -> np.ndarray:

@@ -1,7 +1,7 @@
 """Robust stability of a closed loop over the config's ``uncertainty:`` section (mu analysis).
 
 The loop seen by the perturbation is M(s): the closed loop (controller on the centre model of
-the :class:`~aris_ctl.models.uncertainty.UncertainModel`) from ``w:delta`` to ``z:delta``.
+the :class:`~aris_ctl.design.uncertainty.UncertainModel`) from ``w:delta`` to ``z:delta``.
 Delta is normalized so that ||Delta|| <= 1 is the whole configured box; the robust-stability
 margin k_m = 1 / max_w mu(M(jw)) is the largest box scaling k for which every Delta with
 ||Delta|| <= k leaves the loop stable (main loop theorem, Zhou-Doyle-Glover thm. 11.8), so
@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from ..models.uncertainty import UncertainModel, perturbed_model
+from ..design.uncertainty import UncertainModel, perturbed_model
 from .closed_loop import close_loop
 from .mu import complex_lower_bound, dg_bound, osborne_bound, real_scalar_lower_bound
 
@@ -150,7 +150,7 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
     """mu bounds of the loop and the smallest destabilizing real perturbation found.
 
     With ``config`` the destabilizing point is verified by rebuilding the model from the
-    scaled config (:func:`~aris_ctl.models.uncertainty.perturbed_model`).
+    scaled config (:func:`~aris_ctl.design.uncertainty.perturbed_model`).
     """
     f = np.logspace(-3, 3, 61) if f_hz is None else np.asarray(f_hz, float)
     best_k, best_dir, crossings = None, None, []

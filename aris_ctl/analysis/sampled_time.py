@@ -90,8 +90,9 @@ def sampled_run(loop, plant, scenario, current_limit=None) -> ClosedLoopRun:
 
 def sampled_scenario_runs(config, loop, names=None, current_limit=None) -> list[ClosedLoopRun]:
     """Runs of the config's scenarios (``names``: a subset) on the sampled-data loop."""
+    from ..analysis.scenario_response import ScenarioPlant
+    from ..config.sections.scenarios import scenarios_of
     from ..models import second_order
-    from ..scenarios import ScenarioPlant, scenarios_of
 
     scen = scenarios_of(config)
     wanted = list(scen) if names is None else list(names)

@@ -16,8 +16,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..analysis.scenario_response import (
+    ScenarioPlant,
+    axis_natural_frequency,
+    exponential_response,
+    input_vector,
+)
 from ..core.signals import from_ct_list
-from ..scenarios import ScenarioPlant, axis_natural_frequency, exponential_response, input_vector
 from .closed_loop import close_loop
 
 
@@ -83,8 +88,8 @@ def closed_loop_run(closed, plant: ScenarioPlant, scenario, current_limit=None
 def scenario_runs(config, model, controller, names=None, current_limit=None
                   ) -> list[ClosedLoopRun]:
     """Closed-loop runs of the config's scenarios (``names``: a subset; default all)."""
+    from ..config.sections.scenarios import scenarios_of
     from ..models import second_order
-    from ..scenarios import scenarios_of
 
     scen = scenarios_of(config)
     wanted = list(scen) if names is None else list(names)

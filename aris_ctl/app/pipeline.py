@@ -230,7 +230,8 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
     is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
     """
-    from ..scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
+    from ..analysis.scenario_response import run_linear_scenario
+    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
 
     config = load(config_path)
     kind = scenario_of(config, scenario_name).kind
@@ -251,10 +252,11 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 def simulate_closed_loop(config_path, controller_path, scenario_name=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
     saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
-    from ..analysis.requirements import parse_requirements
+    from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run, saturated_run
+    from ..config.sections.requirements import parse_requirements
+    from ..config.sections.scenarios import scenario_of
     from ..core.errors import ConfigError
-    from ..scenarios import ScenarioPlant, scenario_of
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
     from ..analysis.closed_loop import close_loop
@@ -316,7 +318,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
     import numpy as np
 
-    from ..analysis.requirements import parse_requirements
+    from ..config.sections.requirements import parse_requirements
     from ..report.figures import budget_runs_figure
 
     tables, peaks = {}, {}
@@ -374,10 +376,10 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
 
     from ..analysis.robustness import robust_stability
     from ..config import config_meta
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..core.errors import ConfigError
     from ..core.io import check_outputs, publish_set
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
 
     out = Path(out_dir) if out_dir is not None else None
     targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
@@ -395,8 +397,8 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
                "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
                "robust_stability": result.to_dict(), "passed": result.robustly_stable}
     if performance and result.robustly_stable:
-        from ..analysis.requirements import parse_requirements
         from ..analysis.robustness import robust_isolation, robust_performance_summary
+        from ..config.sections.requirements import parse_requirements
 
         cases = robust_isolation(um, controller, parse_requirements(config).isolation)
         summary["robust_performance"] = robust_performance_summary(cases)
@@ -443,7 +445,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     config = model = None
     spec = None
     if config_path is not None:
-        from ..config.controller import parse_controller
+        from ..config.sections.controller import parse_controller
 
         config = load(config_path)
         model = build_model_with_info(config)[0]
@@ -567,11 +569,11 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     """
     import numpy as np
 
-    from ..analysis.requirements import parse_requirements
     from ..batch.engine import read_results, run_study
     from ..batch.metrics import envelope_grid
     from ..batch.montecarlo import montecarlo_study, summarize
     from ..config.loader import read_yaml
+    from ..config.sections.requirements import parse_requirements
     from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
     from ..synthesis.common import load_controller
 

@@ -35,11 +35,12 @@ from ..analysis.check import (
     run_check,
 )
 from ..analysis.closed_loop import close_loop
-from ..analysis.environment import environment_psd, parse_environment
+from ..analysis.environment import environment_psd
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
-from ..analysis.requirements import TWO_PI, parse_requirements
 from ..analysis.robust_margins import disk_margin
 from ..analysis.systems import AXES
+from ..config.sections.environment import parse_environment
+from ..config.sections.requirements import TWO_PI, parse_requirements
 
 CHECKS = ("light", "full")
 ENVELOPE_PER_DECADE = 25

@@ -5,7 +5,7 @@ Sample ``i`` of seed ``s`` is a function of (s, i) only: its unit-cube point is
 samples, generated up front from ``s`` with ``--lhs``), mapped to each parameter's range
 uniformly or log-uniformly (``uncertainty.distribution``). So a table does not depend on the
 chunking, the worker count or a resume. Each sample rebuilds the physical model
-(:func:`aris_ctl.models.uncertainty.perturbed_model`), closes the loop with the controller and
+(:func:`aris_ctl.design.uncertainty.perturbed_model`), closes the loop with the controller and
 records the gate's metrics (:mod:`.metrics`).
 
 The yield is k/n of the samples that meet every judged requirement (a failed point counts as
@@ -27,9 +27,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..config.loader import config_meta, parse_config
-from ..config.uncertainty import parse_uncertainty
+from ..config.sections.uncertainty import parse_uncertainty
 from ..core.errors import ConfigError
-from ..models.uncertainty import parameters, perturbed_model
+from ..design.uncertainty import parameters, perturbed_model
 from .metrics import CHECKS, point_metrics
 
 _CONFIGS: dict = {}  # per worker process: study key -> parsed config

@@ -15,9 +15,10 @@ from pathlib import Path
 import yaml
 from pydantic import ValidationError
 
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, validation_to_config_error
 from ..core.units import check_number
 from .schema import ArisConfig, MimConfig
+from .sections import SECTIONS, check_references
 
 # Structural limits of a config file, checked while it is parsed (before anything is built
 # from it): no config needs more, and each bound keeps a hostile file from costing memory or
@@ -27,52 +28,7 @@ MAX_NODES = 200_000
 MAX_BYTES = 10 * 2**20
 
 _SCHEMAS = {"mim": MimConfig, "aris": ArisConfig}
-_ELEMENT = re.compile(r"^((?:\[\d+\])+): ")
 _LEADING_NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(\*\*|\^)?")
-
-
-def format_loc(loc: tuple) -> str:
-    """Pydantic error location -> ``umbilicals[2].stiffness`` (union member tags dropped)."""
-    out = ""
-    for part in loc:
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif any(c in str(part) for c in "[(") or str(part) in ("EulerFrame",):
-            continue  # the name of a union member, not a key
-        else:
-            out += ("." if out else "") + str(part)
-    return out
-
-
-def _message(err: dict) -> str:
-    kind = err.get("type", "")
-    msg = err.get("msg", "invalid value")
-    if kind == "extra_forbidden":
-        return "unknown key"
-    if kind == "missing":
-        return "required key is missing"
-    return msg.removeprefix("Value error, ")
-
-
-def _best_error(errors: list[dict]) -> dict:
-    # With unions pydantic reports one error per member; the deepest is the most specific.
-    return max(errors, key=lambda e: (len(format_loc(e["loc"])), e["type"] != "list_type"))
-
-
-def validation_to_config_error(exc: ValidationError, prefix: str = "") -> ConfigError:
-    """Turn the most specific pydantic error into a one-line :class:`ConfigError`."""
-    err = _best_error(exc.errors())
-    path = format_loc(err["loc"])
-    message, entry = _message(err), ""
-    element = _ELEMENT.match(message)
-    if element:  # a vector or matrix entry: the converter names its index
-        entry, message = element.group(1), message[element.end():]
-    if prefix:
-        path = f"{prefix}.{path}" if path else prefix
-    value = err.get("input")
-    if isinstance(value, dict) or err.get("type") == "missing":
-        value = None
-    return ConfigError(path or "(top level)", message, value, entry)
 
 
 class ConfigLoader(yaml.SafeLoader):
@@ -191,9 +147,9 @@ def _split_entry(path: str) -> tuple[str, str]:
 def _check_number_text(text: str, path: str) -> None:
     """A string that starts as a number: finite, and no power right after it.
 
-    Caught here, before any section is parsed (some sections import the analysis stack), so
-    that ``'9**9**9 kg'`` or ``'1e400 Hz'`` anywhere is refused at once; ``to_si`` checks
-    the full ``<number> <unit>`` form where the key is validated.
+    Caught here, before any section is parsed, so that ``'9**9**9 kg'`` or ``'1e400 Hz'``
+    anywhere is refused at once; ``to_si`` checks the full ``<number> <unit>`` form where the
+    key is validated.
     """
     match = _LEADING_NUMBER.match(text)
     if match is None:
@@ -258,36 +214,21 @@ def parse_config(data: dict, sha256: str = "", source: str = "<dict>"):
     return config
 
 
-def validate_sections(config) -> None:
-    """Validate the sections whose schemas live with their users, at load time.
+def validate_sections(config) -> dict:
+    """Validate the sections of :data:`aris_ctl.config.sections.SECTIONS`, at load time.
 
-    ``design`` (synthesis), ``requirements`` and ``disturbances`` (analysis) and
-    ``simulation`` (scenarios) are plain mappings in the top-level schema so that each module
+    ``design``, ``requirements``, ``controller``, ``uncertainty``, ``disturbances`` and
+    ``simulation`` are plain mappings in the top-level schema so that each section module
     owns its keys; checking them here makes every bad key an error of ``load_config``.
-    """
-    from ..analysis.environment import parse_environment
-    from ..analysis.requirements import parse_requirements
-    from ..scenarios import scenarios_of
-    from .controller import parse_controller
-    from .design import parse_design
-    from .uncertainty import parse_uncertainty
 
-    extra = set(config.disturbances) - {"environment"}
-    if extra:
-        raise ConfigError(f"disturbances.{sorted(extra)[0]}", "unknown key (expected "
-                          "'environment')")
-    if config.design is not None:
-        parse_design(config.design)
-    reqs = parse_requirements(config)
-    parse_controller(config)
-    parse_uncertainty(config)
-    parse_environment(config)
-    known = scenarios_of(config)
-    for i, name in enumerate(reqs.time_domain.scenarios):
-        if name not in known:
-            raise ConfigError(f"requirements.time_domain.scenarios[{i}]", "not a scenario of "
-                              f"simulation: (expected one of {sorted(known) or 'none defined'})",
-                              name)
+    Returns
+    -------
+    dict
+        Section key -> its validated value.
+    """
+    sections = {key: parse(config) for key, parse in SECTIONS}
+    check_references(sections)
+    return sections
 
 
 def load_config(path: str | Path):

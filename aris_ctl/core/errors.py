@@ -5,6 +5,8 @@ Only :mod:`aris_ctl.app.cli` turns these into exit codes; library code raises th
 
 from __future__ import annotations
 
+import re
+
 
 class ArisError(Exception):
     """Base class of every error aris-ctl reports to the user in one line."""
@@ -70,3 +72,66 @@ class UnstableDesign(SynthesisError):
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM as an exception (exit code 143), so ``finally`` clean-up runs as for Ctrl-C."""
+
+
+# --- pydantic validation errors as one-line ConfigErrors ------------------------------------
+
+_ELEMENT = re.compile(r"^((?:\[\d+\])+): ")
+
+
+def format_loc(loc: tuple) -> str:
+    """Pydantic error location -> ``umbilicals[2].stiffness`` (union member tags dropped)."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif any(c in str(part) for c in "[(") or str(part) in ("EulerFrame",):
+            continue  # the name of a union member, not a key
+        else:
+            out += ("." if out else "") + str(part)
+    return out
+
+
+def _message(err: dict) -> str:
+    kind = err.get("type", "")
+    msg = err.get("msg", "invalid value")
+    if kind == "extra_forbidden":
+        return "unknown key"
+    if kind == "missing":
+        return "required key is missing"
+    return msg.removeprefix("Value error, ")
+
+
+def _best_error(errors: list[dict]) -> dict:
+    # With unions pydantic reports one error per member; the deepest is the most specific.
+    return max(errors, key=lambda e: (len(format_loc(e["loc"])), e["type"] != "list_type"))
+
+
+def validation_to_config_error(exc, prefix: str = "") -> ConfigError:
+    """Turn the most specific pydantic error into a one-line :class:`ConfigError`.
+
+    Parameters
+    ----------
+    exc : pydantic.ValidationError or list of dict
+        The validation error, or its ``errors()`` list (dicts with ``loc``, ``type``,
+        ``msg`` and ``input``); pydantic itself is not imported here.
+    prefix : str, optional
+        The key path of the validated section (``design``, ``simulation.scenarios.a``).
+
+    Returns
+    -------
+    ConfigError
+        Naming the key path, the message and the offending value.
+    """
+    err = _best_error(exc if isinstance(exc, list) else exc.errors())
+    path = format_loc(err["loc"])
+    message, entry = _message(err), ""
+    element = _ELEMENT.match(message)
+    if element:  # a vector or matrix entry: the converter names its index
+        entry, message = element.group(1), message[element.end():]
+    if prefix:
+        path = f"{prefix}.{path}" if path else prefix
+    value = err.get("input")
+    if isinstance(value, dict) or err.get("type") == "missing":
+        value = None
+    return ConfigError(path or "(top level)", message, value, entry)

@@ -2,8 +2,9 @@
 
 The physical model (docs/conventions.md) has inputs ``u:coil*``, ``w:a_in:*``, ``w:alpha_in:*``,
 ``w:a_d:*``, ``w:alpha_d:*`` and outputs ``a:<point>:*``, ``y:rel_pos:*``, ``y:rel_rot:*``,
-``y:acc:*``, ``x:<state>:*``. Weights from the :class:`~aris_ctl.config.design.DesignSpec` are
-put around it and everything is connected by signal name with :func:`control.interconnect`::
+``y:acc:*``, ``x:<state>:*``. Weights from the
+:class:`~aris_ctl.config.sections.design.DesignSpec` are put around it and everything is
+connected by signal name with :func:`control.interconnect`::
 
     w.a_in --[W_ain]--> model.w:a_in       model.a:E --[W_acc]--> z.acc
     w.a_d  --[W_ad ]--> model.w:a_d        model.y:rel_pos --[W_rs]--> z.rel_pos
@@ -24,7 +25,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from ..config.design import DesignSpec
+from ..config.sections.design import DesignSpec
 from ..core.errors import ConfigError
 from ..core.signals import group
 from .plant import PartitionedPlant
@@ -117,7 +118,7 @@ def build_generalized_plant(model: control.StateSpace, design: DesignSpec,
     passthrough : tuple of str
         Prefixes of model inputs and outputs that become w and z channels unweighted and
         first, under their own names (``("w:delta", "z:delta")``: the uncertainty channels of
-        an :class:`~aris_ctl.models.uncertainty.UncertainModel`, for mu synthesis).
+        an :class:`~aris_ctl.design.uncertainty.UncertainModel`, for mu synthesis).
 
     Returns
     -------
@@ -209,7 +210,7 @@ def apply_channels(plant: PartitionedPlant, design: DesignSpec) -> PartitionedPl
 
 def design_from_config(config, model: control.StateSpace) -> PartitionedPlant:
     """Generalized plant of a loaded config (its ``design:`` section) around ``model``."""
-    from ..config.design import parse_design
+    from ..config.sections.design import parse_design
 
     section = getattr(config, "design", None)
     if isinstance(section, DesignSpec):
@@ -231,9 +232,10 @@ def lqg_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Part
     z = [W_i x_i ; W_r u], w = [W_j process inputs ; W_k sensor noise], y = model
     measurements + W_k v, where an intensity q (a number in ``design.lqg``) is the constant
     weight sqrt(q) and a weight spec is a filter (frequency-shaped cost, coloured noise; see
-    :class:`~aris_ctl.config.design.Lqg`). The closed-loop H2 norm squared of this plant is the
-    LQG cost E[x'Qx + u'Ru] for white noises of the given intensities. Zero intensities drop
-    their channel. D11 = 0 always: the cost reads states and currents, never the noise.
+    :class:`~aris_ctl.config.sections.design.Lqg`). The closed-loop H2 norm squared of this
+    plant is the LQG cost E[x'Qx + u'Ru] for white noises of the given intensities. Zero
+    intensities drop their channel. D11 = 0 always: the cost reads states and currents, never
+    the noise.
     """
     lq = design.lqg
     if "input" in lq.process_noise:

@@ -26,7 +26,7 @@ import numpy as np
 
 
 def implementation_lag(controller_spec) -> float:
-    """tau + T/2 [s] of a :class:`~aris_ctl.config.controller.ControllerSpec`."""
+    """tau + T/2 [s] of a :class:`~aris_ctl.config.sections.controller.ControllerSpec`."""
     return controller_spec.delay_s + 0.5 / controller_spec.sample_rate_hz
 
 

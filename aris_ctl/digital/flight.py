@@ -77,9 +77,9 @@ def isolation_loss(config, model, k_full, kd, f_hz=LOSS_HZ) -> dict:
     continuous design.
     """
     from ..analysis.freqresp import frequency_data
-    from ..analysis.requirements import parse_requirements
     from ..analysis.sampled_loop import sampled_frequency_data, sampled_loop
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
+    from ..config.sections.requirements import parse_requirements
 
     point = parse_requirements(config).isolation.point
     spec = parse_controller(config)

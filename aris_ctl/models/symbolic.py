@@ -899,7 +899,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     ----------
     .. [1] ARIS seed section 7, eqs. 60-61 (the scenarios).
     """
-    from .. import scenarios as sc
+    from ..analysis import scenario_response as sc
 
     plant = sc.plant_for(config)
     if natural_frequency is None:

@@ -43,9 +43,10 @@ from pathlib import Path
 import numpy as np
 from scipy.linalg import eigh
 
+from ..analysis.scenario_response import plant_for, run_linear_scenario
 from ..config import frame_matrix, load_config
+from ..config.sections.scenarios import Scenario, scenario_of
 from ..core.errors import ConfigError
-from ..scenarios import Scenario, plant_for, run_linear_scenario, scenario_of
 
 # with_assembly_masses: the truth model's Rayleigh inertia ignores the cross-axis coupling of
 # the assemblies (frequency 3e-4 off the mode); measured <= 3.8e-3 (base motion), limit 1e-2.

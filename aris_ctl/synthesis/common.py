@@ -448,7 +448,7 @@ def synthesize_from_config(method: str, config, model, **options):
         (SynthesisResult, PartitionedPlant): save the plant next to the controller with
         :func:`aris_ctl.design.plant.save_plant` (``K.plant.npz``).
     """
-    from ..config.design import parse_design
+    from ..config.sections.design import parse_design
 
     spec = parse_design(getattr(config, "design", None))
     plant = _config_plant(method, config, model, spec)
@@ -498,7 +498,7 @@ def _design_model(config, model, spec):
     from ..design.implementation import delayed_model, filtered_model, implementation_lag
 
     if spec.implementation_delay:
-        from ..config.controller import parse_controller
+        from ..config.sections.controller import parse_controller
 
         model = delayed_model(model, implementation_lag(parse_controller(config)))
     if spec.rolloff is not None:

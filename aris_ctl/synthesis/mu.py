@@ -541,11 +541,11 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     ConfigError
         No ``uncertainty:`` section, or a performance prefix that matches nothing.
     """
-    from ..config.design import mu_design, parse_design
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.design import mu_design, parse_design
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..core.errors import ConfigError
     from ..design.generalized import _select, build_generalized_plant
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
     from .common import _design_model
 
     spec = parse_design(getattr(config, "design", None)) if spec is None else spec
@@ -589,7 +589,7 @@ def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
     ConfigError
         The plant carries no block structure (not made by :func:`mu_problem`).
     """
-    from ..config.design import MuOptions
+    from ..config.sections.design import MuOptions
     from ..core.errors import ConfigError
 
     meta = plant.meta or {}
@@ -609,10 +609,10 @@ def musyn_from_plant(plant: PartitionedPlant, tol: float = 1e-3, start=None,
 def nominal_start(config, spec=None):
     """The first D-scales' controller: the H2 design of the config's own ``design:`` weights
     on the centre model of the uncertainty ranges (None when that design fails)."""
-    from ..config.design import parse_design
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.design import parse_design
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..design.generalized import build_generalized_plant
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
     from .common import _design_model
     from .h2 import h2syn
 

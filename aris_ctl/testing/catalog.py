@@ -77,7 +77,7 @@ MODELS = {"sdof": sdof, "rigid_body": rigid_body, "two_mass": two_mass}
 
 def default_design(name: str):
     """A DesignSpec that gives a well-posed generalized plant for catalog model ``name``."""
-    from ..config.design import DesignSpec
+    from ..config.sections.design import DesignSpec
 
     spec = {
         "performance": {"acceleration": {"weight": {"shape": "bandpass", "low": 0.05, "high": 3.0,

@@ -33,7 +33,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..config.uncertainty import SCALE_MAPS, UncertaintySpec, members
+from ..config.sections.uncertainty import SCALE_MAPS, UncertaintySpec, members
 from ..core.errors import ConfigError
 
 AFFINE_TOL = 1e-9
@@ -106,7 +106,7 @@ def scaled_config(config, params: list[Parameter], scales: dict[str, float]):
 def perturbed_model(config, params: list[Parameter], scales: dict[str, float],
                     states: str | None = None) -> control.StateSpace:
     """The physical model rebuilt with the parameters at ``scales`` (a missing name: 1)."""
-    from . import build_model
+    from ..models import build_model
 
     unknown = set(scales) - {p.name for p in params}
     if unknown:

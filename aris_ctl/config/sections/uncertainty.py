@@ -29,11 +29,11 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, ValidationError, field_validator
 
-from ..core.errors import ConfigError
-from ..design.weights import WeightSpec
-from .schema import Strict
+from ...core.errors import ConfigError, validation_to_config_error
+from ..schema import Strict
+from .weights import WeightSpec
 
 SENSOR_GROUPS = ("rel_pos", "rel_rot", "acc")
 SCALE_MAPS = ("umbilical_stiffness", "umbilical_damping", "force_constant", "sensor_scale")
@@ -86,10 +86,6 @@ def _check_keys(config, spec: UncertaintySpec) -> None:
 
 def parse_uncertainty(config) -> UncertaintySpec | None:
     """Validate the ``uncertainty:`` mapping of a config (None when it has none)."""
-    from pydantic import ValidationError
-
-    from .loader import validation_to_config_error
-
     section = getattr(config, "uncertainty", None)
     if section is None:
         return None

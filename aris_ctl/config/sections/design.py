@@ -19,11 +19,12 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import Field, ValidationError, field_validator
 
-from ..design.weights import WeightSpec
-from . import quantities as q
-from .schema import Strict
+from ...core.errors import validation_to_config_error
+from .. import quantities as q
+from ..schema import Strict
+from .weights import WeightSpec
 
 Axis = Literal["x", "y", "z"]
 TOL_MIN, TOL_MAX = 1e-12, 1.0  # relative gamma tolerance of the H-infinity bisection
@@ -317,10 +318,6 @@ def mu_design(spec: DesignSpec) -> DesignSpec:
 
 def parse_design(section: dict | None) -> DesignSpec:
     """Validate a ``design:`` mapping (raises ConfigError with the key path)."""
-    from pydantic import ValidationError
-
-    from .loader import validation_to_config_error
-
     try:
         return DesignSpec.model_validate(section or {})
     except ValidationError as exc:

@@ -1,4 +1,4 @@
-"""Requirement schemas (config ``requirements:``) and requirement curves, each with its source.
+"""The ``requirements:`` section: requirement schemas and their curves, each with its source.
 
 Config keys (all optional; every requirement has ``enabled: true`` by default)::
 
@@ -21,7 +21,8 @@ References
    (ISS vibratory requirement, one-third-octave band RMS, 0.01-300 Hz), as processed and
    plotted by NASA's Principal Investigator Microgravity Services (PIMS), e.g. Jules et al.,
    *ISS Increment 6/8 Microgravity Environment Summary Report*, NASA/TM-2006-213896.
-.. [3] IEC 61260-1:2014 / ANSI S1.11-2004 (one-third-octave bands, see :mod:`.bands`).
+.. [3] IEC 61260-1:2014 / ANSI S1.11-2004 (one-third-octave bands, see
+   :mod:`aris_ctl.analysis.bands`).
 """
 
 from __future__ import annotations
@@ -31,9 +32,9 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..config import quantities as q
-from ..config.loader import validation_to_config_error
-from ..config.schema import Strict
+from ...core.errors import validation_to_config_error
+from .. import quantities as q
+from ..schema import Strict
 
 G0 = 9.80665  # standard gravity, m/s^2 (1 ug = 9.80665e-6 m/s^2)
 TWO_PI = 2.0 * np.pi

@@ -25,10 +25,11 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, ValidationError, model_validator
 
-from . import quantities as q
-from .schema import Strict
+from ...core.errors import validation_to_config_error
+from .. import quantities as q
+from ..schema import Strict
 
 
 class AntiAlias(Strict):
@@ -96,10 +97,6 @@ class ControllerSpec(Strict):
 
 def parse_controller(config_or_dict, units: str | None = None) -> ControllerSpec:
     """Validate ``config.controller`` (or a dict); missing means the representative defaults."""
-    from pydantic import ValidationError
-
-    from .loader import validation_to_config_error
-
     if isinstance(config_or_dict, dict) or config_or_dict is None:
         data, units = config_or_dict, units or "si"
     else:
