@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 from pydantic import ValidationError
 
+from aris_ctl.config.sections.design import parse_design
 from aris_ctl.config.sections.weights import WeightSpec
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.design import weights as W
 
 
@@ -58,3 +60,28 @@ def test_schema_db_and_tf():
 def test_schema_errors(bad, msg):
     with pytest.raises(ValidationError, match=msg):
         WeightSpec(**bad)
+
+
+def test_millihertz_through_pint():
+    # one unit path: a weight's frequencies are read by pint like every other quantity
+    spec = WeightSpec(shape="lowpass", corner="100 mHz")
+    assert spec.corner == pytest.approx(2 * np.pi * 0.1)
+    assert W.frequency("100 mHz") == pytest.approx(2 * np.pi * 0.1)
+    design = parse_design({"performance": {"acceleration": {
+        "weight": {"shape": "lowpass", "corner": "100 mHz", "gain": 2.0}}}})
+    w = design.performance.acceleration.weight
+    assert w.corner == pytest.approx(2 * np.pi * 0.1)
+    assert mag(W.weight(w), 2 * np.pi * 0.1) == pytest.approx(2.0 / np.sqrt(2))
+
+
+@pytest.mark.parametrize("section, path", [
+    ({"performance": {"acceleration": {"weight": {"shape": "lowpass", "corner": "3 kg"}}}},
+     "design.performance.acceleration.weight.corner"),
+    ({"noise": {"acc": {"shape": "zpk", "zeros": ["-1 Hz"], "poles": ["-1 Hz", "3 kg"]}}},
+     "design.noise.acc.poles[1]"),
+])
+def test_wrong_frequency_unit_names_the_key(section, path):
+    with pytest.raises(ConfigError) as err:
+        parse_design(section)
+    assert err.value.path == path
+    assert "wrong dimension" in err.value.message and "frequency" in err.value.message
