@@ -199,7 +199,7 @@ def test_aris_flotor_umbilicals_coils_match_numeric_build_with_bare_assemblies()
 
 
 def test_nonlinear_scenario_matches_linear_scenario(mim_config):
-    # The CLI's simulate path: same Scenario on both models (aris_ctl.scenarios).
+    # The CLI's simulate path: same Scenario on both models (config.sections.scenarios).
     from aris_ctl.analysis.scenario_response import run_linear_scenario
     from aris_ctl.config.sections.scenarios import Scenario
     from aris_ctl.models.symbolic import run_nonlinear_scenario

@@ -1,10 +1,11 @@
 """Closed-loop time responses of the config's scenarios and their peaks.
 
 The loop u = K y is closed by name (:func:`~.closed_loop.close_loop`) and driven by a scenario
-(:mod:`aris_ctl.scenarios`: impulse force/moment A e^{-dt} on the flotor, sinusoidal force,
-moment or base motion) through the same input map as the open-loop runs; the response is the
-exact one of :func:`~aris_ctl.scenarios.exponential_response` (particular solution plus the
-matrix exponential on the time grid), so the peaks are those at the grid points.
+(:mod:`aris_ctl.config.sections.scenarios`: impulse force/moment A e^{-dt} on the flotor,
+sinusoidal force, moment or base motion) through the same input map as the open-loop runs; the
+response is the exact one of :func:`~.scenario_response.exponential_response` (particular
+solution plus the matrix exponential on the time grid), so the peaks are those at the grid
+points.
 
 Peaks: relative displacement |y.rel_pos.*| and rotation |y.rel_rot.*| per axis, coil current
 |u.*| per coil; with ``current_limit`` the fraction of time a coil would be saturated.
@@ -16,14 +17,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..analysis.scenario_response import (
+from ..core.signals import from_ct_list
+from .closed_loop import close_loop
+from .scenario_response import (
     ScenarioPlant,
     axis_natural_frequency,
     exponential_response,
     input_vector,
 )
-from ..core.signals import from_ct_list
-from .closed_loop import close_loop
 
 
 @dataclass

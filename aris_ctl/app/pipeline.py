@@ -685,7 +685,7 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
 
 def _mixed_design_plant(config):
     """The generalized plant ``synthesize mixed CONFIG`` designs on."""
-    from ..config.design import parse_design
+    from ..config.sections.design import parse_design
     from ..design.generalized import design_from_config
     from ..synthesis.common import _design_model
 

@@ -10,7 +10,7 @@ def scenario_figure(runs: dict, title: str):
 
     Parameters
     ----------
-    runs : dict of label -> aris_ctl.scenarios.TimeResponse
+    runs : dict of label -> aris_ctl.analysis.scenario_response.TimeResponse
         e.g. ``{"linear (full model)": ..., "nonlinear": ..., "linear (same physics)": ...}``.
     """
     import matplotlib

@@ -3,7 +3,8 @@
 Each config in ``configs/verify/`` is one case (flotor 55.6 slug, central principal inertia
 166.8 slug ft^2, one umbilical at the mass center, diagonal K of 30 lbf/ft and lbf ft/rad,
 damping from the case's zeta, near-massless and nearly stiffless assemblies) with its test
-input in ``simulation:`` (:mod:`aris_ctl.scenarios`). For every case and system variant
+input in ``simulation:`` (:mod:`aris_ctl.config.sections.scenarios`). For every case and system
+variant
 
 * ``flotor_only``: the config without its actuator assemblies (flotor + umbilical);
 * ``with_assemblies``: the config as written (8 near-massless assemblies, k1 scaled down);
@@ -13,8 +14,9 @@ input in ``simulation:`` (:mod:`aris_ctl.scenarios`). For every case and system 
   keeps "full actuator dynamics (masses and inertias)" and section 7 only reduces stiffness;
 
 
-the response of the linear model (:func:`aris_ctl.scenarios.run_linear_scenario`, exact
-closed form) is compared with the closed-form solution of the truth model
+the response of the linear model
+(:func:`aris_ctl.analysis.scenario_response.run_linear_scenario`, exact closed form) is
+compared with the closed-form solution of the truth model
 
     x'' + 2 zeta w_n x' + w_n^2 x = f(t) / m      (figs. 4, 13; f a force or a moment / J)
     z'' + 2 zeta w_n z' + w_n^2 z = -y''(t)       (base motion y, relative coordinate z)
