@@ -8,7 +8,11 @@ Config keys (all optional; every requirement has ``enabled: true`` by default)::
       iss_vibratory:    {level_ug: 1.8, f_min: 0.01 Hz, f_max: 300 Hz, band_base: 10,
                          axes: [x, y, z], point: E}
       budgets:          {rattlespace: null, current_limit: null, sigma: 3}
-      margins:          {gain_db: null, phase_deg: null, disk_gain_db: null}
+      margins:          {gain_db: 6, phase_deg: 30, disk_gain_db: 6, disk_phase_deg: 35,
+                         delay_factor: 2, sampled_data: true, at: [input, output],
+                         loosened: false}
+      time_domain:      {scenarios: []}                # names of simulation: scenarios
+      robustness:       {stability: false, margin: 1.0}
 
 Frequencies follow the project's unit rules (SI rad/s for bare numbers; write ``"0.01 Hz"``).
 
