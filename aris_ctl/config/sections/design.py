@@ -1,5 +1,11 @@
 """The ``design:`` section of a configuration: the generalized plant and the synthesis options.
 
+Validates ``design:`` with the keys ``axes``, ``rotations``, ``performance`` (``acceleration``,
+``rattlespace``, ``current``), ``disturbances`` (``a_in``, ``alpha_in``, ``a_d``, ``alpha_d``,
+``input``), ``measurements``, ``noise``, ``mixed``, ``mixsyn``, ``hinf``, ``lqg``, ``mu``,
+``implementation_delay`` and ``rolloff``; every weight in them is a
+:class:`~aris_ctl.config.sections.weights.WeightSpec`.
+
 Signal groups and the generalized-plant names they produce (dotted file spelling):
 
 * performance outputs z: ``z.acc.<axis>`` (flotor inertial acceleration at E or at a named
