@@ -16,10 +16,6 @@ import ast
 import sys
 from pathlib import Path
 
-import pytest
-
-IN_PROGRESS = pytest.mark.xfail(strict=True, reason="issue 15: layering in progress")
-
 PACKAGE = Path(__file__).resolve().parents[1] / "aris_ctl"
 LAYERS = ("core", "config", "models", "design", "synthesis", "analysis", "digital",
           "simulation", "batch", "report", "app", "testing")
@@ -153,17 +149,14 @@ def test_the_checker_reads_relative_and_lazy_imports():
     assert "aris_ctl.app.pipeline" in graph["aris_ctl.app.cli"]           # lazy, in a function
 
 
-@IN_PROGRESS
 def test_no_import_cycle():
     assert cycles(import_graph()) == []
 
 
-@IN_PROGRESS
 def test_no_import_from_a_higher_layer():
     assert upward_imports(import_graph()) == []
 
 
-@IN_PROGRESS
 def test_modules_and_functions_are_small_or_say_why():
     assert oversized() == []
 

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..config.sections.environment import parse_environment
+from ..config.sections.requirements import TWO_PI, parse_requirements
 from .bands import third_octave_bands
 from .budgets import budgets, predict_bands
 from .closed_loop import close_loop, open_loop
-from .environment import environment_psd, parse_environment
+from .environment import environment_psd
 from .freqresp import frequency_data
 from .judges import (
     judge_budgets,
@@ -31,7 +33,6 @@ from .judges import (
     rate_info,
 )
 from .margins import MarginData, margin_data
-from .requirements import TWO_PI, parse_requirements
 from .robust_margins import delay_margin, disk_margin, output_loop_margins
 from .sampled import SampledStability, sampled_stability
 from .systems import as_statespace
@@ -44,7 +45,7 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
 
     The input disk is the one :func:`~.margins.margin_data` already computed.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
 
     spec = parse_controller(config)
     data = RobustData(spec, delay_s=spec.delay_s, sample_rate_hz=spec.sample_rate_hz)
@@ -66,7 +67,7 @@ def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
     is the extra delay it tolerates, judged as extra + n T + T/2 (the hold's average lag)
     against the same requirement as for a continuous design.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
 
     spec, dt = parse_controller(config), loop.dt
     n = loop.delay_samples
@@ -139,9 +140,9 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
 
 
 def _mu_analysis(config, controller):
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..core.errors import ConfigError
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
     from .robustness import robust_stability
 
     spec = parse_uncertainty(config) if config is not None else None
@@ -156,7 +157,7 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
 
     See :mod:`.sampled_loop` for what is exact and what is approximated.
     """
-    from ..config.controller import parse_controller
+    from ..config.sections.controller import parse_controller
     from .sampled_loop import sampled_frequency_data, sampled_loop
     from .sampled_time import sampled_scenario_runs
 

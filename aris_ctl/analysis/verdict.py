@@ -9,11 +9,11 @@ from dataclasses import asdict, dataclass, field
 import control as ct
 import numpy as np
 
+from ..config.sections.requirements import Requirements
 from .budgets import BandPrediction, Budgets
 from .environment import EnvironmentPSD
 from .freqresp import FrequencyData
 from .margins import MarginData
-from .requirements import Requirements
 from .robust_margins import DelayMargin, DiskMargin
 from .sampled import SampledStability
 from .timedomain import ClosedLoopRun

@@ -40,7 +40,8 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
     is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
     """
-    from ..scenarios import AMPLITUDE_DIMENSION, run_linear_scenario, scenario_of
+    from ..analysis.scenario_response import run_linear_scenario
+    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
 
     config = load(config_path)
     kind = scenario_of(config, scenario_name).kind
@@ -61,9 +62,10 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 def simulate_closed_loop(config_path, controller_path, scenario_name=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
     saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
-    from ..analysis.requirements import parse_requirements
+    from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run, saturated_run
-    from ..scenarios import ScenarioPlant, scenario_of
+    from ..config.sections.requirements import parse_requirements
+    from ..config.sections.scenarios import scenario_of
 
     config, model, controller = load_model_and_controller(config_path, controller_path)
     from ..analysis.closed_loop import close_loop
@@ -126,7 +128,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
     import numpy as np
 
-    from ..analysis.requirements import parse_requirements
+    from ..config.sections.requirements import parse_requirements
     from ..report.figures import budget_runs_figure
 
     tables, peaks = {}, {}

@@ -23,9 +23,9 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
 
     from ..analysis.robustness import robust_stability
     from ..config import config_meta
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..core.fileset import check_outputs, publish_set
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
 
     out = Path(out_dir) if out_dir is not None else None
     targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
@@ -43,8 +43,8 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
                "blocks": [{"name": n, "size": s, "kind": k} for n, s, k in um.blocks],
                "robust_stability": result.to_dict(), "passed": result.robustly_stable}
     if performance and result.robustly_stable:
-        from ..analysis.requirements import parse_requirements
         from ..analysis.robustness import robust_isolation, robust_performance_summary
+        from ..config.sections.requirements import parse_requirements
 
         cases = robust_isolation(um, controller, parse_requirements(config).isolation)
         summary["robust_performance"] = robust_performance_summary(cases)
@@ -90,7 +90,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     config = model = None
     spec = None
     if config_path is not None:
-        from ..config.controller import parse_controller
+        from ..config.sections.controller import parse_controller
 
         config = load(config_path)
         model = build_model_with_info(config)[0]
@@ -213,11 +213,11 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     """
     import numpy as np
 
-    from ..analysis.requirements import parse_requirements
     from ..batch.engine import read_results, run_study
     from ..batch.metrics import envelope_grid
     from ..batch.montecarlo import montecarlo_study, summarize
     from ..config.loader import read_yaml
+    from ..config.sections.requirements import parse_requirements
     from ..core.io import load_controller
     from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
 
@@ -328,7 +328,7 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
 
 def _mixed_design_plant(config):
     """The generalized plant ``synthesize mixed CONFIG`` designs on."""
-    from ..config.design import parse_design
+    from ..config.sections.design import parse_design
     from ..design.generalized import design_from_config
     from ..synthesis.problem import design_model as _design_model
 

@@ -27,7 +27,7 @@ def synthesize_from_config(method: str, config, model, **options):
         (SynthesisResult, PartitionedPlant): save the plant next to the controller with
         :func:`aris_ctl.design.plant.save_plant` (``K.plant.npz``).
     """
-    from ..config.design import parse_design
+    from ..config.sections.design import parse_design
     from ..synthesis import synthesize
     from ..synthesis.problem import design_options, design_plant, with_rolloff
 

@@ -28,12 +28,13 @@ from ..analysis.bands import band_grid, band_rms, third_octave_bands
 from ..analysis.budgets import BandPrediction, BudgetItem, Budgets, environment_grid
 from ..analysis.check import run_check
 from ..analysis.closed_loop import close_loop
-from ..analysis.environment import environment_psd, parse_environment
+from ..analysis.environment import environment_psd
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
 from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
-from ..analysis.requirements import TWO_PI, parse_requirements
 from ..analysis.robust_margins import disk_margin
 from ..analysis.verdict import RequirementResult
+from ..config.sections.environment import parse_environment
+from ..config.sections.requirements import TWO_PI, parse_requirements
 from ..core.constants import AXES
 
 CHECKS = ("light", "full")

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ..config.design import parse_design
 from ..config.loader import parse_config, read_yaml
+from ..config.sections.design import parse_design
 from ..core.errors import ConfigError
 from ..models import build_model_with_info
 from ..synthesis import METHODS, synthesize

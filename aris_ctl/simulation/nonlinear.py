@@ -280,23 +280,24 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
 
 
 def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = None):
-    """A simulation scenario (:mod:`aris_ctl.scenarios`) on the nonlinear model.
+    """A simulation scenario (:mod:`aris_ctl.config.sections.scenarios`) on the nonlinear model.
 
-    The counterpart of :func:`aris_ctl.scenarios.run_linear_scenario`: the same input
-    u(t) = Re(c e^{s t}) b over the same inputs and time grid, the same
-    :class:`~aris_ctl.scenarios.TimeResponse` fields. The run starts at rest at the static
-    equilibrium under the umbilical biases, and displacement and rotation are reported
-    relative to it (the linear model's states with ``model.bias: shift``); ``acceleration``
-    is the inertial acceleration of F*.
+    The counterpart of :func:`~aris_ctl.analysis.scenario_response.run_linear_scenario`: the
+    same input u(t) = Re(c e^{s t}) b over the same inputs and time grid, the same
+    :class:`~aris_ctl.analysis.scenario_response.TimeResponse` fields. The run starts at rest
+    at the static equilibrium under the umbilical biases, and displacement and rotation are
+    reported relative to it (the linear model's states with ``model.bias: shift``);
+    ``acceleration`` is the inertial acceleration of F*.
 
     Parameters
     ----------
     config : MimConfig or ArisConfig
     scenario : Scenario
-        From :func:`aris_ctl.scenarios.scenario_of`.
+        From :func:`aris_ctl.config.sections.scenarios.scenario_of`.
     natural_frequency : float, optional
         w_n for ``frequency_ratio`` [rad/s]; default that of the linear model of the same
-        physics, ``build_model(config)`` (:func:`aris_ctl.scenarios.axis_natural_frequency`).
+        physics, ``build_model(config)``
+        (:func:`~aris_ctl.analysis.scenario_response.axis_natural_frequency`).
 
     Returns
     -------
@@ -306,7 +307,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     ----------
     .. [1] ARIS seed section 7, eqs. 60-61 (the scenarios).
     """
-    from .. import scenarios as sc
+    from ..analysis import scenario_response as sc
 
     plant = sc.plant_for(config)
     if natural_frequency is None:

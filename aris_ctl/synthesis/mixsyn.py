@@ -131,7 +131,7 @@ def plant_channels(model: control.StateSpace, inputs: list[str], outputs: list[s
 
 def mixsyn_from_config_plant(model: control.StateSpace, spec, config_name: str = ""):
     """Mixed-sensitivity generalized plant of a ``design.mixsyn`` section
-    (:class:`aris_ctl.config.design.Mixsyn`) around the physical ``model``."""
+    (:class:`aris_ctl.config.sections.design.Mixsyn`) around the physical ``model``."""
     G = plant_channels(model, spec.inputs, spec.outputs)
     plant = mixsyn_plant(G, spec.w1, spec.w2, spec.w3, spec.at, spec.noise)
     # physical signal names: u are the model inputs; the error e = r - y (output) or -y (input)

@@ -410,7 +410,7 @@ def musyn(plant: PartitionedPlant, tol: float = 1e-3, start=None,
     ConfigError
         The plant carries no block structure (not made by ``mu_problem``).
     """
-    from ..config.design import MuOptions
+    from ..config.sections.design import MuOptions
     from ..core.errors import ConfigError
 
     meta = plant.meta or {}

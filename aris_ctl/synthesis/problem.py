@@ -32,7 +32,7 @@ def design_model(config, model, spec):
     from ..design.implementation import delayed_model, filtered_model, implementation_lag
 
     if spec.implementation_delay:
-        from ..config.controller import parse_controller
+        from ..config.sections.controller import parse_controller
 
         model = delayed_model(model, implementation_lag(parse_controller(config)))
     if spec.rolloff is not None:
@@ -95,7 +95,7 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     """The D-K problem of a config: design plant + uncertainty channels + performance block.
 
     The design model is the centre model of the config's ``uncertainty:`` LFT
-    (:func:`~aris_ctl.models.uncertainty.uncertain_model`) with its ``w:delta*`` inputs and
+    (:func:`~aris_ctl.design.uncertainty.uncertain_model`) with its ``w:delta*`` inputs and
     ``z:delta*`` outputs passed through the design weights unweighted (the LFT is already
     normalized to ||Delta|| <= 1); the performance channels are those of ``design.mu.
     performance`` (default every design w and z), their outputs times
@@ -110,10 +110,10 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
     ConfigError
         No ``uncertainty:`` section, or a performance prefix that matches nothing.
     """
-    from ..config.design import mu_design, parse_design
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.design import mu_design, parse_design
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..design.generalized import _select, build_generalized_plant
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
 
     spec = parse_design(getattr(config, "design", None)) if spec is None else spec
     unc = parse_uncertainty(config)
@@ -150,10 +150,10 @@ def mu_problem(config, spec=None) -> tuple[PartitionedPlant, MuStructure, object
 def nominal_start(config, spec=None):
     """The first D-scales' controller: the H2 design of the config's own ``design:`` weights
     on the centre model of the uncertainty ranges (None when that design fails)."""
-    from ..config.design import parse_design
-    from ..config.uncertainty import parse_uncertainty
+    from ..config.sections.design import parse_design
+    from ..config.sections.uncertainty import parse_uncertainty
     from ..design.generalized import build_generalized_plant
-    from ..models.uncertainty import uncertain_model
+    from ..design.uncertainty import uncertain_model
     from .h2 import h2syn
 
     spec = parse_design(getattr(config, "design", None)) if spec is None else spec

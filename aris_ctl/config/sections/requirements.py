@@ -1,4 +1,4 @@
-"""Requirement schemas (config ``requirements:``) and requirement curves, each with its source.
+"""The ``requirements:`` section: requirement schemas and their curves, each with its source.
 
 Config keys (all optional; every requirement has ``enabled: true`` by default)::
 
@@ -8,7 +8,11 @@ Config keys (all optional; every requirement has ``enabled: true`` by default)::
       iss_vibratory:    {level_ug: 1.8, f_min: 0.01 Hz, f_max: 300 Hz, band_base: 10,
                          axes: [x, y, z], point: E}
       budgets:          {rattlespace: null, current_limit: null, sigma: 3}
-      margins:          {gain_db: null, phase_deg: null, disk_gain_db: null}
+      margins:          {gain_db: 6, phase_deg: 30, disk_gain_db: 6, disk_phase_deg: 35,
+                         delay_factor: 2, sampled_data: true, at: [input, output],
+                         loosened: false}
+      time_domain:      {scenarios: []}                # names of simulation: scenarios
+      robustness:       {stability: false, margin: 1.0}
 
 Frequencies follow the project's unit rules (SI rad/s for bare numbers; write ``"0.01 Hz"``).
 
@@ -21,7 +25,8 @@ References
    (ISS vibratory requirement, one-third-octave band RMS, 0.01-300 Hz), as processed and
    plotted by NASA's Principal Investigator Microgravity Services (PIMS), e.g. Jules et al.,
    *ISS Increment 6/8 Microgravity Environment Summary Report*, NASA/TM-2006-213896.
-.. [3] IEC 61260-1:2014 / ANSI S1.11-2004 (one-third-octave bands, see :mod:`.bands`).
+.. [3] IEC 61260-1:2014 / ANSI S1.11-2004 (one-third-octave bands, see
+   :mod:`aris_ctl.analysis.bands`).
 """
 
 from __future__ import annotations
@@ -31,9 +36,9 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, ValidationError, field_validator, model_validator
 
-from ..config import quantities as q
-from ..config.loader import validation_to_config_error
-from ..config.schema import Strict
+from ...core.errors import validation_to_config_error
+from .. import quantities as q
+from ..schema import Strict
 
 G0 = 9.80665  # standard gravity, m/s^2 (1 ug = 9.80665e-6 m/s^2)
 TWO_PI = 2.0 * np.pi
