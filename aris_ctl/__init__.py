@@ -8,7 +8,17 @@ Public API (the pipeline config -> models -> design -> synthesis -> analysis -> 
 * :func:`synthesize` - run ``h2``, ``lqg``, ``hinf``, ``mixed``, ``mixsyn`` or ``mu`` on a plant;
 * :func:`synthesize_from_config` - the same from a config and its model;
 * :func:`run_check` - closed-loop stability and requirements verdict;
-* :func:`write_report` - the PDF/PNG/summary.json report.
+* :func:`write_report` - the PDF/PNG/summary.json report;
+* :class:`PartitionedPlant`, :class:`SynthesisResult`, :func:`load_controller`, and the
+  errors :class:`ArisError` (base), :class:`ConfigError` (bad input), :class:`SynthesisError`
+  (:class:`Infeasible`, :class:`AssumptionError`, :class:`UnstableDesign`).
+
+Example (the README's "Python API" section runs this and more):
+
+>>> import aris_ctl
+>>> P = aris_ctl.PartitionedPlant  # a generalized plant with named, size-checked blocks
+>>> "synthesize" in dir(aris_ctl)
+True
 
 The heavier entries are imported on first use (cvxpy and matplotlib load slowly).
 """
@@ -35,6 +45,12 @@ _LAZY = {
     "synthesize_from_config": ("aris_ctl.app.synthesize", "synthesize_from_config"),
     "run_check": ("aris_ctl.analysis.check", "run_check"),
     "write_report": ("aris_ctl.report.pdf", "write_report"),
+    "PartitionedPlant": ("aris_ctl.design.plant", "PartitionedPlant"),
+    "SynthesisResult": ("aris_ctl.synthesis.result", "SynthesisResult"),
+    "load_controller": ("aris_ctl.core.io", "load_controller"),
+    **{name: ("aris_ctl.core.errors", name) for name in (
+        "ArisError", "ConfigError", "SynthesisError", "Infeasible", "AssumptionError",
+        "UnstableDesign")},
 }
 
 __all__ = ["__version__", *_LAZY]
@@ -47,3 +63,7 @@ def __getattr__(name):
         module, attr = _LAZY[name]
         return getattr(importlib.import_module(module), attr)
     raise AttributeError(f"module 'aris_ctl' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted([*globals(), *_LAZY])

@@ -43,7 +43,7 @@ def main(argv: list[str]) -> int:
             from aris_ctl.synthesis import synthesize
 
             t0 = time.perf_counter()
-            r = synthesize(method, plant, **options)
+            r = synthesize(plant, method=method, **options)
             res["seconds"] = time.perf_counter() - t0
             res["gamma"] = None if r.gamma is None else float(r.gamma)
             K = r.controller

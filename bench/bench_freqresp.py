@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def run() -> list[dict]:
     config = load_config(ROOT / "configs" / "aris.yaml")
     model = build_model(config)
-    result = synthesize("h2", design_from_config(config, model))
+    result = synthesize(design_from_config(config, model), method="h2")
     loop = close_loop(model, result.controller)
     w = 2 * np.pi * np.logspace(-3, 3, 2000)
     t_ours, ours = median_time(lambda: freqresp(loop.A, loop.B, loop.C, loop.D, 1j * w))

@@ -18,7 +18,7 @@ def run() -> list[dict]:
     warnings.simplefilter("ignore")
     rows = []
     for name, p, _ in plants():
-        t_ours, res = median_time(lambda p=p: synthesize("h2", p), repeat=5)
+        t_ours, res = median_time(lambda p=p: synthesize(p, method="h2"), repeat=5)
         K = res.controller
         ours = achieved(p, (K.A, K.B, K.C, K.D))
         sys_ = control.ss(p.A, p.B, p.C, p.D)

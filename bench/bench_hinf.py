@@ -51,7 +51,7 @@ def run() -> list[dict]:
     cases = plants()
     ours = []
     for _name, p, _ in cases:           # ours first, alone on the machine
-        t_ours, res = median_time(lambda p=p: synthesize("hinf", p), repeat=5)
+        t_ours, res = median_time(lambda p=p: synthesize(p, method="hinf"), repeat=5)
         K = res.controller
         ours.append((t_ours, res, achieved(p, (K.A, K.B, K.C, K.D))))
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(PARALLEL) as pool:

@@ -64,8 +64,8 @@ def run() -> list[dict]:
                      "solve_s", "wall_s"])
         # trade-off: H2 cost against gamma from the hinf optimum upward
         p = random_plant(SWEEP_ORDER, seed=SWEEP_ORDER)
-        g_opt = synthesize("hinf", p).gamma
-        h2_opt = synthesize("h2", p).h2_norm
+        g_opt = synthesize(p, method="hinf").gamma
+        h2_opt = synthesize(p, method="h2").h2_norm
         sweep = []
         for f in SWEEP_FACTORS:
             r = _solve(p, tmp, "sweep", "CLARABEL", TIMEOUT_RANDOM, gamma=f * g_opt)

@@ -106,7 +106,7 @@ def large(tmp) -> list[dict]:
     rows = []
     for n in (24, 48):
         p = random_plant(n, seed=n)
-        g = 1.2 * synthesize("hinf", p).gamma
+        g = 1.2 * synthesize(p, method="hinf").gamma
         for solver in ("youla", "lmi"):
             opts = {"time_budget": 25.0} if solver == "youla" else {}
             rows.append({"plant": f"random n={n}", "solver": solver, "gamma": g,
@@ -114,7 +114,7 @@ def large(tmp) -> list[dict]:
     for name, p in design_plants().items():
         rows.append({"plant": f"{name} default", "solver": "auto", "gamma": None,
                      **_run(p, tmp, f"d{name}", TIMEOUT)})
-        K = synthesize("h2", p.subplant(*p.channel("h2")))
+        K = synthesize(p.subplant(*p.channel("h2")), method="h2")
         g = 0.9 * achieved(p, tuple(np.asarray(m) for m in (K.controller.A, K.controller.B,
                                                            K.controller.C, K.controller.D)),
                            mixed=True)["hinf_norm"]

@@ -46,8 +46,8 @@ def test_h2_cancels_a_removable_d11():
     p = _plant(3, d11_block=M)
     with pytest.raises(AssumptionError, match="D11 must be 0.*controller feedthrough can "
                                                "cancel it"):
-        synthesize("h2", p)
-    res = synthesize("h2", p, cancel_d11=True)
+        synthesize(p, method="h2")
+    res = synthesize(p, method="h2", cancel_d11=True)
     K = res.controller
     Acl, Bcl, Ccl, Dcl = closed_loop(p, (K.A, K.B, K.C, K.D))
     assert np.abs(Dcl).max() < 1e-10 and res.closed_loop_stable
@@ -72,4 +72,4 @@ def test_h2_says_when_d11_cannot_be_cancelled(name):
     for options in ({}, {"cancel_d11": True}):
         with pytest.raises(AssumptionError, match="D11 must be 0.*no controller feedthrough "
                                                    "can cancel it"):
-            synthesize("h2", p, **options)
+            synthesize(p, method="h2", **options)

@@ -32,7 +32,7 @@ def plant_for(method, name):
 
 
 def run(method, p):
-    return synthesize(method, p)
+    return synthesize(p, method=method)
 
 
 def same(a, b, rel=1e-7):
@@ -68,7 +68,7 @@ def test_contract(method, name, tmp_path):
 def test_positive_feedback_convention():
     """u = K y with python-control's interconnect by name gives the same closed loop."""
     p = catalog.generalized("sdof")
-    res = synthesize("h2", p)
+    res = synthesize(p, method="h2")
     P = p.to_statespace()
     cl = control.interconnect([P, res.controller], inplist=[s.replace(".", ":") for s in p.w],
                               outlist=[s.replace(".", ":") for s in p.z])

@@ -83,7 +83,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     config = None
     if plant_path is not None:
         plant = load_plant(plant_path)
-        result = synthesize(method, plant, **options)
+        result = synthesize(plant, method=method, **options)
     else:
         config = load(config_path)
         model = build_model_with_info(config)[0]

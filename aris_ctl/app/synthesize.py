@@ -33,5 +33,5 @@ def synthesize_from_config(method: str, config, model, **options):
 
     spec = parse_design(getattr(config, "design", None))
     plant = design_plant(method, config, model, spec)
-    result = synthesize(method, plant, **design_options(method, config, spec, options))
+    result = synthesize(plant, method=method, **design_options(method, config, spec, options))
     return with_rolloff(result, spec, method), plant

@@ -136,8 +136,8 @@ def _synthesized(method: str, config, model):
     plant, options and roll-off of :mod:`aris_ctl.synthesis.problem`)."""
     spec = parse_design(getattr(config, "design", None))
     plant = design_plant(method, config, model, spec)
-    return with_rolloff(synthesize(method, plant, **design_options(method, config, spec, {})),
-                        spec, method)
+    options = design_options(method, config, spec, {})
+    return with_rolloff(synthesize(plant, method=method, **options), spec, method)
 
 
 def _f(v) -> float:

@@ -185,6 +185,39 @@ class PartitionedPlant:
                    [ins[i] for i in wi], [ins[i] for i in ui], [outs[i] for i in zi],
                    [outs[i] for i in yi], **channels)
 
+    @classmethod
+    def from_counts(cls, sys: control.StateSpace, nmeas: int, ncon: int) -> PartitionedPlant:
+        """Partition a StateSpace by counts, as ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB:
+        the last ``ncon`` inputs are u, the last ``nmeas`` outputs y.
+
+        Signals are named ``w.1..``, ``u.1..``, ``z.1..``, ``y.1..``.
+
+        Raises
+        ------
+        ConfigError
+            ``nmeas`` or ``ncon`` is not an integer in [1, outputs - 1] / [1, inputs - 1].
+
+        Examples
+        --------
+        >>> import control
+        >>> P = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 1.0], [1.0, 0.0]])
+        >>> p = PartitionedPlant.from_counts(P, nmeas=1, ncon=1)
+        >>> p.w, p.u, p.z, p.y
+        (['w.1'], ['u.1'], ['z.1'], ['y.1'])
+        """
+        n_in, n_out = sys.ninputs, sys.noutputs
+        for key, value, total in (("ncon", ncon, n_in), ("nmeas", nmeas, n_out)):
+            if not (isinstance(value, (int, np.integer)) and 1 <= value < total):
+                raise ConfigError(key, f"must be an integer in [1, {total - 1}] (the plant has "
+                                  f"{total} {'inputs' if key == 'ncon' else 'outputs'})", value)
+        A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (sys.A, sys.B, sys.C,
+                                                                          sys.D))
+        nw, nz = n_in - ncon, n_out - nmeas
+        names = lambda prefix, k: [f"{prefix}.{i + 1}" for i in range(k)]  # noqa: E731
+        return cls(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
+                   D[nz:, :nw], D[nz:, nw:], names("w", nw), names("u", ncon), names("z", nz),
+                   names("y", nmeas))
+
     def save(self, path: str | Path, meta: dict | None = None) -> None:
         """Write the plant .npz of docs/conventions.md (atomically)."""
         arrays = {"A": self.A, "B": self.B, "C": self.C, "D": self.D,

@@ -1,6 +1,6 @@
 """aris_ctl.synthesis: h2, lqg, hinf, mixed (LMI / Youla), mixsyn, mu on a generalized plant.
 
-Entry point: :func:`synthesize` (method, generalized plant), the method registry. Every method
+Entry point: :func:`synthesize` (generalized plant, method), the method registry. Every method
 is ``<name>syn(plant, **options) -> SynthesisResult`` (:mod:`.result`); the methods share
 :mod:`.riccati` (Riccati/Hamiltonian tools), :mod:`.normalize` (loop shifting and scaling)
 and :mod:`.result`, never this package module (the registry imports the methods, lazily).
@@ -10,38 +10,108 @@ A config becomes a plant in :mod:`.problem`; the config-to-controller front door
 
 from __future__ import annotations
 
+import inspect
+
 from ..core.errors import ConfigError
 
 METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 
 
-def synthesize(method: str, plant, **options):
-    """Run one synthesis method on a generalized plant.
+def _methods() -> dict:
+    """Method name -> (function, the functions whose keyword options it accepts)."""
+    from . import h2, hinf, lqg, mixed, mixsyn, mu, youla
+
+    return {"h2": (h2.h2syn, [h2.h2syn]), "lqg": (lqg.lqgsyn, [lqg.lqgsyn]),
+            "hinf": (hinf.hinfsyn, [hinf.hinfsyn]),
+            # mixed hands its options to the LMI and the Youla solvers (solver="auto": both)
+            "mixed": (mixed.mixedsyn, [mixed.mixedsyn, mixed.lmi_mixedsyn, youla.youlasyn]),
+            "mixsyn": (mixsyn.mixsyn, [hinf.hinfsyn]), "mu": (mu.musyn, [mu.musyn])}
+
+
+def _accepted(functions) -> set[str]:
+    names = set()
+    for func in functions:
+        params = list(inspect.signature(func).parameters.values())[1:]  # after the plant
+        names |= {p.name for p in params if p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+    return names
+
+
+def _as_plant(plant, nmeas, ncon):
+    """A PartitionedPlant from a PartitionedPlant, or a StateSpace by counts or by names."""
+    import control
+
+    from ..design.plant import PartitionedPlant
+
+    if isinstance(plant, PartitionedPlant):
+        if nmeas is not None or ncon is not None:
+            raise ConfigError("nmeas", "a PartitionedPlant carries its own partition; give "
+                              "nmeas/ncon only with a plain StateSpace")
+        return plant
+    if isinstance(plant, control.StateSpace):
+        if nmeas is None and ncon is None:   # named w:/u:/z:/y: signals
+            return PartitionedPlant.from_statespace(plant)
+        return PartitionedPlant.from_counts(plant, nmeas, ncon)
+    raise ConfigError("plant", "expected a PartitionedPlant or a control.StateSpace",
+                      type(plant).__name__)
+
+
+def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
+               method: str = "h2", **options):
+    """Synthesize a controller u = K y (positive feedback) for a generalized plant.
 
     Parameters
     ----------
+    plant : PartitionedPlant or control.StateSpace
+        A StateSpace is partitioned like ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB's
+        ``h2syn``/``hinfsyn``: the last ``ncon`` inputs are u, the last ``nmeas`` outputs y;
+        without counts its signals must be named ``w:``/``u:`` and ``z:``/``y:``.
+    nmeas, ncon : int, optional
+        Measurement and control counts (only with a StateSpace).
     method : {"h2", "lqg", "hinf", "mixed", "mixsyn", "mu"}
         ``lqg`` solves the plant as an LQG problem (LQR and Kalman filter with cross terms);
         ``mixsyn`` expects a mixed-sensitivity plant (see
         :func:`aris_ctl.synthesis.mixsyn.mixsyn_plant`) and runs the H-infinity engine;
         ``mu`` expects a plant from :func:`aris_ctl.synthesis.problem.mu_problem` (its block
         structure and D-K options in ``meta``) and runs the D-K iteration.
-    plant : PartitionedPlant
     **options
-        Passed to the method (``gamma``, ``tol``, ``allow_unstable``, ...).
+        The method's keywords (``gamma``, ``tol``, ``allow_unstable``, ...); an unknown one
+        raises (``tolerance=`` for ``tol=`` is an error, not ignored).
 
     Returns
     -------
     SynthesisResult
-    """
-    from . import h2, hinf, lqg, mixed, mixsyn, mu
+        ``.K`` the controller, ``.CL`` the closed loop, the norms, ``.gamma_history``.
 
-    table = {"h2": h2.h2syn, "lqg": lqg.lqgsyn, "hinf": hinf.hinfsyn,
-             "mixed": mixed.mixedsyn, "mixsyn": mixsyn.mixsyn, "mu": mu.musyn}
+    Raises
+    ------
+    ConfigError
+        Unknown method or option, or a plant that cannot be partitioned.
+
+    Examples
+    --------
+    The H2 optimum of the 1-DOF isolator of the catalog, given as a plain StateSpace:
+
+    >>> from aris_ctl.testing.catalog import generalized
+    >>> P = generalized("sdof").to_statespace()
+    >>> result = synthesize(P, nmeas=2, ncon=1, method="h2")
+    >>> result.closed_loop_stable, result.K.nstates, round(result.h2_norm, 6)
+    (True, 5, 6.087122)
+    >>> synthesize(P, 2, 1, method="hinf", tolerance=1e-3)
+    Traceback (most recent call last):
+    ...
+    aris_ctl.core.errors.ConfigError: tolerance: hinf takes no option 'tolerance'; ...
+    """
+    table = _methods()
     if method not in table:
         raise ConfigError("method", f"unknown synthesis method; expected one of {METHODS}",
                           method)
-    return table[method](plant, **options)
+    func, takers = table[method]
+    accepted = _accepted(takers)
+    for key in options:
+        if key not in accepted:
+            raise ConfigError(key, f"{method} takes no option {key!r}; expected one of "
+                              f"{sorted(accepted)}")
+    return func(_as_plant(plant, nmeas, ncon), **options)
 
 
 __all__ = ["METHODS", "synthesize"]

@@ -64,6 +64,7 @@ class _GammaTest:
         b = p.D11 @ (np.eye(nw) - p.D21.T @ p.D21)
         self.parrott = max(_snorm(a), _snorm(b))
         self.count = 0
+        self.history: list[tuple[float, bool]] = []  # (gamma, feasible) per test
 
     def riccatis(self, g: float):
         """(X, Y) at gamma ``g`` or None when a condition fails."""
@@ -90,7 +91,9 @@ class _GammaTest:
         return X, Y
 
     def __call__(self, g: float) -> bool:
-        return self.riccatis(g) is not None
+        feasible = self.riccatis(g) is not None
+        self.history.append((float(g), feasible))
+        return feasible
 
 
 def _snorm(m: np.ndarray) -> float:
@@ -225,7 +228,8 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     -------
     SynthesisResult
         ``gamma`` is the bound the controller was built for; ``info`` holds ``gamma_lower``
-        (an infeasible level), ``gamma_tests`` and the Parrott bound.
+        (an infeasible level), ``gamma_tests``, ``gamma_history`` (every gamma tested and
+        whether it was feasible, in order) and the Parrott bound.
 
     Raises
     ------
@@ -257,7 +261,8 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
         if not allow_unstable:
             raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = {hi:.6g}")
     info = {"gamma_lower": lo, "gamma_opt": hi if lo is not None else None,
-            "gamma_tests": test.count, "parrott": test.parrott}
+            "gamma_tests": test.count, "parrott": test.parrott,
+            "gamma_history": list(test.history)}
     return make_result(plant, normalization.controller(K), "hinf", g, t0,
                        allow_unstable=allow_unstable, info=info)
 

@@ -87,6 +87,7 @@ def with_rolloff(result, spec, method: str):
 
         result.controller = with_output_filter(result.controller, spec.rolloff.tf())
         result.controller_order = result.controller.nstates
+        result.plant = None  # the filter is already in the design plant: no CL of the two
         result.info["rolloff"] = "controller = rolloff filter x design controller"
     return result
 

@@ -96,6 +96,42 @@ class SynthesisResult:
     controller_order: int
     solve_seconds: float
     info: dict = field(default_factory=dict)
+    plant: PartitionedPlant | None = field(default=None, repr=False)
+
+    @property
+    def K(self) -> control.StateSpace:
+        """The controller (u = K y, positive feedback): python-control's name for it."""
+        return self.controller
+
+    @property
+    def CL(self) -> control.StateSpace:
+        """The closed loop w -> z of the design plant with this controller, named."""
+        if self.plant is None:
+            raise AttributeError("CL: this result carries no plant")
+        Acl, Bcl, Ccl, Dcl = closed_loop(self.plant, self.controller)
+        return control.ss(Acl, Bcl, Ccl, Dcl, inputs=to_ct_list(self.plant.w),
+                          outputs=to_ct_list(self.plant.z))
+
+    @property
+    def gamma_history(self) -> list[tuple[float, bool]]:
+        """Every gamma the method tested and whether it was feasible (hinf, mixsyn)."""
+        return list(self.info.get("gamma_history", []))
+
+    def __repr__(self) -> str:
+        def num(v):
+            return "-" if v is None else f"{v:.6g}"
+        return (f"<SynthesisResult {self.method}: controller of order {self.controller_order} "
+                f"({len(self.y_names)} y -> {len(self.u_names)} u), H2 {num(self.h2_norm)}, "
+                f"Hinf {num(self.hinf_norm)}, gamma {num(self.gamma)}, closed loop "
+                f"{'stable' if self.closed_loop_stable else 'UNSTABLE'} (max real pole "
+                f"{self.max_real_pole:.4g}), {self.solve_seconds:.3g} s>")
+
+    def _repr_html_(self) -> str:
+        import html
+
+        rows = "".join(f"<tr><td>{html.escape(str(k))}</td><td>{html.escape(str(v))}</td></tr>"
+                       for k, v in self.summary().items())
+        return f"<table><caption>SynthesisResult ({self.method})</caption>{rows}</table>"
 
     def summary(self) -> dict:
         """The JSON summary the CLI prints (``meets_requirements`` when judged on a config)."""
@@ -147,5 +183,5 @@ def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | N
                              f"{norms['max_real_pole']:.4g}); no controller written")
     return SynthesisResult(sys, list(plant.y), list(plant.u), method, norms["h2_norm"],
                            norms["hinf_norm"], gamma, norms["closed_loop_stable"],
-                           norms["max_real_pole"], Ak.shape[0], seconds, info or {})
+                           norms["max_real_pole"], Ak.shape[0], seconds, info or {}, plant)
 
