@@ -200,3 +200,23 @@ def test_structural_damping_survives_a_dump_and_reload():
     again = parse_config(cfg.model_dump())
     assert np.array_equal(np.array(again.umbilicals[0].damping),
                           np.array(cfg.umbilicals[0].damping))
+
+
+def test_a_misspelt_key_says_did_you_mean(tmp_path):
+    """A misspelt required key is reported as the unknown spelling, with the key it resembles
+    (not as the required key missing); nested and optional keys too."""
+    from aris_ctl.config import load_config
+    from aris_ctl.core.errors import ConfigError
+
+    text = (ROOT / "configs" / "mim.yaml").read_text()
+    cases = {"\nname: ": ("\nnmae: ", "nmae", "name"),
+             "\n  mass: ": ("\n  mas: ", "flotor.mas", "mass"),
+             "\nsensors:": ("\nsensor:", "sensor", "sensors"),
+             "\n  performance:": ("\n  performence:", "design.performence", "performance")}
+    for original, (typo, path, meant) in cases.items():
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text.replace(original, typo, 1))
+        with pytest.raises(ConfigError) as info:
+            load_config(bad)
+        assert info.value.path == path
+        assert f"unknown key (did you mean {meant!r}?)" in str(info.value)

@@ -204,7 +204,7 @@ def parse_config(data: dict, sha256: str = "", source: str = "<dict>"):
         try:
             config = _SCHEMAS[system].model_validate(data, context={"units": units})
         except ValidationError as exc:
-            raise validation_to_config_error(exc) from None
+            raise validation_to_config_error(exc, model=_SCHEMAS[system]) from None
     validate_sections(config)
     object.__setattr__(config, "_meta", {
         "sha256": sha256,

@@ -107,7 +107,41 @@ def _best_error(errors: list[dict]) -> dict:
     return max(errors, key=lambda e: (len(format_loc(e["loc"])), e["type"] != "list_type"))
 
 
-def validation_to_config_error(exc, prefix: str = "") -> ConfigError:
+def _model_at(model, loc: tuple):
+    """The pydantic model class reached by following ``loc`` from ``model`` (or None)."""
+    import typing
+
+    for part in loc:
+        if model is None or isinstance(part, int) or not hasattr(model, "model_fields"):
+            continue
+        field = model.model_fields.get(str(part))
+        if field is None:
+            return None
+        candidates, found = [field.annotation], None
+        while candidates and found is None:  # unwrap Optional / list / dict / Annotated
+            kind = candidates.pop()
+            if isinstance(kind, type) and hasattr(kind, "model_fields"):
+                found = kind
+            candidates += list(typing.get_args(kind))
+        model = found
+    return model
+
+
+def _suggestion(errors: list[dict], err: dict, model) -> str:
+    """`` (did you mean 'name'?)`` for an unknown key close to a known or missing one."""
+    import difflib
+
+    loc = tuple(err["loc"])
+    known = [str(e["loc"][-1]) for e in errors
+             if e.get("type") == "missing" and tuple(e["loc"][:-1]) == loc[:-1]]
+    parent = _model_at(model, loc[:-1]) if model is not None else None
+    if parent is not None:
+        known += list(parent.model_fields)
+    close = difflib.get_close_matches(str(loc[-1]), known, n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+def validation_to_config_error(exc, prefix: str = "", model=None) -> ConfigError:
     """Turn the most specific pydantic error into a one-line :class:`ConfigError`.
 
     Parameters
@@ -117,15 +151,22 @@ def validation_to_config_error(exc, prefix: str = "") -> ConfigError:
         ``msg`` and ``input``); pydantic itself is not imported here.
     prefix : str, optional
         The key path of the validated section (``design``, ``simulation.scenarios.a``).
+    model : pydantic model class, optional
+        The model validated: an unknown key close to one of its keys gets "did you mean".
 
     Returns
     -------
     ConfigError
         Naming the key path, the message and the offending value.
     """
-    err = _best_error(exc if isinstance(exc, list) else exc.errors())
+    errors = exc if isinstance(exc, list) else exc.errors()
+    unknown = [e for e in errors if e.get("type") == "extra_forbidden"]
+    # a misspelt key is also a missing one: report the spelling, not the absence
+    err = unknown[0] if unknown else _best_error(errors)
     path = format_loc(err["loc"])
     message, entry = _message(err), ""
+    if unknown:
+        message += _suggestion(errors, err, model)
     element = _ELEMENT.match(message)
     if element:  # a vector or matrix entry: the converter names its index
         entry, message = element.group(1), message[element.end():]

@@ -105,4 +105,4 @@ def parse_controller(config_or_dict, units: str | None = None) -> ControllerSpec
     try:
         return ControllerSpec.model_validate(data or {}, context={"units": units})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="controller") from None
+        raise validation_to_config_error(exc, prefix="controller", model=ControllerSpec) from None

@@ -327,4 +327,4 @@ def parse_design(section: dict | None) -> DesignSpec:
     try:
         return DesignSpec.model_validate(section or {})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="design") from None
+        raise validation_to_config_error(exc, prefix="design", model=DesignSpec) from None

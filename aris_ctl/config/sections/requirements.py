@@ -258,7 +258,7 @@ def parse_requirements(config_or_dict, units: str | None = None) -> Requirements
     try:
         return Requirements.model_validate(data or {}, context={"units": units})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="requirements") from None
+        raise validation_to_config_error(exc, prefix="requirements", model=Requirements) from None
 
 
 def _section(config_or_dict, key: str, units: str | None):

@@ -204,7 +204,7 @@ def parse_scenario(raw: dict, units: str = "si", path: str = "simulation") -> Sc
     try:
         scenario = Scenario.model_validate(raw, context={"units": units})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix=path) from None
+        raise validation_to_config_error(exc, prefix=path, model=Scenario) from None
     # the name names the CSV and PNG files of simulate: refused here, not made safe later
     check_name(scenario.name, path if "name" not in raw else f"{path}.name")
     return scenario
@@ -252,4 +252,4 @@ def scenario_of(config, name: str | None = None, **overrides: Any) -> Scenario:
     try:
         return Scenario.model_validate({**scenario.model_dump(), **update})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="simulation") from None
+        raise validation_to_config_error(exc, prefix="simulation", model=Scenario) from None

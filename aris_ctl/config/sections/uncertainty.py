@@ -92,6 +92,6 @@ def parse_uncertainty(config) -> UncertaintySpec | None:
     try:
         spec = UncertaintySpec.model_validate(section)
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="uncertainty") from None
+        raise validation_to_config_error(exc, prefix="uncertainty", model=UncertaintySpec) from None
     _check_keys(config, spec)
     return spec
