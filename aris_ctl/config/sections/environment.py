@@ -91,7 +91,8 @@ def parse_environment(config_or_dict) -> Environment:
     try:
         return Environment.model_validate(data or {"preset": "iss_representative"})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="disturbances.environment", model=Environment) from None
+        raise validation_to_config_error(exc, prefix="disturbances.environment",
+                                         model=Environment) from None
 
 
 def parse_disturbances(config) -> Environment:
