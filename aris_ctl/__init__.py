@@ -42,7 +42,7 @@ _LAZY = {
     "build_model": ("aris_ctl.models", "build_model"),
     "design_from_config": ("aris_ctl.design.generalized", "design_from_config"),
     "synthesize": ("aris_ctl.synthesis", "synthesize"),
-    "synthesize_from_config": ("aris_ctl.app.synthesize", "synthesize_from_config"),
+    "synthesize_from_config": ("aris_ctl.synthesis.problem", "synthesize_from_config"),
     "run_check": ("aris_ctl.analysis.check", "run_check"),
     "write_report": ("aris_ctl.report.pdf", "write_report"),
     "PartitionedPlant": ("aris_ctl.design.plant", "PartitionedPlant"),

@@ -215,8 +215,8 @@ _CACHE = {}
 
 def _mim_h2(config):
     if "k" not in _CACHE:
-        from aris_ctl.app.synthesize import synthesize_from_config
         from aris_ctl.models import build_model_with_info
+        from aris_ctl.synthesis.problem import synthesize_from_config
 
         result, _ = synthesize_from_config("h2", config, build_model_with_info(config)[0])
         _CACHE["k"] = result.controller

@@ -6,8 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from aris_ctl.app.synthesize import synthesize_from_config
 from aris_ctl.core.lti import hinf_norm
+from aris_ctl.synthesis.problem import synthesize_from_config
 from aris_ctl.synthesis.result import closed_loop
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -10,9 +10,9 @@ import control
 import numpy as np
 import pytest
 
-from aris_ctl.app.synthesize import synthesize_from_config
 from aris_ctl.core.io import load_controller, save_controller
 from aris_ctl.design.plant import load_plant, save_plant
+from aris_ctl.synthesis.problem import synthesize_from_config
 from aris_ctl.synthesis.result import channel_norms
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -70,7 +70,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     from ..core.fileset import check_outputs, manifest_path_for
     from ..design.plant import load_plant
     from ..synthesis import synthesize
-    from .synthesize import synthesize_from_config
+    from ..synthesis.problem import synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")

@@ -28,11 +28,10 @@ import numpy as np
 import yaml
 
 from ..config.loader import parse_config, read_yaml
-from ..config.sections.design import parse_design
 from ..core.errors import ConfigError
 from ..models import build_model_with_info
-from ..synthesis import METHODS, synthesize
-from ..synthesis.problem import design_options, design_plant, with_rolloff
+from ..synthesis import METHODS
+from ..synthesis.problem import synthesize_from_config
 from .metrics import CHECKS, point_metrics
 from .montecarlo import _digest
 
@@ -124,20 +123,10 @@ class SweepStudy:
         method = self.points[index][0]
         config = parse_config(self.config_dict(index), self.sha256, self.source)
         model = build_model_with_info(config)[0]
-        result = _synthesized(method, config, model)
+        result = synthesize_from_config(method, config, model)[0]
         return {**self.failed_row(index), "h2_norm": _f(result.h2_norm),
                 "hinf_norm": _f(result.hinf_norm),
                 **point_metrics(config, model, result.controller, self.checks)}
-
-
-def _synthesized(method: str, config, model):
-    """The controller ``synthesize METHOD CONFIG`` designs (the steps of
-    :func:`aris_ctl.app.synthesize.synthesize_from_config`, which this layer may not import:
-    plant, options and roll-off of :mod:`aris_ctl.synthesis.problem`)."""
-    spec = parse_design(getattr(config, "design", None))
-    plant = design_plant(method, config, model, spec)
-    options = design_options(method, config, spec, {})
-    return with_rolloff(synthesize(plant, method=method, **options), spec, method)
 
 
 def _f(v) -> float:

@@ -5,7 +5,7 @@ is ``<name>syn(plant, **options) -> SynthesisResult`` (:mod:`.result`); the meth
 :mod:`.riccati` (Riccati/Hamiltonian tools), :mod:`.normalize` (loop shifting and scaling)
 and :mod:`.result`, never this package module (the registry imports the methods, lazily).
 A config becomes a plant in :mod:`.problem`; the config-to-controller front door is
-:func:`aris_ctl.app.synthesize.synthesize_from_config`.
+:func:`aris_ctl.synthesis.problem.synthesize_from_config`.
 """
 
 from __future__ import annotations

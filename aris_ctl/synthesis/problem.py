@@ -2,8 +2,8 @@
 the method's options (from the parsed ``design:`` section), and the roll-off on the way out.
 
 The config-to-controller front door that strings these together is
-:func:`aris_ctl.app.synthesize.synthesize_from_config`; :mod:`aris_ctl.batch.sweep` composes
-the same steps (it may not import the app layer).
+:func:`synthesize_from_config` (used by ``synthesize CONFIG``, the package root and the
+sweep of :mod:`aris_ctl.batch.sweep`).
 
 References
 ----------
@@ -166,3 +166,31 @@ def nominal_start(config, spec=None):
         return h2syn(build_generalized_plant(model, spec)).controller
     except SynthesisError:
         return None
+
+
+def synthesize_from_config(method: str, config, model, **options):
+    """Synthesize from a loaded config and its physical model.
+
+    The plant is that of :func:`aris_ctl.synthesis.problem.design_plant` (``lqg``: Hampton's
+    formulation of ``design.lqg``; ``mu``: the design plant with the ``uncertainty:``
+    channels; ``mixsyn`` with a ``design.mixsyn`` section: the mixed-sensitivity plant of the
+    chosen model channels; otherwise the weighted generalized plant of ``design:``); the
+    options default from the config (:func:`design_options`:
+    ``mixed`` takes gamma from ``options`` or ``design.mixed.gamma``, ``hinf``/``mixsyn``/``mu``
+    take ``tol`` from ``design.hinf.tolerance`` unless given) and a roll-off filter of the
+    ``design:`` section is part of the returned controller
+    (:func:`with_rolloff`).
+
+    Returns
+    -------
+    tuple
+        (SynthesisResult, PartitionedPlant): save the plant next to the controller with
+        :func:`aris_ctl.design.plant.save_plant` (``K.plant.npz``).
+    """
+    from ..config.sections.design import parse_design
+    from . import synthesize
+
+    spec = parse_design(getattr(config, "design", None))
+    plant = design_plant(method, config, model, spec)
+    result = synthesize(plant, method=method, **design_options(method, config, spec, options))
+    return with_rolloff(result, spec, method), plant
