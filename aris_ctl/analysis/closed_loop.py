@@ -18,6 +18,7 @@ import numpy as np
 
 from ..core.errors import ConfigError
 from ..core.lti import connect_by_name
+from ..core.signals import from_ct_list
 from .systems import add_angular_acceleration, as_statespace, labels_with
 
 
@@ -27,10 +28,10 @@ def _check_names(model: ct.StateSpace, controller: ct.StateSpace) -> None:
     missing_u = [n for n in controller.output_labels if n not in ins]
     if missing_y:
         raise ConfigError("controller.input_names", "not outputs of the model",
-                          [n.replace(":", ".") for n in missing_y])
+                          from_ct_list(missing_y))
     if missing_u:
         raise ConfigError("controller.output_names", "not inputs of the model",
-                          [n.replace(":", ".") for n in missing_u])
+                          from_ct_list(missing_u))
 
 
 def close_loop(model, controller) -> ct.StateSpace:

@@ -25,6 +25,7 @@ from __future__ import annotations
 import control
 
 from ..core.errors import ConfigError
+from ..core.signals import from_ct_list
 from ..design.plant import PartitionedPlant
 from ..design.weights import diag_weight
 
@@ -138,10 +139,10 @@ def mixsyn_from_config_plant(model: control.StateSpace, spec, config_name: str =
     # is measured as y = -e (r = 0), so the controller u = K y connects to the physical model
     # directly (positive feedback convention) and every norm is unchanged
     plant = plant.with_blocks(C2=-plant.C2, D21=-plant.D21, D22=-plant.D22,
-                              u=[s.replace(":", ".") for s in G.input_labels],
-                              y=[s.replace(":", ".") for s in G.output_labels])
+                              u=from_ct_list(G.input_labels),
+                              y=from_ct_list(G.output_labels))
     meta = {**plant.meta, "config": config_name, "mixsyn_inputs": list(spec.inputs),
             "mixsyn_outputs": list(spec.outputs),
-            "mixsyn_plant_inputs": [s.replace(":", ".") for s in G.input_labels],
-            "mixsyn_plant_outputs": [s.replace(":", ".") for s in G.output_labels]}
+            "mixsyn_plant_inputs": from_ct_list(G.input_labels),
+            "mixsyn_plant_outputs": from_ct_list(G.output_labels)}
     return plant.with_blocks(meta=meta)
