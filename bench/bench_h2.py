@@ -1,44 +1,182 @@
-"""H2: our ``h2`` against python-control ``h2syn`` (slycot SB10HD): closed-loop H2 norms
-(recomputed from the closed loop for both controllers) and times on the same plants as the
-H-infinity benchmark. Both are timed in-process (h2syn never hangs), median of warm runs."""
+"""H2: our ``h2`` against python-control ``h2syn`` (slycot SB10HD), peers in the same run.
+
+Plants: the MIM and ARIS design plants, seeded random plants of 6 ... 96 states and the
+COMPleib set (``tests/data/compleib``, a copy of ``../shared/benchmarks/compleib``).
+
+How it is measured:
+
+* one BLAS thread (``run()`` re-runs this module in a subprocess with
+  ``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=MKL_NUM_THREADS=1`` unless already so);
+* ours = a complete ``synthesize(p, method="h2")`` call (with the verification an H2 design
+  does: closed loop rebuilt, its stability, its H2 norm); theirs = ``control.h2syn``; the two
+  calls alternate, one warm-up each, then the median of ``REPEAT`` (>= 3) timed runs of each;
+* both controllers' closed-loop H2 norms are recomputed here, independently of aris_ctl: the
+  closed loop by the plain LFT formula (:func:`closed_loop`), its eigenvalues by
+  ``numpy.linalg.eigvals`` and the norm by ``scipy.linalg.solve_continuous_lyapunov``;
+* ``time ratio ours/h2syn`` is given only where both succeed with equal norms (relative
+  difference <= ``EQUAL``); every other row is labelled (``peer failed``, ``peer unstable``,
+  ``ours refused``, ``both refused``, ``norms differ``; the errors under ``detail_*``) and has
+  no ratio.
+"""
 
 from __future__ import annotations
 
+import json
+import os
+import statistics
+import sys
+import time
 import warnings
 
-import control
+import numpy as np
+import scipy.linalg as sla
 
-from aris_ctl.synthesis import synthesize
+REPEAT = 5
+EQUAL = 1e-6             # relative difference of the two H2 norms counted as equal
+RANDOM_ORDERS = (6, 12, 24, 48, 96)
+THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
-from .bench_hinf import plants
-from .common import achieved, median_time, print_table, write_result
+
+def plants() -> list[tuple[str, object]]:
+    from aris_ctl.design.plant import PartitionedPlant
+
+    from .bench_compleib import COMPLEIB
+    from .common import design_plants, random_plant
+
+    out = list(design_plants().items())
+    out += [(f"random n={n}", random_plant(n, seed=n)) for n in RANDOM_ORDERS]
+    out += [(f"COMPleib {f.stem}", PartitionedPlant.from_compleib_json(f))
+            for f in sorted(COMPLEIB.glob("*.json"))]
+    return out
+
+
+def closed_loop(p, K) -> tuple[np.ndarray, ...]:
+    """w -> z of plant ``p`` with u = K y (positive feedback), by the textbook formula."""
+    Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in K)
+    Ak = Ak.reshape(Ak.shape[0], -1) if Ak.size else np.zeros((0, 0))
+    nk = Ak.shape[0]
+    Bk, Ck = Bk.reshape(nk, len(p.y)), Ck.reshape(len(p.u), nk)
+    M = np.linalg.inv(np.eye(len(p.u)) - Dk @ p.D22)        # u = M (Dk y0 + Ck xk)
+    Ux, Uk, Uw = M @ Dk @ p.C2, M @ Ck, M @ Dk @ p.D21       # u = Ux x + Uk xk + Uw w
+    Yx, Yk, Yw = p.C2 + p.D22 @ Ux, p.D22 @ Uk, p.D21 + p.D22 @ Uw
+    A = np.block([[p.A + p.B2 @ Ux, p.B2 @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
+    B = np.vstack([p.B1 + p.B2 @ Uw, Bk @ Yw])
+    C = np.hstack([p.C1 + p.D12 @ Ux, p.D12 @ Uk])
+    return A, B, C, p.D11 + p.D12 @ Uw
+
+
+def h2_check(p, K) -> tuple[float, bool]:
+    """(closed-loop H2 norm, stable), recomputed here; inf if unstable or D != 0."""
+    A, B, C, D = closed_loop(p, K)
+    stable = bool(np.max(np.linalg.eigvals(A).real) < 0) if A.size else True
+    if not stable or np.abs(D).max(initial=0.0) > 1e-12:
+        return np.inf, stable
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    return float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0))), stable
+
+
+def timed_pair(ours, theirs, repeat: int = REPEAT) -> dict:
+    """Alternate ours()/theirs(): one warm-up each, then ``repeat`` timed runs of each.
+    A call that raises is recorded as its error (and not timed again)."""
+    out = {}
+    for tag, func in (("ours", ours), ("theirs", theirs)):
+        try:
+            out[tag] = func()
+        except Exception as exc:  # noqa: BLE001 - a failure is a result
+            out[tag] = exc
+    times = {"ours": [], "theirs": []}
+    for _ in range(repeat):
+        for tag, func in (("ours", ours), ("theirs", theirs)):
+            if isinstance(out[tag], Exception):
+                continue
+            t0 = time.perf_counter()
+            out[tag] = func()
+            times[tag].append(time.perf_counter() - t0)
+    return {tag: (statistics.median(t) if t else None, out[tag]) for tag, t in times.items()}
+
+
+def _err(exc: Exception) -> str:
+    return f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"[:90]
+
+
+def row_for(name: str, p) -> dict:
+    import control
+
+    from aris_ctl.synthesis import synthesize
+
+    P = control.ss(p.A, p.B, p.C, p.D)
+    r = timed_pair(lambda: synthesize(p, method="h2"),
+                   lambda: control.h2syn(P, len(p.y), len(p.u)))
+    (t_ours, ours), (t_ref, ref) = r["ours"], r["theirs"]
+    row = {"plant": name, "states": p.n, "ours_s": t_ours, "h2syn_s": t_ref}
+    if not isinstance(ours, Exception):
+        K = ours.controller
+        row["h2_ours"], _ = h2_check(p, (K.A, K.B, K.C, K.D))
+    if not isinstance(ref, Exception):
+        row["h2_h2syn"], row["h2syn_stable"] = h2_check(p, (ref.A, ref.B, ref.C, ref.D))
+    if isinstance(ours, Exception):
+        row["detail_ours"] = _err(ours)
+    if isinstance(ref, Exception):
+        row["detail_h2syn"] = _err(ref)
+    if isinstance(ours, Exception) and isinstance(ref, Exception):
+        row["status"] = "both refused"
+    elif isinstance(ours, Exception):
+        row["status"] = "ours refused"
+    elif isinstance(ref, Exception):
+        row["status"] = "peer failed"
+    elif not row["h2syn_stable"]:
+        row["status"] = "peer unstable"
+    else:
+        a, b = row["h2_ours"], row["h2_h2syn"]
+        row["rel_diff"] = abs(a - b) / max(abs(a), abs(b)) if np.isfinite(a + b) else None
+        if row["rel_diff"] is not None and row["rel_diff"] <= EQUAL:
+            row["status"] = "equal norms"
+            row["ratio_ours_over_h2syn"] = t_ours / t_ref
+        else:
+            row["status"] = "norms differ, " + ("ours lower" if a < b else "h2syn lower")
+    return row
+
+
+def _run_here() -> list[dict]:
+    from .common import print_table, write_result
+
+    warnings.simplefilter("ignore")
+    rows = [row_for(name, p) for name, p in plants()]
+    equal = [r for r in rows if "ratio_ours_over_h2syn" in r]
+    summary = {"blas_threads": {v: os.environ.get(v) for v in THREAD_VARS}, "repeat": REPEAT,
+               "equal_norm_rows": len(equal),
+               "max_ratio_ours_over_h2syn": max((r["ratio_ours_over_h2syn"] for r in equal),
+                                                default=None)}
+    print_table(f"h2 vs python-control h2syn (1 BLAS thread, median of {REPEAT}, alternating; "
+                "closed-loop H2 norms recomputed here by Lyapunov; time ratio ours/h2syn only "
+                "where both succeed with equal norms)", rows,
+                ["plant", "states", "h2_ours", "h2_h2syn", "rel_diff", "ours_s", "h2syn_s",
+                 "ratio_ours_over_h2syn", "status"])
+    both = [r["plant"] for r in rows if r["status"] == "both refused"]
+    print(f"both refused ({len(both)}; errors in bench/results/h2.json): {', '.join(both)}")
+    for r in rows:
+        if r["status"] != "both refused" and ("detail_ours" in r or "detail_h2syn" in r):
+            print(f"  {r['plant']}: {r['status']}; ours: {r.get('detail_ours', 'ok')}; h2syn: "
+                  f"{r.get('detail_h2syn', 'ok')}")
+    print(f"equal-norm rows: {len(equal)}; max time ratio ours/h2syn over them: "
+          f"{summary['max_ratio_ours_over_h2syn']}")
+    write_result("h2", rows, summary)
+    return rows
 
 
 def run() -> list[dict]:
-    warnings.simplefilter("ignore")
-    rows = []
-    for name, p, _ in plants():
-        t_ours, res = median_time(lambda p=p: synthesize(p, method="h2"), repeat=5)
-        K = res.controller
-        ours = achieved(p, (K.A, K.B, K.C, K.D))
-        sys_ = control.ss(p.A, p.B, p.C, p.D)
-        row = {"plant": name, "states": p.n, "ours_s": t_ours, "h2_ours": ours["h2_norm"]}
-        try:
-            t_ref, Kr = median_time(lambda s=sys_, p=p: control.h2syn(s, len(p.y), len(p.u)),
-                                    repeat=5)
-            theirs = achieved(p, (Kr.A, Kr.B, Kr.C, Kr.D))
-            row.update(h2_h2syn=theirs["h2_norm"], h2syn_s=t_ref, h2syn_status="ok",
-                       speedup=t_ref / t_ours)
-            if theirs["h2_norm"] and ours["h2_norm"]:
-                row["rel_diff"] = abs(ours["h2_norm"] - theirs["h2_norm"]) / theirs["h2_norm"]
-        except Exception as exc:  # noqa: BLE001
-            row["h2syn_status"] = f"failed: {type(exc).__name__}: {exc}"[:120]
-        rows.append(row)
-    print_table("h2 vs python-control h2syn (median of 5, closed-loop H2 norms)", rows,
-                ["plant", "states", "h2_ours", "h2_h2syn", "rel_diff", "ours_s", "h2syn_s",
-                 "speedup"])
-    write_result("h2", rows)
-    return rows
+    """Run at one BLAS thread (in a subprocess unless this process already is)."""
+    if all(os.environ.get(v) == "1" for v in THREAD_VARS):
+        return _run_here()
+    import subprocess
+    from pathlib import Path
+
+    from .common import RESULTS, SUBPROCESS_ENV
+
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, **SUBPROCESS_ENV, **{v: "1" for v in THREAD_VARS}}
+    subprocess.run([sys.executable, "-m", "bench.bench_h2"], cwd=root, env=env, check=True)
+    return json.loads((RESULTS / "h2.json").read_text())["rows"]
 
 
 if __name__ == "__main__":
