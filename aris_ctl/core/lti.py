@@ -165,26 +165,63 @@ def is_stable(A: np.ndarray) -> bool:
     """Hurwitz test with a small scale-aware margin."""
     if not A.size:
         return True
-    ev = np.linalg.eigvals(A)
+    return stable_eigenvalues(np.linalg.eigvals(A))
+
+
+def stable_eigenvalues(ev: np.ndarray) -> bool:
+    """The margin of :func:`is_stable` on given eigenvalues: max Re < -1e-12 max(1, |ev|)."""
+    if not ev.size:
+        return True
     scale = max(1.0, float(np.max(np.abs(ev))))
     return bool(np.max(ev.real) < -1e-12 * scale)
 
 
 def h2_norm(A, B, C, D) -> float:
     """H2 norm of a stable system (inf if unstable or D != 0)."""
-    if np.abs(D).max(initial=0.0) > 1e-12 * max(1.0, np.abs(C).max(initial=0.0)):
-        return np.inf
-    if not is_stable(A):
-        return np.inf
+    return h2_and_poles(A, B, C, D)[0]
+
+
+def h2_and_poles(A, B, C, D) -> tuple[float, np.ndarray]:
+    """H2 norm (inf if unstable or D != 0) and the eigenvalues of ``A``, from ONE real Schur
+    form of the diagonally balanced ``A``: its diagonal blocks are the eigenvalues (the
+    stability test of :func:`is_stable`), and the same form solves the Lyapunov equation
+    A P + P A' + B B' = 0 (Bartels-Stewart, LAPACK trsyl, as
+    ``scipy.linalg.solve_continuous_lyapunov``), ||G||_2^2 = trace(C P C')."""
     if not A.size:
-        return 0.0
-    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
-    return float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0)))
+        return (np.inf if _has_feedthrough(C, D) else 0.0), np.zeros(0, dtype=complex)
+    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
+    T, U = sla.schur(A * (1.0 / s)[:, None] * s[None, :], output="real")
+    ev = _quasi_triangular_eigenvalues(T)
+    if _has_feedthrough(C, D) or not stable_eigenvalues(ev):
+        return np.inf, ev
+    Bu = U.T @ (B / s[:, None])
+    Y, scale, info = sla.lapack.dtrsyl(T, T, -Bu @ Bu.T, tranb="T")
+    if info < 0:
+        raise ValueError(f"dtrsyl: illegal value in argument {-info}")
+    Cu = (C * s[None, :]) @ U
+    return float(np.sqrt(max(np.trace(Cu @ (Y * scale) @ Cu.T), 0.0))), ev
 
 
-def hinf_norm(A, B, C, D, tol: float = 1e-10) -> float:
-    """H-infinity norm (slycot AB13DD through python-control; inf if unstable)."""
-    if not is_stable(A):
+def _has_feedthrough(C, D) -> bool:
+    return bool(np.abs(D).max(initial=0.0) > 1e-12 * max(1.0, np.abs(C).max(initial=0.0)))
+
+
+def _quasi_triangular_eigenvalues(T: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a standardized real Schur form (LAPACK: a 2x2 block [[a, b], [c, a]]
+    with b c < 0 has the eigenvalues a +- j sqrt(-b c))."""
+    ev = np.diag(T).astype(complex)
+    for i in np.flatnonzero(np.diag(T, -1)):
+        w = np.sqrt(abs(T[i, i + 1] * T[i + 1, i]))
+        ev[i], ev[i + 1] = ev[i] + 1j * w, ev[i + 1] - 1j * w
+    return ev
+
+
+def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None) -> float:
+    """H-infinity norm (slycot AB13DD through python-control; inf if unstable).
+
+    ``stable``: the caller's verdict of :func:`is_stable` on ``A`` if it has one (not redone).
+    """
+    if not (is_stable(A) if stable is None else stable):
         return np.inf
     if not A.size or not B.size or not C.size:
         return float(np.linalg.norm(D, 2)) if D.size else 0.0

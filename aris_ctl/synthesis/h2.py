@@ -27,11 +27,12 @@ from .riccati import check_stabilizable, hamiltonian, ric
 
 
 def check_h2_assumptions(plant: PartitionedPlant, what: str = "h2",
-                         cancel_d11: bool = False) -> Normalization:
+                         cancel_d11: bool = False, pbh: bool = True) -> Normalization:
     """Check the standing assumptions of the H2 problem; return the normal form.
 
     With ``cancel_d11`` a nonzero D11 is accepted here (see :func:`fold_d11`: it must be
-    cancellable by a controller feedthrough, D11 + D12 Dk D21 = 0).
+    cancellable by a controller feedthrough, D11 + D12 Dk D21 = 0). With ``pbh=False`` the
+    stabilizability/detectability tests are left to the caller (:func:`check_h2_pbh`).
 
     Raises
     ------
@@ -43,10 +44,22 @@ def check_h2_assumptions(plant: PartitionedPlant, what: str = "h2",
     if d11 > 1e-12 and not cancel_d11:
         raise AssumptionError(_d11_message(plant, d11, what))
     normalization = normalize(plant, what=what)
-    p = normalization.plant
-    check_stabilizable(p.A, p.B2, what)
-    check_stabilizable(p.A, p.C2, what, dual=True)
+    if pbh:
+        check_h2_pbh(normalization.plant, what)
     return normalization
+
+
+def check_h2_pbh(p: PartitionedPlant, what: str = "h2") -> None:
+    """(A, B2) stabilizable and (C2, A) detectable (PBH, one eigenvalue computation of A).
+
+    Raises
+    ------
+    AssumptionError
+        Naming the modes the control inputs cannot reach or the measurements do not see.
+    """
+    ev = np.linalg.eigvals(p.A) if p.A.size else np.zeros(0)
+    check_stabilizable(p.A, p.B2, what, eigenvalues=ev)
+    check_stabilizable(p.A, p.C2, what, dual=True, eigenvalues=ev)
 
 
 def _d11_message(plant: PartitionedPlant, d11: float, what: str) -> str:
@@ -107,7 +120,6 @@ def h2_riccati(p: PartitionedPlant, what: str = "h2") -> dict:
         checked, P12 (control -> performance) or P21 (disturbance -> measurement) has a zero on
         the imaginary axis.
     """
-    nz, nw = len(p.z), len(p.w)
     try:
         X = ric(hamiltonian(p.A, p.B2, p.C1.T @ p.C1, np.eye(len(p.u)), p.C1.T @ p.D12))
     except SynthesisError:
@@ -120,7 +132,6 @@ def h2_riccati(p: PartitionedPlant, what: str = "h2") -> dict:
         raise AssumptionError(f"{what}: P21 = [A - jwI, B1; C2, D21] loses rank on the "
                               "imaginary axis (a disturbance-to-measurement zero on the jw "
                               "axis)") from None
-    del nz, nw
     F = -(p.B2.T @ X + p.D12.T @ p.C1)
     L = -(Y @ p.C2.T + p.B1 @ p.D21.T)
     return {"X": X, "Y": Y, "F": F, "L": L}
@@ -160,9 +171,32 @@ def h2syn(plant: PartitionedPlant, allow_unstable: bool = False, cancel_d11: boo
         A standing assumption fails (which one is said in words).
     UnstableDesign
         The closed loop is not stable.
+
+    Notes
+    -----
+    The verification is what an H2 design needs: the closed loop rebuilt from the plant and
+    the controller, its stability and its H2 norm (one real Schur form, :func:`make_result`);
+    its H-infinity norm is computed only when ``hinf_norm`` is first read. The PBH tests of
+    stabilizability/detectability run only when the design fails or its closed loop is
+    unstable (they come first then, so the same AssumptionError is raised as before): a
+    stable closed loop proves (A, B2) stabilizable and (C2, A) detectable.
     """
     t0 = time.perf_counter()
-    normalization = check_h2_assumptions(plant, cancel_d11=cancel_d11)
+    normalization = check_h2_assumptions(plant, cancel_d11=cancel_d11, pbh=False)
+    normal_form = normalization.plant
+    try:
+        result = _h2_design(plant, normalization, t0, allow_unstable)
+    except Exception:
+        check_h2_pbh(normal_form)  # a failing standing assumption is said as such, first
+        raise
+    if not result.closed_loop_stable:
+        check_h2_pbh(normal_form)
+    return result
+
+
+def _h2_design(plant: PartitionedPlant, normalization: Normalization, t0: float,
+               allow_unstable: bool):
+    """Riccati solves, controller, closed-loop verification (stability and H2 norm)."""
     Dk0 = fold_d11(normalization)
     sol = h2_riccati(normalization.plant)
     Ak, Bk, Ck, Dk = h2_controller(normalization.plant, sol)
@@ -178,8 +212,7 @@ def h2syn(plant: PartitionedPlant, allow_unstable: bool = False, cancel_d11: boo
 def h2_gains(normalization: Normalization, sol: dict) -> dict:
     """Gains in the original coordinates: u = F x (state feedback, with y0 = y - D22 u)
     and the filter gain L with xhat' = ... + L (C2 xhat - y0)."""
-    T = normalization.T
-    Ti = np.linalg.inv(T)
-    F = normalization.Tu @ sol["F"] @ Ti
+    T = normalization.T          # diagonal (state balancing)
+    F = normalization.Tu @ sol["F"] / np.diag(T)[None, :]
     L = T @ sol["L"] @ normalization.Ty
     return {"F": F, "L": L}

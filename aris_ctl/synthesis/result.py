@@ -20,7 +20,7 @@ import control
 import numpy as np
 
 from ..core.errors import SynthesisError, UnstableDesign
-from ..core.lti import abcd, h2_norm, hinf_norm, is_stable, lower_lft, max_real_pole
+from ..core.lti import abcd, h2_and_poles, hinf_norm, lower_lft, stable_eigenvalues
 from ..core.signals import to_ct_list
 from ..design.plant import PartitionedPlant
 
@@ -52,20 +52,38 @@ def closed_loop(plant: PartitionedPlant, K) -> tuple[np.ndarray, ...]:
     return loop.abcd()
 
 
-def channel_norms(plant: PartitionedPlant, K, mixed: bool = False) -> dict:
-    """Closed-loop norms; for ``mixed`` on the H2 and the H-infinity channel."""
+def channel_norms(plant: PartitionedPlant, K, mixed: bool = False, hinf: bool = True) -> dict:
+    """Closed-loop norms; for ``mixed`` on the H2 and the H-infinity channel.
+
+    Stability, the largest real pole and the H2 norm come from one real Schur form of the
+    closed-loop A (:func:`~aris_ctl.core.lti.h2_and_poles`); the H-infinity norm (slycot
+    AB13DD) only with ``hinf`` (else ``hinf_norm`` is None: see :func:`channel_hinf`).
+    """
     Acl, Bcl, Ccl, Dcl = closed_loop(plant, K)
-    if mixed:
-        w2, z2 = plant.channel("h2")
-        wi, zi = plant.channel("hinf")
-    else:
-        w2 = wi = list(range(len(plant.w)))
-        z2 = zi = list(range(len(plant.z)))
+    w2, z2, wi, zi = _channels(plant, mixed)
     has_h2 = not (mixed and plant.meta.get("no_h2_channel"))
-    h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)]) if has_h2 else None
-    hi = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)])
-    return {"h2_norm": h2, "hinf_norm": hi, "max_real_pole": max_real_pole(Acl),
-            "closed_loop_stable": is_stable(Acl)}
+    h2, ev = h2_and_poles(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
+    stable = stable_eigenvalues(ev)
+    hi = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)], stable=stable) \
+        if hinf else None
+    return {"h2_norm": h2 if has_h2 else None, "hinf_norm": hi,
+            "max_real_pole": float(np.max(ev.real)) if ev.size else -np.inf,
+            "closed_loop_stable": stable}
+
+
+def channel_hinf(plant: PartitionedPlant, K, mixed: bool = False) -> float:
+    """The closed-loop H-infinity norm of :func:`channel_norms` alone."""
+    Acl, Bcl, Ccl, Dcl = closed_loop(plant, K)
+    _, _, wi, zi = _channels(plant, mixed)
+    return hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)])
+
+
+def _channels(plant: PartitionedPlant, mixed: bool) -> tuple[list[int], ...]:
+    """(w2, z2, wi, zi): the H2 and the H-infinity channel (mixed) or all w, z twice."""
+    if mixed:
+        return (*plant.channel("h2"), *plant.channel("hinf"))
+    w, z = list(range(len(plant.w))), list(range(len(plant.z)))
+    return w, z, w, z
 
 
 @dataclass
@@ -79,7 +97,9 @@ class SynthesisResult:
     y_names, u_names : list of str
         Dotted names of the controller inputs/outputs.
     h2_norm, hinf_norm : float or None
-        Closed-loop norms w -> z (mixed: of the H2 and H-infinity channels).
+        Closed-loop norms w -> z (mixed: of the H2 and H-infinity channels). For the methods
+        that do not need it (h2, lqg) ``hinf_norm`` is computed on first access, from the
+        design plant and controller of the synthesis (:func:`channel_hinf`), then cached.
     gamma : float or None
         The H-infinity bound the method worked with (hinf: the gamma reached).
     """
@@ -89,7 +109,7 @@ class SynthesisResult:
     u_names: list[str]
     method: str
     h2_norm: float | None
-    hinf_norm: float | None
+    _hinf_norm: float | None
     gamma: float | None
     closed_loop_stable: bool
     max_real_pole: float
@@ -97,6 +117,21 @@ class SynthesisResult:
     solve_seconds: float
     info: dict = field(default_factory=dict)
     plant: PartitionedPlant | None = field(default=None, repr=False)
+    # (plant, (Ak, Bk, Ck, Dk), mixed) of a hinf_norm still to compute, or None
+    _hinf_source: tuple | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def hinf_norm(self) -> float | None:
+        """Closed-loop H-infinity norm (computed on first access if the method did not)."""
+        if self._hinf_source is not None:
+            plant, K, mixed = self._hinf_source
+            self._hinf_norm = channel_hinf(plant, K, mixed=mixed)
+            self._hinf_source = None
+        return self._hinf_norm
+
+    @hinf_norm.setter
+    def hinf_norm(self, value: float | None) -> None:
+        self._hinf_norm, self._hinf_source = value, None
 
     @property
     def K(self) -> control.StateSpace:
@@ -166,6 +201,9 @@ def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | N
                 info: dict | None = None) -> SynthesisResult:
     """Wrap (Ak, Bk, Ck, Dk), recompute the closed loop and check its stability.
 
+    Every method gets the closed-loop stability and H2 norm here; the H-infinity norm is
+    computed on first access for the methods in :data:`LAZY_HINF`, here for the others.
+
     Raises
     ------
     UnstableDesign
@@ -176,12 +214,18 @@ def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | N
         raise UnstableDesign(f"{method}: the controller has non-finite entries")
     sys = control.ss(Ak, Bk, Ck, Dk, inputs=to_ct_list(plant.y), outputs=to_ct_list(plant.u),
                      states=[f"xk{i}" for i in range(Ak.shape[0])])
-    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed)
+    eager = method not in LAZY_HINF
+    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed, hinf=eager)
     seconds = time.perf_counter() - t0
     if not norms["closed_loop_stable"] and not allow_unstable:
         raise UnstableDesign(f"{method}: closed loop unstable (max real pole "
                              f"{norms['max_real_pole']:.4g}); no controller written")
     return SynthesisResult(sys, list(plant.y), list(plant.u), method, norms["h2_norm"],
                            norms["hinf_norm"], gamma, norms["closed_loop_stable"],
-                           norms["max_real_pole"], Ak.shape[0], seconds, info or {}, plant)
+                           norms["max_real_pole"], Ak.shape[0], seconds, info or {}, plant,
+                           None if eager else (plant, (Ak, Bk, Ck, Dk), mixed))
 
+
+# the methods whose design does not need the closed-loop H-infinity norm: it is computed on
+# first access of SynthesisResult.hinf_norm (hinf, mixed, mixsyn, mu compute it eagerly)
+LAZY_HINF = frozenset({"h2", "lqg"})

@@ -60,12 +60,15 @@ def hamiltonian(A, B, Q, R, S) -> np.ndarray:
     return np.block([[Ah, -B @ Ri @ B.T], [-(Q - S @ Ri @ S.T), -Ah.T]])
 
 
-def pbh_fails(A, B) -> list[complex]:
-    """Eigenvalues of A with Re >= 0 at which rank [A - lambda I, B] < n (PBH test)."""
+def pbh_fails(A, B, eigenvalues: np.ndarray | None = None) -> list[complex]:
+    """Eigenvalues of A with Re >= 0 at which rank [A - lambda I, B] < n (PBH test).
+
+    ``eigenvalues``: those of A if the caller has them (not recomputed).
+    """
     n = A.shape[0]
     bad = []
     scale = max(1.0, np.abs(A).max(initial=0.0), np.abs(B).max(initial=0.0))
-    for lam in np.linalg.eigvals(A):
+    for lam in (np.linalg.eigvals(A) if eigenvalues is None else eigenvalues):
         if lam.real < -1e-9 * max(1.0, abs(lam)):
             continue
         s = np.linalg.svd(np.hstack([A - lam * np.eye(n), B]), compute_uv=False)
@@ -74,9 +77,13 @@ def pbh_fails(A, B) -> list[complex]:
     return bad
 
 
-def check_stabilizable(A, B, what: str, dual: bool = False) -> None:
-    """Raise AssumptionError if (A, B) is not stabilizable ((C, A) detectable if ``dual``)."""
-    bad = pbh_fails(A.T, B.T) if dual else pbh_fails(A, B)
+def check_stabilizable(A, B, what: str, dual: bool = False,
+                       eigenvalues: np.ndarray | None = None) -> None:
+    """Raise AssumptionError if (A, B) is not stabilizable ((C, A) detectable if ``dual``).
+
+    ``eigenvalues``: those of A if the caller has them (A and A' share them).
+    """
+    bad = pbh_fails(A.T, B.T, eigenvalues) if dual else pbh_fails(A, B, eigenvalues)
     if bad:
         lam = ", ".join(f"{v.real:.3g}{v.imag:+.3g}j" for v in bad[:3])
         if dual:
