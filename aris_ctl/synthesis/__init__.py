@@ -29,6 +29,16 @@ def _methods() -> dict:
 
 
 def _accepted(functions) -> set[str]:
+    key = tuple(functions)
+    if key not in _ACCEPTED:
+        _ACCEPTED[key] = _signature_names(functions)
+    return _ACCEPTED[key]
+
+
+_ACCEPTED: dict[tuple, set[str]] = {}
+
+
+def _signature_names(functions) -> set[str]:
     names = set()
     for func in functions:
         params = list(inspect.signature(func).parameters.values())[1:]  # after the plant

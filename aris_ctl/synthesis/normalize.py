@@ -52,17 +52,21 @@ class Normalization:
 
 def balance_states(p: PartitionedPlant) -> np.ndarray:
     """Diagonal state scaling T (x = T xt) that balances [[A, B], [C, 0]]."""
-    n = p.n
+    return np.diag(_balance_scaling(p.A, p.B, p.C))
+
+
+def _balance_scaling(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
+    """The diagonal of :func:`balance_states` from the matrices."""
+    n = A.shape[0]
     if n == 0:
-        return np.zeros((0, 0))
+        return np.zeros(0)
     big = np.zeros((n + 1, n + 1))
-    big[:n, :n] = np.abs(p.A)
-    big[:n, n] = np.abs(p.B).max(axis=1) if p.B.size else 0.0
-    big[n, :n] = np.abs(p.C).max(axis=0) if p.C.size else 0.0
+    big[:n, :n] = np.abs(A)
+    big[:n, n] = np.abs(B).max(axis=1) if B.size else 0.0
+    big[n, :n] = np.abs(C).max(axis=0) if C.size else 0.0
     big[n, n] = 1.0
     _, (scale, _) = sla.matrix_balance(big, permute=False, separate=True)
-    s = scale[:n] / scale[n]
-    return np.diag(s)
+    return scale[:n] / scale[n]
 
 
 def normalize(plant: PartitionedPlant, balance: bool = True,
@@ -89,11 +93,14 @@ def normalize(plant: PartitionedPlant, balance: bool = True,
                               "on it)")
     Tu = V12t.T @ np.diag(1.0 / s12)          # u = Tu ut
     Ty = np.diag(1.0 / s21) @ U21.T           # yt = Ty y0
-    q = p.with_blocks(B2=p.B2 @ Tu, C2=Ty @ p.C2, D12=p.D12 @ Tu, D21=Ty @ p.D21,
-                      D22=np.zeros_like(p.D22))
-    T = balance_states(q) if balance else np.eye(p.n)
-    Ti = np.diag(1.0 / np.diag(T))
-    q = q.with_blocks(A=Ti @ q.A @ T, B1=Ti @ q.B1, B2=Ti @ q.B2, C1=q.C1 @ T, C2=q.C2 @ T)
+    B2, C2 = p.B2 @ Tu, Ty @ p.C2
+    t = _balance_scaling(p.A, np.hstack([p.B1, B2]), np.vstack([p.C1, C2])) if balance \
+        else np.ones(p.n)
+    ti = 1.0 / t
+    q = p.with_blocks(A=ti[:, None] * p.A * t[None, :], B1=ti[:, None] * p.B1,
+                      B2=ti[:, None] * B2, C1=p.C1 * t[None, :], C2=C2 * t[None, :],
+                      D12=p.D12 @ Tu, D21=Ty @ p.D21, D22=np.zeros_like(p.D22))
+    T = np.diag(t)
     return Normalization(q, T, Tu, Ty, p.D22.copy())
 
 
