@@ -79,3 +79,68 @@ def test_unnormalized_d12_d21_against_h2syn():
 def test_assumption_messages(change, words):
     with pytest.raises(AssumptionError, match=words):
         h2syn(damped_mass().with_blocks(**{k: np.array(v) for k, v in change.items()}))
+
+
+def _hinf_dense_grid(A, B, C, D, points=4000):
+    """max sigma(G(jw)) on a dense log grid refined around its peak (a lower bound)."""
+    ev = np.abs(np.linalg.eigvals(A))
+    lo, hi = np.log10(max(ev.min(), 1e-6)) - 2, np.log10(ev.max()) + 2
+    def peak(ws):
+        s = [np.linalg.norm(C @ np.linalg.solve(1j * w * np.eye(len(A)) - A, B) + D, 2)
+             for w in ws]
+        return int(np.argmax(s)), max(s)
+    ws = np.concatenate([[0.0], np.logspace(lo, hi, points)])
+    for _ in range(3):  # zoom in on the peak
+        i, best = peak(ws)
+        ws = np.linspace(ws[max(i - 1, 0)], ws[min(i + 1, len(ws) - 1)], 400)
+    return max(best, peak(ws)[1])
+
+
+@pytest.mark.parametrize("name", list(catalog.MODELS))
+@pytest.mark.parametrize("method", ["h2", "lqg"])
+def test_lazy_hinf_norm_is_the_closed_loop_norm(name, method):
+    """h2/lqg do not compute ||Tzw||_inf during the design; on first access it equals an
+    independent computation: the loop closed by name (control.interconnect), in another state
+    basis, by a dense frequency grid and by AB13DD; summary() carries it."""
+    from aris_ctl.synthesis import synthesize
+
+    p = catalog.generalized(name)
+    res = synthesize(p, method=method)
+    assert res._hinf_source is not None          # not computed by the design
+    P = p.to_statespace()
+    cl = control.interconnect([P, res.controller], inplist=[s.replace(".", ":") for s in p.w],
+                              outlist=[s.replace(".", ":") for s in p.z])
+    T = np.random.default_rng(0).standard_normal((cl.nstates, cl.nstates)) + 3 * np.eye(
+        cl.nstates)
+    Ti = np.linalg.inv(T)
+    A, B, C, D = Ti @ cl.A @ T, Ti @ cl.B, cl.C @ T, cl.D
+    grid = _hinf_dense_grid(A, B, C, D)
+    ab13dd = control.norm(control.ss(A, B, C, D), p="inf", tol=1e-10, print_warning=False)
+    value = res.hinf_norm
+    assert res._hinf_source is None and res.hinf_norm == value   # computed once, cached
+    assert value == pytest.approx(ab13dd, rel=1e-7)
+    assert grid <= value * (1 + 1e-7) and grid == pytest.approx(value, rel=1e-4)
+    assert res.summary()["hinf_norm"] == pytest.approx(value, rel=1e-12)
+
+
+def test_hinf_method_computes_its_norm_eagerly():
+    from aris_ctl.synthesis import synthesize
+
+    res = synthesize(catalog.generalized("sdof"), method="hinf")
+    assert res._hinf_source is None and res.hinf_norm <= res.gamma * (1 + 1e-4)
+
+
+@pytest.mark.parametrize("allow_unstable", [False, True])
+def test_unreachable_unstable_mode_is_still_refused_as_an_assumption(allow_unstable):
+    """The PBH tests run only when the design fails or its loop is unstable: an unstable mode
+    the inputs cannot reach (in a larger plant) is still refused as not stabilizable."""
+    p = catalog.generalized("two_mass")
+    n = p.n
+    grow = lambda M, rows=0, cols=0: np.pad(M, ((0, rows), (0, cols)))  # noqa: E731
+    A = grow(p.A, 1, 1)
+    A[n, n] = 0.3
+    A[0, n] = 1.0                  # feeds the plant (and is seen), driven by nothing
+    q = p.with_blocks(A=A, B1=grow(p.B1, 1), B2=grow(p.B2, 1), C1=grow(p.C1, 0, 1),
+                      C2=np.hstack([p.C2, np.ones((p.C2.shape[0], 1))]))
+    with pytest.raises(AssumptionError, match="not stabilizable"):
+        h2syn(q, allow_unstable=allow_unstable)
