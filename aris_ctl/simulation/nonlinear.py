@@ -28,8 +28,11 @@ from ..models.symbolic_model import (
 
 
 @dataclass
-class SimulationResult:
-    """Time histories (rows: samples), S components, absolute (not about the equilibrium).
+class Trajectory:
+    """The raw state trajectories of one integration (:func:`simulate_nonlinear`,
+    :func:`simulate_linear`): time histories (rows: samples), S components, absolute (not about
+    the equilibrium). Not a scenario's result: :func:`run_nonlinear_scenario` turns one into
+    the :class:`~aris_ctl.analysis.scenario_response.TimeResponse` the linear runs give.
 
     ``dp``: displacement of F* from F*_h; ``theta``: rotation vector (eq. 51, = 2 beta);
     ``angles``: body-123 angles (nonlinear) or theta (linear); ``velocity``: ^S v^{F*};
@@ -178,7 +181,7 @@ class NonlinearModel:
 
 
 def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str = "LSODA",
-                       rtol: float = 1e-10, atol: float = 1e-13) -> SimulationResult:
+                       rtol: float = 1e-10, atol: float = 1e-13) -> Trajectory:
     """Integrate the nonlinear Kane model of ``config`` with :func:`scipy.integrate.solve_ivp`.
 
     Parameters
@@ -197,7 +200,7 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
 
     Returns
     -------
-    SimulationResult
+    Trajectory
 
     References
     ----------
@@ -215,7 +218,7 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
     rows = [model.outputs(t, x, _input_vector(model.input_names, inputs_fn(t)))
             for t, x in zip(sol.t, sol.y.T, strict=True)]
     stacked = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    return SimulationResult(sol.t, stacked["dp"], stacked["theta"], stacked["angles"],
+    return Trajectory(sol.t, stacked["dp"], stacked["theta"], stacked["angles"],
                             stacked["velocity"], stacked["omega"], stacked["accel"],
                             stacked["accel_cm"], "nonlinear", time.perf_counter() - start,
                             sol.message)
@@ -229,7 +232,7 @@ def _linear_rows(sys, names: list[str]) -> np.ndarray:
 
 
 def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
-                    rtol: float = 1e-10, atol: float = 1e-13) -> SimulationResult:
+                    rtol: float = 1e-10, atol: float = 1e-13) -> Trajectory:
     """Integrate the linear model of :func:`aris_ctl.models.build_model` with the same inputs.
 
     The ``mim2`` (mass-center) state set is used; with ``model.bias: shift`` the equilibrium
@@ -274,7 +277,7 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
         return scale * y[:, rows]
 
     dp, theta = group("x.x_a") + eq[:3], group("x.x_d", 2.0) + eq[3:]
-    return SimulationResult(sol.t, dp, theta, theta, group("x.x_b"), group("x.x_e", 2.0),
+    return Trajectory(sol.t, dp, theta, theta, group("x.x_b"), group("x.x_e", 2.0),
                             group("a.E"), group("a.cm"), "linear", time.perf_counter() - start,
                             sol.message)
 
