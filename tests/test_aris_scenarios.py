@@ -67,13 +67,18 @@ def test_run_linear_scenario_outputs(aris_config):
     np.testing.assert_allclose(result.response, result.displacement[:, 1])
 
 
-def test_undamped_resonance_is_refused():
+def test_undamped_resonance_steady_is_refused_from_rest_grows():
     a = np.array([[0.0, 1.0], [-1.0, 0.0]])
     from aris_ctl.core.errors import ConfigError
 
     with pytest.raises(ConfigError, match="undamped pole"):
         exponential_response(a, np.array([0.0, 1.0]), np.eye(2), np.zeros(2),
-                             np.linspace(0, 1, 3), -1j, 1j)
+                             np.linspace(0, 1, 3), -1j, 1j, steady=True)
+    # x'' + x = sin t from rest: x = (sin t - t cos t) / 2, x' = t sin t / 2 (secular growth)
+    t = np.linspace(0.0, 30.0, 3001)
+    y = exponential_response(a, np.array([0.0, 1.0]), np.eye(2), np.zeros(2), t, -1j, 1j)
+    exact = np.column_stack([(np.sin(t) - t * np.cos(t)) / 2, t * np.sin(t) / 2])
+    assert np.abs(y - exact).max() <= 1e-12 * np.abs(exact).max()
 
 
 def test_frequency_ratio_refers_to_a_mode_not_the_rayleigh_quotient(aris_config):

@@ -53,7 +53,14 @@ def plant_for(config) -> ScenarioPlant:
 
 @dataclass
 class TimeResponse:
-    """Time histories of one scenario run (SI units; arrays have one row per sample)."""
+    """Time histories of one scenario run (SI units; arrays have one row per sample).
+
+    The one result type of a scenario, open loop (:func:`run_linear_scenario`, the nonlinear
+    :func:`aris_ctl.simulation.nonlinear.run_nonlinear_scenario`) or closed loop
+    (:func:`aris_ctl.analysis.timeresp.section7_responses`). ``outputs`` holds the recorded
+    outputs named by ``output_names`` (dotted, e.g. ``u.coil1``); a closed-loop run fills
+    ``displacement`` / ``rotation`` / ``acceleration`` from its outputs and documents the source.
+    """
 
     scenario: Scenario
     time: np.ndarray
@@ -77,6 +84,13 @@ class TimeResponse:
         data = np.column_stack([self.time, self.excitation, self.response, self.displacement,
                                 self.rotation, self.acceleration])
         return header, data
+
+    def output(self, name: str) -> np.ndarray | None:
+        """The (N,) history of the output ``name`` (either spelling), None if not recorded."""
+        name = name.replace(":", ".")
+        if self.outputs is None or name not in self.output_names:
+            return None
+        return self.outputs[:, self.output_names.index(name)]
 
 
 def axis_natural_frequency(mass: np.ndarray, stiffness: np.ndarray, axis, rotational: bool,
@@ -120,9 +134,12 @@ def input_vector(plant: ScenarioPlant, scenario: Scenario) -> tuple[np.ndarray, 
         group, values = "w.a_in", n
     else:
         group, values = "w.alpha_in", n
-    names = from_ct_list(plant.system.input_labels)
     b = np.zeros(len(names))
     for axis, value in zip(AXES, values, strict=True):
+        if value == 0.0:
+            continue  # a model (or closed loop) may lack the inputs a scenario does not drive
+        if f"{group}.{axis}" not in names:
+            raise ConfigError("simulation.axis", f"the model has no input {group}.{axis}")
         b[names.index(f"{group}.{axis}")] = value
     return b, names
 
@@ -143,6 +160,9 @@ def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool 
 
     ``b`` here is B @ b_vec (n,) and ``d`` is D @ b_vec. Exact: particular solution plus
     e^{A t} times the homogeneous initial state, stepped with e^{A h} on the uniform grid ``t``.
+    An exponent on an undamped pole of A (resonance) has no particular solution: from rest the
+    response (growing as t e^{st}) is that of A augmented with the input's own exosystem
+    (:func:`_resonant_response`); with ``steady`` it is refused (ConfigError).
     """
     n = a.shape[0]
     shift = s * np.eye(n) - a
@@ -151,6 +171,8 @@ def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool 
     # which the spread of time scales (mHz centering to kHz filters) alone makes large
     poles = np.linalg.eigvals(a) if n else np.zeros(0)
     if poles.size and np.min(np.abs(poles - s)) <= 1e-9 * max(1.0, abs(s)):
+        if not steady:
+            return _resonant_response(a, b, c, d, t, coef, s)
         raise ConfigError("simulation.frequency", "the input frequency is an undamped pole of "
                           "the model; the steady response does not exist")
     xp = coef * np.linalg.solve(shift, b.astype(complex))
@@ -164,6 +186,23 @@ def exponential_response(a, b, c, d, t, coef: complex, s: complex, steady: bool 
     for k in range(1, len(t)):
         xh[k] = step @ xh[k - 1]
     return y_part + xh @ c.T
+
+
+def _resonant_response(a, b, c, d, t, coef: complex, s: complex) -> np.ndarray:
+    """:func:`exponential_response` from rest with s on a pole of A: the input v = coef e^{st}
+    is the state (Re v, Im v) of v' = s v, and [x, Re v, Im v] is stepped exactly with the
+    matrix exponential of the augmented system on the uniform grid."""
+    n = a.shape[0]
+    big = np.zeros((n + 2, n + 2))
+    big[:n, :n], big[:n, n] = a, b
+    big[n:, n:] = [[s.real, -s.imag], [s.imag, s.real]]
+    step = expm(big * (t[1] - t[0])) if len(t) > 1 else np.eye(n + 2)
+    z = np.empty((len(t), n + 2))
+    z[0] = 0.0
+    z[0, n:] = coef.real, coef.imag
+    for k in range(1, len(t)):
+        z[k] = step @ z[k - 1]
+    return z[:, :n] @ c.T + np.outer(z[:, n], d)
 
 
 def _columns(names: list[str], prefix: str) -> list[int]:

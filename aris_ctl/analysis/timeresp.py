@@ -1,19 +1,22 @@
 """Closed-loop time responses to the ARIS seed's section-7 verification disturbances.
 
-All along or about the second stator axis (xi_2 = y), on the linear closed loop:
+The five disturbances are :class:`~aris_ctl.config.sections.scenarios.Scenario` objects, from
+:func:`~aris_ctl.config.sections.scenarios.section7_scenarios`: the config's own scenario of each
+kind (``impulse_force``, ``sine_force``, ``impulse_moment``, ``base_translation``,
+``base_rotation``) when it has one, otherwise the TM default of
+:data:`~aris_ctl.config.sections.scenarios.SECTION7` (along/about y: F = A e^{-dt} with
+A = 444.82 N, d = 100 1/s, eq. 60; 13.34 N sin(wt), sec. 7.2; M = A e^{-dt} with A = 135.58 N m,
+eq. 61; stator translation 0.635 cm sin(wt), sec. 7.5; stator rotation 0.001 rad sin(wt),
+sec. 7.6; w the seed's 0.7346 and 0.4241 rad/s, frequency ratio 1 of figs. 6 and 15).
 
-- ``impulse_force``: F = A e^{-d t}, A = 444.82 N (100 lbf), d = 100 1/s (eq. 60), applied
-  at the mass center: ``w:a_d:y`` = F/m_F. Simulated exactly as the impulse response of the
-  closed loop in series with A/(m_F (s + d)).
-- ``sine_force``: 13.34 N (3 lbf) sinusoid at omega (sec. 7.2).
-- ``impulse_moment``: M = A e^{-d t}, A = 135.58 N m (eq. 61): ``w:alpha_d`` = J^-1 M.
-- ``base_translation``: stator displacement 0.635 cm (0.25 in) sin(omega t) (sec. 7.5), i.e.
-  ``w:a_in:y`` = -X omega^2 sin(omega t) with the stator starting at rest relative to a
-  uniformly moving frame.
-- ``base_rotation``: stator rotation 0.001 rad sin(omega t) (sec. 7.6).
-
-omega defaults to the seed's natural frequencies, 0.7346 rad/s (translation) and
-0.4241 rad/s (rotation), i.e. frequency ratio 1 of figs. 6 and 15.
+Each is simulated exactly on the closed loop, from the zero state, with
+:func:`~aris_ctl.analysis.scenario_response.exponential_response`: u(t) = Re(c e^{st}) b with
+(c, s) of :meth:`Scenario.exponent` and b of
+:func:`~aris_ctl.analysis.scenario_response.input_vector` (``w:a_d`` = F/m_F,
+``w:alpha_d`` = J_F^-1 M, base motion as the stator acceleration ``w:a_in`` = -X w^2 sin(wt) n,
+the stator starting at rest relative to a uniformly moving frame). A ``frequency_ratio`` refers
+to the passive plant's mode (:func:`~aris_ctl.analysis.scenario_response.axis_natural_frequency`
+of the config), as in :mod:`.timedomain`.
 
 References
 ----------
@@ -23,87 +26,128 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import control as ct
 import numpy as np
 
-A_FORCE, A_MOMENT, DECAY = 444.82, 135.58, 100.0
-SINE_FORCE = 13.34
-BASE_TRANSLATION, BASE_ROTATION = 0.00635, 0.001
-OMEGA_T, OMEGA_R = 0.7346, 0.4241
+from ..config.sections.scenarios import AXES, Scenario, section7_scenarios
+from ..core.errors import ConfigError
+from ..core.signals import from_ct_list
+from .scenario_response import (
+    ScenarioPlant,
+    TimeResponse,
+    axis_natural_frequency,
+    exponential_response,
+    input_vector,
+)
 
-
-@dataclass
-class TimeResponse:
-    """One scenario: time (s), the applied input(s) and the recorded closed-loop outputs."""
-
-    name: str
-    description: str
-    t: np.ndarray
-    inputs: dict[str, np.ndarray]
-    outputs: dict[str, np.ndarray]
+# output groups kept in TimeResponse.outputs: relative motion, accelerations, every current
+RECORDED = ("x.x_a", "y.rel_pos", "y.rel_rot", "a.E", "a.cm", "a.alpha", "u")
 
 
 def recorded_outputs(closed: ct.StateSpace) -> list[str]:
-    """Relative motion along/about y, flotor accelerations along/about y, and every current."""
-    outs = list(closed.output_labels)
-    want = ["x:x_a:y", "y:rel_pos:y", "y:rel_rot:y", "a:E:y", "a:alpha:y"]
-    first_disp = next((w for w in want[:2] if w in outs), None)
-    keep = [w for w in [first_disp] + want[2:] if w and w in outs]
-    return keep + [o for o in outs if o.startswith("u:")]
+    """Dotted names of the recorded outputs (groups :data:`RECORDED`), in the loop's order."""
+    return [n for n in from_ct_list(closed.output_labels)
+            if any(n.startswith(g + ".") for g in RECORDED)]
 
 
-def _impulse(closed, gains: dict[str, float], t, name, description) -> TimeResponse:
-    ins = [i for i in gains if i in closed.input_labels]
-    outs = recorded_outputs(closed)
-    filt = ct.ss([[-DECAY]], [[1.0]], np.array([[gains[i]] for i in ins]), np.zeros((len(ins), 1)))
-    sys = ct.series(filt, closed[outs, ins])
-    r = ct.impulse_response(sys, T=t)
-    y = np.atleast_2d(np.squeeze(r.outputs))
-    force = {i: gains[i] * np.exp(-DECAY * t) for i in ins}
-    return TimeResponse(name, description, t, force, {o: y[k] for k, o in enumerate(outs)})
+def _vector_output(names: list[str], y: np.ndarray, groups: tuple[str, ...]) -> np.ndarray:
+    """(N, 3) of the first group whose x, y, z outputs are all recorded, else zeros."""
+    for g in groups:
+        cols = [f"{g}.{a}" for a in AXES]
+        if all(c in names for c in cols):
+            return y[:, [names.index(c) for c in cols]]
+    return np.zeros((y.shape[0], 3))
 
 
-def _forced(closed, inputs: dict[str, np.ndarray], t, name, description) -> TimeResponse:
-    ins = [i for i in inputs if i in closed.input_labels]
-    outs = recorded_outputs(closed)
-    u = np.vstack([inputs[i] for i in ins])
-    r = ct.forced_response(closed[outs, ins], T=t, U=u)
-    y = np.atleast_2d(r.outputs)
-    return TimeResponse(name, description, t, {i: inputs[i] for i in ins},
-                        {o: y[k] for k, o in enumerate(outs)})
+def closed_loop_response(closed: ct.StateSpace, scenario: Scenario, mass: float, inertia,
+                         natural_frequency: float | None = None) -> TimeResponse:
+    """Exact response of the closed loop to one scenario, from the zero state.
+
+    Parameters
+    ----------
+    closed : control.StateSpace
+        From :func:`~aris_ctl.analysis.closed_loop.close_loop` (inputs ``w:*``).
+    scenario : Scenario
+    mass, inertia : float, array (3, 3)
+        Flotor mass m_F [kg] and central inertia J_F [kg m^2] (the input map).
+    natural_frequency : float, optional
+        w_n of a ``frequency_ratio`` scenario [rad/s].
+
+    Returns
+    -------
+    TimeResponse
+        ``outputs``: the :func:`recorded_outputs`. ``displacement``: ``x.x_a`` (the relative
+        displacement of F*), or the sensed ``y.rel_pos`` when the loop has no ``x.x_a``;
+        ``rotation``: ``y.rel_rot``; ``acceleration``: ``a.cm``; each zeros when the loop has
+        no such output. ``response``: displacement (rotation) along the scenario axis.
+    """
+    if scenario.frequency_ratio is not None:
+        if natural_frequency is None:
+            raise ConfigError(f"simulation.scenarios.{scenario.name}.frequency_ratio",
+                              "needs the natural frequency of a config's model")
+        scenario = scenario.absolute(natural_frequency)
+    # the generalized mass and stiffness are not needed to drive the loop
+    plant = ScenarioPlant(closed, float(mass), np.asarray(inertia, float), None, None)
+    bvec, input_names = input_vector(plant, scenario)
+    names = recorded_outputs(closed)
+    rows = [from_ct_list(closed.output_labels).index(n) for n in names]
+    a, b, c, d = (np.asarray(m, float) for m in (closed.A, closed.B, closed.C, closed.D))
+    coef, s = scenario.exponent()
+    t = scenario.time()
+    y = exponential_response(a, b @ bvec, c[rows], d[rows] @ bvec, t, coef, s,
+                             steady=scenario.start == "steady")
+    disp = _vector_output(names, y, ("x.x_a", "y.rel_pos"))
+    rot = _vector_output(names, y, ("y.rel_rot",))
+    return TimeResponse(
+        scenario, t, input_names, np.outer(np.real(coef * np.exp(s * t)), bvec),
+        scenario.waveform(t), disp, rot, _vector_output(names, y, ("a.cm",)),
+        (rot if scenario.is_rotational else disp) @ np.asarray(scenario.axis), names, y,
+        natural_frequency)
 
 
-def section7_responses(closed: ct.StateSpace, mass: float, inertia, duration: float = 60.0,
-                       dt: float = 0.01, omega_t: float = OMEGA_T,
-                       omega_r: float = OMEGA_R) -> list[TimeResponse]:
+def _natural_frequencies(config, scenarios: list[Scenario]) -> list[float | None]:
+    """w_n of every ``frequency_ratio`` scenario (the passive plant's mode), else None."""
+    if all(s.frequency_ratio is None for s in scenarios):
+        return [None] * len(scenarios)
+    from ..models import second_order
+
+    so = second_order(config)
+    return [None if s.frequency_ratio is None else
+            axis_natural_frequency(so.mass, so.stiffness, s.axis, s.is_rotational, s.mode)
+            for s in scenarios]
+
+
+def section7_responses(closed: ct.StateSpace, config=None, *, mass: float | None = None,
+                       inertia=None, duration: float | None = None,
+                       samples: int | None = None) -> list[TimeResponse]:
     """The five section-7 scenarios (module docstring) on the closed loop.
 
     Parameters
     ----------
     closed : control.StateSpace
         From :func:`~aris_ctl.analysis.closed_loop.close_loop` (inputs ``w:*``).
-    mass : float
-        Flotor mass m_F, kg.
-    inertia : array (3, 3)
-        Flotor central inertia J_F, kg m^2.
+    config : ArisConfig or MimConfig, optional
+        Its scenarios of the five kinds replace the TM defaults
+        (:func:`~aris_ctl.config.sections.scenarios.section7_scenarios`); its flotor gives
+        ``mass`` and ``inertia``. Anything with ``flotor`` (and optionally ``simulation``) will do.
+    mass, inertia : float, array (3, 3), optional
+        Flotor mass m_F [kg] and central inertia J_F [kg m^2]; default the config's flotor.
+    duration, samples : optional
+        Override every scenario's time grid.
+
+    Returns
+    -------
+    list of TimeResponse
+        In the order of :data:`~aris_ctl.config.sections.scenarios.SECTION7`; see
+        :func:`closed_loop_response`.
     """
-    t = np.arange(0.0, duration + dt / 2, dt)
-    j_inv_m = np.linalg.solve(np.asarray(inertia, dtype=float), [0.0, A_MOMENT, 0.0])
-    alpha = {f"w:alpha_d:{ax}": float(v)
-             for ax, v in zip("xyz", j_inv_m, strict=True) if abs(v) > 0}
-    st, sr = np.sin(omega_t * t), np.sin(omega_r * t)
-    return [
-        _impulse(closed, {"w:a_d:y": A_FORCE / mass}, t, "impulse_force",
-                 "impulsive force A e^-dt along y (A = 444.82 N, d = 100/s), seed eq. 60"),
-        _forced(closed, {"w:a_d:y": SINE_FORCE / mass * st}, t, "sine_force",
-                f"sinusoidal force 13.34 N along y at {omega_t:.4g} rad/s, seed sec. 7.2"),
-        _impulse(closed, alpha, t, "impulse_moment",
-                 "impulsive moment A e^-dt about y (A = 135.58 N m, d = 100/s), seed eq. 61"),
-        _forced(closed, {"w:a_in:y": -BASE_TRANSLATION * omega_t**2 * st}, t,
-                "base_translation",
-                f"stator translation 0.635 cm sin(wt) along y, w = {omega_t:.4g} rad/s, sec. 7.5"),
-        _forced(closed, {"w:alpha_in:y": -BASE_ROTATION * omega_r**2 * sr}, t, "base_rotation",
-                f"stator rotation 0.001 rad sin(wt) about y, w = {omega_r:.4g} rad/s, sec. 7.6"),
-    ]
+    flotor = getattr(config, "flotor", None)
+    if mass is None or inertia is None:
+        if flotor is None:
+            raise ConfigError("flotor", "section7_responses needs the flotor mass and inertia")
+        mass = float(flotor.mass) if mass is None else mass
+        inertia = flotor.inertia_matrix() if inertia is None else inertia
+    grid = {k: v for k, v in (("duration", duration), ("samples", samples)) if v is not None}
+    scenarios = [s.model_copy(update=grid) for s in section7_scenarios(config)]
+    return [closed_loop_response(closed, s, mass, inertia, w)
+            for s, w in zip(scenarios, _natural_frequencies(config, scenarios), strict=True)]

@@ -194,31 +194,45 @@ def pole_map_figure(poles, open_poles=None, controller_poles=None) -> Figure:
     return fig
 
 
-def _scenario_keys(r):
-    rotational = any(w in r.name for w in ("moment", "rotation"))
-    motion = ("y:rel_rot:y", "x:x_d:y") if rotational else ("x:x_a:y", "y:rel_pos:y")
-    accel = ("a:alpha:y",) if rotational else ("a:E:y",)
-    pick = lambda keys: next((k for k in keys if k in r.outputs), None)  # noqa: E731
-    units = ("rad", "rad/s^2") if rotational else ("m", "m/s^2")
-    return pick(motion), pick(accel), units
+def _along(r, group: str):
+    """(N,) of the recorded output ``group`` (e.g. ``a.E``) along the scenario axis, or None."""
+    cols = [r.output(f"{group}.{a}") for a in "xyz"]
+    if any(c is None for c in cols):
+        return None
+    return np.column_stack(cols) @ np.asarray(r.scenario.axis)
+
+
+def _scenario_rows(r):
+    """(motion label, motion, acceleration label, acceleration, units) of a TimeResponse."""
+    axis = np.asarray(r.scenario.axis)
+    k = int(np.argmax(np.abs(axis)))
+    ax = "xyz"[k] if abs(axis[k]) == 1.0 else "n"
+    if r.scenario.is_rotational:
+        return f"y.rel_rot.{ax}", r.response, f"a.alpha.{ax}", _along(r, "a.alpha"), \
+            ("rad", "rad/s^2")
+    group = "x.x_a" if r.output("x.x_a.x") is not None else "y.rel_pos"
+    return f"{group}.{ax}", r.response, f"a.E.{ax}", _along(r, "a.E"), ("m", "m/s^2")
 
 
 def time_figure(responses) -> Figure:
-    """Section-7 responses: relative motion, flotor acceleration, coil currents per scenario."""
+    """Section-7 responses (TimeResponse of :func:`aris_ctl.analysis.section7_responses`):
+    relative motion and flotor acceleration along the scenario axis, coil currents."""
     fig = Figure(figsize=PAGE)
-    fig.suptitle("Closed-loop time responses (ARIS seed sec. 7 disturbances, along/about y)",
+    fig.suptitle("Closed-loop time responses (ARIS seed sec. 7 disturbances)",
                  fontsize=13, weight="bold")
-    axes = fig.subplots(len(responses), 3, sharex=True, squeeze=False)
+    axes = fig.subplots(len(responses), 3, sharex="row", squeeze=False)
     for row, r in zip(axes, responses, strict=True):
-        motion, accel, (mu, au) = _scenario_keys(r)
-        for ax, key, unit in ((row[0], motion, mu), (row[1], accel, au)):
-            if key is not None:
-                ax.plot(r.t, r.outputs[key], lw=1.2, color="#1f77b4")
-                ax.set_ylabel(f"{from_ct(key)}\n[{unit}]", fontsize=7)
-        for k in (k for k in r.outputs if k.startswith("u:")):
-            row[2].plot(r.t, r.outputs[k], lw=0.9)
+        m_label, motion, a_label, accel, (mu, au) = _scenario_rows(r)
+        for ax, label, data, unit in ((row[0], m_label, motion, mu), (row[1], a_label, accel, au)):
+            if data is not None:
+                ax.plot(r.time, data, lw=1.2, color="#1f77b4")
+                ax.set_ylabel(f"{label}\n[{unit}]", fontsize=7)
+        for k, name in enumerate(r.output_names):
+            if name.startswith("u."):
+                row[2].plot(r.time, r.outputs[:, k], lw=0.9)
         row[2].set_ylabel("currents [A]", fontsize=7)
-        row[0].set_title(r.name.replace("_", " "), fontsize=8, loc="left", weight="bold")
+        row[0].set_title(r.scenario.name.replace("_", " "), fontsize=8, loc="left",
+                         weight="bold")
         for ax in row:
             ax.grid(True, alpha=0.3)
             ax.tick_params(labelsize=7)

@@ -215,10 +215,9 @@ def passfail_page(result: CheckResult):
 
 
 def _time_responses(config, a: Analysis):
-    flotor = getattr(config, "flotor", None)
-    if flotor is None:
+    if getattr(config, "flotor", None) is None:
         return None
-    return section7_responses(a.closed, float(flotor.mass), flotor.inertia_matrix())
+    return section7_responses(a.closed, config)  # the config's scenarios, else the TM's
 
 
 def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,

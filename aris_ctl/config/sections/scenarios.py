@@ -253,3 +253,60 @@ def scenario_of(config, name: str | None = None, **overrides: Any) -> Scenario:
         return Scenario.model_validate({**scenario.model_dump(), **update})
     except ValidationError as exc:
         raise validation_to_config_error(exc, prefix="simulation", model=Scenario) from None
+
+
+# The ARIS seed's section-7 disturbances, all along or about the second stator axis (xi_2 = y),
+# in SI as the TM quotes them (US units in parentheses). Defined only here: the defaults of
+# section7_scenarios (and so of the report's time-response page) for a config that has no
+# scenario of the kind. The sinusoids are at the seed's natural frequencies, 0.7346 rad/s
+# (translation, 7.1) and 0.4241 rad/s (rotation, 7.3), i.e. frequency ratio 1 of figs. 6 and 15,
+# as absolute frequencies: a closed loop has no single w_n to take a ratio of.
+SECTION7: tuple[dict[str, Any], ...] = (
+    {"name": "impulse_force", "kind": "impulse_force", "amplitude": 444.82, "decay": 100.0,
+     "description": "impulsive force A e^-dt along y (A = 444.82 N, d = 100/s), seed eq. 60"},
+    # eq. 60: F = A e^{-d t}, A = 100 lbf, d = 100 1/s
+    {"name": "sine_force", "kind": "sine_force", "amplitude": 13.34, "frequency": 0.7346,
+     "description": "sinusoidal force 13.34 N along y at 0.7346 rad/s, seed sec. 7.2"},
+    # sec. 7.2: 3 lbf sinusoid at w_n
+    {"name": "impulse_moment", "kind": "impulse_moment", "amplitude": 135.58, "decay": 100.0,
+     "description": "impulsive moment A e^-dt about y (A = 135.58 N m, d = 100/s), seed eq. 61"},
+    # eq. 61: M = A e^{-d t}, A = 100 lbf ft, d = 100 1/s
+    {"name": "base_translation", "kind": "base_translation", "amplitude": 0.00635,
+     "frequency": 0.7346,
+     "description": "stator translation 0.635 cm sin(wt) along y, w = 0.7346 rad/s, sec. 7.5"},
+    # sec. 7.5: stator displacement 0.25 in sin(w t)
+    {"name": "base_rotation", "kind": "base_rotation", "amplitude": 0.001, "frequency": 0.4241,
+     "description": "stator rotation 0.001 rad sin(wt) about y, w = 0.4241 rad/s, sec. 7.6"},
+    # sec. 7.6: stator rotation 0.001 rad sin(w t)
+)
+SECTION7_GRID = {"axis": "y", "duration": 60.0, "samples": 6001}  # 60 s at 0.01 s
+
+
+def section7_scenarios(config=None) -> list[Scenario]:
+    """The five section-7 disturbances of :data:`SECTION7`, in its order.
+
+    For each kind the config's own scenario is taken when it has one (the scenario named after
+    the kind, else the first of that kind), otherwise the TM default of :data:`SECTION7` (on
+    :data:`SECTION7_GRID`). ``config`` may be None or lack ``simulation``: all defaults.
+
+    Examples
+    --------
+    >>> [s.name for s in section7_scenarios()]
+    ['impulse_force', 'sine_force', 'impulse_moment', 'base_translation', 'base_rotation']
+    >>> section7_scenarios()[0].amplitude, section7_scenarios()[0].decay
+    (444.82, 100.0)
+    """
+    have = scenarios_of(config) if getattr(config, "simulation", None) else {}
+    chosen = []
+    for default in SECTION7:
+        kind = default["kind"]
+        mine = [s for s in have.values() if s.kind == kind]
+        named = have.get(default["name"])
+        if named is not None and named.kind == kind:
+            chosen.append(named)
+        elif mine:
+            chosen.append(mine[0])
+        else:
+            chosen.append(parse_scenario({**SECTION7_GRID, **default}, "si",
+                                         f"SECTION7.{default['name']}"))
+    return chosen
