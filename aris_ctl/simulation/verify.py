@@ -53,9 +53,14 @@ from ..core.errors import ConfigError
 # with_assembly_masses: the truth model's Rayleigh inertia ignores the cross-axis coupling of
 # the assemblies (frequency 3e-4 off the mode); measured <= 3.8e-3 (base motion), limit 1e-2.
 THRESHOLDS = {"flotor_only": 1e-9, "with_assemblies": 1e-3, "with_assembly_masses": 1e-2}
+# Reference values, not inputs: every amplitude, frequency ratio, decay and damping ratio of a
+# case comes from its config's Scenario (scenario_of, configs/verify/*.yaml) and every m, k from
+# its flotor and umbilical. These are the results the TM quotes (its natural frequencies, 7.1 and
+# 7.3), kept independent of the configs on purpose so that the model is judged against them.
 SEED_FREQUENCIES = {False: 0.7346, True: 0.4241}  # rad/s, translation / rotation (7.1, 7.3)
 SEED_ROUNDING = 5e-5  # the seed prints four decimals
 # The section 7 modes with configs/aris.yaml's assembly masses (issue 14): translation, rotation
+# (measured references, likewise not inputs)
 MASSIVE_BANDS = {False: (0.7320, 0.7330), True: (0.4224, 0.4234)}
 # with_assembly_masses: the modal frequency within this of the Rayleigh estimate (relative)
 RAYLEIGH_TOLERANCE = 1e-3
@@ -220,6 +225,7 @@ def _frequency_check(variant, found, truth, threshold, rotational):
 def run_case(config, variant: str, masses=None) -> CaseResult:
     """Run one verification config on one variant (``masses``: see :func:`variant_config`)."""
     scenario = scenario_of(config)
+    ratio = scenario.frequency_ratio  # as written, before absolute() resolves it
     system = variant_config(config, variant, masses)
     truth = truth_model(config, scenario)
     zeta_config = truth.damping / (2.0 * np.sqrt(truth.stiffness * truth.inertia))
@@ -244,7 +250,6 @@ def run_case(config, variant: str, masses=None) -> CaseResult:
                                                 scenario.is_rotational)
     if not freq_ok:
         notes.append(freq_note)
-    ratio = config.simulation.get("frequency_ratio") if config.simulation else None
     return CaseResult(config.name.removeprefix("verify-"), _section(config), variant,
                       scenario.kind, ratio, truth.zeta, error, threshold, found,
                       truth.natural_frequency, seed,
