@@ -5,8 +5,8 @@ Validates ``simulation:`` in one of two forms, one scenario (a mapping with ``ki
 ``frequency_ratio``, ``zeta``, ``samples``, ``start``, ``mode``, ``coils``, ``description``)
 or ``scenarios: {name: {...}, ...}``. A scenario is one of the ARIS seed's section 7 test
 inputs, kept general so that the linear model (:mod:`aris_ctl.analysis.scenario_response`)
-and the nonlinear one (:mod:`aris_ctl.simulation.nonlinear`) run the same objects;
-:data:`SECTION7` holds the TM defaults of the report's section-7 page:
+and the nonlinear one (:mod:`aris_ctl.simulation.nonlinear`) run the same objects
+(:data:`SECTION7`: the TM's five, the defaults of the report's section-7 page):
 
 =================  ==================================================  ====================
 kind               input (t >= 0, zero initial relative state)          amplitude unit
