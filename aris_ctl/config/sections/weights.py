@@ -12,13 +12,15 @@ weight``, ``noise.*``, ``mixsyn.w1``-``w3``, ``lqg`` shaping weights, ``mu.weigh
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
-import control
 import numpy as np
 from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 
 from .. import quantities as q
+
+if TYPE_CHECKING:
+    import control
 
 MAX_DB = 400.0
 MAX_GAIN = 1e20
@@ -133,6 +135,8 @@ class WeightSpec(BaseModel):
         A convenience for callers holding a spec (the synthesis roll-off); the transfer
         functions of weights are otherwise built by :func:`aris_ctl.design.weights.weight`.
         """
+        import control  # on first use: the config layer does not need python-control
+
         num, den = self.coefficients()
         return control.tf(num if num.size else [0.0], den)
 
