@@ -28,12 +28,16 @@ def load(path: str | Path):
 
 
 def build_and_save_model(config_path, output=None, states=None):
-    """``build-model``: load, build, optionally save; return (StateSpace, summary dict)."""
+    """``build-model``: load, build, optionally save; return (NamedMatrices, summary dict).
+
+    The model is :class:`~aris_ctl.models.statespace.NamedMatrices` (``.to_control()`` gives
+    the StateSpace): this command never imports python-control.
+    """
     from ..core.fileset import check_outputs
 
     check_outputs(files=[("-o", output)], inputs=[("CONFIG", config_path)])
     config = load(config_path)
-    sys, info = build_model_with_info(config, states)
+    sys, info = build_model_with_info(config, states, matrices_only=True)
     if output is not None:
         save_model(output, sys, model_meta(config, info))
     summary = summary_of(sys.A, from_ct_list(sys.state_labels), from_ct_list(sys.input_labels),

@@ -124,10 +124,29 @@ class EulerFrame(Strict):
         return v
 
     def matrix(self) -> np.ndarray:
-        from scipy.spatial.transform import Rotation  # on first use: slow to import
-
         # Rows of the matrix are the new unit vectors in stator components (eq. 1).
-        return Rotation.from_euler(self.sequence, self.euler).as_matrix().T
+        return euler_matrix(self.sequence, self.euler).T
+
+
+def _elementary(axis: str, angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis.lower()]
+    r = np.eye(3)
+    r[i, i] = r[j, j] = c
+    r[i, j], r[j, i] = -s, s
+    return r
+
+
+def euler_matrix(sequence: str, angles) -> np.ndarray:
+    """``scipy.spatial.transform.Rotation.from_euler(sequence, angles).as_matrix()`` in numpy.
+
+    Upper case is intrinsic (R = R1 R2 R3), lower case extrinsic (R = R3 R2 R1); scipy is slow
+    to import and this is on every model build (equal to scipy's to ~1e-16).
+    """
+    factors = [_elementary(a, float(x)) for a, x in zip(sequence, angles, strict=True)]
+    if sequence.islower():
+        factors.reverse()
+    return factors[0] @ factors[1] @ factors[2]
 
 
 def frame_matrix(frame: list[list[float]] | EulerFrame | None) -> np.ndarray:

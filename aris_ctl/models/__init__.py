@@ -76,8 +76,12 @@ def default_states(config) -> str:
     return "mim" if config.system == "mim" else "mim2"
 
 
-def build_model_with_info(config, states: str | None = None):
-    """Build the model and its :class:`ModelInfo`. See :func:`build_model`."""
+def build_model_with_info(config, states: str | None = None, matrices_only: bool = False):
+    """Build the model and its :class:`ModelInfo`. See :func:`build_model`.
+
+    ``matrices_only`` gives a :class:`~.statespace.NamedMatrices` (same matrices and names)
+    instead of a python-control StateSpace: ``build-model`` then never imports python-control.
+    """
     states = states or default_states(config)
     if states not in STATE_SETS:
         raise ConfigError("states", f"expected one of {', '.join(STATE_SETS)}", states)
@@ -103,7 +107,7 @@ def build_model_with_info(config, states: str | None = None):
     info = ModelInfo(config.system, states, equilibrium.tolist(), config.model.bias, corner,
                      act.to_dict(), config.umbilicals[0].name
                      if states == "mim" and config.umbilicals else None)
-    return sys, info
+    return (sys if matrices_only else sys.to_control()), info
 
 
 def build_model(config, states: str | None = None):

@@ -84,8 +84,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import fsolve
-from scipy.spatial.transform import Rotation
 
 from ..config.schema import frame_matrix
 from ..core.errors import ConfigError
@@ -293,6 +291,8 @@ def seed_umbilical_twist_map(l1, l2, l3, r_from_f1, rotation) -> np.ndarray:
 
 
 def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
+    from scipy.spatial.transform import Rotation  # closure checks only: slow to import
+
     return Rotation.from_rotvec(angle * np.asarray(axis, float)).as_matrix()
 
 
@@ -326,6 +326,9 @@ def chain_pose(geom: AssemblyGeometry, q) -> tuple[np.ndarray, np.ndarray]:
 
 def solve_closure(geom: AssemblyGeometry, rho, guess=None) -> np.ndarray:
     """Joint angles q^i for the flotor pose rho (dp, rotation vector theta), exactly."""
+    from scipy.optimize import fsolve  # closure checks only: not on the model-build path
+    from scipy.spatial.transform import Rotation
+
     rho = np.asarray(rho, float)
     target = Rotation.from_rotvec(rho[3:])
 

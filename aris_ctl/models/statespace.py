@@ -21,6 +21,8 @@ small angles, eqs. 26-30, 203-204):
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..core.constants import AXES
@@ -119,11 +121,39 @@ def output_rows(model: SecondOrderModel, acc_state, acc_input, base_sel, points:
     return names, np.vstack(rows_c), np.vstack(rows_d)
 
 
-def build_statespace(model: SecondOrderModel, accel_point, filter_corner, state_point,
-                     position_point, points: dict, name: str):
-    """Named python-control StateSpace in the state set whose x_a is at ``state_point``."""
-    import control as ct
+@dataclass(frozen=True)
+class NamedMatrices:
+    """A, B, C, D with python-control style signal names (``u:coil1``), without python-control.
 
+    The attributes a :class:`control.StateSpace` reader of a model uses (``A`` .. ``D``,
+    ``state_labels``, ``input_labels``, ``output_labels``, ``nstates``, ``name``), so that
+    ``build-model`` need not import python-control (scipy.signal, matplotlib); ``to_control``
+    gives the StateSpace.
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    state_labels: list[str]
+    input_labels: list[str]
+    output_labels: list[str]
+    name: str
+
+    @property
+    def nstates(self) -> int:
+        return self.A.shape[0]
+
+    def to_control(self):
+        import control as ct
+
+        return ct.ss(self.A, self.B, self.C, self.D, inputs=self.input_labels,
+                     outputs=self.output_labels, states=self.state_labels, name=self.name)
+
+
+def build_statespace(model: SecondOrderModel, accel_point, filter_corner, state_point,
+                     position_point, points: dict, name: str) -> NamedMatrices:
+    """Named state-space matrices in the state set whose x_a is at ``state_point``."""
     a, b, acc_state, acc_input, base_sel = base_matrices(model, accel_point, filter_corner)
     out_names, c, d = output_rows(model, acc_state, acc_input, base_sel, points,
                                   position_point, accel_point)
@@ -135,21 +165,21 @@ def build_statespace(model: SecondOrderModel, accel_point, filter_corner, state_
     all_c = np.vstack([c_states, cz])
     all_d = np.vstack([np.zeros((15, b.shape[1])), d])
     outputs = [f"x.{s}" for s in states] + out_names
-    return ct.ss(az, bz, all_c, all_d, inputs=to_ct_list(model.input_names),
-                 outputs=to_ct_list(outputs), states=to_ct_list(states), name=name)
+    return NamedMatrices(az, bz, all_c, all_d, to_ct_list(states),
+                         to_ct_list(model.input_names), to_ct_list(outputs), name)
 
 
 def transform_states(sys, t: np.ndarray, name: str):
     """Similarity transform z' = T z of a named StateSpace, keeping the signal names.
 
     The ``x.<state>`` outputs keep meaning "the state of the new set", so their rows are reset
-    to the identity.
+    to the identity. A :class:`NamedMatrices` gives a NamedMatrices, anything else (a
+    :class:`control.StateSpace`) a StateSpace.
     """
-    import control as ct
-
     tinv = np.linalg.inv(t)
     c = sys.C @ tinv
     n = sys.nstates
     c[:n] = np.eye(n)
-    return ct.ss(t @ sys.A @ tinv, t @ sys.B, c, sys.D, inputs=sys.input_labels,
-                 outputs=sys.output_labels, states=sys.state_labels, name=name)
+    out = NamedMatrices(t @ sys.A @ tinv, t @ sys.B, c, sys.D, list(sys.state_labels),
+                        list(sys.input_labels), list(sys.output_labels), name)
+    return out if isinstance(sys, NamedMatrices) else out.to_control()
