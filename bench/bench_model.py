@@ -1,14 +1,20 @@
-"""Model-build speed: ARIS with 1, 13, 50, 200 umbilicals (must grow linearly) and MIM."""
+"""Model-build speed: the build-model CLI on configs/aris.yaml, load + build of ARIS with 1, 100,
+1000, 5000 umbilicals (written to YAML, so parsing counts) beside the numpy assembly floor."""
 
 from __future__ import annotations
 
 import copy
+import subprocess
+import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
+import yaml
 
-from aris_ctl.config import parse_config, read_yaml
-from aris_ctl.models import build_model
+from aris_ctl.config import load_config, parse_config, read_yaml
+from aris_ctl.models import build_model, build_model_with_info
 
 from .common import median_time, print_table, write_result
 
@@ -29,28 +35,69 @@ def _with_umbilicals(data: dict, count: int, seed: int = 0) -> dict:
     return out
 
 
+def _cli_wall(config: Path, repeat: int = 3) -> float:
+    """Median wall time of ``aris-ctl build-model CONFIG --json`` as a subprocess."""
+    cli = Path(sys.executable).with_name("aris-ctl")
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        subprocess.run([str(cli), "build-model", str(config), "--json"], check=True,
+                       stdout=subprocess.DEVNULL)
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def _numpy_floor_us(count: int, repeat: int = 5) -> float:
+    """The physical limit: numpy assembly of ``count`` 6x6 umbilical K, C into the rack's.
+
+    Per umbilical: its 6x6 K and C (already SI floats) to arrays, the twist map of its
+    attachment point (3x3 skew, 6x6) and T^T K T, T^T C T summed; microseconds per umbilical.
+    """
+    rng = np.random.default_rng(1)
+    k = rng.standard_normal((6, 6)).tolist()
+    points = rng.uniform(-0.4, 0.4, (count, 3)).tolist()
+
+    def assemble():
+        total_k, total_c = np.zeros((6, 6)), np.zeros((6, 6))
+        for p in points:
+            t = np.eye(6)
+            x, y, z = p
+            t[:3, 3:] = [[0.0, z, -y], [-z, 0.0, x], [y, -x, 0.0]]
+            kk, cc = np.array(k), np.array(k)
+            total_k += t.T @ kk @ t
+            total_c += t.T @ cc @ t
+        return total_k, total_c
+
+    t, _ = median_time(assemble, repeat=repeat)
+    return 1e6 * t / count
+
+
 def run() -> list[dict]:
     rows = []
     aris_path = ROOT / "configs" / "aris.yaml"
+    rows.append({"model": "aris-ctl build-model configs/aris.yaml (subprocess, wall)",
+                 "umbilicals": 13, "seconds": _cli_wall(aris_path)})
     aris, _ = read_yaml(aris_path)
-    for count in (1, 13, 50, 200):
-        config = parse_config(_with_umbilicals(aris, count))
-        t, _ = median_time(lambda c=config: build_model(c), repeat=7)
-        rows.append({"model": f"aris, {count} umbilicals", "umbilicals": count,
-                     "build_ms": 1e3 * t})
+    with tempfile.TemporaryDirectory() as tmp:
+        for count in (1, 100, 1000, 5000):
+            path = Path(tmp) / f"aris_{count}.yaml"
+            path.write_text(yaml.safe_dump(_with_umbilicals(aris, count), sort_keys=False))
+
+            def load_build(p=path):
+                return build_model_with_info(load_config(p), matrices_only=True)
+
+            t, _ = median_time(load_build, repeat=3 if count < 5000 else 1)
+            rows.append({"model": f"aris, {count} umbilicals: load_config + build",
+                         "umbilicals": count, "seconds": t,
+                         "per_umbilical_us": 1e6 * t / count,
+                         "numpy_floor_us": _numpy_floor_us(count)})
     mim, _ = read_yaml(ROOT / "configs" / "mim.yaml")
     config = parse_config(mim)
     t, _ = median_time(lambda: build_model(config), repeat=7)
-    rows.append({"model": "mim", "umbilicals": 1, "build_ms": 1e3 * t})
-    aris_rows = [r for r in rows if r["model"].startswith("aris")]
-    slope = np.polyfit([r["umbilicals"] for r in aris_rows], [r["build_ms"] for r in aris_rows], 1)
-    per_umbilical_ms = float(slope[0])
-    for r in aris_rows:
-        r["per_umbilical_ms"] = per_umbilical_ms
-    print_table("model build (median of 7)", rows, ["model", "umbilicals", "build_ms"])
-    print(f"linear fit: {slope[1]:.3g} ms + {per_umbilical_ms:.3g} ms per umbilical")
-    write_result("model_build", rows, {"fit_ms": {"intercept": float(slope[1]),
-                                                  "per_umbilical": per_umbilical_ms}})
+    rows.append({"model": "mim, build only", "umbilicals": 1, "seconds": t})
+    print_table("model build (median)", rows, ["model", "umbilicals", "seconds",
+                                               "per_umbilical_us", "numpy_floor_us"])
+    write_result("model_build", rows)
     return rows
 
 

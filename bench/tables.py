@@ -88,8 +88,9 @@ def main() -> None:
             parts.append(f"- `{msg}`: {len(who)} ({', '.join(sorted(set(who)))})")
         parts.append("\nmixed refuses on a D12/D21 rank assumption it does not need: "
                      + ", ".join(d["mixed_needless_refusals"]))
-    for name, title, cols in (("model_build", "Model build", ["model", "umbilicals",
-                                                              "build_ms"]),
+    for name, title, cols in (("model_build", "Model build", ["model", "umbilicals", "seconds",
+                                                              "per_umbilical_us",
+                                                              "numpy_floor_us"]),
                               ("freqresp", "Frequency response", ["system", "ours_s",
                                                                   "python_control_s",
                                                                   "speedup", "max_rel_diff"]),

@@ -31,8 +31,16 @@ _SCHEMAS = {"mim": MimConfig, "aris": ArisConfig}
 _LEADING_NUMBER = re.compile(r"\s*([+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)\s*(\*\*|\^)?")
 
 
-class ConfigLoader(yaml.SafeLoader):
-    """PyYAML's SafeLoader with the limits of a config file.
+try:  # libyaml's scanner and parser when PyYAML was built with it (the usual wheel)
+    from yaml.cyaml import CParser as _Parser
+except ImportError:  # pragma: no cover - a PyYAML without libyaml: the pure-Python ones
+    _Parser = None
+
+_SCALAR_TAGS = frozenset(f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null"))
+
+
+class _ConfigRules:
+    """The limits of a config file, on PyYAML's (Python) composer and SafeConstructor.
 
     Aliases are allowed (``yaml.safe_dump`` writes them for shared objects) but counted as
     what they expand to, while the file is composed and before anything is expanded: a file
@@ -40,12 +48,17 @@ class ConfigLoader(yaml.SafeLoader):
     deeper than :data:`MAX_DEPTH` is refused at the node that crosses the limit, before the
     recursive composer recurses further. A key given twice in one mapping is an error naming
     the key and both lines (the last one would otherwise silently win).
+
+    The composer is always PyYAML's Python one (so that these checks run node by node); only
+    the scanner and parser under it are libyaml's when available (:class:`ConfigLoader`).
+    Implicit tags and immutable scalars are cached per text: a config repeats its numbers.
     """
 
-    def __init__(self, stream):
-        super().__init__(stream)
+    def _init_rules(self):
         self._depth = 0
         self._extent: dict[int, tuple[int, int]] = {}  # id(node) -> (expanded nodes, height)
+        self._tags: dict[str, str] = {}
+        self._scalars: dict[tuple[str, str], object] = {}
 
     def compose_node(self, parent, index):
         event = self.peek_event()
@@ -67,28 +80,38 @@ class ConfigLoader(yaml.SafeLoader):
                               f"{MAX_DEPTH} levels (aliases included)", event)
         return node
 
-    def fetch_flow_collection_start(self, TokenClass):
-        # the scanner keeps one pending simple key per open '[' or '{' and rescans them all
-        # per token (quadratic): refuse deep flow nesting here, before the composer sees it
-        if self.flow_level >= MAX_DEPTH:
-            raise yaml.scanner.ScannerError(None, None, f"nesting deeper than {MAX_DEPTH} "
-                                            "levels", self.get_mark())
-        return super().fetch_flow_collection_start(TokenClass)
-
     def _measure(self, node) -> tuple[int, int]:
-        children = []
-        if isinstance(node, yaml.SequenceNode):
+        if node.__class__ is yaml.ScalarNode:
+            extent = (1, 1)
+        else:
             children = node.value
-        elif isinstance(node, yaml.MappingNode):
-            children = [n for pair in node.value for n in pair]
-        sizes = [self._extent.get(id(c), (1, 0)) for c in children]
-        extent = (1 + sum(n for n, _ in sizes), 1 + max((h for _, h in sizes), default=0))
+            if node.__class__ is yaml.MappingNode:
+                children = [n for pair in children for n in pair]
+            sizes = [self._extent.get(id(c), (1, 0)) for c in children]
+            extent = (1 + sum(n for n, _ in sizes), 1 + max((h for _, h in sizes), default=0))
         self._extent[id(node)] = extent
         return extent
 
     @staticmethod
     def _limit(text: str, event) -> yaml.composer.ComposerError:
         return yaml.composer.ComposerError(None, None, text, event.start_mark)
+
+    def resolve(self, kind, value, implicit):
+        if kind is not yaml.ScalarNode or not implicit[0]:
+            return super().resolve(kind, value, implicit)
+        tag = self._tags.get(value)
+        if tag is None:  # no path resolvers: a plain scalar's tag depends on its text only
+            tag = self._tags[value] = super().resolve(kind, value, implicit)
+        return tag
+
+    def construct_object(self, node, deep=False):
+        if node.__class__ is not yaml.ScalarNode or node.tag not in _SCALAR_TAGS:
+            return super().construct_object(node, deep=deep)
+        key = (node.tag, node.value)
+        value = self._scalars.get(key, self)
+        if value is self:
+            value = self._scalars[key] = super().construct_object(node, deep=deep)
+        return value
 
     def construct_mapping(self, node, deep=False):
         seen: dict = {}
@@ -104,6 +127,45 @@ class ConfigLoader(yaml.SafeLoader):
                     key_node.start_mark)
             seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
+
+
+class PythonConfigLoader(_ConfigRules, yaml.SafeLoader):
+    """PyYAML's pure-Python SafeLoader with the limits of a config file."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._init_rules()
+
+    def fetch_flow_collection_start(self, TokenClass):
+        # the scanner keeps one pending simple key per open '[' or '{' and rescans them all
+        # per token (quadratic): refuse deep flow nesting here, before the composer sees it
+        if self.flow_level >= MAX_DEPTH:
+            raise yaml.scanner.ScannerError(None, None, f"nesting deeper than {MAX_DEPTH} "
+                                            "levels", self.get_mark())
+        return super().fetch_flow_collection_start(TokenClass)
+
+
+if _Parser is not None:
+    class CConfigLoader(_ConfigRules, yaml.composer.Composer, _Parser,
+                        yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+        """libyaml's scanner and parser (C), PyYAML's composer and SafeConstructor (Python).
+
+        The same rules as :class:`PythonConfigLoader`: the composer is the Python one, fed
+        libyaml's events, so nesting and alias expansion are counted node by node exactly as
+        there. libyaml's scanner has no quadratic rescan of pending flow keys (simple keys
+        are bounded by 1024 characters), so the scanner-level flow check is not needed.
+        """
+
+        def __init__(self, stream):
+            _Parser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+            self._init_rules()
+
+    ConfigLoader = CConfigLoader
+else:  # pragma: no cover
+    ConfigLoader = PythonConfigLoader
 
 
 def check_numbers(data, path: str = "") -> None:
@@ -175,11 +237,13 @@ def read_yaml(path: str | Path) -> tuple[dict, bytes]:
     except OSError as exc:
         raise ConfigError("", f"cannot read config file {p}: {exc.strerror}") from None
     try:
-        data = yaml.load(raw, Loader=ConfigLoader)  # noqa: S506 - a SafeLoader subclass
+        data = yaml.load(raw, Loader=ConfigLoader)  # noqa: S506 - SafeConstructor only
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", exc)
+        if problem == "exceeded maximum nesting depth":  # libyaml's own limit (1000 levels)
+            problem = f"nesting deeper than {MAX_DEPTH} levels"
         raise ConfigError("", f"invalid YAML in {p}{where}: {problem}") from None
     except (ValueError, OverflowError, RecursionError, MemoryError) as exc:
         # e.g. an integer of more digits than Python converts, or a date that does not exist

@@ -146,38 +146,82 @@ def to_si(value, dimension: str, system: str = "si") -> float:
     return check_number(_convert(value, dimension, system))
 
 
-def _dimensionality_error() -> type:
-    import pint
-
-    return pint.DimensionalityError
+# Bare numbers of a ``units: us`` config: value * factor, the factor pint's conversion uses
+# (pint converts by value * factor too, so the result is the same float; tests/test_units.py
+# checks the table against pint). SI bare numbers are taken as they are.
+US_FACTORS: dict[str, float] = {
+    "length": 0.30479999999999996,
+    "mass": 14.59390293720637,
+    "inertia": 1.3558179483314006,
+    "force": 4.4482216152605005,
+    "moment": 1.3558179483314006,
+    "stiffness": 14.59390293720637,
+    "rot_stiffness": 1.3558179483314006,
+    "damping": 14.59390293720637,
+    "rot_damping": 1.3558179483314006,
+    "force_per_rad": 4.4482216152605005,
+    "force_s_per_rad": 4.4482216152605005,
+    "force_time": 4.4482216152605005,
+    "acceleration": 0.30479999999999996,
+    "force_per_current": 4.4482216152605005,
+}
 
 
 def _convert(value, dimension: str, system: str) -> float:
     si_unit, us_unit = DIMENSIONS[dimension]
-    ureg = registry()
     if isinstance(value, bool):
         raise ValueError(f"expected a number or a quantity in {si_unit}")
     if isinstance(value, (int, float)):
-        unit = us_unit if system == "us" else si_unit
-        magnitude = check_number(value, bound=math.inf)
-        return float(ureg.Quantity(magnitude, unit).to(si_unit).magnitude)
+        return _bare(check_number(value, bound=math.inf), dimension, system)
     if not isinstance(value, str):
         raise ValueError(f"expected a number or a quantity string in {si_unit}")
-    quantity = parse_quantity(value)
-    if quantity.unitless and dimension not in ("dimensionless", "angle"):
-        unit = us_unit if system == "us" else si_unit
-        quantity = ureg.Quantity(quantity.magnitude, unit)
+    match = _QUANTITY.fullmatch(value) if len(value) <= _MAX_TEXT else None
+    if match is None:
+        parse_quantity(value)  # raises the message of a malformed quantity
+    magnitude = check_number(float(match.group(1)), "", math.inf)
+    if not match.group(2):  # a number in a string: a bare number
+        return magnitude if dimension in ("dimensionless", "angle") else _bare(
+            magnitude, dimension, system)
+    factor, cycles = unit_factor(match.group(2), dimension)
+    return magnitude * factor if cycles is None else cycles * (magnitude * factor)
+
+
+def _bare(magnitude: float, dimension: str, system: str) -> float:
+    return magnitude * US_FACTORS.get(dimension, 1.0) if system == "us" else magnitude
+
+
+@lru_cache(maxsize=1024)
+def unit_factor(unit: str, dimension: str) -> tuple[float, float | None]:
+    """pint's conversion of the unit text ``unit`` to the SI unit of ``dimension``, cached.
+
+    Returns ``(factor, cycles)``: the value in SI is ``magnitude * factor``, or
+    ``cycles * (magnitude * factor)`` for a frequency in cycles (Hz, rpm: pint treats rad as
+    dimensionless, so Hz and rad/s would convert 1:1; ``cycles`` is 2 pi and ``factor`` is to
+    Hz). The same floats as converting each Quantity with pint, which multiplies by the same
+    factor; one pint parse per distinct unit text instead of one Quantity per value.
+
+    Raises
+    ------
+    ValueError
+        For a unit pint does not know or a unit of another dimension.
+    """
+    import pint
+
+    si_unit, us_unit = DIMENSIONS[dimension]
+    ureg = registry()
+    try:
+        units = ureg.parse_units(unit)
+    except Exception as exc:  # pint raises several types for an unknown unit
+        raise ValueError(f"unknown unit {unit!r} ({type(exc).__name__})") from None
+    quantity = ureg.Quantity(1.0, units)
     if dimension == "frequency" and quantity.check("[frequency]"):
-        # pint treats rad as dimensionless, so Hz and rad/s would convert 1:1; a cycle is 2*pi rad.
         text = f"{quantity.units}"
         if "hertz" in text or "cycle" in text or "revolutions" in text:
-            return float(2.0 * math.pi * quantity.to("Hz").magnitude)
+            return float(quantity.to("Hz").magnitude), 2.0 * math.pi
     try:
-        return float(quantity.to(si_unit).magnitude)
-    except _dimensionality_error():
+        return float(quantity.to(si_unit).magnitude), None
+    except pint.DimensionalityError:
         raise ValueError(
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
             f"(e.g. {si_unit} or {us_unit})"
         ) from None
-    except (OverflowError, ZeroDivisionError):
-        raise ValueError("the value overflows when converted to SI") from None
