@@ -14,6 +14,7 @@ import numpy as np
 import yaml
 
 from aris_ctl.config import load_config, parse_config, read_yaml
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.models import build_model, build_model_with_info
 
 from .common import median_time, print_table, write_result
@@ -86,11 +87,14 @@ def run() -> list[dict]:
             def load_build(p=path):
                 return build_model_with_info(load_config(p), matrices_only=True)
 
-            t, _ = median_time(load_build, repeat=3 if count < 5000 else 1)
-            rows.append({"model": f"aris, {count} umbilicals: load_config + build",
-                         "umbilicals": count, "seconds": t,
-                         "per_umbilical_us": 1e6 * t / count,
-                         "numpy_floor_us": _numpy_floor_us(count)})
+            row = {"model": f"aris, {count} umbilicals: load_config + build",
+                   "umbilicals": count, "numpy_floor_us": _numpy_floor_us(count)}
+            try:
+                t, _ = median_time(load_build, repeat=3 if count < 5000 else 1)
+                row.update(seconds=t, per_umbilical_us=1e6 * t / count)
+            except ConfigError as exc:  # 5000 exceeds the 200 000-node rule of a config
+                row.update(seconds=f"refused: {exc}"[:60])
+            rows.append(row)
     mim, _ = read_yaml(ROOT / "configs" / "mim.yaml")
     config = parse_config(mim)
     t, _ = median_time(lambda: build_model(config), repeat=7)
