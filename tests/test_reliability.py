@@ -618,25 +618,29 @@ elif point == "commit":
         time.sleep(0.2)
         orig_commit(self)
     io.FileSet.commit = commit
-elif point.startswith("after"):
-    # the clock starts when the command has started (inside its error guard)
-    import threading
-    import aris_ctl.app.pipeline as pipeline
-    orig_load = pipeline.load
-    def load(path):
-        threading.Timer(float(point[5:]), fire).start()
-        return orig_load(path)
-    pipeline.load = load
+elif point.startswith("during:"):
+    # inside the computation (the report's analysis, the synthesis), whatever its speed:
+    # the signal arrives while the named function runs
+    import importlib
+    module, name = point[7:].rsplit(".", 1)
+    owner = importlib.import_module(module)
+    orig = getattr(owner, name)
+    def during(*args, **kwargs):
+        fire()
+        return orig(*args, **kwargs)
+    setattr(owner, name, during)
 from aris_ctl.app.cli import app
 sys.argv = ["aris-ctl"] + sys.argv[3:]
 app()
 """
 
-# points: a time after the start (during the analysis), the n-th staged member (report: 1 =
+# points: inside the computation (the analysis, the synthesis), the n-th staged member (report: 1 =
 # the PDF, 9 = amid the PNGs; synthesize: 2 = the controller, after the plant), after every
 # member and the manifest were staged, and inside the commit (held until it is done)
-REPORT_POINTS = [("after2.0", "SIGTERM"), ("stage9", "SIGINT"), ("commit", "SIGINT")]
-SYNTH_POINTS = [("after1.5", "SIGINT"), ("stage2", "SIGTERM"), ("prepared", "SIGINT"),
+REPORT_POINTS = [("during:aris_ctl.analysis.check.analyze", "SIGTERM"), ("stage9", "SIGINT"),
+                 ("commit", "SIGINT")]
+SYNTH_POINTS = [("during:aris_ctl.synthesis.synthesize", "SIGINT"), ("stage2", "SIGTERM"),
+                ("prepared", "SIGINT"),
                 ("commit", "SIGTERM")]
 
 
@@ -729,7 +733,7 @@ def test_signal_cli_leaves_old_or_new_set(runs, key):
     data = assert_complete_set(_manifest(kind, folder), folder)
     if point == "commit":
         assert data["set_id"] != old["set_id"]  # held back until the new set was in place
-    elif not point.startswith("after"):
+    else:
         assert data["set_id"] == old["set_id"]
     old_files = tree(runs["old_report" if kind == "report" else "old_synth"])
     if data["set_id"] == old["set_id"]:
