@@ -18,7 +18,7 @@ from aris_ctl.core.errors import AssumptionError
 from aris_ctl.core.lti import h2_norm
 from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis import synthesize
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 
@@ -49,7 +49,7 @@ def test_h2_cancels_a_removable_d11():
         synthesize(p, method="h2")
     res = synthesize(p, method="h2", cancel_d11=True)
     K = res.controller
-    Acl, Bcl, Ccl, Dcl = closed_loop(p, (K.A, K.B, K.C, K.D))
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, (K.A, K.B, K.C, K.D))
     assert np.abs(Dcl).max() < 1e-10 and res.closed_loop_stable
     # reference: the same problem with the static loop u = -M y + v closed by hand
     # (D22 = 0, D12/D21 already orthonormal), solved by python-control h2syn
@@ -59,7 +59,7 @@ def test_h2_cancels_a_removable_d11():
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         Kr = control.h2syn(control.ss(folded.A, folded.B, folded.C, folded.D), 2, 2)
-    ref = h2_norm(*closed_loop(folded, (Kr.A, Kr.B, Kr.C, Kr.D)))
+    ref = h2_norm(*close_loop_abcd(folded, (Kr.A, Kr.B, Kr.C, Kr.D)))
     assert np.isfinite(res.h2_norm)
     assert res.h2_norm == pytest.approx(ref, rel=1e-6)
     # the feedthrough is forced: the closed-loop norm of the original plant is that optimum

@@ -8,7 +8,7 @@ import pytest
 
 from aris_ctl.core.lti import hinf_norm
 from aris_ctl.synthesis.problem import synthesize_from_config
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -29,7 +29,7 @@ def test_mixsyn_from_config(name):
     nu = len(plant.meta["mixsyn_plant_inputs"])
     assert len(plant.u) == nu and all(z.startswith("z.z") for z in plant.z)
     assert res.method == "mixsyn" and res.closed_loop_stable
-    A, B, C, D = closed_loop(plant, res.controller)
+    A, B, C, D = close_loop_abcd(plant, res.controller)
     assert np.max(np.linalg.eigvals(A).real) < 0
     recomputed = hinf_norm(A, B, C, D)  # ||[W1 S; W2 K S; W3 T]||_inf
     assert res.gamma == pytest.approx(recomputed, rel=1e-4)

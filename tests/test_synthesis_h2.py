@@ -8,7 +8,7 @@ from aris_ctl.core.errors import AssumptionError
 from aris_ctl.core.lti import h2_norm
 from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.h2 import h2syn
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 from aris_ctl.testing import catalog
 
 
@@ -50,7 +50,7 @@ def test_against_h2syn(name):
     assert not np.any(p.D22)
     ours = h2syn(p)
     K = control.h2syn(control.ss(p.A, p.B, p.C, p.D), len(p.y), len(p.u))
-    ref = h2_norm(*closed_loop(p, K))
+    ref = h2_norm(*close_loop_abcd(p, K))
     assert ours.h2_norm == pytest.approx(ref, rel=1e-6)
 
 
@@ -65,7 +65,7 @@ def test_unnormalized_d12_d21_against_h2syn():
                          ["w.1", "w.2", "w.3"], ["u.1", "u.2"], ["z.1", "z.2", "z.3"],
                          ["y.1", "y.2"])
     K = control.h2syn(control.ss(p.A, p.B, p.C, p.D), 2, 2)
-    assert h2syn(p).h2_norm == pytest.approx(h2_norm(*closed_loop(p, K)), rel=1e-6)
+    assert h2syn(p).h2_norm == pytest.approx(h2_norm(*close_loop_abcd(p, K)), rel=1e-6)
 
 
 @pytest.mark.parametrize("change, words", [

@@ -13,7 +13,7 @@ from aris_ctl.design import weights as W
 from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixsyn import mixsyn_design
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 
@@ -23,7 +23,7 @@ def reference(p: PartitionedPlant):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         K, _, gamma, _ = control.hinfsyn(control.ss(p.A, p.B, p.C, p.D), len(p.y), len(p.u))
-    return float(gamma), hinf_norm(*closed_loop(p, K))
+    return float(gamma), hinf_norm(*close_loop_abcd(p, K))
 
 
 def random_plant(seed, d11=False):

@@ -9,7 +9,7 @@ from aris_ctl.core.errors import AssumptionError
 from aris_ctl.design.weights import weight
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.lqg import lqg_design
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 from aris_ctl.testing import catalog
 
 
@@ -101,7 +101,7 @@ def test_shaped_cost_is_the_weighted_spectrum_integral():
     res, shaped = lqg_design(model, _spec(["rel_pos", "acc"], lqg))
     _, plain = lqg_design(model, _spec(["rel_pos", "acc"], unit))
     # the shaped controller sees the augmented plant; on the plain plant it is the same u = K y
-    cl = control.ss(*closed_loop(plain, res.controller))
+    cl = control.ss(*close_loop_abcd(plain, res.controller))
     wz = [weight(lqg["state_weights"]["x_a"] ** 0.5) if z.startswith("z.x.x_a") else
           weight(lqg["state_weights"]["x_b"]) if z.startswith("z.x.x_b") else
           weight(lqg["current_weight"]) for z in plain.z]

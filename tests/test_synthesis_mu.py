@@ -20,7 +20,7 @@ from aris_ctl.app.cli import app
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mu import MuStructure, complex_mu, dksyn, verify_mu
 from aris_ctl.synthesis.mu_fit import fit_scaling, freqresp, scaled_plant
-from aris_ctl.synthesis.result import closed_loop
+from aris_ctl.synthesis.result import close_loop_abcd
 from aris_ctl.testing.catalog import distillation_rp
 
 from .conftest import ROOT
@@ -63,7 +63,7 @@ def test_verified_mu_is_recomputed_independently(dk):
     assert upper.max() == pytest.approx(dk.mu.max(), rel=5e-3)  # measured 4.2e-4
     assert np.all(lower <= upper * (1 + 1e-9))
     k = int(np.argmax(dk.mu))
-    M = freqresp(closed_loop(p, dk.controller), np.array([2 * np.pi * F_HZ[k]]))[:, :, 0]
+    M = freqresp(close_loop_abcd(p, dk.controller), np.array([2 * np.pi * F_HZ[k]]))[:, :, 0]
     lmi = dg_lmi_bound(ST.pad(M), ST.complex_blocks(), rel_tol=1e-4)
     assert lmi == pytest.approx(dk.mu[k], rel=3e-4)  # measured 2.1e-5 (LMI rel_tol 1e-4)
     # the unscaled H-infinity controller does worse on the same independent bound
@@ -117,8 +117,8 @@ def test_scaled_plant_is_d_f_dinv():
     ps = scaled_plant(p, ST, fits)
     K = hinfsyn(p, tol=1e-3).controller
     w = np.array([0.05, 1.3])
-    M = freqresp(closed_loop(p, K), w)
-    Ms = freqresp(closed_loop(ps, K), w)
+    M = freqresp(close_loop_abcd(p, K), w)
+    Ms = freqresp(close_loop_abcd(ps, K), w)
     for k, wk in enumerate(w):
         d = [complex(f(1j * wk)) for f in fits]
         D = np.diag(d + [1.0, 1.0])

@@ -111,7 +111,7 @@ def test_pole_region(plant):
     """Youla loop poles = nominal H2 loop poles + the Laguerre pole: refused when the nominal
     loop is outside the region (naming the pole), else every closed-loop pole is inside."""
     from aris_ctl.core.errors import SynthesisError
-    from aris_ctl.synthesis.result import closed_loop
+    from aris_ctl.synthesis.result import close_loop_abcd
 
     tight = plant.with_blocks(meta={**plant.meta, "pole_region": {"min_damping": 0.3}})
     with pytest.raises(SynthesisError, match="damping 0.232"):
@@ -119,7 +119,7 @@ def test_pole_region(plant):
     region = {"min_damping": 0.15, "max_natural_frequency": 6.0}
     ok = plant.with_blocks(meta={**plant.meta, "pole_region": region})
     res = mixedsyn(ok, gamma=8.0, solver="youla", order=8)
-    poles = np.linalg.eigvals(closed_loop(plant, res.controller)[0])
+    poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])
     zeta = -poles.real / np.abs(poles)
     assert zeta.min() >= 0.15 and np.abs(poles).max() <= 6.0
     assert res.info["laguerre_pole"] <= 6.0

@@ -39,7 +39,7 @@ from ..core.lti import hinf_norm
 from ..design.plant import PartitionedPlant
 from .h2 import check_h2_assumptions, h2_controller, h2_riccati
 from .normalize import Normalization
-from .result import closed_loop, make_result
+from .result import close_loop_abcd, make_result
 from .riccati import hamiltonian, ric
 
 
@@ -176,7 +176,7 @@ def _build(p: PartitionedPlant, g: float, test: _GammaTest):
 
 
 def _achieved(p, K) -> float:
-    return hinf_norm(*closed_loop(p, K))
+    return hinf_norm(*close_loop_abcd(p, K))
 
 
 def _gamma_problem(plant: PartitionedPlant) -> tuple[Normalization, _GammaTest]:

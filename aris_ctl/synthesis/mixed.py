@@ -43,7 +43,7 @@ from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
 from .normalize import Normalization
-from .result import channel_norms, closed_loop, make_result
+from .result import channel_norms, close_loop_abcd, make_result
 
 
 @dataclass
@@ -397,7 +397,7 @@ def _in_region(plant: PartitionedPlant, res):
 
     region = plant.meta.get("pole_region") or {}
     if any(v is not None for v in region.values()):
-        poles = np.linalg.eigvals(closed_loop(plant, res.controller)[0])
+        poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])
         check_region(poles, region, f"mixed ({res.info.get('solver', 'lmi')})")
         res.info["pole_region"] = region
     return res

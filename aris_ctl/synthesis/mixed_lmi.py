@@ -36,7 +36,7 @@ from ..core.lti import h2_norm, hinf_norm
 from ..design.plant import PartitionedPlant
 from .h2 import h2_riccati
 from .normalize import Normalization, balance_states, normalize
-from .result import channel_norms, closed_loop
+from .result import channel_norms, close_loop_abcd
 
 
 def lmi_normal_form(plant: PartitionedPlant) -> Normalization:
@@ -208,7 +208,7 @@ def _acceptable(p, K, h2, hi, value, has_h2) -> bool:
         q = PartitionedPlant(p.A, ch["B1"], p.B2, ch["C1"], p.C2, ch["D11"], ch["D12"],
                              ch["D21"], p.D22, [f"w.{i}" for i in range(ch["B1"].shape[1])],
                              p.u, [f"z.{i}" for i in range(ch["C1"].shape[0])], p.y)
-        return closed_loop(q, K)
+        return close_loop_abcd(q, K)
 
     if has_h2:
         if h2_norm(*norms(h2)) ** 2 > value * 1.01 + 1e-12:

@@ -55,7 +55,7 @@ from ..design.plant import PartitionedPlant
 from .dscales import Blocks, mu_bounds, osborne_scaling
 from .hinf import hinfsyn
 from .mu_fit import fit_scaling, freqresp, scaled_plant
-from .result import SynthesisResult, closed_loop, make_result
+from .result import SynthesisResult, close_loop_abcd, make_result
 
 F_DEFAULT = (1e-3, 1e3, 40)    # Hz: first, last, number of the D-step grid
 VERIFY_BUDGET = 12             # D-G frequencies of the verification (Osborne's at the rest)
@@ -227,7 +227,7 @@ def _k_step(plant, st, fits, w, tol, start: str = "scaled"):
     else:
         res = hinfsyn(p, tol=tol)
     K = (res.controller.A, res.controller.B, res.controller.C, res.controller.D)
-    M = freqresp(closed_loop(plant, K), w)
+    M = freqresp(close_loop_abcd(plant, K), w)
     mu, d = complex_mu(M, st)
     gamma = res.gamma if res.gamma is not None else res.hinf_norm
     return K, gamma, mu, d, time.perf_counter() - t0
@@ -285,7 +285,7 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
         K, g, mu, d, sec = _first_step(plant, st, w, tol)
         plant, d = _prescaled(plant, st, d)
     else:   # the first D-scales from a given controller, then a scaled K step
-        mu, d = complex_mu(freqresp(closed_loop(plant, start), w), st)
+        mu, d = complex_mu(freqresp(close_loop_abcd(plant, start), w), st)
         plant, d = _prescaled(plant, st, d)
         K, g, mu, d, sec, err0, _ = _k_step_fallback(plant, st, w, mu, d, order, tol)
     out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0],
@@ -346,7 +346,7 @@ def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
     -------
     (upper, lower) : ndarray on ``f_hz``
     """
-    A, B, C, D = closed_loop(plant, K)
+    A, B, C, D = close_loop_abcd(plant, K)
     n = st.n_delta + st.perf_size
     Bp = np.zeros((A.shape[0], n))
     Cp = np.zeros((n, A.shape[0]))
@@ -379,7 +379,7 @@ def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = Tr
                     "D-scales only"}
     if reduce_order is not None and reduce_order < K[0].shape[0]:
         K = _reduced(plant, K, reduce_order)
-        mu = complex_mu(freqresp(closed_loop(plant, K), 2 * np.pi * dk.f_hz), st)[0]
+        mu = complex_mu(freqresp(close_loop_abcd(plant, K), 2 * np.pi * dk.f_hz), st)[0]
         info["reduced_from"] = int(dk.controller[0].shape[0])
     info["mu_complex_peak"] = float(mu.max())
     if verify:

@@ -1,6 +1,6 @@
 """The result of every synthesis method and the closed-loop figures it carries.
 
-* :func:`closed_loop`: the lower LFT of a generalized plant and a controller
+* :func:`close_loop_abcd`: the lower LFT of a generalized plant and a controller
   (:func:`aris_ctl.core.lti.lower_lft`), :func:`channel_norms`: its norms.
 * :class:`SynthesisResult`: the controller (u = K y, positive feedback) with its signal names
   and the closed-loop figures, always recomputed from the closed loop (:func:`make_result`).
@@ -25,8 +25,11 @@ from ..core.signals import to_ct_list
 from ..design.plant import PartitionedPlant
 
 
-def closed_loop(plant: PartitionedPlant, K) -> tuple[np.ndarray, ...]:
-    """Closed loop w -> z of ``plant`` with ``u = K y`` (positive feedback).
+def close_loop_abcd(plant: PartitionedPlant, K) -> tuple[np.ndarray, ...]:
+    """Close ``u = K y`` (positive feedback) on a generalized plant: the w -> z matrices.
+
+    The same operation as :func:`aris_ctl.analysis.closed_loop.close_loop` (which closes the
+    physical loop by signal name and returns a StateSpace), on a PartitionedPlant.
 
     Parameters
     ----------
@@ -59,7 +62,7 @@ def channel_norms(plant: PartitionedPlant, K, mixed: bool = False, hinf: bool = 
     closed-loop A (:func:`~aris_ctl.core.lti.h2_and_poles`); the H-infinity norm (slycot
     AB13DD) only with ``hinf`` (else ``hinf_norm`` is None: see :func:`channel_hinf`).
     """
-    Acl, Bcl, Ccl, Dcl = closed_loop(plant, K)
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(plant, K)
     w2, z2, wi, zi = _channels(plant, mixed)
     has_h2 = not (mixed and plant.meta.get("no_h2_channel"))
     h2, ev = h2_and_poles(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
@@ -73,7 +76,7 @@ def channel_norms(plant: PartitionedPlant, K, mixed: bool = False, hinf: bool = 
 
 def channel_hinf(plant: PartitionedPlant, K, mixed: bool = False) -> float:
     """The closed-loop H-infinity norm of :func:`channel_norms` alone."""
-    Acl, Bcl, Ccl, Dcl = closed_loop(plant, K)
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(plant, K)
     _, _, wi, zi = _channels(plant, mixed)
     return hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)])
 
@@ -143,7 +146,7 @@ class SynthesisResult:
         """The closed loop w -> z of the design plant with this controller, named."""
         if self.plant is None:
             raise AttributeError("CL: this result carries no plant")
-        Acl, Bcl, Ccl, Dcl = closed_loop(self.plant, self.controller)
+        Acl, Bcl, Ccl, Dcl = close_loop_abcd(self.plant, self.controller)
         return control.ss(Acl, Bcl, Ccl, Dcl, inputs=to_ct_list(self.plant.w),
                           outputs=to_ct_list(self.plant.z))
 

@@ -52,7 +52,7 @@ import numpy as np
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
-from .result import channel_norms, closed_loop, make_result
+from .result import channel_norms, close_loop_abcd, make_result
 from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
 from .youla_cuts import peak, solve_on_grid
 
@@ -70,7 +70,7 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
     for rnd in range(rounds):
         theta = solve_on_grid(data, a, order, w, g_grid, warm=warm)
         K = youla_controller(data, q_system(theta, a, order, nu, ny))
-        Acl, Bcl, Ccl, Dcl = closed_loop(q, K)
+        Acl, Bcl, Ccl, Dcl = close_loop_abcd(q, K)
         hi, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
         hi = max(hi, _originalpeak(data, K))
         if hi <= gamma:
@@ -96,7 +96,7 @@ def _originalpeak(data: YoulaData, K: tuple) -> float:
     if data.original is None:
         return 0.0
     p = data.original
-    Acl, Bcl, Ccl, Dcl = closed_loop(p, data.normalization.controller(K))
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, data.normalization.controller(K))
     wi, zi = p.channel("hinf")
     return peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0]
 

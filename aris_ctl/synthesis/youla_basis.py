@@ -28,7 +28,7 @@ from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
 from .h2 import h2_riccati
 from .normalize import Normalization, normalize
-from .result import closed_loop
+from .result import close_loop_abcd
 
 
 @dataclass
@@ -80,7 +80,7 @@ def youla_data(plant: PartitionedPlant) -> YoulaData:
     for ch in ("h2", "hinf"):
         wi, zi = q.channel(ch)
         sub = q.subplant(wi, zi)
-        T1 = closed_loop(sub, K0)
+        T1 = close_loop_abcd(sub, K0)
         T2 = (q.A + q.B2 @ F, q.B2, sub.C1 + sub.D12 @ F, sub.D12)
         T3 = (q.A + L @ q.C2, sub.B1 + L @ sub.D21, q.C2, sub.D21)
         factors[ch] = (T1, T2, T3)
@@ -150,7 +150,7 @@ def youla_controller(data: YoulaData, Qss: tuple) -> tuple[np.ndarray, ...]:
                          np.eye(nu), np.eye(ny), np.zeros((ny, nu)),
                          [f"w.y{i}" for i in range(ny)], [f"u.r{i}" for i in range(nu)],
                          [f"z.u{i}" for i in range(nu)], [f"y.e{i}" for i in range(ny)])
-    return closed_loop(J, Qss)
+    return close_loop_abcd(J, Qss)
 
 
 def freqresp(sys: tuple, w: np.ndarray) -> np.ndarray:
