@@ -8,10 +8,8 @@ shared with the D-K iteration.
 
 References
 ----------
-.. [1] M. K. H. Fan, A. L. Tits, J. C. Doyle, "Robustness in the presence of mixed parametric
-   uncertainty and unmodeled dynamics", IEEE TAC 36(1), 1991.
-.. [2] P. M. Young, M. P. Newlin, J. C. Doyle, "Computing bounds for the mixed mu problem",
-   Int. J. Robust Nonlinear Control 5, 1995.
+.. [1] Fan, Tits & Doyle (IEEE TAC 1991), the D-G scalings (cited in full in
+   :mod:`aris_ctl.synthesis.dscales`, with Young, Newlin & Doyle 1995 for the bounds).
 """
 
 from __future__ import annotations
