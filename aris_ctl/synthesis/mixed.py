@@ -234,10 +234,10 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
                               f"{lmi_max_condition:.3g}")
         return None
     h2 = channel_blocks(p, "h2", prob.h2_scale) if prob.has_h2 else None
-    hi = channel_blocks(p, "hinf", 1.0 / gs)
+    hinf_blocks = channel_blocks(p, "hinf", 1.0 / gs)
     g = None
     try:
-        K, solved, g, passes = lmi_design(p, h2, hi, prob.has_h2, gs, prob.g_opt, prob.eps,
+        K, solved, g, passes = lmi_design(p, h2, hinf_blocks, prob.has_h2, gs, prob.g_opt, prob.eps,
                                           prob.solver)
         info.update(lmi_status=solved.status, lmi_passes=passes,
                     lmi_objective=float(solved.value))

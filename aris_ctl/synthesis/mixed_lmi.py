@@ -107,13 +107,13 @@ def _variables(p: PartitionedPlant, zero_d: bool = False) -> dict:
             "Dh": cp.Variable((nu, ny))}
 
 
-def _lmis(p, v, h2, hi, gamma, eps):
+def _lmis(p, v, h2, hinf_blocks, gamma, eps):
     """Constraints and objective of the scaled problem."""
     n = p.n
     cons = [cp.bmat([[v["X"], np.eye(n)], [np.eye(n), v["Y"]]]) >> eps * np.eye(2 * n)]
     g = cp.Variable(nonneg=True) if gamma is None else gamma
-    if hi is not None:
-        Ac, Bc, Cc, Dc = _calligraphic(p, v, hi)
+    if hinf_blocks is not None:
+        Ac, Bc, Cc, Dc = _calligraphic(p, v, hinf_blocks)
         nw, nz = Bc.shape[1], Cc.shape[0]
         M = cp.bmat([[Ac + Ac.T, Bc, Cc.T], [Bc.T, -g * np.eye(nw), Dc.T],
                      [Cc, Dc, -g * np.eye(nz)]])
@@ -161,7 +161,7 @@ def _project_d(K, h2):
     return Ak, Bk, Ck, Dk - P12 @ Dk @ P21
 
 
-def _solve(p, h2, hi, gamma, eps, solver, gs, g_opt, bound=None, first=None):
+def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=None):
     """One LMI solve; with ``bound`` (second pass: relative margin) keep [[X, I], [I, Y]]
     at least ``bound`` x the smallest eigenvalue of the first X, Y away from singular, within
     0.1 % of the first optimum."""
@@ -171,7 +171,7 @@ def _solve(p, h2, hi, gamma, eps, solver, gs, g_opt, bound=None, first=None):
               and np.linalg.matrix_rank(h2["D12"]) == h2["D12"].shape[1]
               and np.linalg.matrix_rank(h2["D21"]) == h2["D21"].shape[0])
     v = _variables(p, zero_d)
-    cons, obj, g = _lmis(p, v, h2, hi, gamma, eps)
+    cons, obj, g = _lmis(p, v, h2, hinf_blocks, gamma, eps)
     if bound is not None:
         n = p.n
         lam = min(np.linalg.eigvalsh(_sym(first["X"].value)).min(),
@@ -202,7 +202,7 @@ def _solve(p, h2, hi, gamma, eps, solver, gs, g_opt, bound=None, first=None):
     return v, prob, g
 
 
-def _acceptable(p, K, h2, hi, value, has_h2) -> bool:
+def _acceptable(p, K, h2, hinf_blocks, value, has_h2) -> bool:
     """The reconstructed controller is stabilizing and meets the LMI bounds (1 % slack)."""
     def norms(ch):
         q = PartitionedPlant(p.A, ch["B1"], p.B2, ch["C1"], p.C2, ch["D11"], ch["D12"],
@@ -213,8 +213,8 @@ def _acceptable(p, K, h2, hi, value, has_h2) -> bool:
     if has_h2:
         if h2_norm(*norms(h2)) ** 2 > value * 1.01 + 1e-12:
             return False
-        return hinf_norm(*norms(hi)) <= 1.0 + 1e-3
-    return hinf_norm(*norms(hi)) <= value * 1.01
+        return hinf_norm(*norms(hinf_blocks)) <= 1.0 + 1e-3
+    return hinf_norm(*norms(hinf_blocks)) <= value * 1.01
 
 
 def minimal(plant: PartitionedPlant, tol: float = 1e-10) -> PartitionedPlant:
@@ -272,9 +272,9 @@ def lmi_gamma(p: PartitionedPlant, eps: float, solver: str) -> tuple[float | Non
     """An achievable H-infinity-channel level from the pure H-infinity LMI (minimize gamma)
     when the Riccati methods give none (rank-deficient D12/D21): the norm recomputed from the
     closed loop of the reconstructed controller, None if it fails or is unstable."""
-    hi = channel_blocks(p, "hinf", 1.0)
+    hinf_blocks = channel_blocks(p, "hinf", 1.0)
     try:
-        K, _, _, _ = lmi_design(p, None, hi, False, 1.0, None, eps, solver)
+        K, _, _, _ = lmi_design(p, None, hinf_blocks, False, 1.0, None, eps, solver)
     except SynthesisError:
         return None, {}
     nr = channel_norms(p, K, mixed=True)
@@ -303,13 +303,13 @@ def lmi_conditioning(p: PartitionedPlant) -> float:
         return np.inf
 
 
-def lmi_design(p, h2, hi, has_h2, gs, g_opt, eps, solver):
+def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver):
     """SGC LMI solve, reconstruction and up to three re-solves with a margin on [[X,I],[I,Y]]."""
-    v, prob, g = _solve(p, h2, hi, None if not has_h2 else 0.998, eps, solver, gs, g_opt)
+    v, prob, g = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps, solver, gs, g_opt)
     K = None
     try:
         K = _project_d(_reconstruct(p, v), h2)
-        ok = _acceptable(p, K, h2, hi, prob.value, has_h2)
+        ok = _acceptable(p, K, h2, hinf_blocks, prob.value, has_h2)
     except (SynthesisError, np.linalg.LinAlgError):
         ok = False
     passes = 1
@@ -319,12 +319,12 @@ def lmi_design(p, h2, hi, has_h2, gs, g_opt, eps, solver):
         first = dict(v, _value=float(prob.value))
         passes += 1
         try:
-            v2, prob2, g2 = _solve(p, h2, hi, None if not has_h2 else 0.998, eps, solver, gs,
-                                   g_opt, bound=margin, first=first)
+            v2, prob2, g2 = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps,
+                                   solver, gs, g_opt, bound=margin, first=first)
             candidate = _project_d(_reconstruct(p, v2), h2)
         except (SynthesisError, np.linalg.LinAlgError):
             continue
-        if _acceptable(p, candidate, h2, hi, prob.value * (1 + 1e-3), has_h2) or K is None:
+        if _acceptable(p, candidate, h2, hinf_blocks, prob.value * (1 + 1e-3), has_h2) or K is None:
             v, prob, g, K = v2, prob2, g2, candidate
             ok = True
     if K is None:

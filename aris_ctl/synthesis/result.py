@@ -67,9 +67,9 @@ def channel_norms(plant: PartitionedPlant, K, mixed: bool = False, hinf: bool = 
     has_h2 = not (mixed and plant.meta.get("no_h2_channel"))
     h2, ev = h2_and_poles(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
     stable = stable_eigenvalues(ev)
-    hi = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)], stable=stable) \
+    hinf = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)], stable=stable) \
         if hinf else None
-    return {"h2_norm": h2 if has_h2 else None, "hinf_norm": hi,
+    return {"h2_norm": h2 if has_h2 else None, "hinf_norm": hinf,
             "max_real_pole": float(np.max(ev.real)) if ev.size else -np.inf,
             "closed_loop_stable": stable}
 

@@ -71,17 +71,17 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
         theta = solve_on_grid(data, a, order, w, g_grid, warm=warm)
         K = youla_controller(data, q_system(theta, a, order, nu, ny))
         Acl, Bcl, Ccl, Dcl = close_loop_abcd(q, K)
-        hi, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
-        hi = max(hi, _originalpeak(data, K))
-        if hi <= gamma:
+        hinf, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
+        hinf = max(hinf, _originalpeak(data, K))
+        if hinf <= gamma:
             w2, z2 = q.channel("h2")
             h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
-            return theta, K, h2, hi, len(w), rnd + 1
+            return theta, K, h2, hinf, len(w), rnd + 1
         if np.isfinite(fpk):
             w = np.unique(np.concatenate([w, fpk * np.array([0.995, 1.0, 1.005])]))
             warm.append(fpk)
         if rnd >= 1 or not np.isfinite(fpk):   # grid refinement alone did not do it: back off
-            g_grid *= min(gamma / hi, 1.0) * (1 - 1e-6) if np.isfinite(hi) else 0.99
+            g_grid *= min(gamma / hinf, 1.0) * (1 - 1e-6) if np.isfinite(hinf) else 0.99
     raise SynthesisError(f"youla: order {order}: could not verify ||T||_inf <= {gamma:.6g}")
 
 
@@ -269,7 +269,7 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
     best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
                                     region.get("max_natural_frequency"))
-    theta, K, h2, hi, npts, rounds, N = best
+    theta, K, h2, hinf, npts, rounds, N = best
     ref = channel_norms(q, K, mixed=True)
     K, how = minimal_controller(q, K, ref, gamma)
     info = {"solver": "youla", "basis_order": int(N), "laguerre_pole": float(a),
