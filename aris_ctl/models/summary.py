@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..config import config_meta
 from ..core.io import load_npz, named_statespace, save_npz
 from ..core.signals import from_ct_list
 from ..core.version import __version__
@@ -45,6 +44,8 @@ def summary_of(a, state_names, input_names, output_names, dt: float = 0) -> dict
 
 
 def model_meta(config, info) -> dict:
+    from ..config import config_meta  # not needed by inspect: it would import the schemas
+
     meta = config_meta(config)
     return {
         "kind": "model",
