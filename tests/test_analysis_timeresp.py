@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop
+from aris_ctl.analysis.scenario_response import ScenarioPlant, input_vector
 from aris_ctl.analysis.timeresp import section7_responses
 from aris_ctl.config.sections.scenarios import SECTION7, section7_scenarios
 from aris_ctl.core.errors import ConfigError
@@ -112,7 +113,7 @@ def test_section7_matches_python_control_on_the_same_loop(case):
                           krd=2 * 0.7 * 0.6 * wn)
     cl = close_loop(model, k)
     for run in section7_responses(cl, mass=m, inertia=j * np.eye(3), duration=30.0,
-                                  samples=3001):
+                                  samples=3001, start="rest"):
         labels = list(cl.output_labels)
         ref = _reference(cl, run.scenario, run.time, m, j * np.eye(3))
         ref = ref[:, [labels.index(to_ct(n)) for n in run.output_names]]
@@ -134,3 +135,35 @@ def test_npz_dict_controller_and_bad_signal_names():
     with pytest.raises(ConfigError) as err:
         close_loop(model, as_dict)
     assert "y.nonexistent.x" in str(err.value)
+
+
+def test_section7_sinusoids_start_in_the_periodic_steady_state_on_a_stable_loop():
+    """On a stable loop the sinusoids are the steady state: y(t) = Re(G(jw) b c e^{jwt}),
+    checked against the loop's frequency response (control.evalfr), and no drift."""
+    m, j = 20.0, 0.6
+    wn = 2 * np.pi * 0.004
+    model = sdof_isolator(mass=m, inertia=j, fn_hz=0.002, zeta=0.05)
+    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                      krd=2 * 0.7 * 0.6 * wn)
+    cl = close_loop(model, k)
+    labels = list(cl.output_labels)
+    runs = section7_responses(cl, mass=m, inertia=j * np.eye(3), duration=30.0, samples=301)
+    sines = [r for r in runs if not r.scenario.kind.startswith("impulse")]
+    assert len(sines) == 3 and all(r.scenario.start == "steady" for r in sines)
+    for run in sines:
+        coef, s = run.scenario.exponent()
+        plant = ScenarioPlant(cl, m, j * np.eye(3), None, None)
+        bvec, names = input_vector(plant, run.scenario)
+        b = np.zeros(len(labels_in := list(cl.input_labels)))
+        for name, value in zip(names, bvec, strict=True):
+            b[labels_in.index(to_ct(name))] = value
+        rows = [labels.index(to_ct(n)) for n in run.output_names]
+        g = np.asarray(ct.evalfr(cl, s))[rows] @ b
+        ref = np.real(np.outer(coef * np.exp(s * run.time), g))
+        peak = np.abs(ref).max(axis=0)
+        err = np.abs(run.outputs - ref).max(axis=0) / np.where(peak > 0, peak, 1)
+        assert err.max() <= 5e-12, (run.scenario.name, err.max())  # measured 4.0e-13
+    rest = section7_responses(cl, mass=m, inertia=j * np.eye(3), duration=30.0, samples=301,
+                              start="rest")
+    assert all(r.scenario.start == "rest" for r in rest)
+

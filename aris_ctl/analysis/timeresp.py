@@ -9,7 +9,7 @@ A = 444.82 N, d = 100 1/s, eq. 60; 13.34 N sin(wt), sec. 7.2; M = A e^{-dt} with
 eq. 61; stator translation 0.635 cm sin(wt), sec. 7.5; stator rotation 0.001 rad sin(wt),
 sec. 7.6; w the seed's 0.7346 and 0.4241 rad/s, frequency ratio 1 of figs. 6 and 15).
 
-Each is simulated exactly on the closed loop, from the zero state, with
+Each is simulated exactly on the closed loop with
 :func:`~aris_ctl.analysis.scenario_response.exponential_response`: u(t) = Re(c e^{st}) b with
 (c, s) of :meth:`Scenario.exponent` and b of
 :func:`~aris_ctl.analysis.scenario_response.input_vector` (``w:a_d`` = F/m_F,
@@ -17,6 +17,13 @@ Each is simulated exactly on the closed loop, from the zero state, with
 the stator starting at rest relative to a uniformly moving frame). A ``frequency_ratio`` refers
 to the passive plant's mode (:func:`~aris_ctl.analysis.scenario_response.axis_natural_frequency`
 of the config), as in :mod:`.timedomain`.
+
+The impulses start from the zero state. The sinusoids start, by default, from the loop's
+periodic steady state when the loop is asymptotically stable (``start="auto"``): from rest,
+a sinusoid of zero mean still leaves a mean velocity (X w for a base translation X sin(wt),
+F/(m w) for a force), and the flotor drifts with it until the centering loop catches up --
+on the shipped ARIS design about 1 m in 60 s for 0.25 in at 1 Hz, which says nothing about
+isolation. ``start="rest"`` gives the from-rest runs of the TM's open-loop cases.
 
 References
 ----------
@@ -119,7 +126,7 @@ def _natural_frequencies(config, scenarios: list[Scenario]) -> list[float | None
 
 def section7_responses(closed: ct.StateSpace, config=None, *, mass: float | None = None,
                        inertia=None, duration: float | None = None,
-                       samples: int | None = None) -> list[TimeResponse]:
+                       samples: int | None = None, start: str = "auto") -> list[TimeResponse]:
     """The five section-7 scenarios (module docstring) on the closed loop.
 
     Parameters
@@ -134,6 +141,9 @@ def section7_responses(closed: ct.StateSpace, config=None, *, mass: float | None
         Flotor mass m_F [kg] and central inertia J_F [kg m^2]; default the config's flotor.
     duration, samples : optional
         Override every scenario's time grid.
+    start : {"auto", "rest", "steady"}
+        Where the sinusoids start (module docstring): ``auto`` is ``steady`` on an
+        asymptotically stable loop, ``rest`` otherwise.
 
     Returns
     -------
@@ -147,7 +157,13 @@ def section7_responses(closed: ct.StateSpace, config=None, *, mass: float | None
             raise ConfigError("flotor", "section7_responses needs the flotor mass and inertia")
         mass = float(flotor.mass) if mass is None else mass
         inertia = flotor.inertia_matrix() if inertia is None else inertia
+    if start not in ("auto", "rest", "steady"):
+        raise ConfigError("start", "expected auto, rest or steady", start)
+    if start == "auto":
+        stable = closed.nstates == 0 or np.linalg.eigvals(closed.A).real.max() < 0
+        start = "steady" if stable else "rest"
     grid = {k: v for k, v in (("duration", duration), ("samples", samples)) if v is not None}
-    scenarios = [s.model_copy(update=grid) for s in section7_scenarios(config)]
+    scenarios = [s.model_copy(update={**grid, "start": "rest" if s.kind.startswith("impulse")
+                                      else start}) for s in section7_scenarios(config)]
     return [closed_loop_response(closed, s, mass, inertia, w)
             for s, w in zip(scenarios, _natural_frequencies(config, scenarios), strict=True)]
