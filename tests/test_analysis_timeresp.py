@@ -99,19 +99,24 @@ def _reference(closed, scenario, t, mass, inertia):
     return r.outputs[:, ::10].T
 
 
+def _pd_loop():
+    """A 20 kg, 0.6 kg m^2 isolator under a PD centering loop: (closed loop, m, j)."""
+    m, j = 20.0, 0.6
+    wn = 2 * np.pi * 0.004
+    model = sdof_isolator(mass=m, inertia=j, fn_hz=0.002, zeta=0.05)
+    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                      krd=2 * 0.7 * 0.6 * wn)
+    return close_loop(model, k), m, j
+
+
 @pytest.mark.parametrize("case", ["sdof_pd", "seed"])
 def test_section7_matches_python_control_on_the_same_loop(case):
     if case == "seed":
         m, j = 811.94, 226.34
         model = sdof_isolator(mass=m, inertia=j, fn_hz=0.7346 / (2 * np.pi), zeta=0.02)
-        k = zero_controller(model)
+        cl = close_loop(model, zero_controller(model))
     else:
-        m, j = 20.0, 0.6
-        wn = 2 * np.pi * 0.004
-        model = sdof_isolator(mass=m, inertia=j, fn_hz=0.002, zeta=0.05)
-        k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                          krd=2 * 0.7 * 0.6 * wn)
-    cl = close_loop(model, k)
+        cl, m, j = _pd_loop()
     for run in section7_responses(cl, mass=m, inertia=j * np.eye(3), duration=30.0,
                                   samples=3001, start="rest"):
         labels = list(cl.output_labels)
@@ -140,12 +145,7 @@ def test_npz_dict_controller_and_bad_signal_names():
 def test_section7_sinusoids_start_in_the_periodic_steady_state_on_a_stable_loop():
     """On a stable loop the sinusoids are the steady state: y(t) = Re(G(jw) b c e^{jwt}),
     checked against the loop's frequency response (control.evalfr), and no drift."""
-    m, j = 20.0, 0.6
-    wn = 2 * np.pi * 0.004
-    model = sdof_isolator(mass=m, inertia=j, fn_hz=0.002, zeta=0.05)
-    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                      krd=2 * 0.7 * 0.6 * wn)
-    cl = close_loop(model, k)
+    cl, m, j = _pd_loop()
     labels = list(cl.output_labels)
     runs = section7_responses(cl, mass=m, inertia=j * np.eye(3), duration=30.0, samples=301)
     sines = [r for r in runs if not r.scenario.kind.startswith("impulse")]
