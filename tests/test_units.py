@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from aris_ctl.core.units import DIMENSIONS, US_FACTORS, registry, to_si, unit_factor
+from aris_ctl.core.units import DIMENSIONS, registry, to_si, unit_factor
 
 
 def _pint_to_si(value, dimension: str, system: str) -> float:
@@ -23,13 +23,6 @@ def _pint_to_si(value, dimension: str, system: str) -> float:
                                                                            "revolutions")):
         return float(2.0 * math.pi * quantity.to("Hz").magnitude)
     return float(quantity.to(si_unit).magnitude)
-
-
-def test_us_factors_are_pints():
-    ureg = registry()
-    for dimension, (si_unit, us_unit) in DIMENSIONS.items():
-        factor = ureg.Quantity(1.0, us_unit).to(si_unit).magnitude
-        assert US_FACTORS.get(dimension, 1.0) == factor, dimension
 
 
 @pytest.mark.parametrize("system", ["si", "us"])

@@ -146,27 +146,6 @@ def to_si(value, dimension: str, system: str = "si") -> float:
     return check_number(_convert(value, dimension, system))
 
 
-# Bare numbers of a ``units: us`` config: value * factor, the factor pint's conversion uses
-# (pint converts by value * factor too, so the result is the same float; tests/test_units.py
-# checks the table against pint). SI bare numbers are taken as they are.
-US_FACTORS: dict[str, float] = {
-    "length": 0.30479999999999996,
-    "mass": 14.59390293720637,
-    "inertia": 1.3558179483314006,
-    "force": 4.4482216152605005,
-    "moment": 1.3558179483314006,
-    "stiffness": 14.59390293720637,
-    "rot_stiffness": 1.3558179483314006,
-    "damping": 14.59390293720637,
-    "rot_damping": 1.3558179483314006,
-    "force_per_rad": 4.4482216152605005,
-    "force_s_per_rad": 4.4482216152605005,
-    "force_time": 4.4482216152605005,
-    "acceleration": 0.30479999999999996,
-    "force_per_current": 4.4482216152605005,
-}
-
-
 def _convert(value, dimension: str, system: str) -> float:
     si_unit, us_unit = DIMENSIONS[dimension]
     if isinstance(value, bool):
@@ -187,7 +166,12 @@ def _convert(value, dimension: str, system: str) -> float:
 
 
 def _bare(magnitude: float, dimension: str, system: str) -> float:
-    return magnitude * US_FACTORS.get(dimension, 1.0) if system == "us" else magnitude
+    """A bare number in ``system``: SI as it is; US through pint's factor of the dimension's
+    US unit (:func:`unit_factor`, cached: one pint parse per dimension, never for SI)."""
+    si_unit, us_unit = DIMENSIONS[dimension]
+    if system != "us" or us_unit == si_unit:
+        return magnitude
+    return magnitude * unit_factor(us_unit, dimension)[0]
 
 
 @lru_cache(maxsize=1024)
