@@ -41,9 +41,9 @@ def test_shapes():
 
 def test_schema_db_and_tf():
     w = WeightSpec(shape="lowpass", corner="1 Hz", gain_db=60)
-    assert mag(w.tf(), 1e-6) == pytest.approx(1e3)
+    assert mag(W.weight(w), 1e-6) == pytest.approx(1e3)
     t = WeightSpec(shape="tf", num=[1, 2], den=[1, 4])
-    assert mag(t.tf(), 0.0) == pytest.approx(0.5)
+    assert mag(W.weight(t), 0.0) == pytest.approx(0.5)
     assert mag(W.weight({"shape": "constant", "gain": 4}), 1.0) == 4.0
     d = W.diag_weight(W.lowpass(1.0), 3, ["a", "b", "c"], ["x", "y", "z"])
     assert d.ninputs == 3 and d.nstates == 3

@@ -19,6 +19,7 @@ import numpy as np
 
 from ..core.errors import ConfigError, SynthesisError
 from ..design.plant import PartitionedPlant
+from ..design.weights import weight
 from .mu import MuStructure
 
 
@@ -36,7 +37,7 @@ def design_model(config, model, spec):
 
         model = delayed_model(model, implementation_lag(parse_controller(config)))
     if spec.rolloff is not None:
-        model = filtered_model(model, spec.rolloff.tf(), "rolloff")
+        model = filtered_model(model, weight(spec.rolloff), "rolloff")
     return model
 
 
@@ -85,7 +86,7 @@ def with_rolloff(result, spec, method: str):
     if spec.rolloff is not None and method != "mixsyn":
         from ..design.implementation import with_output_filter
 
-        result.controller = with_output_filter(result.controller, spec.rolloff.tf())
+        result.controller = with_output_filter(result.controller, weight(spec.rolloff))
         result.controller_order = result.controller.nstates
         result.plant = None  # the filter is already in the design plant: no CL of the two
         result.info["rolloff"] = "controller = rolloff filter x design controller"

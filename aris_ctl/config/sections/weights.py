@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, field_validator, model_validator
 from .. import quantities as q
 
 if TYPE_CHECKING:
-    import control
+    pass
 
 MAX_DB = 400.0
 MAX_GAIN = 1e20
@@ -128,17 +128,6 @@ class WeightSpec(BaseModel):
         num, den = _shape_coefficients(self, self.absolute_gain())
         return (np.trim_zeros(np.atleast_1d(np.asarray(num, float)), "f"),
                 np.trim_zeros(np.atleast_1d(np.asarray(den, float)), "f"))
-
-    def tf(self) -> control.TransferFunction:
-        """The weight as a python-control TransferFunction.
-
-        A convenience for callers holding a spec (the synthesis roll-off); the transfer
-        functions of weights are otherwise built by :func:`aris_ctl.design.weights.weight`.
-        """
-        import control  # on first use: the config layer does not need python-control
-
-        num, den = self.coefficients()
-        return control.tf(num if num.size else [0.0], den)
 
 
 def _shape_coefficients(spec: WeightSpec, k: float):
