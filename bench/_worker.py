@@ -2,8 +2,10 @@
 
     python -m bench._worker METHOD PLANT.npz OUT.npz [OPTIONS_JSON]
 
-METHOD is ``ct_hinfsyn`` / ``ct_h2syn`` (python-control, slycot SB10AD / SB10HD) or one of
-ours (``hinf``, ``h2``, ``mixed``). Prints one JSON line: {"ok", "seconds", "gamma", "error"}.
+METHOD is ``ct_hinfsyn`` / ``ct_h2syn`` (python-control, slycot SB10AD / SB10HD),
+``ct_sb10ad`` (slycot SB10AD itself, bisection started at OPTIONS["gamma"], gtol 1e-4; median of
+OPTIONS["repeat"] runs) or one of ours (``hinf``, ``h2``, ``mixed``). Prints one JSON line:
+{"ok", "seconds", "gamma", "error"}.
 The controller (u = K y, positive feedback, as python-control's lft) is written to OUT.npz;
 the parent recomputes every norm from the closed loop.
 """
@@ -32,13 +34,16 @@ def main(argv: list[str]) -> int:
 
             sys_ = control.ss(plant.A, plant.B, plant.C, plant.D)
             t0 = time.perf_counter()
-            if method == "ct_hinfsyn":
+            if method == "ct_sb10ad":
+                res["seconds"], res["gamma"], mats = _sb10ad(plant, options)
+            elif method == "ct_hinfsyn":
                 K, _, gamma, _ = control.hinfsyn(sys_, len(plant.y), len(plant.u))
                 res["gamma"] = float(gamma)
             else:
                 K = control.h2syn(sys_, len(plant.y), len(plant.u))
-            res["seconds"] = time.perf_counter() - t0
-            mats = (K.A, K.B, K.C, K.D)
+            if method != "ct_sb10ad":
+                res["seconds"] = time.perf_counter() - t0
+                mats = (K.A, K.B, K.C, K.D)
         else:
             from aris_ctl.synthesis import synthesize
 
@@ -55,6 +60,23 @@ def main(argv: list[str]) -> int:
         res["error"] = f"{type(exc).__name__}: {str(exc).splitlines()[0] if str(exc) else ''}"
     sys.stdout.write(json.dumps(res) + "\n")
     return 0
+
+
+def _sb10ad(plant, options: dict) -> tuple[float, float, tuple]:
+    """SB10AD (job 1: bisection down from the given gamma), median time of the repeats."""
+    import statistics
+
+    from slycot import sb10ad
+
+    p = plant
+    times, out = [], None
+    for _ in range(int(options.get("repeat", 1))):
+        t0 = time.perf_counter()
+        out = sb10ad(p.n, len(p.w) + len(p.u), len(p.z) + len(p.y), len(p.u), len(p.y),
+                     float(options["gamma"]), p.A, p.B, p.C, p.D, job=1, gtol=1e-4)
+        times.append(time.perf_counter() - t0)
+    gamma, Ak, Bk, Ck, Dk = out[:5]
+    return statistics.median(times), float(gamma), (Ak, Bk, Ck, Dk)
 
 
 if __name__ == "__main__":

@@ -1,88 +1,202 @@
-"""H-infinity: our ``hinf`` against python-control ``hinfsyn`` (slycot SB10AD).
+"""H-infinity: our ``hinf`` against its Schur floor, SLICOT SB10AD driven with a good gamma
+bracket, and python-control ``hinfsyn`` (SB10AD started at gamma = 1e100).
 
-Plants: the MIM and ARIS design plants and seeded random plants of 6, 12, 24 and 48 states.
-``hinfsyn`` runs in a subprocess with a timeout (on the design plants it takes more than ten
-minutes: its bisection starts at 1e100); ours is timed in-process (median of warm runs). The
-closed-loop ||Tzw||_inf of BOTH controllers is recomputed from the closed loop: on badly scaled
-plants hinfsyn reports a gamma its own controller does not achieve.
+How it is measured:
+
+* one BLAS thread (``run()`` re-runs this module in a subprocess with one thread unless it
+  already has it);
+* ours = a complete ``synthesize(p, method="hinf")`` call (gamma search, central controller,
+  its closed loop rebuilt and verified), median of ``REPEAT`` warm runs;
+* **floor** = ``FLOOR_TESTS`` gamma tests x the two ordered real Schur forms of the 2n x 2n
+  X and Y Hamiltonians each (``scipy.linalg.schur`` with the stable sort, timed here on this
+  plant at 1.01 x our gamma, median of ``REPEAT``): what any bisection to 1e-4 from a bracket
+  of about one decade must spend;
+* **SB10AD bracketed** = slycot ``sb10ad(job=1, gamma=10 x our gamma, gtol=1e-4)`` in a
+  subprocess (median of 3 inside it, timeout ``TIMEOUT``): the same Fortran as ``hinfsyn``,
+  started where a good driver would start it; **hinfsyn** = ``control.hinfsyn`` as users call
+  it (one run, subprocess, timeout);
+* every closed loop is rebuilt here by the plain LFT formula (``bench_h2.closed_loop``) and
+  its H-infinity norm computed here by a Hamiltonian level-set iteration (Boyd-Balakrishnan /
+  Bruinsma-Steinbuch, :func:`hinf_check`) independent of aris_ctl and of AB13DD;
+* a time ratio is printed only where the peer's loop is stable and both achieved norms agree
+  within ``EQUAL`` ("equal γ"); every other row says why there is none ("peer failed: ...",
+  "peer unstable", "peer timeout", "γ differ"). The two kinds are never in one column.
 """
 
 from __future__ import annotations
 
-import tempfile
+import json
+import os
+import statistics
+import sys
+import time
 import warnings
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from aris_ctl.synthesis import synthesize
-
-from .common import (
-    achieved,
-    design_plants,
-    median_time,
-    print_table,
-    random_plant,
-    worker,
-    write_result,
-)
-
-TIMEOUT_DESIGN = 40.0   # s, hinfsyn on the MIM/ARIS design plants (known to need > 10 min)
-TIMEOUT_RANDOM = 40.0   # s, hinfsyn on the random plants
-PARALLEL = 2            # hinfsyn subprocesses at a time (ours is timed first, alone)
-RANDOM_ORDERS = (6, 12, 24, 48)
+REPEAT = 5
+FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade bracket
+EQUAL = 1e-3             # relative difference of achieved norms counted as "equal γ"
+TIMEOUT = 40.0           # s, each peer subprocess
+RANDOM_ORDERS = (6, 12, 24, 48, 96)
+THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
-def plants() -> list[tuple[str, object, float]]:
-    out = [(name, p, TIMEOUT_DESIGN) for name, p in design_plants().items()]
-    out += [(f"random n={n}", random_plant(n, seed=n), TIMEOUT_RANDOM) for n in RANDOM_ORDERS]
+def plants() -> list[tuple[str, object]]:
+    from aris_ctl.design.plant import PartitionedPlant
+
+    from .bench_compleib import COMPLEIB
+    from .common import design_plants, random_plant
+
+    out = list(design_plants().items())
+    out += [(f"random n={n}", random_plant(n, seed=n)) for n in RANDOM_ORDERS]
+    out += [(f"COMPleib {k}", PartitionedPlant.from_compleib_json(COMPLEIB / f"{k}.json"))
+            for k in ("AC4", "AC8", "HE5", "NN13", "NN14")
+            if (COMPLEIB / f"{k}.json").exists()]
     return out
 
 
-def _rel(a, b):
-    if a is None or b is None or not (np.isfinite(a) and np.isfinite(b)):
-        return None
-    return abs(a - b) / max(abs(a), abs(b))
+def _sigma_max(A, B, C, D, w: float) -> float:
+    n = A.shape[0]
+    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
+    return float(np.linalg.norm(G, 2))
+
+
+def hinf_check(A, B, C, D, rtol: float = 1e-7) -> float:
+    """||C (sI - A)^-1 B + D||_inf of a loop, here: inf if unstable, else the level-set
+    iteration (lower bound at the midpoints of the imaginary-axis crossings of the level-gamma
+    Hamiltonian until no crossing is left at (1 + rtol) x the lower bound)."""
+    ev = np.linalg.eigvals(A) if A.size else np.zeros(0)
+    if ev.size and ev.real.max() >= 0:
+        return np.inf
+    if not A.size:
+        return float(np.linalg.norm(D, 2))
+    freqs = [0.0, *np.abs(ev)]
+    low = max(_sigma_max(A, B, C, D, w) for w in freqs)
+    for _ in range(60):
+        g = low * (1 + 2 * rtol)
+        R = g * g * np.eye(D.shape[1]) - D.T @ D
+        Ri = np.linalg.inv(R)
+        Ah = A + B @ Ri @ D.T @ C
+        H = np.block([[Ah, B @ Ri @ B.T],
+                      [-C.T @ (np.eye(D.shape[0]) + D @ Ri @ D.T) @ C, -Ah.T]])
+        lam = np.linalg.eigvals(H)
+        scale = max(1.0, float(np.abs(lam).max()))
+        w = np.sort(np.abs(lam[np.abs(lam.real) < 1e-9 * scale].imag))
+        if w.size < 2:
+            return g
+        new = max(_sigma_max(A, B, C, D, 0.5 * (a + b)) for a, b in zip(w[:-1], w[1:], strict=True))
+        if new <= low * (1 + rtol):
+            return g
+        low = new
+    return g
+
+
+def achieved(p, K) -> float:
+    from .bench_h2 import closed_loop
+
+    return hinf_check(*closed_loop(p, K))
+
+
+def schur_floor(p, gamma: float) -> float:
+    """FLOOR_TESTS x the two ordered Schur forms of one gamma test of ``p`` (normal form)."""
+    import scipy.linalg as sla
+
+    from aris_ctl.synthesis.hinf import _gamma_problem
+    from aris_ctl.synthesis.riccati import hamiltonian
+
+    _, t = _gamma_problem(p)
+    q, g = t.p, 1.01 * gamma
+    RX, RY = t.RX0.copy(), t.RY0.copy()
+    RX[: t.nw, : t.nw] -= g * g * np.eye(t.nw)
+    RY[: t.nz, : t.nz] -= g * g * np.eye(t.nz)
+    Hs = (hamiltonian(q.A, t.B, t.Q, RX, t.S), hamiltonian(q.A.T, t.C.T, t.Qd, RY, t.Sd))
+    times = []
+    for _ in range(REPEAT):
+        t0 = time.perf_counter()
+        for H in Hs:
+            sla.schur(H, output="real", sort="lhp")
+        times.append(time.perf_counter() - t0)
+    return FLOOR_TESTS * statistics.median(times)
+
+
+def _peer_status(ref: dict, theirs: float | None, ours: float) -> tuple[str, bool]:
+    """(label, ratio allowed) of one peer result against our achieved norm."""
+    if ref["status"] == "timeout":
+        return f"peer timeout (> {TIMEOUT:.0f} s)", False
+    if ref["status"] != "ok":
+        return "peer failed: " + ref["status"].removeprefix("failed: ")[:60], False
+    if theirs is None or not np.isfinite(theirs):
+        return "peer unstable", False
+    if abs(theirs - ours) <= EQUAL * max(theirs, ours):
+        return "equal γ", True
+    return f"γ differ ({'ours' if ours < theirs else 'peer'} lower)", False
+
+
+def _peer_columns(tag: str, p, ref: dict, ours_norm: float, t_ours: float) -> dict:
+    theirs = achieved(p, ref["K"]) if ref.get("K") is not None else None
+    label, ratio = _peer_status(ref, theirs, ours_norm)
+    out = {f"{tag}_achieved": theirs, f"{tag}_s": ref.get("seconds"), f"{tag}_status": label}
+    if ratio:
+        out[f"ratio_{tag}_over_ours"] = ref["seconds"] / t_ours
+    return out
+
+
+def row_for(name: str, p, tmp: str, index: int) -> dict:
+    from aris_ctl.synthesis import synthesize
+
+    from .common import median_time, worker
+
+    t_ours, res = median_time(lambda: synthesize(p, method="hinf"), repeat=REPEAT)
+    K = res.controller
+    ours_norm = achieved(p, (K.A, K.B, K.C, K.D))
+    floor = schur_floor(p, res.gamma)
+    row = {"plant": name, "states": p.n, "gamma_ours": res.gamma, "achieved_ours": ours_norm,
+           "gamma_tests": res.info.get("gamma_tests"), "floor_s": floor, "ours_s": t_ours,
+           "ours_over_floor": t_ours / floor}
+    bracket = worker("ct_sb10ad", p, TIMEOUT, tmp, f"p{index}",
+                     options={"gamma": 10.0 * res.gamma, "repeat": 3})
+    row.update(_peer_columns("sb10ad", p, bracket, ours_norm, t_ours))
+    plain = worker("ct_hinfsyn", p, TIMEOUT, tmp, f"p{index}")
+    row.update(_peer_columns("hinfsyn", p, plain, ours_norm, t_ours))
+    return row
+
+
+def _run_here() -> list[dict]:
+    import tempfile
+
+    from .common import print_table, write_result
+
+    warnings.simplefilter("ignore")
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = [row_for(name, p, tmp, i) for i, (name, p) in enumerate(plants())]
+    print_table(f"hinf: ours vs its Schur floor ({FLOOR_TESTS} tests x 2 ordered Schur forms), "
+                "SB10AD bracketed at 10x our gamma, hinfsyn (1 BLAS thread; achieved norms "
+                "recomputed here; ratios peer/ours only at equal γ)", rows,
+                ["plant", "states", "achieved_ours", "gamma_tests", "floor_s", "ours_s",
+                 "ours_over_floor", "sb10ad_achieved", "sb10ad_s", "ratio_sb10ad_over_ours",
+                 "sb10ad_status", "hinfsyn_s", "ratio_hinfsyn_over_ours", "hinfsyn_status"])
+    summary = {"blas_threads": {v: os.environ.get(v) for v in THREAD_VARS}, "repeat": REPEAT,
+               "floor_tests": FLOOR_TESTS, "equal": EQUAL, "timeout_s": TIMEOUT,
+               "max_ours_over_floor": max(r["ours_over_floor"] for r in rows)}
+    print(f"max ours/floor: {summary['max_ours_over_floor']:.2f}")
+    write_result("hinf", rows, summary)
+    return rows
 
 
 def run() -> list[dict]:
-    warnings.simplefilter("ignore")
-    rows = []
-    cases = plants()
-    ours = []
-    for _name, p, _ in cases:           # ours first, alone on the machine
-        t_ours, res = median_time(lambda p=p: synthesize(p, method="hinf"), repeat=5)
-        K = res.controller
-        ours.append((t_ours, res, achieved(p, (K.A, K.B, K.C, K.D))))
-    with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(PARALLEL) as pool:
-        refs = list(pool.map(lambda a: worker("ct_hinfsyn", a[1][1], a[1][2], tmp, f"p{a[0]}"),
-                             enumerate(cases)))
-    for (name, p, timeout), (t_ours, res, mine), ref in zip(cases, ours, refs, strict=True):
-        theirs = achieved(p, ref["K"])
-        t_ref = ref["seconds"]
-        row = {"plant": name, "states": p.n, "gamma_ours": res.gamma,
-               "achieved_ours": mine["hinf_norm"],
-               "gamma_hinfsyn": ref["gamma"], "achieved_hinfsyn": theirs["hinf_norm"],
-               "stable_hinfsyn": theirs["closed_loop_stable"],
-               "rel_diff_gamma": _rel(res.gamma, ref["gamma"]),
-               "rel_diff_achieved": _rel(mine["hinf_norm"], theirs["hinf_norm"]),
-               "ours_s": t_ours, "hinfsyn_s": t_ref, "hinfsyn_status": ref["status"],
-               "gamma_tests": res.info.get("gamma_tests")}
-        if ref["status"] == "timeout":
-            row["hinfsyn_s"] = f"> {timeout:.0f} (timeout)"
-            row["speedup"] = f"> {timeout / t_ours:.0f}"
-        elif t_ref is not None:
-            row["speedup"] = t_ref / t_ours
-        rows.append(row)
-    print_table("hinf vs python-control hinfsyn (ours: median of 5; hinfsyn: one run in a "
-                "subprocess, 2 at a time)", rows,
-                ["plant", "states", "gamma_ours", "achieved_ours", "gamma_hinfsyn",
-                 "achieved_hinfsyn", "rel_diff_achieved", "stable_hinfsyn", "ours_s",
-                 "hinfsyn_s", "speedup"])
-    write_result("hinf", rows, {"timeouts_s": {"design": TIMEOUT_DESIGN,
-                                               "random": TIMEOUT_RANDOM},
-                                "target": ">= 100x at equal gamma (1e-4 relative)"})
-    return rows
+    """Run at one BLAS thread (in a subprocess unless this process already is)."""
+    if all(os.environ.get(v) == "1" for v in THREAD_VARS):
+        return _run_here()
+    import subprocess
+    from pathlib import Path
+
+    from .common import RESULTS, SUBPROCESS_ENV
+
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, **SUBPROCESS_ENV, **{v: "1" for v in THREAD_VARS}}
+    subprocess.run([sys.executable, "-m", "bench.bench_hinf"], cwd=root, env=env, check=True)
+    return json.loads((RESULTS / "hinf.json").read_text())["rows"]
 
 
 if __name__ == "__main__":

@@ -108,3 +108,100 @@ def test_mixsyn_matches_python_control():
         _, _, info = control.mixsyn(control.ss(G), control.ss(w1), control.ss(w2))
     assert abs(ours.gamma / info[0] - 1) < 1e-4
     assert ours.method == "mixsyn" and ours.closed_loop_stable
+
+
+def seeded_plant(n: int, seed: int) -> PartitionedPlant:
+    """The benchmark's random plant (bench.common.random_plant): A = randn/sqrt(n) - 0.5 I, badly
+    scaled at larger n (optimal gamma 3.1e4 at n = 48), D12 = [0; I], D21 = [0, I]."""
+    rng = np.random.default_rng(seed)
+    nw, nz, nu, ny = 3, 3, 2, 2
+    A = rng.standard_normal((n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
+    B1 = np.hstack([rng.standard_normal((n, nw)), np.zeros((n, ny))])
+    B2 = rng.standard_normal((n, nu))
+    C1 = np.vstack([rng.standard_normal((nz, n)), np.zeros((nu, n))])
+    C2 = rng.standard_normal((ny, n))
+    D12 = np.vstack([np.zeros((nz, nu)), np.eye(nu)])
+    D21 = np.hstack([np.zeros((ny, nw)), np.eye(ny)])
+    W_, Z_ = nw + ny, nz + nu
+    return PartitionedPlant(A, B1, B2, C1, C2, np.zeros((Z_, W_)), D12, D21, np.zeros((ny, nu)),
+                            [f"w.{i}" for i in range(W_)], [f"u.{i}" for i in range(nu)],
+                            [f"z.{i}" for i in range(Z_)], [f"y.{i}" for i in range(ny)])
+
+
+def plain_bisection(p: PartitionedPlant, tol: float) -> float:
+    """The smallest feasible gamma by plain log-space bisection on the same gamma test."""
+    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_level, gamma_bounds
+
+    normalization, test = _gamma_problem(p)
+    lo, hi = gamma_bounds(test, _h2_level(normalization.plant))
+    while hi > lo * (1 + tol):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if test(mid) else (mid, hi)
+    return hi
+
+
+@pytest.mark.parametrize("n", [6, 24])
+def test_secant_search_same_gamma_fewer_tests(n):
+    """The safeguarded secant on the coupling measure ends where plain bisection does (both
+    brackets within tol / 4 of each other's) with fewer gamma tests: measured 11 / 8 tests at
+    n = 6 / 24 against 20 for bisection."""
+    p = seeded_plant(n, seed=n)
+    res = hinfsyn(p)
+    ref = plain_bisection(p, 2.5e-5)
+    assert res.info["gamma_opt"] == pytest.approx(ref, rel=5e-5)
+    assert res.info["gamma_lower"] < ref * (1 + 2.5e-5)
+    assert res.info["gamma_tests"] <= 13
+    feasible = [g for g, ok in res.gamma_history if ok]
+    infeasible = [g for g, ok in res.gamma_history if not ok]
+    assert max(infeasible) < min(feasible)   # the test is monotone along the whole search
+
+
+def test_central_controller_accurate_near_optimum():
+    """Descriptor form in E's singular-vector coordinates: at the search's feasible level
+    (1.4e-5 above the infeasible one) on the n = 48 plant the loop meets gamma to 6.4e-8
+    (measured); the textbook E^-1 form misses it by 1.5e-4."""
+    from aris_ctl.synthesis.hinf import (
+        _gamma_problem,
+        _h2_level,
+        central_controller,
+        optimal_gamma,
+    )
+
+    normalization, test = _gamma_problem(seeded_plant(48, seed=48))
+    p = normalization.plant
+    _, hi = optimal_gamma(test, _h2_level(p), 1e-4)
+    X, Y = test.riccatis(hi)
+    achieved = hinf_norm(*close_loop_abcd(p, central_controller(p, hi, X, Y)))
+    assert achieved <= hi * (1 + 1e-6)
+    # the textbook form, for contrast: Ak = A + B1 B1' X / g^2 + B2 F + Z L (C2 + ...)
+    F = -(p.B2.T @ X + p.D12.T @ p.C1)
+    L = -(Y @ p.C2.T + p.B1 @ p.D21.T)
+    g2 = hi ** -2
+    Z = np.linalg.inv(np.eye(p.n) - g2 * Y @ X)
+    Ak = p.A + g2 * p.B1 @ p.B1.T @ X + p.B2 @ F + Z @ L @ (p.C2 + g2 * p.D21 @ p.B1.T @ X)
+    textbook = hinf_norm(*close_loop_abcd(p, (Ak, -Z @ L, F, np.zeros((2, 2)))))
+    assert textbook > hi * (1 + 1e-5)
+
+
+def test_gamma_test_pieces_equal_their_definitions():
+    """The in-place Hamiltonian equals the np.block formula, rho(XY) by the symmetric form
+    equals the general eigenvalue problem's."""
+    from aris_ctl.synthesis.hinf import _psd_root, _spectral_radius
+    from aris_ctl.synthesis.riccati import hamiltonian
+
+    rng = np.random.default_rng(3)
+    n, m = 5, 3
+    A, B, S = rng.standard_normal((n, n)), rng.standard_normal((n, m)), rng.standard_normal((n, m))
+    Q = rng.standard_normal((n, n))
+    Q = Q + Q.T
+    R = rng.standard_normal((m, m))
+    R = R @ R.T + np.eye(m)
+    Ri = np.linalg.inv(R)
+    Ah = A - B @ Ri @ S.T
+    ref = np.block([[Ah, -B @ Ri @ B.T], [-(Q - S @ Ri @ S.T), -Ah.T]])
+    assert np.abs(hamiltonian(A, B, Q, R, S) - ref).max() < 1e-14 * np.abs(ref).max()
+    Gx, Gy = rng.standard_normal((n, n)), rng.standard_normal((n, 2))
+    X, Y = Gx @ Gx.T, Gy @ Gy.T              # X > 0, Y >= 0 of rank 2
+    rho = np.abs(np.linalg.eigvals(X @ Y)).max()
+    assert _spectral_radius(_psd_root(X), Y) == pytest.approx(rho, rel=1e-12)
+    assert _psd_root(-X) is None

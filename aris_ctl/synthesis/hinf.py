@@ -65,10 +65,19 @@ class _GammaTest:
         self.parrott = max(_snorm(a), _snorm(b))
         self.count = 0
         self.history: list[tuple[float, bool]] = []  # (gamma, feasible) per test
+        self.last: tuple | None = None                # (gamma, X, Y) of the last feasible test
+        self.coupling: float | None = None  # log(rho(XY) / g^2) of the last test, if X, Y >= 0
 
     def riccatis(self, g: float):
-        """(X, Y) at gamma ``g`` or None when a condition fails."""
+        """(X, Y) at gamma ``g`` or None when a condition fails.
+
+        The solution of the last feasible test is kept (``last``): the central controller at
+        the end of the bisection is built from it without solving the Riccati equations again.
+        """
+        if self.last is not None and self.last[0] == g:
+            return self.last[1:]
         self.count += 1
+        self.coupling = None
         if g <= self.parrott * (1 + 1e-12):
             return None
         p = self.p
@@ -78,16 +87,19 @@ class _GammaTest:
         RY[: self.nz, : self.nz] -= g * g * np.eye(self.nz)
         try:
             X = ric(hamiltonian(p.A, self.B, self.Q, RX, self.S))
-            if not _psd(X):
+            X_root = _psd_root(X)
+            if X_root is None:
                 return None
             Y = ric(hamiltonian(p.A.T, self.C.T, self.Qd, RY, self.Sd))
             if not _psd(Y):
                 return None
         except (SynthesisError, np.linalg.LinAlgError):
             return None
-        rho = float(np.max(np.abs(np.linalg.eigvals(X @ Y)))) if p.n else 0.0
+        rho = _spectral_radius(X_root, Y)
+        self.coupling = float(np.log(max(rho, 1e-300) / (g * g)))
         if rho >= g * g * (1 - 1e-12):
             return None
+        self.last = (g, X, Y)
         return X, Y
 
     def __call__(self, g: float) -> bool:
@@ -105,6 +117,26 @@ def _psd(X: np.ndarray) -> bool:
         return True
     ev = np.linalg.eigvalsh(X)
     return bool(ev.min() >= -1e-9 * max(1.0, float(np.abs(ev).max())))
+
+
+def _psd_root(X: np.ndarray) -> np.ndarray | None:
+    """A symmetric square root of ``X`` (clipped at 0) if ``X`` is positive semidefinite (with
+    the tolerance of :func:`_psd`), else None."""
+    if not X.size:
+        return X
+    ev, V = np.linalg.eigh(X)
+    if ev.min() < -1e-9 * max(1.0, float(np.abs(ev).max())):
+        return None
+    return (V * np.sqrt(np.clip(ev, 0.0, None))) @ V.T
+
+
+def _spectral_radius(X_root: np.ndarray, Y: np.ndarray) -> float:
+    """rho(X Y) for X = X_root^2 >= 0 and Y >= 0: the largest eigenvalue of the symmetric
+    X_root Y X_root (similar to X Y), by a symmetric eigensolver (3-4x cheaper than the
+    general one, and real by construction)."""
+    if not Y.size:
+        return 0.0
+    return float(np.linalg.eigvalsh(X_root @ Y @ X_root)[-1])
 
 
 def gamma_bounds(test: _GammaTest, upper: float | None) -> tuple[float, float]:
@@ -127,32 +159,78 @@ def gamma_bounds(test: _GammaTest, upper: float | None) -> tuple[float, float]:
 
 
 def bisect(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
-    """Log-space bisection until hi / lo <= 1 + tol (hi stays feasible).
+    """Shrink the bracket (lo infeasible, hi feasible) until hi / lo <= 1 + tol.
 
-    At most 200 halvings (a ratio of 2**(2**-200) is below float resolution): a tolerance at
+    The gamma test is a step function, but behind it the coupling measure
+    c(g) = log(rho(X Y) / g^2) is smooth and decreasing in g where X, Y >= 0 exist (X, Y grow
+    as g falls), and the optimum is its zero when the coupling condition binds (the generic
+    case). So the next level is the secant zero of c in log g through the two latest measured
+    levels (Brent-style safeguards: inside the bracket, away from its ends, a bisection step
+    whenever the bracket did not halve over the last two tests or no measure is known),
+    placed just beyond the estimate so that the estimate's two sides are tested in turn. Every
+    level still goes through the full test: hi stays feasible, lo infeasible.
+
+    At most 200 steps (a ratio of 2**(2**-200) is below float resolution): a tolerance at
     or below the float resolution would otherwise never stop.
     """
+    tol = max(tol, 1e-15)
+    points: list[tuple[float, float]] = []   # (log g, coupling) of the measured tests
+    width_before = [np.inf, np.inf]
     for _ in range(200):
-        if not hi > lo * (1.0 + max(tol, 1e-15)):
+        width = np.log(hi) - np.log(lo) if lo > 0 else np.inf
+        if not hi > lo * (1.0 + tol):
             break
-        mid = np.sqrt(lo * hi) if lo > 0 else 0.5 * hi
-        if test(mid):
-            hi = mid
-        else:
-            lo = mid
+        mid = _secant_level(points, lo, hi, tol) if width < 0.5 * width_before[0] else None
+        if mid is None:
+            mid = np.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+        width_before = [width_before[1], width]
+        feasible = test(mid)
+        if test.coupling is not None:
+            points.append((float(np.log(mid)), test.coupling))
+        hi, lo = (mid, lo) if feasible else (hi, mid)
     return lo, hi
 
 
+def _secant_level(points, lo: float, hi: float, tol: float) -> float | None:
+    """The secant zero of the coupling measure through the two latest points, nudged by a
+    third of the tolerance towards the unexplored side; None if it is not usable."""
+    if len(points) < 2 or lo <= 0:
+        return None
+    (x0, c0), (x1, c1) = points[-2], points[-1]
+    if c1 == c0 or x1 == x0:
+        return None
+    root = x1 - c1 * (x1 - x0) / (c1 - c0)
+    nudge = np.log1p(tol) / 3.0
+    root += nudge if c1 > 0 else -nudge   # the last test infeasible: aim just above the zero
+    margin = 0.05 * (np.log(hi) - np.log(lo))
+    margin = min(margin, 0.5 * nudge) if margin > nudge else 0.25 * margin
+    if not np.log(lo) + margin < root < np.log(hi) - margin:
+        return None
+    return float(np.exp(root))
+
+
 def central_controller(p: PartitionedPlant, g: float, X, Y) -> tuple[np.ndarray, ...]:
-    """Central controller of a normal-form plant with D11 = 0 (Zhou et al. 1996, ch. 17)."""
+    """Central controller of a normal-form plant with D11 = 0 (Zhou et al. 1996, ch. 17).
+
+    Built from its descriptor form E xk' = M xk - L y, u = F xk with E = I - Y X / g^2 (the
+    textbook Ak = E^-1 M), in the singular-vector coordinates of E = U S V': xk = V xi,
+    xi' = S^-1 U' (M V xi - L y). Near the optimum E is nearly singular; forming E^-1 first
+    loses its small singular values' digits in every entry, the diagonal S^-1 keeps them (on
+    random plants of 48 / 96 states at 1.00002 x the optimal gamma, the achieved norm exceeds
+    gamma by 1.5e-4 / 3.5e-2 the textbook way, by 6e-8 / 1.1e-4 this way).
+    """
     n = p.n
     F = -(p.B2.T @ X + p.D12.T @ p.C1)
     L = -(Y @ p.C2.T + p.B1 @ p.D21.T)
     g2 = 1.0 / (g * g)
-    Z = np.linalg.inv(np.eye(n) - g2 * Y @ X)
-    Ah = (p.A + g2 * p.B1 @ p.B1.T @ X + p.B2 @ F
-          + Z @ L @ (p.C2 + g2 * p.D21 @ p.B1.T @ X))
-    return Ah, -Z @ L, F, np.zeros((len(p.u), len(p.y)))
+    E = np.eye(n) - g2 * Y @ X
+    M = E @ (p.A + g2 * p.B1 @ p.B1.T @ X + p.B2 @ F) + L @ (p.C2 + g2 * p.D21 @ p.B1.T @ X)
+    U, sv, Vt = np.linalg.svd(E)
+    if n and sv[-1] <= 1e-14 * sv[0]:
+        raise np.linalg.LinAlgError("I - Y X / gamma^2 is singular")
+    Ak = (U.T @ M @ Vt.T) / sv[:, None]
+    Bk = -(U.T @ L) / sv[:, None]
+    return Ak, Bk, F @ Vt.T, np.zeros((len(p.u), len(p.y)))
 
 
 def _slicot_controller(p: PartitionedPlant, g: float) -> tuple[np.ndarray, ...]:
@@ -167,16 +245,55 @@ def _build(p: PartitionedPlant, g: float, test: _GammaTest):
     sol = test.riccatis(g)
     if sol is None:
         return None
-    if np.abs(p.D11).max(initial=0.0) > 1e-14:
-        try:
+    try:
+        if np.abs(p.D11).max(initial=0.0) > 1e-14:
             return _slicot_controller(p, g)
-        except (ArithmeticError, ValueError):   # SB10FD's own Riccati test fails this close
-            return None                         # to the optimum: the caller steps gamma up
-    return central_controller(p, g, *sol)
+        return central_controller(p, g, *sol)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        return None   # SB10FD's own Riccati test fails, or E is singular, this close to the
+                      # optimum: the caller steps gamma up
 
 
 def _achieved(p, K) -> float:
     return hinf_norm(*close_loop_abcd(p, K))
+
+
+# gamma = (bisection's feasible level) x factor, tried in order: at the level itself the central
+# controller is nearly singular (I - Y X / gamma^2); each step trades optimality for conditioning
+BUILD_LADDER = (1.0, 1e0, 1e1, 1e2, 1e3)   # in units of tol: 1, 1 + tol, 1 + 10 tol, ...
+
+
+def build_verified(plant: PartitionedPlant, normalization: Normalization, test: _GammaTest,
+                   hi: float, tol: float):
+    """The central controller with the smallest verified closed-loop H-infinity level.
+
+    Builds at ``hi * f`` for f in 1, 1 + tol, 1 + 10 tol, ... and keeps the stable loop with
+    the smallest ``max(gamma, achieved)``; stops at the first loop that meets its gamma within
+    ``tol``, or when the next gamma cannot beat the best level found. ``achieved`` is the
+    exact norm (AB13DD) of the loop of the *original* plant and controller, reused as the
+    result's H-infinity norm.
+
+    Returns
+    -------
+    tuple or None
+        (controller of the original plant, level, achieved norm) or None if no factor gave
+        a stable loop.
+    """
+    best = None
+    for k, step in enumerate(BUILD_LADDER):
+        g = hi * (1.0 + (step * tol if k else 0.0))
+        if best is not None and g >= best[1]:
+            break
+        K = _build(normalization.plant, g, test)
+        if K is None:
+            continue
+        K = normalization.controller(K)
+        achieved = _achieved(plant, K)
+        if np.isfinite(achieved) and (best is None or max(g, achieved) < best[1]):
+            best = (K, max(g, achieved), achieved)
+        if achieved <= g * (1 + tol):
+            break
+    return best
 
 
 def _gamma_problem(plant: PartitionedPlant) -> tuple[Normalization, _GammaTest]:
@@ -237,34 +354,28 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     """
     t0 = time.perf_counter()
     normalization, test = _gamma_problem(plant)
-    p = normalization.plant
-    upper = _h2_level(p)
     if gamma is not None and test(gamma):
         lo, hi = None, gamma   # a feasible given gamma needs no bisection (only the build)
     else:
-        lo, hi = optimal_gamma(test, upper, tol)
+        lo, hi = optimal_gamma(test, _h2_level(normalization.plant), tol)
         if gamma is not None:   # infeasible: the bisection names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
                                  f"feasible gamma is about {hi:.6g}", smallest_feasible_gamma=hi)
             hi = max(gamma, hi)  # within the tolerance of the optimum: build there
-    for factor in (1.0, 1.0 + tol, 1.0 + 10 * tol, 1.01, 1.1):
-        g = hi * factor
-        K = _build(p, g, test)
-        if K is None:
-            continue
-        achieved = _achieved(p, K)
-        if achieved <= g * (1 + tol):  # the central controller is ill-conditioned
-            g = max(g, achieved)       # very close to the optimum: step up a little; the
-            break                      # reported gamma is a bound the loop meets
-    else:
-        if not allow_unstable:
-            raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = {hi:.6g}")
+    built = build_verified(plant, normalization, test, hi, tol)
     info = {"gamma_lower": lo, "gamma_opt": hi if lo is not None else None,
             "gamma_tests": test.count, "parrott": test.parrott,
             "gamma_history": list(test.history)}
-    return make_result(plant, normalization.controller(K), "hinf", g, t0,
-                       allow_unstable=allow_unstable, info=info)
+    if built is None:   # no stable loop: with allow_unstable, the controller at hi as it is
+        K = _build(normalization.plant, hi, test) if allow_unstable else None
+        if K is None:
+            raise UnstableDesign(f"hinf: no stabilizing central controller near gamma = "
+                                 f"{hi:.6g}")
+        return make_result(plant, normalization.controller(K), "hinf", hi, t0,
+                           allow_unstable=True, info=info)
+    K, g, achieved = built
+    return make_result(plant, K, "hinf", g, t0, info=info, hinf=achieved)
 
 
 def hinf_gamma(plant: PartitionedPlant, tol: float = 1e-4) -> float:

@@ -201,11 +201,13 @@ def _f(v):
 
 def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | None,
                 t0: float, allow_unstable: bool = False, mixed: bool = False,
-                info: dict | None = None) -> SynthesisResult:
+                info: dict | None = None, hinf: float | None = None) -> SynthesisResult:
     """Wrap (Ak, Bk, Ck, Dk), recompute the closed loop and check its stability.
 
     Every method gets the closed-loop stability and H2 norm here; the H-infinity norm is
-    computed on first access for the methods in :data:`LAZY_HINF`, here for the others.
+    computed on first access for the methods in :data:`LAZY_HINF`, here for the others,
+    unless the caller passes ``hinf``: the norm it computed (AB13DD) of this same loop, of
+    ``plant`` closed with this ``K`` (hinf verifies its controller that way).
 
     Raises
     ------
@@ -218,7 +220,9 @@ def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | N
     sys = control.ss(Ak, Bk, Ck, Dk, inputs=to_ct_list(plant.y), outputs=to_ct_list(plant.u),
                      states=[f"xk{i}" for i in range(Ak.shape[0])])
     eager = method not in LAZY_HINF
-    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed, hinf=eager)
+    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed, hinf=eager and hinf is None)
+    if hinf is not None:
+        norms["hinf_norm"] = float(hinf)
     seconds = time.perf_counter() - t0
     if not norms["closed_loop_stable"] and not allow_unstable:
         raise UnstableDesign(f"{method}: closed loop unstable (max real pole "

@@ -55,9 +55,14 @@ def _symplectic_scaling(H: np.ndarray) -> np.ndarray:
 
 def hamiltonian(A, B, Q, R, S) -> np.ndarray:
     """Hamiltonian of A'X + XA + Q - (XB + S) R^-1 (B'X + S') = 0."""
-    Ri = np.linalg.inv(R)
-    Ah = A - B @ Ri @ S.T
-    return np.block([[Ah, -B @ Ri @ B.T], [-(Q - S @ Ri @ S.T), -Ah.T]])
+    n = A.shape[0]
+    Ri_BS = np.linalg.solve(R, np.hstack([B.T, S.T])) if B.shape[1] else np.zeros((0, 2 * n))
+    RiBt, RiSt = Ri_BS[:, :n], Ri_BS[:, n:]
+    Ah = A - B @ RiSt
+    H = np.empty((2 * n, 2 * n))   # filled in place: np.block costs more than the products
+    H[:n, :n], H[:n, n:] = Ah, -B @ RiBt
+    H[n:, :n], H[n:, n:] = S @ RiSt - Q, -Ah.T
+    return H
 
 
 def pbh_fails(A, B, eigenvalues: np.ndarray | None = None) -> list[complex]:
