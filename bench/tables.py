@@ -47,10 +47,13 @@ def main() -> None:
         parts.append(md(d["rows"], ["benchmark", "seconds"]))
     d = load("hinf")
     if d:
-        parts.append("### H-infinity: hinf vs hinfsyn\n")
-        parts.append(md(d["rows"], ["plant", "states", "gamma_ours", "achieved_ours",
-                                    "gamma_hinfsyn", "achieved_hinfsyn", "stable_hinfsyn",
-                                    "rel_diff_achieved", "ours_s", "hinfsyn_s", "speedup"]))
+        parts.append("### H-infinity: hinf vs its Schur floor, SB10AD bracketed, hinfsyn (1 BLAS "
+                     "thread; achieved norms recomputed by a level-set iteration; ratios "
+                     "peer/ours only at equal γ)\n")
+        parts.append(md(d["rows"], ["plant", "states", "achieved_ours", "gamma_tests",
+                                    "floor_s", "ours_s", "ours_over_floor", "sb10ad_s",
+                                    "ratio_sb10ad_over_ours", "sb10ad_status", "hinfsyn_s",
+                                    "ratio_hinfsyn_over_ours", "hinfsyn_status"]))
     d = load("h2")
     if d:
         parts.append("### H2: h2 vs h2syn (1 BLAS thread, same run; time ratio ours/h2syn "

@@ -11,11 +11,13 @@ Rt = D.1 D.1' - diag(g^2 I, 0), a controller with ||Tzw||_inf < g exists iff
 3. the dual Y Hamiltonian is in dom(Ric), Y >= 0,
 4. rho(X Y) < g^2,
 
-on the normal form (D22 = 0, D12'D12 = I, D21 D21' = I). Bisection runs in log space between a
-lower bound (Parrott, refined downwards if it is feasible) and an upper bound from a feasible
-design (the closed-loop H-infinity norm of the H2-optimal controller). The central controller
-is built once, at the smallest feasible gamma found (own formulas when D11 = 0; SLICOT SB10FD
-for D11 != 0).
+on the normal form (D22 = 0, D12'D12 = I, D21 D21' = I). The search keeps a bracket (an
+infeasible lower level, a feasible upper one from the closed-loop H-infinity norm of the
+H2-optimal controller) and shrinks it by a safeguarded secant on the coupling measure
+log(rho(XY)/g^2), smooth and decreasing in g (:func:`narrow_bracket`): 7-15 tests to 1e-4 where plain
+bisection needs 20-24. The central controller is built once, at the smallest feasible gamma
+found (own formulas in E's singular-vector coordinates when D11 = 0; SLICOT SB10FD for
+D11 != 0), and verified by the exact norm of its loop (:func:`build_verified`).
 
 References
 ----------
@@ -158,7 +160,7 @@ def gamma_bounds(test: _GammaTest, upper: float | None) -> tuple[float, float]:
     return lo, hi
 
 
-def bisect(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
+def narrow_bracket(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
     """Shrink the bracket (lo infeasible, hi feasible) until hi / lo <= 1 + tol.
 
     The gamma test is a step function, but behind it the coupling measure
@@ -322,7 +324,7 @@ def _h2_level(p: PartitionedPlant) -> float | None:
 def optimal_gamma(test: _GammaTest, upper: float | None, tol: float) -> tuple[float, float]:
     """The gamma search shared by :func:`hinfsyn` and :func:`hinf_gamma`: bounds
     (:func:`gamma_bounds`), then log-space bisection to ``tol / 4``; (infeasible, feasible)."""
-    return bisect(test, *gamma_bounds(test, upper), tol / 4)
+    return narrow_bracket(test, *gamma_bounds(test, upper), tol / 4)
 
 
 def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = None,
