@@ -74,7 +74,7 @@ class _GammaTest:
         """(X, Y) at gamma ``g`` or None when a condition fails.
 
         The solution of the last feasible test is kept (``last``): the central controller at
-        the end of the bisection is built from it without solving the Riccati equations again.
+        the end of the search is built from it without solving the Riccati equations again.
         """
         if self.last is not None and self.last[0] == g:
             return self.last[1:]
@@ -260,7 +260,7 @@ def _achieved(p, K) -> float:
     return hinf_norm(*close_loop_abcd(p, K))
 
 
-# gamma = (bisection's feasible level) x factor, tried in order: at the level itself the central
+# gamma = (the search's feasible level) x factor, tried in order: at the level itself the central
 # controller is nearly singular (I - Y X / gamma^2); each step trades optimality for conditioning
 BUILD_LADDER = (1.0, 1e0, 1e1, 1e2, 1e3)   # in units of tol: 1, 1 + tol, 1 + 10 tol, ...
 
@@ -323,7 +323,7 @@ def _h2_level(p: PartitionedPlant) -> float | None:
 
 def optimal_gamma(test: _GammaTest, upper: float | None, tol: float) -> tuple[float, float]:
     """The gamma search shared by :func:`hinfsyn` and :func:`hinf_gamma`: bounds
-    (:func:`gamma_bounds`), then log-space bisection to ``tol / 4``; (infeasible, feasible)."""
+    (:func:`gamma_bounds`), then :func:`narrow_bracket` to ``tol / 4``; (infeasible, feasible)."""
     return narrow_bracket(test, *gamma_bounds(test, upper), tol / 4)
 
 
@@ -336,7 +336,7 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     plant : PartitionedPlant
         General plant (D22 != 0, unnormalized D12/D21, D11 != 0 allowed).
     tol : float
-        Relative tolerance of the bisection on gamma (default 1e-4).
+        Relative tolerance of the gamma search (default 1e-4).
     gamma : float, optional
         Build the central controller at this gamma instead of iterating; raises
         :class:`Infeasible` if it is below the optimum (with the optimum found).
@@ -357,10 +357,10 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     t0 = time.perf_counter()
     normalization, test = _gamma_problem(plant)
     if gamma is not None and test(gamma):
-        lo, hi = None, gamma   # a feasible given gamma needs no bisection (only the build)
+        lo, hi = None, gamma   # a feasible given gamma needs no search (only the build)
     else:
         lo, hi = optimal_gamma(test, _h2_level(normalization.plant), tol)
-        if gamma is not None:   # infeasible: the bisection names the smallest feasible gamma
+        if gamma is not None:   # infeasible: the search names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
                                  f"feasible gamma is about {hi:.6g}", smallest_feasible_gamma=hi)
