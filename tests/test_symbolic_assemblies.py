@@ -7,7 +7,9 @@ linear build (aris_ctl.models.aris), the exact chain of aris.py and the bell cra
     at A2 (statics of the massless bell crank, eqs. 13-15, 17);
 (c) the Newton loop closure equals aris.solve_closure (fsolve on the chain of section 3);
 (d) current-driven nonlinear runs against the linear model: small-signal agreement and an
-    error growing as amplitude^2.
+    error growing as amplitude^2;
+(e) the stacked evaluation of every assembly (aris_ctl.models.assembly_batch, the
+    simulation's) equals the per-assembly sympy functions: closure, M_t, f_t and eq. C1.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from scipy.spatial.transform import Rotation
 
 from aris_ctl.config import load_config, parse_config
 from aris_ctl.models.aris import aris_second_order, assembly_geometry, solve_closure
+from aris_ctl.models.assembly_batch import ChainBatch
 from aris_ctl.models.assembly_chain import ChainAssembly, body123_matrix
 from aris_ctl.models.kinematics import point_map
 from aris_ctl.models.symbolic_model import chain_derivation, config_data, symbolic_second_order
@@ -83,6 +86,47 @@ def test_newton_closure_matches_exact_chain(aris):
         np.testing.assert_allclose(body123_matrix(angles), rotation, atol=1e-15)
         theta = chain.closure(rho[:3], rotation)
         np.testing.assert_allclose(theta, solve_closure(geom, rho), atol=1e-11)
+
+
+def _random_state(rng, batch=()):
+    """A flotor state within the chains' reach (mm, mrad) and random speeds."""
+    return (np.concatenate([rng.normal(size=batch + (3,)) * 1e-3,
+                            rng.normal(size=batch + (3,)) * 3e-3], -1),
+            rng.normal(size=batch + (6,)) * 1e-2)
+
+
+def test_batched_assemblies_match_per_assembly_terms(aris):
+    # the stacked kinematics and Kane equations against sympy's per-assembly functions:
+    # measured 5e-16 (M_t, f_t, pose, J) and 1e-14 (closure and eq. C1) relative
+    numbers = [n for _, n in config_data(aris).assemblies]
+    chains = [ChainAssembly(chain_derivation(), n) for n in numbers]
+    batch = ChainBatch(numbers)
+    rng = np.random.default_rng(7)
+    theta, theta_dot, r = (rng.normal(size=(len(numbers), 6)) * 0.1,
+                           rng.normal(size=(len(numbers), 6)), rng.normal(size=(len(numbers), 7)))
+    kin = batch.kinematics(theta)
+    bias = np.imag(batch.kinematics(theta + 1e-30j * theta_dot)[2]) @ theta_dot[:, None, :, None]
+    m_t, f_t = batch.dynamics(theta, theta_dot, r, kin, bias[:, 1:, :, 0] / 1e-30)
+    d = chain_derivation()
+    for k, n in enumerate(numbers):
+        x_loc, dcm = d.pose(theta[k], n.params)
+        assert _rel(np.ravel(x_loc), kin[0][k]) <= 1e-13 and _rel(dcm, kin[1][k]) <= 1e-13
+        assert _rel(d.jacobian(theta[k], n.params), kin[2][k, 0]) <= 1e-13
+        assert _rel(d.mass(theta[k], n.params), m_t[k]) <= 1e-13
+        assert _rel(np.ravel(d.forcing(theta[k], theta_dot[k], r[k], n.params)), f_t[k]) <= 1e-13
+    for _ in range(3):
+        (q, u), inputs = _random_state(rng), rng.normal(size=(len(numbers), 7))
+        ref = [c.terms(q, u, w) for c, w in zip(chains, inputs, strict=True)]
+        mass, forcing, angles = batch.terms(q, u, inputs)
+        assert _rel(sum(t[0] for t in ref), mass) <= 1e-12
+        assert _rel(sum(t[1] for t in ref), forcing) <= 1e-12
+        assert _rel(np.array([t[2] for t in ref]), angles) <= 1e-12
+    # a batch of states (the output samples of a run) is the states one by one
+    (q, u), inputs = _random_state(rng, (4,)), rng.normal(size=(4, len(numbers), 7))
+    stacked = batch.terms(q, u, inputs)
+    for j in range(4):
+        single = batch.terms(q[j], u[j], inputs[j])
+        assert _rel(single[0], stacked[0][j]) <= 1e-12 and _rel(single[1], stacked[1][j]) <= 1e-12
 
 
 def _current_pulse(model, amplitude):

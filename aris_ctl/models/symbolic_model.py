@@ -42,10 +42,10 @@ class ConfigData:
     assemblies: list = field(default_factory=list)
 
     def flotor_inputs(self, w) -> np.ndarray:
-        """The derivation's inputs (point currents, base, direct) from a vector in
+        """The derivation's inputs (point currents, base, direct) from a vector (..., n) in
         ``input_names`` order."""
-        n_cur = len(self.point_currents) + len(self.assemblies)
-        return np.concatenate([np.asarray(w)[self.point_currents], np.asarray(w)[n_cur:]])
+        n_cur, w = len(self.point_currents) + len(self.assemblies), np.asarray(w)
+        return np.concatenate([w[..., self.point_currents], w[..., n_cur:]], -1)
 
 
 def is_point_actuator(config, actuator) -> bool:

@@ -13,6 +13,7 @@ References
 from __future__ import annotations
 
 import time
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -20,7 +21,6 @@ import numpy as np
 from ..core.constants import AXES
 from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
 from ..models.symbolic_model import (
-    chain_derivation,
     config_data,
     derivation_of,
     symbolic_second_order,
@@ -61,6 +61,11 @@ class Trajectory:
         return out
 
 
+def _mv(m, v):
+    """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
+    return (m @ v[..., None])[..., 0]
+
+
 def _input_vector(names: list[str], value) -> np.ndarray:
     """An input sample as a vector in ``names`` order; a dict may give any subset by name."""
     if isinstance(value, dict):
@@ -72,6 +77,42 @@ def _input_vector(names: list[str], value) -> np.ndarray:
     if vec.shape != (len(names),):
         raise ValueError(f"expected {len(names)} inputs ({names}), got {vec.shape}")
     return vec
+
+
+def _stacked_array(rows):
+    """``array`` for lambdify's generated code whose entries are arrays of one batch shape or
+    scalars (constants): (rows, cols, *batch)."""
+    try:
+        return np.array(rows)  # all scalars, or all arrays of the batch shape
+    except ValueError:
+        flat = [e for row in rows for e in row]
+        out = np.empty((len(flat), *np.broadcast_shapes(*map(np.shape, flat))))
+        for k, entry in enumerate(flat):
+            out[k] = entry
+        return out.reshape(len(rows), len(rows[0]), *out.shape[1:])
+
+
+def _batched(function):
+    """A lambdified function of :mod:`aris_ctl.models.symbolic` that broadcasts: a symbol's
+    entry may be an array (the batch), its matrices come out as (*batch, rows, cols).
+
+    The generated code is elementwise numpy except for the final ``array([[...]])``, which
+    rejects constant entries beside batched ones; the same code object runs here with a
+    broadcasting ``array`` in its globals.
+    """
+    code = types.FunctionType(function.__code__, {**function.__globals__,
+                                                  "array": _stacked_array})
+
+    def call(*args):
+        out = code(*args)
+        return np.moveaxis(out, (0, 1), (-2, -1)) if np.ndim(out) > 2 else np.asarray(out)
+
+    return call
+
+
+def _columns(x) -> np.ndarray:
+    """(..., k) -> (k, ...): the argument layout of a lambdified function for a batch."""
+    return np.moveaxis(np.asarray(x), -1, 0)
 
 
 class NonlinearModel:
@@ -91,16 +132,25 @@ class NonlinearModel:
     """
 
     def __init__(self, config):
-        from ..models.assembly_chain import ChainAssembly
+        from ..models.assembly_batch import ChainBatch
 
         self.config = config
         self.derivation = derivation_of(config)
-        self.data = config_data(config)
-        self.input_names = list(self.data.input_names)
+        self.data = d = config_data(config)
+        self.input_names = list(d.input_names)
         self.n_inputs = len(self.input_names)
-        self.assemblies = [(k, ChainAssembly(chain_derivation(), numbers))
-                           for k, numbers in self.data.assemblies]
+        # every assembly in one stacked evaluation (the per-assembly sympy functions of
+        # ChainAssembly cost ~1 ms each per call; the results agree to roundoff)
+        self.chains = ChainBatch([n for _, n in d.assemblies]) if d.assemblies else None
+        self._currents = [k for k, _ in d.assemblies]
         self._base = [self.input_names.index(n) for n in BASE_INPUTS]
+        self._f = {name: _batched(getattr(self.derivation, name))
+                   for name in ("mass", "forcing", "qdot", "twist", "accel", "theta", "omega")}
+        n_u = len(d.umbilical_points)
+        self._points = np.reshape(d.umbilical_points, (n_u, 3))
+        self._umbilical = (np.reshape(d.stiffness, (n_u, 6, 6)), np.reshape(d.damping, (n_u, 6, 6)),
+                           np.zeros((n_u, 6)) if d.bias_at_mass_center
+                           else np.reshape(d.bias, (n_u, 6)))
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -109,15 +159,17 @@ class NonlinearModel:
         return names + BASE_INPUTS + DIRECT_INPUTS
 
     def wrenches(self, q, u) -> np.ndarray:
-        """Umbilical wrenches -(Ks s + Cs s_dot) + b_S (S components), stacked (eq. 36)."""
-        d = self.data
-        out = []
-        for j in range(self.derivation.n_umbilicals):
-            s = np.asarray(self.derivation.twist(q, u, d.umbilical_points[j]), float).ravel()
-            sj, sdj = s[:6], s[6:]
-            bias = 0.0 if d.bias_at_mass_center else d.bias[j]
-            out.append(-(d.stiffness[j] @ sj + d.damping[j] @ sdj) + bias)
-        return np.concatenate(out) if out else np.zeros(0)
+        """Umbilical wrenches -(Ks s + Cs s_dot) + b_S (S components), stacked (eq. 36); q, u
+        (..., 6), all umbilicals in one call of the (broadcasting) twist function."""
+        q, u = np.asarray(q, float), np.asarray(u, float)
+        n_u = len(self._points)
+        if not n_u:
+            return np.zeros(q.shape[:-1] + (0,))
+        s = self._f["twist"](_columns(q)[..., None], _columns(u)[..., None],
+                             self._points.T)[..., 0]  # (..., n_u, 12)
+        stiffness, damping, bias = self._umbilical
+        out = -_mv(stiffness, s[..., :6]) - _mv(damping, s[..., 6:]) + bias
+        return out.reshape(q.shape[:-1] + (6 * n_u,))
 
     def bias_inputs(self) -> np.ndarray:
         """MIM convention: the biases as direct-disturbance inputs at F* (a_d = F/m,
@@ -132,21 +184,25 @@ class NonlinearModel:
         return w
 
     def derivatives(self, x, w) -> tuple[np.ndarray, np.ndarray]:
-        """(qdot, udot) at state x and input vector w."""
-        q, u = x[:6], x[6:]
-        d, w = self.derivation, np.asarray(w, float)
+        """(qdot, udot) at state x (..., 12) and input vector w (..., n_inputs)."""
+        x, w = np.asarray(x, float), np.asarray(w, float)
+        q, u, p = x[..., :6], x[..., 6:], self.data.params
         r = np.concatenate([self.data.flotor_inputs(w + self.bias_inputs()),
-                            self.wrenches(q, u)])
-        mass = np.asarray(d.mass(q, u, self.data.params), float)
-        forcing = np.asarray(d.forcing(q, u, r, self.data.params), float).ravel()
-        for k, chain in self.assemblies:
-            m_a, f_a, _ = chain.terms(q, u, np.concatenate([[w[k]], w[self._base]]))
+                            self.wrenches(q, u)], -1)
+        mass = self._f["mass"](_columns(q), _columns(u), p)
+        forcing = self._f["forcing"](_columns(q), _columns(u), _columns(r), p)[..., 0]
+        if self.chains is not None:
+            shape = w.shape[:-1] + (len(self._currents), len(self._base))
+            inputs = np.concatenate([w[..., self._currents, None],
+                                     np.broadcast_to(w[..., None, self._base], shape)], -1)
+            m_a, f_a, _ = self.chains.terms(q, u, inputs)
             mass, forcing = mass + m_a, forcing + f_a
-        return np.asarray(d.qdot(q, u), float).ravel(), np.linalg.solve(mass, forcing)
+        qdot = self._f["qdot"](_columns(q), _columns(u))[..., 0]
+        return qdot, np.linalg.solve(mass, forcing[..., None])[..., 0]
 
     def rhs(self, t, x, inputs_fn) -> np.ndarray:
         w = _input_vector(self.input_names, inputs_fn(t))
-        return np.concatenate(self.derivatives(x, w))
+        return np.concatenate(self.derivatives(x, w), -1)
 
     def equilibrium(self, w=None) -> np.ndarray:
         """Static equilibrium state under the biases (and constant inputs ``w``)."""
@@ -167,17 +223,19 @@ class NonlinearModel:
             raise RuntimeError(f"no static equilibrium found under the biases: {msg}")
         return np.concatenate([q, zero])
 
-    def outputs(self, t, x, w) -> dict[str, np.ndarray]:
-        """Physical outputs at one sample (S components)."""
-        d, q, u = self.derivation, x[:6], x[6:]
+    def outputs(self, x, w) -> dict[str, np.ndarray]:
+        """Physical outputs (S components) at states x (..., 12) and inputs w (..., n_inputs):
+        all samples of a run at once."""
+        x, w = np.asarray(x, float), np.asarray(w, float)
+        q, u, p = x[..., :6], x[..., 6:], self.data.params
         _, ud = self.derivatives(x, w)
-        r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)])
-        accel = d.accel(q, u, ud, r, self.data.params, self.data.accel_point)
-        accel_cm = d.accel(q, u, ud, r, self.data.params, np.zeros(3))
-        return {"accel_cm": np.ravel(np.asarray(accel_cm, float)),
-                "dp": q[:3], "angles": q[3:], "theta": np.ravel(d.theta(q)),
-                "velocity": u[:3], "omega": np.ravel(d.omega(q, u)),
-                "accel": np.ravel(np.asarray(accel, float))}
+        r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)], -1)
+        args = (_columns(q), _columns(u), _columns(ud), _columns(r), p)
+        accel = self._f["accel"](*args, self.data.accel_point)[..., 0]
+        accel_cm = self._f["accel"](*args, np.zeros(3))[..., 0]
+        return {"accel_cm": accel_cm, "dp": q[..., :3], "angles": q[..., 3:],
+                "theta": self._f["theta"](_columns(q))[..., 0], "velocity": u[..., :3],
+                "omega": self._f["omega"](_columns(q), _columns(u))[..., 0], "accel": accel}
 
 
 def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str = "LSODA",
@@ -215,9 +273,8 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
                     atol=atol, args=(inputs_fn,))
     if not sol.success:
         raise RuntimeError(f"nonlinear simulation failed: {sol.message}")
-    rows = [model.outputs(t, x, _input_vector(model.input_names, inputs_fn(t)))
-            for t, x in zip(sol.t, sol.y.T, strict=True)]
-    stacked = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    stacked = model.outputs(sol.y.T, [_input_vector(model.input_names, inputs_fn(t))
+                                      for t in sol.t])
     return Trajectory(sol.t, stacked["dp"], stacked["theta"], stacked["angles"],
                             stacked["velocity"], stacked["omega"], stacked["accel"],
                             stacked["accel_cm"], "nonlinear", time.perf_counter() - start,

@@ -1,0 +1,243 @@
+"""All ARIS assemblies of a config at once: the chain kinematics, loop closure and terms (C1)
+of :mod:`.assembly_chain` as stacked numpy arrays (the simulation's right-hand side).
+
+:class:`~.assembly_chain.ChainAssembly` evaluates sympy's lambdified expressions of one
+assembly; a right-hand side call of the integrator needs eight closures (Newton) and their
+terms, and the scalar expression trees cost ~1 ms per assembly in Python. Here the same
+mechanics is written in terms of the chain's frames and points, evaluated for every assembly
+(and any leading batch of states, e.g. all output samples) in a few dozen numpy calls:
+
+* frames: the rotations of :func:`.assembly_chain._chain_frames` (pushrod Rz Ry Rx, arm
+  Rx Rz, alpha = arm R_s^T, flotor Rz(-theta1));
+* partial velocities (Kane & Levinson 4.4) of a point X of a body: e_k x (X - O_k) for each
+  joint k between the stator and the body, e_k its axis and O_k its centre (S for the lower
+  stinger, A2 for the upper one, F for the cross-flexure), and e_k for the body's angular
+  velocity; this is the chain's J of F*, and the Jacobians of A* (arm) and P* (pushrod);
+* Kane's equations of the open chain: M_t = sum_b J_b^T diag(m_b, I_b) J_b and
+  f_t = sum_b J_b^T [-m_b (a_in + alpha_in x r_b + c_b); -I_b (alpha_in + c_b) - w_b x I_b w_b]
+  + the cross-flexure torque pair and coil pair, which load only theta1 (the pair's points and
+  frames differ only through joint 1): -k1 theta1 - kf (l1 + l4) I; c_b = J_b_dot theta_dot by
+  one complex step of the kinematics (exact to roundoff, as ``ChainAssembly.bias``).
+
+Everything else (closure start G0 [x; vex(R)], Newton's tolerance, eq. C1) is that of
+:class:`~.assembly_chain.ChainAssembly`, which stays the reference (and the linearization's
+path); the tests compare the two to roundoff.
+
+References
+----------
+.. [1] ARIS seed (Rupert, Hampton, Beech, NASA TM, Part Three), sections 2-4, eqs. 4-21.
+.. [2] Kane, T.R., Levinson, D.A., Dynamics: Theory and Applications, 1985, sections 4.4 and 6.1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .assembly_chain import PARAM_NAMES
+
+
+def _rotation_pattern(axes, signs):
+    """Constant parts of elementary rotations R_axis(sign * angle): R = E + cos E_c + sin E_s."""
+    base, e_c, e_s = (np.zeros((len(axes), 3, 3)) for _ in range(3))
+    for k, (axis, sign) in enumerate(zip(axes, signs, strict=True)):
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        base[k, axis, axis] = e_c[k, i, i] = e_c[k, j, j] = 1.0
+        e_s[k, i, j], e_s[k, j, i] = -sign, sign
+    return base, e_c, e_s
+
+
+# joint k of theta: the axis of its elementary rotation and the sign of its angle
+# (theta1: -theta1 about alpha3; theta2: p1; theta3: t3; theta4..6: body-fixed 3-2-1)
+_JOINTS = _rotation_pattern([2, 0, 2, 2, 1, 0], [-1, 1, 1, 1, 1, 1])
+_BODY123 = _rotation_pattern([0, 1, 2], [1, 1, 1])
+# joints between the stator and each body of the Jacobians (flotor F*, arm A*, pushrod P*)
+_BODY_JOINTS = np.array([[1, 1, 1, 1, 1, 1], [0, 1, 1, 1, 1, 1], [0, 0, 0, 1, 1, 1]], float)
+_CROSS = (np.array([1, 2, 0]), np.array([2, 0, 1]))
+_E3 = np.array([0.0, 0.0, 1.0])
+# joint centres O_k: F for theta1, A2 for theta2-3, S for theta4-6 (rows of _point_map)
+_CENTERS = [2, 1, 1, 0, 0, 0]
+
+
+def _cross(a, b):
+    i, j = _CROSS
+    return a[..., i] * b[..., j] - a[..., j] * b[..., i]
+
+
+def _vex_skew(m):
+    """vex of the skew part of stacked 3x3 matrices (..., 3, 3) -> (..., 3)."""
+    i, j = _CROSS
+    return 0.5 * (m[..., j, i] - m[..., i, j])
+
+
+def _rotations(angles, pattern):
+    """Elementary rotations (..., k) -> (..., k, 3, 3) of a :func:`_rotation_pattern`
+    (complex-safe)."""
+    base, e_c, e_s = pattern
+    return base + np.cos(angles)[..., None, None] * e_c + np.sin(angles)[..., None, None] * e_s
+
+
+def body123_matrices(angles):
+    """Stacked :func:`.assembly_chain.body123_matrix`: Rx(q4) Ry(q5) Rz(q6),
+    (..., 3) -> (..., 3, 3)."""
+    r = _rotations(angles, _BODY123)
+    return r[..., 0, :, :] @ r[..., 1, :, :] @ r[..., 2, :, :]
+
+
+class ChainBatch:
+    """Every ARIS assembly of a config (a list of :class:`~.assembly_chain.ChainNumbers`)."""
+
+    def __init__(self, numbers):
+        par = np.array([n.params for n in numbers], float)  # (n, N_PARAMS)
+        scalars = dict(zip(PARAM_NAMES, par.T, strict=False))
+        self.names = [n.name for n in numbers]
+        self.length = {k: scalars[k] for k in ("l1", "l2", "l3", "a1", "a2", "p2")}
+        self.coil_arm = scalars["kf"] * (scalars["l1"] + scalars["l4"])
+        self.k1, self.mass = scalars["k1"], np.stack([scalars["ma"], scalars["mp"]], -1)
+        off = len(PARAM_NAMES)
+        self.rs_t = par[:, off:off + 9].reshape(-1, 3, 3).transpose(0, 2, 1)
+        self.c_f, self.s_loc = par[:, off + 9:off + 12], par[:, off + 12:off + 15]
+        self.inertia = np.stack([_inertia(par[:, off + 15:off + 21]),
+                                 _inertia(par[:, off + 21:off + 27])], 1)  # (n, 2, 3, 3)
+        self.p_ref = np.array([n.stinger_frame for n in numbers])  # S -> local components
+        self.r_f = np.array([n.flexure_frame for n in numbers])
+        self.joint_stiffness = np.array([n.joint_stiffness for n in numbers])
+        self.point_map, self.lever = _point_maps(scalars)
+        jac = self.kinematics(np.zeros((len(numbers), 6)))[2][..., 0, :, :]
+        self.g0 = np.linalg.inv(_blockdiag(np.swapaxes(self.p_ref, -1, -2)) @ jac)
+
+    def kinematics(self, theta):
+        """Flotor pose and the twist Jacobians of the chain at joint angles theta (..., n, 6).
+
+        Returns
+        -------
+        x, dcm, jac, frames, points
+            x (..., n, 3): F* and dcm (..., n, 3, 3): Si.dcm(Fl), local components (those of
+            ``ChainDerivation.pose``); jac (..., n, 3, 6, 6): [v; w] per theta_dot of the
+            flotor (F*), the arm (A*) and the pushrod (P*); frames (..., n, 2, 3, 3): arm
+            (alpha) and pushrod; points (..., n, 2, 3): A*, P* from the stator origin.
+        """
+        rot = _rotations(theta, _JOINTS)
+        shape = theta.shape[:-1]
+        frames = np.empty(shape + (2, 3, 3), rot.dtype)  # alpha, pushrod
+        rod = np.matmul(rot[..., 3, :, :] @ rot[..., 4, :, :], rot[..., 5, :, :],
+                        out=frames[..., 1, :, :])
+        tee = rod @ rot[..., 1, :, :]
+        alpha = np.matmul(tee @ rot[..., 2, :, :], self.rs_t, out=frames[..., 0, :, :])
+        dcm = alpha @ rot[..., 0, :, :]
+        # the chain's points are sums of S, p2, alpha1, alpha2 and R_F c_F (_chain_points)
+        vectors = np.empty(shape + (5, 3), rot.dtype)
+        vectors[..., 0, :], vectors[..., 1, :] = self.s_loc, rod[..., 1]
+        vectors[..., 2:4, :] = np.swapaxes(alpha[..., :2], -1, -2)
+        vectors[..., 4, :] = _mv(dcm, self.c_f)
+        axes = np.empty(shape + (6, 3), rot.dtype)  # e_k of theta_k, k = 1..6
+        axes[..., 0, :], axes[..., 1, :], axes[..., 2, :] = -alpha[..., 2], rod[..., 0], tee[..., 2]
+        axes[..., 3, :], axes[..., 4, :], axes[..., 5, :] = _E3, rot[..., 3, :, 1], rod[..., 0]
+        arms = (self.lever @ vectors[..., None, :, :])  # (..., n, 3 bodies, 6 joints, 3)
+        jac = np.empty(shape + (3, 6, 6), rot.dtype)
+        jac[..., :3, :] = np.swapaxes(_cross(axes[..., None, :, :], arms), -1, -2)
+        jac[..., 3:, :] = np.swapaxes(axes, -1, -2)[..., None, :, :] * _BODY_JOINTS[:, None, :]
+        points = self.point_map @ vectors  # F*, A*, P*
+        return points[..., 0, :], dcm, jac, frames, points[..., 1:, :]
+
+    def closure(self, x, rotation, tol=1e-12, max_iter=30):
+        """Joint angles (..., n, 6) of every assembly for the flotor pose (x, R_F) (..., 3),
+        (..., 3, 3) in S components: :meth:`.assembly_chain.ChainAssembly.closure` for all.
+
+        Newton's method in local components (the same iterates: J_S^-1 e_S = J^-1 e_local)
+        from the first-order closure G0 [x; vex(R_F)], the branch continuous with the
+        reference; it iterates until every assembly's step meets the tolerance.
+        """
+        start = np.concatenate([x, _vex_skew(rotation)], -1)
+        theta = _mv(self.g0, start[..., None, :])
+        x_t = _mv(self.p_ref, x[..., None, :])
+        r_t = self.p_ref @ rotation[..., None, :, :] @ _mt(self.r_f)
+        for _ in range(max_iter):
+            x_c, dcm, jac = self.kinematics(theta)[:3]
+            error = np.concatenate([x_t - x_c, _vex_skew(r_t @ _mt(dcm))], -1)
+            step = np.linalg.solve(jac[..., 0, :, :], error[..., None])[..., 0]
+            theta = theta + step
+            scale = np.maximum(1.0, np.abs(theta).max(-1))
+            if np.all(np.abs(step).max(-1) <= tol * scale):
+                return theta
+        raise RuntimeError("assemblies: loop closure did not converge (flotor pose out of the "
+                           "chains' reach?)")
+
+    def dynamics(self, theta, theta_dot, r, kin, bias):
+        """M_t (..., n, 6, 6) and f_t (..., n, 6) of the open chains (Kane, without the joint
+        springs); r (..., n, 7) = [current, a_in, alpha_in] local; kin at theta; bias
+        (..., n, 2, 6): J_b_dot theta_dot of the arm and pushrod."""
+        jac, frames, points = kin[2][..., 1:, :, :], kin[3], kin[4]
+        lin, ang = jac[..., :3, :], jac[..., 3:, :]
+        inertia = frames @ self.inertia @ _mt(frames)  # (..., n, 2, 3, 3), S (local) comps
+        mass = self.mass[..., None, None]
+        m_t = (mass * (_mt(lin) @ lin) + _mt(ang) @ inertia @ ang).sum(-3)
+        twist = _mv(jac, theta_dot[..., None, :])
+        a_in, alpha_in = r[..., None, 1:4], r[..., None, 4:7]
+        force = -self.mass[..., None] * (a_in + _cross(alpha_in, points) + bias[..., :3])
+        spin = _mv(inertia, twist[..., 3:])
+        torque = -_mv(inertia, alpha_in + bias[..., 3:]) - _cross(twist[..., 3:], spin)
+        f_t = (_mv(_mt(lin), force) + _mv(_mt(ang), torque)).sum(-2)
+        f_t[..., 0] -= self.k1 * theta[..., 0] + self.coil_arm * r[..., 0]
+        return m_t, f_t
+
+    def terms(self, q, u, inputs, h=1e-30):
+        """(M_a, f_a) of eq. C1 summed over the assemblies, and theta (..., n, 6).
+
+        q, u (..., 6) flotor state; inputs (..., n, 7): [current, a_in, alpha_in] (S) of each
+        assembly (:meth:`.assembly_chain.ChainAssembly.terms` for all, real states only).
+        """
+        rotation = body123_matrices(q[..., 3:])
+        theta = self.closure(q[..., :3], rotation)
+        kin = self.kinematics(theta)
+        jac = kin[2][..., 0, :, :]
+        twist_map = np.zeros(jac.shape)
+        twist_map[..., :3, :3] = self.p_ref
+        twist_map[..., 3:, 3:] = self.p_ref @ rotation[..., None, :, :]
+        g = np.linalg.solve(jac, twist_map)  # theta_dot = g u (T = blockdiag(I, R_F))
+        theta_dot = _mv(g, u[..., None, :])
+        # c = J_dot theta_dot of F*, A*, P*: one complex step of the kinematics
+        jac_c = self.kinematics(theta + 1j * h * theta_dot)[2]
+        bias = _mv(np.imag(jac_c), theta_dot[..., None, :]) / h  # (..., n, 3, 6)
+        r = np.concatenate([inputs[..., :1], _mv(self.p_ref, inputs[..., 1:4]),
+                            _mv(self.p_ref, inputs[..., 4:7])], -1)
+        m_t, f_t = self.dynamics(theta, theta_dot, r, kin, bias[..., 1:, :])
+        f_t = f_t - self.joint_stiffness * theta
+        rhs = f_t + _mv(m_t, np.linalg.solve(jac, bias[..., 0, :, None])[..., 0])
+        return (_mt(g) @ m_t @ g).sum(-3), _mv(_mt(g), rhs).sum(-2), theta
+
+
+def _point_maps(p):
+    """Coefficients of the chain's points in [S, p2, alpha1, alpha2, R_F c_F] (eqs. 14, 17-20):
+    (n, 3, 5) for F*, A*, P*, and (n, 3, 6, 5) for X_b - O_k (zero where joint k does not move
+    body b: its partial velocity e_k x (X_b - O_k) vanishes with it)."""
+    one, nil = np.ones_like(p["l1"]), np.zeros_like(p["l1"])
+    rows = [[one, nil, nil, nil, nil], [one, p["l3"], nil, nil, nil],  # S, A2
+            [one, p["l3"], -p["l2"], -p["l1"], nil], [one, p["l3"], -p["l2"], -p["l1"], -one],
+            [one, p["l3"], p["a1"], p["a2"], nil], [one, p["p2"], nil, nil, nil]]  # F, F*, A*, P*
+    coef = np.moveaxis(np.array(rows), (0, 1), (1, 2))  # (n, 6 points, 5)
+    body = coef[:, 3:]
+    lever = (body[:, :, None, :] - coef[:, _CENTERS][:, None, :, :]) * _BODY_JOINTS[..., None]
+    return body, lever
+
+
+def _inertia(entries):
+    """[xx, yy, zz, xy, yz, zx] (..., 6) -> symmetric (..., 3, 3) (``me.inertia``'s order)."""
+    xx, yy, zz, xy, yz, zx = np.moveaxis(entries, -1, 0)
+    return np.stack([np.stack([xx, xy, zx], -1), np.stack([xy, yy, yz], -1),
+                     np.stack([zx, yz, zz], -1)], -2)
+
+
+def _blockdiag(m):
+    """blockdiag(m, m) of stacked 3x3 matrices: (..., 3, 3) -> (..., 6, 6)."""
+    out = np.zeros(m.shape[:-2] + (6, 6), dtype=m.dtype)
+    out[..., :3, :3] = out[..., 3:, 3:] = m
+    return out
+
+
+def _mv(m, v):
+    """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
+    return (m @ v[..., None])[..., 0]
+
+
+def _mt(m):
+    return np.swapaxes(m, -1, -2)
