@@ -14,10 +14,10 @@ Rt = D.1 D.1' - diag(g^2 I, 0), a controller with ||Tzw||_inf < g exists iff
 on the normal form (D22 = 0, D12'D12 = I, D21 D21' = I). The search keeps a bracket (an
 infeasible lower level, a feasible upper one from the closed-loop H-infinity norm of the
 H2-optimal controller) and shrinks it by a safeguarded secant on the coupling measure
-log(rho(XY)/g^2), smooth and decreasing in g (:func:`narrow_bracket`): 7-15 tests to 1e-4 where plain
-bisection needs 20-24. The central controller is built once, at the smallest feasible gamma
-found (own formulas in E's singular-vector coordinates when D11 = 0; SLICOT SB10FD for
-D11 != 0), and verified by the exact norm of its loop (:func:`build_verified`).
+log(rho(XY)/g^2), smooth and decreasing in g (:func:`narrow_bracket`): 7-15 tests to 1e-4
+where plain bisection needs 20-24. The central controller is built once, at the smallest
+feasible gamma found (own formulas in E's singular-vector coordinates when D11 = 0; SLICOT
+SB10FD for D11 != 0), and verified by the exact norm of its loop (:func:`build_verified`).
 
 References
 ----------
