@@ -62,6 +62,18 @@ def test_simulate_aris_coil_currents_nonlinear_with_assemblies(tmp_path):
     assert summary["nonlinear_vs_linear"]["max_relative_difference"] < 0.1
 
 
+def test_simulate_aris_flotor_out_of_reach_is_a_one_line_result(tmp_path):
+    # TM 7.2 (3 lbf at resonance) grows to metres in the linear model; the nonlinear model
+    # ends where no assembly closure exists (here near 3.5 cm at t ~ 4.4 s): one line, exit 1,
+    # nothing written -- not an internal error
+    r = run("simulate", str(ROOT / "configs" / "aris.yaml"), "--scenario", "sine_force",
+            "--duration", "10 s", "-o", str(tmp_path / "out"))
+    assert r.exit_code == 1, r.output
+    assert "left the reach of the assembly chains" in r.stderr
+    assert "internal error" not in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()
+
+
 def test_sine_current_needs_known_coils(tmp_path):
     text = (ROOT / "configs" / "aris.yaml").read_text().replace("coils: {coil1: 1.0,",
                                                                  "coils: {coil9: 1.0,")

@@ -70,6 +70,12 @@ class UnstableDesign(SynthesisError):
     """The closed loop is not stable (exit code 3, nothing written)."""
 
 
+class OutOfReach(ArisError):
+    """The flotor left the reach of the ARIS assembly chains (the loop closure has no solution
+    near the reference): physically the flotor would be on its stops, and the nonlinear model
+    ends there (exit code 1)."""
+
+
 class Terminated(KeyboardInterrupt):
     """SIGTERM as an exception (exit code 143), so ``finally`` clean-up runs as for Ctrl-C."""
 

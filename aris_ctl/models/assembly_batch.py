@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.errors import OutOfReach
 from .assembly_chain import PARAM_NAMES
 
 
@@ -159,8 +160,10 @@ class ChainBatch:
             scale = np.maximum(1.0, np.abs(theta).max(-1))
             if np.all(np.abs(step).max(-1) <= tol * scale):
                 return theta
-        raise RuntimeError("assemblies: loop closure did not converge (flotor pose out of the "
-                           "chains' reach?)")
+        worst = int(np.argmax(np.abs(step).max(-1).reshape(-1, step.shape[-2]).max(0)))
+        raise OutOfReach(f"the flotor left the reach of the assembly chains (no loop closure "
+                         f"for assembly {worst + 1} at flotor position "
+                         f"{np.array2string(np.ravel(x)[:3], precision=4)} m)")
 
     def dynamics(self, theta, theta_dot, r, kin, bias):
         """M_t (..., n, 6, 6) and f_t (..., n, 6) of the open chains (Kane, without the joint

@@ -62,6 +62,7 @@ import sympy as sp
 from sympy.physics import mechanics as me
 
 from ..config.schema import frame_matrix
+from ..core.errors import OutOfReach
 
 # parameter order of :func:`chain_params` (and of the symbols in :func:`derive_chain`)
 PARAM_NAMES = ("l1", "l2", "l3", "l4", "a1", "a2", "p2", "ma", "mp", "k1", "kf")
@@ -317,8 +318,9 @@ class ChainAssembly:
             theta = theta + step
             if np.abs(step).max() <= tol * max(1.0, np.abs(theta).max()):
                 return theta
-        raise RuntimeError(f"assembly {self.n.name}: loop closure did not converge (flotor "
-                           f"pose out of the chain's reach?)")
+        raise OutOfReach(f"the flotor left the reach of assembly {self.n.name} (no loop "
+                         f"closure at flotor position {np.array2string(np.real(x), precision=4)}"
+                         f" m)")
 
     def bias(self, theta, theta_dot, h=1e-30) -> np.ndarray:
         """c = (d J / d theta . theta_dot) theta_dot by a complex step (exact to roundoff)."""

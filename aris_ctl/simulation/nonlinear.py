@@ -19,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.constants import AXES
+from ..core.errors import OutOfReach
 from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
 from ..models.symbolic_model import (
     config_data,
@@ -202,7 +203,12 @@ class NonlinearModel:
 
     def rhs(self, t, x, inputs_fn) -> np.ndarray:
         w = _input_vector(self.input_names, inputs_fn(t))
-        return np.concatenate(self.derivatives(x, w), -1)
+        try:
+            return np.concatenate(self.derivatives(x, w), -1)
+        except OutOfReach as exc:
+            raise OutOfReach(f"nonlinear simulation stopped at t = {t:.4g} s: {exc}; the flotor "
+                             "would be on its stops (--no-nonlinear gives the linear response "
+                             "alone)") from None
 
     def equilibrium(self, w=None) -> np.ndarray:
         """Static equilibrium state under the biases (and constant inputs ``w``)."""
