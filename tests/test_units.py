@@ -52,3 +52,56 @@ def test_unit_errors_still_raised():
     with pytest.raises(ValueError, match="expected '<number> <unit>'"):
         to_si("9**9**9 kg", "mass")
     assert unit_factor("ft", "length") == (0.30479999999999996, None)
+
+
+_LOAD = ("import sys, numpy as np; from aris_ctl import build_model, load_config; "
+         "m = build_model(load_config(sys.argv[1])); "
+         "np.save(sys.argv[2], np.hstack([m.A.ravel(), m.B.ravel(), m.C.ravel()])); "
+         "print('pint' in sys.modules)")
+
+
+def _load_in_fresh_process(tmp_path, cache: str, tag: str, config: str = "configs/aris.yaml"):
+    import os
+    import subprocess
+    import sys
+
+    from .conftest import ROOT
+
+    out = tmp_path / f"{tag}.npy"
+    r = subprocess.run([sys.executable, "-c", _LOAD, str(ROOT / config), str(out)],
+                       capture_output=True, text=True, cwd=ROOT,
+                       env={**os.environ, "ARIS_CTL_CACHE": cache}, check=True)
+    return r.stdout.strip() == "True", np.load(out)
+
+
+def test_stored_unit_factors_skip_pint_and_change_nothing(tmp_path):
+    """A config whose unit texts pint converted once loads without importing pint, to the
+    same matrices bit for bit as with the cache off (aris.yaml: 15 unit texts)."""
+    cache = str(tmp_path / "cache")
+    used_pint, reference = _load_in_fresh_process(tmp_path, "off", "off")
+    assert used_pint
+    assert _load_in_fresh_process(tmp_path, cache, "first")[0]      # pint, then stored
+    used_pint, stored = _load_in_fresh_process(tmp_path, cache, "second")
+    assert not used_pint
+    assert np.array_equal(stored, reference)
+
+
+def test_untrusted_or_malformed_stored_factors_are_ignored(tmp_path):
+    import json
+
+    cache = tmp_path / "cache"
+    _load_in_fresh_process(tmp_path, str(cache), "first")
+    (entry,) = cache.glob("unit-factors-pint-*.json")
+    data = json.loads(entry.read_text())
+    _, reference = _load_in_fresh_process(tmp_path, "off", "off")
+    # a wrong factor in a file others may write is not read (and pint is used)
+    data["factors"] = {k: [v[0] * 2.0, v[1]] for k, v in data["factors"].items()}
+    entry.write_text(json.dumps(data))
+    entry.chmod(0o666)
+    used_pint, values = _load_in_fresh_process(tmp_path, str(cache), "foreign")
+    assert used_pint and np.array_equal(values, reference)
+    # malformed values in a private file are skipped one by one
+    entry.chmod(0o644)
+    entry.write_text(json.dumps({**data, "factors": {k: ["x", None] for k in data["factors"]}}))
+    used_pint, values = _load_in_fresh_process(tmp_path, str(cache), "malformed")
+    assert used_pint and np.array_equal(values, reference)

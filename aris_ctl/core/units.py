@@ -47,7 +47,8 @@ def registry() -> pint.UnitRegistry:
     import pint  # imported on first use: a refused file never pays for it
 
     ureg = pint.UnitRegistry()
-    ureg.define("micro_g = 1e-6 * g_0 = ug")
+    for definition in REGISTRY_DEFINITIONS:
+        ureg.define(definition)
     return ureg
 
 
@@ -184,11 +185,27 @@ def unit_factor(unit: str, dimension: str) -> tuple[float, float | None]:
     Hz). The same floats as converting each Quantity with pint, which multiplies by the same
     factor; one pint parse per distinct unit text instead of one Quantity per value.
 
+    Factors pint has computed once are kept on disk (:func:`stored_factors`, the trust rule of
+    :mod:`aris_ctl.core.cache`, keyed by pint's version and this registry's definitions), so
+    a config whose unit texts were all seen before never imports pint (0.6 s of start-up).
+    Refusals are never stored: an unknown unit or a wrong dimension always goes to pint.
+
     Raises
     ------
     ValueError
         For a unit pint does not know or a unit of another dimension.
     """
+    key = f"{dimension}|{DIMENSIONS[dimension][0]}|{unit}"
+    stored = stored_factors().get(key)
+    if stored is not None:
+        return stored
+    result = _pint_factor(unit, dimension)
+    _remember(key, result)
+    return result
+
+
+def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
+    """:func:`unit_factor` by pint itself."""
     import pint
 
     si_unit, us_unit = DIMENSIONS[dimension]
@@ -209,3 +226,47 @@ def unit_factor(unit: str, dimension: str) -> tuple[float, float | None]:
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
             f"(e.g. {si_unit} or {us_unit})"
         ) from None
+
+
+# what the stored factors depend on besides pint's version: the registry's own definitions
+REGISTRY_DEFINITIONS = ("micro_g = 1e-6 * g_0 = ug",)
+FACTORS_FORMAT = 1
+
+
+def _factors_entry_name() -> str:
+    from importlib.metadata import version
+
+    return f"unit-factors-pint-{version('pint')}.json"
+
+
+@lru_cache(maxsize=1)
+def stored_factors() -> dict[str, tuple[float, float | None]]:
+    """The unit factors pint computed in earlier runs (empty if none, foreign or corrupt).
+
+    Only well-formed entries are taken: a finite positive factor and cycles None or 2 pi.
+    """
+    from .cache import read_entry
+
+    entry = read_entry(_factors_entry_name())
+    if (entry is None or entry.get("format") != FACTORS_FORMAT
+            or entry.get("registry") != list(REGISTRY_DEFINITIONS)
+            or not isinstance(entry.get("factors"), dict)):
+        return {}
+    out = {}
+    for key, value in entry["factors"].items():
+        if (isinstance(value, list) and len(value) == 2 and isinstance(value[0], float)
+                and math.isfinite(value[0]) and value[0] > 0
+                and value[1] in (None, 2.0 * math.pi)):
+            out[key] = (value[0], value[1])
+    return out
+
+
+def _remember(key: str, result: tuple[float, float | None]) -> None:
+    """Add one pint result to the stored factors (best effort: a failed write is a miss)."""
+    from .cache import write_entry
+
+    factors = stored_factors()
+    factors[key] = result
+    write_entry(_factors_entry_name(), {
+        "format": FACTORS_FORMAT, "registry": list(REGISTRY_DEFINITIONS),
+        "factors": {k: list(v) for k, v in factors.items()}})

@@ -23,8 +23,7 @@ corrupted entry is ignored and rebuilt); entries are written atomically (tempora
 rename, :func:`aris_ctl.core.io.atomic_write`). Anything unexpected means a cache miss, never an
 error.
 
-Location: ``$ARIS_CTL_CACHE`` if set (``off`` disables the cache), else
-``$XDG_CACHE_HOME/aris-ctl``, else ``~/.cache/aris-ctl``.
+Location and the read/write rule: :mod:`aris_ctl.core.cache` (shared with the unit factors).
 """
 
 from __future__ import annotations
@@ -32,21 +31,12 @@ from __future__ import annotations
 import hashlib
 import inspect
 import json
-import os
-import stat
 from pathlib import Path
+
+from ..core.cache import cache_dir, read_entry, write_entry  # noqa: F401 (cache_dir: the API)
 
 FORMAT = 1
 _SOURCES = ("symbolic.py", "assembly_chain.py", "derivation_cache.py")
-
-
-def cache_dir() -> Path | None:
-    """The cache directory, or None when ``ARIS_CTL_CACHE=off``."""
-    env = os.environ.get("ARIS_CTL_CACHE")
-    if env is not None:
-        return None if env.strip().lower() in ("off", "0", "no", "") else Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "aris-ctl"
 
 
 def cache_key(kind: str, **shape) -> str:
@@ -63,12 +53,6 @@ def cache_key(kind: str, **shape) -> str:
     return f"{kind}-{hashlib.sha256(text.encode()).hexdigest()[:32]}"
 
 
-def _private(path: Path) -> bool:
-    """Owned by this user and not writable by group or others."""
-    info = path.stat()
-    return info.st_uid == os.getuid() and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
-
-
 def _namespace() -> dict:
     import sympy
 
@@ -77,13 +61,9 @@ def _namespace() -> dict:
 
 def load(key: str):
     """(functions, data) of a cached derivation, or None (miss, foreign or corrupt entry)."""
-    folder = cache_dir()
-    path = None if folder is None else folder / f"{key}.json"
+    entry = read_entry(f"{key}.json")
     try:
-        if path is None or not path.is_file() or not (_private(folder) and _private(path)):
-            return None
-        entry = json.loads(path.read_text())
-        if entry.get("format") != FORMAT or entry.get("key") != key:
+        if entry is None or entry.get("format") != FORMAT or entry.get("key") != key:
             return None
         functions = {}
         for name, source in entry["sources"].items():
@@ -93,25 +73,13 @@ def load(key: str):
             exec(compile(source, f"<aris-ctl cache {key}:{name}>", "exec"), namespace)
             functions[name] = namespace["_lambdifygenerated"]
         return functions, entry["data"]
-    except (OSError, ValueError, KeyError, SyntaxError, TypeError):
+    except (ValueError, KeyError, SyntaxError, TypeError, AttributeError):
         return None
 
 
 def store(key: str, functions: dict, data: dict) -> Path | None:
     """Write a derivation's function sources and JSON-able data (atomic); None if disabled."""
-    from ..core.io import atomic_write
-
-    folder = cache_dir()
-    if folder is None:
-        return None
     sources = {name: inspect.getsource(f) for name, f in functions.items()}
     entry = {"format": FORMAT, "key": key, "sources": sources, "data": data,
              "digests": {n: hashlib.sha256(s.encode()).hexdigest() for n, s in sources.items()}}
-    try:
-        folder.mkdir(mode=0o700, parents=True, exist_ok=True)
-        path = folder / f"{key}.json"
-        with atomic_write(path, "w") as handle:
-            json.dump(entry, handle)
-        return path
-    except OSError:
-        return None
+    return write_entry(f"{key}.json", entry)
