@@ -21,10 +21,8 @@ How it is measured:
 
 from __future__ import annotations
 
-import json
 import os
 import statistics
-import sys
 import time
 import warnings
 
@@ -34,14 +32,14 @@ import scipy.linalg as sla
 REPEAT = 5
 EQUAL = 1e-6             # relative difference of the two H2 norms counted as equal
 RANDOM_ORDERS = (6, 12, 24, 48, 96)
-THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def plants() -> list[tuple[str, object]]:
     from aris_ctl.design.plant import PartitionedPlant
+    from aris_ctl.testing.catalog import random_plant
 
     from .bench_compleib import COMPLEIB
-    from .common import design_plants, random_plant
+    from .common import design_plants
 
     out = list(design_plants().items())
     out += [(f"random n={n}", random_plant(n, seed=n)) for n in RANDOM_ORDERS]
@@ -138,7 +136,7 @@ def row_for(name: str, p) -> dict:
 
 
 def _run_here() -> list[dict]:
-    from .common import print_table, write_result
+    from .common import THREAD_VARS, print_table, write_result
 
     warnings.simplefilter("ignore")
     rows = [row_for(name, p) for name, p in plants()]
@@ -166,17 +164,9 @@ def _run_here() -> list[dict]:
 
 def run() -> list[dict]:
     """Run at one BLAS thread (in a subprocess unless this process already is)."""
-    if all(os.environ.get(v) == "1" for v in THREAD_VARS):
-        return _run_here()
-    import subprocess
-    from pathlib import Path
+    from .common import at_one_thread
 
-    from .common import RESULTS, SUBPROCESS_ENV
-
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, **SUBPROCESS_ENV, **{v: "1" for v in THREAD_VARS}}
-    subprocess.run([sys.executable, "-m", "bench.bench_h2"], cwd=root, env=env, check=True)
-    return json.loads((RESULTS / "h2.json").read_text())["rows"]
+    return at_one_thread("bench.bench_h2", "h2", _run_here)
 
 
 if __name__ == "__main__":

@@ -25,10 +25,8 @@ How it is measured:
 
 from __future__ import annotations
 
-import json
 import os
 import statistics
-import sys
 import time
 import warnings
 
@@ -39,14 +37,14 @@ FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade 
 EQUAL = 1e-3             # relative difference of achieved norms counted as "equal γ"
 TIMEOUT = 40.0           # s, each peer subprocess
 RANDOM_ORDERS = (6, 12, 24, 48, 96)
-THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def plants() -> list[tuple[str, object]]:
     from aris_ctl.design.plant import PartitionedPlant
+    from aris_ctl.testing.catalog import random_plant
 
     from .bench_compleib import COMPLEIB
-    from .common import design_plants, random_plant
+    from .common import design_plants
 
     out = list(design_plants().items())
     out += [(f"random n={n}", random_plant(n, seed=n)) for n in RANDOM_ORDERS]
@@ -165,7 +163,7 @@ def row_for(name: str, p, tmp: str, index: int) -> dict:
 def _run_here() -> list[dict]:
     import tempfile
 
-    from .common import print_table, write_result
+    from .common import THREAD_VARS, print_table, write_result
 
     warnings.simplefilter("ignore")
     with tempfile.TemporaryDirectory() as tmp:
@@ -186,17 +184,9 @@ def _run_here() -> list[dict]:
 
 def run() -> list[dict]:
     """Run at one BLAS thread (in a subprocess unless this process already is)."""
-    if all(os.environ.get(v) == "1" for v in THREAD_VARS):
-        return _run_here()
-    import subprocess
-    from pathlib import Path
+    from .common import at_one_thread
 
-    from .common import RESULTS, SUBPROCESS_ENV
-
-    root = Path(__file__).resolve().parents[1]
-    env = {**os.environ, **SUBPROCESS_ENV, **{v: "1" for v in THREAD_VARS}}
-    subprocess.run([sys.executable, "-m", "bench.bench_hinf"], cwd=root, env=env, check=True)
-    return json.loads((RESULTS / "hinf.json").read_text())["rows"]
+    return at_one_thread("bench.bench_hinf", "hinf", _run_here)
 
 
 if __name__ == "__main__":

@@ -16,13 +16,13 @@ import warnings
 import numpy as np
 
 from aris_ctl.synthesis import synthesize
+from aris_ctl.testing.catalog import random_plant
 
 from .common import (
     RESULTS,
     achieved,
     design_plants,
     print_table,
-    random_plant,
     worker,
     write_result,
 )

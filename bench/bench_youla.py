@@ -2,7 +2,7 @@
 
 * Scherer, Gahinet & Chilali (1997) Example 7 at gamma in {5.5, 6, 7, 8, 9.5}: Youla, the SGC
   LMI candidate alone, and the pre-Youla ``mixed`` (the LMI path's best verified candidate).
-* Random plants (bench.common.random_plant) of 24 and 48 states at gamma = 1.2 x the
+* Random plants (aris_ctl.testing.catalog.random_plant) of 24 and 48 states at gamma = 1.2 x the
   H-infinity optimum.
 * MIM/ARIS: the default ``mixed`` design (auto) and Youla at an active bound (0.9 x the H2
   design's H-infinity norm).
@@ -26,7 +26,9 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-from .common import achieved, design_plants, print_table, random_plant, worker, write_result  # noqa: E402,E501
+from aris_ctl.testing.catalog import random_plant  # noqa: E402
+
+from .common import achieved, design_plants, print_table, worker, write_result  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 COMPLEIB = ROOT / "tests" / "data" / "compleib"

@@ -158,28 +158,6 @@ def achieved(plant, K, mixed: bool = False) -> dict:
     return {k: n[k] for k in ("h2_norm", "hinf_norm", "closed_loop_stable")}
 
 
-def random_plant(n: int, seed: int, nw: int = 3, nz: int = 3, nu: int = 2, ny: int = 2):
-    """Seeded random generalized plant: stabilizable/detectable (generic), D12 = [0; I] full
-    column rank, D21 = [0, I] full row rank, D11 = 0, D22 = 0. A has a few unstable modes."""
-    import numpy as np
-
-    from aris_ctl.design.plant import PartitionedPlant
-
-    rng = np.random.default_rng(seed)
-    A = rng.standard_normal((n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
-    B1 = np.hstack([rng.standard_normal((n, nw)), np.zeros((n, ny))])
-    B2 = rng.standard_normal((n, nu))
-    C1 = np.vstack([rng.standard_normal((nz, n)), np.zeros((nu, n))])
-    C2 = rng.standard_normal((ny, n))
-    D12 = np.vstack([np.zeros((nz, nu)), np.eye(nu)])
-    D21 = np.hstack([np.zeros((ny, nw)), np.eye(ny)])
-    W, Z = nw + ny, nz + nu
-    return PartitionedPlant(A, B1, B2, C1, C2, np.zeros((Z, W)), D12, D21, np.zeros((ny, nu)),
-                            [f"w.{i}" for i in range(W)], [f"u.{i}" for i in range(nu)],
-                            [f"z.{i}" for i in range(Z)], [f"y.{i}" for i in range(ny)],
-                            meta={"source": f"random n={n} seed={seed}"})
-
-
 def design_plants() -> dict:
     """The MIM and ARIS design plants (design_from_config on the shipped configs)."""
     from aris_ctl import build_model, load_config
@@ -191,3 +169,20 @@ def design_plants() -> dict:
         config = load_config(root / "configs" / f"{name}.yaml")
         out[name.upper()] = design_from_config(config, build_model(config))
     return out
+
+
+THREAD_VARS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def at_one_thread(module: str, name: str, run_here) -> list[dict]:
+    """``run_here()`` if this process has one BLAS thread, else ``python -m module`` in a
+    subprocess with one thread; the rows of ``bench/results/<name>.json`` either way."""
+    import subprocess
+    import sys
+
+    if all(os.environ.get(v) == "1" for v in THREAD_VARS):
+        return run_here()
+    root = Path(__file__).resolve().parents[1]
+    env = {**os.environ, **SUBPROCESS_ENV, **{v: "1" for v in THREAD_VARS}}
+    subprocess.run([sys.executable, "-m", module], cwd=root, env=env, check=True)
+    return json.loads((RESULTS / f"{name}.json").read_text())["rows"]

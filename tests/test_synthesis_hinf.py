@@ -14,6 +14,7 @@ from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixsyn import mixsyn_design
 from aris_ctl.synthesis.result import close_loop_abcd
+from aris_ctl.testing.catalog import random_plant as random_plant_n
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
 
@@ -110,24 +111,6 @@ def test_mixsyn_matches_python_control():
     assert ours.method == "mixsyn" and ours.closed_loop_stable
 
 
-def seeded_plant(n: int, seed: int) -> PartitionedPlant:
-    """The benchmark's random plant (bench.common.random_plant): A = randn/sqrt(n) - 0.5 I, badly
-    scaled at larger n (optimal gamma 3.1e4 at n = 48), D12 = [0; I], D21 = [0, I]."""
-    rng = np.random.default_rng(seed)
-    nw, nz, nu, ny = 3, 3, 2, 2
-    A = rng.standard_normal((n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
-    B1 = np.hstack([rng.standard_normal((n, nw)), np.zeros((n, ny))])
-    B2 = rng.standard_normal((n, nu))
-    C1 = np.vstack([rng.standard_normal((nz, n)), np.zeros((nu, n))])
-    C2 = rng.standard_normal((ny, n))
-    D12 = np.vstack([np.zeros((nz, nu)), np.eye(nu)])
-    D21 = np.hstack([np.zeros((ny, nw)), np.eye(ny)])
-    W_, Z_ = nw + ny, nz + nu
-    return PartitionedPlant(A, B1, B2, C1, C2, np.zeros((Z_, W_)), D12, D21, np.zeros((ny, nu)),
-                            [f"w.{i}" for i in range(W_)], [f"u.{i}" for i in range(nu)],
-                            [f"z.{i}" for i in range(Z_)], [f"y.{i}" for i in range(ny)])
-
-
 def plain_bisection(p: PartitionedPlant, tol: float) -> float:
     """The smallest feasible gamma by plain log-space bisection on the same gamma test."""
     from aris_ctl.synthesis.hinf import _gamma_problem, _h2_level, gamma_bounds
@@ -145,7 +128,7 @@ def test_secant_search_same_gamma_fewer_tests(n):
     """The safeguarded secant on the coupling measure ends where plain bisection does (both
     brackets within tol / 4 of each other's) with fewer gamma tests: measured 11 / 8 tests at
     n = 6 / 24 against 20 for bisection."""
-    p = seeded_plant(n, seed=n)
+    p = random_plant_n(n, seed=n)
     res = hinfsyn(p)
     ref = plain_bisection(p, 2.5e-5)
     assert res.info["gamma_opt"] == pytest.approx(ref, rel=5e-5)
@@ -167,7 +150,7 @@ def test_central_controller_accurate_near_optimum():
         optimal_gamma,
     )
 
-    normalization, test = _gamma_problem(seeded_plant(48, seed=48))
+    normalization, test = _gamma_problem(random_plant_n(48, seed=48))
     p = normalization.plant
     _, hi = optimal_gamma(test, _h2_level(p), 1e-4)
     X, Y = test.riccatis(hi)

@@ -7,6 +7,10 @@ Every model has inputs ``u:coil<i>``, ``w:a_in:<axis>`` (base acceleration), ``w
 * :func:`sdof`: spring-mass-damper on a moving base (one axis).
 * :func:`rigid_body`: planar rigid body (translation x, rotation z) on two springs.
 * :func:`two_mass`: base - spring - mass 1 - spring - mass 2, actuator on mass 1, E on mass 2.
+
+Generalized plants: :func:`generalized` (the isolators with their default weights),
+:func:`scherer_ex7`, :func:`distillation_rp` and :func:`random_plant` (seeded, of any order:
+the benchmarks' scaling plants).
 """
 
 from __future__ import annotations
@@ -174,3 +178,32 @@ def distillation_rp(M: float = 2.0, wb: float = 0.05, A: float = 2e-5):
     return PartitionedPlant(Aa, B[:, :4], B[:, 4:], C[:4], C[4:], D[:4, :4], D[:4, 4:],
                             D[4:, :4], D[4:, 4:], w, u, z, y,
                             meta={"source": "Skogestad & Postlethwaite 2005, sec. 8.12.4"})
+
+
+def random_plant(n: int, seed: int, nw: int = 3, nz: int = 3, nu: int = 2, ny: int = 2):
+    """Seeded random generalized plant of ``n`` states (the benchmarks' scaling plants).
+
+    A = randn/sqrt(n) - 0.5 I (a few unstable modes; badly scaled at larger n: the optimal
+    H-infinity level is 15 at n = 6, 3.1e4 at n = 48), ``nw`` disturbances + ``ny`` sensor
+    noises, ``nz`` performance outputs + ``nu`` weighted controls, D12 = [0; I] (full column
+    rank), D21 = [0, I] (full row rank), D11 = 0, D22 = 0; stabilizable and detectable
+    (generically).
+
+    >>> random_plant(6, seed=6).n, len(random_plant(6, seed=6).w)
+    (6, 5)
+    """
+    from ..design.plant import PartitionedPlant
+
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((n, n)) / np.sqrt(n) - 0.5 * np.eye(n)
+    B1 = np.hstack([rng.standard_normal((n, nw)), np.zeros((n, ny))])
+    B2 = rng.standard_normal((n, nu))
+    C1 = np.vstack([rng.standard_normal((nz, n)), np.zeros((nu, n))])
+    C2 = rng.standard_normal((ny, n))
+    D12 = np.vstack([np.zeros((nz, nu)), np.eye(nu)])
+    D21 = np.hstack([np.zeros((ny, nw)), np.eye(ny)])
+    W, Z = nw + ny, nz + nu
+    return PartitionedPlant(A, B1, B2, C1, C2, np.zeros((Z, W)), D12, D21, np.zeros((ny, nu)),
+                            [f"w.{i}" for i in range(W)], [f"u.{i}" for i in range(nu)],
+                            [f"z.{i}" for i in range(Z)], [f"y.{i}" for i in range(ny)],
+                            meta={"source": f"random n={n} seed={seed}"})
