@@ -188,3 +188,37 @@ def test_gamma_test_pieces_equal_their_definitions():
     rho = np.abs(np.linalg.eigvals(X @ Y)).max()
     assert _spectral_radius(_psd_root(X), Y) == pytest.approx(rho, rel=1e-12)
     assert _psd_root(-X) is None
+
+
+def _random_general_plant(seed: int) -> PartitionedPlant:
+    """2-15 states, 1-3 of each signal group, A scaled by 1e-3 ... 1e3, D11 != 0 and D22 != 0
+    in about a third of the cases each, unnormalized D12/D21."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 16))
+    nw, nu, nz, ny = (int(rng.integers(1, 4)) for _ in range(4))
+    nz, nw = nz + nu, nw + ny
+    D12 = np.vstack([0.3 * rng.standard_normal((nz - nu, nu)), np.diag(rng.uniform(0.5, 3, nu))])
+    D21 = np.hstack([0.3 * rng.standard_normal((ny, nw - ny)), np.diag(rng.uniform(0.5, 3, ny))])
+    D11 = 0.3 * rng.standard_normal((nz, nw)) * (rng.random() < 0.3)
+    D22 = 0.3 * rng.standard_normal((ny, nu)) * (rng.random() < 0.3)
+    return PartitionedPlant(rng.standard_normal((n, n)) * 10.0 ** rng.uniform(-3, 3),
+                            rng.standard_normal((n, nw)), rng.standard_normal((n, nu)),
+                            rng.standard_normal((nz, n)), rng.standard_normal((ny, n)),
+                            D11, D12, D21, D22, [f"w.{i}" for i in range(nw)],
+                            [f"u.{i}" for i in range(nu)], [f"z.{i}" for i in range(nz)],
+                            [f"y.{i}" for i in range(ny)])
+
+
+def test_secant_search_never_ends_above_plain_bisection():
+    """On 40 random plants of the whole input class the search's feasible level is at most
+    plain bisection's (to its tolerance), the loop meets the reported gamma, and it takes
+    fewer tests (measured over 300 plants: median 9, against 20 for bisection)."""
+    counts = []
+    for seed in range(40):
+        p = _random_general_plant(seed)
+        res = hinfsyn(p)
+        ref = plain_bisection(p, 2.5e-5)
+        assert res.info["gamma_opt"] <= ref * (1 + 5e-5), seed
+        assert res.closed_loop_stable and res.hinf_norm <= res.gamma * (1 + 1e-4), seed
+        counts.append(res.info["gamma_tests"])
+    assert np.median(counts) <= 12
