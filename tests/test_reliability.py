@@ -596,7 +596,9 @@ _HOOKED = """
 import os, signal, sys, time
 import aris_ctl.core.fileset as io
 point, sig = sys.argv[1], getattr(signal, sys.argv[2])
-fire = lambda: os.kill(os.getpid(), sig)
+# raise(), not kill(): kill() may deliver the signal to another thread (BLAS workers), so the
+# main thread would see it only later, e.g. inside a C call that swallows the exception
+fire = lambda: signal.raise_signal(sig)
 if point.startswith("stage"):
     count, orig_stage = [0], io.FileSet.stage
     def stage(self, target):
