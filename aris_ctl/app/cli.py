@@ -143,11 +143,11 @@ def synthesize_cmd(
     output: OutOpt = None,
     gamma: Annotated[Optional[float], typer.Option(
         help="H-infinity bound on the weighted closed-loop norm (dimensionless, > 0; hinf, "
-             "mixed), e.g. --gamma 0.9. Default: hinf bisects to the optimum, mixed takes "
+             "mixed), e.g. --gamma 0.9. Default: hinf searches for the optimum, mixed takes "
              "design.mixed.gamma.")]
     = None,
     tol: Annotated[Optional[float], typer.Option(
-        help="Relative gamma tolerance of the hinf bisection, in [1e-12, 1] (dimensionless), "
+        help="Relative gamma tolerance of the hinf search, in [1e-12, 1] (dimensionless), "
              "e.g. --tol 1e-3.")]
     = None,
     allow_unstable: Annotated[bool, typer.Option(

@@ -33,7 +33,7 @@ from ..schema import Strict
 from .weights import WeightSpec
 
 Axis = Literal["x", "y", "z"]
-TOL_MIN, TOL_MAX = 1e-12, 1.0  # relative gamma tolerance of the H-infinity bisection
+TOL_MIN, TOL_MAX = 1e-12, 1.0  # relative gamma tolerance of the H-infinity search
 
 
 class Acceleration(Strict):
@@ -158,7 +158,7 @@ class HinfOptions(Strict):
     @field_validator("tolerance")
     @classmethod
     def _tolerance(cls, v):
-        # the bisection stops at hi <= lo (1 + tol): tol <= 0 (or below float resolution)
+        # the search stops at hi <= lo (1 + tol): tol <= 0 (or below float resolution)
         # never stops
         if not (np.isfinite(v) and TOL_MIN <= v <= TOL_MAX):
             raise ValueError(f"tolerance must be a number in [{TOL_MIN:g}, {TOL_MAX:g}]")
