@@ -596,8 +596,10 @@ _HOOKED = """
 import os, signal, sys, time
 import aris_ctl.core.fileset as io
 point, sig = sys.argv[1], getattr(signal, sys.argv[2])
-# raise(), not kill(): kill() may deliver the signal to another thread (BLAS workers), so the
-# main thread would see it only later, e.g. inside a C call that swallows the exception
+# Ctrl-C as in a terminal: a suite started as a background job of a non-interactive shell
+# (`make test &`) runs with SIGINT ignored, which every child inherits (Python then installs
+# no KeyboardInterrupt handler); raise() delivers the signal to this thread at once
+signal.signal(signal.SIGINT, signal.default_int_handler)
 fire = lambda: signal.raise_signal(sig)
 if point.startswith("stage"):
     count, orig_stage = [0], io.FileSet.stage
