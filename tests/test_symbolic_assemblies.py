@@ -21,8 +21,8 @@ from scipy.spatial.transform import Rotation
 from aris_ctl.config import load_config, parse_config
 from aris_ctl.models.aris import aris_second_order, assembly_geometry, solve_closure
 from aris_ctl.models.assembly_batch import ChainBatch
-from aris_ctl.models.assembly_chain import ChainAssembly, body123_matrix
-from aris_ctl.models.kinematics import point_map
+from aris_ctl.models.assembly_chain import ChainAssembly
+from aris_ctl.models.kinematics import body123_matrix, point_map
 from aris_ctl.models.symbolic_model import chain_derivation, config_data, symbolic_second_order
 from aris_ctl.simulation.nonlinear import simulate_linear, simulate_nonlinear
 

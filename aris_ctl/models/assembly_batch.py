@@ -35,53 +35,16 @@ import numpy as np
 
 from ..core.errors import OutOfReach
 from .assembly_chain import PARAM_NAMES
-
-
-def _rotation_pattern(axes, signs):
-    """Constant parts of elementary rotations R_axis(sign * angle): R = E + cos E_c + sin E_s."""
-    base, e_c, e_s = (np.zeros((len(axes), 3, 3)) for _ in range(3))
-    for k, (axis, sign) in enumerate(zip(axes, signs, strict=True)):
-        i, j = [(1, 2), (2, 0), (0, 1)][axis]
-        base[k, axis, axis] = e_c[k, i, i] = e_c[k, j, j] = 1.0
-        e_s[k, i, j], e_s[k, j, i] = -sign, sign
-    return base, e_c, e_s
-
+from .kinematics import body123_matrix, cross, matvec, rotation_pattern, rotations, vex_skew
 
 # joint k of theta: the axis of its elementary rotation and the sign of its angle
 # (theta1: -theta1 about alpha3; theta2: p1; theta3: t3; theta4..6: body-fixed 3-2-1)
-_JOINTS = _rotation_pattern([2, 0, 2, 2, 1, 0], [-1, 1, 1, 1, 1, 1])
-_BODY123 = _rotation_pattern([0, 1, 2], [1, 1, 1])
+_JOINTS = rotation_pattern([2, 0, 2, 2, 1, 0], [-1, 1, 1, 1, 1, 1])
 # joints between the stator and each body of the Jacobians (flotor F*, arm A*, pushrod P*)
 _BODY_JOINTS = np.array([[1, 1, 1, 1, 1, 1], [0, 1, 1, 1, 1, 1], [0, 0, 0, 1, 1, 1]], float)
-_CROSS = (np.array([1, 2, 0]), np.array([2, 0, 1]))
 _E3 = np.array([0.0, 0.0, 1.0])
 # joint centres O_k: F for theta1, A2 for theta2-3, S for theta4-6 (rows of _point_map)
 _CENTERS = [2, 1, 1, 0, 0, 0]
-
-
-def _cross(a, b):
-    i, j = _CROSS
-    return a[..., i] * b[..., j] - a[..., j] * b[..., i]
-
-
-def _vex_skew(m):
-    """vex of the skew part of stacked 3x3 matrices (..., 3, 3) -> (..., 3)."""
-    i, j = _CROSS
-    return 0.5 * (m[..., j, i] - m[..., i, j])
-
-
-def _rotations(angles, pattern):
-    """Elementary rotations (..., k) -> (..., k, 3, 3) of a :func:`_rotation_pattern`
-    (complex-safe)."""
-    base, e_c, e_s = pattern
-    return base + np.cos(angles)[..., None, None] * e_c + np.sin(angles)[..., None, None] * e_s
-
-
-def body123_matrices(angles):
-    """Stacked :func:`.assembly_chain.body123_matrix`: Rx(q4) Ry(q5) Rz(q6),
-    (..., 3) -> (..., 3, 3)."""
-    r = _rotations(angles, _BODY123)
-    return r[..., 0, :, :] @ r[..., 1, :, :] @ r[..., 2, :, :]
 
 
 class ChainBatch:
@@ -117,7 +80,7 @@ class ChainBatch:
             flotor (F*), the arm (A*) and the pushrod (P*); frames (..., n, 2, 3, 3): arm
             (alpha) and pushrod; points (..., n, 2, 3): A*, P* from the stator origin.
         """
-        rot = _rotations(theta, _JOINTS)
+        rot = rotations(theta, _JOINTS)
         shape = theta.shape[:-1]
         frames = np.empty(shape + (2, 3, 3), rot.dtype)  # alpha, pushrod
         rod = np.matmul(rot[..., 3, :, :] @ rot[..., 4, :, :], rot[..., 5, :, :],
@@ -129,13 +92,13 @@ class ChainBatch:
         vectors = np.empty(shape + (5, 3), rot.dtype)
         vectors[..., 0, :], vectors[..., 1, :] = self.s_loc, rod[..., 1]
         vectors[..., 2:4, :] = np.swapaxes(alpha[..., :2], -1, -2)
-        vectors[..., 4, :] = _mv(dcm, self.c_f)
+        vectors[..., 4, :] = matvec(dcm, self.c_f)
         axes = np.empty(shape + (6, 3), rot.dtype)  # e_k of theta_k, k = 1..6
         axes[..., 0, :], axes[..., 1, :], axes[..., 2, :] = -alpha[..., 2], rod[..., 0], tee[..., 2]
         axes[..., 3, :], axes[..., 4, :], axes[..., 5, :] = _E3, rot[..., 3, :, 1], rod[..., 0]
         arms = (self.lever @ vectors[..., None, :, :])  # (..., n, 3 bodies, 6 joints, 3)
         jac = np.empty(shape + (3, 6, 6), rot.dtype)
-        jac[..., :3, :] = np.swapaxes(_cross(axes[..., None, :, :], arms), -1, -2)
+        jac[..., :3, :] = np.swapaxes(cross(axes[..., None, :, :], arms), -1, -2)
         jac[..., 3:, :] = np.swapaxes(axes, -1, -2)[..., None, :, :] * _BODY_JOINTS[:, None, :]
         points = self.point_map @ vectors  # F*, A*, P*
         return points[..., 0, :], dcm, jac, frames, points[..., 1:, :]
@@ -148,13 +111,13 @@ class ChainBatch:
         from the first-order closure G0 [x; vex(R_F)], the branch continuous with the
         reference; it iterates until every assembly's step meets the tolerance.
         """
-        start = np.concatenate([x, _vex_skew(rotation)], -1)
-        theta = _mv(self.g0, start[..., None, :])
-        x_t = _mv(self.p_ref, x[..., None, :])
+        start = np.concatenate([x, vex_skew(rotation)], -1)
+        theta = matvec(self.g0, start[..., None, :])
+        x_t = matvec(self.p_ref, x[..., None, :])
         r_t = self.p_ref @ rotation[..., None, :, :] @ _mt(self.r_f)
         for _ in range(max_iter):
             x_c, dcm, jac = self.kinematics(theta)[:3]
-            error = np.concatenate([x_t - x_c, _vex_skew(r_t @ _mt(dcm))], -1)
+            error = np.concatenate([x_t - x_c, vex_skew(r_t @ _mt(dcm))], -1)
             step = np.linalg.solve(jac[..., 0, :, :], error[..., None])[..., 0]
             theta = theta + step
             scale = np.maximum(1.0, np.abs(theta).max(-1))
@@ -174,12 +137,12 @@ class ChainBatch:
         inertia = frames @ self.inertia @ _mt(frames)  # (..., n, 2, 3, 3), S (local) comps
         mass = self.mass[..., None, None]
         m_t = (mass * (_mt(lin) @ lin) + _mt(ang) @ inertia @ ang).sum(-3)
-        twist = _mv(jac, theta_dot[..., None, :])
+        twist = matvec(jac, theta_dot[..., None, :])
         a_in, alpha_in = r[..., None, 1:4], r[..., None, 4:7]
-        force = -self.mass[..., None] * (a_in + _cross(alpha_in, points) + bias[..., :3])
-        spin = _mv(inertia, twist[..., 3:])
-        torque = -_mv(inertia, alpha_in + bias[..., 3:]) - _cross(twist[..., 3:], spin)
-        f_t = (_mv(_mt(lin), force) + _mv(_mt(ang), torque)).sum(-2)
+        force = -self.mass[..., None] * (a_in + cross(alpha_in, points) + bias[..., :3])
+        spin = matvec(inertia, twist[..., 3:])
+        torque = -matvec(inertia, alpha_in + bias[..., 3:]) - cross(twist[..., 3:], spin)
+        f_t = (matvec(_mt(lin), force) + matvec(_mt(ang), torque)).sum(-2)
         f_t[..., 0] -= self.k1 * theta[..., 0] + self.coil_arm * r[..., 0]
         return m_t, f_t
 
@@ -189,7 +152,7 @@ class ChainBatch:
         q, u (..., 6) flotor state; inputs (..., n, 7): [current, a_in, alpha_in] (S) of each
         assembly (:meth:`.assembly_chain.ChainAssembly.terms` for all, real states only).
         """
-        rotation = body123_matrices(q[..., 3:])
+        rotation = body123_matrix(q[..., 3:])
         theta = self.closure(q[..., :3], rotation)
         kin = self.kinematics(theta)
         jac = kin[2][..., 0, :, :]
@@ -197,16 +160,16 @@ class ChainBatch:
         twist_map[..., :3, :3] = self.p_ref
         twist_map[..., 3:, 3:] = self.p_ref @ rotation[..., None, :, :]
         g = np.linalg.solve(jac, twist_map)  # theta_dot = g u (T = blockdiag(I, R_F))
-        theta_dot = _mv(g, u[..., None, :])
+        theta_dot = matvec(g, u[..., None, :])
         # c = J_dot theta_dot of F*, A*, P*: one complex step of the kinematics
         jac_c = self.kinematics(theta + 1j * h * theta_dot)[2]
-        bias = _mv(np.imag(jac_c), theta_dot[..., None, :]) / h  # (..., n, 3, 6)
-        r = np.concatenate([inputs[..., :1], _mv(self.p_ref, inputs[..., 1:4]),
-                            _mv(self.p_ref, inputs[..., 4:7])], -1)
+        bias = matvec(np.imag(jac_c), theta_dot[..., None, :]) / h  # (..., n, 3, 6)
+        r = np.concatenate([inputs[..., :1], matvec(self.p_ref, inputs[..., 1:4]),
+                            matvec(self.p_ref, inputs[..., 4:7])], -1)
         m_t, f_t = self.dynamics(theta, theta_dot, r, kin, bias[..., 1:, :])
         f_t = f_t - self.joint_stiffness * theta
-        rhs = f_t + _mv(m_t, np.linalg.solve(jac, bias[..., 0, :, None])[..., 0])
-        return (_mt(g) @ m_t @ g).sum(-3), _mv(_mt(g), rhs).sum(-2), theta
+        rhs = f_t + matvec(m_t, np.linalg.solve(jac, bias[..., 0, :, None])[..., 0])
+        return (_mt(g) @ m_t @ g).sum(-3), matvec(_mt(g), rhs).sum(-2), theta
 
 
 def _point_maps(p):
@@ -235,11 +198,6 @@ def _blockdiag(m):
     out = np.zeros(m.shape[:-2] + (6, 6), dtype=m.dtype)
     out[..., :3, :3] = out[..., 3:, 3:] = m
     return out
-
-
-def _mv(m, v):
-    """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
-    return (m @ v[..., None])[..., 0]
 
 
 def _mt(m):

@@ -63,6 +63,7 @@ from sympy.physics import mechanics as me
 
 from ..config.schema import frame_matrix
 from ..core.errors import OutOfReach
+from .kinematics import body123_matrix, vex_skew
 
 # parameter order of :func:`chain_params` (and of the symbols in :func:`derive_chain`)
 PARAM_NAMES = ("l1", "l2", "l3", "l4", "a1", "a2", "p2", "ma", "mp", "k1", "kf")
@@ -220,21 +221,6 @@ def _lambdify(args, expr):
 # --------------------------------------------------------------------------------------------
 
 
-def body123_matrix(angles) -> np.ndarray:
-    """S components of the flotor frame: Rx(q4) Ry(q5) Rz(q6) (body-fixed 1-2-3; complex-safe)."""
-    a, b, c = angles
-    ca, sa, cb, sb, cc, sc = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(c), np.sin(c)
-    one, nil = np.ones_like(ca), np.zeros_like(ca)
-    rx = np.array([[one, nil, nil], [nil, ca, -sa], [nil, sa, ca]])
-    ry = np.array([[cb, nil, sb], [nil, one, nil], [-sb, nil, cb]])
-    rz = np.array([[cc, -sc, nil], [sc, cc, nil], [nil, nil, one]])
-    return rx @ ry @ rz
-
-
-def _vex_skew(m: np.ndarray) -> np.ndarray:
-    return 0.5 * np.array([m[2, 1] - m[1, 2], m[0, 2] - m[2, 0], m[1, 0] - m[0, 1]])
-
-
 def stinger_matrix(actuator) -> np.ndarray:
     """R_s: columns a_j (the arm frame at the upper stinger) in f^i components (section 2)."""
     rotation = getattr(actuator, "stinger_rotation", None)
@@ -309,11 +295,11 @@ class ChainAssembly:
         is the branch continuous with the reference (a warm start from the last call could
         follow a trial step of the integrator onto another branch of the closure).
         """
-        start = np.concatenate([x, _vex_skew(rotation)])
+        start = np.concatenate([x, vex_skew(rotation)])
         theta = self._g0 @ start
         for _ in range(max_iter):
             x_c, r_c = self.pose(theta)
-            error = np.concatenate([x - x_c, _vex_skew(rotation @ r_c.T)])
+            error = np.concatenate([x - x_c, vex_skew(rotation @ r_c.T)])
             step = np.linalg.solve(self.jacobian(theta), error)
             theta = theta + step
             if np.abs(step).max() <= tol * max(1.0, np.abs(theta).max()):

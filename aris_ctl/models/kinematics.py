@@ -9,6 +9,11 @@ References
 .. [1] ARIS seed (Rupert, Hampton, Beech, NASA TM), eqs. 25 and 50-55: linearized partial
    velocities and the small-angle rotation phi n_phi.
 .. [2] MIM seed, eq. 68: the skew-symmetric cross-product matrix.
+
+The finite rotations of the nonlinear models (:mod:`.assembly_chain`, :mod:`.assembly_batch`,
+:mod:`aris_ctl.simulation.nonlinear`) are at the end: elementary rotations, the flotor's
+body-fixed 1-2-3 matrix and the vex of a skew part, all on stacked arrays (..., 3, 3) and
+complex-safe (the complex-step linearizations pass complex angles).
 """
 
 from __future__ import annotations
@@ -56,3 +61,58 @@ def frame_twist_map(rotation: np.ndarray, r) -> np.ndarray:
     out[:3] = rotation @ point_map(r)
     out[3:] = rotation @ rotation_map()
     return out
+
+
+# --------------------------------------------------------------------------------------------
+# Finite rotations on stacked arrays (complex-safe)
+# --------------------------------------------------------------------------------------------
+
+
+def rotation_pattern(axes, signs):
+    """Constant parts of elementary rotations R_axis(sign * angle): R = E + cos E_c + sin E_s."""
+    base, e_c, e_s = (np.zeros((len(axes), 3, 3)) for _ in range(3))
+    for k, (axis, sign) in enumerate(zip(axes, signs, strict=True)):
+        i, j = [(1, 2), (2, 0), (0, 1)][axis]
+        base[k, axis, axis] = e_c[k, i, i] = e_c[k, j, j] = 1.0
+        e_s[k, i, j], e_s[k, j, i] = -sign, sign
+    return base, e_c, e_s
+
+
+def rotations(angles, pattern):
+    """Elementary rotations (..., k) -> (..., k, 3, 3) of a :func:`rotation_pattern`."""
+    base, e_c, e_s = pattern
+    return base + np.cos(angles)[..., None, None] * e_c + np.sin(angles)[..., None, None] * e_s
+
+
+_BODY123 = rotation_pattern([0, 1, 2], [1, 1, 1])
+
+
+def body123_matrix(angles):
+    """S components of the flotor frame: Rx(q4) Ry(q5) Rz(q6) (body-fixed 1-2-3),
+    (..., 3) -> (..., 3, 3).
+
+    >>> bool(np.allclose(body123_matrix([0.0, 0.0, np.pi / 2]) @ [1, 0, 0], [0, 1, 0]))
+    True
+    """
+    r = rotations(np.asarray(angles), _BODY123)
+    return r[..., 0, :, :] @ r[..., 1, :, :] @ r[..., 2, :, :]
+
+
+_CROSS = (np.array([1, 2, 0]), np.array([2, 0, 1]))
+
+
+def vex_skew(m):
+    """vex of the skew part of (stacked) 3x3 matrices (..., 3, 3) -> (..., 3)."""
+    i, j = _CROSS
+    return 0.5 * (m[..., j, i] - m[..., i, j])
+
+
+def cross(a, b):
+    """Stacked cross product (..., 3) x (..., 3) (complex-safe, no dtype promotion)."""
+    i, j = _CROSS
+    return a[..., i] * b[..., j] - a[..., j] * b[..., i]
+
+
+def matvec(m, v):
+    """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
+    return (m @ v[..., None])[..., 0]

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..core.constants import AXES
 from ..core.errors import OutOfReach
+from ..models.kinematics import matvec
 from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
 from ..models.symbolic_model import (
     config_data,
@@ -60,11 +61,6 @@ class Trajectory:
                          ("omega", self.omega), ("a.E", self.accel)):
             out.update({f"{key}.{a}": arr[:, k] for k, a in enumerate(AXES)})
         return out
-
-
-def _mv(m, v):
-    """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
-    return (m @ v[..., None])[..., 0]
 
 
 def _input_vector(names: list[str], value) -> np.ndarray:
@@ -169,7 +165,7 @@ class NonlinearModel:
         s = self._f["twist"](_columns(q)[..., None], _columns(u)[..., None],
                              self._points.T)[..., 0]  # (..., n_u, 12)
         stiffness, damping, bias = self._umbilical
-        out = -_mv(stiffness, s[..., :6]) - _mv(damping, s[..., 6:]) + bias
+        out = -matvec(stiffness, s[..., :6]) - matvec(damping, s[..., 6:]) + bias
         return out.reshape(q.shape[:-1] + (6 * n_u,))
 
     def bias_inputs(self) -> np.ndarray:
