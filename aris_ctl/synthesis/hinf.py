@@ -114,20 +114,22 @@ def _snorm(m: np.ndarray) -> float:
     return float(np.linalg.norm(m, 2)) if m.size else 0.0
 
 
-def _psd(X: np.ndarray) -> bool:
-    if not X.size:
-        return True
-    ev = np.linalg.eigvalsh(X)
+def _psd_values(ev: np.ndarray) -> bool:
+    """Eigenvalues of a symmetric matrix that is positive semidefinite to roundoff."""
     return bool(ev.min() >= -1e-9 * max(1.0, float(np.abs(ev).max())))
 
 
+def _psd(X: np.ndarray) -> bool:
+    return True if not X.size else _psd_values(np.linalg.eigvalsh(X))
+
+
 def _psd_root(X: np.ndarray) -> np.ndarray | None:
-    """A symmetric square root of ``X`` (clipped at 0) if ``X`` is positive semidefinite (with
-    the tolerance of :func:`_psd`), else None."""
+    """A symmetric square root of ``X`` (clipped at 0) if ``X`` is positive semidefinite (the
+    tolerance of :func:`_psd`), else None."""
     if not X.size:
         return X
     ev, V = np.linalg.eigh(X)
-    if ev.min() < -1e-9 * max(1.0, float(np.abs(ev).max())):
+    if not _psd_values(ev):
         return None
     return (V * np.sqrt(np.clip(ev, 0.0, None))) @ V.T
 
@@ -260,9 +262,10 @@ def _achieved(p, K) -> float:
     return hinf_norm(*close_loop_abcd(p, K))
 
 
-# gamma = (the search's feasible level) x factor, tried in order: at the level itself the central
-# controller is nearly singular (I - Y X / gamma^2); each step trades optimality for conditioning
-BUILD_LADDER = (1.0, 1e0, 1e1, 1e2, 1e3)   # in units of tol: 1, 1 + tol, 1 + 10 tol, ...
+# gamma = (the search's feasible level) x (1 + step tol), tried in order: at the level itself
+# the central controller is nearly singular (I - Y X / gamma^2); each step trades optimality
+# for conditioning
+BUILD_LADDER = (0, 1, 10, 100, 1000)
 
 
 def build_verified(plant: PartitionedPlant, normalization: Normalization, test: _GammaTest,
@@ -282,8 +285,8 @@ def build_verified(plant: PartitionedPlant, normalization: Normalization, test: 
         a stable loop.
     """
     best = None
-    for k, step in enumerate(BUILD_LADDER):
-        g = hi * (1.0 + (step * tol if k else 0.0))
+    for step in BUILD_LADDER:
+        g = hi * (1.0 + step * tol)
         if best is not None and g >= best[1]:
             break
         K = _build(normalization.plant, g, test)
