@@ -148,6 +148,7 @@ class NonlinearModel:
         self._umbilical = (np.reshape(d.stiffness, (n_u, 6, 6)), np.reshape(d.damping, (n_u, 6, 6)),
                            np.zeros((n_u, 6)) if d.bias_at_mass_center
                            else np.reshape(d.bias, (n_u, 6)))
+        self._bias_w = self.bias_inputs()   # constant: once, not in every right-hand side
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -184,7 +185,7 @@ class NonlinearModel:
         """(qdot, udot) at state x (..., 12) and input vector w (..., n_inputs)."""
         x, w = np.asarray(x, float), np.asarray(w, float)
         q, u, p = x[..., :6], x[..., 6:], self.data.params
-        r = np.concatenate([self.data.flotor_inputs(w + self.bias_inputs()),
+        r = np.concatenate([self.data.flotor_inputs(w + self._bias_w),
                             self.wrenches(q, u)], -1)
         mass = self._f["mass"](_columns(q), _columns(u), p)
         forcing = self._f["forcing"](_columns(q), _columns(u), _columns(r), p)[..., 0]
