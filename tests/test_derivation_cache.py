@@ -8,6 +8,7 @@ import os
 import numpy as np
 import sympy as sp
 
+from aris_ctl.core.cache import cache_dir
 from aris_ctl.models import derivation_cache as cache
 from aris_ctl.models import symbolic
 
@@ -37,7 +38,7 @@ def test_store_load_round_trip_and_refusals(tmp_path, monkeypatch):
     assert cache.load(key) is None
     assert cache.cache_key("unit", n=2) != key
     monkeypatch.setenv("ARIS_CTL_CACHE", "off")
-    assert cache.cache_dir() is None and cache.store(key, {"f": _function()}, {}) is None
+    assert cache_dir() is None and cache.store(key, {"f": _function()}, {}) is None
 
 
 def test_second_derivation_comes_from_the_cache(tmp_path, monkeypatch):

@@ -16,14 +16,10 @@ and editing the derivation invalidates every entry.
 Safety. The entries are Python source that is executed on load, so the cache must be as trusted
 as the user's own files -- the same trust as Python's ``__pycache__``. Nothing else is loaded:
 no pickle (arbitrary objects on load, opaque), no ``sympify``/``srepr`` round trip (it ``eval``s
-too and re-lambdifying costs seconds). To keep it the user's own: the directory is created
-``0700``; an entry is read only if it and its directory are owned by the current user and not
-writable by group or others; the JSON records a SHA-256 of every source (a truncated or
-corrupted entry is ignored and rebuilt); entries are written atomically (temporary file +
-rename, :func:`aris_ctl.core.io.atomic_write`). Anything unexpected means a cache miss, never an
-error.
-
-Location and the read/write rule: :mod:`aris_ctl.core.cache` (shared with the unit factors).
+too and re-lambdifying costs seconds). The entries are kept the user's own by the rule of
+:mod:`aris_ctl.core.cache` (location, ``0700`` directory, owner and mode checked on read,
+atomic writes, anything unexpected a miss), shared with the unit factors; on top of it the JSON
+records a SHA-256 of every source (a truncated or corrupted entry is ignored and rebuilt).
 """
 
 from __future__ import annotations
@@ -33,7 +29,7 @@ import inspect
 import json
 from pathlib import Path
 
-from ..core.cache import cache_dir, read_entry, write_entry  # noqa: F401 (cache_dir: the API)
+from ..core.cache import read_entry, write_entry
 
 FORMAT = 1
 _SOURCES = ("symbolic.py", "assembly_chain.py", "derivation_cache.py")
