@@ -376,3 +376,23 @@ def test_inspect_discrete_file_gives_equivalent_continuous_modes(tmp_path):
     T, tau = 1e-3, 1e-3
     z = (1 - T / (2 * tau)) / (1 + T / (2 * tau))
     assert out["modes"][0]["real"] == pytest.approx(np.log(z) / T, rel=1e-9)
+
+
+def test_flight_gate_of_a_study_judges_the_sampled_loop_at_the_config_rate(mim_config):
+    """``--checks flight``: the controller discretized at controller.sample_rate, judged sampled.
+
+    At 60 Hz with one sample of delay the MIM h2 design (crossover ~17 Hz) has an unstable
+    sampled-data loop: the flight gate says so in its stability column, while the continuous
+    ``full`` gate keeps a stable continuous loop and fails only the sampled-data margin.
+    """
+    from aris_ctl.batch.metrics import point_metrics
+    from aris_ctl.models import build_model
+
+    model, k = build_model(mim_config), _mim_h2(mim_config)
+    slow = mim_config.model_copy(update={"controller": {
+        **mim_config.controller, "sample_rate": "60 Hz", "computational_delay": "16.7 ms"}})
+    flight = point_metrics(slow, model, k, "flight")
+    assert not flight["stable"] and flight["failures"].startswith("stability,")
+    full = point_metrics(slow, model, k, "full")
+    assert full["stable"] and "margins.sampled_data" in full["failures"].split(",")
+    assert not full["pass:margins.sampled_data"] and full["pass:margins.disk_input"]

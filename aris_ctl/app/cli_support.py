@@ -159,7 +159,9 @@ SchedulerOpt = Annotated[Optional[str], typer.Option(
     "(--workers is then unused).")]
 ChecksOpt = Annotated[str, typer.Option(
     "--checks", help="light: stability, isolation, ISS bands, budgets, input disk margin "
-    "(~0.2 s/point on ARIS); full: the whole gate of aris-ctl check (~6-9 s/point).")]
+    "(~0.2 s/point on ARIS); full: the whole gate of aris-ctl check (~6-9 s/point); flight: "
+    "the whole gate on the controller discretized at controller.sample_rate (sampled-data "
+    "loop, margins with the delay inside).")]
 ChunkOpt = Annotated[Optional[int], typer.Option(
     "--chunk-size", help="Points per Dask task (default: ~8 tasks per worker, <= 50).")]
 DirOpt = Annotated[Path, typer.Option("-o", "--output", help="Study folder (results.parquet, "

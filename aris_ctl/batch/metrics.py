@@ -13,7 +13,11 @@ Monte Carlo needs with the same judges on coarser grids, ~0.5 s per ARIS sample:
 * margins: the simultaneous input disk margin (exact, AB13DD).
 
 Loop-at-a-time gain/phase, delay and sampled-data margins and the time-domain scenarios are
-``full`` only. Each metric is a flat column: ``margin_db:<requirement>`` (limit over value,
+``full`` and ``flight`` only. ``flight`` is the whole gate on the controller as it would fly:
+discretized at the config's ``controller.sample_rate`` by its ``controller.discretization``
+(full order, the continuous design's pre-warping) and judged on the sampled-data loop
+(:func:`aris_ctl.analysis.check.run_check` with a discrete controller: margins with the
+computational delay and the hold inside the loop), the check of ``aris-ctl export --config``. Each metric is a flat column: ``margin_db:<requirement>`` (limit over value,
 >= 0 passes), ``value:<requirement>`` and ``pass:<requirement>``; ``T_db:<axis>`` is the
 transmissibility on the study's fixed envelope grid (:func:`envelope_grid`).
 """
@@ -32,12 +36,13 @@ from ..analysis.environment import environment_psd
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
 from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
 from ..analysis.robust_margins import disk_margin
+from ..analysis.systems import as_statespace
 from ..analysis.verdict import RequirementResult
 from ..config.sections.environment import parse_environment
 from ..config.sections.requirements import TWO_PI, parse_requirements
 from ..core.constants import AXES
 
-CHECKS = ("light", "full")
+CHECKS = ("light", "full", "flight")
 ENVELOPE_PER_DECADE = 25
 
 
@@ -139,9 +144,9 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
 
 def point_metrics(config, model, controller, checks: str = "light") -> dict:
     """Flat metric columns of one closed loop (``passed``, ``failures`` and per requirement)."""
-    if checks == "full":
-        res = run_check(config, model, controller)
-        results = list(res.requirements)
+    if checks in ("full", "flight"):
+        judged = flight_controller(config, controller) if checks == "flight" else controller
+        results = list(run_check(config, model, judged).requirements)
         _, extras = light_check(config, model, controller)  # envelope and Pareto columns
     else:
         results, extras = light_check(config, model, controller)
@@ -159,6 +164,16 @@ def point_metrics(config, model, controller, checks: str = "light") -> dict:
     for k, v in extras.items():
         row[k] = np.asarray(v, dtype=float).tolist() if k.startswith("T_db:") else float(v)
     return row
+
+
+def flight_controller(config, controller):
+    """``controller`` discretized as ``aris-ctl export`` would at the config's rate (full order)."""
+    from ..config.sections.controller import parse_controller
+    from ..digital.discretize import discretize
+
+    spec = parse_controller(config)
+    prewarp = None if spec.prewarp is None else spec.prewarp / TWO_PI
+    return discretize(as_statespace(controller, "controller"), spec.sample_rate_hz, spec.discretization, prewarp)
 
 
 def _num(v) -> float:
