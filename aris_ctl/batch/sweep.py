@@ -116,7 +116,7 @@ class SweepStudy:
         method, values = self.points[index]
         row = {"method": method}
         for path, v in values.items():
-            row[f"param:{path}"] = float(v) if self.numeric[path] else yaml.safe_dump(v).strip()
+            row[f"param:{path}"] = float(v) if self.numeric[path] else param_text(v)
         return row
 
     def run_point(self, index: int) -> dict:
@@ -127,6 +127,19 @@ class SweepStudy:
         return {**self.failed_row(index), "h2_norm": _f(result.h2_norm),
                 "hinf_norm": _f(result.hinf_norm),
                 **point_metrics(config, model, result.controller, self.checks)}
+
+
+def param_text(value) -> str:
+    """A non-numeric grid value as one line of YAML (a string as itself: ``15 Hz``).
+
+    >>> param_text("15 Hz"), param_text([1, "a"]), param_text(True)
+    ('15 Hz', '[1, a]', 'true')
+    """
+    if isinstance(value, str):
+        return value
+    text = yaml.safe_dump(value, default_flow_style=True).strip()
+    # a plain scalar is dumped as a document with the end marker "..."
+    return text.removesuffix("...").strip()
 
 
 def _f(v) -> float:
