@@ -384,9 +384,20 @@ simulation:
 #   near-cancelled centering loop: gain margin 0.03 dB, delay margin 1 us).
 # * a_d / alpha_d shelf, large below 0.05 Hz: punishes a near-zero net centering stiffness; the
 #   torque shelf at 1e-2 also removes a rotational-loop disk-margin limit at 0.89 Hz.
-# * current weight 0.14 /A at DC, +20 dB/dec from 0.3 Hz, +40 dB/dec from 80 Hz (the roll-off):
-#   crossover 40 Hz, which the -60 dB at 10 Hz needs (passive z is only -49 dB there).
+# Redesigned for the flight loop (the export issue): the sampled 1 kHz loop with 1 ms latency
+# keeps 7.2 dB / 43 deg of simultaneous input disk margin (was 1.5 dB / 10 deg: the 1.5 ms lag
+# ate 30 deg at the 40 Hz crossover), found with `aris-ctl sweep --checks flight`:
+# * the implementation lag (1 ms delay + T/2 hold) in the design plant (implementation_delay);
+# * current weight 0.14 /A at DC, +20 dB/dec from 0.3 Hz, flat from 60 Hz to 400 Hz, then
+#   rising again; |W(10 Hz)| = 4.7 /A as before. The old +40 dB/dec from 80 Hz made the loop
+#   fall at -29 dB/dec from 10 to 40 Hz (phase -135 deg before the lag); flat, the loop falls
+#   near -20 dB/dec through the crossover, where the lag costs least. Passive z is only -49 dB
+#   at 10 Hz (assembly mass floor above 5 Hz), so the loop needs ~11 dB of gain there;
+# * a disturbance on every coil above 15 Hz (disturbances.input, 2e-3 A/sqrt(Hz), second-order
+#   high-pass): loop-transfer recovery at the plant input, where the disk margin is judged
+#   (+1 dB of disk margin; a constant one spoils the 0.005 Hz centering loop).
 design:
+  implementation_delay: true
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
@@ -394,11 +405,12 @@ design:
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
-    current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-80 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 5.25e+4}}
+    current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}}
   disturbances:
     a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
     a_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
     alpha_d: {weight: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}}
+    input: {weight: {shape: highpass, corner: "15 Hz", order: 2, gain: 2.0e-3}}   # A/sqrt(Hz) per coil
   measurements: [rel_pos, rel_rot, acc]
   noise:
     rel_pos: {shape: constant, gain: 1.0e-6}   # m/sqrt(Hz) (controller.position_noise_um_rthz)
@@ -408,7 +420,7 @@ design:
   # force/torque disturbances -> weighted currents (close to the input complementary
   # sensitivity: the robust-stability channel of an input multiplicative uncertainty). With no
   # gamma the bound is 1.1 x that channel's optimum, which the h2 controller already meets, so
-  # mixed returns it (an active bound needs the SGC LMIs, too slow on this 46-state plant).
+  # mixed returns it (an active bound needs the SGC LMIs, too slow on this 78-state plant).
   mixed:
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
@@ -455,17 +467,20 @@ design:
   # crossover. The state-space translation of the h2 weights: x_c = the accelerometer-filtered
   # a_E (omega_h = 100 Hz, eq. 93), so its filter is the h2 acceleration band; x_a is the
   # flotor displacement at the umbilical point (intensity 100 = the rattlespace gain 10
-  # squared); x_d = theta/2 (eq. 96), so 36 = (2 x 3)^2 is the rotation gain 3.
+  # squared); x_d = theta/2 (eq. 96), so 36 = (2 x 3)^2 is the rotation gain 3. The current
+  # weight and the coil disturbance (process_noise.input) are the h2 design's flight-loop
+  # recipe (above): sampled 1 kHz loop disk margin 6.9 dB.
   lqg:
     state_weights:
       x_a: 100.0
       x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
       x_d: 36.0
-    current_weight: {shape: zpk, zeros: ["-0.3 Hz", "-80 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 5.25e+4}
+    current_weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}
     process_noise:
       a_in: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}
       a_d: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}
       alpha_d: {shape: shelf, corner: "0.05 Hz", dc_gain: 1.0, hf_gain: 1.0e-3, gain: 1.0e-2}
+      input: {shape: highpass, corner: "15 Hz", order: 2, gain: 2.0e-3}
     sensor_noise: {rel_pos: 1.0e-12, rel_rot: 1.0e-12, acc: 1.0e-10}  # (1 um, 1 urad, 1 ug)^2/Hz
 
 # Requirements judged by `report` and `check` (aris_ctl/analysis/requirements.py). The isolation

@@ -101,12 +101,9 @@ def test_simulate_with_controller_matches_the_time_domain_check(built, tmp_path)
 # The default designs as flight code: reduced (smallest order that passes check), discretized at
 # the config's rate and judged on the sampled-data loop (1 ms delay, ZOH plant, amplifier).
 EXPORTED = [("mim.yaml", "h2"), ("mim.yaml", "lqg"), ("aris.yaml", "h2"), ("aris.yaml", "lqg")]
-# ARIS at 1 kHz with 1 ms latency: no h2 weighting found so far keeps the 6 dB / 35 deg disk on
-# the sampled loop and the -60 dB z isolation at 10 Hz (passive z floor -49 dB above 5 Hz) and
-# at 0.01 Hz at once (the trade-off is in the export issue's closing note).
-_ARIS_WHY = "ARIS sampled loop at 1 kHz / 1 ms: disk margin vs z isolation at 10 Hz"
-NOT_YET_DISCRETE: dict[tuple[str, str], str] = {("aris.yaml", "h2"): _ARIS_WHY,
-                                                ("aris.yaml", "lqg"): _ARIS_WHY}
+# Designs whose flight code does not (yet) pass, with the reason (a strict xfail). Empty since
+# the ARIS redesign for the sampled loop (configs/aris.yaml, design comments).
+NOT_YET_DISCRETE: dict[tuple[str, str], str] = {}
 
 
 @pytest.mark.slow

@@ -155,3 +155,46 @@ def test_delay_margin_sees_a_crossover_far_above_the_loop_poles():
     wc = wp * np.sqrt(k**2 - 1)
     expected = (np.pi - np.arctan(wc / wp)) / wc
     assert delay_margin(model, ctrl).seconds == pytest.approx(expected, rel=1e-6)
+
+
+# configs/aris.yaml's design before its flight-loop redesign: no implementation lag in the
+# design plant, +40 dB/dec current weight from 80 Hz, no coil disturbance
+_ARIS_BEFORE = [
+    ("design:\n  implementation_delay: true\n", "design:\n"),
+    ('current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", '
+     '"-3000 Hz"], gain: 214.5}}',
+     'current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-80 Hz"], poles: ["-3000 Hz", '
+     '"-3000 Hz"], gain: 5.25e+4}}'),
+    ('    input: {weight: {shape: highpass, corner: "15 Hz", order: 2, gain: 2.0e-3}}', ""),
+]
+
+
+@pytest.mark.slow
+def test_sampled_disk_rejects_a_design_whose_delay_margin_passes(tmp_path):
+    """The gap the sampled disk closes: the old ARIS h2 design tolerates 2.8 ms of delay on
+    every coil (>= 2 x 1 ms + T/2) and has 6.4 dB of continuous disk, yet with the 1.5 ms of
+    its own 1 kHz loop inside, the simultaneous disk is 1.5 dB. The gate's value is the disk
+    of ``check --discrete`` on the same controller discretized at full order."""
+    from aris_ctl.config import load_config
+    from aris_ctl.digital.discretize import discretize
+    from aris_ctl.models import build_model_with_info
+    from aris_ctl.synthesis.problem import synthesize_from_config
+
+    from .conftest import ROOT
+
+    text = (ROOT / "configs" / "aris.yaml").read_text()
+    for new, old in _ARIS_BEFORE:
+        assert text.count(new) == 1, new
+        text = text.replace(new, old)
+    path = tmp_path / "aris_before.yaml"
+    path.write_text(text)
+    config = load_config(path)
+    model = build_model_with_info(config)[0]
+    k = synthesize_from_config("h2", config, model)[0].controller
+    judged = {r.name: r for r in run_check(config, model, k).requirements}
+    assert judged["margins.delay"].passed and judged["margins.disk_input"].passed
+    assert judged["margins.sampled_data"].passed  # stable when sampled, but:
+    disk = judged["margins.sampled_disk"]
+    assert not disk.passed and disk.value < 3.0
+    flown = {r.name: r for r in run_check(config, model, discretize(k, 1000.0)).requirements}
+    assert disk.value == pytest.approx(flown["margins.disk_input"].value, abs=1e-6)

@@ -13,6 +13,7 @@ References
 
 from __future__ import annotations
 
+import control as ct
 import numpy as np
 
 from ..config.sections.environment import parse_environment
@@ -57,7 +58,30 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
     data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
                                      spec.discretization, _hz(spec.prewarp),
                                      _hz(spec.amplifier_bandwidth))
+    if data.sampled.stable:
+        data.sampled_disk = sampled_input_disk(model, controller, spec)
     return data
+
+
+def sampled_input_disk(model, controller, spec):
+    """Input disk margin of the continuous design as it would fly: discretized at the config's
+    rate by its method, in the sampled-data loop of ``check --discrete`` (ZOH plant with the
+    amplifier and the anti-alias filter, the computational delay in whole samples).
+
+    The continuous input disk leaves the implementation lag out; the delay margin bounds it
+    only one loop direction at a time. This is the disk with the lag inside, judged against
+    the same minimum (``margins.sampled_disk``).
+    """
+    from .sampled import discretize_controller
+    from .sampled_loop import sampled_loop
+
+    k = as_statespace(controller, "controller")
+    kd = discretize_controller(k, spec.sample_rate_hz, spec.discretization, _hz(spec.prewarp))
+    kd = ct.ss(kd.A, kd.B, kd.C, kd.D, kd.dt, inputs=list(k.input_labels),
+               outputs=list(k.output_labels))
+    loop = sampled_loop(model, kd, spec.delay_s, _hz(spec.amplifier_bandwidth),
+                        anti_alias_of(spec))
+    return disk_margin(loop.discrete_model, loop.delayed, "input")
 
 
 def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:

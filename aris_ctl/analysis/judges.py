@@ -162,7 +162,21 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
             "margins.sampled_data", sd.stable, sd.max_abs_pole, 1.0, "|z|",
             f"{sd.sample_rate_hz:g} Hz, {sd.method}, {sd.delay_samples} sample(s) delay: "
             f"max |z| = {sd.max_abs_pole:.6g} (at {sd.slowest_pole_hz:.4g} Hz)", req))
+    if req.sampled_data and rob.sampled_disk is not None and req.disk_gain_db is not None:
+        out.append(_sampled_disk(rob.sampled_disk, rob.sampled, req))
     return out
+
+
+def _sampled_disk(d, sd, req) -> RequirementResult:
+    """The input disk of the continuous design's sampled-data loop (check.sampled_input_disk)."""
+    gmin, pmin = req.disk_gain_db or 0.0, req.disk_phase_deg or 0.0
+    return margin_result(
+        "margins.sampled_disk", d.gain_margin_db >= gmin and d.phase_margin_deg >= pmin,
+        d.gain_margin_db, gmin, "dB",
+        f"all loops at the plant input at once, sampled at {sd.sample_rate_hz:g} Hz "
+        f"({sd.method}, {sd.delay_samples} sample(s) delay, hold): alpha {d.alpha:.3g}, "
+        f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg, limited at "
+        f"{d.frequency_hz:.4g} Hz (minimum {gmin:g} dB / {pmin:g} deg)", req)
 
 
 def margin_info(a: Analysis) -> list[RequirementResult]:

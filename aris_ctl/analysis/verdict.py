@@ -86,6 +86,8 @@ class RobustData:
     delay: DelayMargin | None = None
     output_loops: list[tuple] = field(default_factory=list)  # (name, GM dB, f, PM deg, f)
     sampled: SampledStability | None = None
+    # continuous design only: the input disk of its loop sampled at the config rate
+    sampled_disk: DiskMargin | None = None
     delay_s: float | None = None  # computational delay the delay margin is judged against
     sample_rate_hz: float | None = None  # rate of the loop (the config's, or the controller's)
     included_lag_s: float = 0.0  # lag already in the analysed loop (discrete: n T + T/2)

@@ -17,7 +17,8 @@ Loop-at-a-time gain/phase, delay and sampled-data margins and the time-domain sc
 discretized at the config's ``controller.sample_rate`` by its ``controller.discretization``
 (full order, the continuous design's pre-warping) and judged on the sampled-data loop
 (:func:`aris_ctl.analysis.check.run_check` with a discrete controller: margins with the
-computational delay and the hold inside the loop), the check of ``aris-ctl export --config``. Each metric is a flat column: ``margin_db:<requirement>`` (limit over value,
+computational delay and the hold inside the loop), the check of ``aris-ctl export --config``.
+Each metric is a flat column: ``margin_db:<requirement>`` (limit over value,
 >= 0 passes), ``value:<requirement>`` and ``pass:<requirement>``; ``T_db:<axis>`` is the
 transmissibility on the study's fixed envelope grid (:func:`envelope_grid`).
 """
@@ -173,7 +174,8 @@ def flight_controller(config, controller):
 
     spec = parse_controller(config)
     prewarp = None if spec.prewarp is None else spec.prewarp / TWO_PI
-    return discretize(as_statespace(controller, "controller"), spec.sample_rate_hz, spec.discretization, prewarp)
+    return discretize(as_statespace(controller, "controller"), spec.sample_rate_hz,
+                      spec.discretization, prewarp)
 
 
 def _num(v) -> float:

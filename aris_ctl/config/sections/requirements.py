@@ -174,7 +174,8 @@ class MarginRequirement(Strict):
     input and output; ``disk_gain_db`` / ``disk_phase_deg``: the simultaneous (all loops at
     once) disk margin at the plant input and output; ``delay_factor``: the delay margin must
     exceed ``delay_factor`` x the computational delay plus half a sample; ``sampled_data``:
-    the loop sampled at ``controller.sample_rate`` with its delay must be stable.
+    the loop sampled at ``controller.sample_rate`` with its delay must be stable and, for a
+    continuous design, keep the disk minimum at the plant input (``margins.sampled_disk``).
 
     A config may tighten any value. Loosening one (a smaller number, ``null``, or switching
     a check off) needs ``loosened: true``, and ``check`` and the report then say so.
