@@ -173,10 +173,10 @@ def _sampled_disk(d, sd, req) -> RequirementResult:
     return margin_result(
         "margins.sampled_disk", d.gain_margin_db >= gmin and d.phase_margin_deg >= pmin,
         d.gain_margin_db, gmin, "dB",
-        f"all loops at the plant input at once, sampled at {sd.sample_rate_hz:g} Hz "
-        f"({sd.method}, {sd.delay_samples} sample(s) delay, hold): alpha {d.alpha:.3g}, "
-        f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg, limited at "
-        f"{d.frequency_hz:.4g} Hz (minimum {gmin:g} dB / {pmin:g} deg)", req)
+        f"{d.gain_margin_db:.3g} dB / {d.phase_margin_deg:.3g} deg at {d.frequency_hz:.4g} Hz, "
+        f"all input loops, sampled at {sd.sample_rate_hz:g} Hz ({sd.method}, "
+        f"{sd.delay_samples} sample(s) delay + hold), alpha {d.alpha:.3g} "
+        f"(minimum {gmin:g} dB / {pmin:g} deg)", req)
 
 
 def margin_info(a: Analysis) -> list[RequirementResult]:

@@ -163,11 +163,17 @@ def margins_page(a: Analysis):
     rows.append(["all inputs at once (full block)", "-", "-", "-", "-",
                  _fmt(m.multiloop_disk_alpha, ".3f"), _fmt(m.multiloop_disk_gain_margin_db, ".2f"),
                  _fmt(m.multiloop_disk_phase_margin_deg, ".1f")])
+    sd = a.robust.sampled_disk if a.robust is not None else None
+    if sd is not None:  # a continuous design: the same disk with its flight loop's lag inside
+        rows.append([f"all inputs, sampled at {a.robust.sampled.sample_rate_hz:g} Hz", "-",
+                     "-", "-", "-", _fmt(sd.alpha, ".3f"), _fmt(sd.gain_margin_db, ".2f"),
+                     _fmt(sd.phase_margin_deg, ".1f")])
     header = ["plant input", "GM [dB]", "GM at [Hz]", "PM [deg]", "PM at [Hz]", "disk alpha",
               "disk GM [dB]", "disk PM [deg]"]
     note = ("Loop-at-a-time at the plant input, other loops closed; GM < 0 dB is a lower gain "
             "margin. Disk margins balanced (skew 0), Seiler et al. 2020; the all-input row is "
-            "1/||S - I/2||_inf (exact peak), a lower bound on the diagonal multiloop margin. "
+            "1/||S - I/2||_inf (exact peak), a lower bound on the diagonal multiloop margin; the "
+            "sampled row: the same on the loop at the controller rate (delay + hold inside). "
             f"Max real pole {m.max_real_pole:.4g} 1/s.")
     return F.table_page("Stability margins at the plant input", header, rows, None, note)
 
