@@ -428,7 +428,10 @@ design:
   # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
   # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2
   # prices 1 A against 1 mm, W3 rolls T off above 1 Hz so the loop stays soft where isolation
-  # matters. Reached gamma = 0.43 (< 1: every bound met). Rotations are left out: from the
+  # matters. With the implementation lag (design plant) the closed
+  # loop reaches ||.||_inf = 0.668 (< 1: every bound met; 0.43 without the lag), but hinf
+  # reports gamma 1.56: its gamma test misjudges Y = 0 +- 3e-9 on this plant (known defect,
+  # tests/test_mixsyn_config.py). Rotations are left out: from the
   # currents to y.rel_rot at DC gamma cannot go below |W1(0)| (S(0) = 1 in some direction).
   # This is a centering loop, not an isolation design: it has no acceleration feedback, and
   # `aris-ctl check` with it reports a stable loop but fails the isolation requirement
@@ -448,7 +451,8 @@ design:
   # (where the requirement ends). The performance block is a_in and the sensor noises -> every
   # design output; the accelerometer noise is priced 100 x lower than in the H2 design (in the
   # worst-case block it would otherwise dominate the isolation channel). Representative tuning.
-  # Measured (issue 11): complex mu of this problem 2.04 (the h2/mixed controller: 3.56), verified
+  # Measured (issue 11, before the flight-loop redesign of the weights above; not re-run):
+  # complex mu of this problem 2.04 (the h2/mixed controller: 3.56), verified
   # mixed real/complex 2.01; but robust isolation (`aris-ctl robustness`) mu 1.39 against the
   # mixed design's 1.21: the D-K bound treats the real K/C/force ranges as complex discs, and
   # its peak sits below 0.01 Hz (rattlespace/current), not in the isolation band.
