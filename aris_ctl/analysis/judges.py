@@ -162,7 +162,8 @@ def judge_margins(a: Analysis) -> list[RequirementResult]:
             "margins.sampled_data", sd.stable, sd.max_abs_pole, 1.0, "|z|",
             f"{sd.sample_rate_hz:g} Hz, {sd.method}, {sd.delay_samples} sample(s) delay: "
             f"max |z| = {sd.max_abs_pole:.6g} (at {sd.slowest_pole_hz:.4g} Hz)", req))
-    if req.sampled_data and rob.sampled_disk is not None and req.disk_gain_db is not None:
+    if req.sampled_data and rob.sampled_disk is not None and (
+            req.disk_gain_db is not None or req.disk_phase_deg is not None):
         out.append(_sampled_disk(rob.sampled_disk, rob.sampled, req))
     return out
 
