@@ -13,6 +13,9 @@ References
 
 from __future__ import annotations
 
+import hashlib
+from collections import OrderedDict
+
 import control as ct
 import numpy as np
 
@@ -122,8 +125,30 @@ def _hz(w):
     return None if w is None else w / (2 * np.pi)
 
 
+_MEMO: OrderedDict[str, Analysis] = OrderedDict()  # the last few analyses of this process
+_MEMO_SIZE = 4
+
+
+def _memo_key(config, model, controller, f_hz) -> str | None:
+    """Content digest of an analysis' inputs (None: a config that cannot be dumped)."""
+    if config is not None and not hasattr(config, "model_dump_json"):
+        return None
+    h = hashlib.sha256(b"none" if config is None else config.model_dump_json().encode())
+    for sys in (model, controller):
+        for m in (sys.A, sys.B, sys.C, sys.D):
+            h.update(np.ascontiguousarray(m, dtype=float).tobytes() + b"|")
+        h.update(repr((sys.dt, list(sys.input_labels), list(sys.output_labels))).encode())
+    h.update(b"grid" if f_hz is None else np.asarray(f_hz, dtype=float).tobytes())
+    return h.hexdigest()
+
+
 def analyze(config, model, controller, f_hz=None) -> Analysis:
     """Close the loop and compute every analysis of the report and the check.
+
+    The result is remembered by the content of the inputs (config, model and controller
+    matrices and names, grid): ``synthesize`` (its verdict), ``report`` and ``check`` of the
+    same design in one process (``make demo``) analyse it once. An Analysis is not modified
+    after it is built.
 
     Parameters
     ----------
@@ -134,10 +159,23 @@ def analyze(config, model, controller, f_hz=None) -> Analysis:
     f_hz : array, optional
         Frequency grid in Hz (default: see :func:`~aris_ctl.analysis.freqresp.frequency_data`).
     """
-    reqs = parse_requirements(config)
-    env = environment_psd(parse_environment(config))
     model = as_statespace(model, "model")
     controller = as_statespace(controller, "controller")
+    key = _memo_key(config, model, controller, f_hz)
+    if key in _MEMO:
+        _MEMO.move_to_end(key)
+        return _MEMO[key]
+    result = _analyze(config, model, controller, f_hz)
+    if key is not None:
+        _MEMO[key] = result
+        while len(_MEMO) > _MEMO_SIZE:
+            _MEMO.popitem(last=False)
+    return result
+
+
+def _analyze(config, model, controller, f_hz) -> Analysis:
+    reqs = parse_requirements(config)
+    env = environment_psd(parse_environment(config))
     if controller.isdtime(strict=True):
         return analyze_sampled(config, model, controller, reqs, env, f_hz)
     closed, opened = close_loop(model, controller), open_loop(model)
