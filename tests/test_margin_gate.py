@@ -198,3 +198,19 @@ def test_sampled_disk_rejects_a_design_whose_delay_margin_passes(tmp_path):
     assert not disk.passed and disk.value < 3.0
     flown = {r.name: r for r in run_check(config, model, discretize(k, 1000.0)).requirements}
     assert disk.value == pytest.approx(flown["margins.disk_input"].value, abs=1e-6)
+
+
+def test_analysis_is_remembered_by_content_and_recomputed_on_any_change():
+    """analyze() returns the same Analysis for the same content (a fresh copy of the model
+    and controller, as check after synthesize loads them) and a new one when the controller,
+    the grid or the config changes; a config it cannot dump is never remembered."""
+    model, k = sdof_isolator(fn_hz=0.01), _rolled_off()
+    first = analyze(None, model, k)
+    copy_m, copy_k = (ct.ss(s.A.copy(), s.B.copy(), s.C.copy(), s.D.copy(),
+                            inputs=list(s.input_labels), outputs=list(s.output_labels))
+                      for s in (model, k))
+    assert analyze(None, copy_m, copy_k) is first
+    louder = _rolled_off(gain=1.0 + 1e-12)
+    assert analyze(None, model, louder) is not first
+    assert analyze(None, model, k, f_hz=np.logspace(-3, 2, 50)) is not first
+    assert analyze(_cfg(), model, k) is not analyze(_cfg(), model, k)
