@@ -146,7 +146,7 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
 def point_metrics(config, model, controller, checks: str = "light") -> dict:
     """Flat metric columns of one closed loop (``passed``, ``failures`` and per requirement)."""
     if checks in ("full", "flight"):
-        judged = flight_controller(config, controller) if checks == "flight" else controller
+        judged = as_flown(config, controller) if checks == "flight" else controller
         results = list(run_check(config, model, judged).requirements)
         _, extras = light_check(config, model, controller)  # envelope and Pareto columns
     else:
@@ -167,7 +167,7 @@ def point_metrics(config, model, controller, checks: str = "light") -> dict:
     return row
 
 
-def flight_controller(config, controller):
+def as_flown(config, controller):
     """``controller`` discretized as ``aris-ctl export`` would at the config's rate (full order)."""
     from ..config.sections.controller import parse_controller
     from ..digital.discretize import discretize
