@@ -59,7 +59,7 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
     data.delay = delay_margin(model, controller)
     data.output_loops = output_loop_margins(model, controller)
     data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
-                                     spec.discretization, _hz(spec.prewarp),
+                                     spec.discretization, spec.prewarp_hz,
                                      _hz(spec.amplifier_bandwidth))
     if data.sampled.stable:
         data.sampled_disk = sampled_input_disk(model, controller, spec)
@@ -79,7 +79,7 @@ def sampled_input_disk(model, controller, spec):
     from .sampled_loop import sampled_loop
 
     k = as_statespace(controller, "controller")
-    kd = discretize_controller(k, spec.sample_rate_hz, spec.discretization, _hz(spec.prewarp))
+    kd = discretize_controller(k, spec.sample_rate_hz, spec.discretization, spec.prewarp_hz)
     kd = ct.ss(kd.A, kd.B, kd.C, kd.D, kd.dt, inputs=list(k.input_labels),
                outputs=list(k.output_labels))
     loop = sampled_loop(model, kd, spec.delay_s, _hz(spec.amplifier_bandwidth),

@@ -71,8 +71,6 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     """
     import hashlib
 
-    import numpy as np
-
     from ..core.io import load_npz, named_statespace
     from ..digital.discretize import check_rate
     from ..digital.export import file_set, precision_report, publish, refuse_overlap
@@ -99,8 +97,8 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
         raise ConfigError("--rate", "required (or give --config for controller.sample_rate)")
     rate = check_rate(rate) if rate is not None else spec.sample_rate_hz
     method = method or (spec.discretization if spec else "tustin")
-    if prewarp is None and spec is not None and spec.prewarp and method == "tustin":
-        prewarp = spec.prewarp / (2 * np.pi)
+    if prewarp is None and spec is not None and method == "tustin":
+        prewarp = spec.prewarp_hz
     fc = flight_controller(k, rate, order, method, prewarp, config, model)
     if order == "auto" and not fc.check.ok:
         return _export_summary(fc, controller_path, config, None, {}, written=False)

@@ -168,14 +168,14 @@ def point_metrics(config, model, controller, checks: str = "light") -> dict:
 
 
 def as_flown(config, controller):
-    """``controller`` discretized as ``aris-ctl export`` would at the config's rate (full order)."""
+    """``controller`` discretized at the config's rate by its method, at full order (``aris-ctl
+    export`` without ``--order`` also drops the non-minimal states first)."""
     from ..config.sections.controller import parse_controller
     from ..digital.discretize import discretize
 
     spec = parse_controller(config)
-    prewarp = None if spec.prewarp is None else spec.prewarp / TWO_PI
     return discretize(as_statespace(controller, "controller"), spec.sample_rate_hz,
-                      spec.discretization, prewarp)
+                      spec.discretization, spec.prewarp_hz)
 
 
 def _num(v) -> float:

@@ -84,6 +84,11 @@ class ControllerSpec(Strict):
         return self.sample_rate / (2 * np.pi)
 
     @property
+    def prewarp_hz(self) -> float | None:
+        """The Tustin pre-warping frequency in Hz (None: not pre-warped)."""
+        return None if self.prewarp is None else self.prewarp / (2 * np.pi)
+
+    @property
     def delay_s(self) -> float:
         """The computational delay in seconds (one sample when not given)."""
         return self.computational_delay if self.computational_delay is not None \
