@@ -134,18 +134,56 @@ def test_pole_region_config_keys():
         Mixed.model_validate({"min_damping": 1.5})
 
 
-def test_real_form_lmi_is_the_spectral_norm():
-    from aris_ctl.synthesis.youla_cuts import _real_form_maps
+def test_spectral_cuts_are_valid_and_basis_free():
+    """A cut from the top singular pair at one theta is tight there (= sigma_max), never
+    exceeds sigma_max(T) at any other theta, and its rows give the same Re(u^H T v) in a
+    basis of another order and pole (the same Q written in both)."""
+    from aris_ctl.synthesis import youla_basis as B
+    from aris_ctl.synthesis import youla_cuts as C
+    from aris_ctl.testing.catalog import generalized
 
-    rng = np.random.default_rng(3)
-    T = rng.standard_normal((3, 2)) + 1j * rng.standard_normal((3, 2))
-    s = np.linalg.norm(T, 2)
-    SR, SI = _real_form_maps(3, 2)
-    for g, psd in ((1.001 * s, True), (0.999 * s, False)):
-        v = SR @ T.real.reshape(-1, order="F") + SI @ T.imag.reshape(-1, order="F")
-        H = (v + g * np.eye(10).reshape(-1, order="F")).reshape((10, 10), order="F")
-        assert np.allclose(H, H.T)
-        assert (np.linalg.eigvalsh(H).min() >= 0) == psd
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    d = B.youla_data(p)
+    nu, ny = len(d.plant.u), len(d.plant.y)
+    w = np.array([0.05, 0.7, 3.0])
+    resp = C.channel_response(d, w)
+    rng = np.random.default_rng(5)
+    a, N = 0.68, 4
+    Phi = B.laguerre_freq(a, N, w)
+    theta0 = rng.standard_normal(N * nu * ny)
+    cuts = C.SpectralCuts.empty(nu, ny)
+    cuts.add(w, *C._new_cuts(resp, Phi, theta0, np.arange(len(w)), nu, ny))
+    value = lambda th, aa, NN: cuts.rows(aa, NN) @ th + cuts.c            # noqa: E731
+    sig0 = C.grid_sigma(resp, Phi, theta0, nu, ny)
+    np.testing.assert_allclose(value(theta0, a, N), sig0, rtol=1e-12)
+    for _ in range(20):
+        th = rng.standard_normal(N * nu * ny) * rng.uniform(0.1, 10)
+        assert np.all(value(th, a, N) <= C.grid_sigma(resp, Phi, th, nu, ny) * (1 + 1e-12))
+    # Q of order 2 at pole 0.68 is Q of order 2 with zero higher terms at order 5
+    th2 = rng.standard_normal(2 * nu * ny)
+    th5 = np.concatenate([th2, np.zeros(3 * nu * ny)])
+    np.testing.assert_allclose(value(th2, a, 2), value(th5, a, 5), rtol=1e-12, atol=1e-12)
+
+
+def test_least_distance_matches_a_conic_solver():
+    """min ||x|| s.t. R x <= b by NNLS equals the cvxpy/Clarabel optimum; an empty set is
+    reported as None."""
+    import cvxpy as cp
+
+    from aris_ctl.synthesis.youla_cuts import least_distance
+
+    rng = np.random.default_rng(11)
+    for m, n in ((3, 5), (12, 6), (40, 10)):
+        R, x0 = rng.standard_normal((m, n)), rng.standard_normal(n)
+        b = R @ x0 + rng.uniform(0.0, 1.0, m)     # feasible (x0), the origin usually not
+        x = cp.Variable(n)
+        cp.Problem(cp.Minimize(cp.sum_squares(x)), [R @ x <= b]).solve(solver="CLARABEL")
+        got = least_distance(R, b)
+        np.testing.assert_allclose(got, x.value, atol=1e-5)   # Clarabel's own accuracy
+        assert np.all(R @ got <= b + 1e-10)
+        assert np.linalg.norm(got) <= np.linalg.norm(x.value) + 1e-5
+    R = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    assert least_distance(R, np.array([-1.0, -1.0])) is None   # x1 <= -1 and x1 >= 1
 
 
 def test_mimo_channel_verified():
@@ -203,7 +241,7 @@ def test_tradeoff_zero_hinf_optimum():
 
 def test_cutting_planes_meet_the_grid():
     """Matrix channel: the cutting-plane theta meets the bound at every grid point (dense
-    sigma from the factor responses), with only a few frequencies constrained."""
+    sigma from the factor responses), and a second solve (another order) reuses the cuts."""
     from aris_ctl.synthesis import youla_basis as B
     from aris_ctl.synthesis import youla_cuts as C
     from aris_ctl.testing.catalog import generalized
@@ -212,9 +250,13 @@ def test_cutting_planes_meet_the_grid():
     d = B.youla_data(p)
     base = lmi_mixedsyn(p, gamma=None)
     w = B.frequency_grid(d, 0.68)
-    warm: list = []
-    theta = C.solve_on_grid(d, 0.68, 4, w, base.gamma, warm=warm)
     nu, ny = len(d.plant.u), len(d.plant.y)
-    sig = C.grid_sigma(C.channel_response(d, w), B.laguerre_freq(0.68, 4, w), theta, nu, ny)
-    assert sig.max() <= base.gamma * (1 + 1e-6)
-    assert 0 < len(warm) < len(w) // 4
+    resp = C.channel_response(d, w)
+    theta = C.solve_on_grid(d, 0.68, 4, w, base.gamma)
+    sig = C.grid_sigma(resp, B.laguerre_freq(0.68, 4, w), theta, nu, ny)
+    assert sig.max() <= base.gamma
+    n_cuts = len(d.cuts.w)
+    assert n_cuts > 0
+    theta8 = C.solve_on_grid(d, 0.68, 8, w, base.gamma)
+    assert C.grid_sigma(resp, B.laguerre_freq(0.68, 8, w), theta8, nu, ny).max() <= base.gamma
+    assert theta8 @ theta8 <= theta @ theta * (1 + 1e-6)   # a larger basis is no worse

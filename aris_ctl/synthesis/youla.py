@@ -21,15 +21,14 @@ and T3 co-inner on that channel and T2~ T1 T3~ is anti-causal, so the H2 cost is
 (the Laguerre Gram matrix is the identity; both identities are checked on the realizations
 by Lyapunov equations, not by frequency sampling). ``||T_inf(jw)|| <= gamma`` is imposed on a
 frequency grid: a second-order cone where the channel is a vector (exact spectral norm), else
-the LMI ``[[gamma I, T], [T^H, gamma I]] >= 0`` in its real form (exact spectral norm, not the
-conservative Frobenius bound). A matrix channel is solved by cutting planes started at the
-H2 optimum theta = 0 (the unconstrained minimizer of the quadratic cost): only the local
-maxima of sigma_max(T(jw)) above gamma on a dense grid, evaluated from the factor responses
-without forming the affine map, become LMIs, and the frequencies of one verification round
-seed the next. Every candidate is verified by the exact H-infinity norm
-(slycot AB13DD): if it exceeds gamma the peak frequency is added to the grid and the program
-re-solved, and after a few refinements the grid bound is backed off. Nothing unverified is
-returned.
+by Kelley's cutting planes started at the H2 optimum theta = 0 (the unconstrained minimizer
+of the quadratic cost): the half-spaces ``Re(u^H T v) <= gamma`` of the top singular pairs at
+the local maxima of sigma_max(T(jw)) above gamma on a dense grid, each program a
+least-distance problem solved by NNLS; the cuts are valid for every basis and gamma and are
+shared by all solves on the plant (:mod:`.youla_cuts`). Every candidate is verified by the
+exact H-infinity norm (slycot AB13DD): if it exceeds gamma the peak frequency is added to the
+grid and the program re-solved, and after a few refinements the grid bound is backed off.
+Nothing unverified is returned.
 
 References
 ----------
@@ -60,7 +59,7 @@ from .youla_cuts import peak, solve_on_grid
 def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = None):
     """Solve, verify the exact norm, refine the grid at the peak and back off until the
     closed loop meets gamma. Returns (theta, K, h2, hinf, grid size, rounds used).
-    ``warm``: constrained frequencies carried between calls (matrix channels; updated)."""
+    ``warm``: peak frequencies of earlier verifications, added to the grid (updated)."""
     q = data.plant
     nu, ny = len(q.u), len(q.y)
     wi, zi = q.channel("hinf")
@@ -68,7 +67,7 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
     warm = [] if warm is None else warm
     w = np.unique(np.concatenate([w, warm]))
     for rnd in range(rounds):
-        theta = solve_on_grid(data, a, order, w, g_grid, warm=warm)
+        theta = solve_on_grid(data, a, order, w, g_grid)
         K = youla_controller(data, q_system(theta, a, order, nu, ny))
         Acl, Bcl, Ccl, Dcl = close_loop_abcd(q, K)
         hinf, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
@@ -104,7 +103,7 @@ def _originalpeak(data: YoulaData, K: tuple) -> float:
 def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]:
     """Laguerre poles to try: around the geometric mean of the closed-loop pole magnitudes.
 
-    Matrix channels (each trial is a cutting-plane SDP): the upper edge of the band where
+    Matrix channels (each trial is a cutting-plane series): the upper edge of the band where
     the H2 design violates gamma, and 3 x it -- the bandwidth Q must have (the design plants
     violate it only in a quasi-static band far below their pole magnitudes' mean).
     """
@@ -125,7 +124,7 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars, known=None):
     a row: one small step can be a plateau of a slowly converging basis). ``known``: order
     -> result already computed for this pole."""
     nuy = len(data.plant.u) * len(data.plant.y)
-    best, history, small, warm = None, [], 0, []   # warm: active frequencies, order to order
+    best, history, small, warm = None, [], 0, []   # warm: verified peaks, order to order
     for N in orders:
         if N * nuy > max_vars:
             break
@@ -207,7 +206,7 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
 
 # --------------------------------------------------------------------------- entry point
 ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32)
-MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-plane SDP series
+MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-plane series
 
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,

@@ -43,6 +43,7 @@ class YoulaData:
     inner_residual: float = 0.0
     deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
     original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
+    cuts: object = None   # youla_cuts.SpectralCuts of the H-infinity bound, shared by all solves
 
     @property
     def plant(self) -> PartitionedPlant:

@@ -1,12 +1,13 @@
 """The convex program of the Youla method: min ||theta|| (the H2 cost) subject to the
-H-infinity bound on a frequency grid, and the cutting planes that keep that grid small.
+H-infinity bound on a frequency grid.
 
 ``||T_inf(jw)|| <= gamma`` is a second-order cone where the channel is a vector (exact
-spectral norm), else the LMI ``[[gamma I, T], [T^H, gamma I]] >= 0`` in its real form (exact
-spectral norm, not the conservative Frobenius bound). A matrix channel is solved by cutting
-planes started at the H2 optimum theta = 0: only the local maxima of sigma_max(T(jw)) above
-gamma on a dense grid, evaluated from the factor responses without forming the affine map,
-become LMIs (:func:`solve_on_grid`).
+spectral norm, all grid points at once: :func:`solve_program`). A matrix channel is solved
+by Kelley's cutting planes (:func:`solve_on_grid`): the half-spaces
+``Re(u^H T(jw) v) <= gamma`` of the top singular pairs at the local maxima of
+``sigma_max(T(jw))`` above gamma, evaluated on a dense grid from the factor responses, each
+program a least-distance problem solved exactly by NNLS. The cuts are valid for every basis
+and every gamma, so one plant's cuts serve all its solves.
 
 References
 ----------
@@ -14,67 +15,41 @@ References
    Prentice Hall 1991, ch. 14-15 (cutting-plane methods for specifications on a grid).
 .. [2] P. Bruinsma, M. Steinbuch, "A fast algorithm to compute the H-infinity norm of a
    transfer function matrix", Systems & Control Letters 14, 1990 (AB13DD).
+.. [3] J. E. Kelley, "The cutting-plane method for solving convex programs", J. SIAM 8(4),
+   703-712, 1960.
+.. [4] C. L. Lawson, R. J. Hanson, "Solving least squares problems", SIAM 1995, ch. 23
+   (least distance programming through NNLS).
 """
 
 from __future__ import annotations
 
 import time
 import warnings
+from dataclasses import dataclass
 
 import cvxpy as cp
 import numpy as np
+from scipy.optimize import nnls
 
 from ..core.errors import Infeasible, SynthesisError
 from ..core.lti import is_stable
 from .youla_basis import YoulaData, affine_map, freqresp, laguerre_freq
 
 
-def _hinf_constraints(theta, T1v, M, shape, gamma):
-    """||T(jw_k)|| <= gamma at every grid point: SOC if the channel is a vector, else the
-    real form of the LMI [[gamma I, T], [T^H, gamma I]] >= 0 (both exact spectral norms)."""
-    nz, nw = shape
+def _soc_constraints(theta, T1v, M, gamma):
+    """||T(jw_k)|| <= gamma at every grid point of a vector channel: one second-order cone
+    per frequency (the exact spectral norm of a vector)."""
     K, m, nvar = M.shape
-    if min(nz, nw) == 1:
-        MR = np.concatenate([M.real, M.imag], axis=1).reshape(K * 2 * m, nvar)
-        T1R = np.concatenate([T1v.real, T1v.imag], axis=1).reshape(K * 2 * m)
-        X = cp.reshape(MR @ theta + T1R, (K, 2 * m), order="C")
-        return [cp.SOC(gamma * np.ones(K), X, axis=1)]
-    SR, SI = _real_form_maps(nz, nw)
-    msz = 2 * (nz + nw)
-    h_id = gamma * np.eye(msz).reshape(-1, order="F")
-    cons = []
-    for k in range(K):   # one affine matrix expression per frequency (cheap to canonicalize)
-        G = SR @ M[k].real + SI @ M[k].imag
-        h0 = SR @ T1v[k].real + SI @ T1v[k].imag + h_id
-        H = cp.reshape(G @ theta + h0, (msz, msz), order="F")
-        cons.append(0.5 * (H + H.T) >> 0)
-    return cons
-
-
-def _real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
-    """vec([[Hr, -Hi], [Hi, Hr]]) = SR vec(Re T) + SI vec(Im T) (+ gamma I), the real form of
-    the Hermitian [[gamma I, T], [T^H, gamma I]] (column-major vec)."""
-    P = nz + nw
-    m = 2 * P
-    SR, SI = np.zeros((m * m, nz * nw)), np.zeros((m * m, nz * nw))
-
-    def put(S, r, c, j, v):
-        S[r + m * c, j] += v
-
-    for b in range(nw):
-        for a in range(nz):
-            j = a + nz * b
-            for r, c in ((a, nz + b), (nz + b, a), (P + a, P + nz + b), (P + nz + b, P + a)):
-                put(SR, r, c, j, 1.0)
-            for r, c, v in ((a, P + nz + b, -1.0), (nz + b, P + a, 1.0),
-                            (P + a, nz + b, 1.0), (P + nz + b, a, -1.0)):
-                put(SI, r, c, j, v)
-    return SR, SI
+    MR = np.concatenate([M.real, M.imag], axis=1).reshape(K * 2 * m, nvar)
+    T1R = np.concatenate([T1v.real, T1v.imag], axis=1).reshape(K * 2 * m)
+    X = cp.reshape(MR @ theta + T1R, (K, 2 * m), order="C")
+    return [cp.SOC(gamma * np.ones(K), X, axis=1)]
 
 
 def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
-                  gamma: float, pre: tuple | None = None) -> np.ndarray:
-    """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound.
+                  gamma: float) -> np.ndarray:
+    """theta minimizing ||theta|| (i.e. the H2 cost) subject to the gridded H-infinity bound
+    of a vector channel (second-order cones on all of ``w``).
 
     Raises
     ------
@@ -86,13 +61,13 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     if remaining <= 0:
         raise SynthesisError("youla: time budget exhausted")
     nvar = order * len(q.u) * len(q.y)
-    T1v, M, shape = pre if pre is not None else affine_map(data, "hinf", a, order, w)
+    T1v, M, _ = affine_map(data, "hinf", a, order, w)
     # scaled: theta = s phi, bound 1 (Clarabel's tolerances are absolute; the random plants
     # have gamma ~ 1e4 and the design plants theta ~ 1e-2)
     s = data.h2_opt if data.h2_opt > 0 else 1.0
     theta = cp.Variable(nvar)
     prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
-                      _hinf_constraints(theta, T1v / gamma, M * (s / gamma), shape, 1.0))
+                      _soc_constraints(theta, T1v / gamma, M * (s / gamma), 1.0))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         try:
@@ -142,69 +117,161 @@ def grid_sigma(resp: tuple, Phi: np.ndarray, theta: np.ndarray, nu: int,
     return np.linalg.norm(G1 + G2 @ Qw @ G3, 2, axis=(1, 2))
 
 
-def _new_cuts(sig: np.ndarray, gamma: float, active: np.ndarray, seed: int = 0) -> np.ndarray:
-    """Grid points to add: the local maxima of sigma above gamma (and the global maximum),
-    excluding the points already constrained. ``seed`` > 0 (first round) also spreads up to
-    ``seed`` points evenly over each band where sigma exceeds gamma: a flat band (the design
-    plants' quasi-static current response) otherwise costs one round per pair of points."""
-    over = sig > gamma * (1 + 1e-9)
-    peak = over & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
-    if over.any():
-        peak[np.argmax(sig)] = True
-    if seed and over.sum() > 2:
-        idx = np.flatnonzero(over)
-        peak[idx[np.unique(np.linspace(0, len(idx) - 1, seed).round().astype(int))]] = True
-    return peak & ~active
+# --------------------------------------------------------------------------- matrix channels
+@dataclass
+class SpectralCuts:
+    """Supporting half-spaces of the bound ``sigma_max(T(jw)) <= gamma``, in a basis-free form.
+
+    For unit vectors u, v, ``Re(u^H T(jw) v) <= sigma_max(T(jw))``, so every
+    ``Re(u^H T(jw) v) <= gamma`` holds for every Q that meets the bound at w: a valid cut for
+    every basis order, Laguerre pole and gamma. With ``T = T1 + T2 Q T3`` it is affine in the
+    coefficients of Q: ``Re(u^H T1 v) + Re(sum_k L_k(jw) p^H Theta_k q) <= gamma`` with
+    ``p = T2(jw)^H u`` and ``q = T3(jw) v``. Stored as ``(w, p, q, c = Re u^H T1 v)``.
+    """
+
+    w: np.ndarray
+    p: np.ndarray   # (m, nu)
+    q: np.ndarray   # (m, ny)
+    c: np.ndarray   # (m,)
+
+    @classmethod
+    def empty(cls, nu: int, ny: int) -> SpectralCuts:
+        return cls(np.zeros(0), np.zeros((0, nu), complex), np.zeros((0, ny), complex),
+                   np.zeros(0))
+
+    def add(self, w, p, q, c) -> None:
+        self.w = np.concatenate([self.w, w])
+        self.p, self.q = np.vstack([self.p, p]), np.vstack([self.q, q])
+        self.c = np.concatenate([self.c, c])
+
+    def rows(self, a: float, order: int) -> np.ndarray:
+        """(m, N nu ny): cut j is ``rows[j] @ theta + c[j] <= gamma`` in the order-N basis of
+        pole a (theta = [vec(Theta_1); ...], column-major, as in :func:`q_system`)."""
+        Phi = laguerre_freq(a, order, self.w)
+        R = np.einsum("mk,mj,mi->mkji", Phi, self.q, self.p.conj()).real
+        return R.reshape(len(self.w), -1)
 
 
-SEED_CUTS = 8   # first-round frequencies spread over each violated band (matrix channels)
+def least_distance(R: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """argmin ||x|| subject to R x <= b, or None if the set is empty.
+
+    Lawson & Hanson's least-distance program through their NNLS: with ``E = [-R^T; -b^T]``
+    and ``f = e_(n+1)``, the residual ``r = E u - f`` of ``min ||E u - f||, u >= 0`` gives
+    ``x = -r[:n] / r[n]``; a zero residual means the constraints are inconsistent
+    (Lawson & Hanson 1995, ch. 23). Exact active-set solution, no tolerances of its own.
+    """
+    m, n = R.shape
+    E = np.vstack([-R.T, -b[None, :]])
+    f = np.zeros(n + 1)
+    f[-1] = 1.0
+    try:
+        u, rnorm = nnls(E, f, maxiter=max(10 * m, 100))
+    except RuntimeError as exc:   # NNLS iteration limit
+        raise SynthesisError(f"youla: least-distance program not solved ({exc})") from None
+    r = E @ u - f
+    if rnorm < 1e-10 or -r[-1] < 1e-12:
+        return None
+    return -r[:-1] / r[-1]
 
 
-def solve_on_grid(data, a, order, w, gamma, max_cuts: int = 40,
-                   warm: list | None = None) -> np.ndarray:
-    """theta meeting the bound at every point of ``w``.
+CUT_RTOL = 1e-4   # cuts are placed at gamma (1 - CUT_RTOL): the grid then meets gamma
+MAX_ROUNDS = 400
+NEAR_ACTIVE = 1e-8   # slack (normalized cut) below which a cut joins the working set
 
-    A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel (one LMI per
-    frequency, the cost driver) by cutting planes started at the H2 optimum theta = 0: the
-    local maxima of sigma_max(T(jw)) above gamma on the dense grid (evaluated from the factor
-    responses, see :func:`grid_sigma`) are added as LMIs and the program re-solved until no
-    grid point exceeds gamma (``warm``: frequencies of a previous solve, constrained from
-    the start and updated in place). Only the near-active frequencies are ever constrained
-    (typically a handful), which keeps the conic program small (Boyd & Barratt 1991,
-    ch. 14-15: cutting-plane methods for specifications on a frequency grid).
+
+def _cut_points(sig: np.ndarray, level: float, spread: int = 8) -> np.ndarray:
+    """Grid points to cut at: the local maxima of sigma above ``level``, its global maximum
+    and ``spread`` points spread over the violated set (a flat band -- the design plants'
+    quasi-static current response -- otherwise gains one cut per round)."""
+    over = np.flatnonzero(sig > level)
+    pick = (sig > level) & (sig >= np.roll(sig, 1)) & (sig >= np.roll(sig, -1))
+    pick[np.argmax(sig)] = True
+    pick[over[np.unique(np.linspace(0, len(over) - 1, spread).round().astype(int))]] = True
+    return np.flatnonzero(pick)
+
+
+def _new_cuts(resp: tuple, Phi: np.ndarray, theta: np.ndarray, idx: np.ndarray,
+              nu: int, ny: int) -> tuple:
+    """The cuts of the top singular pair of T(jw) at the grid points ``idx`` (w excluded)."""
+    G1, G2, G3 = (G[idx] for G in resp)
+    Theta = theta.reshape(Phi.shape[1], ny, nu).transpose(0, 2, 1)
+    T = G1 + G2 @ np.einsum("wk,kij->wij", Phi[idx], Theta) @ G3
+    U, _, Vh = np.linalg.svd(T)
+    u, v = U[:, :, 0], Vh[:, 0, :].conj()
+    p = np.einsum("wai,wa->wi", G2.conj(), u)
+    q = np.einsum("wjb,wb->wj", G3, v)
+    c = np.einsum("wa,wab,wb->w", u.conj(), G1, v).real
+    return p, q, c
+
+
+def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
+                  gamma: float) -> np.ndarray:
+    """theta (H2 cost ``h2_opt^2 + ||theta||^2``) meeting the bound at every point of ``w``.
+
+    A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel by Kelley's
+    cutting planes: the least-norm theta under the cuts collected so far, then the
+    supporting half-space of the top singular pair at the local maxima of
+    ``sigma_max(T(jw))`` above the bound is added, until no grid point exceeds gamma. The
+    cuts are kept in ``data.cuts`` and reused by every later solve on the same plant (other
+    orders, poles, gamma, refined grids): they are valid for all of them
+    (:class:`SpectralCuts`). Each program is a least-distance problem solved exactly by NNLS
+    (:func:`least_distance`), far cheaper than one LMI per frequency (Boyd & Barratt 1991,
+    ch. 14-15; Kelley 1960).
+
+    Raises
+    ------
+    Infeasible
+        The cuts are inconsistent: no Q of this basis meets the bound on the grid.
     """
     q = data.plant
     nu, ny = len(q.u), len(q.y)
     wi, zi = q.channel("hinf")
     if min(len(wi), len(zi)) == 1:
         return solve_program(data, a, order, w, gamma)
+    if data.cuts is None:
+        data.cuts = SpectralCuts.empty(nu, ny)
     resp = channel_response(data, w)
     Phi = laguerre_freq(a, order, w)
-    theta = np.zeros(order * nu * ny)
-    warm = [] if warm is None else warm
-    active = np.isin(w, warm)
-    for rnd in range(max_cuts):
-        new = _new_cuts(grid_sigma(resp, Phi, theta, nu, ny), gamma, active,
-                        seed=SEED_CUTS if rnd == 0 and not warm else 0)
-        if rnd == 0 and active.any():
-            new |= active
-            active[:] = False
-        if not new.any():
-            warm[:] = list(w[active])
+    level = gamma * (1 - CUT_RTOL)
+    # scaled: theta = s phi (the design plants have theta ~ 1e-2, random plants ~ 1e4)
+    s = data.h2_opt if data.h2_opt > 0 else 1.0
+    theta, phi = np.zeros(order * nu * ny), None
+    for _ in range(MAX_ROUNDS):
+        if len(data.cuts.w):
+            phi = _least_norm_under(data.cuts, a, order, level, s, gamma, phi)
+            theta = s * phi
+        sig = grid_sigma(resp, Phi, theta, nu, ny)
+        if not (sig > gamma).any():
             return theta
-        active |= new
-        idx = np.flatnonzero(active)
-        theta = solve_program(data, a, order, w[idx], gamma,
-                              pre=_affine_from_resp(resp, Phi, idx))
-    raise SynthesisError(f"youla: the cutting planes did not converge in {max_cuts} rounds")
+        if time.perf_counter() > data.deadline:
+            raise SynthesisError("youla: time budget exhausted")
+        idx = _cut_points(sig, level)
+        data.cuts.add(w[idx], *_new_cuts(resp, Phi, theta, idx, nu, ny))
+    raise SynthesisError(f"youla: the cutting planes did not converge in {MAX_ROUNDS} rounds")
 
 
-def _affine_from_resp(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
-    """:func:`affine_map` at the grid points ``idx`` from precomputed factor responses."""
-    G1, G2, G3 = (G[idx] for G in resp)
-    Lk = Phi[idx]
-    kr = np.einsum("wjb,wai->wbaji", G3, G2)
-    K, nw, nz, ny, nu = kr.shape
-    kr = kr.reshape(K, nw * nz, ny * nu)
-    M = (Lk[:, None, :, None] * kr[:, :, None, :]).reshape(K, nw * nz, Lk.shape[1] * ny * nu)
-    return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
+def _least_norm_under(cuts: SpectralCuts, a: float, order: int, level: float, s: float,
+                      gamma: float, start: np.ndarray | None = None) -> np.ndarray:
+    """phi = theta / s of least norm under every cut at ``level`` (rows normalized).
+
+    Solved on a working set -- the cuts within NEAR_ACTIVE of ``start`` (the previous
+    solution of the same basis), which includes the new ones -- grown by every violated cut until none is: the optimum of the
+    working set is then that of all cuts, at the cost of the near-active ones only.
+    """
+    R = cuts.rows(a, order) * s
+    nr = np.linalg.norm(R, axis=1)
+    if np.any(cuts.c[nr <= 1e-300] > level):   # a cut no Q can move
+        raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
+    nr = np.maximum(nr, 1e-300)
+    R, b = R / nr[:, None], (level - cuts.c) / nr
+    # the cuts added since start are violated there, so they are in the working set
+    work = np.ones(len(b), bool) if start is None else b - R @ start <= NEAR_ACTIVE
+    while True:
+        phi = least_distance(R[work], b[work])
+        if phi is None:
+            raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the "
+                             f"grid")
+        viol = (R @ phi - b > 1e-9) & ~work
+        if not viol.any():
+            return phi
+        work |= viol
