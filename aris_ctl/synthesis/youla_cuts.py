@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cvxpy as cp
 import numpy as np
@@ -133,6 +133,8 @@ class SpectralCuts:
     p: np.ndarray   # (m, nu)
     q: np.ndarray   # (m, ny)
     c: np.ndarray   # (m,)
+    _rows: dict = field(default_factory=dict, repr=False)   # (a, N) -> rows of the first cuts
+    active: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))   # at the last solve
 
     @classmethod
     def empty(cls, nu: int, ny: int) -> SpectralCuts:
@@ -143,13 +145,21 @@ class SpectralCuts:
         self.w = np.concatenate([self.w, w])
         self.p, self.q = np.vstack([self.p, p]), np.vstack([self.q, q])
         self.c = np.concatenate([self.c, c])
+        self.active = np.concatenate([self.active, np.ones(len(w), bool)])
 
     def rows(self, a: float, order: int) -> np.ndarray:
         """(m, N nu ny): cut j is ``rows[j] @ theta + c[j] <= gamma`` in the order-N basis of
-        pole a (theta = [vec(Theta_1); ...], column-major, as in :func:`q_system`)."""
-        Phi = laguerre_freq(a, order, self.w)
-        R = np.einsum("mk,mj,mi->mkji", Phi, self.q, self.p.conj()).real
-        return R.reshape(len(self.w), -1)
+        pole a (theta = [vec(Theta_1); ...], column-major, as in :func:`q_system`); the rows
+        of earlier cuts are remembered per basis (cuts are only ever appended)."""
+        done = self._rows.get((a, order), np.zeros((0, order * self.p.shape[1]
+                                                    * self.q.shape[1])))
+        k = done.shape[0]
+        if k < len(self.w):
+            Phi = laguerre_freq(a, order, self.w[k:])
+            new = np.einsum("mk,mj,mi->mkji", Phi, self.q[k:], self.p[k:].conj()).real
+            done = np.vstack([done, new.reshape(len(self.w) - k, -1)])
+            self._rows[(a, order)] = done
+        return done
 
 
 def least_distance(R: np.ndarray, b: np.ndarray) -> np.ndarray | None:
@@ -255,7 +265,8 @@ def _least_norm_under(cuts: SpectralCuts, a: float, order: int, level: float, s:
     """phi = theta / s of least norm under every cut at ``level`` (rows normalized).
 
     Solved on a working set -- the cuts within NEAR_ACTIVE of ``start`` (the previous
-    solution of the same basis), which includes the new ones -- grown by every violated cut until none is: the optimum of the
+    solution of the same basis), which includes the new ones, or else those active at the
+    last solve in any basis -- grown by every violated cut until none is: the optimum of the
     working set is then that of all cuts, at the cost of the near-active ones only.
     """
     R = cuts.rows(a, order) * s
@@ -264,14 +275,17 @@ def _least_norm_under(cuts: SpectralCuts, a: float, order: int, level: float, s:
         raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
     nr = np.maximum(nr, 1e-300)
     R, b = R / nr[:, None], (level - cuts.c) / nr
-    # the cuts added since start are violated there, so they are in the working set
-    work = np.ones(len(b), bool) if start is None else b - R @ start <= NEAR_ACTIVE
+    # the cuts added since start are violated there, so they are in the working set; without
+    # a start (a new basis), the cuts active at the last solve of any basis and the new ones
+    work = cuts.active.copy() if start is None else b - R @ start <= NEAR_ACTIVE
     while True:
         phi = least_distance(R[work], b[work])
         if phi is None:
             raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the "
                              f"grid")
-        viol = (R @ phi - b > 1e-9) & ~work
+        slack = b - R @ phi
+        cuts.active = slack <= NEAR_ACTIVE
+        viol = (slack < -1e-9) & ~work
         if not viol.any():
             return phi
         work |= viol
