@@ -159,15 +159,18 @@ def achieved(plant, K, mixed: bool = False) -> dict:
 
 
 def design_plants() -> dict:
-    """The MIM and ARIS design plants (design_from_config on the shipped configs)."""
+    """The MIM and ARIS design plants: the generalized plant ``synthesize mixed CONFIG``
+    designs on (the design model with the implementation lag and roll-off of the config)."""
     from aris_ctl import build_model, load_config
-    from aris_ctl.design.generalized import design_from_config
+    from aris_ctl.config.sections.design import parse_design
+    from aris_ctl.synthesis.problem import design_plant
 
     root = Path(__file__).resolve().parents[1]
     out = {}
     for name in ("mim", "aris"):
         config = load_config(root / "configs" / f"{name}.yaml")
-        out[name.upper()] = design_from_config(config, build_model(config))
+        spec = parse_design(getattr(config, "design", None))
+        out[name.upper()] = design_plant("mixed", config, build_model(config), spec)
     return out
 
 

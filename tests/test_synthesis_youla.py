@@ -260,3 +260,27 @@ def test_cutting_planes_meet_the_grid():
     theta8 = C.solve_on_grid(d, 0.68, 8, w, base.gamma)
     assert C.grid_sigma(resp, B.laguerre_freq(0.68, 8, w), theta8, nu, ny).max() <= base.gamma
     assert theta8 @ theta8 <= theta @ theta * (1 + 1e-6)   # a larger basis is no worse
+
+
+def test_auto_skips_ill_conditioned_lmis_where_youla_applies(plant, monkeypatch):
+    """auto does not force the SGC LMIs where lambda_max(XY) says they cannot be resolved
+    (on the ARIS design plant that costs tens of minutes and GBs): Youla's verified design
+    is returned; only if Youla does not apply are the LMIs forced, as the lmi solver does."""
+    from aris_ctl.core.errors import AssumptionError
+    from aris_ctl.synthesis import mixed as M
+
+    monkeypatch.setattr(M, "lmi_conditioning", lambda p: 1e20)
+    calls = []
+    real = M.lmi_design
+    monkeypatch.setattr(M, "lmi_design", lambda *a, **k: calls.append(1) or real(*a, **k))
+    res = mixedsyn(plant, gamma=8.0)
+    assert res.info["solver"] == "youla" and not calls
+    assert res.hinf_norm <= 8.0 and res.h2_norm < 8.0
+
+    def no_youla(*a, **k):
+        raise AssumptionError("youla: not applicable (test)")
+
+    import aris_ctl.synthesis.youla as Y
+    monkeypatch.setattr(Y, "youlasyn", no_youla)
+    forced = mixedsyn(plant, gamma=8.0)
+    assert forced.info["solver"] == "lmi" and forced.hinf_norm <= 8.0

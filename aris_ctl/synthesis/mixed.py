@@ -229,7 +229,9 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
     p, gs, info = prob.p, prob.level, prob.info
     cond = lmi_conditioning(p) if prob.has_h2 else 1.0
     info["lmi_xy_condition"] = cond
-    if not (lmi == "always" or (lmi == "auto" and (cond <= lmi_max_condition or not cands))):
+    conditioned = cond <= lmi_max_condition
+    if not (lmi == "always" or (lmi == "auto" and (conditioned or not cands))
+            or (lmi == "conditioned" and conditioned)):
         info["lmi_status"] = (f"skipped: lambda_max(XY) at the H2 optimum is {cond:.3g} > "
                               f"{lmi_max_condition:.3g}")
         return None
@@ -307,7 +309,9 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
        the smallest verified H2 norm that meets gamma is returned. The LMIs are skipped (``lmi
        = "auto"``) when ``lambda_max(XY)`` at the H2 optimum exceeds ``lmi_max_condition``
        (see :func:`aris_ctl.synthesis.mixed_lmi.lmi_conditioning`): the solver cannot resolve
-       them there and would only burn time; ``lmi = "always"`` forces them, ``"never"`` skips them.
+       them there and would only burn time -- unless there is no other candidate;
+       ``"conditioned"`` skips them there even then (the auto mode, whose Youla path covers
+       that case), ``lmi = "always"`` forces them, ``"never"`` skips them.
 
     Parameters
     ----------
@@ -323,7 +327,7 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
         cvxpy solver (default Clarabel).
     eps : float
         Strictness margin of the LMIs (after scaling).
-    lmi : {"auto", "always", "never"}
+    lmi : {"auto", "conditioned", "always", "never"}
     lmi_max_condition : float
 
     Raises
@@ -404,20 +408,39 @@ def _in_region(plant: PartitionedPlant, res):
 
 
 def _mixed_auto(plant, gamma, solver, allow_unstable, options):
-    """The LMI path, and with ``auto`` the Youla path too: the better verified H2 norm."""
-    from .youla import youlasyn
+    """The LMI path, and with ``auto`` the Youla path too: the better verified H2 norm.
 
-    base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
-    base.info.setdefault("solver", "lmi")
-    if solver == "lmi" or base.h2_norm is None or base.info.get("source") == "h2":
+    ``auto`` runs the SGC LMIs only where they are well conditioned (``lmi="conditioned"``):
+    on the design plants they are not, and forcing them costs tens of minutes and GBs (ARIS
+    at an active gamma) where Youla takes seconds. They are forced only as a last resort,
+    when Youla does not apply (the H2 channel violates the Riccati assumptions) or fails
+    and the LMI path found nothing else.
+    """
+    if solver == "lmi":
+        base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
+        base.info.setdefault("solver", "lmi")
         return base
+    base, why = None, None
     try:
-        opts = {"time_budget": AUTO_YOULA_BUDGET, **options}
-        alt = youlasyn(plant, gamma=base.gamma, allow_unstable=allow_unstable, **opts)
-    except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
-            cp.error.SolverError) as exc:   # optional improvement: the LMI result stands
-        base.info["youla_status"] = f"not used: {exc}"
+        base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable,
+                            **{"lmi": "conditioned", **options})
+        base.info.setdefault("solver", "lmi")
+    except Infeasible as exc:
+        if exc.smallest_feasible_gamma is not None:   # below the H-infinity optimum
+            raise
+        why = exc
+    except SynthesisError as exc:
+        why = exc
+    if base is not None and (base.h2_norm is None or base.info.get("source") == "h2"):
         return base
+    alt = _youla_or_none(plant, base.gamma if base is not None else gamma, allow_unstable,
+                         options, base)
+    if alt is None:
+        return base if base is not None else _forced_lmi(plant, gamma, allow_unstable,
+                                                         options, why)
+    if base is None:
+        alt.info["lmi_path"] = {"status": f"no candidate: {why}"}
+        return alt
     both = {"lmi": base.h2_norm, "youla": alt.h2_norm}
     best = alt if alt.h2_norm < base.h2_norm else base
     best.info.update(solver_h2=both, solver=best.info.get("solver", "youla"))
@@ -426,6 +449,29 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
                                                                "candidate_h2")}
     best.solve_seconds = base.solve_seconds + alt.solve_seconds
     return best
+
+
+def _youla_or_none(plant, gamma, allow_unstable, options, base):
+    """The Youla design, or None (recorded in ``base.info``) where it does not apply."""
+    from .youla import youlasyn
+
+    try:
+        opts = {"time_budget": AUTO_YOULA_BUDGET, **options}
+        return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **opts)
+    except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
+            cp.error.SolverError) as exc:   # optional improvement: the LMI result stands
+        if base is not None:
+            base.info["youla_status"] = f"not used: {exc}"
+        return None
+
+
+def _forced_lmi(plant, gamma, allow_unstable, options, why):
+    """The LMI path with the SGC LMIs run even where ill conditioned (nothing else found)."""
+    res = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable,
+                       **{**options, "lmi": options.get("lmi", "auto")})
+    res.info.setdefault("solver", "lmi")
+    res.info["conditioned_lmi_path"] = f"no candidate: {why}"
+    return res
 
 
 __all__ = ["mixedsyn", "lmi_mixedsyn", "SOLVERS", "AssumptionError"]
