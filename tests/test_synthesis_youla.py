@@ -152,7 +152,9 @@ def test_spectral_cuts_are_valid_and_basis_free():
     Phi = B.laguerre_freq(a, N, w)
     theta0 = rng.standard_normal(N * nu * ny)
     cuts = C.SpectralCuts.empty(nu, ny)
-    cuts.add(w, *C._new_cuts(resp, Phi, theta0, np.arange(len(w)), nu, ny))
+    k, pv, qv, c = C._new_cuts(resp, Phi, theta0, np.arange(len(w)), nu, ny)   # top pairs
+    assert list(k) == [0, 1, 2]
+    cuts.add(w[k], pv, qv, c)
     value = lambda th, aa, NN: cuts.rows(aa, NN) @ th + cuts.c            # noqa: E731
     sig0 = C.grid_sigma(resp, Phi, theta0, nu, ny)
     np.testing.assert_allclose(value(theta0, a, N), sig0, rtol=1e-12)
@@ -284,3 +286,40 @@ def test_auto_skips_ill_conditioned_lmis_where_youla_applies(plant, monkeypatch)
     monkeypatch.setattr(Y, "youlasyn", no_youla)
     forced = mixedsyn(plant, gamma=8.0)
     assert forced.info["solver"] == "lmi" and forced.hinf_norm <= 8.0
+
+
+def test_real_form_lmi_is_the_spectral_norm():
+    from aris_ctl.synthesis.youla_lmi import real_form_maps
+
+    rng = np.random.default_rng(3)
+    T = rng.standard_normal((3, 2)) + 1j * rng.standard_normal((3, 2))
+    s = np.linalg.norm(T, 2)
+    SR, SI = real_form_maps(3, 2)
+    for g, psd in ((1.001 * s, True), (0.999 * s, False)):
+        v = SR @ T.real.reshape(-1, order="F") + SI @ T.imag.reshape(-1, order="F")
+        H = (v + g * np.eye(10).reshape(-1, order="F")).reshape((10, 10), order="F")
+        assert np.allclose(H, H.T)
+        assert (np.linalg.eigvalsh(H).min() >= 0) == psd
+
+
+def test_stalled_cutting_planes_fall_back_to_the_exact_lmis(monkeypatch):
+    """With Kelley stopped after one round, the LMI cutting planes finish the job: the grid
+    meets gamma and the H2 cost agrees with Kelley's own converged solution (both solve the
+    same grid program; Kelley's cuts sit CUT_RTOL below gamma)."""
+    from aris_ctl.synthesis import youla_basis as B
+    from aris_ctl.synthesis import youla_cuts as C
+    from aris_ctl.testing.catalog import generalized
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    gamma = lmi_mixedsyn(p, gamma=None).gamma
+    d = B.youla_data(p)
+    w = B.frequency_grid(d, 0.68)
+    nu, ny = len(d.plant.u), len(d.plant.y)
+    resp, Phi = C.channel_response(d, w), B.laguerre_freq(0.68, 4, w)
+    kelley = C.solve_on_grid(d, 0.68, 4, w, gamma)
+    monkeypatch.setattr(C, "KELLEY_ROUNDS", 1)
+    d2 = B.youla_data(p)
+    lmi = C.solve_on_grid(d2, 0.68, 4, w, gamma)
+    assert C.grid_sigma(resp, Phi, lmi, nu, ny).max() <= gamma
+    assert np.sqrt(d.h2_opt ** 2 + lmi @ lmi) == pytest.approx(
+        np.sqrt(d.h2_opt ** 2 + kelley @ kelley), rel=1e-4)

@@ -76,9 +76,9 @@ def _zero_optimum(plant: PartitionedPlant, scale: float) -> float | None:
     return 0.0 if level <= 1e-9 * scale else None
 
 
-def _lmi_point(plant, gamma, lmi: str = "auto") -> dict:
-    """The SGC LMI candidate at ``gamma`` (``lmi="auto"``: skipped, with the reason, where
-    lambda_max(XY) says the solver cannot resolve the LMIs, as in ``mixed``)."""
+def _lmi_point(plant, gamma, lmi: str = "conditioned") -> dict:
+    """The SGC LMI candidate at ``gamma`` (``lmi="conditioned"``: skipped, with the reason,
+    where lambda_max(XY) says the solver cannot resolve the LMIs, as in ``mixed``'s auto)."""
     from .mixed import lmi_mixedsyn
     from .result import channel_norms
 
@@ -104,11 +104,14 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
     passed to :func:`~aris_ctl.synthesis.youla.youlasyn`, e.g. ``order``, ``time_budget``).
 
     A gamma where Youla fails is kept with NaN norms and its reason; no point is reported
-    without an exact H-infinity check (``youla_hinf`` <= gamma).
+    without an exact H-infinity check (``youla_hinf`` <= gamma). One parametrization serves
+    every point: its cutting planes hold for every gamma, so each point starts from the
+    cuts of the previous ones.
     """
-    from .youla import youlasyn
+    from .youla import youla_data, youlasyn
 
     info = bounds(plant)
+    data = youla_data(plant)
     if gammas is None:
         if info["hinf_optimum"] is None:
             raise SynthesisError("tradeoff: the H-infinity optimum of the channel is unknown "
@@ -119,7 +122,7 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
         t0 = time.perf_counter()
         row = {"gamma": g}
         try:
-            r = youlasyn(plant, gamma=g, **(youla_options or {}))
+            r = youlasyn(plant, gamma=g, data=data, **(youla_options or {}))
             if not r.hinf_norm <= g:
                 raise SynthesisError(f"exact H-inf {r.hinf_norm:.9g} > gamma")
             row.update(youla_h2=r.h2_norm, youla_hinf=r.hinf_norm,

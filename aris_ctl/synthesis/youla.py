@@ -211,7 +211,8 @@ MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-pla
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
              pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
-             time_budget: float | None = None, allow_unstable: bool = False, **_ignored):
+             time_budget: float | None = None, allow_unstable: bool = False,
+             data: YoulaData | None = None, **_ignored):
     """Mixed H2/H-infinity controller by the Youla parametrization (see the module docstring).
 
     Parameters
@@ -230,6 +231,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     time_budget : float, optional
         Seconds after which no new conic solve starts (the best verified design so far is
         kept; :class:`SynthesisError` if there is none).
+    data : YoulaData, optional
+        ``youla_data(plant)`` of an earlier call on the same plant (a gamma sweep): its
+        cutting planes, valid for every gamma, are reused.
 
     Returns
     -------
@@ -248,7 +252,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     from .hinf import hinf_gamma
 
     t0 = time.perf_counter()
-    data = youla_data(plant)
+    data = youla_data(plant) if data is None else data
+    data.deadline = np.inf
     region = plant.meta.get("pole_region") or {}
     check_region(_nominal_poles(data), region, "youla (nominal H2 loop)")
     if time_budget is not None:

@@ -4,7 +4,7 @@ H-infinity bound on a frequency grid.
 ``||T_inf(jw)|| <= gamma`` is a second-order cone where the channel is a vector (exact
 spectral norm, all grid points at once: :func:`solve_program`). A matrix channel is solved
 by Kelley's cutting planes (:func:`solve_on_grid`): the half-spaces
-``Re(u^H T(jw) v) <= gamma`` of the top singular pairs at the local maxima of
+``Re(u^H T(jw) v) <= gamma`` of the singular pairs above gamma at the local maxima of
 ``sigma_max(T(jw))`` above gamma, evaluated on a dense grid from the factor responses, each
 program a least-distance problem solved exactly by NNLS. The cuts are valid for every basis
 and every gamma, so one plant's cuts serve all its solves.
@@ -34,6 +34,7 @@ from scipy.optimize import nnls
 from ..core.errors import Infeasible, SynthesisError
 from ..core.lti import is_stable
 from .youla_basis import YoulaData, affine_map, freqresp, laguerre_freq
+from .youla_lmi import solve_lmi_cuts
 
 
 def _soc_constraints(theta, T1v, M, gamma):
@@ -133,7 +134,7 @@ class SpectralCuts:
     p: np.ndarray   # (m, nu)
     q: np.ndarray   # (m, ny)
     c: np.ndarray   # (m,)
-    _rows: dict = field(default_factory=dict, repr=False)   # (a, N) -> rows of the first cuts
+    _rows: dict = field(default_factory=dict, repr=False)   # {(a, N): rows of the first cuts}
     active: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))   # at the last solve
 
     @classmethod
@@ -158,7 +159,7 @@ class SpectralCuts:
             Phi = laguerre_freq(a, order, self.w[k:])
             new = np.einsum("mk,mj,mi->mkji", Phi, self.q[k:], self.p[k:].conj()).real
             done = np.vstack([done, new.reshape(len(self.w) - k, -1)])
-            self._rows[(a, order)] = done
+            self._rows = {(a, order): done}   # one basis at a time (memory)
         return done
 
 
@@ -185,7 +186,7 @@ def least_distance(R: np.ndarray, b: np.ndarray) -> np.ndarray | None:
 
 
 CUT_RTOL = 1e-4   # cuts are placed at gamma (1 - CUT_RTOL): the grid then meets gamma
-MAX_ROUNDS = 400
+KELLEY_ROUNDS = 150   # then the exact LMI fallback (youla_lmi)
 NEAR_ACTIVE = 1e-8   # slack (normalized cut) below which a cut joins the working set
 
 
@@ -201,17 +202,21 @@ def _cut_points(sig: np.ndarray, level: float, spread: int = 8) -> np.ndarray:
 
 
 def _new_cuts(resp: tuple, Phi: np.ndarray, theta: np.ndarray, idx: np.ndarray,
-              nu: int, ny: int) -> tuple:
-    """The cuts of the top singular pair of T(jw) at the grid points ``idx`` (w excluded)."""
+              nu: int, ny: int, level: float | None = None) -> tuple:
+    """The cuts of the singular pairs of T(jw) above ``level`` (the top pair at least) at
+    the grid points ``idx`` (w excluded: returned as the frequency index of each cut)."""
     G1, G2, G3 = (G[idx] for G in resp)
     Theta = theta.reshape(Phi.shape[1], ny, nu).transpose(0, 2, 1)
     T = G1 + G2 @ np.einsum("wk,kij->wij", Phi[idx], Theta) @ G3
-    U, _, Vh = np.linalg.svd(T)
-    u, v = U[:, :, 0], Vh[:, 0, :].conj()
-    p = np.einsum("wai,wa->wi", G2.conj(), u)
-    q = np.einsum("wjb,wb->wj", G3, v)
-    c = np.einsum("wa,wab,wb->w", u.conj(), G1, v).real
-    return p, q, c
+    U, S, Vh = np.linalg.svd(T, full_matrices=False)
+    take = S > (np.inf if level is None else level)
+    take[:, 0] = True
+    k, j = np.nonzero(take)
+    u, v = U[k, :, j], Vh[k, j, :].conj()
+    p = np.einsum("wai,wa->wi", G2[k].conj(), u)
+    q = np.einsum("wjb,wb->wj", G3[k], v)
+    c = np.einsum("wa,wab,wb->w", u.conj(), G1[k], v).real
+    return k, p, q, c
 
 
 def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
@@ -220,8 +225,10 @@ def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
 
     A vector channel (SOC) is solved on all of ``w`` at once. A matrix channel by Kelley's
     cutting planes: the least-norm theta under the cuts collected so far, then the
-    supporting half-space of the top singular pair at the local maxima of
-    ``sigma_max(T(jw))`` above the bound is added, until no grid point exceeds gamma. The
+    supporting half-spaces of the singular pairs above the bound (the top one at least) at
+    the local maxima of ``sigma_max(T(jw))`` above it are added, until no grid point exceeds
+    gamma; after KELLEY_ROUNDS without that, the exact LMIs of :mod:`.youla_lmi` take over
+    from the last iterate. The
     cuts are kept in ``data.cuts`` and reused by every later solve on the same plant (other
     orders, poles, gamma, refined grids): they are valid for all of them
     (:class:`SpectralCuts`). Each program is a least-distance problem solved exactly by NNLS
@@ -246,7 +253,7 @@ def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
     # scaled: theta = s phi (the design plants have theta ~ 1e-2, random plants ~ 1e4)
     s = data.h2_opt if data.h2_opt > 0 else 1.0
     theta, phi = np.zeros(order * nu * ny), None
-    for _ in range(MAX_ROUNDS):
+    for _ in range(KELLEY_ROUNDS):
         if len(data.cuts.w):
             phi = _least_norm_under(data.cuts, a, order, level, s, gamma, phi)
             theta = s * phi
@@ -256,8 +263,12 @@ def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
         if time.perf_counter() > data.deadline:
             raise SynthesisError("youla: time budget exhausted")
         idx = _cut_points(sig, level)
-        data.cuts.add(w[idx], *_new_cuts(resp, Phi, theta, idx, nu, ny))
-    raise SynthesisError(f"youla: the cutting planes did not converge in {MAX_ROUNDS} rounds")
+        k, p, qv, c = _new_cuts(resp, Phi, theta, idx, nu, ny, level)
+        data.cuts.add(w[idx][k], p, qv, c)
+    # stalled: several singular values active over a band -- the exact LMIs from here
+    return solve_lmi_cuts(data, resp, Phi, gamma, level, theta,
+                          lambda th: grid_sigma(resp, Phi, th, nu, ny),
+                          lambda sig: _cut_points(sig, level))
 
 
 def _least_norm_under(cuts: SpectralCuts, a: float, order: int, level: float, s: float,
