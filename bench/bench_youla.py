@@ -4,8 +4,8 @@
   LMI candidate alone, and the pre-Youla ``mixed`` (the LMI path's best verified candidate).
 * Random plants (aris_ctl.testing.catalog.random_plant) of 24 and 48 states at gamma = 1.2 x the
   H-infinity optimum.
-* MIM/ARIS: the default ``mixed`` design (auto) and Youla at an active bound (0.9 x the H2
-  design's H-infinity norm).
+* MIM/ARIS (the plants ``synthesize mixed CONFIG`` designs on): the shipped ``mixed`` design
+  (auto), and Youla and auto at an active bound (0.9 x the H2 design's H-infinity norm).
 * COMPleib (vendored subset) at gamma = 1.2 x the H-infinity optimum of the H-infinity channel
   (Riccati bisection; where it does not exist, 1.2 x the LMI level of the channel, as in
   tests/test_synthesis_mixed.py): lmi, youla and auto, each in a subprocess with a timeout.
@@ -110,9 +110,8 @@ def large(tmp) -> list[dict]:
         p = random_plant(n, seed=n)
         g = 1.2 * synthesize(p, method="hinf").gamma
         for solver in ("youla", "lmi"):
-            opts = {"time_budget": 25.0} if solver == "youla" else {}
             rows.append({"plant": f"random n={n}", "solver": solver, "gamma": g,
-                         **_run(p, tmp, f"r{n}", TIMEOUT, solver=solver, gamma=g, **opts)})
+                         **_run(p, tmp, f"r{n}", TIMEOUT, solver=solver, gamma=g)})
     for name, p in design_plants().items():
         rows.append({"plant": f"{name} default", "solver": "auto", "gamma": None,
                      **_run(p, tmp, f"d{name}", TIMEOUT)})
@@ -120,15 +119,17 @@ def large(tmp) -> list[dict]:
         g = 0.9 * achieved(p, tuple(np.asarray(m) for m in (K.controller.A, K.controller.B,
                                                            K.controller.C, K.controller.D)),
                            mixed=True)["hinf_norm"]
-        rows.append({"plant": f"{name} active", "solver": "youla", "gamma": g,
-                     **_run(p, tmp, f"d{name}", TIMEOUT, solver="youla", gamma=g,
-                            order=4, time_budget=8.0)})
+        for solver in ("youla", "auto"):   # the automatic order search, no time budget
+            rows.append({"plant": f"{name} active", "solver": solver, "gamma": g,
+                         **_run(p, tmp, f"d{name}", TIMEOUT, solver=solver, gamma=g)})
     return rows
 
 
-def tradeoff_rows(points: int = 10, order: int = 4, budget: float = 150.0) -> list[dict]:
-    """The ARIS and MIM trade-off curves (``aris-ctl tradeoff CONFIG --order 4``), in process:
-    every point's H2 and exact H-infinity norm recomputed here from the closed loop."""
+def tradeoff_rows(points: int = 10, order: int | None = None,
+                  budget: float | None = None) -> list[dict]:
+    """The ARIS and MIM trade-off curves (``aris-ctl tradeoff CONFIG``), in process. The
+    norms are the curve's own (each point's closed loop: H2 by Lyapunov, H-infinity by
+    AB13DD); they are not recomputed here, the controllers are not returned."""
     from aris_ctl.synthesis.tradeoff import tradeoff_curve
 
     rows = []

@@ -323,3 +323,22 @@ def test_stalled_cutting_planes_fall_back_to_the_exact_lmis(monkeypatch):
     assert C.grid_sigma(resp, Phi, lmi, nu, ny).max() <= gamma
     assert np.sqrt(d.h2_opt ** 2 + lmi @ lmi) == pytest.approx(
         np.sqrt(d.h2_opt ** 2 + kelley @ kelley), rel=1e-4)
+
+
+def test_least_distance_survives_scipy_nnls(monkeypatch):
+    """An empty working set is the origin (scipy's NNLS crashes on an empty matrix), and a
+    wrong NNLS answer (scipy issue 25389: suboptimal point, false zero residual) is caught
+    by the recomputed residual / feasibility and re-solved by Clarabel."""
+    from aris_ctl.synthesis import youla_cuts as C
+
+    assert np.array_equal(C.least_distance(np.zeros((0, 3)), np.zeros(0)), np.zeros(3))
+    rng = np.random.default_rng(2)
+    R, x0 = rng.standard_normal((8, 4)), rng.standard_normal(4)
+    b = R @ x0 + 0.1
+    good = C.least_distance(R, b)
+    monkeypatch.setattr(C, "nnls", lambda E, f, maxiter=None: (np.zeros(E.shape[1]), 0.0))
+    np.testing.assert_allclose(C.least_distance(R, b), good, atol=1e-5)
+    # a feasible but suboptimal answer (u from another problem) fails complementary slackness
+    u_bad = np.abs(rng.standard_normal(8))
+    monkeypatch.setattr(C, "nnls", lambda E, f, maxiter=None: (u_bad, 0.0))
+    np.testing.assert_allclose(C.least_distance(R, b), good, atol=1e-5)

@@ -168,21 +168,52 @@ def least_distance(R: np.ndarray, b: np.ndarray) -> np.ndarray | None:
 
     Lawson & Hanson's least-distance program through their NNLS: with ``E = [-R^T; -b^T]``
     and ``f = e_(n+1)``, the residual ``r = E u - f`` of ``min ||E u - f||, u >= 0`` gives
-    ``x = -r[:n] / r[n]``; a zero residual means the constraints are inconsistent
-    (Lawson & Hanson 1995, ch. 23). Exact active-set solution, no tolerances of its own.
+    ``x = -r[:n] / r[n]``; a zero residual is a Farkas certificate that the constraints are
+    inconsistent (``u >= 0``, ``R^T u = 0``, ``b^T u = -1``) (Lawson & Hanson 1995, ch. 23).
+    scipy's NNLS is not trusted blindly (its C reimplementation has returned suboptimal
+    points with a false zero residual, scipy issues 25389 and 26180, and crashes on an
+    empty matrix): the residual is recomputed here, the point is accepted only with its KKT
+    conditions met (feasible, multipliers >= 0, complementary slackness), else the program
+    is re-solved as a QP by Clarabel.
     """
     m, n = R.shape
+    if m == 0:
+        return np.zeros(n)
     E = np.vstack([-R.T, -b[None, :]])
     f = np.zeros(n + 1)
     f[-1] = 1.0
     try:
-        u, rnorm = nnls(E, f, maxiter=max(10 * m, 100))
-    except RuntimeError as exc:   # NNLS iteration limit
-        raise SynthesisError(f"youla: least-distance program not solved ({exc})") from None
+        u, _ = nnls(E, f, maxiter=max(10 * m, 100))
+    except RuntimeError:   # NNLS iteration limit
+        return _least_distance_qp(R, b)
     r = E @ u - f
-    if rnorm < 1e-10 or -r[-1] < 1e-12:
+    if np.linalg.norm(r) < 1e-10 and u.min(initial=0.0) >= 0:
         return None
-    return -r[:-1] / r[-1]
+    if -r[-1] < 1e-12:
+        return _least_distance_qp(R, b)
+    # x = -R^T lam with lam = u / |r[n]|: stationarity holds by construction; primal
+    # feasibility, lam >= 0 and complementary slackness make it a certified optimum
+    x, lam = -r[:-1] / r[-1], u / -r[-1]
+    slack = b - R @ x
+    tol = 1e-9 * (1.0 + np.abs(b))
+    if np.any(slack < -tol) or lam.min() < 0 or np.any(lam * np.abs(slack) > tol * (1 + lam)):
+        return _least_distance_qp(R, b)
+    return x
+
+
+def _least_distance_qp(R: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """The same program by cvxpy/Clarabel (the fallback of :func:`least_distance`)."""
+    x = cp.Variable(R.shape[1])
+    prob = cp.Problem(cp.Minimize(cp.sum_squares(x)), [R @ x <= b])
+    try:
+        prob.solve(solver="CLARABEL")
+    except cp.SolverError as exc:
+        raise SynthesisError(f"youla: least-distance program not solved ({exc})") from None
+    if prob.status in ("infeasible", "infeasible_inaccurate"):
+        return None
+    if x.value is None:
+        raise SynthesisError(f"youla: least-distance program status '{prob.status}'")
+    return np.asarray(x.value, dtype=float)
 
 
 CUT_RTOL = 1e-4   # cuts are placed at gamma (1 - CUT_RTOL): the grid then meets gamma
