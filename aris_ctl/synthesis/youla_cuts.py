@@ -24,7 +24,6 @@ References
 from __future__ import annotations
 
 import time
-import warnings
 from dataclasses import dataclass, field
 
 import cvxpy as cp
@@ -34,7 +33,7 @@ from scipy.optimize import nnls
 from ..core.errors import Infeasible, SynthesisError
 from ..core.lti import is_stable
 from .youla_basis import YoulaData, affine_map, freqresp, laguerre_freq
-from .youla_lmi import solve_lmi_cuts
+from .youla_lmi import conic_least_norm, solve_lmi_cuts
 
 
 def _soc_constraints(theta, T1v, M, gamma):
@@ -57,33 +56,9 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     Infeasible
         No Q of this basis meets the bound on the grid.
     """
-    q = data.plant
-    remaining = data.deadline - time.perf_counter()
-    if remaining <= 0:
-        raise SynthesisError("youla: time budget exhausted")
-    nvar = order * len(q.u) * len(q.y)
     T1v, M, _ = affine_map(data, "hinf", a, order, w)
-    # scaled: theta = s phi, bound 1 (Clarabel's tolerances are absolute; the random plants
-    # have gamma ~ 1e4 and the design plants theta ~ 1e-2)
-    s = data.h2_opt if data.h2_opt > 0 else 1.0
-    theta = cp.Variable(nvar)
-    prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
-                      _soc_constraints(theta, T1v / gamma, M * (s / gamma), 1.0))
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", UserWarning)
-        try:
-            kw = {} if not np.isfinite(remaining) else {"time_limit": float(remaining)}
-            prob.solve(solver="CLARABEL", **kw)
-        except cp.SolverError:
-            # Clarabel's NumericalError here is (in every case seen) an objective diverging
-            # towards an infeasible grid problem: no bounded Q of this basis was found
-            raise Infeasible(f"youla: no bounded order-{order} Q meets gamma = {gamma:.6g} "
-                             f"on the grid (the conic solver diverged)") from None
-    if prob.status in ("infeasible", "infeasible_inaccurate"):
-        raise Infeasible(f"youla: no order-{order} Q meets gamma = {gamma:.6g} on the grid")
-    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
-        raise SynthesisError(f"youla: conic solver status '{prob.status}'")
-    return s * np.asarray(theta.value, dtype=float)
+    return conic_least_norm(data, M.shape[2], lambda phi, sc: _soc_constraints(
+        phi, T1v / gamma, M * (sc / gamma), 1.0), gamma)
 
 
 def peak(sys: tuple) -> tuple[float, float]:

@@ -71,28 +71,42 @@ def _affine_at(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
     return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
 
 
-def _lmi_program(data: YoulaData, T1v, M, shape, gamma: float) -> np.ndarray:
-    """theta of least norm meeting the LMIs (scaled: theta = s phi, bound 1)."""
+def _scaled_lmis(T1v, M, shape, level: float):
+    """constraints(phi, s) of the LMIs at ``level`` in the scaled variable theta = s phi."""
+    return lambda phi, s: _lmis(phi, T1v / level, M * (s / level), shape, 1.0)
+
+
+def conic_least_norm(data: YoulaData, nvar: int, constraints, gamma: float) -> np.ndarray:
+    """theta of least norm under ``constraints(phi, s)`` by cvxpy/Clarabel, scaled as
+    theta = s phi with the bound 1 (Clarabel's tolerances are absolute; the random plants have
+    gamma ~ 1e4, the design plants theta ~ 1e-2); shared by the SOC and the LMI programs.
+
+    Raises
+    ------
+    Infeasible
+        No Q of this basis meets the bound on the given frequencies.
+    """
     remaining = data.deadline - time.perf_counter()
     if remaining <= 0:
         raise SynthesisError("youla: time budget exhausted")
     s = data.h2_opt if data.h2_opt > 0 else 1.0
-    theta = cp.Variable(M.shape[2])
-    prob = cp.Problem(cp.Minimize(cp.norm(theta, 2)),
-                      _lmis(theta, T1v / gamma, M * (s / gamma), shape, 1.0))
+    phi = cp.Variable(nvar)
+    prob = cp.Problem(cp.Minimize(cp.norm(phi, 2)), constraints(phi, s))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         try:
             kw = {} if not np.isfinite(remaining) else {"time_limit": float(remaining)}
             prob.solve(solver="CLARABEL", **kw)
-        except cp.SolverError:   # diverging towards an infeasible grid problem
-            raise Infeasible(f"youla: no bounded Q meets gamma = {gamma:.6g} on the grid "
-                             f"(the conic solver diverged)") from None
+        except cp.SolverError:
+            # Clarabel's NumericalError here is (in every case seen) an objective diverging
+            # towards an infeasible grid problem: no bounded Q of this basis was found
+            raise Infeasible(f"youla: no bounded Q of this basis meets gamma = {gamma:.6g} "
+                             f"on the grid (the conic solver diverged)") from None
     if prob.status in ("infeasible", "infeasible_inaccurate"):
         raise Infeasible(f"youla: no Q of this basis meets gamma = {gamma:.6g} on the grid")
-    if prob.status not in ("optimal", "optimal_inaccurate") or theta.value is None:
+    if prob.status not in ("optimal", "optimal_inaccurate") or phi.value is None:
         raise SynthesisError(f"youla: conic solver status '{prob.status}'")
-    return s * np.asarray(theta.value, dtype=float)
+    return s * np.asarray(phi.value, dtype=float)
 
 
 def solve_lmi_cuts(data: YoulaData, resp: tuple, Phi: np.ndarray, gamma: float,
@@ -112,6 +126,7 @@ def solve_lmi_cuts(data: YoulaData, resp: tuple, Phi: np.ndarray, gamma: float,
         if not (new & ~active).any():
             raise SynthesisError("youla: the LMI cutting planes stalled")
         active |= new
-        theta = _lmi_program(data, *_affine_at(resp, Phi, np.flatnonzero(active)), level)
+        T1v, M, shape = _affine_at(resp, Phi, np.flatnonzero(active))
+        theta = conic_least_norm(data, M.shape[2], _scaled_lmis(T1v, M, shape, level), level)
     raise SynthesisError(f"youla: the LMI cutting planes did not converge in {max_rounds} "
                          f"rounds")
