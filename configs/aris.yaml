@@ -418,15 +418,15 @@ design:
     acc: {shape: constant, gain: 1.0e-5}       # m/s^2/sqrt(Hz) = 1 ug/sqrt(Hz)
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force/torque disturbances -> weighted currents (close to the input complementary
-  # sensitivity: the robust-stability channel of an input multiplicative uncertainty). The
-  # h2 design gives that channel 0.2879; gamma 0.26 (-0.9 dB) is an active bound, solved by
-  # the Youla path (cutting planes, ~9 s; the SGC LMIs are ill conditioned on this plant):
-  # H2 2.6327 against the h2 design's 2.6266 (+0.23 %), margins as the h2 design's (input
-  # disk 7.67 dB, sampled 7.17 dB, delay margin 4.78 ms).
+  # sensitivity: the robust-stability channel of an input multiplicative uncertainty). With no
+  # gamma the bound is 1.1 x that channel's optimum, which the h2 controller already meets, so
+  # mixed returns it. An active bound solves in ~9 s by the Youla path (e.g. --gamma 0.26: H2
+  # 2.6327 against 2.6266, channel 0.2600 against 0.2879, check passes with the h2 design's
+  # margins); it is not the default because auto's Youla time budget makes the basis order,
+  # hence the controller order (110-150 states seen), depend on the machine's speed.
   mixed:
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
-    gamma: 0.26
   # Mixed sensitivity (MATLAB mixsyn, `aris-ctl synthesize mixsyn`): a relative-position
   # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
   # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2
