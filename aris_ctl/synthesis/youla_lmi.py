@@ -24,7 +24,7 @@ import cvxpy as cp
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
-from .youla_basis import YoulaData
+from .youla_basis import YoulaData, affine_from_responses
 
 
 def real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
@@ -57,18 +57,6 @@ def _lmis(theta, T1v, M, shape, gamma) -> list:
         H = cp.reshape(G @ theta + h0, (msz, msz), order="F")
         cons.append(0.5 * (H + H.T) >> 0)
     return cons
-
-
-def _affine_at(resp: tuple, Phi: np.ndarray, idx: np.ndarray) -> tuple:
-    """T(jw) = T1 + M theta at the grid points ``idx`` from the factor responses (column-major
-    vec: vec(T2 Theta T3) = (T3^T kron T2) vec(Theta))."""
-    G1, G2, G3 = (G[idx] for G in resp)
-    Lk = Phi[idx]
-    kr = np.einsum("wjb,wai->wbaji", G3, G2)
-    K, nw, nz, ny, nu = kr.shape
-    kr = kr.reshape(K, nw * nz, ny * nu)
-    M = (Lk[:, None, :, None] * kr[:, :, None, :]).reshape(K, nw * nz, Lk.shape[1] * ny * nu)
-    return G1.transpose(0, 2, 1).reshape(K, nw * nz), M, (nz, nw)
 
 
 def _scaled_lmis(T1v, M, shape, level: float):
@@ -126,7 +114,8 @@ def solve_lmi_cuts(data: YoulaData, resp: tuple, Phi: np.ndarray, gamma: float,
         if not (new & ~active).any():
             raise SynthesisError("youla: the LMI cutting planes stalled")
         active |= new
-        T1v, M, shape = _affine_at(resp, Phi, np.flatnonzero(active))
+        idx = np.flatnonzero(active)
+        T1v, M, shape = affine_from_responses(tuple(G[idx] for G in resp), Phi[idx])
         theta = conic_least_norm(data, M.shape[2], _scaled_lmis(T1v, M, shape, level), level)
     raise SynthesisError(f"youla: the LMI cutting planes did not converge in {max_rounds} "
                          f"rounds")
