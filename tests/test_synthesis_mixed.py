@@ -3,6 +3,7 @@
 import pytest
 
 from aris_ctl.core.errors import Infeasible
+from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixed import mixedsyn
@@ -130,3 +131,23 @@ def test_compleib_rank_deficient_d12_d21(name):
     assert norms["hinf_norm"] <= gamma
     assert res.gamma == gamma and norms["h2_norm"] == pytest.approx(res.h2_norm, rel=1e-8)
     assert 0 < res.h2_norm < float("inf")
+
+
+def test_singular_channel_level_from_the_lmis_is_a_stabilizing_controller():
+    """COMPleib TMD (noise-free measurements: no Riccati level): the pure H-infinity LMI sits
+    at the edge of feasibility, Clarabel ends 'inaccurate' and a reconstruction from a re-solve
+    at the scaled level can lose stability (measured: a pole at +0.0059). The level must come
+    from a controller that verifies, and the design at 1.2 x the level must meet it."""
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent / "data" / "compleib" / "TMD.json"
+    p = PartitionedPlant.from_compleib_json(path)
+    res = mixedsyn(p.with_blocks(meta={"no_h2_channel": True}))
+    assert res.closed_loop_stable
+    # an H-infinity level is never below the achieved norm of its controller
+    assert res.gamma >= res.hinf_norm * (1 - 1e-9)
+    # measured 2.14113; SCS reaches 2.17-2.35 at several eps, so the LMI optimum is below 2.2
+    assert 2.0 < res.hinf_norm < 2.2
+    g = 1.2 * res.hinf_norm
+    mix = mixedsyn(p, gamma=g)
+    assert mix.closed_loop_stable and mix.hinf_norm <= g * (1 + 1e-6)

@@ -342,3 +342,48 @@ def test_least_distance_survives_scipy_nnls(monkeypatch):
     u_bad = np.abs(rng.standard_normal(8))
     monkeypatch.setattr(C, "nnls", lambda E, f, maxiter=None: (u_bad, 0.0))
     np.testing.assert_allclose(C.least_distance(R, b), good, atol=1e-5)
+
+
+def test_round_budget_is_a_budget_of_work_not_of_time(monkeypatch):
+    """``max_rounds`` charges cutting-plane rounds, not seconds: the same budget gives the
+    same design however slow the machine (a clock that jumps 1e6 s per call changes nothing);
+    a budget too small for the first order is an error, and one that runs out later keeps the
+    best verified order; a stalled series without the LMI fallback ends the search there."""
+    import itertools
+
+    from aris_ctl.core.errors import SynthesisError
+    from aris_ctl.synthesis import youla_cuts as C
+    from aris_ctl.testing.catalog import generalized
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    gamma = lmi_mixedsyn(p, gamma=None).gamma
+    free = youlasyn(p, gamma=gamma, pole=0.68)
+    rounds = _rounds_used(monkeypatch, p, gamma)
+    assert rounds > 2
+    same = youlasyn(p, gamma=gamma, pole=0.68, max_rounds=rounds)
+    assert same.h2_norm == pytest.approx(free.h2_norm, rel=1e-12)
+    assert same.info["order_history"] == free.info["order_history"]
+    with pytest.raises(SynthesisError, match="budget"):
+        youlasyn(p, gamma=gamma, pole=0.68, max_rounds=0)
+    short = youlasyn(p, gamma=gamma, pole=0.68, max_rounds=rounds - 1)   # ends in the last order
+    assert short.hinf_norm <= gamma and short.info["basis_order"] < free.info["basis_order"]
+    assert short.h2_norm >= free.h2_norm * (1 - 1e-12)
+    clock = itertools.count(0.0, 1e6)   # a very slow machine: the round budget ignores it
+    monkeypatch.setattr("time.perf_counter", lambda: float(next(clock)))
+    slow = youlasyn(p, gamma=gamma, pole=0.68, max_rounds=rounds)
+    assert slow.h2_norm == pytest.approx(free.h2_norm, rel=1e-12)
+    monkeypatch.undo()
+    monkeypatch.setattr(C, "KELLEY_ROUNDS", 1)
+    with pytest.raises(SynthesisError, match="stalled|budget"):
+        youlasyn(p, gamma=gamma, pole=0.68, order=4, lmi_fallback=False)
+
+
+def _rounds_used(monkeypatch, p, gamma, **options) -> int:
+    from aris_ctl.synthesis import youla_basis as B
+
+    used = []
+    spend = B.YoulaData.spend_round
+    monkeypatch.setattr(B.YoulaData, "spend_round", lambda self: (used.append(1), spend(self)))
+    youlasyn(p, gamma=gamma, pole=0.68, **options)
+    monkeypatch.undo()
+    return len(used)

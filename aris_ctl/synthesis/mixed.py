@@ -64,6 +64,9 @@ class MixedProblem:
     solver: str
     eps: float
     info: dict = field(default_factory=dict)
+    # the verified pure H-infinity LMI controller that gave ``level`` (no gamma, no Riccati
+    # level), in LMI coordinates: the no-H2 design falls back on it
+    level_controller: tuple | None = None
 
     @property
     def p(self) -> PartitionedPlant:
@@ -190,7 +193,7 @@ def _mixed_problem(plant: PartitionedPlant, gamma: float | None, solver: str,
     normalization = lmi_normal_form(plant)
     p = normalization.plant
     s2, g_opt = _scales(p, has_h2, gamma)
-    lmi_norms = {}
+    lmi_norms, level_controller = {}, None
     if gamma is not None and g_opt is not None and gamma < g_opt * (1 - 1e-4):
         raise Infeasible(f"mixed: gamma = {gamma:.6g} is infeasible; the smallest feasible "
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
@@ -198,7 +201,7 @@ def _mixed_problem(plant: PartitionedPlant, gamma: float | None, solver: str,
     if gamma is None:
         level = g_opt if g_opt is not None else _feasible_gamma(p)
         if level is None:
-            level, lmi_norms = lmi_gamma(p, eps, solver)
+            level, lmi_norms, level_controller = lmi_gamma(p, eps, solver)
         if level is None:
             raise SynthesisError("mixed: no gamma given and none could be estimated")
         if has_h2:
@@ -214,7 +217,8 @@ def _mixed_problem(plant: PartitionedPlant, gamma: float | None, solver: str,
             s2 = 1.0 / h2n
     s2 = 1.0 if s2 is None else s2
     return MixedProblem(plant, normalization, has_h2, level, g_opt, s2, solver, eps,
-                        {"gamma_opt_hinf_channel": g_opt, "h2_scale": s2})
+                        {"gamma_opt_hinf_channel": g_opt, "h2_scale": s2},
+                        None if has_h2 else level_controller)
 
 
 def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition: float):
@@ -250,16 +254,23 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
             else:
                 info["lmi_status"] += (f" (rejected: ||T||_inf = {nr['hinf_norm']:.6g}, "
                                        f"stable = {nr['closed_loop_stable']})")
-        else:
+        elif channel_norms(p, K, mixed=True)["closed_loop_stable"]:
             cands.append(("lmi", K, None))
+        elif prob.level_controller is not None:   # the re-solve at the level lost stability
+            info["lmi_status"] += " (unstable; the level's LMI controller is kept)"
+            cands.append(("lmi_level", prob.level_controller, None))
+        else:
+            cands.append(("lmi", K, None))      # rejected, as unstable, by make_result
     except Infeasible:
-        if not cands:
+        if not cands and prob.level_controller is None:
             raise
         info["lmi_status"] = "infeasible (SGC common Lyapunov matrix)"
     except SynthesisError as exc:
-        if not cands:
+        if not cands and prob.level_controller is None:
             raise
         info["lmi_status"] = f"failed: {exc}"
+    if not cands and prob.level_controller is not None:
+        cands.append(("lmi_level", prob.level_controller, None))
     return g
 
 
@@ -286,6 +297,9 @@ def _chosen(prob: MixedProblem, cands: list, g, t0: float, allow_unstable: bool)
             raise SynthesisError(f"mixed: the design is inaccurate: the controller gives "
                                  f"||T||_inf = {achieved:.6g} > gamma = {gs:.6g}")
         out_gamma = gs
+    elif source == "lmi_level":
+        out_gamma = channel_norms(prob.plant, K, mixed=True)["hinf_norm"]
+        info["lmi_gamma"] = float(out_gamma)
     else:
         info["lmi_gamma"] = float(g.value * gs)
         out_gamma = info["lmi_gamma"]
@@ -354,7 +368,10 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
 
 
 SOLVERS = ("auto", "youla", "lmi")
-AUTO_YOULA_BUDGET = 10.0   # seconds of conic solves the auto mode grants the Youla path
+# the work auto grants the Youla path: cutting-plane rounds, no LMI fallback -- a budget of
+# work, not of seconds, so that the design (its basis order, hence the controller order) is
+# the same on every machine (ARIS at 0.9 x the h2 design's channel norm: 261 rounds, 8 s)
+AUTO_YOULA_ROUNDS = 600
 
 
 def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = "auto",
@@ -374,7 +391,7 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
         result with the smaller H2 norm (the LMI path alone when the H2 optimum already meets
         gamma or there is no H2 channel; Youla is skipped where the H2 channel violates the
         Riccati assumptions, e.g. COMPleib's noise-free measurements, and given
-        ``AUTO_YOULA_BUDGET`` seconds).
+        ``AUTO_YOULA_ROUNDS`` cutting-plane rounds without the LMI fallback).
     **options
         Passed on (``lmi``, ``order``, ``pole``, ``cvx_solver``, ...).
 
@@ -456,7 +473,7 @@ def _youla_or_none(plant, gamma, allow_unstable, options, base):
     from .youla import youlasyn
 
     try:
-        opts = {"time_budget": AUTO_YOULA_BUDGET, **options}
+        opts = {"max_rounds": AUTO_YOULA_ROUNDS, "lmi_fallback": False, **options}
         return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **opts)
     except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
             cp.error.SolverError) as exc:   # optional improvement: the LMI result stands

@@ -268,19 +268,21 @@ def _psd_factor(W: np.ndarray) -> np.ndarray:
     return V * np.sqrt(np.clip(ev, 0.0, None))
 
 
-def lmi_gamma(p: PartitionedPlant, eps: float, solver: str) -> tuple[float | None, dict]:
+def lmi_gamma(p: PartitionedPlant, eps: float,
+              solver: str) -> tuple[float | None, dict, tuple | None]:
     """An achievable H-infinity-channel level from the pure H-infinity LMI (minimize gamma)
     when the Riccati methods give none (rank-deficient D12/D21): the norm recomputed from the
-    closed loop of the reconstructed controller, None if it fails or is unstable."""
+    closed loop of the reconstructed controller, its norms and the controller (in ``p``'s
+    coordinates); (None, {}, None) if it fails or is unstable."""
     hinf_blocks = channel_blocks(p, "hinf", 1.0)
     try:
         K, _, _, _ = lmi_design(p, None, hinf_blocks, False, 1.0, None, eps, solver)
     except SynthesisError:
-        return None, {}
+        return None, {}, None
     nr = channel_norms(p, K, mixed=True)
     if nr["closed_loop_stable"] and np.isfinite(nr["hinf_norm"]) and nr["hinf_norm"] > 0:
-        return float(nr["hinf_norm"]), nr
-    return None, {}
+        return float(nr["hinf_norm"]), nr, K
+    return None, {}, None
 
 
 def lmi_conditioning(p: PartitionedPlant) -> float:
@@ -324,9 +326,11 @@ def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver):
             candidate = _project_d(_reconstruct(p, v2), h2)
         except (SynthesisError, np.linalg.LinAlgError):
             continue
-        if _acceptable(p, candidate, h2, hinf_blocks, prob.value * (1 + 1e-3), has_h2) or K is None:
+        if _acceptable(p, candidate, h2, hinf_blocks, prob.value * (1 + 1e-3), has_h2):
             v, prob, g, K = v2, prob2, g2, candidate
             ok = True
+        elif K is None:  # a controller to return at least; the next margin may do better
+            v, prob, g, K = v2, prob2, g2, candidate
     if K is None:
         raise SynthesisError("mixed: could not reconstruct a controller from the LMI solution")
     return K, prob, g, passes

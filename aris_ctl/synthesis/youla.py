@@ -135,9 +135,9 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars, known=None):
             history.append((N, None))
             continue
         except SynthesisError:
-            if best is None or time.perf_counter() < data.deadline:
+            if best is None or not (data.exhausted or time.perf_counter() >= data.deadline):
                 raise
-            break   # out of time: keep the best verified design
+            break   # out of budget: keep the best verified design
         history.append((N, res[2]))
         small = small + 1 if best is not None and best[2] - res[2] < tol_gain * best[2] else 0
         best = res + (N,) if best is None or res[2] < best[2] else best
@@ -211,7 +211,8 @@ MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-pla
 
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
              pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
-             time_budget: float | None = None, allow_unstable: bool = False,
+             time_budget: float | None = None, max_rounds: int | None = None,
+             lmi_fallback: bool = True, allow_unstable: bool = False,
              data: YoulaData | None = None, **_ignored):
     """Mixed H2/H-infinity controller by the Youla parametrization (see the module docstring).
 
@@ -230,7 +231,15 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
         Largest number of scalar Q coefficients (N nu ny).
     time_budget : float, optional
         Seconds after which no new conic solve starts (the best verified design so far is
-        kept; :class:`SynthesisError` if there is none).
+        kept; :class:`SynthesisError` if there is none). The result then depends on the
+        machine's speed; ``max_rounds`` does not.
+    max_rounds : int, optional
+        Cutting-plane rounds the whole search may spend (a budget of work: the same result
+        on every machine); the best verified design is kept when it runs out.
+    lmi_fallback : bool
+        Let a stalled cutting-plane series (strongly active bounds) go on to the exact
+        per-frequency LMIs, which can take minutes per order; without it that basis counts
+        as out of budget.
     data : YoulaData, optional
         ``youla_data(plant)`` of an earlier call on the same plant (a gamma sweep): its
         cutting planes, valid for every gamma, are reused.
@@ -253,7 +262,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
 
     t0 = time.perf_counter()
     data = youla_data(plant) if data is None else data
-    data.deadline = np.inf
+    data.deadline, data.exhausted = np.inf, False
+    data.rounds_left = np.inf if max_rounds is None else max_rounds
+    data.lmi_fallback = lmi_fallback
     region = plant.meta.get("pole_region") or {}
     check_region(_nominal_poles(data), region, "youla (nominal H2 loop)")
     if time_budget is not None:
@@ -318,7 +329,7 @@ def _best_design(data, gamma, order, pole, tol_gain, max_vars, wmax=None):
     found = [(r, h, a) for (r, h), a in results if r is not None]
     if not found:
         raise Infeasible(f"youla: no basis order up to the limit meets gamma = {gamma:.6g} "
-                         f"(orders tried: {[h for _, h in results]})")
+                         f"(order, H2 tried: {[h for (_, h), _ in results]})")
     r, h, a = min(found, key=lambda t: t[0][2])
     return r, h, a
 

@@ -18,6 +18,7 @@ References
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,6 +43,24 @@ class YoulaData:
     factors: dict      # channel -> (T1, T2, T3) state-space tuples
     inner_residual: float = 0.0
     deadline: float = np.inf   # time.perf_counter() value after which no new solve starts
+    # a work budget that does not depend on the machine: cutting-plane rounds left in this
+    # search, and whether a stalled series may go on to the (slow) exact LMIs
+    rounds_left: float = np.inf
+    lmi_fallback: bool = True
+    exhausted: bool = False    # set when the time or round budget ended a solve
+
+    def spend_round(self) -> None:
+        """Charge one cutting-plane round.
+
+        Raises
+        ------
+        SynthesisError
+            The time or the round budget is used up (``exhausted`` is set).
+        """
+        if time.perf_counter() > self.deadline or self.rounds_left <= 0:
+            self.exhausted = True
+            raise SynthesisError("youla: work budget exhausted")
+        self.rounds_left -= 1
     original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
     cuts: object = None   # youla_cuts.SpectralCuts of the H-infinity bound, shared by all solves
 

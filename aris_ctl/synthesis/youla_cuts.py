@@ -23,7 +23,6 @@ References
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import cvxpy as cp
@@ -266,12 +265,15 @@ def solve_on_grid(data: YoulaData, a: float, order: int, w: np.ndarray,
         sig = grid_sigma(resp, Phi, theta, nu, ny)
         if not (sig > gamma).any():
             return theta
-        if time.perf_counter() > data.deadline:
-            raise SynthesisError("youla: time budget exhausted")
+        data.spend_round()
         idx = _cut_points(sig, level)
         k, p, qv, c = _new_cuts(resp, Phi, theta, idx, nu, ny, level)
         data.cuts.add(w[idx][k], p, qv, c)
     # stalled: several singular values active over a band -- the exact LMIs from here
+    if not data.lmi_fallback:
+        data.exhausted = True
+        raise SynthesisError(f"youla: cutting planes stalled after {KELLEY_ROUNDS} rounds "
+                             f"(the LMI fallback is off)")
     return solve_lmi_cuts(data, resp, Phi, gamma, level, theta,
                           lambda th: grid_sigma(resp, Phi, th, nu, ny),
                           lambda sig: _cut_points(sig, level))

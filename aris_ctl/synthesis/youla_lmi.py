@@ -76,6 +76,7 @@ def conic_least_norm(data: YoulaData, nvar: int, constraints, gamma: float) -> n
     """
     remaining = data.deadline - time.perf_counter()
     if remaining <= 0:
+        data.exhausted = True
         raise SynthesisError("youla: time budget exhausted")
     s = data.h2_opt if data.h2_opt > 0 else 1.0
     phi = cp.Variable(nvar)
