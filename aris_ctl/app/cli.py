@@ -295,6 +295,9 @@ def report_cmd(config: ConfigArg, controller: ControllerOpt,
                compare: Annotated[Optional[list[Path]], typer.Option(
                    "--compare", help="Another controller of the same config to overlay "
                    "(repeatable).")] = None,
+               tradeoff: Annotated[Optional[Path], typer.Option(
+                   "--tradeoff", help="A curve CSV written by 'aris-ctl tradeoff CONFIG' for "
+                   "this config: drawn on the mixed trade-off page.")] = None,
                as_json: JsonOpt = False):
     """Frequency-response and isolation report (PDF, one PNG per figure, summary.json).
 
@@ -303,7 +306,8 @@ def report_cmd(config: ConfigArg, controller: ControllerOpt,
     from . import pipeline
 
     with progress(not as_json, "writing report..."):
-        result = pipeline.report(config, controller, output, png_dir, summary, compare or ())
+        result = pipeline.report(config, controller, output, png_dir, summary, compare or (),
+                                 tradeoff)
     for warning in pipeline.last_warnings():
         typer.echo(f"aris-ctl: warning: {warning}", err=True)
     if as_json:

@@ -222,16 +222,19 @@ def check(config_path, controller_path, discrete: bool = False):
 
 
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
-           compare=()):
-    """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``)."""
+           compare=(), tradeoff=None):
+    """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``;
+    + the trade-off page for a mixed design or a ``tradeoff`` curve of this config)."""
+    from ..config import config_meta
     from ..core.errors import ConfigError
     from ..core.fileset import check_outputs
     from ..report.pdf import write_report
+    from .curves import read_curve, tradeoff_page_data
 
     out_pdf = Path(out_pdf)
     png = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
-    inputs = [("CONFIG", config_path), ("--controller", controller_path)] + [
-        ("--compare", c) for c in compare]
+    inputs = [("CONFIG", config_path), ("--controller", controller_path),
+              ("--tradeoff", tradeoff)] + [("--compare", c) for c in compare]
     check_outputs(files=[("-o", out_pdf), ("--summary", Path(summary_json) if summary_json
                                             else png / "summary.json")],
                   folders=[("--png-dir", png)], inputs=inputs)
@@ -243,5 +246,8 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     for path in compare:
         k = load_controller_for(config, path, "--compare")
         others.append(((k.get("meta") or {}).get("method", Path(path).stem), k))
+    curve = read_curve(tradeoff, config_meta(config)["sha256"]) if tradeoff is not None else None
+    page = tradeoff_page_data(config, model, controller.get("meta"), curve)
     return write_report(config, model, controller, controller.get("meta"), out_pdf,
-                        png_dir=png_dir, summary_json=summary_json, compare=others)
+                        png_dir=png_dir, summary_json=summary_json, compare=others,
+                        tradeoff=page)

@@ -305,31 +305,32 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
 
 def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points: int = 10,
              youla_options: dict | None = None):
-    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG
-    (``youla_options``: per-point Youla options, e.g. ``order``, ``time_budget``)."""
+    """``tradeoff``: the mixed design plant (config or plant file) -> curve CSV + PNG +
+    manifest, published as one set (``youla_options``: per-point Youla options, e.g.
+    ``order``, ``time_budget``). The outputs are checked before the sweep starts."""
+    from ..config import config_meta
+    from ..config.sections.design import parse_design
+    from ..core.fileset import check_outputs, file_sha256
     from ..design.plant import load_plant
     from ..synthesis import tradeoff as tr
+    from ..synthesis.problem import design_plant
+    from .curves import curve_files, write_curve
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    csv_path, png, manifest = curve_files(output)
+    check_outputs(files=[("-o", csv_path), ("-o (its figure)", png),
+                         ("-o (its manifest)", manifest)],
+                  inputs=[("CONFIG", config_path), ("--plant", plant_path)])
     if plant_path is not None:
         plant = load_plant(plant_path)
+        source = {"plant_file": str(plant_path), "plant_sha256": file_sha256(plant_path)}
     else:
-        plant = _mixed_design_plant(load(config_path))
+        config = load(config_path)
+        spec = parse_design(getattr(config, "design", None))
+        plant = design_plant("mixed", config, build_model_with_info(config)[0], spec)
+        source = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
     rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points,
                                    youla_options=youla_options)
-    tr.write_csv(rows, output)
-    png = Path(output).with_suffix(".png")
-    tr.figure(rows, info).savefig(png, dpi=120)
-    return rows, {**info, "csv": str(output), "png": str(png)}
-
-
-def _mixed_design_plant(config):
-    """The generalized plant ``synthesize mixed CONFIG`` designs on."""
-    from ..config.sections.design import parse_design
-    from ..design.generalized import design_from_config
-    from ..synthesis.problem import design_model as _design_model
-
-    model = build_model_with_info(config)[0]
-    spec = parse_design(getattr(config, "design", None))
-    return design_from_config(config, _design_model(config, model, spec))
+    write_curve(csv_path, rows, info, source)
+    return rows, {**info, "csv": str(csv_path), "png": str(png)}

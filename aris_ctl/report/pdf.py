@@ -272,6 +272,30 @@ def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
     return pages
 
 
+def tradeoff_page(data: dict):
+    """The mixed H2/H-infinity trade-off: the curve (if one was given), both lower bounds and
+    this design's point, with the numbers that place it between them."""
+    from .tradeoffplot import tradeoff_figure
+
+    info, design, rows = data["info"], data["design"], data["rows"]
+    fig = tradeoff_figure(rows, info, design, size=F.PAGE,
+                          title="Mixed H2/H-infinity trade-off (design plant channels)")
+    lines = [f"H2 optimum {info['h2_optimum']:.6g}; H-inf optimum "
+             f"{_fmt(info.get('hinf_optimum'))}; the H2 design's H-inf "
+             f"{info['hinf_of_h2_design']:.6g}"]
+    if design is not None:
+        lines.append(f"this design: H2 {design['h2_norm']:.6g} "
+                     f"(+{100 * (design['h2_norm'] / info['h2_optimum'] - 1):.3g} % over the "
+                     f"optimum), H-inf {design['hinf_norm']:.6g}")
+    lines.append(f"curve: {sum(np.isfinite(r['youla_h2']) for r in rows)} verified of "
+                 f"{len(rows)} points" if rows else
+                 "no curve given: 'aris-ctl tradeoff CONFIG -o curve.csv', then "
+                 "'aris-ctl report ... --tradeoff curve.csv'")
+    fig.subplots_adjust(bottom=0.2)
+    fig.text(0.06, 0.03, "\n".join(lines), fontsize=9, family="monospace", va="bottom")
+    return fig
+
+
 def _required_alpha(a: Analysis) -> float:
     req = a.requirements.margins
     gm = 10 ** ((req.disk_gain_db or 0.0) / 20)
@@ -341,7 +365,7 @@ def _write_pdf(path: Path, pages, name: str) -> None:
 
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
                  png_dir=None, summary_json=None, png_dpi: int = 110,
-                 compare=()) -> ReportResult:
+                 compare=(), tradeoff: dict | None = None) -> ReportResult:
     """Analyse, judge and draw one design; write the PDF, PNGs and ``summary.json``.
 
     Parameters
@@ -359,6 +383,9 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
         Default ``<png_dir>/summary.json``.
     compare : sequence of (label, controller)
         Other designs of the same model, overlaid on a "designs compared" page.
+    tradeoff : dict, optional
+        ``rows``, ``info`` (bounds) and ``design`` of the mixed trade-off page
+        (:func:`aris_ctl.app.curves.tradeoff_page_data`); no page when None.
 
     Returns
     -------
@@ -374,6 +401,8 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     if compare:
         label = (controller_meta or {}).get("method", "this design")
         pages.insert(-1, ("designs compared", compare_page(a, list(compare), label)))
+    if tradeoff is not None:
+        pages.insert(3, ("mixed trade-off", tradeoff_page(tradeoff)))
     pngs = [png_dir / f"{i:02d}_{_slug(name)}.png" for i, (name, _) in
             enumerate(pages, start=1)]
     summary = summary_dict(config, a, result, date)

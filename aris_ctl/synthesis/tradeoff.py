@@ -17,9 +17,7 @@ References
 
 from __future__ import annotations
 
-import csv
 import time
-from pathlib import Path
 
 import numpy as np
 
@@ -140,33 +138,4 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
     return rows, info
 
 
-def write_csv(rows: list[dict], path: str | Path) -> None:
-    with open(path, "w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS)
-        w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k) for k in COLUMNS})
-
-
-def figure(rows: list[dict], info: dict):
-    """H2 against the achieved H-infinity norm, with both lower bounds (a Figure)."""
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(7.0, 4.8))
-    ax = fig.add_subplot()
-    yh = np.array([[r["youla_hinf"], r["youla_h2"]] for r in rows], dtype=float)
-    lm = np.array([[r["gamma"], r["lmi_h2"]] for r in rows], dtype=float)
-    ax.plot(yh[:, 0], yh[:, 1], "o-", label="Youla (exact H-inf, H2)")
-    if np.isfinite(lm[:, 1]).any():
-        ax.plot(lm[:, 0], lm[:, 1], "s", mfc="none", label="SGC LMI (at its gamma)")
-    ax.axhline(info["h2_optimum"], color="k", ls="--", lw=0.8, label="H2 optimum")
-    if info["hinf_optimum"] is not None:
-        ax.axvline(info["hinf_optimum"], color="r", ls="--", lw=0.8, label="H-inf optimum")
-    ax.set_xlabel("closed-loop H-infinity norm (H-inf channel)")
-    ax.set_ylabel("closed-loop H2 norm (H2 channel)")
-    ax.grid(True, alpha=0.3)
-    ax.legend()
-    return fig
-
-
-__all__ = ["tradeoff_curve", "write_csv", "figure", "default_gammas", "bounds", "COLUMNS"]
+__all__ = ["tradeoff_curve", "default_gammas", "bounds", "COLUMNS"]
