@@ -125,6 +125,29 @@ def test_pole_region(plant):
     assert res.info["laguerre_pole"] <= 6.0
 
 
+def test_pole_region_lmis_place_the_poles_where_youla_must_refuse(plant):
+    """The LMI path imposes the region (Chilali-Gahinet LMIs with the SGC variables): at
+    min_damping 0.25 the nominal H2 loop (damping 0.232) makes Youla refuse, and every
+    Riccati candidate is outside, yet auto returns a verified LMI design with every pole
+    inside; the price in H2 is that of the region (measured 23.54 against 8.13 without it:
+    one Lyapunov matrix certifies H2, H-infinity and the region, as in h2hinfsyn). A disc
+    that the unconstrained design violates (|s| 5.09) is met too."""
+    from aris_ctl.synthesis.result import close_loop_abcd
+
+    free = mixedsyn(plant, gamma=8.0)
+    for region in ({"min_damping": 0.25}, {"max_natural_frequency": 5.0}):
+        q = plant.with_blocks(meta={**plant.meta, "pole_region": region})
+        res = mixedsyn(q, gamma=8.0)
+        assert res.info["source"] == "lmi"
+        poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])
+        if "min_damping" in region:
+            assert (-poles.real / np.abs(poles)).min() >= 0.25
+        else:
+            assert np.abs(poles).max() <= 5.0
+        assert res.hinf_norm <= 8.0 * (1 + 1e-6)
+        assert res.h2_norm >= free.h2_norm * (1 - 1e-9)   # a constraint never helps
+
+
 def test_pole_region_config_keys():
     from aris_ctl.config.sections.design import Mixed
 

@@ -43,6 +43,7 @@ from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
 from .normalize import Normalization
+from .region import check_region, loop_violations
 from .result import channel_norms, close_loop_abcd, make_result
 
 
@@ -115,8 +116,10 @@ def _feasible_gamma(p: PartitionedPlant) -> float | None:
     return min(levels) if levels else None
 
 
-def _riccati_candidates(p: PartitionedPlant, has_h2: bool, gs: float) -> tuple[list, bool]:
-    """Controllers from the Riccati methods that meet the bound, as (source, K, norms).
+def _riccati_candidates(p: PartitionedPlant, has_h2: bool, gs: float,
+                        region: dict | None = None) -> tuple[list, bool]:
+    """Controllers from the Riccati methods that meet the bound (and have every closed-loop
+    pole in ``region``), as (source, K, norms).
 
     * ``h2``: the unconstrained H2 optimum of the H2 channel. If it meets ``gs`` it *is* the
       mixed optimum (no controller has a lower H2 norm), reported by the second return value.
@@ -132,7 +135,8 @@ def _riccati_candidates(p: PartitionedPlant, has_h2: bool, gs: float) -> tuple[l
 
     def add(source, K):
         nr = channel_norms(p, K, mixed=True)
-        if nr["closed_loop_stable"] and nr["hinf_norm"] <= gs * (1 + 1e-6):
+        if (nr["closed_loop_stable"] and nr["hinf_norm"] <= gs * (1 + 1e-6)
+                and not loop_violations(p, K, region)):
             out.append((source, K, nr))
             return nr
         return nr if nr["closed_loop_stable"] else None
@@ -145,7 +149,7 @@ def _riccati_candidates(p: PartitionedPlant, has_h2: bool, gs: float) -> tuple[l
             nr = add("h2", K)
             if out:
                 return out, True
-            if nr is not None:  # a lower bound of the mixed optimum (gamma inactive)
+            if nr is not None:  # a lower bound of the mixed optimum (gamma/region inactive)
                 out.append(("h2_lower_bound", None, nr))
         except (SynthesisError, ValueError, np.linalg.LinAlgError):
             pass
@@ -231,6 +235,7 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
         The LMIs fail and there is no other candidate.
     """
     p, gs, info = prob.p, prob.level, prob.info
+    region = prob.plant.meta.get("pole_region")
     cond = lmi_conditioning(p) if prob.has_h2 else 1.0
     info["lmi_xy_condition"] = cond
     conditioned = cond <= lmi_max_condition
@@ -244,10 +249,13 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
     g = None
     try:
         K, solved, g, passes = lmi_design(p, h2, hinf_blocks, prob.has_h2, gs, prob.g_opt, prob.eps,
-                                          prob.solver)
+                                          prob.solver, region=region)
         info.update(lmi_status=solved.status, lmi_passes=passes,
                     lmi_objective=float(solved.value))
-        if prob.has_h2:
+        outside = loop_violations(p, K, region)
+        if outside:   # the region's LMIs held to the solver's tolerance only
+            info["lmi_status"] += f" (rejected: pole outside the region, {outside[0]})"
+        elif prob.has_h2:
             nr = channel_norms(p, K, mixed=True)
             if nr["closed_loop_stable"] and nr["hinf_norm"] <= gs * (1 + 1e-6):
                 cands.append(("lmi", K, nr))
@@ -352,7 +360,8 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
     """
     t0 = time.perf_counter()
     prob = _mixed_problem(plant, gamma, cvx_solver, eps)
-    cands, exact = (_riccati_candidates(prob.p, True, prob.level) if prob.has_h2
+    cands, exact = (_riccati_candidates(prob.p, True, prob.level,
+                                        plant.meta.get("pole_region")) if prob.has_h2
                     else ([], False))
     if exact:   # phase 3: the H2 optimum meets gamma
         source, K, _ = cands[0]
@@ -414,8 +423,6 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
 
 def _in_region(plant: PartitionedPlant, res):
     """The pole region of ``plant.meta`` checked on the returned closed loop (exit 3)."""
-    from .youla import check_region
-
     region = plant.meta.get("pole_region") or {}
     if any(v is not None for v in region.values()):
         poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])

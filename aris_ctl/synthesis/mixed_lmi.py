@@ -85,10 +85,51 @@ def channel_blocks(p: PartitionedPlant, which: str, scale: float) -> dict:
             "D12": r * p.D12[zi, :], "D21": r * p.D21[:, wi]}
 
 
-def _calligraphic(p, v, ch):
+def _acal(p, v):
+    """The closed-loop A in the change of variables (congruent to A_cl P_cl, SGC eq. 30)."""
     A, B2, C2 = p.A, p.B2, p.C2
     X, Y, Ah, Bh, Ch, Dh = v["X"], v["Y"], v["Ah"], v["Bh"], v["Ch"], v["Dh"]
-    Acal = cp.bmat([[A @ X + B2 @ Ch, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
+    return cp.bmat([[A @ X + B2 @ Ch, A + B2 @ Dh @ C2], [Ah, Y @ A + Bh @ C2]])
+
+
+def region_lmis(p, v, region: dict | None, eps: float) -> list:
+    """Chilali-Gahinet LMI-region constraints on the closed-loop poles, in the SGC variables.
+
+    With ``Acal`` congruent to ``A_cl P`` and ``Pcal = [[X, I], [I, Y]]`` congruent to ``P``,
+    the poles lie in the region when (Chilali & Gahinet 1996, Thm. 2.2; SGC 1997, sec. IV.C)
+
+    * damping >= zeta (the conic sector of half-angle t = arccos(zeta) about the negative
+      real axis): ``[[sin t (Acal + Acal'), cos t (Acal - Acal')],
+      [cos t (Acal' - Acal), sin t (Acal + Acal')]] < 0``;
+    * natural frequency <= r (the disc of radius r about 0):
+      ``[[-r Pcal, Acal], [Acal', -r Pcal]] < 0``.
+
+    The same Lyapunov matrix serves the norms and the region (conservative, as in MATLAB's
+    h2hinfsyn); the poles are checked on the reconstructed loop in any case.
+    """
+    region = region or {}
+    zmin, wmax = region.get("min_damping"), region.get("max_natural_frequency")
+    if zmin is None and wmax is None:
+        return []
+    n = p.n
+    Ac = _acal(p, v)
+    Pc = cp.bmat([[v["X"], np.eye(n)], [np.eye(n), v["Y"]]])
+    cons = []
+    if zmin is not None and zmin > 0:
+        t = np.arccos(zmin)
+        S, K = Ac + Ac.T, Ac - Ac.T
+        cons.append(_sym(cp.bmat([[np.sin(t) * S, np.cos(t) * K], [-np.cos(t) * K,
+                                                                    np.sin(t) * S]]))
+                    << -eps * np.eye(4 * n))
+    if wmax is not None:
+        cons.append(_sym(cp.bmat([[-wmax * Pc, Ac], [Ac.T, -wmax * Pc]])) << -eps * np.eye(4 * n))
+    return cons
+
+
+def _calligraphic(p, v, ch):
+    B2, C2 = p.B2, p.C2
+    X, Y, Bh, Ch, Dh = v["X"], v["Y"], v["Bh"], v["Ch"], v["Dh"]
+    Acal = _acal(p, v)
     Bcal = cp.bmat([[ch["B1"] + B2 @ Dh @ ch["D21"]], [Y @ ch["B1"] + Bh @ ch["D21"]]])
     Ccal = cp.bmat([[ch["C1"] @ X + ch["D12"] @ Ch, ch["C1"] + ch["D12"] @ Dh @ C2]])
     Dcal = ch["D11"] + ch["D12"] @ Dh @ ch["D21"]
@@ -107,10 +148,11 @@ def _variables(p: PartitionedPlant, zero_d: bool = False) -> dict:
             "Dh": cp.Variable((nu, ny))}
 
 
-def _lmis(p, v, h2, hinf_blocks, gamma, eps):
-    """Constraints and objective of the scaled problem."""
+def _lmis(p, v, h2, hinf_blocks, gamma, eps, region=None):
+    """Constraints and objective of the scaled problem (+ the pole region's LMIs)."""
     n = p.n
     cons = [cp.bmat([[v["X"], np.eye(n)], [np.eye(n), v["Y"]]]) >> eps * np.eye(2 * n)]
+    cons += region_lmis(p, v, region, eps)
     g = cp.Variable(nonneg=True) if gamma is None else gamma
     if hinf_blocks is not None:
         Ac, Bc, Cc, Dc = _calligraphic(p, v, hinf_blocks)
@@ -161,7 +203,8 @@ def _project_d(K, h2):
     return Ak, Bk, Ck, Dk - P12 @ Dk @ P21
 
 
-def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=None):
+def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=None,
+           region=None):
     """One LMI solve; with ``bound`` (second pass: relative margin) keep [[X, I], [I, Y]]
     at least ``bound`` x the smallest eigenvalue of the first X, Y away from singular, within
     0.1 % of the first optimum."""
@@ -171,7 +214,7 @@ def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=
               and np.linalg.matrix_rank(h2["D12"]) == h2["D12"].shape[1]
               and np.linalg.matrix_rank(h2["D21"]) == h2["D21"].shape[0])
     v = _variables(p, zero_d)
-    cons, obj, g = _lmis(p, v, h2, hinf_blocks, gamma, eps)
+    cons, obj, g = _lmis(p, v, h2, hinf_blocks, gamma, eps, region)
     if bound is not None:
         n = p.n
         lam = min(np.linalg.eigvalsh(_sym(first["X"].value)).min(),
@@ -305,9 +348,11 @@ def lmi_conditioning(p: PartitionedPlant) -> float:
         return np.inf
 
 
-def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver):
-    """SGC LMI solve, reconstruction and up to three re-solves with a margin on [[X,I],[I,Y]]."""
-    v, prob, g = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps, solver, gs, g_opt)
+def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver, region=None):
+    """SGC LMI solve, reconstruction and up to three re-solves with a margin on [[X,I],[I,Y]]
+    (``region``: the pole region's LMIs join every solve)."""
+    v, prob, g = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps, solver, gs, g_opt,
+                        region=region)
     K = None
     try:
         K = _project_d(_reconstruct(p, v), h2)
@@ -322,7 +367,7 @@ def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver):
         passes += 1
         try:
             v2, prob2, g2 = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps,
-                                   solver, gs, g_opt, bound=margin, first=first)
+                                   solver, gs, g_opt, bound=margin, first=first, region=region)
             candidate = _project_d(_reconstruct(p, v2), h2)
         except (SynthesisError, np.linalg.LinAlgError):
             continue

@@ -51,6 +51,7 @@ import numpy as np
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
+from .region import check_region, region_violations
 from .result import channel_norms, close_loop_abcd, make_result
 from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
 from .youla_cuts import peak, solve_on_grid
@@ -144,31 +145,6 @@ def _order_search(data, gamma, a, orders, tol_gain, max_vars, known=None):
         if small >= 2:   # two successive steps gained less than tol_gain
             break
     return best, history
-
-
-# --------------------------------------------------------------------------- pole region
-def region_violations(poles: np.ndarray, region: dict | None) -> list[str]:
-    """Poles outside {damping >= min_damping, |s| <= max_natural_frequency}, in words."""
-    region = region or {}
-    zmin, wmax = region.get("min_damping"), region.get("max_natural_frequency")
-    bad = []
-    for lam in poles:
-        wn = abs(lam)
-        zeta = -lam.real / wn if wn > 0 else 1.0
-        if zmin is not None and zeta < zmin - 1e-12:
-            bad.append(f"s = {lam.real:.4g}{lam.imag:+.4g}j (damping {zeta:.3g} < {zmin:.3g})")
-        elif wmax is not None and wn > wmax * (1 + 1e-12):
-            bad.append(f"s = {lam.real:.4g}{lam.imag:+.4g}j (|s| = {wn:.4g} rad/s > "
-                       f"{wmax:.4g})")
-    return bad
-
-
-def check_region(poles: np.ndarray, region: dict | None, what: str) -> None:
-    """Raise SynthesisError (exit 3) naming the first pole outside the region."""
-    bad = region_violations(poles, region)
-    if bad:
-        raise SynthesisError(f"{what}: closed-loop pole outside the pole region: {bad[0]}"
-                             + (f" (+{len(bad) - 1} more)" if len(bad) > 1 else ""))
 
 
 def _nominal_poles(data: YoulaData) -> np.ndarray:

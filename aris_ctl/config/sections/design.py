@@ -105,7 +105,9 @@ class Mixed(Strict):
     hinf: Channel = Field(default_factory=Channel)
     gamma: float | None = None
     # pole region (MATLAB h2hinfsyn's REGION): closed-loop damping >= min_damping and natural
-    # frequency <= max_natural_frequency; checked on the result (exit 3 naming the pole)
+    # frequency <= max_natural_frequency; imposed by Chilali-Gahinet LMIs on the LMI path,
+    # kept by the Laguerre pole on the Youla path (refused there when the nominal H2 loop is
+    # outside), checked on every result (exit 3 naming the pole)
     min_damping: float | None = None
     max_natural_frequency: q.Frequency | None = None
 
