@@ -43,8 +43,8 @@ from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
 from .normalize import Normalization
-from .region import check_region, loop_violations
-from .result import channel_norms, close_loop_abcd, make_result
+from .region import in_region, loop_violations
+from .result import channel_norms, make_result
 
 
 @dataclass
@@ -416,19 +416,9 @@ def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = 
     if solver not in SOLVERS:
         raise ConfigError("solver", f"unknown mixed solver; expected one of {SOLVERS}", solver)
     if solver == "youla":
-        return _in_region(plant, youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable,
-                                          **options))
-    return _in_region(plant, _mixed_auto(plant, gamma, solver, allow_unstable, options))
-
-
-def _in_region(plant: PartitionedPlant, res):
-    """The pole region of ``plant.meta`` checked on the returned closed loop (exit 3)."""
-    region = plant.meta.get("pole_region") or {}
-    if any(v is not None for v in region.values()):
-        poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])
-        check_region(poles, region, f"mixed ({res.info.get('solver', 'lmi')})")
-        res.info["pole_region"] = region
-    return res
+        return in_region(plant, youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable,
+                                         **options))
+    return in_region(plant, _mixed_auto(plant, gamma, solver, allow_unstable, options))
 
 
 def _mixed_auto(plant, gamma, solver, allow_unstable, options):

@@ -51,4 +51,21 @@ def loop_violations(plant: PartitionedPlant, K, region: dict | None) -> list[str
     return region_violations(np.linalg.eigvals(close_loop_abcd(plant, K)[0]), region)
 
 
-__all__ = ["active", "region_violations", "check_region", "loop_violations"]
+def in_region(plant: PartitionedPlant, res):
+    """``res`` (a SynthesisResult) with the region of ``plant.meta`` checked on its closed
+    loop and recorded in its ``info``.
+
+    Raises
+    ------
+    SynthesisError
+        A closed-loop pole lies outside the region (exit 3, naming it).
+    """
+    region = plant.meta.get("pole_region") or {}
+    if active(region):
+        poles = np.linalg.eigvals(close_loop_abcd(plant, res.controller)[0])
+        check_region(poles, region, f"mixed ({res.info.get('solver', 'lmi')})")
+        res.info["pole_region"] = region
+    return res
+
+
+__all__ = ["active", "region_violations", "check_region", "loop_violations", "in_region"]
