@@ -175,5 +175,21 @@ def run(compleib_set: bool = True, curves: bool = False) -> dict:
     return out
 
 
+def compleib_only() -> dict:
+    """The COMPleib set alone (``python -m bench.bench_youla compleib``):
+    ``bench/results/youla_compleib.json``."""
+    warnings.simplefilter("ignore")
+    with tempfile.TemporaryDirectory() as tmp:
+        rows = compleib(tmp)
+    solved = {s: sum(r[f"{s}_h2"] is not None for r in rows) for s in ("lmi", "youla", "auto")}
+    print_table("COMPleib at gamma = 1.2 x Hinf optimum", rows,
+                ["problem", "nx", "gamma", "lmi_h2", "youla_h2", "auto_h2", "label", "auto_s"])
+    print("solved:", solved)
+    write_result("youla_compleib", rows, {"solved": solved})
+    return {"rows": rows, "solved": solved}
+
+
 if __name__ == "__main__":
-    run()
+    import sys
+
+    compleib_only() if sys.argv[1:] == ["compleib"] else run()

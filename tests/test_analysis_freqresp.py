@@ -78,3 +78,27 @@ def test_margins_of_known_loop():
     gm, pm = disk_from_alpha(1.0)
     assert gm == pytest.approx(20 * np.log10(3.0))
     assert pm == pytest.approx(np.degrees(2 * np.arctan(0.5)))
+
+
+def test_pairs_in_one_response_equal_one_response_per_pair():
+    """axis_responses evaluates all pairs in one solve per frequency; each pair must equal
+    its own SISO response (the batching is an evaluation order, not an approximation)."""
+    from aris_ctl.analysis.closed_loop import open_loop
+    from aris_ctl.analysis.freqresp import axis_responses, isolation_pairs, response
+
+    wn = 2 * np.pi * 0.004
+    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
+    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                      krd=2 * 0.7 * 0.6 * wn)
+    cl, ol = close_loop(model, k), open_loop(model)
+    trans, comp = isolation_pairs(list(cl.output_labels), list(cl.input_labels), "E")
+    f = np.geomspace(1e-4, 10, 57)
+    got = axis_responses(ol, cl, trans + comp, f, "-")
+    assert len(got) == len(trans + comp) >= 2
+    for r in got:
+        for sys, h in ((ol, r.open), (cl, r.closed)):
+            ref = response(sys, [r.output], [r.input], f)[:, 0, 0]
+            # measured <= 3.3e-12 of the peak: the modal evaluation is accurate to about
+            # cond(V) eps (the eigenvector condition is allowed up to 1e6), and 1 or 6
+            # columns at once round differently within it
+            assert np.abs(h - ref).max() <= 1e-10 * np.abs(ref).max()

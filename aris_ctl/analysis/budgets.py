@@ -99,12 +99,9 @@ def rms(sys: ct.StateSpace, outputs: list[str], env: EnvironmentPSD) -> np.ndarr
     return np.sqrt(np.trapezoid(output_psd(sys, outputs, env, f), f, axis=0))
 
 
-def _items(sys, labels, env, sigma, unit, fmt) -> list[BudgetItem]:
-    if not labels:
-        return []
-    values = rms(sys, labels, env)
-    return [BudgetItem(fmt(lab), lab, float(v), float(sigma * v), unit)
-            for lab, v in zip(labels, values, strict=False)]
+def _items(labels, values, sigma, unit, fmt) -> list[BudgetItem]:
+    return [BudgetItem(fmt(lab), lab, float(values[lab]), float(sigma * values[lab]), unit)
+            for lab in labels]
 
 
 def budgets(closed: ct.StateSpace, env: EnvironmentPSD, sigma: float = 3.0,
@@ -117,8 +114,11 @@ def budgets(closed: ct.StateSpace, env: EnvironmentPSD, sigma: float = 3.0,
     cur = [o for o in outs if o.startswith("u:")]
     acc = [f"a:{point}:{ax}" for ax in AXES if f"a:{point}:{ax}" in outs]
     last = lambda lab: lab.split(":")[-1]  # noqa: E731
+    labels = list(dict.fromkeys(disp + cur + acc))
+    # one response for every budget output: one LU per frequency, not one per kind
+    values = dict(zip(labels, rms(closed, labels, env), strict=True)) if labels else {}
     return Budgets(
-        displacement=_items(closed, disp, env, sigma, "m", lambda s: f"rel_disp.{last(s)}"),
-        current=_items(closed, cur, env, sigma, "A", lambda s: f"current.{last(s)}"),
-        acceleration=_items(closed, acc, env, sigma, "m/s^2", lambda s: f"accel.{last(s)}"),
+        displacement=_items(disp, values, sigma, "m", lambda s: f"rel_disp.{last(s)}"),
+        current=_items(cur, values, sigma, "A", lambda s: f"current.{last(s)}"),
+        acceleration=_items(acc, values, sigma, "m/s^2", lambda s: f"accel.{last(s)}"),
         sigma=sigma, f_range_hz=(float(env.freq_hz[0]), float(env.freq_hz[-1])))

@@ -109,13 +109,19 @@ def _pairs(labels_out, labels_in, out_fmt: str, in_fmt: str, names):
 
 
 def axis_responses(ol, cl, pairs, f_hz, unit: str) -> list[AxisResponse]:
-    """Open- and closed-loop responses for (name, output, input) ``pairs``."""
-    out = []
-    for name, o, i in pairs:
-        h_ol = response(ol, [o], [i], f_hz)[:, 0, 0]
-        h_cl = response(cl, [o], [i], f_hz)[:, 0, 0]
-        out.append(AxisResponse(name, o, i, unit, h_ol, h_cl))
-    return out
+    """Open- and closed-loop responses for (name, output, input) ``pairs``.
+
+    One response per system for all pairs: where the loop is evaluated by one LU solve per
+    frequency (ill-conditioned eigenvectors, as on the ARIS loops), a solve per pair would
+    repeat the factorization for every pair (12 per report: 3.3 s of a 10 s ARIS check).
+    """
+    if not pairs:
+        return []
+    outs = list(dict.fromkeys(o for _, o, _ in pairs))
+    ins = list(dict.fromkeys(i for _, _, i in pairs))
+    h_ol, h_cl = (response(sys, outs, ins, f_hz) for sys in (ol, cl))
+    return [AxisResponse(name, o, i, unit, h_ol[:, outs.index(o), ins.index(i)],
+                         h_cl[:, outs.index(o), ins.index(i)]) for name, o, i in pairs]
 
 
 def loop_shapes(model, controller, f_hz) -> LoopShapes:
@@ -159,9 +165,8 @@ def frequency_data(model, controller, f_hz=None, point: str = "E") -> FrequencyD
                                                  pole_frequencies_hz(ol)]))
     f_hz = np.asarray(f_hz, dtype=float)
     trans, comp = isolation_pairs(list(cl.output_labels), list(cl.input_labels), point)
+    both = axis_responses(ol, cl, trans + comp, f_hz, "-")
     return FrequencyData(
-        f_hz=f_hz, point=point,
-        transmissibility=axis_responses(ol, cl, trans, f_hz, "-"),
-        compliance=axis_responses(ol, cl, comp, f_hz, "-"),
-        loop=loop_shapes(model, controller, f_hz),
+        f_hz=f_hz, point=point, transmissibility=both[:len(trans)],
+        compliance=both[len(trans):], loop=loop_shapes(model, controller, f_hz),
     )
