@@ -102,3 +102,23 @@ def test_pairs_in_one_response_equal_one_response_per_pair():
             # cond(V) eps (the eigenvector condition is allowed up to 1e6), and 1 or 6
             # columns at once round differently within it
             assert np.abs(h - ref).max() <= 1e-10 * np.abs(ref).max()
+
+
+def test_shared_input_loop_gives_each_channels_own_margins():
+    """margin_data evaluates L = -K P once and takes every channel's L_i (others closed) by a
+    Schur complement; the margins must equal those of each channel's own loop-at-a-time
+    state-space (measured 4e-13 relative on the ARIS h2 design)."""
+    from aris_ctl.analysis.margins import InputLoopResponse, loop_margin
+
+    wn = 2 * np.pi * 0.004
+    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
+    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                      krd=2 * 0.7 * 0.6 * wn)
+    f = np.geomspace(1e-4, 1e3, 700)
+    shared = InputLoopResponse.of(model, k, f)
+    for u in k.output_labels:
+        alone, both = loop_margin(model, k, u, f), loop_margin(model, k, u, f, shared)
+        for field in ("gain_margin_db", "phase_margin_deg", "phase_margin_hz", "disk_alpha"):
+            a, b = getattr(alone, field), getattr(both, field)
+            assert (a == b) or a == pytest.approx(b, rel=1e-9), (u, field)
+        assert both.disk_frequency_hz == alone.disk_frequency_hz

@@ -25,7 +25,15 @@ import numpy as np
 
 from .closed_loop import closed_loop_poles, loop_at_a_time
 from .freqresp import response
-from .robust_margins import _frf, classical_from_response, disk_from_alpha, disk_margin, loop_grid
+from .robust_margins import (
+    _frf,
+    broken_loop_response,
+    classical_from_response,
+    disk_from_alpha,
+    disk_margin,
+    loop_grid,
+    loop_system,
+)
 from .systems import as_statespace
 
 
@@ -77,11 +85,45 @@ def _classical(loop: ct.StateSpace) -> tuple[float, float, float, float]:
                                    lambda x: complex(_frf(loop, x)[0, 0, 0]))
 
 
-def loop_margin(model, controller, channel: str, f_hz) -> LoopMargin:
-    """Classical and disk margins of one channel (see the module docstring)."""
-    loop = loop_at_a_time(model, controller, channel)
-    gm_db, f_gm, pm, f_pm = _classical(loop)
-    h = response(loop, list(loop.output_labels), list(loop.input_labels), f_hz)[:, 0, 0]
+@dataclass
+class InputLoopResponse:
+    """The return ratio L = -K P at the plant input on two grids, shared by every channel:
+    ``grid`` (past the last gain crossover, for the classical crossings) and ``f_hz`` (the
+    disk margins). Each channel's L_i (others closed) follows from L by a Schur complement
+    (:func:`~.robust_margins.broken_loop_response`), so one LU per frequency serves all
+    channels instead of one per channel and frequency."""
+
+    loop: ct.StateSpace   # K P, positive-feedback sense (robust_margins.loop_system)
+    grid: np.ndarray
+    on_grid: np.ndarray   # L on ``grid``, (nf, n, n)
+    on_f: np.ndarray      # L on ``f_hz``
+
+    @classmethod
+    def of(cls, model, controller, f_hz) -> InputLoopResponse:
+        loop = loop_system(model, controller, "input")
+        grid = loop_grid(loop, 100)
+        both = -_frf(loop, np.concatenate([grid, np.asarray(f_hz, float)]))
+        return cls(loop, grid, both[:len(grid)], both[len(grid):])
+
+    def channel(self, j: int, f) -> complex:
+        """L_j at one frequency (a bisection step)."""
+        return complex(broken_loop_response(-_frf(self.loop, f), j)[0])
+
+
+def loop_margin(model, controller, channel: str, f_hz,
+                shared: InputLoopResponse | None = None) -> LoopMargin:
+    """Classical and disk margins of one channel (see the module docstring); ``shared``: the
+    MIMO return ratio of :func:`margin_data` (else the channel's loop is built alone)."""
+    if shared is None:
+        loop = loop_at_a_time(model, controller, channel)
+        gm_db, f_gm, pm, f_pm = _classical(loop)
+        h = response(loop, list(loop.output_labels), list(loop.input_labels), f_hz)[:, 0, 0]
+    else:
+        j = list(shared.loop.input_labels).index(channel)
+        gm_db, f_gm, pm, f_pm = classical_from_response(
+            broken_loop_response(shared.on_grid, j), shared.grid,
+            lambda x: shared.channel(j, x))
+        h = broken_loop_response(shared.on_f, j)
     dist = np.abs(1.0 / (1.0 + h) - 0.5)
     j = int(np.argmax(dist))
     alpha = 1.0 / dist[j] if dist[j] > 0 else float("inf")
@@ -103,7 +145,8 @@ def margin_data(model, controller, closed_loop: ct.StateSpace, f_hz) -> MarginDa
     """Margins of every plant-input channel, the multiloop disk bound and the pole table."""
 
     k = as_statespace(controller, "controller")
-    loops = [loop_margin(model, k, u, f_hz) for u in k.output_labels]
+    shared = InputLoopResponse.of(model, k, f_hz)
+    loops = [loop_margin(model, k, u, f_hz, shared) for u in k.output_labels]
     multi = disk_margin(model, k, "input")  # exact H-infinity peak, not a grid maximum
     alpha, dgm, dpm = multi.alpha, multi.gain_margin_db, multi.phase_margin_deg
     poles = pole_table(closed_loop)
