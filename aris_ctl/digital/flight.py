@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import ConfigError
-from ..synthesis.reduction import Reduction, reduce_controller
+from ..synthesis.reduction import Reduction, reduce_controller, smallest_passing
 from .discretize import discretize
 
 LOSS_HZ = (0.1, 1.0, 10.0)
@@ -58,15 +58,12 @@ def search_order(config, model, k, rate, method="tustin", prewarp=None):
     searched = [(best[0].order, best[2].ok)]  # the full order's minimal realization
     if not best[2].ok:
         return (*best, searched)
-    lo, hi = max(nu, 1) if k.nstates else 0, k.nstates
-    while lo < hi:
-        mid = (lo + hi) // 2
-        trial = _checked(config, model, k, mid, rate, method, prewarp)
-        searched.append((trial[0].order, trial[2].ok))
-        if trial[2].ok:
-            best, hi = trial, min(mid, trial[0].order)
-        else:
-            lo = mid + 1
+    def trial(order):
+        t = _checked(config, model, k, order, rate, method, prewarp)
+        return t[0].order, t[2].ok, t
+
+    lo = max(nu, 1) if k.nstates else 0
+    best = smallest_passing(trial, lo, k.nstates, best, searched)
     return (*best, searched)
 
 

@@ -106,7 +106,7 @@ def hankel_split(k: ct.StateSpace) -> tuple[np.ndarray, int]:
     return np.asarray(hsv[:ns], float), n - int(ns)
 
 
-def reduce_controller(controller, order: int) -> Reduction:
+def reduce_controller(controller, order: int, measure: bool = True) -> Reduction:
     """Balanced truncation of ``controller`` to ``order`` states (module docstring).
 
     Parameters
@@ -118,6 +118,9 @@ def reduce_controller(controller, order: int) -> Reduction:
         result is a balanced realization; at (or near) full order it is the minimal one, so
         ``Reduction.order`` may be below ``order`` (SLICOT drops states whose Hankel singular
         values are at rounding level).
+    measure : bool
+        Compute the achieved error and ||K||_inf (two AB13DD runs); without it both are NaN
+        (an order search that judges each truncation on the closed loop instead).
 
     Returns
     -------
@@ -150,8 +153,30 @@ def reduce_controller(controller, order: int) -> Reduction:
         kr = ct.ss(ar[:nr, :nr], br[:nr], cr[:, :nr], k.D)
     kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),
                outputs=list(k.output_labels))
+    tail = hsv[order - nu:]
+    if not measure:
+        return Reduction(kr, order, n, nu, hsv, float(2 * tail.sum()), np.nan, np.nan, np.nan)
     full_norm = peak_gain(ct.ss(k.A, k.B, k.C, k.D))[0]
     # the unstable parts are identical (kept), so K - K_r is the difference of stable parts
     err, f = peak_gain(stable_part(k) - stable_part(kr))
-    tail = hsv[order - nu:]
     return Reduction(kr, order, n, nu, hsv, float(2 * tail.sum()), err, f, full_norm)
+
+
+def smallest_passing(trial, lo: int, hi: int, best, searched: list):
+    """The result at the smallest order in [lo, hi] that ``trial`` passes, by bisection.
+
+    ``trial(order)`` returns (order reached, passed, result) -- a truncation may reach a
+    lower order than asked (:func:`reduce_controller`); ``best`` is the passing result at
+    ``hi``, returned when no smaller order passes; every (order, passed) is appended to
+    ``searched``. Assumes that passing is monotone in the order; whatever is returned has
+    itself passed.
+    """
+    while lo < hi:
+        mid = (lo + hi) // 2
+        reached, ok, result = trial(mid)
+        searched.append((reached, ok))
+        if ok:
+            best, hi = result, min(mid, reached)
+        else:
+            lo = mid + 1
+    return best

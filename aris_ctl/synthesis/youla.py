@@ -51,7 +51,7 @@ import numpy as np
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
-from .region import check_region, region_violations
+from .region import check_region, loop_violations, region_violations
 from .result import channel_norms, close_loop_abcd, make_result
 from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
 from .youla_cuts import peak, solve_on_grid
@@ -180,6 +180,50 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
     return (reduced, "minreal (verified)") if ok else (K, "minreal rejected by verification")
 
 
+TRUNCATION_H2_TOL = 1e-4   # H2 a balanced truncation may add (relative), verified
+
+
+def truncated_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: float,
+                         region: dict | None = None) -> tuple[tuple, dict]:
+    """The smallest balanced truncation of K (:func:`~.reduction.reduce_controller`) whose
+    closed loop is stable, meets gamma exactly (AB13DD), adds at most TRUNCATION_H2_TOL to
+    the H2 norm of ``ref`` (Lyapunov) and keeps every pole in ``region`` (a truncation moves
+    the poles: the nominal-plus-basis placement no longer holds), by bisection over the
+    order; K itself when none does.
+
+    The Q-augmented controller carries the observer (n states) and Q (N x min(nu, ny)
+    states); much of it is balanced-truncatable at no measurable cost (ARIS at gamma 0.26:
+    150 -> 70 states, H2 +3.7e-6, the exact bound still met).
+    """
+    from .reduction import hankel_split, reduce_controller, smallest_passing
+
+    Ak, Bk, Ck, Dk = K
+    n = Ak.shape[0]
+    if n == 0:
+        return K, {"orders_searched": []}
+    k = control.ss(Ak, Bk, Ck, Dk)
+    limit = ref["h2_norm"] * (1 + TRUNCATION_H2_TOL)
+
+    def trial(order):
+        red = reduce_controller(k, order, measure=False)
+        c = red.controller
+        Kr = tuple(np.atleast_2d(np.asarray(m, dtype=float)) for m in (c.A, c.B, c.C, c.D))
+        if Kr[0].size == 0:
+            Kr = (np.zeros((0, 0)), np.zeros((0, Bk.shape[1])), np.zeros((Ck.shape[0], 0)), Dk)
+        nr = channel_norms(plant, Kr, mixed=True)
+        ok = (nr["closed_loop_stable"] and nr["hinf_norm"] <= gamma and nr["h2_norm"] <= limit
+              and not loop_violations(plant, Kr, region))
+        return red.order, bool(ok), Kr
+
+    try:
+        _, unstable = hankel_split(k)
+        searched: list = []
+        best = smallest_passing(trial, max(unstable, 1), n, K, searched)
+    except (ValueError, np.linalg.LinAlgError, ArithmeticError):
+        return K, {"orders_searched": [], "truncation": "failed"}
+    return best, {"orders_searched": searched}
+
+
 # --------------------------------------------------------------------------- entry point
 ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32)
 MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-plane series
@@ -263,14 +307,21 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     theta, K, h2, hinf, npts, rounds, N = best
     ref = channel_norms(q, K, mixed=True)
     K, how = minimal_controller(q, K, ref, gamma)
+    # truncated and verified on the plant as given (its norms are the ones reported)
+    K = data.normalization.controller(K)
+    n_min = K[0].shape[0]
+    K, searched = truncated_controller(plant, K, channel_norms(plant, K, mixed=True), gamma,
+                                       region)
+    if K[0].shape[0] < n_min:
+        how += f"; balanced truncation {n_min} -> {K[0].shape[0]} states (verified)"
     info = {"solver": "youla", "basis_order": int(N), "laguerre_pole": float(a),
             "h2_optimum": data.h2_opt, "gamma_opt_hinf_channel": g_opt,
             "order_history": history, "grid_points": int(npts),
-            "verification_rounds": int(rounds), "reduction": how,
+            "verification_rounds": int(rounds), "reduction": how, **searched,
             "inner_residual": data.inner_residual,
             "h2_cost_mismatch": abs(np.sqrt(data.h2_opt ** 2 + theta @ theta) - h2) / h2,
             "source": "youla"}
-    res = make_result(plant, data.normalization.controller(K), "mixed", gamma, t0,
+    res = make_result(plant, K, "mixed", gamma, t0,
                       allow_unstable=allow_unstable, mixed=True, info=info)
     if not res.hinf_norm <= gamma:   # never report a bound that was not verified
         raise SynthesisError(f"youla: the returned controller gives ||T||_inf = "
