@@ -418,15 +418,16 @@ design:
     acc: {shape: constant, gain: 1.0e-5}       # m/s^2/sqrt(Hz) = 1 ug/sqrt(Hz)
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force/torque disturbances -> weighted currents (close to the input complementary
-  # sensitivity: the robust-stability channel of an input multiplicative uncertainty). With no
-  # gamma the bound is 1.1 x that channel's optimum, which the h2 controller already meets, so
-  # mixed returns it. An active bound solves in ~9 s by the Youla path (e.g. --gamma 0.26: H2
-  # 2.6327 against 2.6266, channel 0.2600 against 0.2879, check passes with the h2 design's
-  # margins); it is not the default because auto's Youla time budget makes the basis order,
-  # hence the controller order (110-150 states seen), depend on the machine's speed.
+  # sensitivity: the robust-stability channel of an input multiplicative uncertainty). The h2
+  # design gives that channel 0.2879; gamma 0.26 (0.9 x) is an active bound, solved by the
+  # Youla path in ~8.5 s (one BLAS thread): H2 2.63012 against 2.62655 (+0.14 %), channel
+  # 0.259996, controller balanced-truncated 150 -> 64 states (verified), check passes (input
+  # disk 7.68 dB, sampled 7.03 dB, delay margin 4.85 ms). The basis order search has a budget
+  # of work (cutting-plane rounds), not of seconds: the same design on every machine.
   mixed:
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
+    gamma: 0.26     # representative: 0.9 x the h2 design's channel norm
   # Mixed sensitivity (MATLAB mixsyn, `aris-ctl synthesize mixsyn`): a relative-position
   # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
   # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2

@@ -96,10 +96,11 @@ design:
   # robust-stability channel of an input multiplicative uncertainty). On this plant (with the
   # implementation lag) the channel alone violates the Riccati assumptions (D21: a_d reaches
   # only the accelerometers), so no optimum is estimated for a default bound and the SGC LMIs
-  # on the 62-state plant do not finish; the bound is given: 0.9, which the h2 design meets
-  # (0.879), so mixed returns the h2 design (an active bound: the mixed Youla issue).
+  # on the 62-state plant are ill conditioned (skipped); the bound is given: 0.79, 0.9 x the
+  # h2 design's 0.8785, an active bound solved by the Youla path in ~4.5 s: H2 7.11771 against
+  # 7.11769, channel 0.78973, controller truncated 132 -> 71 states (verified), check passes.
   mixed:
-    gamma: 0.9
+    gamma: 0.79     # representative: 0.9 x the h2 design's channel norm
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
   # Mixed sensitivity (MATLAB mixsyn): a relative-position centering loop only; it is not an

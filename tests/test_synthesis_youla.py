@@ -410,3 +410,51 @@ def _rounds_used(monkeypatch, p, gamma, **options) -> int:
     youlasyn(p, gamma=gamma, pole=0.68, **options)
     monkeypatch.undo()
     return len(used)
+
+
+def test_truncation_is_verified_and_bounded(plant):
+    """The Youla controller is balanced-truncated only as far as its closed loop stays
+    stable, meets gamma and adds at most TRUNCATION_H2_TOL to H2 (on the plant as given)."""
+    from aris_ctl.synthesis.youla import TRUNCATION_H2_TOL
+
+    res = youlasyn(plant, gamma=8.0)
+    norms = channel_norms(plant, res.controller, mixed=True)
+    assert norms["closed_loop_stable"] and norms["hinf_norm"] <= 8.0
+    before = res.info["h2_before_truncation"]
+    # (a truncation may also lower H2 a little: it leaves the Q basis the design optimized)
+    assert H2_OPT * (1 - 1e-6) <= norms["h2_norm"] <= before * (1 + TRUNCATION_H2_TOL)
+    for order, passed in res.info["orders_searched"]:
+        if passed:
+            assert res.controller_order <= order
+
+
+def test_a_truncation_whose_h2_is_not_known_is_refused():
+    """Regression (MIM design plant): a truncated controller whose loop is nearly defective
+    (eigenvector condition 7e18) had H2 6.72142 by the controllability Gramian -- below the
+    H2 optimum 6.72335 -- and 6.72383 by the observability one. The Gramian gap flags it; the
+    h2 design's loop on the same plant is known to 2.4e-7."""
+    from pathlib import Path
+
+    from aris_ctl.core.lti import h2_gramian_gap
+    from aris_ctl.design.plant import load_plant
+    from aris_ctl.synthesis.h2 import h2syn
+    from aris_ctl.synthesis.result import close_loop_abcd
+    from aris_ctl.synthesis.youla import H2_GRAMIAN_GAP, _h2_known
+
+    data = Path(__file__).resolve().parent / "data" / "regression"
+    p = load_plant(data / "mim_design_plant.npz")
+    k = np.load(data / "mim_truncated_defective_K.npz")
+    bad = (k["A"], k["B"], k["C"], k["D"])
+    good = h2syn(p.subplant(*p.channel("h2"))).controller
+    good = tuple(np.asarray(m) for m in (good.A, good.B, good.C, good.D))
+    wi, zi = p.channel("h2")
+
+    def gap(K):
+        A, B, C, D = close_loop_abcd(p, K)
+        return h2_gramian_gap(A, B[:, wi], C[zi], D[np.ix_(zi, wi)])
+
+    assert gap(bad) > 1e-4 > H2_GRAMIAN_GAP        # measured 2.1e-4
+    assert gap(good) < 1e-6                         # measured 2.4e-7
+    assert not _h2_known(p, bad) and _h2_known(p, good)
+    assert channel_norms(p, bad, mixed=True)["h2_norm"] < channel_norms(p, good,
+                                                                      mixed=True)["h2_norm"]

@@ -202,6 +202,29 @@ def h2_and_poles(A, B, C, D) -> tuple[float, np.ndarray]:
     return float(np.sqrt(max(np.trace(Cu @ (Y * scale) @ Cu.T), 0.0))), ev
 
 
+def h2_gramian_gap(A, B, C, D) -> float:
+    """Relative disagreement of the H2 norm from the controllability Gramian
+    (trace C P C') and from the observability Gramian (trace B' Q B) of a stable system.
+
+    Both are the same number in exact arithmetic; on a nearly defective A (eigenvector
+    condition ~1e18, e.g. a truncated controller mode that almost cancels a plant mode) the
+    Lyapunov solutions lose digits and the two differ: a value beyond ~1e-8 says the H2 norm of
+    this realization is not known to that accuracy. inf when unstable or D != 0.
+    """
+    if not A.size:
+        return 0.0
+    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
+    T, U = sla.schur(A * (1.0 / s)[:, None] * s[None, :], output="real")
+    if _has_feedthrough(C, D) or not stable_eigenvalues(_quasi_triangular_eigenvalues(T)):
+        return np.inf
+    Bu, Cu = U.T @ (B / s[:, None]), (C * s[None, :]) @ U
+    P, sp, _ = sla.lapack.dtrsyl(T, T, -Bu @ Bu.T, tranb="T")
+    Q, sq, _ = sla.lapack.dtrsyl(T, T, -Cu.T @ Cu, trana="T")
+    hc = np.sqrt(max(np.trace(Cu @ (P * sp) @ Cu.T), 0.0))
+    ho = np.sqrt(max(np.trace(Bu.T @ (Q * sq) @ Bu), 0.0))
+    return float(abs(hc - ho) / max(hc, ho, 1e-300))
+
+
 def _has_feedthrough(C, D) -> bool:
     return bool(np.abs(D).max(initial=0.0) > 1e-12 * max(1.0, np.abs(C).max(initial=0.0)))
 

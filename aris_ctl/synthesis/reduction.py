@@ -177,6 +177,8 @@ def smallest_passing(trial, lo: int, hi: int, best, searched: list):
         searched.append((reached, ok))
         if ok:
             best, hi = result, min(mid, reached)
+        elif reached < mid - 1:   # saturated (the minimal order): every higher order gives
+            break                 # ``reached`` again (a pair kept together costs one state)
         else:
             lo = mid + 1
     return best

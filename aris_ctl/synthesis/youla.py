@@ -49,7 +49,7 @@ import control
 import numpy as np
 
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
-from ..core.lti import h2_norm
+from ..core.lti import h2_gramian_gap, h2_norm
 from ..design.plant import PartitionedPlant
 from .region import check_region, loop_violations, region_violations
 from .result import channel_norms, close_loop_abcd, make_result
@@ -183,13 +183,26 @@ def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: floa
 TRUNCATION_H2_TOL = 1e-4   # H2 a balanced truncation may add (relative), verified
 
 
+# the H2 of a truncation must be known to a tenth of what it may add: the two Gramians' values
+# within this (the design loops show 2e-9 - 1e-6; the refused MIM truncation 2.1e-4)
+H2_GRAMIAN_GAP = TRUNCATION_H2_TOL / 10
+
+
 def truncated_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: float,
-                         region: dict | None = None) -> tuple[tuple, dict]:
+                         region: dict | None = None,
+                         h2_floor: float = 0.0) -> tuple[tuple, dict]:
     """The smallest balanced truncation of K (:func:`~.reduction.reduce_controller`) whose
     closed loop is stable, meets gamma exactly (AB13DD), adds at most TRUNCATION_H2_TOL to
     the H2 norm of ``ref`` (Lyapunov) and keeps every pole in ``region`` (a truncation moves
     the poles: the nominal-plus-basis placement no longer holds), by bisection over the
     order; K itself when none does.
+
+    A truncation is also refused when its closed-loop H2 norm is not known to the accuracy
+    the test needs: the two Gramians disagree by more than H2_GRAMIAN_GAP, or the value lies
+    below ``h2_floor`` (the unconstrained H2 optimum: no stabilizing controller is below it).
+    Seen on the MIM design plant: a truncation whose nearly defective loop (eigenvector
+    condition 7e18) gave H2 6.72142 by one Gramian and 6.72383 by the other, below the optimum
+    6.72335 -- it would have passed on the first.
 
     The Q-augmented controller carries the observer (n states) and Q (N x min(nu, ny)
     states); much of it is balanced-truncatable at no measurable cost (ARIS at gamma 0.26:
@@ -211,8 +224,9 @@ def truncated_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: fl
         if Kr[0].size == 0:
             Kr = (np.zeros((0, 0)), np.zeros((0, Bk.shape[1])), np.zeros((Ck.shape[0], 0)), Dk)
         nr = channel_norms(plant, Kr, mixed=True)
-        ok = (nr["closed_loop_stable"] and nr["hinf_norm"] <= gamma and nr["h2_norm"] <= limit
-              and not loop_violations(plant, Kr, region))
+        ok = (nr["closed_loop_stable"] and nr["hinf_norm"] <= gamma
+              and h2_floor * (1 - 1e-9) <= nr["h2_norm"] <= limit
+              and _h2_known(plant, Kr) and not loop_violations(plant, Kr, region))
         return red.order, bool(ok), Kr
 
     try:
@@ -222,6 +236,13 @@ def truncated_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: fl
     except (ValueError, np.linalg.LinAlgError, ArithmeticError):
         return K, {"orders_searched": [], "truncation": "failed"}
     return best, {"orders_searched": searched}
+
+
+def _h2_known(plant: PartitionedPlant, K: tuple) -> bool:
+    """The closed-loop H2 norm of the H2 channel agrees between its two Gramians."""
+    A, B, C, D = close_loop_abcd(plant, K)
+    wi, zi = plant.channel("h2")
+    return h2_gramian_gap(A, B[:, wi], C[zi], D[np.ix_(zi, wi)]) <= H2_GRAMIAN_GAP
 
 
 # --------------------------------------------------------------------------- entry point
@@ -309,9 +330,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     K, how = minimal_controller(q, K, ref, gamma)
     # truncated and verified on the plant as given (its norms are the ones reported)
     K = data.normalization.controller(K)
-    n_min = K[0].shape[0]
-    K, searched = truncated_controller(plant, K, channel_norms(plant, K, mixed=True), gamma,
-                                       region)
+    n_min, before = K[0].shape[0], channel_norms(plant, K, mixed=True)
+    K, searched = truncated_controller(plant, K, before, gamma, region, data.h2_opt)
+    searched["h2_before_truncation"] = before["h2_norm"]
     if K[0].shape[0] < n_min:
         how += f"; balanced truncation {n_min} -> {K[0].shape[0]} states (verified)"
     info = {"solver": "youla", "basis_order": int(N), "laguerre_pole": float(a),
