@@ -120,7 +120,9 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
         t0 = time.perf_counter()
         row = {"gamma": g}
         try:
-            r = youlasyn(plant, gamma=g, data=data, **(youla_options or {}))
+            # untruncated: the curve is what the basis achieves (a truncation may add up to
+            # 1e-4 to H2, which would blur the flat end of the curve and its monotonicity)
+            r = youlasyn(plant, gamma=g, data=data, **{"truncate": False, **(youla_options or {})})
             if not r.hinf_norm <= g:
                 raise SynthesisError(f"exact H-inf {r.hinf_norm:.9g} > gamma")
             row.update(youla_h2=r.h2_norm, youla_hinf=r.hinf_norm,

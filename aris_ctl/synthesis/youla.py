@@ -253,7 +253,7 @@ MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-pla
 def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
              pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
              time_budget: float | None = None, max_rounds: int | None = None,
-             lmi_fallback: bool = True, allow_unstable: bool = False,
+             lmi_fallback: bool = True, truncate: bool = True, allow_unstable: bool = False,
              data: YoulaData | None = None, **_ignored):
     """Mixed H2/H-infinity controller by the Youla parametrization (see the module docstring).
 
@@ -281,6 +281,9 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
         Let a stalled cutting-plane series (strongly active bounds) go on to the exact
         per-frequency LMIs, which can take minutes per order; without it that basis counts
         as out of budget.
+    truncate : bool
+        Balanced-truncate the controller as far as verified (:func:`truncated_controller`);
+        a trade-off curve, which reports what the basis achieves, turns it off.
     data : YoulaData, optional
         ``youla_data(plant)`` of an earlier call on the same plant (a gamma sweep): its
         cutting planes, valid for every gamma, are reused.
@@ -331,7 +334,8 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     # truncated and verified on the plant as given (its norms are the ones reported)
     K = data.normalization.controller(K)
     n_min, before = K[0].shape[0], channel_norms(plant, K, mixed=True)
-    K, searched = truncated_controller(plant, K, before, gamma, region, data.h2_opt)
+    K, searched = (truncated_controller(plant, K, before, gamma, region, data.h2_opt)
+                   if truncate else (K, {"orders_searched": []}))
     searched["h2_before_truncation"] = before["h2_norm"]
     if K[0].shape[0] < n_min:
         how += f"; balanced truncation {n_min} -> {K[0].shape[0]} states (verified)"
