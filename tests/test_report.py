@@ -60,3 +60,18 @@ def test_summary_json_has_every_pass_fail_number(report):
     for r in summary["requirements"]:
         assert {"name", "passed", "worst_margin_db", "where", "value", "limit"} <= set(r)
     assert "rel_disp.x" in summary["budgets"] and summary["margins"]
+
+
+def test_each_png_is_its_page_at_the_given_dpi(report):
+    """The PNGs are the PDF's pages rasterized (not a second drawing): A4 landscape at the
+    report's 50 dpi, in page order, no two alike, none blank."""
+    from PIL import Image
+
+    _, res = report
+    images = [np.asarray(Image.open(p).convert("L"), dtype=float) for p in res.pngs]
+    for im in images:
+        # PDFium rounds the page size in points up or down by one pixel
+        assert abs(im.shape[0] - 8.27 * 50) <= 1 and abs(im.shape[1] - 11.69 * 50) <= 1
+        assert im.min() < 128 < im.max()          # ink on paper
+    for a, b in zip(images[:-1], images[1:], strict=True):
+        assert np.abs(a - b).mean() > 0.1          # consecutive pages differ

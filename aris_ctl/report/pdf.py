@@ -35,7 +35,8 @@ from ..core.signals import from_ct
 from ..core.version import __version__
 from . import figures as F
 
-DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pydantic", "pint")
+DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pypdfium2", "pydantic",
+                "pint")
 
 
 @dataclass
@@ -363,6 +364,26 @@ def _write_pdf(path: Path, pages, name: str) -> None:
         info["Creator"] = f"aris-ctl {__version__}"
 
 
+def _write_pngs(pdf_path: Path, png_paths: list[Path], dpi: int) -> None:
+    """One PNG per page of the written PDF, rasterized by PDFium (pypdfium2).
+
+    Every figure is drawn once (the vector PDF); the PNGs are pictures of its very pages.
+    Drawing each figure a second time with Agg cost as much as the PDF itself (~0.28 s a page,
+    half of a report's time), rasterizing a page costs ~0.07 s.
+    """
+    import pypdfium2 as pdfium
+
+    doc = pdfium.PdfDocument(str(pdf_path))
+    try:
+        if len(doc) != len(png_paths):
+            raise RuntimeError(f"report: {len(doc)} PDF pages for {len(png_paths)} PNGs")
+        for i, path in enumerate(png_paths):
+            image = doc[i].render(scale=dpi / 72.0).to_pil()
+            image.save(path, format="PNG")
+    finally:
+        doc.close()
+
+
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
                  png_dir=None, summary_json=None, png_dpi: int = 110,
                  compare=(), tradeoff: dict | None = None) -> ReportResult:
@@ -411,8 +432,7 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     # one set: PDF, PNGs and summary.json appear together (manifest in the PNG folder)
     with publish_set([out_pdf, *pngs, summary_path], png_dir / "manifest.json", info) as files:
         _write_pdf(files.stage(out_pdf), pages, _config_info(config)["name"])
-        for path, (_, fig) in zip(pngs, pages, strict=True):
-            fig.savefig(files.stage(path), format="png", dpi=png_dpi)
+        _write_pngs(files.stage(out_pdf), [files.stage(p) for p in pngs], png_dpi)
         with open(files.stage(summary_path), "w") as handle:
             json.dump(summary, handle, indent=2, default=_json_default)
     return ReportResult(out_pdf, pngs, summary_path, [n for n, _ in pages], result, summary)
