@@ -85,11 +85,9 @@ def test_pairs_in_one_response_equal_one_response_per_pair():
     its own SISO response (the batching is an evaluation order, not an approximation)."""
     from aris_ctl.analysis.closed_loop import open_loop
     from aris_ctl.analysis.freqresp import axis_responses, isolation_pairs, response
+    from aris_ctl.testing.examples import soft_pd
 
-    wn = 2 * np.pi * 0.004
-    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
-    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                      krd=2 * 0.7 * 0.6 * wn)
+    model, k = sdof_isolator(fn_hz=0.002, zeta=0.05), soft_pd()
     cl, ol = close_loop(model, k), open_loop(model)
     trans, comp = isolation_pairs(list(cl.output_labels), list(cl.input_labels), "E")
     f = np.geomspace(1e-4, 10, 57)
@@ -109,11 +107,9 @@ def test_shared_input_loop_gives_each_channels_own_margins():
     Schur complement; the margins must equal those of each channel's own loop-at-a-time
     state-space (measured 4e-13 relative on the ARIS h2 design)."""
     from aris_ctl.analysis.margins import InputLoopResponse, loop_margin
+    from aris_ctl.testing.examples import soft_pd
 
-    wn = 2 * np.pi * 0.004
-    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
-    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                      krd=2 * 0.7 * 0.6 * wn)
+    model, k = sdof_isolator(fn_hz=0.002, zeta=0.05), soft_pd()
     f = np.geomspace(1e-4, 1e3, 700)
     shared = InputLoopResponse.of(model, k, f)
     for u in k.output_labels:

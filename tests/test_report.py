@@ -1,13 +1,12 @@
 """The report writes a PDF with every section, one PNG per figure and summary.json."""
 
 import json
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
 
 from aris_ctl.report.pdf import write_report
-from aris_ctl.testing.examples import pd_controller, sdof_isolator
+from aris_ctl.testing.examples import report_config, sdof_isolator, soft_pd
 
 SECTIONS = ["title", "model summary", "design summary", "transmissibility translational",
             "transmissibility rotational", "compliance", "loop shapes", "one-third-octave bands",
@@ -19,15 +18,8 @@ SECTIONS = ["title", "model summary", "design summary", "transmissibility transl
 @pytest.fixture(scope="module")
 def report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
-    wn = 2 * np.pi * 0.004
-    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
-    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                      krd=2 * 0.7 * 0.6 * wn)
-    flotor = SimpleNamespace(mass=20.0, inertia_matrix=lambda: 0.6 * np.eye(3))
-    cfg = SimpleNamespace(name="sdof-fixture", system="mim", units="si", flotor=flotor,
-                          requirements={"budgets": {"rattlespace": "5 cm",
-                                                    "current_limit": "3 A"}},
-                          disturbances={}, _meta={"sha256": "ab" * 32, "source": "x.yaml"})
+    model, k = sdof_isolator(fn_hz=0.002, zeta=0.05), soft_pd()
+    cfg = report_config({"budgets": {"rattlespace": "5 cm", "current_limit": "3 A"}})
     meta = {"method": "pd (hand-made fixture)", "h2_norm": 1.5, "controller_order": 6}
     return out, write_report(cfg, model, k, meta, out / "r.pdf", out / "png", png_dpi=50)
 

@@ -2,7 +2,6 @@
 the report's "mixed trade-off" page."""
 
 import json
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -92,16 +91,9 @@ def test_a_curve_of_this_config_reads_back_as_written(tmp_path):
 def test_report_draws_the_tradeoff_page(tmp_path):
     """The page sits after the design summary; a failed point (NaN) is drawn as such."""
     from aris_ctl.report.pdf import write_report
-    from aris_ctl.testing.examples import pd_controller, sdof_isolator
+    from aris_ctl.testing.examples import report_config, sdof_isolator, soft_pd
 
-    wn = 2 * np.pi * 0.004
-    model = sdof_isolator(fn_hz=0.002, zeta=0.05)
-    k = pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
-                      krd=2 * 0.7 * 0.6 * wn)
-    flotor = SimpleNamespace(mass=20.0, inertia_matrix=lambda: 0.6 * np.eye(3))
-    cfg = SimpleNamespace(name="sdof-fixture", system="mim", units="si", flotor=flotor,
-                          requirements={}, disturbances={},
-                          _meta={"sha256": "ab" * 32, "source": "x.yaml"})
+    model, k, cfg = sdof_isolator(fn_hz=0.002, zeta=0.05), soft_pd(), report_config()
     rows = [{"gamma": 6.0, "youla_h2": np.nan, "youla_hinf": np.nan, "lmi_h2": np.nan},
             {"gamma": 8.0, "youla_h2": 7.97, "youla_hinf": 7.99, "lmi_h2": 8.13}]
     info = {"h2_optimum": H2_OPT, "hinf_optimum": 5.21506, "hinf_of_h2_design": 11.0}

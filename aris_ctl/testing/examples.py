@@ -83,6 +83,25 @@ def pd_controller(kp: float, kd: float, ka: float = 0.0, kr: float = 0.0, krd: f
     return ct.ss(a, b, c, d, inputs=ins, outputs=outs, name="pd")
 
 
+def soft_pd(f_hz: float = 0.004) -> ct.StateSpace:
+    """The tests' PD loop for :func:`sdof_isolator`: translational stiffness 20 wn^2 and
+    rotational 0.6 wn^2 (wn = 2 pi ``f_hz``), both damped at 0.7."""
+    wn = 2 * np.pi * f_hz
+    return pd_controller(kp=20 * wn**2, kd=2 * 0.7 * 20 * wn, kr=0.6 * wn**2,
+                         krd=2 * 0.7 * 0.6 * wn)
+
+
+def report_config(requirements: dict | None = None):
+    """A minimal config-like object for :func:`aris_ctl.report.pdf.write_report` on
+    :func:`sdof_isolator` (20 kg, 0.6 kg m^2)."""
+    from types import SimpleNamespace
+
+    flotor = SimpleNamespace(mass=20.0, inertia_matrix=lambda: 0.6 * np.eye(3))
+    return SimpleNamespace(name="sdof-fixture", system="mim", units="si", flotor=flotor,
+                           requirements=requirements or {}, disturbances={},
+                           _meta={"sha256": "ab" * 32, "source": "x.yaml"})
+
+
 def zero_controller(model: ct.StateSpace) -> ct.StateSpace:
     """A static zero controller from every ``y:*`` output to every ``u:*`` input."""
     y = [n for n in model.output_labels if n.startswith("y:")]
