@@ -175,6 +175,39 @@ def run(compleib_set: bool = True, curves: bool = False) -> dict:
     return out
 
 
+ORDER_SWEEP = (6, 12, 16, 20, 24, 32, 40, 48)
+ORDER_REPEAT = 3
+
+
+def mixed_by_order() -> dict:
+    """Issue 16's mixed target: ``mixed`` (auto) on random plants of 6...48 states at gamma =
+    1.2 x the H-infinity optimum, each solve in its own worker (median of ORDER_REPEAT of the
+    in-worker solve time), norms recomputed from the returned controller
+    (``python -m bench.bench_youla orders``: ``bench/results/youla_orders.json``)."""
+    import statistics
+
+    from aris_ctl.synthesis import synthesize
+
+    warnings.simplefilter("ignore")
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in ORDER_SWEEP:
+            p = random_plant(n, seed=n)
+            g = 1.2 * synthesize(p, method="hinf").gamma
+            runs = [_run(p, tmp, f"o{n}", TIMEOUT, gamma=g) for _ in range(ORDER_REPEAT)]
+            ok = [r for r in runs if r["status"] == "ok"]
+            times = [r["s"] for r in ok]
+            rows.append({"n": n, "gamma": g, "status": runs[-1]["status"],
+                         "h2": ok[-1]["h2"] if ok else None,
+                         "hinf_ok": bool(ok) and all(r["hinf"] <= g for r in ok),
+                         "median_s": statistics.median(times) if times else None,
+                         "max_s": max(times) if times else None})
+    print_table("mixed (auto) on random plants at 1.2 x the H-infinity optimum", rows,
+                ["n", "gamma", "status", "h2", "hinf_ok", "median_s", "max_s"])
+    write_result("youla_orders", rows, {"target": "no point in 6...48 above 10 s, monotone"})
+    return {"rows": rows}
+
+
 def compleib_only() -> dict:
     """The COMPleib set alone (``python -m bench.bench_youla compleib``):
     ``bench/results/youla_compleib.json``."""
@@ -192,4 +225,5 @@ def compleib_only() -> dict:
 if __name__ == "__main__":
     import sys
 
-    compleib_only() if sys.argv[1:] == ["compleib"] else run()
+    {"compleib": compleib_only, "orders": mixed_by_order}.get(
+        (sys.argv[1:] or [""])[0], run)()

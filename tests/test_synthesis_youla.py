@@ -458,3 +458,26 @@ def test_a_truncation_whose_h2_is_not_known_is_refused():
     assert not _h2_known(p, bad) and _h2_known(p, good)
     assert channel_norms(p, bad, mixed=True)["h2_norm"] < channel_norms(p, good,
                                                                       mixed=True)["h2_norm"]
+
+
+def test_auto_bounds_the_lmi_stage_where_youla_applies():
+    """Where Youla applies, auto's SGC LMIs are an optional improvement: not run above
+    AUTO_LMI_MAX_STATES (random plants of 20-24 states spent minutes in failing Clarabel/SCS
+    chains; Youla won at every size measured) and bounded below; where Youla does not apply
+    (COMPleib's noise-free measurements) they keep their full effort."""
+    from pathlib import Path
+
+    from aris_ctl.design.plant import PartitionedPlant
+    from aris_ctl.synthesis import mixed as M
+    from aris_ctl.synthesis import synthesize
+    from aris_ctl.testing.catalog import random_plant
+
+    p = random_plant(12, seed=12)
+    g = 1.2 * synthesize(p, method="hinf").gamma
+    res = mixedsyn(p, gamma=g)
+    assert res.info["source"] == "youla" and res.hinf_norm <= g
+    assert res.info["lmi_path"]["lmi_status"].startswith("not run")
+    assert res.h2_norm == pytest.approx(mixedsyn(p, gamma=g, solver="youla").h2_norm, rel=1e-12)
+    he1 = PartitionedPlant.from_compleib_json(
+        Path(__file__).resolve().parent / "data" / "compleib" / "HE1.json")
+    assert M._youla_applies(p) and not M._youla_applies(he1)

@@ -68,6 +68,7 @@ class MixedProblem:
     # the verified pure H-infinity LMI controller that gave ``level`` (no gamma, no Riccati
     # level), in LMI coordinates: the no-H2 design falls back on it
     level_controller: tuple | None = None
+    bounded: bool = False   # the SGC LMI solves get a bounded effort (mixed_lmi.BOUNDED_MAX_ITER)
 
     @property
     def p(self) -> PartitionedPlant:
@@ -236,6 +237,9 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
     """
     p, gs, info = prob.p, prob.level, prob.info
     region = prob.plant.meta.get("pole_region")
+    if lmi == "never":
+        info["lmi_status"] = "not run (lmi = 'never')"
+        return None
     cond = lmi_conditioning(p) if prob.has_h2 else 1.0
     info["lmi_xy_condition"] = cond
     conditioned = cond <= lmi_max_condition
@@ -249,7 +253,7 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
     g = None
     try:
         K, solved, g, passes = lmi_design(p, h2, hinf_blocks, prob.has_h2, gs, prob.g_opt, prob.eps,
-                                          prob.solver, region=region)
+                                          prob.solver, region=region, bounded=prob.bounded)
         info.update(lmi_status=solved.status, lmi_passes=passes,
                     lmi_objective=float(solved.value))
         outside = loop_violations(p, K, region)
@@ -317,7 +321,8 @@ def _chosen(prob: MixedProblem, cands: list, g, t0: float, allow_unstable: bool)
 
 def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
                  allow_unstable: bool = False, cvx_solver: str = "CLARABEL", eps: float = 1e-7,
-                 lmi: str = "auto", lmi_max_condition: float = 1e10, **_ignored):
+                 lmi: str = "auto", lmi_max_condition: float = 1e10, bounded_lmi: bool = False,
+                 **_ignored):
     """Mixed H2/H-infinity controller by the SGC LMIs and Riccati candidates (``solver="lmi"``).
 
     Order of work (every norm is recomputed from the closed loop of the original plant):
@@ -351,6 +356,10 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
         Strictness margin of the LMIs (after scaling).
     lmi : {"auto", "conditioned", "always", "never"}
     lmi_max_condition : float
+    bounded_lmi : bool
+        At most ``mixed_lmi.BOUNDED_MAX_ITER`` Clarabel iterations per SGC solve, no
+        regularized retry, no SCS fallback (the auto mode: Youla covers the plant, and a
+        failing LMI chain cost minutes on random 20-24-state plants).
 
     Raises
     ------
@@ -360,6 +369,7 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
     """
     t0 = time.perf_counter()
     prob = _mixed_problem(plant, gamma, cvx_solver, eps)
+    prob.bounded = bounded_lmi
     cands, exact = (_riccati_candidates(prob.p, True, prob.level,
                                         plant.meta.get("pole_region")) if prob.has_h2
                     else ([], False))
@@ -381,6 +391,7 @@ SOLVERS = ("auto", "youla", "lmi")
 # work, not of seconds, so that the design (its basis order, hence the controller order) is
 # the same on every machine (ARIS at 0.9 x the h2 design's channel norm: 261 rounds, 8 s)
 AUTO_YOULA_ROUNDS = 600
+AUTO_LMI_MAX_STATES = 10   # largest plant on which auto runs the SGC LMIs beside Youla
 
 
 def mixedsyn(plant: PartitionedPlant, gamma: float | None = None, solver: str = "auto",
@@ -436,9 +447,18 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
         return base
     base, why = None, None
     try:
+        youla = _youla_applies(plant)
+        # where Youla applies the SGC LMIs are an optional improvement: bounded, and not run
+        # above AUTO_LMI_MAX_STATES (random plants: they cost 0.4 / 1.8 / 4.0 s at 6 / 12 /
+        # 16 states and lost to Youla each time; at 20-24 every Clarabel solve failed after
+        # 5-13 s; on COMPleib and Scherer Ex. 7 Youla won wherever both solved)
+        lmi = "never" if youla and plant.n > AUTO_LMI_MAX_STATES else "conditioned"
         base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable,
-                            **{"lmi": "conditioned", **options})
+                            **{"lmi": lmi, "bounded_lmi": youla, **options})
         base.info.setdefault("solver", "lmi")
+        if lmi == "never" and "lmi" not in options:
+            base.info["lmi_status"] = (f"not run: Youla applies and the plant has {plant.n} > "
+                                       f"{AUTO_LMI_MAX_STATES} states")
     except Infeasible as exc:
         if exc.smallest_feasible_gamma is not None:   # below the H-infinity optimum
             raise
@@ -463,6 +483,19 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
                                                                "candidate_h2")}
     best.solve_seconds = base.solve_seconds + alt.solve_seconds
     return best
+
+
+def _youla_applies(plant) -> bool:
+    """The H2 channel meets the Youla path's assumptions (D11 = 0, D12/D21 full rank): then
+    the SGC LMIs are an optional improvement and get a bounded effort; otherwise they are the
+    only path and get the full one (retries, SCS)."""
+    from .youla_basis import h2_normal_form
+
+    try:
+        h2_normal_form(plant)
+    except AssumptionError:
+        return False
+    return True
 
 
 def _youla_or_none(plant, gamma, allow_unstable, options, base):

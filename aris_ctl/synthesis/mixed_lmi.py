@@ -203,8 +203,14 @@ def _project_d(K, h2):
     return Ak, Bk, Ck, Dk - P12 @ Dk @ P21
 
 
+# Clarabel iterations of a bounded LMI solve (mixed auto, where Youla covers the plant): the
+# solves that succeed need 15-40; the failing ones on random 20-24-state plants ran 5-8 s
+# each, then SCS 27-32 s, four times over (180 s for a candidate that was then rejected)
+BOUNDED_MAX_ITER = 60
+
+
 def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=None,
-           region=None):
+           region=None, bounded=False):
     """One LMI solve; with ``bound`` (second pass: relative margin) keep [[X, I], [I, Y]]
     at least ``bound`` x the smallest eigenvalue of the first X, Y away from singular, within
     0.1 % of the first optimum."""
@@ -227,9 +233,10 @@ def _solve(p, h2, hinf_blocks, gamma, eps, solver, gs, g_opt, bound=None, first=
         with warnings.catch_warnings():  # 'inaccurate' is judged on the closed loop instead
             warnings.simplefilter("ignore", UserWarning)
             try:
-                prob.solve(solver=solver)
+                prob.solve(solver=solver, **({"max_iter": BOUNDED_MAX_ITER}
+                                             if bounded and solver == "CLARABEL" else {}))
             except cp.SolverError:
-                if solver != "CLARABEL":
+                if solver != "CLARABEL" or bounded:   # bounded: no retries, no SCS
                     raise
                 try:  # KKT factorization failed: more static regularization
                     prob.solve(solver="CLARABEL", static_regularization_constant=1e-6)
@@ -348,11 +355,13 @@ def lmi_conditioning(p: PartitionedPlant) -> float:
         return np.inf
 
 
-def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver, region=None):
+def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver, region=None,
+               bounded=False):
     """SGC LMI solve, reconstruction and up to three re-solves with a margin on [[X,I],[I,Y]]
-    (``region``: the pole region's LMIs join every solve)."""
+    (``region``: the pole region's LMIs join every solve; ``bounded``: BOUNDED_MAX_ITER
+    Clarabel iterations per solve, no retries)."""
     v, prob, g = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps, solver, gs, g_opt,
-                        region=region)
+                        region=region, bounded=bounded)
     K = None
     try:
         K = _project_d(_reconstruct(p, v), h2)
@@ -367,7 +376,8 @@ def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver, region=None):
         passes += 1
         try:
             v2, prob2, g2 = _solve(p, h2, hinf_blocks, None if not has_h2 else 0.998, eps,
-                                   solver, gs, g_opt, bound=margin, first=first, region=region)
+                                   solver, gs, g_opt, bound=margin, first=first, region=region,
+                                   bounded=bounded)
             candidate = _project_d(_reconstruct(p, v2), h2)
         except (SynthesisError, np.linalg.LinAlgError):
             continue
