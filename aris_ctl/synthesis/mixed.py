@@ -42,6 +42,7 @@ import numpy as np
 from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
+from .mixed_riccati import feasible_gamma, riccati_candidates, scales
 from .normalize import Normalization
 from .region import in_region, loop_violations
 from .result import channel_norms, make_result
@@ -75,115 +76,6 @@ class MixedProblem:
         return self.normalization.plant
 
 
-def _scales(p: PartitionedPlant, has_h2: bool, gamma: float | None) -> tuple[float, float]:
-    """(H2 channel scale, H-infinity channel optimum) from the Riccati methods (None where
-    unknown)."""
-    from .h2 import h2syn
-    from .hinf import hinf_gamma
-
-    s2 = None
-    if has_h2:
-        for sub in (p.subplant(*p.channel("h2")), p):  # the channel alone, else the full plant
-            try:
-                res = h2syn(sub, allow_unstable=True)
-            except (SynthesisError, ValueError):
-                continue
-            norms = channel_norms(p, res.controller, mixed=True)
-            if norms["h2_norm"] is not None and 0 < norms["h2_norm"] < np.inf:
-                s2 = 1.0 / norms["h2_norm"]
-                break
-    try:
-        g_opt = hinf_gamma(p.subplant(*p.channel("hinf")))
-    except SynthesisError:
-        g_opt = None
-    return s2, g_opt
-
-
-def _feasible_gamma(p: PartitionedPlant) -> float | None:
-    """An achievable H-infinity-channel level when the channel alone violates the Riccati
-    assumptions: its norm under the full-plant H-infinity and H2 controllers."""
-    from .h2 import h2syn
-    from .hinf import hinfsyn
-
-    levels = []
-    for method in (hinfsyn, h2syn):
-        try:
-            res = method(p, allow_unstable=True)
-        except SynthesisError:
-            continue
-        norms = channel_norms(p, res.controller, mixed=True)
-        if norms["closed_loop_stable"] and np.isfinite(norms["hinf_norm"]):
-            levels.append(norms["hinf_norm"])
-    return min(levels) if levels else None
-
-
-def _riccati_candidates(p: PartitionedPlant, has_h2: bool, gs: float,
-                        region: dict | None = None) -> tuple[list, bool]:
-    """Controllers from the Riccati methods that meet the bound (and have every closed-loop
-    pole in ``region``), as (source, K, norms).
-
-    * ``h2``: the unconstrained H2 optimum of the H2 channel. If it meets ``gs`` it *is* the
-      mixed optimum (no controller has a lower H2 norm), reported by the second return value.
-    * ``central``: H-infinity central (minimum-entropy) controllers of the H-infinity channel
-      at levels g' >= gs; the largest level whose closed loop still meets gs is bisected (the
-      central controller tends to the H2 optimum as g' grows, a classical H2/H-infinity
-      trade-off, Mustafa & Glover 1990). Every norm is recomputed from the closed loop.
-    """
-    from .h2 import h2syn
-    from .hinf import hinfsyn
-
-    out = []
-
-    def add(source, K):
-        nr = channel_norms(p, K, mixed=True)
-        if (nr["closed_loop_stable"] and nr["hinf_norm"] <= gs * (1 + 1e-6)
-                and not loop_violations(p, K, region)):
-            out.append((source, K, nr))
-            return nr
-        return nr if nr["closed_loop_stable"] else None
-
-    if has_h2:
-        try:
-            res = h2syn(p.subplant(*p.channel("h2")), allow_unstable=True)
-            K = tuple(np.asarray(m) for m in (res.controller.A, res.controller.B,
-                                              res.controller.C, res.controller.D))
-            nr = add("h2", K)
-            if out:
-                return out, True
-            if nr is not None:  # a lower bound of the mixed optimum (gamma/region inactive)
-                out.append(("h2_lower_bound", None, nr))
-        except (SynthesisError, ValueError, np.linalg.LinAlgError):
-            pass
-    sub = p.subplant(*p.channel("hinf"))
-
-    def central(level):
-        try:
-            r = hinfsyn(sub, gamma=level, allow_unstable=True)
-        except (SynthesisError, ValueError, np.linalg.LinAlgError):
-            return None
-        K = tuple(np.asarray(m) for m in (r.controller.A, r.controller.B, r.controller.C,
-                                          r.controller.D))
-        return add(f"central(g'={level:.6g})", K)
-
-    nr = central(gs * (1 - 1e-4))
-    if nr is None or not has_h2:
-        return out, False
-    lo, hi = np.log(gs), np.log(gs * 1e3)
-    nr = central(np.exp(hi))
-    if nr is not None and nr["hinf_norm"] <= gs * (1 + 1e-6):
-        return out, False
-    for _ in range(14):  # bisect the largest admissible level (log space)
-        mid = 0.5 * (lo + hi)
-        nr = central(np.exp(mid))
-        if nr is not None and nr["hinf_norm"] <= gs * (1 + 1e-6):
-            lo = mid
-        else:
-            hi = mid
-        if hi - lo < 2e-3:
-            break
-    return out, False
-
-
 def _mixed_problem(plant: PartitionedPlant, gamma: float | None, solver: str,
                    eps: float) -> MixedProblem:
     """Phases 1-2 of :func:`lmi_mixedsyn`: LMI coordinates, the bound and the channel scales.
@@ -197,14 +89,14 @@ def _mixed_problem(plant: PartitionedPlant, gamma: float | None, solver: str,
     gamma = gamma if gamma is not None else plant.meta.get("gamma")
     normalization = lmi_normal_form(plant)
     p = normalization.plant
-    s2, g_opt = _scales(p, has_h2, gamma)
+    s2, g_opt = scales(p, has_h2, gamma)
     lmi_norms, level_controller = {}, None
     if gamma is not None and g_opt is not None and gamma < g_opt * (1 - 1e-4):
         raise Infeasible(f"mixed: gamma = {gamma:.6g} is infeasible; the smallest feasible "
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
     level = gamma
     if gamma is None:
-        level = g_opt if g_opt is not None else _feasible_gamma(p)
+        level = g_opt if g_opt is not None else feasible_gamma(p)
         if level is None:
             level, lmi_norms, level_controller = lmi_gamma(p, eps, solver)
         if level is None:
@@ -370,7 +262,7 @@ def lmi_mixedsyn(plant: PartitionedPlant, gamma: float | None = None,
     t0 = time.perf_counter()
     prob = _mixed_problem(plant, gamma, cvx_solver, eps)
     prob.bounded = bounded_lmi
-    cands, exact = (_riccati_candidates(prob.p, True, prob.level,
+    cands, exact = (riccati_candidates(prob.p, True, prob.level,
                                         plant.meta.get("pole_region")) if prob.has_h2
                     else ([], False))
     if exact:   # phase 3: the H2 optimum meets gamma
