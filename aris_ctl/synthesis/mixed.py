@@ -204,9 +204,10 @@ def _chosen(prob: MixedProblem, cands: list, g, t0: float, allow_unstable: bool)
     elif source == "lmi_level":
         out_gamma = channel_norms(prob.plant, K, mixed=True)["hinf_norm"]
         info["lmi_gamma"] = float(out_gamma)
-    else:
+    else:   # the LMI's bound holds to the solver's tolerance only: never below the achieved
         info["lmi_gamma"] = float(g.value * gs)
-        out_gamma = info["lmi_gamma"]
+        out_gamma = max(info["lmi_gamma"],
+                        channel_norms(prob.plant, K, mixed=True)["hinf_norm"])
     return make_result(prob.plant, K, "mixed", out_gamma, t0, allow_unstable=allow_unstable,
                        mixed=True, info=info)
 

@@ -318,17 +318,48 @@ def _psd_factor(W: np.ndarray) -> np.ndarray:
     return V * np.sqrt(np.clip(ev, 0.0, None))
 
 
+# the pure H-infinity LMI's optimum can sit at the edge of feasibility (rank-deficient D12 or
+# D21: I - XY near singular, the reconstruction unstable); fixed levels this much above it give
+# an interior solution whose controller verifies
+LEVEL_BACKOFF = (1.01, 1.03, 1.1, 1.3)
+
+
 def lmi_gamma(p: PartitionedPlant, eps: float,
               solver: str) -> tuple[float | None, dict, tuple | None]:
     """An achievable H-infinity-channel level from the pure H-infinity LMI (minimize gamma)
     when the Riccati methods give none (rank-deficient D12/D21): the norm recomputed from the
     closed loop of the reconstructed controller, its norms and the controller (in ``p``'s
-    coordinates); (None, {}, None) if it fails or is unstable."""
+    coordinates); (None, {}, None) if it fails or is unstable.
+
+    Where the minimizer's controller does not verify, the LMI is solved as a feasibility
+    problem at ``LEVEL_BACKOFF`` x its optimum (an interior point: I - XY well conditioned);
+    the level is then the verified closed-loop norm of that controller.
+    """
     hinf_blocks = channel_blocks(p, "hinf", 1.0)
     try:
         K, _, _, _ = lmi_design(p, None, hinf_blocks, False, 1.0, None, eps, solver)
     except SynthesisError:
         return None, {}, None
+    level = _verified_level(p, K)
+    if level[0] is not None:
+        return level
+    try:
+        g_min = float(_solve(p, None, hinf_blocks, None, eps, solver, 1.0, None)[1].value)
+    except SynthesisError:
+        return level
+    for factor in LEVEL_BACKOFF:
+        try:
+            v, _, _ = _solve(p, None, hinf_blocks, factor * g_min, eps, solver, 1.0, None)
+            level = _verified_level(p, _reconstruct(p, v))
+        except (SynthesisError, np.linalg.LinAlgError):
+            continue
+        if level[0] is not None:
+            break
+    return level
+
+
+def _verified_level(p: PartitionedPlant, K) -> tuple[float | None, dict, tuple | None]:
+    """(closed-loop H-infinity norm, norms, K) of a stabilizing ``K``; (None, {}, None) if not."""
     nr = channel_norms(p, K, mixed=True)
     if nr["closed_loop_stable"] and np.isfinite(nr["hinf_norm"]) and nr["hinf_norm"] > 0:
         return float(nr["hinf_norm"]), nr, K
