@@ -191,3 +191,25 @@ def test_cli_mu_needs_an_uncertainty_section_and_no_gamma(tmp_path):
     assert r.exit_code == 2 and "needs an uncertainty: section" in r.stderr
     r = run("synthesize", "mu", str(ROOT / "configs" / "aris.yaml"), "--gamma", "2")
     assert r.exit_code == 2 and "--gamma" in r.stderr
+
+
+def test_a_given_start_is_iterate_zero_and_never_beaten_by_the_result(dk):
+    """A start controller is iterate 0: D-K returns it when no K step beats it (measured on
+    ARIS: the first scaled K steps from a good start reached complex mu 707 and 148 before
+    converging, and the old iteration returned mu 157 against the start's 3.29), and the
+    iteration goes on past K steps that are worse than the start."""
+    p = distillation_rp()
+    good = dk.controller                     # mu 1.035: better than any step from a poor start
+    res = dksyn(p, ST, iterations=3, order=4, f_hz=F_HZ, start=good)
+    start_mu = complex_mu(freqresp(close_loop_abcd(p, good), 2 * np.pi * F_HZ), ST)[0].max()
+    assert res.steps[0].mu_peak == pytest.approx(start_mu, rel=1e-12)
+    assert res.steps[res.best].mu_peak <= start_mu * (1 + 1e-12)
+    assert res.mu.max() == pytest.approx(res.steps[res.best].mu_peak, rel=1e-12)
+    # the returned controller's mu is that of its own closed loop (recomputed, not carried)
+    again = complex_mu(freqresp(close_loop_abcd(p, res.controller), 2 * np.pi * F_HZ), ST)[0]
+    assert again.max() == pytest.approx(res.mu.max(), rel=1e-6)
+    # a poor start (the unscaled H-infinity controller, mu 1.18) is improved on
+    k0 = hinfsyn(p, tol=1e-3).controller
+    poor = dksyn(p, ST, iterations=4, order=4, f_hz=F_HZ,
+                 start=(k0.A, k0.B, k0.C, k0.D))
+    assert poor.best >= 1 and poor.steps[poor.best].mu_peak < 0.9 * poor.steps[0].mu_peak

@@ -21,8 +21,9 @@ mu-Tools ``dkit``):
 * the first D-scales come from a given controller (``start``: from a config, the H2 design
   of its weights) or from the best of plain H-infinity (D = I) and nominal designs; the
   LFT channels are first scaled by the geometric mean of those D-scales (:func:`_prescaled`);
-* stop when the peak mu of an iterate does not improve on the best by more than
-  ``improvement`` (relative), or after ``iterations`` K steps; the best iterate is returned.
+* stop when the peak mu of a K step does not improve on the previous K step by more than
+  ``improvement`` (relative), or after ``iterations`` steps; the best iterate is returned
+  (a given start is iterate 0, so the result is never worse than the start).
 
 Real parameters are treated as complex (a complex mu upper bound with D-scales only, no G
 scalings): the iteration is conservative for real parameters. The result is verified by a
@@ -272,7 +273,8 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
         Relative gamma tolerance of each K step.
     start : controller, optional
         A stabilizing controller whose closed loop gives the first D-scales (mu-Tools'
-        initial D); without it the first K step is :func:`_first_step`.
+        initial D) and which is iterate 0: the result is never worse than it; without it
+        the first K step is :func:`_first_step`.
 
     Returns
     -------
@@ -284,12 +286,11 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
     if start is None:
         K, g, mu, d, sec = _first_step(plant, st, w, tol)
         plant, d = _prescaled(plant, st, d)
-    else:   # the first D-scales from a given controller, then a scaled K step
-        mu, d = complex_mu(freqresp(close_loop_abcd(plant, start), w), st)
-        plant, d = _prescaled(plant, st, d)
-        K, g, mu, d, sec, err0, _ = _k_step_fallback(plant, st, w, mu, d, order, tol)
-    out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0],
-                                     0.0 if start is None else err0, sec)], 0, d)
+        out = DkResult(K, mu, f, [DkStep(g, float(mu.max()), K[0].shape[0], 0.0, sec)], 0, d)
+    else:   # the start is iterate 0: D-K never returns a controller worse than it was given
+        out, plant, d = _start_iterate(plant, st, start, w, f)
+        mu = out.mu
+    previous = None if start is not None else out.steps[0].mu_peak
     for it in range(1, iterations):
         try:
             K, g, mu, d, sec, err, fits = _k_step_fallback(plant, st, w, mu, d, order, tol)
@@ -297,12 +298,28 @@ def dksyn(plant: PartitionedPlant, st: MuStructure, iterations: int = 6, order: 
             out.stop = f"K step {it} failed: {exc}"
             break
         out.steps.append(DkStep(g, float(mu.max()), K[0].shape[0], err, sec))
-        if mu.max() < out.steps[out.best].mu_peak * (1 - improvement):
+        if mu.max() < out.steps[out.best].mu_peak:
             out.controller, out.mu, out.best, out.scalings, out.fits = K, mu, it, d, fits
-        else:
+        # stop when a K step does not improve on the previous K step (not on the start:
+        # the first scaled steps from a good start can be worse and then converge below it)
+        if previous is not None and not mu.max() < previous * (1 - improvement):
             out.stop = f"no improvement > {improvement:g} at step {it}"
             break
+        previous = float(mu.max())
     return out
+
+
+def _start_iterate(plant, st, start, w, f):
+    """Iterate 0 from a given controller: its complex mu and D-scales on the grid (gamma: its
+    peak complex mu, the level an ideally scaled K step would have to beat), the prescaled
+    plant and the scalings left."""
+    t0 = time.perf_counter()
+    parts = (start.A, start.B, start.C, start.D) if hasattr(start, "A") else start
+    K = tuple(np.asarray(m, float) for m in parts)
+    mu, d = complex_mu(freqresp(close_loop_abcd(plant, K), w), st)
+    step = DkStep(float(mu.max()), float(mu.max()), K[0].shape[0], 0.0, time.perf_counter() - t0)
+    scaled, d = _prescaled(plant, st, d)
+    return DkResult(K, mu, f, [step], 0, d), scaled, d
 
 
 def _k_step_fallback(plant, st, w, mu, d, order, tol):
