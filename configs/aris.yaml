@@ -455,11 +455,15 @@ design:
   # (where the requirement ends). The performance block is a_in and the sensor noises -> every
   # design output; the accelerometer noise is priced 100 x lower than in the H2 design (in the
   # worst-case block it would otherwise dominate the isolation channel). Representative tuning.
-  # Measured (issue 11, before the flight-loop redesign of the weights above; not re-run):
-  # complex mu of this problem 2.04 (the h2/mixed controller: 3.56), verified
-  # mixed real/complex 2.01; but robust isolation (`aris-ctl robustness`) mu 1.39 against the
-  # mixed design's 1.21: the D-K bound treats the real K/C/force ranges as complex discs, and
-  # its peak sits below 0.01 Hz (rattlespace/current), not in the isolation band.
+  # Measured 2026-12-23 (issue 11) on the current designs: robust isolation (`aris-ctl
+  # robustness`, mixed real/complex mu with the performance weight 1/limit) 0.970 for the mixed
+  # design (peak z at 10 Hz; z at 0.01 Hz 0.950): it meets the requirement over the whole box.
+  # `synthesize mu` returns its start, the H2 design of these weights on the centre model
+  # (complex mu 3.29, verified mixed 3.11; robust isolation 1.178, z at 0.01 Hz +2.0 dB): no
+  # K step beats it, because D-K here treats the real K/C/force ranges as complex discs and
+  # that alone costs a factor 4.4 (robust stability of the mixed design at 0.398 Hz: complex
+  # mu 1.69 with full D-scales, 1.75 with diagonal ones, mixed real/complex 0.388); beating
+  # 0.970 needs G scalings in the K step (D,G-K), not built.
   mu:
     order: 2
     iterations: 5
