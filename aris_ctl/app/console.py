@@ -1,35 +1,43 @@
-"""Rich tables for the CLI (presentation only)."""
+"""Model summaries for the CLI (presentation only)."""
 
 from __future__ import annotations
 
 from rich.console import Console
 from rich.markup import escape
-from rich.table import Table
 
 
-def _signal_table(title: str, names: list[str]) -> Table:
-    table = Table(title=title, show_lines=False)
-    table.add_column("#", justify="right")
-    table.add_column("name")
-    for i, n in enumerate(names):
-        table.add_row(str(i), escape(n))
-    return table
+def _columns(title: str, header: tuple[str, ...], rows: list[tuple[str, ...]],
+             left: tuple[int, ...] = ()) -> str:
+    """A plain fixed-width table (columns in ``left`` left-aligned, the rest right-aligned):
+    rich's Table costs ~0.1 s for the ~150 signal rows of an ARIS model, a fifth of
+    build-model's wall time (issue 16)."""
+    cells = [header] + rows
+    widths = [max(len(r[k]) for r in cells) for k in range(len(header))]
+
+    def line(row):
+        return "  ".join(c.ljust(w) if k in left else c.rjust(w)
+                         for k, (c, w) in enumerate(zip(row, widths))).rstrip()
+
+    rule = "  ".join("-" * w for w in widths)
+    return "\n".join([f"{title} ({len(rows)})", line(header), rule] + [line(r) for r in rows])
+
+
+def _signal_table(title: str, names: list[str]) -> str:
+    return _columns(title, ("#", "name"), [(str(i), n) for i, n in enumerate(names)], left=(1,))
 
 
 def print_summary(summary: dict, title: str = "") -> None:
     """States, inputs, outputs and open-loop modes of a model summary."""
-    console = Console()
-    console.print(f"[bold]{title}[/bold]: {summary['n_states']} states, "
+    console = Console(highlight=False)
+    console.print(f"[bold]{escape(title)}[/bold]: {summary['n_states']} states, "
                   f"{len(summary['inputs'])} inputs, {len(summary['outputs'])} outputs")
-    console.print(_signal_table("states", summary["states"]))
-    console.print(_signal_table("inputs", summary["inputs"]))
-    console.print(_signal_table("outputs", summary["outputs"]))
-    modes = Table(title="open-loop modes")
-    for col in ("wn [rad/s]", "wn [Hz]", "zeta"):
-        modes.add_column(escape(col), justify="right")  # "[rad/s]" is not markup
-    for m in summary["modes"]:
-        modes.add_row(f"{m['wn_rad_s']:.5g}", f"{m['wn_hz']:.5g}", f"{m['zeta']:.4g}")
-    console.print(modes)
+    modes = [(f"{m['wn_rad_s']:.5g}", f"{m['wn_hz']:.5g}", f"{m['zeta']:.4g}")
+             for m in summary["modes"]]
+    text = "\n\n".join([_signal_table("states", summary["states"]),
+                         _signal_table("inputs", summary["inputs"]),
+                         _signal_table("outputs", summary["outputs"]),
+                         _columns("open-loop modes", ("wn [rad/s]", "wn [Hz]", "zeta"), modes)])
+    console.print(text, markup=False)
     act = summary.get("actuation")
     if act:
         sv = ", ".join(f"{x:.4g}" for x in act["singular_values"])
