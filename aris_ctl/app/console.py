@@ -16,7 +16,7 @@ def _columns(title: str, header: tuple[str, ...], rows: list[tuple[str, ...]],
 
     def line(row):
         return "  ".join(c.ljust(w) if k in left else c.rjust(w)
-                         for k, (c, w) in enumerate(zip(row, widths))).rstrip()
+                         for k, (c, w) in enumerate(zip(row, widths, strict=True))).rstrip()
 
     rule = "  ".join("-" * w for w in widths)
     return "\n".join([f"{title} ({len(rows)})", line(header), rule] + [line(r) for r in rows])
