@@ -7,6 +7,7 @@ The model, synthesis and judgement commands live here; the study commands in
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -25,6 +26,10 @@ from .cli_support import (
     progress,
     warn_config,
 )
+
+# the command line loads no pydantic plugins: finding them scans the entry points of every
+# installed distribution, ~30 ms of each start-up (issue 16); set the variable to override
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 app = typer.Typer(cls=OneLineErrors, no_args_is_help=True, rich_markup_mode=None,
                   help="Control-design workbench for microgravity vibration isolation "

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from rich.console import Console
-from rich.markup import escape
+import typer
 
 
 def _columns(title: str, header: tuple[str, ...], rows: list[tuple[str, ...]],
@@ -28,20 +27,20 @@ def _signal_table(title: str, names: list[str]) -> str:
 
 def print_summary(summary: dict, title: str = "") -> None:
     """States, inputs, outputs and open-loop modes of a model summary."""
-    console = Console(highlight=False)
-    console.print(f"[bold]{escape(title)}[/bold]: {summary['n_states']} states, "
-                  f"{len(summary['inputs'])} inputs, {len(summary['outputs'])} outputs")
+    # plain text through typer.echo: rich's Console costs ~30 ms of import for one bold title
+    typer.secho(f"{title}: {summary['n_states']} states, {len(summary['inputs'])} inputs, "
+                f"{len(summary['outputs'])} outputs", bold=True)
     modes = [(f"{m['wn_rad_s']:.5g}", f"{m['wn_hz']:.5g}", f"{m['zeta']:.4g}")
              for m in summary["modes"]]
     text = "\n\n".join([_signal_table("states", summary["states"]),
                          _signal_table("inputs", summary["inputs"]),
                          _signal_table("outputs", summary["outputs"]),
                          _columns("open-loop modes", ("wn [rad/s]", "wn [Hz]", "zeta"), modes)])
-    console.print(text, markup=False)
+    typer.echo(text)
     act = summary.get("actuation")
     if act:
         sv = ", ".join(f"{x:.4g}" for x in act["singular_values"])
         cond = act["condition"]
-        console.print(f"actuation: wrench rank {act['rank']} of 6, singular values [{sv}] "
-                      f"(moments / {act['moment_scale_m']:.3g} m), condition "
-                      + (f"{cond:.4g}" if cond is not None else "inf"))
+        typer.echo(f"actuation: wrench rank {act['rank']} of 6, singular values [{sv}] "
+                   f"(moments / {act['moment_scale_m']:.3g} m), condition "
+                   + (f"{cond:.4g}" if cond is not None else "inf"))
