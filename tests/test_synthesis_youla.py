@@ -238,8 +238,10 @@ def test_tradeoff_cli(tmp_path, plant):
     path, out = tmp_path / "p.npz", tmp_path / "curve.csv"
     save_plant(plant, path)
     runner = CliRunner()
-    assert runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,x",
-                               "-o", str(out)]).exit_code == 2
+    for bad in ("6,x", "6,,7", "6,", "-1", "0", "nan", "inf", "1e400"):
+        r = runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", bad,
+                                "-o", str(out)])
+        assert r.exit_code == 2 and "--gammas" in r.output, bad
     r = runner.invoke(app, ["tradeoff", "--plant", str(path), "--gammas", "6,7.5,9.5",
                             "-o", str(out)])
     assert r.exit_code == 0, r.output

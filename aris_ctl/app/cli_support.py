@@ -142,7 +142,7 @@ def gamma_list(text: str | None) -> list[float] | None:
     if text is None:
         return None
     try:
-        values = [float(v) for v in text.split(",") if v.strip()]
+        values = [float(v) for v in text.split(",")]   # an empty entry ("1,,2") is refused
     except ValueError:
         raise ConfigError("--gammas", "expected comma-separated positive numbers",
                           text) from None
