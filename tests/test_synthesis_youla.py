@@ -483,3 +483,27 @@ def test_auto_bounds_the_lmi_stage_where_youla_applies():
     he1 = PartitionedPlant.from_compleib_json(
         Path(__file__).resolve().parent / "data" / "compleib" / "HE1.json")
     assert M._youla_applies(p) and not M._youla_applies(he1)
+
+
+def test_region_the_nominal_loop_violates_is_refused_on_a_design_plant(monkeypatch):
+    """MIM design plant (132 states) with a region its nominal H2 loop violates: auto refuses
+    with Youla's reason (the violating pole, exit 3), it does not force the SGC LMIs (that
+    took > 2 GB and was killed after 90 s), whichever bound is violated."""
+    from pathlib import Path
+
+    from aris_ctl.core.errors import SynthesisError
+    from aris_ctl.design.plant import load_plant
+    from aris_ctl.synthesis import mixed
+
+    def forced(*_a, **_k):
+        raise AssertionError("the SGC LMIs were forced on a design plant")
+
+    monkeypatch.setattr(mixed, "_forced_lmi", forced)
+    p = load_plant(Path(__file__).resolve().parent / "data" / "regression"
+                   / "mim_design_plant.npz")
+    for region, what in (({"min_damping": 0.9}, "damping"),
+                         ({"max_natural_frequency": 2 * np.pi * 1e-3}, "|s|")):
+        q = p.with_blocks(meta={**p.meta, "pole_region": region})
+        with pytest.raises(SynthesisError, match="outside the pole region") as err:
+            mixedsyn(q, gamma=0.79)
+        assert what in str(err.value) and err.value.exit_code == 3

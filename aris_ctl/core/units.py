@@ -224,7 +224,7 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
     except pint.DimensionalityError:
         raise ValueError(
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
-            f"(e.g. {si_unit} or {us_unit})"
+            f"(e.g. {si_unit} or {'Hz' if dimension == 'frequency' else us_unit})"
         ) from None
 
 

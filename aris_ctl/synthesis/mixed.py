@@ -360,11 +360,17 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
         why = exc
     if base is not None and (base.h2_norm is None or base.info.get("source") == "h2"):
         return base
-    alt = _youla_or_none(plant, base.gamma if base is not None else gamma, allow_unstable,
-                         options, base)
+    alt, youla_why = _youla_or_none(plant, base.gamma if base is not None else gamma,
+                                    allow_unstable, options, base)
     if alt is None:
-        return base if base is not None else _forced_lmi(plant, gamma, allow_unstable,
-                                                         options, why)
+        if base is not None:
+            return base
+        if youla_why is not None and plant.n > AUTO_LMI_MAX_STATES:
+            # Youla applies and refused (e.g. the nominal loop has a pole outside the region):
+            # its reason stands; forcing the SGC LMIs on such a plant is what auto avoids (the
+            # MIM design plant with a 0.9 damping region: > 2 GB and killed after 90 s)
+            raise youla_why
+        return _forced_lmi(plant, gamma, allow_unstable, options, why)
     if base is None:
         alt.info["lmi_path"] = {"status": f"no candidate: {why}"}
         return alt
@@ -392,17 +398,19 @@ def _youla_applies(plant) -> bool:
 
 
 def _youla_or_none(plant, gamma, allow_unstable, options, base):
-    """The Youla design, or None (recorded in ``base.info``) where it does not apply."""
+    """(The Youla design, None), or (None, the reason) where it does not apply or fails (the
+    reason also recorded in ``base.info``); the reason is None where Youla's assumptions do
+    not hold (the LMI path is then the only one)."""
     from .youla import youlasyn
 
     try:
         opts = {"max_rounds": AUTO_YOULA_ROUNDS, "lmi_fallback": False, **options}
-        return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **opts)
+        return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **opts), None
     except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
             cp.error.SolverError) as exc:   # optional improvement: the LMI result stands
         if base is not None:
             base.info["youla_status"] = f"not used: {exc}"
-        return None
+        return None, (None if isinstance(exc, AssumptionError) else exc)
 
 
 def _forced_lmi(plant, gamma, allow_unstable, options, why):
