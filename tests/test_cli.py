@@ -141,3 +141,24 @@ def test_check_refuses_foreign_signals_and_warns_on_an_edited_config(tmp_path):
     r = run("check", str(edited), "--controller", str(k))
     assert r.exit_code == 0, r.output
     assert "config hash differs" in r.stderr and r.stderr.count("warning") == 1
+
+
+def test_an_oserror_no_os_call_raised_is_a_bug_not_bad_input(monkeypatch, capsys):
+    """OSError from a failed OS call (a file, a folder) is bad input, exit 2; an OSError with
+    neither errno nor filename is a library's misuse of the class (python-control raises one
+    for a bad StateSpace index) and so a bug: exit 1, 'internal error', one line."""
+    import pytest
+    import typer
+
+    from aris_ctl.app.cli_support import guarded
+
+    monkeypatch.delenv("ARIS_CTL_DEBUG", raising=False)
+    cases = [(FileNotFoundError(2, "No such file or directory", "K.npz"), 2, "K.npz"),
+             (OSError("must provide indices of length 2 for state space"), 1, "internal error")]
+    for exc, code, text in cases:
+        def raiser(exc=exc):
+            raise exc
+        with pytest.raises(typer.Exit) as out:
+            guarded(raiser)()
+        err = capsys.readouterr().err
+        assert out.value.exit_code == code and text in err and len(err.strip().splitlines()) == 1

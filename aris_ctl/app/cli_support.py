@@ -84,17 +84,24 @@ def guarded(func):
             fail("terminated", 143)
         except KeyboardInterrupt:
             fail("interrupted", 130)
-        except OSError as exc:  # read-only folder, disk full, name too long: bad input
-            fail(os_message(exc), 2)
+        except OSError as exc:
+            if exc.errno is None and exc.filename is None:   # no OS call failed: a bug (e.g.
+                internal(exc)           # python-control raises OSError for a bad index)
+            fail(os_message(exc), 2)    # read-only folder, disk full, name too long: bad input
         except RecursionError:
             fail("input too deeply nested", 2)
         except Exception as exc:  # a bug, not bad input: still one line unless debugging
-            if os.environ.get("ARIS_CTL_DEBUG"):
-                raise
-            fail(f"internal error: {type(exc).__name__}: {exc} "
-                  "(set ARIS_CTL_DEBUG=1 for a traceback)", 1)
+            internal(exc)
 
     return wrapper
+
+
+def internal(exc: Exception) -> None:
+    """A bug, not bad input: one line and exit 1 (the traceback with ARIS_CTL_DEBUG=1)."""
+    if os.environ.get("ARIS_CTL_DEBUG"):
+        raise exc
+    fail(f"internal error: {type(exc).__name__}: {exc} "
+         "(set ARIS_CTL_DEBUG=1 for a traceback)", 1)
 
 
 def positive_number(option: str, value: float | None, low: float = 0.0,
