@@ -331,8 +331,9 @@ def _mixed_auto(plant, gamma, solver, allow_unstable, options):
     ``auto`` runs the SGC LMIs only where they are well conditioned (``lmi="conditioned"``):
     on the design plants they are not, and forcing them costs tens of minutes and GBs (ARIS
     at an active gamma) where Youla takes seconds. They are forced only as a last resort,
-    when Youla does not apply (the H2 channel violates the Riccati assumptions) or fails
-    and the LMI path found nothing else.
+    when the LMI path found nothing else and Youla does not apply (the H2 channel violates
+    the Riccati assumptions) or fails on a plant of at most ``AUTO_LMI_MAX_STATES`` states;
+    above that, Youla's reason is raised (e.g. the nominal loop's pole outside the region).
     """
     if solver == "lmi":
         base = lmi_mixedsyn(plant, gamma=gamma, allow_unstable=allow_unstable, **options)
