@@ -153,6 +153,9 @@ def test_cli_mu_on_a_plant_file(tmp_path):
     assert s["mu_complex_peak"] < 1.1       # plain H-infinity: 1.18
     assert s["mu_verified_upper"] == pytest.approx(s["mu_complex_peak"], rel=0.01)
     assert s["mu_verified_lower"] <= s["mu_verified_upper"]
+    # no start given: the best iterate is a K step, and the summary says why D-K stopped
+    assert s["best_is_start"] is False and s["best_iteration"] >= 1
+    assert s["dk_stop"].startswith(("no improvement", "iteration limit", "K step"))
 
 
 def _aris_with(tmp_path, old: str, new: str):

@@ -390,7 +390,7 @@ def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = Tr
     dk = dksyn(plant, st, **options)
     K, mu = dk.controller, dk.mu
     info = {"dk_iterations": [s.__dict__ for s in dk.steps], "best_iteration": dk.best,
-            "dk_stop": dk.stop,
+            "dk_stop": dk.stop, "best_is_start": options.get("start") is not None and dk.best == 0,
             "mu_complex_peak_full_order": float(mu.max()),
             "note": "D-K on the complex mu upper bound (real parameters as complex), "
                     "D-scales only"}

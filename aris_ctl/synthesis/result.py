@@ -184,12 +184,21 @@ class SynthesisResult:
                 "max_real_pole": _f(self.max_real_pole),
                 "controller_order": int(self.controller_order),
                 "solve_seconds": float(self.solve_seconds),
-                **{k: (int(self.info[k]) if k == "best_iteration" else _f(self.info[k]))
-                   for k in MU_KEYS if k in self.info}}
+                **{k: _mu_value(k, self.info[k]) for k in MU_KEYS if k in self.info}}
 
 
-# the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn)
-MU_KEYS = ("mu_complex_peak", "mu_verified_upper", "mu_verified_lower", "best_iteration")
+# the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn); "dk_stop"
+# says why the iteration ended, "best_is_start" that no K step improved on the start
+MU_KEYS = ("mu_complex_peak", "mu_verified_upper", "mu_verified_lower", "best_iteration",
+           "best_is_start", "dk_stop")
+
+
+def _mu_value(key: str, value):
+    if key == "best_iteration":
+        return int(value)
+    if key == "best_is_start":
+        return bool(value)
+    return str(value) if key == "dk_stop" else _f(value)
 
 
 def _f(v):
