@@ -1,8 +1,9 @@
 """Mixed H2/H-infinity LMIs: reach the h2 and hinf optima, report infeasible gamma."""
 
+import numpy as np
 import pytest
 
-from aris_ctl.core.errors import Infeasible
+from aris_ctl.core.errors import Infeasible, SynthesisError
 from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.hinf import hinfsyn
@@ -151,3 +152,24 @@ def test_singular_channel_level_from_the_lmis_is_a_stabilizing_controller():
     g = 1.2 * res.hinf_norm
     mix = mixedsyn(p, gamma=g)
     assert mix.closed_loop_stable and mix.hinf_norm <= g * (1 + 1e-6)
+
+
+def test_lmi_solver_refuses_where_the_lmis_cannot_be_resolved():
+    """MIM design plant at an active gamma, solver lmi: no Riccati candidate meets gamma and
+    the filter Riccati solution is numerically singular (lambda_max(XY) unbounded: inf); the
+    LMI path says so at once instead of forcing the SGC LMIs (on ARIS that took 14 GB and
+    > 10 min). Where lambda_max(XY) is unknown (no H2 optimum) it is NaN, not inf."""
+    from pathlib import Path
+
+    from aris_ctl.design.plant import load_plant
+    from aris_ctl.synthesis.mixed_lmi import lmi_conditioning, lmi_normal_form
+
+    p = load_plant(Path(__file__).resolve().parent / "data" / "regression"
+                   / "mim_design_plant.npz")
+    assert lmi_conditioning(lmi_normal_form(p).plant) == np.inf
+    with pytest.raises(SynthesisError, match="cannot be resolved") as err:
+        mixedsyn(p, gamma=0.79, solver="lmi")
+    assert err.value.exit_code == 3
+    tmd = PartitionedPlant.from_compleib_json(
+        Path(__file__).resolve().parent / "data" / "compleib" / "TMD.json")
+    assert np.isnan(lmi_conditioning(tmd))       # noise-free measurements: no H2 optimum

@@ -375,15 +375,23 @@ def lmi_conditioning(p: PartitionedPlant) -> float:
     estimate of states that move a lot, e.g. 1e-6 m position noise against metres of
     stator-following motion) make [[X, I], [I, Y]] too ill-conditioned for an interior-point
     solver in double precision: no basis or channel scaling changes this product.
+
+    Returns NaN where it is unknown (no H2 optimum: the Riccati assumptions fail, e.g.
+    rank-deficient D12/D21) and inf where Yf is numerically singular (the MIM and ARIS design
+    plants: Cholesky of Yf fails; forcing the LMIs there took > 2 GB on MIM, 14 GB and > 10 min
+    on ARIS).
     """
     try:
         q = normalize(p.subplant(*p.channel("h2")), what="mixed").plant
         sol = h2_riccati(q)
         S = sla.solve_continuous_lyapunov(q.A + q.B2 @ sol["F"], -sol["L"] @ sol["L"].T)
-        ev = sla.eigh(_sym(S), _sym(sol["Y"]), eigvals_only=True)
-        return float(1.0 + max(ev.max(), 0.0))
     except (SynthesisError, ValueError, np.linalg.LinAlgError):
+        return np.nan
+    try:
+        ev = sla.eigh(_sym(S), _sym(sol["Y"]), eigvals_only=True)
+    except np.linalg.LinAlgError:
         return np.inf
+    return float(1.0 + max(ev.max(), 0.0))
 
 
 def lmi_design(p, h2, hinf_blocks, has_h2, gs, g_opt, eps, solver, region=None,
