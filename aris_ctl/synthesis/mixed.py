@@ -135,7 +135,7 @@ def _lmi_candidate(prob: MixedProblem, cands: list, lmi: str, lmi_max_condition:
     cond = lmi_conditioning(p) if prob.has_h2 else 1.0
     info["lmi_xy_condition"] = cond
     conditioned = cond <= lmi_max_condition
-    if lmi == "auto" and not cands and cond == np.inf:
+    if lmi == "auto" and not cands and cond == np.inf and p.n > AUTO_LMI_MAX_STATES:
         raise SynthesisError("mixed: no Riccati candidate meets gamma and the SGC LMIs cannot "
                              "be resolved on this plant (the filter Riccati solution is "
                              "numerically singular: lambda_max(XY) unbounded); use the youla "
