@@ -52,6 +52,7 @@ import control
 import numpy as np
 
 from ..core.errors import SynthesisError
+from ..core.lti import abcd
 from ..design.plant import PartitionedPlant
 from .dscales import Blocks, mu_bounds, osborne_scaling
 from .hinf import hinfsyn
@@ -314,8 +315,7 @@ def _start_iterate(plant, st, start, w, f):
     peak complex mu, the level an ideally scaled K step would have to beat), the prescaled
     plant and the scalings left."""
     t0 = time.perf_counter()
-    parts = (start.A, start.B, start.C, start.D) if hasattr(start, "A") else start
-    K = tuple(np.asarray(m, float) for m in parts)
+    K = abcd(start)
     mu, d = complex_mu(freqresp(close_loop_abcd(plant, K), w), st)
     step = DkStep(float(mu.max()), float(mu.max()), K[0].shape[0], 0.0, time.perf_counter() - t0)
     scaled, d = _prescaled(plant, st, d)
