@@ -486,7 +486,7 @@ def test_auto_bounds_the_lmi_stage_where_youla_applies():
 
 
 def test_region_the_nominal_loop_violates_is_refused_on_a_design_plant(monkeypatch):
-    """MIM design plant (132 states) with a region its nominal H2 loop violates: auto refuses
+    """MIM design plant (46 states) with a region its nominal H2 loop violates: auto refuses
     with Youla's reason (the violating pole, exit 3), it does not force the SGC LMIs (that
     took > 2 GB and was killed after 90 s), whichever bound is violated."""
     from pathlib import Path
