@@ -147,17 +147,22 @@ class _Scalings:
         return np.concatenate(out)
 
 
-def _eig_grad(A, Ti, G, v, sc: _Scalings) -> np.ndarray:
-    """Gradient of v^H H v in the packed scalings (v a unit eigenvector of H)."""
-    w, u = A @ v, G @ v
-    c = 2 * (w - 1j * u)
-    ahc = A.conj().T @ c
-    gX = np.real(np.outer(np.conj(c), w) - np.outer(np.conj(ahc), v))   # d/dX, X = dT T^-1
+def _weighted_grad(A, Ti, G, W, sc: _Scalings) -> np.ndarray:
+    """Gradient of tr(W H) in the packed scalings for a fixed Hermitian W >= 0.
+
+    With W = v v^H (v a unit eigenvector of H) this is the gradient of that eigenvalue; with
+    W = sum_k p_k v_k v_k^H that of the soft maximum (both are linear in v v^H, so one call
+    serves every eigenvalue). Per eigenvector, with c = 2 (A - j G) v: d/dX (X = dT T^-1) is
+    Re(conj(c) (A v)^T - conj(A^H c) v^T) and d/dG_hat -2 Im / -2 Re of conj(v) (A v)^T.
+    """
+    Wc = W.conj()
+    AjG = A - 1j * G
+    gX = np.real(2 * AjG.conj() @ Wc @ A.T - 2 * (A.conj().T @ AjG).conj() @ Wc)
     gT = gX @ Ti.T
     for (_, kind), sl in zip(sc.blocks, _offsets(sc.blocks), strict=True):
         if kind != "real":
             gT[sl, sl] = gX[sl, sl]           # log-scale parameter: d/dlog s = tr(gX)
-    vw = np.outer(np.conj(v), w)
+    vw = Wc @ A.T
     return sc.pack_grad(gT, -2 * vw.imag, -2 * vw.real)
 
 
@@ -173,13 +178,14 @@ def _dg_value_grad(M: np.ndarray, sc: _Scalings, z: np.ndarray, tau: float = 0.0
     H = A.conj().T @ A + 1j * (G @ A - A.conj().T @ G)
     lam, vecs = np.linalg.eigh(0.5 * (H + H.conj().T))
     if tau <= 0:
-        return lam[-1], _eig_grad(A, Ti, G, vecs[:, -1], sc)
+        v = vecs[:, -1]
+        return lam[-1], _weighted_grad(A, Ti, G, np.outer(v, v.conj()), sc)
     x = (lam - lam[-1]) / tau
     p = np.exp(x)
     value = lam[-1] + tau * np.log(p.sum())
     p /= p.sum()
-    grad = sum(p[k] * _eig_grad(A, Ti, G, vecs[:, k], sc) for k in np.nonzero(p > 1e-10)[0])
-    return value, grad
+    W = (vecs * p) @ vecs.conj().T                    # sum_k p_k v_k v_k^H
+    return value, _weighted_grad(A, Ti, G, W, sc)
 
 
 def dg_bound(M: np.ndarray, blocks: Blocks, start: np.ndarray | None = None,
