@@ -455,16 +455,21 @@ design:
   # (where the requirement ends). The performance block is a_in and the sensor noises -> every
   # design output; the accelerometer noise is priced 100 x lower than in the H2 design (in the
   # worst-case block it would otherwise dominate the isolation channel). Representative tuning.
-  # Measured 2026-12-23 (issue 11) on the current designs: robust isolation (`aris-ctl
-  # robustness`, mixed real/complex mu with the performance weight 1/limit) 0.970 for the mixed
-  # design (peak z at 10 Hz; z at 0.01 Hz 0.950): it meets the requirement over the whole box.
-  # `synthesize mu` returns its start, the H2 design of these weights on the centre model
-  # (complex mu 3.29, verified mixed 3.11; robust isolation 1.178, z at 0.01 Hz +2.0 dB): no
-  # K step beats it, because D-K here treats the real K/C/force ranges as complex discs and
-  # that alone costs a factor 4.4 (robust stability of the mixed design at 0.398 Hz: complex
-  # mu 1.69 with full D-scales, 1.75 with diagonal ones, mixed real/complex 0.388); beating
-  # 0.970 needs G scalings in the K step (D,G-K), not built.
+  # solver dgq (the default here): D,G-Q iteration on the Youla parameter of the mixed design
+  # (aris_ctl/synthesis/mu_youla.py): the real K/C/force/sensor ranges stay real (D-G
+  # scalings), dQ on a 1 Hz Laguerre basis of order 8, guarded (mu_guards.py) so that the
+  # disk margins, the nominal isolation and robust-stability mu stay at the mixed design's
+  # levels on their grids (each may rise to 0.9 x its peak where it is lower). Measured
+  # 2026-12-23 by `aris-ctl robustness` (independent of the synthesis): robust isolation mu
+  # 0.930 (mixed design 0.970), robust stability mu 0.613 (0.600), H2 +0.09 %, nominal z
+  # transmissibility at 0.1 Hz -22.2 dB (mixed -24.4 dB; limit -20 dB), check passes (28
+  # requirements); 114 s. `--solver dk` runs the D-K iteration (options below): it treats the
+  # real ranges as complex discs, which alone costs a factor 4.4 here (robust stability of
+  # the mixed design at 0.398 Hz: complex mu 1.69 with full D-scales, 1.75 with diagonal
+  # ones, mixed real/complex 0.388), and returns its start, the H2 design of these weights
+  # on the centre model (complex mu 3.29, verified mixed 3.11; robust isolation 1.178).
   mu:
+    solver: dgq
     order: 2
     iterations: 5
     reduce_order: 50

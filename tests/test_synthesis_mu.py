@@ -9,6 +9,7 @@ iterations; the book reports 0.974 with MATLAB's fits).
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import control
 import numpy as np
@@ -158,14 +159,14 @@ def test_cli_mu_on_a_plant_file(tmp_path):
     assert s["dk_stop"].startswith(("no improvement", "iteration limit", "K step"))
 
 
-def _aris_with(tmp_path, old: str, new: str):
-    text = (ROOT / "configs" / "aris.yaml").read_text()
+def _aris_with(tmp_path, old: str, new: str, base=None):
+    text = (ROOT / "configs" / "aris.yaml" if base is None else Path(base)).read_text()
     assert old in text
     (tmp_path / "bad.yaml").write_text(text.replace(old, new, 1))
     return str(tmp_path / "bad.yaml")
 
 
-MU = "  mu:\n    order: 2\n"
+MU = "  mu:\n    solver: dgq\n    order: 2\n"
 
 
 @pytest.mark.parametrize("new, key", [
@@ -180,8 +181,11 @@ def test_cli_bad_mu_config_exits_2(tmp_path, new, key):
 
 
 def test_cli_mu_performance_prefix_must_match(tmp_path):
+    """The D-K problem's performance channels (the dgq solver, the shipped default, has its
+    own: the isolation requirement)."""
     cfg = _aris_with(tmp_path, "    performance: {inputs: [w.a_in, w.n], outputs: []}\n",
                      "    performance: {inputs: [w.nothing], outputs: []}\n")
+    cfg = _aris_with(tmp_path, MU, "  mu:\n    solver: dk\n    order: 2\n", base=cfg)
     r = run("synthesize", "mu", cfg, "-o", str(tmp_path / "K.npz"))
     assert r.exit_code == 2 and "design.mu.performance.inputs" in r.stderr
     assert "w.nothing" in r.stderr

@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from ..design.uncertainty import UncertainModel, perturbed_model
+from ..design.uncertainty import ROBUST_ISOLATION_HZ, UncertainModel, perturbed_model
 from ..synthesis.dscales import dg_bound, mu_bounds
 from .closed_loop import close_loop
 
@@ -103,13 +103,7 @@ def destabilizing_scale(um: UncertainModel, controller, direction: dict, k_max: 
 
 
 def _directions(um: UncertainModel, n_random: int, seed: int) -> list[dict]:
-    names = [name for name, _, kind in um.blocks if kind == "real"]
-    out = [{n: s} for n in names for s in (1.0, -1.0)]
-    out += [{n: 1.0 for n in names}, {n: -1.0 for n in names}]
-    rng = np.random.default_rng(seed)
-    out += [{n: float(v) for n, v in zip(names, rng.choice([-1.0, 1.0], len(names)),
-                                         strict=True)} for _ in range(n_random)]
-    return out
+    return um.box_directions(n_random, seed)
 
 
 def physical_limit(um: UncertainModel) -> float:
@@ -238,8 +232,7 @@ def worst_case_gain(um, controller, point, axis, f_hz, limit_db, n_random=8, see
                      mu_at_limit, um.scales(worst))
 
 
-def robust_isolation(um, controller, requirement, f_hz=(0.01, 0.1, 1.0, 10.0)
-                     ) -> list[WorstCase]:
+def robust_isolation(um, controller, requirement, f_hz=ROBUST_ISOLATION_HZ) -> list[WorstCase]:
     """Worst-case transmissibility of every isolation axis at the requirement frequencies."""
     closed = close_loop(um.system, controller)   # one loop for every axis and frequency
     out = []

@@ -159,7 +159,8 @@ def synthesize_cmd(
         "--allow-unstable", help="Save the controller even when the closed loop is unstable "
         "(for study; check still fails it). Default: refused, exit 3.")] = False,
     solver: Annotated[Optional[str], typer.Option(
-        help="mixed: youla, lmi or auto (default: both, the better verified result).")]
+        help="mixed: youla, lmi or auto (default: both, the better verified result); mu: dk "
+             "(D-K iteration) or dgq (D,G-Q from the mixed design; default: design.mu.solver).")]
     = None,
     as_json: JsonOpt = False,
 ):
@@ -177,10 +178,12 @@ def synthesize_cmd(
     if gamma is not None and method == "mu":
         raise ConfigError("--gamma", "mu synthesis takes no --gamma (each D-K step is "
                           "gamma-optimal)", gamma)
-    if solver is not None and method != "mixed":
-        raise ConfigError("--solver", "only the mixed method takes --solver", solver)
-    if solver is not None and solver not in ("youla", "lmi", "auto"):
-        raise ConfigError("--solver", "expected youla, lmi or auto", solver)
+    solvers = {"mixed": ("youla", "lmi", "auto"), "mu": ("dk", "dgq")}
+    if solver is not None and method not in solvers:
+        raise ConfigError("--solver", "only the mixed and mu methods take --solver", solver)
+    if solver is not None and solver not in solvers[method]:
+        raise ConfigError("--solver", f"expected {' or '.join(solvers[method])} for {method}",
+                          solver)
     with progress(not as_json, f"synthesizing ({method})..."):
         result = pipeline.synthesize_and_save(method, config, plant, output, gamma=gamma,
                                               tol=tol, allow_unstable=allow_unstable or None,

@@ -86,6 +86,9 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     options = {k: v for k, v in options.items() if v is not None}
     config = None
     if plant_path is not None:
+        if method == "mu" and options.pop("solver", "dk") == "dgq":
+            raise ConfigError("--solver", "dgq starts from a config's mixed design, "
+                              "uncertainty and isolation requirement: give the CONFIG", "dgq")
         plant = load_plant(plant_path)
         result = synthesize(plant, method=method, **options)
     else:

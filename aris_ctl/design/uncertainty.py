@@ -39,6 +39,10 @@ from ..core.errors import ConfigError
 AFFINE_TOL = 1e-9
 
 
+# Hz: where robust isolation is judged (``aris-ctl robustness``) and designed for (``synthesize
+# mu`` with the dgq solver): one point per decade of the isolation requirement's band
+ROBUST_ISOLATION_HZ = (0.01, 0.1, 1.0, 10.0)
+
 @dataclass(frozen=True)
 class Parameter:
     """One uncertain scale factor: ``kind`` (section map), the members it scales, its range."""
@@ -147,17 +151,33 @@ class UncertainModel:
 
     def evaluate(self, deltas: dict[str, float]) -> control.StateSpace:
         """F_u(system, Delta) for real parameter values ``deltas`` (complex blocks at 0)."""
+        return close_delta(self.system, np.diag(self.delta_vector(deltas)))
+
+    def nominal_deltas(self) -> dict[str, float]:
+        """The deltas of the config's own values (every scale 1; the box centre may differ)."""
+        return {p.name: (1.0 - p.centre) / p.half_width for p in self.params}
+
+    def delta_vector(self, deltas: dict[str, float]) -> np.ndarray:
+        """The diagonal of Delta (one entry per delta channel) for real parameter values."""
         d = np.zeros(self.n_delta)
         i = 0
         for name, size, kind in self.blocks:
             if kind == "real":
                 d[i:i + size] = deltas.get(name, 0.0)
             i += size
-        return close_delta(self.system, np.diag(d))
+        return d
 
-    def nominal_deltas(self) -> dict[str, float]:
-        """The deltas of the config's own values (every scale 1; the box centre may differ)."""
-        return {p.name: (1.0 - p.centre) / p.half_width for p in self.params}
+    def box_directions(self, n_random: int = 8, seed: int = 0) -> list[dict[str, float]]:
+        """Trial directions through the box: each real parameter alone at +-1, all at +1,
+        all at -1 and ``n_random`` random vertices (seeded) -- where destabilizing real
+        perturbations are searched (the lower bound of robust stability)."""
+        names = [name for name, _, kind in self.blocks if kind == "real"]
+        out = [{n: s} for n in names for s in (1.0, -1.0)]
+        out += [{n: 1.0 for n in names}, {n: -1.0 for n in names}]
+        rng = np.random.default_rng(seed)
+        out += [{n: float(v) for n, v in zip(names, rng.choice([-1.0, 1.0], len(names)),
+                                             strict=True)} for _ in range(n_random)]
+        return out
 
     def scales(self, deltas: dict[str, float]) -> dict[str, float]:
         """Parameter scale factors c + h delta of normalized ``deltas``."""

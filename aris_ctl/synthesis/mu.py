@@ -29,9 +29,10 @@ Real parameters are treated as complex (a complex mu upper bound with D-scales o
 scalings): the iteration is conservative for real parameters. The result is verified by a
 fresh mixed real/complex mu analysis of its closed loop (:func:`verify_mu`, D-G scalings of
 :mod:`aris_ctl.synthesis.dscales`, shared with the robustness analysis), independent of the
-iteration's scalings. The D fit and the D-scaled plant are in :mod:`aris_ctl.synthesis.mu_fit`,
-the problem of a config (:func:`aris_ctl.synthesis.problem.mu_problem`) in
-:mod:`aris_ctl.synthesis.problem`.
+iteration's scalings. :mod:`.mu_youla` (``design.mu.solver: dgq``) keeps the real parameters
+real, with D-G scalings on the Youla parameter of the mixed design. The D fit and the
+D-scaled plant are in :mod:`aris_ctl.synthesis.mu_fit`, the problem of a config
+(:func:`aris_ctl.synthesis.problem.mu_problem`) in :mod:`aris_ctl.synthesis.problem`.
 
 References
 ----------
@@ -389,7 +390,8 @@ def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = Tr
     t0 = time.perf_counter()
     dk = dksyn(plant, st, **options)
     K, mu = dk.controller, dk.mu
-    info = {"dk_iterations": [s.__dict__ for s in dk.steps], "best_iteration": dk.best,
+    info = {"mu_solver": "dk", "dk_iterations": [s.__dict__ for s in dk.steps],
+            "best_iteration": dk.best,
             "dk_stop": dk.stop, "best_is_start": options.get("start") is not None and dk.best == 0,
             "mu_complex_peak_full_order": float(mu.max()),
             "note": "D-K on the complex mu upper bound (real parameters as complex), "

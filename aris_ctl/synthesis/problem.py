@@ -192,6 +192,54 @@ def synthesize_from_config(method: str, config, model, **options):
     from . import synthesize
 
     spec = parse_design(getattr(config, "design", None))
+    solver = options.pop("solver", None) if method == "mu" else options.get("solver")
+    if method == "mu" and (solver or spec.mu.solver) == "dgq":
+        return dgq_from_config(config, model, spec, **options)
     plant = design_plant(method, config, model, spec)
     result = synthesize(plant, method=method, **design_options(method, config, spec, options))
     return with_rolloff(result, spec, method), plant
+
+
+def dgq_from_config(config, model, spec, **options):
+    """``synthesize mu`` with ``design.mu.solver: dgq`` (:func:`~.mu_youla.dgqsyn`): from the
+    config's mixed design (plant and ``design.mixed.gamma``), over its ``uncertainty:``
+    section, for its isolation requirement at the robust-isolation frequencies of
+    ``aris-ctl robustness``. A ``gamma`` or ``tol`` option is refused (they belong to the
+    mixed design); the result is always a stable loop (``allow_unstable`` is moot).
+
+    Returns
+    -------
+    (SynthesisResult, PartitionedPlant)
+        The plant is the mixed design plant (its H2 / H-infinity channels are the result's
+        norms).
+    """
+    from ..config.sections.requirements import parse_requirements
+    from ..config.sections.uncertainty import parse_uncertainty
+    from ..design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
+    from .mixed import AUTO_YOULA_ROUNDS
+    from .mu_youla import dgqsyn
+
+    for key in ("gamma", "tol"):
+        if options.get(key) is not None:
+            raise ConfigError(f"--{key}", "the dgq mu solver starts from the config's mixed "
+                              "design (design.mixed.gamma); it takes no such option",
+                              options[key])
+    unc = parse_uncertainty(config)
+    if unc is None:
+        raise ConfigError("uncertainty", "mu synthesis needs an uncertainty: section (the "
+                          "ranges to be robust against)")
+    if spec.mixed.gamma is None:
+        raise ConfigError("design.mixed.gamma", "the dgq mu solver starts from the mixed "
+                          "design: give its gamma", None)
+    if spec.rolloff is not None:
+        raise ConfigError("design.rolloff", "the dgq mu solver does not take a roll-off "
+                          "filter (use design.mu.solver: dk)", "set")
+    plant = design_plant("mixed", config, model, spec)
+    um = uncertain_model(config, unc)
+    o = spec.mu
+    result = dgqsyn(plant, design_model(config, model, spec), um,
+                    parse_requirements(config).isolation, ROBUST_ISOLATION_HZ,
+                    spec.mixed.gamma, pole=o.pole, order=o.basis_order,
+                    iterations=o.dgq_iterations, max_rounds=AUTO_YOULA_ROUNDS,
+                    lmi_fallback=False)
+    return result, plant

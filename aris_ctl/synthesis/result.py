@@ -188,12 +188,17 @@ class SynthesisResult:
 
 
 # the mu figures ``synthesize mu`` adds to the summary (aris_ctl.synthesis.mu.musyn); "dk_stop"
-# says why the iteration ended, "best_is_start" that no K step improved on the start
+# says why the iteration ended, "best_is_start" that no K step improved on the start; the dgq
+# solver's (aris_ctl.synthesis.mu_youla): robust-performance / robust-stability mu of the
+# result and of its start (the mixed design), the nominal H2 price (relative)
 MU_KEYS = ("mu_complex_peak", "mu_verified_upper", "mu_verified_lower", "best_iteration",
-           "best_is_start", "dk_stop")
+           "best_is_start", "dk_stop", "mu_solver", "mu_rp", "mu_rp_start", "mu_rs", "mu_rs_start",
+           "h2_start", "h2_price")
 
 
 def _mu_value(key: str, value):
+    if key == "mu_solver":
+        return str(value)
     if key == "best_iteration":
         return int(value)
     if key == "best_is_start":

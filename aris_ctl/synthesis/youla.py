@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import time
 import warnings
+from dataclasses import dataclass
 
 import control
 import numpy as np
@@ -245,6 +246,64 @@ def _h2_known(plant: PartitionedPlant, K: tuple) -> bool:
     return h2_gramian_gap(A, B[:, wi], C[zi], D[np.ix_(zi, wi)]) <= H2_GRAMIAN_GAP
 
 
+@dataclass
+class YoulaSolution:
+    """The verified design of the Youla program before reduction: ``best`` is (theta, K, h2,
+    hinf, grid size, rounds, order) in the normal form of ``data``; ``pole`` the Laguerre
+    pole; ``g_opt`` the H-infinity optimum of the channel (None if unknown)."""
+
+    data: YoulaData
+    best: tuple
+    history: list
+    pole: float
+    gamma: float
+    g_opt: float | None
+
+    @property
+    def theta(self) -> np.ndarray:
+        return self.best[0]
+
+    @property
+    def order(self) -> int:
+        return int(self.best[-1])
+
+
+def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
+                   pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
+                   time_budget: float | None = None, max_rounds: int | None = None,
+                   lmi_fallback: bool = True, data: YoulaData | None = None) -> YoulaSolution:
+    """The program of :func:`youlasyn` up to its verified design (no reduction, no result):
+    the start of methods that go on from the mixed design's Q (:mod:`.mu_youla`). The
+    parameters and exceptions are those of :func:`youlasyn`."""
+    from .hinf import hinf_gamma
+
+    t0 = time.perf_counter()
+    data = youla_data(plant) if data is None else data
+    data.deadline, data.exhausted = np.inf, False
+    data.rounds_left = np.inf if max_rounds is None else max_rounds
+    data.lmi_fallback = lmi_fallback
+    region = plant.meta.get("pole_region") or {}
+    check_region(_nominal_poles(data), region, "youla (nominal H2 loop)")
+    if time_budget is not None:
+        data.deadline = t0 + time_budget
+    q = data.plant
+    gamma = gamma if gamma is not None else plant.meta.get("gamma")
+    try:
+        g_opt = hinf_gamma(q.subplant(*q.channel("hinf")))
+    except (SynthesisError, AssumptionError):
+        g_opt = None
+    if gamma is None:
+        if g_opt is None:
+            raise SynthesisError("youla: no gamma given and the H-infinity optimum is unknown")
+        gamma = 1.1 * g_opt
+    if g_opt is not None and gamma < g_opt * (1 - 1e-4):
+        raise Infeasible(f"youla: gamma = {gamma:.6g} is infeasible; the smallest feasible "
+                         f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
+    best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
+                                    region.get("max_natural_frequency"))
+    return YoulaSolution(data, best, history, a, float(gamma), g_opt)
+
+
 # --------------------------------------------------------------------------- entry point
 ORDERS = (2, 4, 6, 8, 10, 12, 16, 20, 24, 32)
 MATRIX_ORDERS = (4, 8, 12, 16)   # matrix channels: every order is a cutting-plane series
@@ -302,33 +361,13 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     Infeasible
         gamma is below the H-infinity optimum, or no basis order up to the limit meets it.
     """
-    from .hinf import hinf_gamma
-
     t0 = time.perf_counter()
-    data = youla_data(plant) if data is None else data
-    data.deadline, data.exhausted = np.inf, False
-    data.rounds_left = np.inf if max_rounds is None else max_rounds
-    data.lmi_fallback = lmi_fallback
+    sol = youla_solution(plant, gamma, order, pole, tol_gain, max_vars, time_budget,
+                         max_rounds, lmi_fallback, data)
+    data, gamma, g_opt, history, a = sol.data, sol.gamma, sol.g_opt, sol.history, sol.pole
     region = plant.meta.get("pole_region") or {}
-    check_region(_nominal_poles(data), region, "youla (nominal H2 loop)")
-    if time_budget is not None:
-        data.deadline = t0 + time_budget
     q = data.plant
-    gamma = gamma if gamma is not None else plant.meta.get("gamma")
-    try:
-        g_opt = hinf_gamma(q.subplant(*q.channel("hinf")))
-    except (SynthesisError, AssumptionError):
-        g_opt = None
-    if gamma is None:
-        if g_opt is None:
-            raise SynthesisError("youla: no gamma given and the H-infinity optimum is unknown")
-        gamma = 1.1 * g_opt
-    if g_opt is not None and gamma < g_opt * (1 - 1e-4):
-        raise Infeasible(f"youla: gamma = {gamma:.6g} is infeasible; the smallest feasible "
-                         f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
-    best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
-                                    region.get("max_natural_frequency"))
-    theta, K, h2, hinf, npts, rounds, N = best
+    theta, K, h2, hinf, npts, rounds, N = sol.best
     ref = channel_norms(q, K, mixed=True)
     K, how = minimal_controller(q, K, ref, gamma)
     # truncated and verified on the plant as given (its norms are the ones reported)

@@ -204,8 +204,15 @@ class MuOptions(Strict):
     reduce_order: int | None = Field(default=None, ge=1)  # balanced truncation of the result
     # first D-scales: from the H2 design of the design weights (h2) or from D = I (identity)
     start: Literal["h2", "identity"] = "h2"
+    # dk: D-K iteration (complex mu, D-scales; the options above); dgq: D,G-Q iteration on
+    # the Youla parameter of the mixed design (real parameters kept real), with dQ on a
+    # Laguerre basis of this pole and order, at most dgq_iterations steps
+    solver: Literal["dk", "dgq"] = "dk"
+    pole: q.Frequency = 2 * np.pi * 1.0
+    basis_order: int = Field(default=8, ge=1, le=32)
+    dgq_iterations: int = Field(default=8, ge=1, le=30)
 
-    @field_validator("f_min", "f_max")
+    @field_validator("f_min", "f_max", "pole")
     @classmethod
     def _positive(cls, v):
         if not (np.isfinite(v) and v > 0):

@@ -1,0 +1,463 @@
+"""Robust-performance mu synthesis by D,G-Q iteration (real parameters kept real).
+
+D-K iteration (:mod:`.mu`) scales with complex D only, so the real parameter ranges count as
+complex discs; on ARIS that alone costs a factor ~4 in mu (robust stability of the mixed
+design at 0.398 Hz: complex mu 1.75, mixed real/complex 0.388). Here the D-G scalings of the
+mixed mu upper bound are used as they are, on the Youla parameter of the mixed H2/H-infinity
+design, where a fixed scaling makes the robust-performance condition convex in Q:
+
+* start: the config's mixed design ``K0 = F_l(J, Q0)`` (:func:`~.youla.youla_solution`);
+* D,G step: at every robust-performance point (isolation axis x requirement frequency,
+  :mod:`.mu_loop`) the mixed mu upper bound mu_i of M_i (performance block 1 x 1 complex,
+  isolation row / limit) with its scalings (T, G_hat), :func:`~.dscales.dg_bound`:
+  ``lambda_max(A^H A + j(G_hat A - A^H G_hat)) = mu_i^2``, ``A = T M T^-1``;
+* Q step: for a level beta < max mu_i, with T and G' = G_hat / mu_i fixed,
+  ``mu(M) <= beta`` holds wherever (Young, Newlin & Doyle 1995, thm. 3.3; the (DG) form of
+  :mod:`.dscales` with G_hat = beta G')::
+
+      sigma_max(X) <= 1,   X = (T M T^-1 / beta - j G') (I + G'^2)^-1/2          (1)
+
+  X is affine in M, so (1) is convex in Q. ``Q = Q0 + dQ``, dQ on a Laguerre basis
+  (pole ``pole``, order ``order``): the dQ of least H2 norm (the smallest change of the
+  mixed design) under (1) at every point and under the mixed design's H-infinity bound
+  ``||T_inf||_inf <= gamma`` (its cutting planes, exact: that channel is affine in Q on the
+  design plant), by Kelley's cutting planes (:mod:`.youla_cuts`): the half-spaces
+  ``Re(u^H X v) <= 1`` of the singular pairs of X above 1, with M's first-order factors
+  (:func:`~.mu_loop.loop`) at the iterate -- a linearization where the analysis model
+  differs from the design plant, so every iterate is re-checked on the true loop (1) and
+  accepted only when sigma_max(X) <= 1 + tol at every point and the H-infinity bound holds
+  on the dense grid;
+* beta = ``shrink`` x the current peak; stop when the Q step finds no such dQ, when the
+  verified peak stops improving, or after ``iterations`` steps. The best verified iterate is
+  returned (the start is iterate 0).
+
+The controller (observer + Q0 + dQ) is balanced-truncated (:func:`~.youla.truncated_controller`:
+exact H-infinity bound, H2 and stability verified) at the smallest order whose robust
+performance mu is within ``REDUCTION_MU_TOL`` of the full order's. Verification is fresh:
+the loop (:func:`~.mu_loop.controller_loop`) from the final controller's own frequency
+response, the D-G bound from Osborne's scaling (no warm start). The exact H-infinity norm
+of the design plant's channel is checked on the result (AB13DD, by :func:`make_result`).
+
+References
+----------
+.. [1] P. M. Young, M. P. Newlin, J. C. Doyle, "Computing bounds for the mixed mu problem",
+   Int. J. Robust Nonlinear Control 5, 573-590, 1995 (the D-G upper bound, eq. (1)).
+.. [2] S. P. Boyd, C. H. Barratt, *Linear controller design: limits of performance*,
+   Prentice Hall 1991, ch. 14-15 (convex specifications in Q, cutting planes).
+.. [3] K. Zhou, J. C. Doyle, K. Glover, *Robust and Optimal Control*, Prentice Hall 1996,
+   ch. 11 (mu, robust performance), ch. 12 (all stabilizing controllers).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..core.errors import Infeasible, SynthesisError
+from ..design.plant import PartitionedPlant
+from .dscales import Blocks, _Scalings, dg_bound
+from .mu_guards import Guard, isolation_guards, sensitivity_guards
+from .mu_loop import (
+    RpPoint,
+    controller_loop,
+    delta_closed_loop,
+    loop,
+    q_response,
+    rp_points,
+    rs_crossings,
+)
+from .result import SynthesisResult, channel_norms, make_result
+from .youla import minimal_controller, truncated_controller, youla_solution
+from .youla_basis import YoulaData, frequency_grid, laguerre_freq, q_system, youla_controller
+from .youla_cuts import SpectralCuts, _cut_points, _least_norm_under, channel_response
+
+ACCEPT_TOL = 2e-3        # sigma_max(X) <= 1 + this counts as met (then re-verified by mu)
+CUT_LEVEL = 1 - 1e-3     # mu cuts at this level of (1): iterates land just inside
+KELLEY_ROUNDS = 40       # per Q step
+REDUCTION_MU_TOL = 0.01  # a truncation may raise the robust-performance peak by 1 %
+RS_FLOOR = 0.9           # robust-stability mu may rise to 0.9 x the start's peak anywhere
+RS_POINTS_PER_DECADE = 4
+DEFAULT_POLE = 2 * np.pi * 1.0   # rad/s: the Laguerre pole of dQ (configs: design.mu.pole)
+CROSSING_ROUNDS = 4      # Q steps re-solved with the crossings found added as points
+
+
+@dataclass
+class _Problem:
+    """Everything a Q step needs: the Youla data, the points, the basis of dQ and the cuts
+    (the H-infinity ones first, shifted by Q0; mu cuts appended as found)."""
+
+    data: YoulaData
+    points: list[RpPoint]     # robust performance first, then robust stability
+    blocks: Blocks            # the uncertainty structure (+ the performance block: rp)
+    Q0: list[np.ndarray]      # Q0(jw) at every point
+    pole: float
+    order: int
+    gamma: float
+    cuts: SpectralCuts
+    guards: list[Guard]       # the H-infinity bound and the nominal guards (:mod:`.mu_guards`)
+
+    rs_levels: np.ndarray = None   # fixed mu levels of the robust-stability points
+    um: object = None              # the UncertainModel (crossing search)
+    sol: object = None             # the start (YoulaSolution)
+    rs_start_peak: float = 0.0
+
+    def structure(self, pt: RpPoint) -> Blocks:
+        return self.blocks + [(1, "complex")] if pt.axis is not None else self.blocks
+
+    @property
+    def n_rp(self) -> int:
+        return sum(pt.axis is not None for pt in self.points)
+
+    @property
+    def nu(self) -> int:
+        return len(self.data.plant.u)
+
+    @property
+    def ny(self) -> int:
+        return len(self.data.plant.y)
+
+    def dq(self, theta: np.ndarray, w: float) -> np.ndarray:
+        return q_response(theta, self.pole, self.order, self.nu, self.ny, w)
+
+
+def _hinf_cuts(sol, pole, order) -> SpectralCuts:
+    """The mixed design's H-infinity cuts, valid for Q0 + dQ: c + Re(p^H Q0(jw) q)."""
+    hc, data = sol.data.cuts, sol.data
+    nu, ny = len(data.plant.u), len(data.plant.y)
+    cuts = SpectralCuts.empty(nu, ny)
+    if hc is None or not len(hc.w):
+        return cuts
+    Th0 = sol.theta.reshape(sol.order, ny, nu).transpose(0, 2, 1)
+    Q0 = np.einsum("wk,kij->wij", laguerre_freq(sol.pole, sol.order, hc.w), Th0)
+    cuts.add(hc.w, hc.p, hc.q, hc.c + np.einsum("wi,wij,wj->w", hc.p.conj(), Q0, hc.q).real)
+    return cuts
+
+
+def _analyse(pr: _Problem, theta: np.ndarray, starts=None) -> list[tuple[float, np.ndarray]]:
+    """(mu upper bound, packed D-G scalings) at every point for Q0 + dQ(theta)."""
+    out = []
+    for i, pt in enumerate(pr.points):
+        M = loop(pt, pr.data, pr.Q0[i] + pr.dq(theta, pt.w))[0]
+        out.append(dg_bound(M, pr.structure(pt), None if starts is None else starts[i],
+                            full=True))
+    return out
+
+
+def _scaled(pr: _Problem, i: int, theta: np.ndarray, mu0: float, z: np.ndarray,
+            beta: float):
+    """X of (1) at point i and its cuts: (sigma_max(X), [(p, q, c)] of the pairs above 1)."""
+    pt = pr.points[i]
+    dq = pr.dq(theta, pt.w)
+    M, T2, T3 = loop(pt, pr.data, pr.Q0[i] + dq)
+    n = M.shape[0]
+    T, G = _Scalings(pr.structure(pt), np.ones(n)).unpack(z)
+    G = G / max(mu0, 1e-300)                          # G' of (1)
+    ev, V = np.linalg.eigh(np.eye(n) + G @ G)
+    S = (V / np.sqrt(ev)) @ V.conj().T                # (I + G'^2)^-1/2
+    Ti = np.linalg.inv(T)
+    X = (T @ M @ Ti / beta - 1j * G) @ S
+    U, s, Vh = np.linalg.svd(X)
+    cuts = []
+    for j in np.flatnonzero(s > 1.0)[:4] if s[0] > 1.0 else []:
+        u, v = U[:, j], Vh[j].conj()
+        ut, vt = T.T @ u / beta, Ti @ S @ v            # Re(u^H X v) = Re(ut^H M vt) - ...
+        p, q = T2.conj().T @ ut, T3 @ vt
+        c = ((ut.conj() @ M @ vt).real - (u.conj() @ (1j * G) @ S @ v).real
+             - (p.conj() @ dq @ q).real)
+        cuts.append((p, q, c))
+    return float(s[0]), cuts
+
+
+def _guard_cuts(pr: _Problem, g: Guard, theta: np.ndarray) -> int:
+    """Add the cuts of guard g where sigma_max(T(jw)) > level(jw) (scaled to the common
+    level); returns how many points were cut."""
+    Phi = laguerre_freq(pr.pole, pr.order, g.w)
+    dQ = np.einsum("wk,kij->wij", Phi, theta.reshape(pr.order, pr.ny, pr.nu)
+                   .transpose(0, 2, 1))
+    T = g.T1 + g.T2 @ dQ @ g.T3
+    U, S, Vh = np.linalg.svd(T, full_matrices=False)
+    ratio = S[:, 0] / g.level
+    if not (ratio > 1).any():
+        return 0
+    idx = _cut_points(ratio, 1 - 1e-4)
+    u, v = U[idx, :, 0], Vh[idx, 0, :].conj()
+    p = np.einsum("wai,wa->wi", g.T2[idx].conj(), u)
+    q = np.einsum("wjb,wb->wj", g.T3[idx], v)
+    c = (np.einsum("wa,wab,wb->w", u.conj(), T[idx], v).real
+         - np.einsum("wi,wij,wj->w", p.conj(), dQ[idx], q).real)
+    scale = (pr.gamma / g.level[idx])[:, None]        # to the common level gamma (1 - 1e-4)
+    pr.cuts.add(g.w[idx], p * scale, q, c * scale[:, 0])
+    return len(idx)
+
+
+def _add_mu_cuts(pr: _Problem, i: int, cuts: list) -> None:
+    """Append point i's cuts, scaled to the H-infinity cuts' level (one level for all)."""
+    scale = pr.gamma * (1 - 1e-4) / CUT_LEVEL
+    for p, q, c in cuts:
+        pr.cuts.add(np.array([pr.points[i].w]), (scale * p)[None], q[None],
+                    np.array([scale * c]))
+
+
+def _q_step(pr: _Problem, theta: np.ndarray, scalings: list, beta: float):
+    """The least-norm dQ meeting (1) at level beta at every robust-performance point (at
+    its fixed level at every robust-stability point) and every guard on its grid (Kelley;
+    module docstring), or None when the cuts are inconsistent or the rounds run out."""
+    phi = None
+    betas = np.concatenate([np.full(pr.n_rp, beta), pr.rs_levels])
+    for _ in range(KELLEY_ROUNDS):
+        violated = False
+        for i, (mu0, z) in enumerate(scalings):
+            s, cuts = _scaled(pr, i, theta, mu0, z, betas[i])
+            if s > 1 + ACCEPT_TOL:
+                violated = True
+                _add_mu_cuts(pr, i, cuts)
+        for g in pr.guards:
+            violated = _guard_cuts(pr, g, theta) > 0 or violated
+        if not violated:
+            return theta
+        try:
+            phi = _least_norm_under(pr.cuts, pr.pole, pr.order, pr.gamma * (1 - 1e-4), 1.0,
+                                    pr.gamma, phi)
+        except Infeasible:
+            return None
+        theta = phi
+    return None
+
+
+def _add_crossings(pr: _Problem, candidate: np.ndarray, theta: np.ndarray,
+                   scalings: list) -> bool:
+    """Robust-stability points at the frequencies where a real perturbation inside the
+    start's margin destabilizes the candidate's loop (:func:`~.mu_loop.rs_crossings`);
+    ``scalings`` gets theirs at the current iterate ``theta``. False when there is none."""
+    K = pr.data.normalization.controller(_full_controller(pr, pr.sol, candidate))
+    limit = 0.999 * min((p.centre / p.half_width for p in pr.um.params), default=np.inf)
+    k_max = min(1.0 / max(pr.rs_start_peak, 1e-12), limit)
+    f = [x for x in rs_crossings(pr.um, delta_closed_loop(pr.um, pr.data.original, K), k_max)
+         if not any(abs(x - pt.f_hz) <= 1e-6 * x for pt in pr.points[pr.n_rp:])]
+    if not f:
+        return False
+    new = rp_points(pr.um.system, pr.data.original, pr.data, "", [None], f, f)
+    for pt in new:
+        Q0 = q_response(pr.sol.theta, pr.sol.pole, pr.sol.order, pr.nu, pr.ny, pt.w)
+        mu_start = dg_bound(loop(pt, pr.data, Q0)[0], pr.blocks)
+        pr.points.append(pt)
+        pr.Q0.append(Q0)
+        pr.rs_levels = np.append(pr.rs_levels, max(mu_start, RS_FLOOR * pr.rs_start_peak))
+        scalings.append(dg_bound(loop(pt, pr.data, Q0 + pr.dq(theta, pt.w))[0], pr.blocks,
+                                 full=True))
+    return True
+
+
+@dataclass
+class DgqStep:
+    beta: float          # the Q step's level
+    mu_peak: float       # verified peak after the D,G step
+    dq_norm: float       # ||dQ||_2 = ||theta||
+    cuts: int
+    seconds: float
+
+
+def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
+                improvement: float = 0.005):
+    """The D,G-Q iteration from dQ = 0: (the thetas of the improving steps, best first; the
+    last scalings; the steps)."""
+    theta = np.zeros(pr.order * pr.nu * pr.ny)
+    scalings = _analyse(pr, theta)
+    rp_peak = lambda sc: max(m for m, _ in sc[:pr.n_rp])  # noqa: E731
+    rs = np.array([m for m, _ in scalings[pr.n_rp:]])
+    pr.rs_start_peak = float(rs.max(initial=0.0))
+    pr.rs_levels = np.maximum(rs, RS_FLOOR * pr.rs_start_peak)   # never worse than K0
+    t0 = time.perf_counter()
+    steps = [DgqStep(np.nan, rp_peak(scalings), 0.0, len(pr.cuts.w), 0.0)]
+    accepted = []                 # (peak, theta) of every Q step that improved
+    for _ in range(iterations):
+        peak = rp_peak(scalings)
+        # a smaller step where the full one fails (linearization, or the rounds run out)
+        for level in (shrink * peak, (2 + shrink) / 3 * peak):
+            new = _q_step(pr, theta, scalings, level)
+            for _ in range(CROSSING_ROUNDS):   # real-parameter peaks between the RS points
+                if new is None or not _add_crossings(pr, new, theta, scalings):
+                    break
+                new = _q_step(pr, theta, scalings, level)
+            if new is not None:
+                break
+        if new is None:
+            break
+        theta = new
+        scalings = _analyse(pr, theta, [z for _, z in scalings])
+        steps.append(DgqStep(level, rp_peak(scalings),
+                             float(np.linalg.norm(theta)), len(pr.cuts.w),
+                             time.perf_counter() - t0))
+        if steps[-1].mu_peak < peak:
+            accepted.append((steps[-1].mu_peak, theta))
+        if not steps[-1].mu_peak < peak * (1 - improvement):
+            break
+    return [t for _, t in sorted(accepted, key=lambda a: a[0])], scalings, steps
+
+
+def _q_on(sol, w: np.ndarray) -> np.ndarray:
+    """Q0(jw) of the start on a grid, shape (K, nu, ny)."""
+    nu, ny = len(sol.data.plant.u), len(sol.data.plant.y)
+    Th0 = sol.theta.reshape(sol.order, ny, nu).transpose(0, 2, 1)
+    return np.einsum("wk,kij->wij", laguerre_freq(sol.pole, sol.order, w), Th0)
+
+
+def _guards(sol, model, requirement, pole) -> list[Guard]:
+    """The H-infinity bound on the dense grid, then the nominal guards of :mod:`.mu_guards`
+    (sensitivities on the design grid, isolation at 20 points per decade of its band)."""
+    data = sol.data
+    w = np.unique(np.concatenate([frequency_grid(data, sol.pole, 400),
+                                  frequency_grid(data, pole, 200)]))
+    w = w[w > 0]
+    Q0 = _q_on(sol, w)
+    G1, G2, G3 = channel_response(data, w)
+    out = [Guard("hinf", w, G1 + G2 @ Q0 @ G3, G2, G3, np.full(len(w), sol.gamma))]
+    out += sensitivity_guards(model, data, w, lambda k: Q0[k])
+    f_lo, f_hi = requirement.corner / (2 * np.pi), requirement.f_max / (2 * np.pi)
+    f = np.geomspace(f_lo, f_hi, max(2, int(20 * np.log10(f_hi / f_lo)) + 1))
+    Qi = _q_on(sol, 2 * np.pi * f)
+    out += isolation_guards(model, data, 2 * np.pi * f, Qi, requirement.point,
+                            requirement.axes, requirement.limit_db(f))
+    return out
+
+
+def _problem(sol, model, um, requirement, f_hz, pole, order,
+             rs_band_hz=(1e-3, 1e3)) -> _Problem:
+    data, system = sol.data, um.system
+    blocks = [(size, kind) for _, size, kind in um.blocks]
+    nu, ny = len(data.plant.u), len(data.plant.y)
+    points = rp_points(system, data.original, data, requirement.point, requirement.axes, f_hz,
+                       requirement.limit_db(np.asarray(f_hz, float)))
+    if not points:
+        raise SynthesisError("mu (dgq): the isolation requirement has no finite limit at "
+                             f"{list(f_hz)} Hz")
+    lo, hi = np.log10(rs_band_hz)
+    f_rs = np.logspace(lo, hi, int(RS_POINTS_PER_DECADE * (hi - lo)) + 1)
+    points += rp_points(system, data.original, data, "", [None], f_rs, f_rs)
+    Q0 = [q_response(sol.theta, sol.pole, sol.order, nu, ny, pt.w) for pt in points]
+    return _Problem(data, points, blocks, Q0, pole, order, sol.gamma,
+                    _hinf_cuts(sol, pole, order), _guards(sol, model, requirement, pole),
+                    um=um, sol=sol)
+
+
+def _controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
+    """K = F_l(J, Q0 + dQ) in the normal form made minimal (:func:`~.youla.minimal_controller`)."""
+    q = pr.data.plant
+    K = _full_controller(pr, sol, theta)
+    return minimal_controller(q, K, channel_norms(q, K, mixed=True), pr.gamma)[0]
+
+
+def _full_controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
+    """K = F_l(J, Q0 + dQ) in the normal form (the two Laguerre chains in parallel)."""
+    nu, ny = pr.nu, pr.ny
+    A0, B0, C0, _ = q_system(sol.theta, sol.pole, sol.order, nu, ny)
+    A1, B1, C1, _ = q_system(theta, pr.pole, pr.order, nu, ny)
+    Q = (np.block([[A0, np.zeros((A0.shape[0], A1.shape[0]))],
+                   [np.zeros((A1.shape[0], A0.shape[0])), A1]]),
+         np.vstack([B0, B1]), np.hstack([C0, C1]), np.zeros((nu, ny)))
+    return youla_controller(pr.data, Q)
+
+
+def verified_mu(pr: _Problem, K: tuple) -> np.ndarray:
+    """Fresh robust-performance mu upper bounds of the loop with controller K (tuple, plant
+    coordinates) at every point: K(jw) from its own realization, D-G from Osborne."""
+    sys = control.ss(*K)
+    out = []
+    for pt in pr.points:
+        Kw = np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)
+        out.append(dg_bound(controller_loop(pt, Kw), pr.structure(pt)))
+    return np.array(out)
+
+
+def _peaks(pr: _Problem, mu: np.ndarray) -> tuple[float, float]:
+    """(robust-performance peak, robust-stability peak) of per-point bounds."""
+    return float(mu[:pr.n_rp].max()), float(mu[pr.n_rp:].max(initial=0.0))
+
+
+def _reduced(pr: _Problem, plant, K, mu_full: np.ndarray, region) -> tuple[tuple, np.ndarray]:
+    """The balanced truncation of :func:`truncated_controller` when both its mu peaks are
+    within REDUCTION_MU_TOL of the full order's, else K itself (with its mu)."""
+    ref = channel_norms(plant, K, mixed=True)
+    Kr, _ = truncated_controller(plant, K, ref, pr.gamma, region, pr.data.h2_opt)
+    if Kr[0].shape[0] < K[0].shape[0]:
+        mu_r = verified_mu(pr, Kr)
+        if all(r <= f * (1 + REDUCTION_MU_TOL)
+               for r, f in zip(_peaks(pr, mu_r), _peaks(pr, mu_full), strict=True)):
+            return Kr, mu_r
+    return K, mu_full
+
+
+def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
+           pole: float = DEFAULT_POLE, order: int = 8, iterations: int = 8,
+           shrink: float = 0.97, **youla_options) -> SynthesisResult:
+    """Robust-performance mu synthesis by D,G-Q iteration (module docstring).
+
+    Parameters
+    ----------
+    plant : PartitionedPlant
+        The mixed H2/H-infinity design plant (``h2`` and ``hinf`` channels).
+    model : control.StateSpace
+        The design model the plant was built on (its u -> y block; the guards' loops).
+    um : UncertainModel
+        The uncertain model (:class:`~aris_ctl.design.uncertainty.UncertainModel`): its LFT
+        has the ``w:delta*``/``z:delta*`` channels, ``w:a_in:*`` inputs, ``a:POINT:*``
+        outputs and the plant's u and y.
+    requirement
+        The isolation requirement (``point``, ``axes``, ``limit_db(f_hz)`` and its band
+        ``corner`` to ``f_max`` in rad/s).
+    f_hz : sequence of float
+        The robust-performance frequencies (Hz).
+    gamma : float
+        The mixed design's H-infinity bound (kept).
+    pole, order
+        Laguerre pole (rad/s) and order of dQ.
+    iterations, shrink
+        Largest number of D,G-Q steps; each Q step's level is ``shrink`` x the peak.
+
+    Returns
+    -------
+    SynthesisResult
+        ``info``: ``mu_rp_start`` / ``mu_rp`` (verified peak of the start, full order, and of
+        the result), ``mu_rp_points`` (axis, Hz, mu), ``h2_start`` / ``h2_price`` (the
+        nominal price: the design plant's H2 norm, relative increase), ``dgq_steps``.
+    """
+    t0 = time.perf_counter()
+    sol = youla_solution(plant, gamma, **youla_options)
+    pr = _problem(sol, model, um, requirement, f_hz, pole, order)
+    physical = pr.data.normalization.controller
+    K_start = physical(_controller(pr, sol, np.zeros(order * pr.nu * pr.ny)))
+    mu_start = verified_mu(pr, K_start)
+    candidates, _, steps = dgq_iterate(pr, iterations, shrink)
+    K = None
+    for theta in candidates:     # best first; the exact H-infinity norm decides
+        K = physical(_controller(pr, sol, theta))
+        if channel_norms(plant, K, mixed=True)["hinf_norm"] <= gamma:
+            break
+        K = None
+    if K is None:
+        raise SynthesisError(f"mu (dgq): no D,G-Q step improves on the mixed design (robust "
+                             f"performance mu {_peaks(pr, mu_start)[0]:.4g}) within gamma")
+    region = plant.meta.get("pole_region") or {}
+    mu_full = verified_mu(pr, K)
+    K, mu = _reduced(pr, plant, K, mu_full, region)
+    crossings = rs_crossings(um, delta_closed_loop(um, plant, K), 1.0)   # inside the box
+    h2_start = channel_norms(plant, K_start, mixed=True)["h2_norm"]
+    (rp0, rs0), (rp, rs) = _peaks(pr, mu_start), _peaks(pr, mu)
+    info = {"solver": "dgq", "mu_solver": "dgq", "mu_rp_start": rp0, "mu_rp": rp,
+            "mu_rs_start": rs0, "mu_rs": rs, "mu_rp_full_order": _peaks(pr, mu_full)[0],
+            "rs_points": len(pr.points) - pr.n_rp, "destabilizing_hz_in_box": crossings,
+            "mu_rp_points": [[pt.axis, pt.f_hz, float(m)] for pt, m in zip(pr.points, mu,
+                                                                            strict=True)
+                             if pt.axis is not None],
+            "h2_start": float(h2_start), "dgq_steps": [s.__dict__ for s in steps],
+            "laguerre_pole": float(pole), "basis_order": int(order),
+            "start_basis": {"pole": float(sol.pole), "order": sol.order}}
+    res = make_result(plant, K, "mu", gamma, t0, mixed=True, info=info)
+    res.info["h2_price"] = float(res.h2_norm / h2_start - 1)
+    if not res.hinf_norm <= gamma:   # never report a bound that was not verified
+        raise SynthesisError(f"mu (dgq): the result gives ||T_inf||_inf = {res.hinf_norm:.9g}"
+                             f" > gamma = {gamma:.9g}")
+    return res
