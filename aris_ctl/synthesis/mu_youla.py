@@ -27,9 +27,16 @@ design, where a fixed scaling makes the robust-performance condition convex in Q
   differs from the design plant, so every iterate is re-checked on the true loop (1) and
   accepted only when sigma_max(X) <= 1 + tol at every point and the H-infinity bound holds
   on the dense grid;
-* beta = ``shrink`` x the current peak; stop when the Q step finds no such dQ, when the
-  verified peak stops improving, or after ``iterations`` steps. The best verified iterate is
-  returned (the start is iterate 0).
+* robust stability is held too: the same condition (1), without the performance block, at
+  robust-stability points (4 per decade, 1 mHz - 1 kHz) at fixed levels (the start's own mu
+  there, floored at ``RS_FLOOR`` x its peak), and -- real mu being discontinuous in
+  frequency, so a grid misses its peaks -- at every frequency where a real perturbation
+  inside the start's margin destabilizes a candidate (:func:`~.mu_loop.rs_crossings`, the
+  closed-loop eigenvalues along the box directions), added as points and the Q step
+  re-solved; the nominal guards of :mod:`.mu_guards` (disk margins, isolation) likewise;
+* beta = ``shrink`` x the current peak (a third of that step where the full one finds no
+  dQ); stop when neither finds one, when the verified peak stops improving, or after
+  ``iterations`` steps. The best iterate that meets the exact H-infinity bound is returned.
 
 The controller (observer + Q0 + dQ) is balanced-truncated (:func:`~.youla.truncated_controller`:
 exact H-infinity bound, H2 and stability verified) at the smallest order whose robust
@@ -123,7 +130,7 @@ class _Problem:
         return q_response(theta, self.pole, self.order, self.nu, self.ny, w)
 
 
-def _hinf_cuts(sol, pole, order) -> SpectralCuts:
+def _hinf_cuts(sol) -> SpectralCuts:
     """The mixed design's H-infinity cuts, valid for Q0 + dQ: c + Re(p^H Q0(jw) q)."""
     hc, data = sol.data.cuts, sol.data
     nu, ny = len(data.plant.u), len(data.plant.y)
@@ -339,7 +346,7 @@ def _problem(sol, model, um, requirement, f_hz, pole, order,
     points += rp_points(system, data.original, data, "", [None], f_rs, f_rs)
     Q0 = [q_response(sol.theta, sol.pole, sol.order, nu, ny, pt.w) for pt in points]
     return _Problem(data, points, blocks, Q0, pole, order, sol.gamma,
-                    _hinf_cuts(sol, pole, order), _guards(sol, model, requirement, pole),
+                    _hinf_cuts(sol), _guards(sol, model, requirement, pole),
                     um=um, sol=sol)
 
 
