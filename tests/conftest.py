@@ -3,10 +3,17 @@
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
-import numpy as np
-import pytest
+# one BLAS thread, as aris_ctl sets for itself when it is imported before numpy (here numpy
+# comes first): the matrices are small, and a threaded BLAS on a busy machine made the D-G
+# bound 10x slower
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 
