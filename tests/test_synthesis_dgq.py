@@ -21,12 +21,11 @@ from aris_ctl.design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
 from aris_ctl.models import build_model_with_info
 from aris_ctl.synthesis import mu_youla as mq
 from aris_ctl.synthesis.dscales import dg_bound
-from aris_ctl.synthesis.mixed import AUTO_YOULA_ROUNDS
+from aris_ctl.synthesis.mixed import AUTO_YOULA_OPTIONS
 from aris_ctl.synthesis.mu_loop import (
     controller_loop,
     delta_closed_loop,
     loop,
-    q_response,
     rs_crossings,
 )
 from aris_ctl.synthesis.problem import design_model, design_plant
@@ -46,7 +45,7 @@ def setup():
     plant = design_plant("mixed", config, model, spec)
     um = uncertain_model(config, parse_uncertainty(config))
     req = parse_requirements(config).isolation
-    sol = youla_solution(plant, GAMMA, max_rounds=AUTO_YOULA_ROUNDS, lmi_fallback=False)
+    sol = youla_solution(plant, GAMMA, **AUTO_YOULA_OPTIONS)
     dm = design_model(config, model, spec)
     pr = mq._problem(sol, dm, um, req, ROBUST_ISOLATION_HZ, mq.DEFAULT_POLE, 8)
     return dict(config=config, plant=plant, um=um, req=req, sol=sol, pr=pr, dm=dm)
@@ -117,7 +116,7 @@ def test_guards_are_exact_affine_maps(setup):
         G = np.asarray(dm[ys, us](1j * w)).reshape(len(ys), len(us))
         Iu = np.eye(len(us))
         pt = RpPoint("", w / (2 * np.pi), 0.0, (Iu, Iu, G, G), j_blocks(pr.data, w))
-        Q = q_response(sol.theta, sol.pole, sol.order, pr.nu, pr.ny, w) + pr.dq(theta, w)
+        Q = mq._q_on(sol, w) + pr.dq(theta, w)
         S = loop(pt, pr.data, Q)[0] - 0.5 * Iu
         T = disk.T1[k] + disk.T2[k] @ pr.dq(theta, w) @ disk.T3[k]
         assert np.abs(T - S).max() <= 1e-6 * np.abs(S).max()
@@ -156,7 +155,7 @@ def test_crossing_search_finds_the_destabilizing_frequency(setup):
 def result(setup):
     s = setup
     return mq.dgqsyn(s["plant"], s["dm"], s["um"], s["req"], ROBUST_ISOLATION_HZ, GAMMA,
-                     iterations=1, max_rounds=AUTO_YOULA_ROUNDS, lmi_fallback=False)
+                     iterations=1, **AUTO_YOULA_OPTIONS)
 
 
 def test_one_step_lowers_robust_performance_mu_and_keeps_the_bound(result, setup):

@@ -102,16 +102,6 @@ def destabilizing_scale(um: UncertainModel, controller, direction: dict, k_max: 
     return hi, float(abs(poles[np.argmax(poles.real)].imag) / (2 * np.pi))
 
 
-def _directions(um: UncertainModel, n_random: int, seed: int) -> list[dict]:
-    return um.box_directions(n_random, seed)
-
-
-def physical_limit(um: UncertainModel) -> float:
-    """Largest box scaling k that keeps every scale factor positive (c - k h > 0)."""
-    ks = [p.centre / p.half_width for p in um.params]
-    return 0.999 * min(ks) if ks else 1.0
-
-
 def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
                      n_random: int = 8, seed: int = 0, budget: int = 40) -> RobustStability:
     """mu bounds of the loop and the smallest destabilizing real perturbation found.
@@ -121,9 +111,9 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
     """
     f = np.logspace(-3, 3, 61) if f_hz is None else np.asarray(f_hz, float)
     best_k, best_dir, crossings = None, None, []
-    for d in _directions(um, n_random, seed) if um.params else []:
+    for d in um.box_directions(n_random, seed) if um.params else []:
         # tight tolerance: the crossing frequency must be exact for the grid point to see it
-        k, f_cross = destabilizing_scale(um, controller, d, physical_limit(um), tol=1e-9,
+        k, f_cross = destabilizing_scale(um, controller, d, um.physical_limit(), tol=1e-9,
                                          with_frequency=True)
         if k is not None:
             crossings.append(max(f_cross, f[0]))
@@ -178,7 +168,7 @@ def _gain(um: UncertainModel, controller, deltas: dict, point: str, axis: str, w
 def _worst_parameters(um, controller, point, axis, w, n_random, seed):
     """Largest |T(jw)| over coordinate extremes, random vertices, then one coordinate sweep."""
     names = [n for n, _, kind in um.blocks if kind == "real"]
-    cands = [{}, um.nominal_deltas()] + _directions(um, n_random, seed)
+    cands = [{}, um.nominal_deltas()] + um.box_directions(n_random, seed)
     gains = [_gain(um, controller, d, point, axis, w) for d in cands]
     best = dict(cands[int(np.argmax(gains))])
     g_best = max(gains)

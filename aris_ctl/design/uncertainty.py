@@ -43,6 +43,7 @@ AFFINE_TOL = 1e-9
 # mu`` with the dgq solver): one point per decade of the isolation requirement's band
 ROBUST_ISOLATION_HZ = (0.01, 0.1, 1.0, 10.0)
 
+
 @dataclass(frozen=True)
 class Parameter:
     """One uncertain scale factor: ``kind`` (section map), the members it scales, its range."""
@@ -166,6 +167,11 @@ class UncertainModel:
                 d[i:i + size] = deltas.get(name, 0.0)
             i += size
         return d
+
+    def physical_limit(self) -> float:
+        """Largest box scaling k that keeps every scale factor positive (c - k h > 0)."""
+        ks = [p.centre / p.half_width for p in self.params]
+        return 0.999 * min(ks) if ks else 1.0
 
     def box_directions(self, n_random: int = 8, seed: int = 0) -> list[dict[str, float]]:
         """Trial directions through the box: each real parameter alone at +-1, all at +1,

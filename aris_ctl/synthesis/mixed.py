@@ -289,6 +289,8 @@ SOLVERS = ("auto", "youla", "lmi")
 # work, not of seconds, so that the design (its basis order, hence the controller order) is
 # the same on every machine (ARIS at 0.9 x the h2 design's channel norm: 261 rounds, 8 s)
 AUTO_YOULA_ROUNDS = 600
+# the Youla solve of auto (a budget of work, no slow LMI fallback); dgq mu starts from it
+AUTO_YOULA_OPTIONS = {"max_rounds": AUTO_YOULA_ROUNDS, "lmi_fallback": False}
 AUTO_LMI_MAX_STATES = 10   # largest plant on which auto runs the SGC LMIs beside Youla
 
 
@@ -410,7 +412,7 @@ def _youla_or_none(plant, gamma, allow_unstable, options, base):
     from .youla import youlasyn
 
     try:
-        opts = {"max_rounds": AUTO_YOULA_ROUNDS, "lmi_fallback": False, **options}
+        opts = {**AUTO_YOULA_OPTIONS, **options}
         return youlasyn(plant, gamma=gamma, allow_unstable=allow_unstable, **opts), None
     except (ArisError, np.linalg.LinAlgError, ValueError, ArithmeticError,
             cp.error.SolverError) as exc:   # optional improvement: the LMI result stands

@@ -36,7 +36,7 @@ import numpy as np
 
 from ..core.signals import to_ct_list
 from ..design.plant import PartitionedPlant
-from .youla_basis import YoulaData, laguerre_freq
+from .youla_basis import YoulaData
 
 
 @dataclass
@@ -93,13 +93,6 @@ def rp_points(system, plant: PartitionedPlant, data: YoulaData, point: str, axes
             out.append(RpPoint(axis, float(f), float(lim), (P11, P12, G[m:, :k], G[m:, k:]),
                                j_blocks(data, w)))
     return out
-
-
-def q_response(theta: np.ndarray, a: float, order: int, nu: int, ny: int,
-               w: float) -> np.ndarray:
-    """Q(jw) = sum_k Theta_k L_k(jw), theta as in :func:`~.youla_basis.q_system`."""
-    Phi = laguerre_freq(a, order, np.array([w]))[0]
-    return np.einsum("k,kij->ij", Phi, theta.reshape(order, ny, nu).transpose(0, 2, 1))
 
 
 def loop(pt: RpPoint, data: YoulaData, Q: np.ndarray) -> tuple[np.ndarray, ...]:

@@ -72,14 +72,24 @@ from .mu_loop import (
     controller_loop,
     delta_closed_loop,
     loop,
-    q_response,
     rp_points,
     rs_crossings,
 )
 from .result import SynthesisResult, channel_norms, make_result
 from .youla import minimal_controller, truncated_controller, youla_solution
-from .youla_basis import YoulaData, frequency_grid, laguerre_freq, q_system, youla_controller
-from .youla_cuts import SpectralCuts, _cut_points, _least_norm_under, channel_response
+from .youla_basis import (
+    YoulaData,
+    frequency_grid,
+    q_freq,
+    q_system,
+    youla_controller,
+)
+from .youla_cuts import (
+    SpectralCuts,
+    _cut_points,
+    _least_norm_under,
+    channel_response,
+)
 
 ACCEPT_TOL = 2e-3        # sigma_max(X) <= 1 + this counts as met (then re-verified by mu)
 CUT_LEVEL = 1 - 1e-3     # mu cuts at this level of (1): iterates land just inside
@@ -126,8 +136,10 @@ class _Problem:
     def ny(self) -> int:
         return len(self.data.plant.y)
 
-    def dq(self, theta: np.ndarray, w: float) -> np.ndarray:
-        return q_response(theta, self.pole, self.order, self.nu, self.ny, w)
+    def dq(self, theta: np.ndarray, w) -> np.ndarray:
+        """dQ(jw) at one frequency, or on a grid (shape (K, nu, ny))."""
+        out = q_freq(theta, self.pole, self.order, self.nu, self.ny, np.atleast_1d(w))
+        return out if np.ndim(w) else out[0]
 
 
 def _hinf_cuts(sol) -> SpectralCuts:
@@ -137,8 +149,7 @@ def _hinf_cuts(sol) -> SpectralCuts:
     cuts = SpectralCuts.empty(nu, ny)
     if hc is None or not len(hc.w):
         return cuts
-    Th0 = sol.theta.reshape(sol.order, ny, nu).transpose(0, 2, 1)
-    Q0 = np.einsum("wk,kij->wij", laguerre_freq(sol.pole, sol.order, hc.w), Th0)
+    Q0 = _q_on(sol, hc.w)
     cuts.add(hc.w, hc.p, hc.q, hc.c + np.einsum("wi,wij,wj->w", hc.p.conj(), Q0, hc.q).real)
     return cuts
 
@@ -181,9 +192,7 @@ def _scaled(pr: _Problem, i: int, theta: np.ndarray, mu0: float, z: np.ndarray,
 def _guard_cuts(pr: _Problem, g: Guard, theta: np.ndarray) -> int:
     """Add the cuts of guard g where sigma_max(T(jw)) > level(jw) (scaled to the common
     level); returns how many points were cut."""
-    Phi = laguerre_freq(pr.pole, pr.order, g.w)
-    dQ = np.einsum("wk,kij->wij", Phi, theta.reshape(pr.order, pr.ny, pr.nu)
-                   .transpose(0, 2, 1))
+    dQ = pr.dq(theta, g.w)
     T = g.T1 + g.T2 @ dQ @ g.T3
     U, S, Vh = np.linalg.svd(T, full_matrices=False)
     ratio = S[:, 0] / g.level
@@ -240,7 +249,7 @@ def _add_crossings(pr: _Problem, candidate: np.ndarray, theta: np.ndarray,
     start's margin destabilizes the candidate's loop (:func:`~.mu_loop.rs_crossings`);
     ``scalings`` gets theirs at the current iterate ``theta``. False when there is none."""
     K = pr.data.normalization.controller(_full_controller(pr, pr.sol, candidate))
-    limit = 0.999 * min((p.centre / p.half_width for p in pr.um.params), default=np.inf)
+    limit = pr.um.physical_limit() if pr.um.params else np.inf
     k_max = min(1.0 / max(pr.rs_start_peak, 1e-12), limit)
     f = [x for x in rs_crossings(pr.um, delta_closed_loop(pr.um, pr.data.original, K), k_max)
          if not any(abs(x - pt.f_hz) <= 1e-6 * x for pt in pr.points[pr.n_rp:])]
@@ -248,7 +257,7 @@ def _add_crossings(pr: _Problem, candidate: np.ndarray, theta: np.ndarray,
         return False
     new = rp_points(pr.um.system, pr.data.original, pr.data, "", [None], f, f)
     for pt in new:
-        Q0 = q_response(pr.sol.theta, pr.sol.pole, pr.sol.order, pr.nu, pr.ny, pt.w)
+        Q0 = _q_on(pr.sol, pt.w)
         mu_start = dg_bound(loop(pt, pr.data, Q0)[0], pr.blocks)
         pr.points.append(pt)
         pr.Q0.append(Q0)
@@ -306,10 +315,10 @@ def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
 
 
 def _q_on(sol, w: np.ndarray) -> np.ndarray:
-    """Q0(jw) of the start on a grid, shape (K, nu, ny)."""
+    """Q0(jw) of the start at one frequency, or on a grid (shape (K, nu, ny))."""
     nu, ny = len(sol.data.plant.u), len(sol.data.plant.y)
-    Th0 = sol.theta.reshape(sol.order, ny, nu).transpose(0, 2, 1)
-    return np.einsum("wk,kij->wij", laguerre_freq(sol.pole, sol.order, w), Th0)
+    out = q_freq(sol.theta, sol.pole, sol.order, nu, ny, np.atleast_1d(w))
+    return out if np.ndim(w) else out[0]
 
 
 def _guards(sol, model, requirement, pole) -> list[Guard]:
@@ -335,7 +344,6 @@ def _problem(sol, model, um, requirement, f_hz, pole, order,
              rs_band_hz=(1e-3, 1e3)) -> _Problem:
     data, system = sol.data, um.system
     blocks = [(size, kind) for _, size, kind in um.blocks]
-    nu, ny = len(data.plant.u), len(data.plant.y)
     points = rp_points(system, data.original, data, requirement.point, requirement.axes, f_hz,
                        requirement.limit_db(np.asarray(f_hz, float)))
     if not points:
@@ -344,7 +352,7 @@ def _problem(sol, model, um, requirement, f_hz, pole, order,
     lo, hi = np.log10(rs_band_hz)
     f_rs = np.logspace(lo, hi, int(RS_POINTS_PER_DECADE * (hi - lo)) + 1)
     points += rp_points(system, data.original, data, "", [None], f_rs, f_rs)
-    Q0 = [q_response(sol.theta, sol.pole, sol.order, nu, ny, pt.w) for pt in points]
+    Q0 = [_q_on(sol, pt.w) for pt in points]
     return _Problem(data, points, blocks, Q0, pole, order, sol.gamma,
                     _hinf_cuts(sol), _guards(sol, model, requirement, pole),
                     um=um, sol=sol)

@@ -192,8 +192,7 @@ def synthesize_from_config(method: str, config, model, **options):
     from . import synthesize
 
     spec = parse_design(getattr(config, "design", None))
-    solver = options.pop("solver", None) if method == "mu" else options.get("solver")
-    if method == "mu" and (solver or spec.mu.solver) == "dgq":
+    if method == "mu" and (options.pop("solver", None) or spec.mu.solver) == "dgq":
         return dgq_from_config(config, model, spec, **options)
     plant = design_plant(method, config, model, spec)
     result = synthesize(plant, method=method, **design_options(method, config, spec, options))
@@ -216,7 +215,7 @@ def dgq_from_config(config, model, spec, **options):
     from ..config.sections.requirements import parse_requirements
     from ..config.sections.uncertainty import parse_uncertainty
     from ..design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
-    from .mixed import AUTO_YOULA_ROUNDS
+    from .mixed import AUTO_YOULA_OPTIONS
     from .mu_youla import dgqsyn
 
     for key in ("gamma", "tol"):
@@ -240,6 +239,5 @@ def dgq_from_config(config, model, spec, **options):
     result = dgqsyn(plant, design_model(config, model, spec), um,
                     parse_requirements(config).isolation, ROBUST_ISOLATION_HZ,
                     spec.mixed.gamma, pole=o.pole, order=o.basis_order,
-                    iterations=o.dgq_iterations, max_rounds=AUTO_YOULA_ROUNDS,
-                    lmi_fallback=False)
+                    iterations=o.dgq_iterations, **AUTO_YOULA_OPTIONS)
     return result, plant
