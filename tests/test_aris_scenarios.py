@@ -47,7 +47,7 @@ def test_exponential_response_matches_time_stepping(aris_config):
                                "duration": 20.0, "samples": 20001, "axis": [1, 1, 0]})
     plant = plant_for(aris_config)
     result = run_linear_scenario(plant, scenario)
-    sys = plant.system
+    sys = plant.system.to_control()
     stepped = ct.forced_response(sys, result.time, result.inputs.T)
     out = [list(sys.output_labels).index(to_ct(f"x.x_a.{a}")) for a in "xyz"]
     reference = stepped.outputs[out].T

@@ -30,14 +30,14 @@ from scipy.linalg import expm
 from ..config.sections.scenarios import AXES, Scenario
 from ..core.errors import ConfigError
 from ..core.signals import from_ct_list
-from ..models import build_model, second_order
+from ..models import build_model_with_info, second_order
 
 
 @dataclass
 class ScenarioPlant:
     """A linear model with what a scenario needs to drive it."""
 
-    system: Any  # control.StateSpace of build_model(config, states="mim2")
+    system: Any  # A..D with signal labels: NamedMatrices of the mim2 model, or a closed loop
     flotor_mass: float
     flotor_inertia: np.ndarray
     mass: np.ndarray  # generalized mass M (rigid.py eq. R1)
@@ -45,9 +45,15 @@ class ScenarioPlant:
 
 
 def plant_for(config) -> ScenarioPlant:
-    """The mass-center-state (``mim2``) model of a config, ready for :func:`run_linear_scenario`."""
+    """The mass-center-state (``mim2``) model of a config, ready for :func:`run_linear_scenario`.
+
+    The model is the :class:`~aris_ctl.models.statespace.NamedMatrices` of the build (its
+    ``to_control()`` gives the StateSpace): a scenario needs only A..D and the signal names,
+    and ``simulate`` then never imports python-control (scipy.signal, matplotlib.pyplot: ~2 s).
+    """
     model = second_order(config)
-    return ScenarioPlant(build_model(config, states="mim2"), model.flotor_mass,
+    system = build_model_with_info(config, states="mim2", matrices_only=True)[0]
+    return ScenarioPlant(system, model.flotor_mass,
                          model.flotor_inertia, model.mass, model.stiffness)
 
 

@@ -19,6 +19,7 @@ from ..core.errors import ConfigError, validation_to_config_error
 from ..core.units import check_number
 from .schema import ArisConfig, MimConfig
 from .sections import SECTIONS, check_references
+from .yaml_fast import FALLBACK, load_fast
 
 # Structural limits of a config file, checked while it is parsed (before anything is built
 # from it): no config needs more, and each bound keeps a hostile file from costing memory or
@@ -236,8 +237,10 @@ def read_yaml(path: str | Path) -> tuple[dict, bytes]:
         raise ConfigError("", f"config file not found: {p}") from None
     except OSError as exc:
         raise ConfigError("", f"cannot read config file {p}: {exc.strerror}") from None
+    data = load_fast(raw, MAX_DEPTH, MAX_NODES)  # plain YAML; anything else: the checked loader
     try:
-        data = yaml.load(raw, Loader=ConfigLoader)  # noqa: S506 - SafeConstructor only
+        if data is FALLBACK:
+            data = yaml.load(raw, Loader=ConfigLoader)  # noqa: S506 - SafeConstructor only
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

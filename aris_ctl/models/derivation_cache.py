@@ -9,7 +9,8 @@ milliseconds instead of the derivation's ~25 s (ARIS: 13 umbilicals, 8 assemblie
 Key. A derivation depends on the *shape* of a config (numbers of umbilicals and point actuators,
 the generic assembly), never on its numbers: those are arguments of the generated functions.
 The key is the SHA-256 of that shape, of this package's derivation sources
-(``symbolic.py``, ``assembly_chain.py``, this file) and of the sympy version, so a second
+(``symbolic.py``, ``symbolic_kane.py``, ``assembly_chain.py``,
+``assembly_chain_kane.py``, this file) and of the sympy version, so a second
 ``simulate`` of the same config -- or of any config of the same shape -- does not re-derive,
 and editing the derivation invalidates every entry.
 
@@ -27,32 +28,42 @@ from __future__ import annotations
 import hashlib
 import inspect
 import json
+from importlib.metadata import version
 from pathlib import Path
 
 from ..core.cache import read_entry, write_entry
 
 FORMAT = 1
-_SOURCES = ("symbolic.py", "assembly_chain.py", "derivation_cache.py")
+_SOURCES = ("symbolic.py", "symbolic_kane.py", "assembly_chain.py", "assembly_chain_kane.py",
+            "derivation_cache.py")
 
 
 def cache_key(kind: str, **shape) -> str:
     """SHA-256 over the derivation's shape, the derivation sources and the sympy version."""
-    import sympy
-
     here = Path(__file__).resolve().parent
     digest = hashlib.sha256()
     for name in _SOURCES:
         digest.update((here / name).read_bytes())
     text = json.dumps({"format": FORMAT, "kind": kind, "shape": shape,
-                       "sympy": sympy.__version__, "code": digest.hexdigest()},
+                       "sympy": version("sympy"), "code": digest.hexdigest()},
                       sort_keys=True)
     return f"{kind}-{hashlib.sha256(text.encode()).hexdigest()[:32]}"
 
 
 def _namespace() -> dict:
-    import sympy
+    """The globals sympy's ``lambdify(..., modules="numpy")`` gives a function, without
+    importing sympy (~0.5 s): numpy and numpy.linalg star-imported, then the numpy printer's
+    defaults and translations (``NUMPY_DEFAULT``, ``NUMPY_TRANSLATIONS`` of
+    sympy.utilities.lambdify) and lambdify's builtins. The key holds the sympy version, and
+    a test compares this with sympy's own namespace on every name a cached source uses."""
+    import builtins
 
-    return dict(sympy.lambdify([], 0, modules="numpy").__globals__)
+    import numpy
+
+    namespace: dict = {}
+    exec("import numpy; from numpy import *; from numpy.linalg import *", namespace)  # noqa: S102
+    namespace.update(I=1j, Abs=abs, Heaviside=numpy.heaviside, builtins=builtins, range=range)
+    return namespace
 
 
 def load(key: str):
