@@ -8,9 +8,9 @@ How it is measured:
 * ours = a complete ``synthesize(p, method="hinf")`` call (gamma search, central controller,
   its closed loop rebuilt and verified), median of ``REPEAT`` warm runs;
 * **floor** = ``FLOOR_TESTS`` gamma tests x the two ordered real Schur forms of the 2n x 2n
-  X and Y Hamiltonians each (``scipy.linalg.schur`` with the stable sort, timed here on this
-  plant at 1.01 x our gamma, median of ``REPEAT``): what any bisection to 1e-4 from a bracket
-  of about one decade must spend;
+  X and Y Hamiltonians each (LAPACK dgees with the stable sort, called directly, timed here
+  on this plant at 1.01 x our gamma, median of ``REPEAT``): what any bisection to 1e-4 from a
+  bracket of about one decade must spend;
 * **SB10AD bracketed** = slycot ``sb10ad(job=1, gamma=10 x our gamma, gtol=1e-4)`` in a
   subprocess (median of 3 inside it, timeout ``TIMEOUT``): the same Fortran as ``hinfsyn``,
   started where a good driver would start it; **hinfsyn** = ``control.hinfsyn`` as users call
@@ -109,11 +109,15 @@ def schur_floor(p, gamma: float) -> float:
     RX[: t.nw, : t.nw] -= g * g * np.eye(t.nw)
     RY[: t.nz, : t.nz] -= g * g * np.eye(t.nz)
     Hs = (hamiltonian(q.A, t.B, t.Q, RX, t.S), hamiltonian(q.A.T, t.C.T, t.Qd, RY, t.Sd))
+    # LAPACK's dgees itself (workspace queried once, outside the timing): the compute of an
+    # ordered Schur form, without scipy.linalg.schur's wrapper (~60 us of a 12 x 12 call)
+    gees = sla.get_lapack_funcs("gees", (Hs[0],))
+    lwork = [int(gees(lambda re, im: None, H, lwork=-1)[-2][0].real) for H in Hs]
     times = []
     for _ in range(REPEAT):
         t0 = time.perf_counter()
-        for H in Hs:
-            sla.schur(H, output="real", sort="lhp")
+        for H, work in zip(Hs, lwork, strict=True):
+            gees(lambda re, im: re < 0.0, H, lwork=work, sort_t=1)
         times.append(time.perf_counter() - t0)
     return FLOOR_TESTS * statistics.median(times)
 

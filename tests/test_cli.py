@@ -162,3 +162,15 @@ def test_an_oserror_no_os_call_raised_is_a_bug_not_bad_input(monkeypatch, capsys
             guarded(raiser)()
         err = capsys.readouterr().err
         assert out.value.exit_code == code and text in err and len(err.strip().splitlines()) == 1
+
+
+def test_demo_stops_at_the_first_failing_step_with_its_exit_code(tmp_path, capsys):
+    # a bad config fails build-model (exit 2) before the h2 branch's process is started
+    from aris_ctl.app import demo
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("system: aris\nname: x\nunknown_key: 1\n")
+    assert demo.main(str(bad), str(tmp_path / "out")) == 2
+    err = capsys.readouterr().err
+    assert "demo: step failed with exit code 2: aris-ctl build-model" in err
+    assert not (tmp_path / "out" / "model.npz").exists()

@@ -16,6 +16,8 @@ References
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -35,11 +37,12 @@ def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
     d = _symplectic_scaling(H)
     Hs = H * np.concatenate([1.0 / d, d])[:, None] * np.concatenate([d, 1.0 / d])[None, :]
     eps = 1e-11 * max(1.0, float(np.abs(Hs).sum(axis=0).max()))
-    T, Z, sdim = sla.schur(Hs, output="real", sort=lambda re, im: re < -eps)
+    Z, sdim = _stable_schur(Hs, eps)
     if sdim != n:
         raise SynthesisError(f"{what}: Hamiltonian has eigenvalues on the imaginary axis")
     X1, X2 = Z[:n, :n], Z[n:, :n]
-    if np.linalg.cond(X1) > 1e12:
+    sv = np.linalg.svd(X1, compute_uv=False)  # cond(X1) > 1e12, without np.linalg.cond's
+    if n and not sv[0] <= 1e12 * sv[-1]:      # wrapping (a third of a small ric's time)
         raise SynthesisError(f"{what}: stable subspace is not complementary (X1 singular)")
     X = np.linalg.solve(X1.T, X2.T).T / d[:, None] / d[None, :]
     return 0.5 * (X + X.T)
@@ -48,9 +51,49 @@ def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
 def _symplectic_scaling(H: np.ndarray) -> np.ndarray:
     """d such that diag(1/d, d) H diag(d, 1/d) is balanced and still Hamiltonian."""
     n = H.shape[0] // 2
-    _, (s, _) = sla.matrix_balance(np.abs(H), permute=False, separate=True)
+    if not n:
+        return np.ones(0)
+    gebal = _lapack("gebal")
+    s, info = gebal(np.abs(H), scale=1, permute=0)[3:]  # = sla.matrix_balance(separate)
+    if info < 0:   # pragma: no cover - LAPACK argument error
+        raise ValueError(f"gebal: illegal value in argument {-info}")
     d = np.sqrt(s[:n] / s[n:])
     return np.clip(d, 1e-150, 1e150)
+
+
+@functools.lru_cache(maxsize=None)
+def _lapack(name: str):
+    return sla.get_lapack_funcs(name, (np.zeros((1, 1)),))
+
+
+@functools.lru_cache(maxsize=None)
+def _gees_lwork(n: int) -> int:
+    """The workspace scipy.linalg.schur queries for an n x n real matrix (the same blocks)."""
+    work = _lapack("gees")(lambda re, im: None, np.zeros((n, n)), lwork=-1)[-2]
+    return int(work[0].real)
+
+
+def _stable_schur(H: np.ndarray, eps: float) -> tuple[np.ndarray, int]:
+    """(Z, sdim) of the real Schur form of ``H`` ordered with Re < -eps first.
+
+    LAPACK's dgees called as ``scipy.linalg.schur(H, output="real", sort=...)`` calls it (the
+    same workspace, so the same result to the bit) without that wrapper's array-API
+    dispatch and checks: ~60 us of a 12 x 12 decomposition's ~140 us.
+    """
+    if not np.isfinite(H).all():
+        raise ValueError("array must not contain infs or NaNs")
+    n = H.shape[0]
+    result = _lapack("gees")(lambda re, im: re < -eps, H, lwork=_gees_lwork(n), sort_t=1)
+    info = result[-1]
+    if info < 0:   # pragma: no cover - LAPACK argument error
+        raise ValueError(f"illegal value in {-info}-th argument of internal gees")
+    if info == n + 1:
+        raise np.linalg.LinAlgError("Eigenvalues could not be separated for reordering.")
+    if info == n + 2:
+        raise np.linalg.LinAlgError("Leading eigenvalues do not satisfy sort condition.")
+    if info > 0:
+        raise np.linalg.LinAlgError("Schur form not found. Possibly ill-conditioned.")
+    return result[-3], int(result[1])
 
 
 def hamiltonian(A, B, Q, R, S) -> np.ndarray:
