@@ -1,15 +1,14 @@
-"""The one-pass YAML reader (aris_ctl.config.yaml_fast) against the checked loader it stands in for."""
+"""The one-pass YAML reader (config.yaml_fast) against the checked loader it stands in for."""
 
 from __future__ import annotations
 
 import random
-import time
 from pathlib import Path
 
 import pytest
 import yaml
 
-from aris_ctl.config import loader
+from aris_ctl.config import loader, yaml_fast
 from aris_ctl.config.loader import ConfigLoader
 from aris_ctl.config.yaml_fast import FALLBACK, load_fast
 
@@ -78,13 +77,17 @@ def test_anything_outside_the_subset_goes_to_the_checked_loader(text):
     assert load_fast(text.encode(), *LIMITS) is FALLBACK
 
 
-def test_a_billion_laughs_file_falls_back_at_once():
+def test_a_billion_laughs_file_falls_back_without_expanding(monkeypatch):
+    # 1e12 nodes once expanded; the reader adds each value of the text once (aliases by
+    # their counted extent), so it refuses after at most one value per event of the file
     lines = ["a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
     lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 12)]
     raw = "\n".join(lines).encode()
-    start = time.perf_counter()
+    added = []
+    add = yaml_fast._add
+    monkeypatch.setattr(yaml_fast, "_add", lambda *args: (added.append(1), add(*args)))
     assert load_fast(raw, *LIMITS) is FALLBACK
-    assert time.perf_counter() - start < 1.0  # its length, not its expansion (1e12 nodes)
+    assert 0 < len(added) <= 12 * 11 * 2
 
 
 def _random_document(rng: random.Random, depth: int = 0) -> str:
