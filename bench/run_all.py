@@ -20,14 +20,15 @@ from . import (
     bench_model,
     bench_mu,
     bench_refusals,
+    bench_simulate,
     bench_youla,
 )
 from .common import machine, write_result
 
 BENCHMARKS = [("model_build", bench_model), ("freqresp", bench_freqresp), ("h2", bench_h2),
               ("hinf", bench_hinf), ("mixed", bench_mixed), ("compleib", bench_compleib),
-              ("demo", bench_demo), ("mu", bench_mu), ("refusals", bench_refusals),
-              ("batch", bench_batch), ("youla", bench_youla)]
+              ("demo", bench_demo), ("simulate", bench_simulate), ("mu", bench_mu),
+              ("refusals", bench_refusals), ("batch", bench_batch), ("youla", bench_youla)]
 
 
 def main() -> int:

@@ -95,12 +95,15 @@ def main() -> None:
     for name, title, cols in (("model_build", "Model build", ["model", "umbilicals", "seconds",
                                                               "per_umbilical_us",
                                                               "numpy_floor_us"]),
-                              ("freqresp", "Frequency response", ["system", "ours_s",
+                              ("freqresp", "Frequency response", ["system", "lu_floor_s",
+                                                                  "ours_s", "ours_over_floor",
                                                                   "python_control_s",
                                                                   "speedup", "max_rel_diff"]),
                               ("demo", "make demo", ["pipeline", "runs", "status",
                                                      "median_wall_s", "min_wall_s",
-                                                     "import_only_s"])):
+                                                     "import_only_s"]),
+                              ("simulate", "simulate on ARIS (second run)",
+                               ["scenario", "status", "wall_s", "target_s", "met"])):
         d = load(name)
         if d:
             parts.append(f"### {title}\n")

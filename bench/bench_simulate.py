@@ -1,0 +1,63 @@
+"""``aris-ctl simulate configs/aris.yaml --scenario NAME`` per scenario: wall time of the CLI in a
+subprocess on a second run (the derivation served from the disk cache), interpreter start
+included, beside the issue-16 target of 5 s.
+
+One warm-up run first fills the derivation cache (its time is reported apart: it is the first
+run of a new code version); then each scenario runs once. A scenario whose nonlinear run leaves
+the assembly chains' reach (exit 1, one line) is reported as such, not timed.
+"""
+
+from __future__ import annotations
+
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+
+from .common import print_table, run_bounded, write_result
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIG = ROOT / "configs" / "aris.yaml"
+TARGET_S = 5.0
+TIMEOUT = 300.0
+
+
+def _scenarios() -> list[str]:
+    data = yaml.safe_load(CONFIG.read_text())
+    return list(data["simulation"]["scenarios"])
+
+
+def _simulate(name: str, out: str) -> dict:
+    cli = Path(sys.executable).with_name("aris-ctl")
+    return run_bounded([str(cli), "simulate", str(CONFIG), "--scenario", name, "-o", out,
+                        "--json"], TIMEOUT, cwd=ROOT)
+
+
+def run() -> list[dict]:
+    names = _scenarios()
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        warm = _simulate(names[0], str(Path(tmp) / "warm"))
+        for name in names:
+            r = _simulate(name, str(Path(tmp) / name))
+            if r["timeout"]:
+                status = f"timeout (> {TIMEOUT:.0f} s)"
+            elif r["rc"] == 1:
+                status = "left the chains' reach (exit 1)"
+            elif r["rc"] != 0:
+                status = f"failed (exit {r['rc']})"
+            else:
+                status = "ok"
+            rows.append({"scenario": name, "status": status,
+                         "wall_s": r["wall"] if status == "ok" else None,
+                         "target_s": TARGET_S,
+                         "met": bool(status == "ok" and r["wall"] <= TARGET_S)})
+    print_table(f"simulate configs/aris.yaml, second run (warm-up {warm['wall']:.1f} s)", rows,
+                ["scenario", "status", "wall_s", "target_s", "met"])
+    write_result("simulate", rows, {"warmup_s": warm["wall"]})
+    return rows
+
+
+if __name__ == "__main__":
+    run()
