@@ -245,16 +245,23 @@ def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None) -> flo
     ``stable``: the caller's verdict of :func:`is_stable` on ``A`` if it has one (not redone).
     AB13DD is called as ``control.norm(ss(A, B, C, D), "inf", tol)`` calls it (its
     imaginary-axis pole test, then ``ab13dd("C", "I", "S", ...)``), without building a
-    StateSpace: the same number, ~0.3 ms less on a small loop.
+    StateSpace: the same number, ~0.3 ms less on a small loop. The eigenvalues of ``A`` are
+    computed once, for the stability verdict and that pole test.
     """
-    if not (is_stable(A) if stable is None else stable):
+    A = np.asarray(A, float)
+    ev = None
+    if stable is None:
+        ev = np.linalg.eigvals(A) if A.size else np.zeros(0)
+        stable = stable_eigenvalues(ev)
+    if not stable:
         return np.inf
     if not A.size or not B.size or not C.size:
         return float(np.linalg.norm(D, 2)) if D.size else 0.0
     from slycot import ab13dd
 
-    A, B, C, D = (np.asarray(m, float) for m in (A, B, C, D))
-    if np.any(np.isclose(np.linalg.eigvals(A).real, 0.0)):  # python-control's own test
+    B, C, D = (np.asarray(m, float) for m in (B, C, D))
+    ev = np.linalg.eigvals(A) if ev is None else ev
+    if np.any(np.isclose(ev.real, 0.0)):  # python-control's own test
         return np.inf
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
     jobd = "Z" if not D.any() else "D"
