@@ -14,6 +14,8 @@ from __future__ import annotations
 import sympy as sp
 from sympy.physics import mechanics as me
 
+from .symbolic_kane import frame_vector, lambdify_numpy
+
 
 def _symbols(names):
     scalars = sp.symbols(" ".join(names), real=True)
@@ -24,10 +26,6 @@ def _symbols(names):
     j_rod = sp.symbols("jr0:6", real=True)
     params = [*scalars, *rs, *c_f, *s_loc, *j_arm, *j_rod]
     return dict(zip(names, scalars, strict=True)), rs, c_f, s_loc, j_arm, j_rod, params
-
-
-def _vec(frame, comps):
-    return comps[0] * frame.x + comps[1] * frame.y + comps[2] * frame.z
 
 
 def _chain_frames(th, rs):
@@ -51,13 +49,13 @@ def _chain_points(frames, p, c_f, s_loc):
     s, rod, _, _, alpha, flotor = frames
     origin = me.Point("O")
     origin.set_vel(s, 0)
-    lower = origin.locatenew("S", _vec(s, s_loc))
+    lower = origin.locatenew("S", frame_vector(s, s_loc))
     lower.set_vel(s, 0)
     upper = lower.locatenew("A2", p["l3"] * rod.y)
     upper.v2pt_theory(lower, s, rod)
     flexure = upper.locatenew("F", -p["l2"] * alpha.x - p["l1"] * alpha.y)
     flexure.v2pt_theory(upper, s, alpha)
-    center = flexure.locatenew("Fstar", -_vec(flotor, c_f))
+    center = flexure.locatenew("Fstar", -frame_vector(flotor, c_f))
     center.v2pt_theory(flexure, s, flotor)
     arm_cm = upper.locatenew("Astar", p["a1"] * alpha.x + p["a2"] * alpha.y)
     arm_cm.v2pt_theory(upper, s, alpha)
@@ -73,7 +71,7 @@ def _chain_points(frames, p, c_f, s_loc):
 def _loads(frames, points, p, bodies, inputs):
     s, _, _, _, alpha, flotor = frames
     origin, _, arm_cm, rod_cm, coil, coil_f = points
-    current, a_in, alpha_in = inputs[0], _vec(s, inputs[1:4]), _vec(s, inputs[4:7])
+    current, a_in, alpha_in = inputs[0], frame_vector(s, inputs[1:4]), frame_vector(s, inputs[4:7])
     th1 = me.dynamicsymbols("th1")
     loads = [(alpha, -p["k1"] * th1 * alpha.z), (flotor, p["k1"] * th1 * alpha.z),
              (coil, p["kf"] * current * alpha.x), (coil_f, -p["kf"] * current * alpha.x)]
@@ -109,10 +107,7 @@ def derive_chain_symbolic(param_names) -> dict:
     pose = [me.msubs(points[1].pos_from(points[0]).to_matrix(s), plain),
             me.msubs(s.dcm(flotor), plain)]
     mass, forcing = me.msubs(kane.mass_matrix, plain), me.msubs(kane.forcing, plain)
-    return {"pose": _lambdify([ths, params], pose), "jacobian": _lambdify([ths, params], jac),
-            "mass": _lambdify([ths, params], mass),
-            "forcing": _lambdify([ths, ws, rr, params], forcing)}
-
-
-def _lambdify(args, expr):
-    return sp.lambdify(args, expr, modules="numpy", cse=True)
+    return {"pose": lambdify_numpy([ths, params], pose),
+            "jacobian": lambdify_numpy([ths, params], jac),
+            "mass": lambdify_numpy([ths, params], mass),
+            "forcing": lambdify_numpy([ths, ws, rr, params], forcing)}

@@ -22,7 +22,8 @@ _NONLINEAR = ("twist_jacobians", "mass", "forcing", "qdot", "twist", "accel", "p
               "theta", "omega")
 
 
-def _vec(frame, comps):
+def frame_vector(frame, comps):
+    """The vector of components ``comps`` in ``frame`` (also :mod:`.assembly_chain_kane`'s)."""
     return comps[0] * frame.x + comps[1] * frame.y + comps[2] * frame.z
 
 
@@ -38,7 +39,8 @@ def _plain(dyn, prefix):
     return [sp.Symbol(f"{prefix}{k}", real=True) for k in range(len(dyn))]
 
 
-def _lambdify(args, expr):
+def lambdify_numpy(args, expr):
+    """numpy code of ``expr`` with common subexpressions (what the derivation cache stores)."""
     return sp.lambdify(args, expr, modules="numpy", cse=True)
 
 
@@ -67,11 +69,11 @@ def _kinematics() -> _Kinematics:
     w_q = flotor.ang_vel_in(stator)
     kd = [q[i].diff(t) - u[i] for i in range(3)]
     kd += [w_q.dot(e) - u[3 + i] for i, e in enumerate((flotor.x, flotor.y, flotor.z))]
-    flotor.set_ang_vel(stator, _vec(flotor, u[3:]))
+    flotor.set_ang_vel(stator, frame_vector(flotor, u[3:]))
     origin = me.Point("O")
     origin.set_vel(stator, 0)
-    cm = origin.locatenew("Fstar", _vec(stator, q[:3]))
-    cm.set_vel(stator, _vec(stator, u[:3]))
+    cm = origin.locatenew("Fstar", frame_vector(stator, q[:3]))
+    cm.set_vel(stator, frame_vector(stator, u[:3]))
     dcm = stator.dcm(flotor)
     # Q_dot = Q skew(omega_F) with omega_F = (u4, u5, u6) in F components (exact).
     dcm_dot = dcm * sp.Matrix([[0, -u[5], u[4]], [u[5], 0, -u[3]], [-u[4], u[3], 0]])
@@ -90,7 +92,7 @@ def _umbilical_twist(j, kin: _Kinematics):
     ARIS seed eqs. 43, 47, 56, 57 before the rotation into the umbilical frame R_j.
     """
     r = sp.Matrix(sp.symbols(f"ru{j}_0:3", real=True))
-    point = kin.cm.locatenew(f"U{j}", _vec(kin.flotor, r))
+    point = kin.cm.locatenew(f"U{j}", frame_vector(kin.flotor, r))
     point.v2pt_theory(kin.cm, kin.stator, kin.flotor)
     disp = point.pos_from(kin.origin).to_matrix(kin.stator) - r
     rate = point.vel(kin.stator).to_matrix(kin.stator)
@@ -117,8 +119,8 @@ def _umbilical_loads(j, kin: _Kinematics, full: bool):
     else:
         inputs = list(me.dynamicsymbols(f"w{j}_0:6"))
         wrench, params = sp.Matrix(inputs), r
-    loads = [(point, _vec(kin.stator, wrench[:3, 0])),
-             (kin.flotor, _vec(kin.stator, wrench[3:, 0]))]
+    loads = [(point, frame_vector(kin.stator, wrench[:3, 0])),
+             (kin.flotor, frame_vector(kin.stator, wrench[3:, 0]))]
     return loads, params, inputs
 
 
@@ -127,9 +129,9 @@ def _actuator_loads(i, kin: _Kinematics):
     r = sp.symbols(f"ra{i}_0:3", real=True)
     f = sp.symbols(f"fa{i}_0:3", real=True)
     current = me.dynamicsymbols(f"i{i}")
-    point = kin.cm.locatenew(f"A{i}", _vec(kin.flotor, r))
+    point = kin.cm.locatenew(f"A{i}", frame_vector(kin.flotor, r))
     point.v2pt_theory(kin.cm, kin.stator, kin.flotor)
-    return [(point, current * _vec(kin.flotor, f))], list(r) + list(f), current
+    return [(point, current * frame_vector(kin.flotor, f))], list(r) + list(f), current
 
 
 def _base_inputs():
@@ -144,9 +146,9 @@ def _base_and_direct_loads(kin: _Kinematics, mass, dyadic):
     """
     a_in, alpha_in, a_d, alpha_d = _base_inputs()
     s = kin.stator
-    acc_base = _vec(s, a_in) + _vec(s, alpha_in).cross(kin.cm.pos_from(kin.origin))
-    loads = [(kin.cm, -mass * acc_base + mass * _vec(s, a_d)),
-             (kin.flotor, dyadic.dot(_vec(s, alpha_d) - _vec(s, alpha_in)))]
+    acc_base = frame_vector(s, a_in) + frame_vector(s, alpha_in).cross(kin.cm.pos_from(kin.origin))
+    loads = [(kin.cm, -mass * acc_base + mass * frame_vector(s, a_d)),
+             (kin.flotor, dyadic.dot(frame_vector(s, alpha_d) - frame_vector(s, alpha_in)))]
     return loads, [*a_in, *alpha_in, *a_d, *alpha_d]
 
 
@@ -186,7 +188,7 @@ def _linearized(kane, kin: _Kinematics, inputs, params):
     op.update({r: 0 for r in lin.r})
     m_lin, a_lin, b_lin = lin.linearize(op_point=op, A_and_B=False)
     order = [list(lin.r).index(r) for r in inputs]
-    return _lambdify([params], [m_lin, a_lin, b_lin]), order
+    return lambdify_numpy([params], [m_lin, a_lin, b_lin]), order
 
 
 def _twist_functions(kin: _Kinematics, plain):
@@ -201,7 +203,7 @@ def _twist_functions(kin: _Kinematics, plain):
            s_dot.jacobian(kin.u).subs(zero)]
     stacked = me.msubs(sp.Matrix.vstack(s, s_dot), plain)
     qs, us = [plain[x] for x in kin.q], [plain[x] for x in kin.u]
-    return _lambdify([r], jac), _lambdify([qs, us, r], stacked)
+    return lambdify_numpy([r], jac), lambdify_numpy([qs, us, r], stacked)
 
 
 def _nonlinear_functions(kane, kin: _Kinematics, inputs, params, out_theta):
@@ -212,22 +214,22 @@ def _nonlinear_functions(kane, kin: _Kinematics, inputs, params, out_theta):
     plain = {**dict(zip(q, qs, strict=True)), **dict(zip(u, us, strict=True)),
              **dict(zip(inputs, rs, strict=True))}
     qd_to_u = kane.kindiffdict()
-    mass = _lambdify([qs, us, params], me.msubs(kane.mass_matrix, plain))
-    forcing = _lambdify([qs, us, rs, params], me.msubs(kane.forcing, plain))
-    qdot = _lambdify([qs, us], me.msubs(sp.Matrix([qd_to_u[x.diff(t)] for x in q]), plain))
+    mass = lambdify_numpy([qs, us, params], me.msubs(kane.mass_matrix, plain))
+    forcing = lambdify_numpy([qs, us, rs, params], me.msubs(kane.forcing, plain))
+    qdot = lambdify_numpy([qs, us], me.msubs(sp.Matrix([qd_to_u[x.diff(t)] for x in q]), plain))
     twist_jacobians, twist = _twist_functions(kin, plain)
     r_e = sp.symbols("rE_0:3", real=True)
-    point = kin.cm.locatenew("E", _vec(kin.flotor, r_e))
+    point = kin.cm.locatenew("E", frame_vector(kin.flotor, r_e))
     point.v2pt_theory(kin.cm, kin.stator, kin.flotor)
     a_in, alpha_in = _base_inputs()[:2]
-    acc = point.a2pt_theory(kin.cm, kin.stator, kin.flotor) + _vec(kin.stator, a_in) + _vec(
-        kin.stator, alpha_in).cross(point.pos_from(kin.origin))
+    acc = (point.a2pt_theory(kin.cm, kin.stator, kin.flotor) + frame_vector(kin.stator, a_in)
+           + frame_vector(kin.stator, alpha_in).cross(point.pos_from(kin.origin)))
     plain_ud = {x.diff(t): s for x, s in zip(u, uds, strict=True)}
     acc_m = me.msubs(acc.to_matrix(kin.stator), qd_to_u, plain_ud, plain)
-    accel = _lambdify([qs, us, uds, rs, params, r_e], acc_m)
-    position = _lambdify([qs, r_e],
+    accel = lambdify_numpy([qs, us, uds, rs, params, r_e], acc_m)
+    position = lambdify_numpy([qs, r_e],
                          me.msubs(point.pos_from(kin.origin).to_matrix(kin.stator), plain))
-    theta = _lambdify([qs], me.msubs(out_theta, plain))
-    omega = _lambdify([qs, us],
+    theta = lambdify_numpy([qs], me.msubs(out_theta, plain))
+    omega = lambdify_numpy([qs, us],
                       me.msubs(kin.flotor.ang_vel_in(kin.stator).to_matrix(kin.stator), plain))
     return twist_jacobians, mass, forcing, qdot, twist, accel, position, theta, omega
