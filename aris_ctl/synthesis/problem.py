@@ -214,6 +214,7 @@ def dgq_from_config(config, model, spec, **options):
     """
     from ..config.sections.requirements import parse_requirements
     from ..config.sections.uncertainty import parse_uncertainty
+    from ..design.generalized import design_from_config
     from ..design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
     from .mixed import AUTO_YOULA_OPTIONS
     from .mu_youla import dgqsyn
@@ -233,10 +234,11 @@ def dgq_from_config(config, model, spec, **options):
     if spec.rolloff is not None:
         raise ConfigError("design.rolloff", "the dgq mu solver does not take a roll-off "
                           "filter (use design.mu.solver: dk)", "set")
-    plant = design_plant("mixed", config, model, spec)
+    seen = design_model(config, model, spec)
+    plant = design_from_config(config, seen)  # design_plant("mixed", ...), model built once
     um = uncertain_model(config, unc)
     o = spec.mu
-    result = dgqsyn(plant, design_model(config, model, spec), um,
+    result = dgqsyn(plant, seen, um,
                     parse_requirements(config).isolation, ROBUST_ISOLATION_HZ,
                     spec.mixed.gamma, pole=o.pole, order=o.basis_order,
                     iterations=o.dgq_iterations, **AUTO_YOULA_OPTIONS)
