@@ -23,6 +23,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .errors import ConfigError
+from .lapack import balance_scaling, real_schur
 
 
 def abcd(K) -> tuple[np.ndarray, ...]:
@@ -93,8 +94,9 @@ def lower_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, max_cond: float = np.inf
     Gu = Mi @ Dk @ D21
     Fy = np.hstack([C2, np.zeros((C2.shape[0], nk))]) + D22 @ Fu
     Gy = D21 + D22 @ Gu
-    Acl = np.block([[A, np.zeros((n, nk))], [np.zeros((nk, n)), Ak]])
-    Acl = Acl + np.vstack([B2 @ Fu, Bk @ Fy])
+    Acl = np.vstack([B2 @ Fu, Bk @ Fy])  # + blockdiag(A, Ak), in place (np.block is slow)
+    Acl[:n, :n] += A
+    Acl[n:, n:] += Ak
     Bcl = np.vstack([B1 + B2 @ Gu, Bk @ Gy])
     Ccl = np.hstack([C1, np.zeros((C1.shape[0], nk))]) + D12 @ Fu
     Dcl = D11 + D12 @ Gu
@@ -189,8 +191,8 @@ def h2_and_poles(A, B, C, D) -> tuple[float, np.ndarray]:
     ``scipy.linalg.solve_continuous_lyapunov``), ||G||_2^2 = trace(C P C')."""
     if not A.size:
         return (np.inf if _has_feedthrough(C, D) else 0.0), np.zeros(0, dtype=complex)
-    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
-    T, U = sla.schur(A * (1.0 / s)[:, None] * s[None, :], output="real")
+    s = balance_scaling(A)
+    T, U, _ = real_schur(A * (1.0 / s)[:, None] * s[None, :])
     ev = _quasi_triangular_eigenvalues(T)
     if _has_feedthrough(C, D) or not stable_eigenvalues(ev):
         return np.inf, ev
@@ -213,8 +215,8 @@ def h2_gramian_gap(A, B, C, D) -> float:
     """
     if not A.size:
         return 0.0
-    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
-    T, U = sla.schur(A * (1.0 / s)[:, None] * s[None, :], output="real")
+    s = balance_scaling(A)
+    T, U, _ = real_schur(A * (1.0 / s)[:, None] * s[None, :])
     if _has_feedthrough(C, D) or not stable_eigenvalues(_quasi_triangular_eigenvalues(T)):
         return np.inf
     Bu, Cu = U.T @ (B / s[:, None]), (C * s[None, :]) @ U

@@ -14,9 +14,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..core.errors import AssumptionError, SynthesisError
+from ..core.lapack import balance_scaling
 from ..core.lti import abcd
 from ..design.plant import PartitionedPlant
 
@@ -65,7 +65,7 @@ def _balance_scaling(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
     big[:n, n] = np.abs(B).max(axis=1) if B.size else 0.0
     big[n, :n] = np.abs(C).max(axis=0) if C.size else 0.0
     big[n, n] = 1.0
-    _, (scale, _) = sla.matrix_balance(big, permute=False, separate=True)
+    scale = balance_scaling(big)
     return scale[:n] / scale[n]
 
 

@@ -16,12 +16,10 @@ References
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
-import scipy.linalg as sla
 
 from ..core.errors import AssumptionError, SynthesisError
+from ..core.lapack import balance_scaling, real_schur
 
 
 def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
@@ -53,47 +51,16 @@ def _symplectic_scaling(H: np.ndarray) -> np.ndarray:
     n = H.shape[0] // 2
     if not n:
         return np.ones(0)
-    gebal = _lapack("gebal")
-    s, info = gebal(np.abs(H), scale=1, permute=0)[3:]  # = sla.matrix_balance(separate)
-    if info < 0:   # pragma: no cover - LAPACK argument error
-        raise ValueError(f"gebal: illegal value in argument {-info}")
+    s = balance_scaling(np.abs(H))
     d = np.sqrt(s[:n] / s[n:])
     return np.clip(d, 1e-150, 1e150)
 
 
-@functools.lru_cache(maxsize=None)
-def _lapack(name: str):
-    return sla.get_lapack_funcs(name, (np.zeros((1, 1)),))
-
-
-@functools.lru_cache(maxsize=None)
-def _gees_lwork(n: int) -> int:
-    """The workspace scipy.linalg.schur queries for an n x n real matrix (the same blocks)."""
-    work = _lapack("gees")(lambda re, im: None, np.zeros((n, n)), lwork=-1)[-2]
-    return int(work[0].real)
-
-
 def _stable_schur(H: np.ndarray, eps: float) -> tuple[np.ndarray, int]:
-    """(Z, sdim) of the real Schur form of ``H`` ordered with Re < -eps first.
-
-    LAPACK's dgees called as ``scipy.linalg.schur(H, output="real", sort=...)`` calls it (the
-    same workspace, so the same result to the bit) without that wrapper's array-API
-    dispatch and checks: ~60 us of a 12 x 12 decomposition's ~140 us.
-    """
-    if not np.isfinite(H).all():
-        raise ValueError("array must not contain infs or NaNs")
-    n = H.shape[0]
-    result = _lapack("gees")(lambda re, im: re < -eps, H, lwork=_gees_lwork(n), sort_t=1)
-    info = result[-1]
-    if info < 0:   # pragma: no cover - LAPACK argument error
-        raise ValueError(f"illegal value in {-info}-th argument of internal gees")
-    if info == n + 1:
-        raise np.linalg.LinAlgError("Eigenvalues could not be separated for reordering.")
-    if info == n + 2:
-        raise np.linalg.LinAlgError("Leading eigenvalues do not satisfy sort condition.")
-    if info > 0:
-        raise np.linalg.LinAlgError("Schur form not found. Possibly ill-conditioned.")
-    return result[-3], int(result[1])
+    """(Z, sdim) of the real Schur form of ``H`` ordered with Re < -eps first
+    (:func:`~aris_ctl.core.lapack.real_schur`: scipy's to the bit, without its wrapper)."""
+    _, Z, sdim = real_schur(H, lambda re, im: re < -eps)
+    return Z, sdim
 
 
 def hamiltonian(A, B, Q, R, S) -> np.ndarray:

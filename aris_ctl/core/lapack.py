@@ -1,0 +1,93 @@
+"""LAPACK's real Schur form (dgees) and diagonal balancing (dgebal), called directly.
+
+``scipy.linalg.schur`` and ``scipy.linalg.matrix_balance`` call these routines after an
+array-API dispatch and argument checks that cost ~60 us a call: on the 12 x 12 Hamiltonians of
+a small Riccati solve or the 24-state closed loop of a small H2 design, as much as the work.
+The functions here call the same routines with the same arguments and workspace, so their
+results are those of scipy to the bit (``tests/test_lapack.py``).
+
+References
+----------
+.. [1] E. Anderson et al., LAPACK Users' Guide, 3rd ed., SIAM 1999: DGEES, DGEBAL.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import scipy.linalg as sla
+
+
+@functools.lru_cache(maxsize=None)
+def lapack(name: str):
+    """The double-precision real LAPACK routine ``name`` (scipy's wrapper of it)."""
+    return sla.get_lapack_funcs(name, (np.zeros((1, 1)),))
+
+
+@functools.lru_cache(maxsize=None)
+def gees_lwork(n: int) -> int:
+    """The workspace ``scipy.linalg.schur`` queries for an n x n real matrix."""
+    work = lapack("gees")(lambda re, im: None, np.zeros((n, n)), lwork=-1)[-2]
+    return int(work[0].real)
+
+
+def real_schur(a: np.ndarray, select=None) -> tuple[np.ndarray, np.ndarray, int]:
+    """(T, Z, sdim): ``scipy.linalg.schur(a, output="real", sort=select)`` of a real square
+    float array, with ``sdim`` (0 without ``select``).
+
+    ``select(re, im)`` is True for the eigenvalues ordered first.
+
+    Raises
+    ------
+    ValueError
+        ``a`` has non-finite entries (scipy's message).
+    numpy.linalg.LinAlgError
+        LAPACK cannot reorder or does not converge (scipy's messages).
+
+    Examples
+    --------
+    >>> t, z, k = real_schur(np.array([[1.0, 2.0], [0.0, -3.0]]), lambda re, im: re < 0)
+    >>> float(t[0, 0]), k
+    (-3.0, 1)
+    """
+    if not np.isfinite(a).all():
+        raise ValueError("array must not contain infs or NaNs")
+    n = a.shape[0]
+    if n == 0:
+        return np.zeros((0, 0)), np.zeros((0, 0)), 0
+    rule = select if select is not None else (lambda re, im: None)
+    result = lapack("gees")(rule, a, lwork=gees_lwork(n), sort_t=int(select is not None))
+    info = result[-1]
+    if info < 0:   # pragma: no cover - LAPACK argument error
+        raise ValueError(f"illegal value in {-info}-th argument of internal gees")
+    if info == n + 1:
+        raise np.linalg.LinAlgError("Eigenvalues could not be separated for reordering.")
+    if info == n + 2:
+        raise np.linalg.LinAlgError("Leading eigenvalues do not satisfy sort condition.")
+    if info > 0:
+        raise np.linalg.LinAlgError("Schur form not found. Possibly ill-conditioned.")
+    return result[0], result[-3], int(result[1])
+
+
+def balance_scaling(a: np.ndarray) -> np.ndarray:
+    """The diagonal scaling of ``scipy.linalg.matrix_balance(a, permute=False,
+    separate=True)`` (its ``scale``): D with D^-1 a D balanced (powers of 2).
+
+    Examples
+    --------
+    >>> a = np.array([[1.0, 1024.0], [1.0 / 1024, 1.0]])
+    >>> d = balance_scaling(a)
+    >>> b = a * (1.0 / d)[:, None] * d[None, :]  # off-diagonal 1024 : 1/1024 -> 4 : 1
+    >>> float(b[0, 1]), float(b[1, 0])
+    (2.0, 0.5)
+    """
+    if not np.isfinite(a).all():
+        raise ValueError("array must not contain infs or NaNs")
+    if a.shape[0] == 0:
+        return np.ones(0)
+    # JOB = 'S' (scale, no permutation): ILO = 1, IHI = N, so every entry is a scale factor
+    scale, info = lapack("gebal")(a, scale=1, permute=0)[3:]
+    if info < 0:   # pragma: no cover - LAPACK argument error
+        raise ValueError(f"gebal: illegal value in argument {-info}")
+    return scale

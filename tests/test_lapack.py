@@ -1,0 +1,77 @@
+"""aris_ctl.core.lapack against the scipy.linalg calls it stands in for, bit for bit, and the
+H2 norm and poles of core.lti (built on it) against the same formula on scipy's calls."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from aris_ctl.core.lapack import balance_scaling, real_schur
+from aris_ctl.core.lti import h2_and_poles
+
+
+def _matrices(n: int, rng) -> list[np.ndarray]:
+    """A plain random matrix, a badly scaled one (entries over 1e-8..1e8) and a stable one
+    with a lightly damped pair (the shapes of closed loops)."""
+    plain = rng.standard_normal((n, n))
+    scale = 10.0 ** rng.uniform(-4, 4, n)
+    skewed = plain * scale[:, None] / scale[None, :]
+    stable = plain - (np.abs(np.linalg.eigvals(plain).real).max() + 0.1) * np.eye(n)
+    if n >= 2:
+        stable[:2, :2] = [[-1e-3, 50.0], [-50.0, -1e-3]]
+    return [plain, skewed, stable]
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 24, 97])
+def test_schur_and_balance_are_scipys_to_the_bit(n):
+    rng = np.random.default_rng(n)
+    for a in _matrices(n, rng):
+        t, z, sdim = real_schur(a)
+        t_ref, z_ref = sla.schur(a, output="real")
+        assert sdim == 0 and np.array_equal(t, t_ref) and np.array_equal(z, z_ref)
+        t, z, sdim = real_schur(a, lambda re, im: re < -1e-9)
+        t_ref, z_ref, sdim_ref = sla.schur(a, output="real", sort=lambda re, im: re < -1e-9)
+        assert sdim == sdim_ref and np.array_equal(t, t_ref) and np.array_equal(z, z_ref)
+        _, (scale, _) = sla.matrix_balance(a, permute=False, separate=True)
+        assert np.array_equal(balance_scaling(a), scale)
+
+
+def test_the_schur_form_is_one():
+    # not only scipy's numbers: a = Z T Z', Z orthogonal, T quasi-triangular
+    rng = np.random.default_rng(5)
+    a = rng.standard_normal((9, 9))
+    t, z, _ = real_schur(a)
+    assert np.allclose(z @ t @ z.T, a, atol=1e-12) and np.allclose(z.T @ z, np.eye(9))
+    assert np.allclose(np.tril(t, -2), 0.0)
+
+
+def test_empty_and_non_finite():
+    t, z, sdim = real_schur(np.zeros((0, 0)))
+    assert t.shape == z.shape == (0, 0) and sdim == 0
+    assert balance_scaling(np.zeros((0, 0))).shape == (0,)
+    for f in (real_schur, balance_scaling):
+        with pytest.raises(ValueError, match="infs or NaNs"):
+            f(np.array([[1.0, np.inf], [0.0, 1.0]]))
+
+
+def _h2_and_poles_on_scipy(A, B, C):
+    """core.lti.h2_and_poles's formula on scipy.linalg.matrix_balance and schur."""
+    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
+    T, U = sla.schur(A * (1.0 / s)[:, None] * s[None, :], output="real")
+    Bu = U.T @ (B / s[:, None])
+    Y, scale, _ = sla.lapack.dtrsyl(T, T, -Bu @ Bu.T, tranb="T")
+    Cu = (C * s[None, :]) @ U
+    return float(np.sqrt(max(np.trace(Cu @ (Y * scale) @ Cu.T), 0.0))), T
+
+
+@pytest.mark.parametrize("n", [3, 24, 60])
+def test_h2_norm_and_poles_unchanged(n):
+    rng = np.random.default_rng(100 + n)
+    a = _matrices(n, rng)[2]
+    b, c = rng.standard_normal((n, 2)), rng.standard_normal((3, n))
+    h2, ev = h2_and_poles(a, b, c, np.zeros((3, 2)))
+    h2_ref, t_ref = _h2_and_poles_on_scipy(a, b, c)
+    assert h2 == h2_ref
+    assert np.allclose(np.sort_complex(ev), np.sort_complex(np.linalg.eigvals(a)), rtol=1e-9)
+    assert np.allclose(np.sort(ev.real), np.sort(np.diag(t_ref)))
