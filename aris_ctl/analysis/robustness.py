@@ -25,7 +25,12 @@ from dataclasses import dataclass, field
 import control as ct
 import numpy as np
 
-from ..design.uncertainty import ROBUST_ISOLATION_HZ, UncertainModel, perturbed_model
+from ..design.uncertainty import (
+    ROBUST_ISOLATION_HZ,
+    UncertainModel,
+    perturbed_model,
+    smallest_destabilizing,
+)
 from ..synthesis.dscales import dg_bound, mu_bounds
 from .closed_loop import close_loop
 
@@ -89,17 +94,10 @@ def destabilizing_scale(um: UncertainModel, controller, direction: dict, k_max: 
     the imaginary axis there (real mu is discontinuous in frequency, so the analysis grid
     must contain it).
     """
-    at = lambda k: _closed_poles(um, controller, {p: k * v for p, v in direction.items()})  # noqa: E731
-    if at(k_max).real.max() < 0:
-        return (None, None) if with_frequency else None
-    lo, hi = 0.0, k_max
-    while hi - lo > tol * hi:
-        mid = 0.5 * (lo + hi)
-        lo, hi = (lo, mid) if at(mid).real.max() >= 0 else (mid, hi)
-    if not with_frequency:
-        return hi
-    poles = at(hi)
-    return hi, float(abs(poles[np.argmax(poles.real)].imag) / (2 * np.pi))
+    k, f_hz = smallest_destabilizing(
+        lambda k: _closed_poles(um, controller, {p: k * v for p, v in direction.items()}),
+        k_max, tol)
+    return (k, f_hz) if with_frequency else k
 
 
 def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,

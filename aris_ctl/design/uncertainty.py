@@ -190,6 +190,32 @@ class UncertainModel:
         return {p.name: p.centre + p.half_width * deltas.get(p.name, 0.0) for p in self.params}
 
 
+def smallest_destabilizing(poles_at, k_max: float, tol: float = 1e-3):
+    """(k, f_hz): the smallest scaling k <= k_max of a real perturbation direction at which
+    the closed loop is unstable, and the frequency of its pole of largest real part there.
+
+    ``poles_at(k)`` gives the closed-loop eigenvalues with the perturbation scaled by k (the
+    loop is stable at k = 0); k is bisected to the relative ``tol``. (None, None) when the
+    loop is still stable at ``k_max``. The frequency is where a grid must look: real mu is
+    discontinuous in frequency, so a crossing between two grid points is missed.
+
+    Examples
+    --------
+    >>> poles = lambda k: np.array([k - 2.0 + 3j, k - 2.0 - 3j])   # crosses at k = 2
+    >>> k, f = smallest_destabilizing(poles, 5.0, tol=1e-9)
+    >>> round(k, 6), round(f * 2 * np.pi, 6)
+    (2.0, 3.0)
+    """
+    if poles_at(k_max).real.max() < 0:
+        return None, None
+    lo, hi = 0.0, k_max
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if poles_at(mid).real.max() >= 0 else (mid, hi)
+    poles = poles_at(hi)
+    return hi, float(abs(poles[np.argmax(poles.real)].imag) / (2 * np.pi))
+
+
 def close_delta(system: control.StateSpace, delta: np.ndarray) -> control.StateSpace:
     """Upper LFT: close w:delta = Delta z:delta of an uncertain model's system."""
     ins, outs = list(system.input_labels), list(system.output_labels)

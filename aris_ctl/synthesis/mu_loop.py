@@ -36,6 +36,7 @@ import numpy as np
 
 from ..core.signals import to_ct_list
 from ..design.plant import PartitionedPlant
+from ..design.uncertainty import smallest_destabilizing
 from .youla_basis import YoulaData
 
 
@@ -138,29 +139,24 @@ def delta_closed_loop(um, plant: PartitionedPlant, K: tuple) -> tuple[np.ndarray
     return close_loop_abcd(pp, K)
 
 
-def _worst_pole(loop_abcd: tuple, delta: np.ndarray) -> complex:
-    """The closed-loop pole of largest real part with the real perturbation diag(delta)."""
+def _poles(loop_abcd: tuple, delta: np.ndarray) -> np.ndarray:
+    """The closed-loop poles with the real perturbation diag(delta)."""
     A, B, C, D = loop_abcd
-    Dd = D * delta[None, :]
-    Ak = A + (B * delta[None, :]) @ np.linalg.solve(np.eye(len(delta)) - Dd, C)
-    ev = np.linalg.eigvals(Ak)
-    return ev[np.argmax(ev.real)]
+    closed = np.linalg.solve(np.eye(len(delta)) - D * delta[None, :], C)
+    return np.linalg.eigvals(A + (B * delta[None, :]) @ closed)
 
 
 def rs_crossings(um, loop_abcd: tuple, k_max: float, tol: float = 1e-3) -> list[float]:
     """Frequencies (Hz) where a real perturbation k d (d a box direction of
     :meth:`~aris_ctl.design.uncertainty.UncertainModel.box_directions`, k <= k_max)
     destabilizes the loop: the imaginary part of the crossing pole at the smallest such k
-    (bisection on the closed-loop eigenvalues). Real mu is discontinuous in frequency, so
-    a grid misses these peaks; the D,G-Q iteration adds them as points."""
+    (:func:`~aris_ctl.design.uncertainty.smallest_destabilizing`, here on the closed delta
+    loop, one LFT per trial). Real mu is discontinuous in frequency, so a grid misses these
+    peaks; the D,G-Q iteration adds them as points."""
     out = []
     for d in um.box_directions():
         v = um.delta_vector(d)
-        if _worst_pole(loop_abcd, k_max * v).real < 0:
-            continue
-        lo, hi = 0.0, k_max
-        while hi - lo > tol * hi:
-            mid = 0.5 * (lo + hi)
-            lo, hi = (lo, mid) if _worst_pole(loop_abcd, mid * v).real >= 0 else (mid, hi)
-        out.append(float(abs(_worst_pole(loop_abcd, hi * v).imag) / (2 * np.pi)))
+        f_hz = smallest_destabilizing(lambda k, v=v: _poles(loop_abcd, k * v), k_max, tol)[1]
+        if f_hz is not None:
+            out.append(f_hz)
     return sorted(set(np.round(out, 9)))
