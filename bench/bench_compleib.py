@@ -5,8 +5,10 @@ Each problem is converted to a plant .npz; ``aris-ctl synthesize METHOD --plant 
 --json`` runs in a subprocess with a timeout (mixed with gamma = 1.2 x the hinf optimum found,
 or its own default when hinf failed). A failure is classified from the CLI's one-line error:
 assumption violated, infeasible, numerically failed, timeout. hinfsyn/h2syn run in a
-subprocess too (bench._worker) and their closed-loop norms are recomputed here (hinfsyn's
-reported gamma is not trusted). Two problems run at a time; a total budget caps the run.
+subprocess too (bench._worker). Every closed-loop norm in the table, ours and theirs, is
+recomputed here by :mod:`bench.independent` (ours from the controller file each CLI call
+wrote; hinfsyn's reported gamma is not trusted, nor AB13DD on its loops). Two problems run
+at a time; a total budget caps the run.
 """
 
 from __future__ import annotations
@@ -24,7 +26,8 @@ import numpy as np
 
 from aris_ctl.design.plant import PartitionedPlant
 
-from .common import achieved, print_table, run_bounded, worker, write_result
+from .common import print_table, run_bounded, worker, write_result
+from .independent import norms as independent_norms
 
 ROOT = Path(__file__).resolve().parents[1]
 # The COMPleib subset is vendored under tests/data (a copy of ../shared/benchmarks/compleib),
@@ -79,9 +82,10 @@ def cli(method: str, plant_path: Path, timeout: float, gamma: float | None = Non
             return float("inf") if v is not None and abs(v) >= 1e300 else v
 
         return {**res, "status": "solved", "reason": None, "error": None,
-                "gamma": js.get("gamma"), "h2": num(js.get("h2_norm")),
-                "hinf": num(js.get("hinf_norm")),
-                "solve_s": js.get("solve_seconds"), "stable": js.get("closed_loop_stable")}
+                "gamma": js.get("gamma"), "h2_reported": num(js.get("h2_norm")),
+                "hinf_reported": num(js.get("hinf_norm")),
+                "solve_s": js.get("solve_seconds"), "stable": js.get("closed_loop_stable"),
+                "K_file": str(out)}
     lines = [ln for ln in r["stderr"].strip().splitlines() if ln.strip()]
     msg = lines[-1].strip() if lines else f"exit {r['rc']}"
     if len(lines) > 1:
@@ -111,7 +115,7 @@ def reference(method: str, plant, tmp: Path, tag: str) -> dict:
             r["K"] = (K.A, K.B, K.C, K.D)
         except Exception as exc:  # noqa: BLE001
             r = {"status": f"failed: {type(exc).__name__}: {exc}"[:160], "K": None}
-    norms = achieved(plant, r["K"])
+    norms = independent_norms(plant, r["K"])
     key = "hinf_norm" if method == "ct_hinfsyn" else "h2_norm"
     if r["status"] == "ok":
         good = norms["closed_loop_stable"] and _finite(norms[key])
@@ -136,17 +140,48 @@ def one(path: Path, tmp: Path, deadline: float) -> dict:
         return row
     plant_path = tmp / f"{name}.npz"
     p.save(plant_path)
-    row["h2"] = cli("h2", plant_path, TIMEOUT_CLI)
-    row["hinf"] = cli("hinf", plant_path, TIMEOUT_CLI)
+    row["h2"] = _recomputed(p, cli("h2", plant_path, TIMEOUT_CLI))
+    row["hinf"] = _recomputed(p, cli("hinf", plant_path, TIMEOUT_CLI))
     g = row["hinf"]["gamma"]
     row["mixed_gamma"] = 1.2 * g if g else None
-    row["mixed"] = cli("mixed", plant_path, TIMEOUT_MIXED, gamma=row["mixed_gamma"])
+    row["mixed"] = _recomputed(p, cli("mixed", plant_path, TIMEOUT_MIXED,
+                                      gamma=row["mixed_gamma"]), mixed=True)
     row["hinfsyn"] = reference("ct_hinfsyn", p, tmp, name)
     row["h2syn"] = reference("ct_h2syn", p, tmp, name)
     err = row["mixed"].get("error") or ""
     row["mixed_needless_refusal"] = bool(row["mixed"]["status"] == "failed" and any(
         w in err for w in RICCATI_RANK_WORDS))
     return row
+
+
+def _recomputed(p, res: dict, mixed: bool = False) -> dict:
+    """A solved CLI result with its norms recomputed here from the controller file it wrote
+    (:mod:`bench.independent`, as the peers' are), the CLI's own beside them."""
+    if res["status"] != "solved":
+        return res
+    with np.load(res.pop("K_file"), allow_pickle=False) as k:
+        K = tuple(np.asarray(k[m], dtype=float) for m in "ABCD")
+    n = independent_norms(p, K, mixed=mixed)
+    return {**res, "h2": n["h2_norm"], "hinf": n["hinf_norm"]}
+
+
+def _disagreement(rows: list[dict]) -> dict:
+    """Largest relative difference between a norm the CLI reported and its recomputation,
+    where it is and both values; and the largest among norms above 1e-4 (below that a norm is
+    at the noise level of the plant's own scaling: COMPleib AC12's mixed H2 is ~1e-6)."""
+    found = []
+    for r in rows:
+        for key in ("h2", "hinf", "mixed"):
+            res = r.get(key) or {}
+            for name in ("h2", "hinf"):
+                a, b = res.get(f"{name}_reported"), res.get(name)
+                if _finite(a) and _finite(b):
+                    found.append((abs(a - b) / max(abs(b), 1e-300),
+                                  f"{r['problem']} {key} {name}: {a:.6g} vs {b:.6g}", b))
+    worst = max(found, default=(0.0, "-", 0.0))
+    above = max((f for f in found if abs(f[2]) > 1e-4), default=(0.0, "-", 0.0))
+    return {"max": worst[0], "where": worst[1], "max_above_1e-4": above[0],
+            "where_above_1e-4": above[1]}
 
 
 def _short(r: dict | None) -> str:
@@ -176,14 +211,16 @@ def run() -> list[dict]:
         table.append({
             "problem": r["problem"], "nx": r["nx"],
             "h2": _short(hs), "H2 norm": hs["h2"], "h2 s": hs["solve_s"],
-            "hinf": _short(hi), "gamma": hi["gamma"], "hinf s": hi["solve_s"],
+            "hinf": _short(hi), "gamma": hi["gamma"], "hinf achieved": hi["hinf"],
+            "hinf s": hi["solve_s"],
             "mixed": _short(mx), "mixed H2": mx["h2"], "mixed Hinf": mx["hinf"],
             "mixed s": mx["solve_s"],
             "hinfsyn": _short(r["hinfsyn"]), "hinfsyn achieved": r["hinfsyn"]["hinf"],
             "hinfsyn s": r["hinfsyn"]["seconds"],
             "h2syn": _short(r["h2syn"]), "h2syn H2": r["h2syn"]["h2"],
             "h2syn s": r["h2syn"]["seconds"]})
-    cols = ["problem", "nx", "h2", "H2 norm", "hinf", "gamma", "hinf s", "mixed", "mixed H2",
+    cols = ["problem", "nx", "h2", "H2 norm", "hinf", "gamma", "hinf achieved", "hinf s",
+            "mixed", "mixed H2",
             "mixed Hinf", "mixed s", "hinfsyn", "hinfsyn achieved", "hinfsyn s", "h2syn",
             "h2syn H2", "h2syn s"]
     print_table(f"COMPleib ({len(rows)} problems, CLI subprocess per call)", table, cols)
@@ -202,10 +239,16 @@ def run() -> list[dict]:
     print("failure reasons: " + json.dumps(reasons))
     print(f"mixed refuses on a D12/D21 rank (Riccati) assumption the LMI route does not need: "
           f"{len(needless)} problems: {', '.join(needless)}")
+    gap = _disagreement(rows)
+    print("every norm above recomputed by bench.independent (ours from the K.npz each CLI call "
+          f"wrote); largest relative difference from what the CLI reported: {gap['max']:.2g} "
+          f"({gap['where']}); among norms above 1e-4: {gap['max_above_1e-4']:.2g} "
+          f"({gap['where_above_1e-4']})")
     print(f"COMPleib run: {elapsed:.1f} s")
     write_result("compleib", rows, {"solved": counts, "failure_reasons": reasons,
                                     "mixed_needless_refusals": needless, "table": table,
                                     "elapsed_s": elapsed,
+                                    "reported_vs_recomputed": _disagreement(rows),
                                     "timeouts_s": {"cli": TIMEOUT_CLI, "mixed": TIMEOUT_MIXED,
                                                    "python_control": TIMEOUT_CT},
                                     "budget_s": BUDGET, "parallel": PARALLEL})

@@ -11,7 +11,7 @@ How it is measured:
   does: closed loop rebuilt, its stability, its H2 norm); theirs = ``control.h2syn``; the two
   calls alternate, one warm-up each, then the median of ``REPEAT`` (>= 3) timed runs of each;
 * both controllers' closed-loop H2 norms are recomputed here, independently of aris_ctl: the
-  closed loop by the plain LFT formula (:func:`closed_loop`), its eigenvalues by
+  closed loop by the plain LFT formula (:func:`bench.independent.closed_loop`), its eigenvalues by
   ``numpy.linalg.eigvals`` and the norm by ``scipy.linalg.solve_continuous_lyapunov``;
 * ``time ratio ours/h2syn`` is given only where both succeed with equal norms (relative
   difference <= ``EQUAL``); every other row is labelled (``peer failed``, ``peer unstable``,
@@ -27,7 +27,8 @@ import time
 import warnings
 
 import numpy as np
-import scipy.linalg as sla
+
+from .independent import h2_check
 
 REPEAT = 5
 EQUAL = 1e-6             # relative difference of the two H2 norms counted as equal
@@ -46,31 +47,6 @@ def plants() -> list[tuple[str, object]]:
     out += [(f"COMPleib {f.stem}", PartitionedPlant.from_compleib_json(f))
             for f in sorted(COMPLEIB.glob("*.json"))]
     return out
-
-
-def closed_loop(p, K) -> tuple[np.ndarray, ...]:
-    """w -> z of plant ``p`` with u = K y (positive feedback), by the textbook formula."""
-    Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in K)
-    Ak = Ak.reshape(Ak.shape[0], -1) if Ak.size else np.zeros((0, 0))
-    nk = Ak.shape[0]
-    Bk, Ck = Bk.reshape(nk, len(p.y)), Ck.reshape(len(p.u), nk)
-    M = np.linalg.inv(np.eye(len(p.u)) - Dk @ p.D22)        # u = M (Dk y0 + Ck xk)
-    Ux, Uk, Uw = M @ Dk @ p.C2, M @ Ck, M @ Dk @ p.D21       # u = Ux x + Uk xk + Uw w
-    Yx, Yk, Yw = p.C2 + p.D22 @ Ux, p.D22 @ Uk, p.D21 + p.D22 @ Uw
-    A = np.block([[p.A + p.B2 @ Ux, p.B2 @ Uk], [Bk @ Yx, Ak + Bk @ Yk]])
-    B = np.vstack([p.B1 + p.B2 @ Uw, Bk @ Yw])
-    C = np.hstack([p.C1 + p.D12 @ Ux, p.D12 @ Uk])
-    return A, B, C, p.D11 + p.D12 @ Uw
-
-
-def h2_check(p, K) -> tuple[float, bool]:
-    """(closed-loop H2 norm, stable), recomputed here; inf if unstable or D != 0."""
-    A, B, C, D = closed_loop(p, K)
-    stable = bool(np.max(np.linalg.eigvals(A).real) < 0) if A.size else True
-    if not stable or np.abs(D).max(initial=0.0) > 1e-12:
-        return np.inf, stable
-    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
-    return float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0))), stable
 
 
 def timed_pair(ours, theirs, repeat: int = REPEAT) -> dict:

@@ -15,9 +15,9 @@ How it is measured:
   subprocess (median of 3 inside it, timeout ``TIMEOUT``): the same Fortran as ``hinfsyn``,
   started where a good driver would start it; **hinfsyn** = ``control.hinfsyn`` as users call
   it (one run, subprocess, timeout);
-* every closed loop is rebuilt here by the plain LFT formula (``bench_h2.closed_loop``) and
-  its H-infinity norm computed here by a Hamiltonian level-set iteration (Boyd-Balakrishnan /
-  Bruinsma-Steinbuch, :func:`hinf_check`) independent of aris_ctl and of AB13DD;
+* every closed loop is rebuilt here by the plain LFT formula and its H-infinity norm
+  computed by a Hamiltonian level-set iteration (Boyd-Balakrishnan / Bruinsma-Steinbuch),
+  independent of aris_ctl and of AB13DD (:mod:`bench.independent`);
 * a time ratio is printed only where the peer's loop is stable and both achieved norms agree
   within ``EQUAL`` ("equal γ"); every other row says why there is none ("peer failed: ...",
   "peer unstable", "peer timeout", "γ differ"). The two kinds are never in one column.
@@ -31,6 +31,8 @@ import time
 import warnings
 
 import numpy as np
+
+from .independent import closed_loop, hinf_check
 
 REPEAT = 5
 FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade bracket
@@ -54,45 +56,7 @@ def plants() -> list[tuple[str, object]]:
     return out
 
 
-def _sigma_max(A, B, C, D, w: float) -> float:
-    n = A.shape[0]
-    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
-    return float(np.linalg.norm(G, 2))
-
-
-def hinf_check(A, B, C, D, rtol: float = 1e-7) -> float:
-    """||C (sI - A)^-1 B + D||_inf of a loop, here: inf if unstable, else the level-set
-    iteration (lower bound at the midpoints of the imaginary-axis crossings of the level-gamma
-    Hamiltonian until no crossing is left at (1 + rtol) x the lower bound)."""
-    ev = np.linalg.eigvals(A) if A.size else np.zeros(0)
-    if ev.size and ev.real.max() >= 0:
-        return np.inf
-    if not A.size:
-        return float(np.linalg.norm(D, 2))
-    freqs = [0.0, *np.abs(ev)]
-    low = max(_sigma_max(A, B, C, D, w) for w in freqs)
-    for _ in range(60):
-        g = low * (1 + 2 * rtol)
-        R = g * g * np.eye(D.shape[1]) - D.T @ D
-        Ri = np.linalg.inv(R)
-        Ah = A + B @ Ri @ D.T @ C
-        H = np.block([[Ah, B @ Ri @ B.T],
-                      [-C.T @ (np.eye(D.shape[0]) + D @ Ri @ D.T) @ C, -Ah.T]])
-        lam = np.linalg.eigvals(H)
-        scale = max(1.0, float(np.abs(lam).max()))
-        w = np.sort(np.abs(lam[np.abs(lam.real) < 1e-9 * scale].imag))
-        if w.size < 2:
-            return g
-        new = max(_sigma_max(A, B, C, D, 0.5 * (a + b)) for a, b in zip(w[:-1], w[1:], strict=True))
-        if new <= low * (1 + rtol):
-            return g
-        low = new
-    return g
-
-
 def achieved(p, K) -> float:
-    from .bench_h2 import closed_loop
-
     return hinf_check(*closed_loop(p, K))
 
 

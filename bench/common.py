@@ -146,7 +146,10 @@ def worker(method: str, plant, timeout: float, workdir: str | Path, tag: str,
 
 
 def achieved(plant, K, mixed: bool = False) -> dict:
-    """Closed-loop norms of ``plant`` with controller tuple ``K`` (None -> all None)."""
+    """Closed-loop norms of ``plant`` with controller tuple ``K`` (None -> all None), by
+    aris_ctl's own verification (the loop rebuilt, Lyapunov, AB13DD): for comparisons of our
+    methods with each other (bench_mixed, bench_youla). A peer's controller is judged by
+    :mod:`bench.independent` instead (AB13DD misreads some of hinfsyn's loops)."""
     if K is None:
         return {"h2_norm": None, "hinf_norm": None, "closed_loop_stable": None}
     from aris_ctl.synthesis.result import channel_norms

@@ -35,6 +35,15 @@ def load(name: str) -> dict | None:
     return json.loads(path.read_text()) if path.exists() else None
 
 
+def _gap_text(gap: dict | None) -> str:
+    """The COMPleib run's largest difference between reported and recomputed norms."""
+    if not isinstance(gap, dict):
+        return ""
+    return (f"; largest relative difference from the CLI's own {gap['max']:.2g} "
+            f"({gap['where']}), among norms above 1e-4 {gap['max_above_1e-4']:.2g} "
+            f"({gap['where_above_1e-4']})")
+
+
 def main() -> None:
     parts = []
     d = load("run_all")
@@ -75,9 +84,12 @@ def main() -> None:
         parts.append("### COMPleib (through `aris-ctl synthesize METHOD --plant`)\n")
         parts.append("Solved: " + ", ".join(f"{k} {v}" for k, v in d["solved"].items())
                      + f" of {len(d['rows'])}; run {d['elapsed_s']:.0f} s "
-                     f"(timeouts {d['timeouts_s']}).\n")
+                     f"(timeouts {d['timeouts_s']}). Every norm recomputed by "
+                     "`bench.independent` (ours from the controller files)"
+                     + _gap_text(d.get("reported_vs_recomputed")) + ".\n")
         parts.append(md(d["table"], ["problem", "nx", "h2", "H2 norm", "hinf", "gamma",
-                                     "hinf s", "mixed", "mixed H2", "mixed Hinf", "mixed s",
+                                     "hinf achieved", "hinf s", "mixed", "mixed H2",
+                                     "mixed Hinf", "mixed s",
                                      "hinfsyn", "hinfsyn achieved", "hinfsyn s", "h2syn",
                                      "h2syn H2"]))
         msgs = {}
