@@ -138,8 +138,7 @@ class _Problem:
 
     def dq(self, theta: np.ndarray, w) -> np.ndarray:
         """dQ(jw) at one frequency, or on a grid (shape (K, nu, ny))."""
-        out = q_freq(theta, self.pole, self.order, self.nu, self.ny, np.atleast_1d(w))
-        return out if np.ndim(w) else out[0]
+        return q_freq(theta, self.pole, self.order, self.nu, self.ny, w)
 
 
 def _hinf_cuts(sol) -> SpectralCuts:
@@ -317,8 +316,7 @@ def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
 def _q_on(sol, w: np.ndarray) -> np.ndarray:
     """Q0(jw) of the start at one frequency, or on a grid (shape (K, nu, ny))."""
     nu, ny = len(sol.data.plant.u), len(sol.data.plant.y)
-    out = q_freq(sol.theta, sol.pole, sol.order, nu, ny, np.atleast_1d(w))
-    return out if np.ndim(w) else out[0]
+    return q_freq(sol.theta, sol.pole, sol.order, nu, ny, w)
 
 
 def _guards(sol, model, requirement, pole) -> list[Guard]:

@@ -162,12 +162,13 @@ def q_system(theta: np.ndarray, a: float, order: int, nu: int, ny: int) -> tuple
     return (np.kron(Al, I), np.kron(Bl, I), Theta @ np.kron(Cl, I), np.zeros((nu, ny)))
 
 
-def q_freq(theta: np.ndarray, a: float, order: int, nu: int, ny: int,
-           w: np.ndarray) -> np.ndarray:
-    """Q(jw) = sum_k Theta_k L_k(jw) on a grid, shape (len(w), nu, ny); theta as in
-    :func:`q_system`."""
+def q_freq(theta: np.ndarray, a: float, order: int, nu: int, ny: int, w) -> np.ndarray:
+    """Q(jw) = sum_k Theta_k L_k(jw): shape (nu, ny) at one frequency, (len(w), nu, ny) on a
+    grid; theta as in :func:`q_system`."""
+    w = np.asarray(w, float)
     Theta = theta.reshape(order, ny, nu).transpose(0, 2, 1)   # vec(Theta_k) column-major
-    return np.einsum("wk,kij->wij", laguerre_freq(a, order, np.asarray(w, float)), Theta)
+    Q = np.einsum("wk,kij->wij", laguerre_freq(a, order, np.atleast_1d(w)), Theta)
+    return Q if w.ndim else Q[0]
 
 
 def youla_controller(data: YoulaData, Qss: tuple) -> tuple[np.ndarray, ...]:
