@@ -4,14 +4,25 @@ G(s) = C (sI - A)^-1 B + D. With a well-conditioned eigendecomposition A = V dia
 G(s) = (C V) diag(1/(s - l)) (V^-1 B) + D for every s in one vectorized product: O(n p m) per
 frequency after one O(n^3) decomposition, against an O(n^3) solve per frequency. When V is
 ill-conditioned (defective or nearly defective A), A is balanced (diagonal similarity) and
-one LU solve per frequency runs batched inside numpy: the same accuracy as python-control's
-evaluation, without a Python-level loop.
+brought to real Schur form A = Z T Z^T once; each frequency is then a quasi-triangular solve,
+O(n^2 m) instead of the O(n^3) LU of python-control's evaluation, vectorized over the
+frequencies and refined once against A itself (Laub [1]_ uses the Hessenberg form the same
+way). Its error is that of one LU solve per frequency or smaller (tests/test_fastfreq.py
+measures both against 30-digit arithmetic).
+
+References
+----------
+.. [1] A. J. Laub, "Efficient multivariable frequency response computations", IEEE Trans.
+   Automatic Control 26(2), 1981, 407-408.
+.. [2] N. J. Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., SIAM 2002.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.linalg as la
+
+from ..core.lapack import balance_scaling, real_schur
 
 
 def points(dt, f_hz) -> np.ndarray:
@@ -47,27 +58,88 @@ def freqresp(a, b, c, d, s) -> np.ndarray:
         right = la.solve(vec, b)
         resolvent = 1.0 / _guard(s[:, None] - lam[None, :], s[:, None], lam[None, :])
         return np.einsum("pn,fn,nm->fpm", left, resolvent, right) + d[None]
-    return _batched(a, b, c, d, s)
+    return _schur_path(a, b, c, d, s)
 
 
-def _batched(a, b, c, d, s, chunk: int = 256) -> np.ndarray:
-    """One LAPACK solve per frequency, batched in C (numpy stacks), after balancing A."""
-    ab, (scale, perm) = la.matrix_balance(a, permute=False, separate=True)
-    bb = b / scale[:, None]
-    cb = c * scale[None, :]
-    n = a.shape[0]
-    eye = np.eye(n)
-    out = np.empty((len(s), c.shape[0], b.shape[1]), dtype=complex)
-    for start in range(0, len(s), chunk):
-        part = s[start:start + chunk]
-        shifted = part[:, None, None] * eye[None] - ab[None]
-        try:
-            solved = np.linalg.solve(shifted, bb[None])
-        except np.linalg.LinAlgError:  # a frequency exactly on a pole: nudge it by rounding
-            bump = ROUNDING * (np.abs(part) + np.abs(ab).max() + 1.0)
-            solved = np.linalg.solve(shifted + bump[:, None, None] * eye[None], bb[None])
-        out[start:start + chunk] = cb @ solved + d[None]
-    return out
+def _schur_path(a, b, c, d, s, chunk: int = 512) -> np.ndarray:
+    """Evaluation through the real Schur form of the balanced A, ``chunk`` points at a time.
+
+    Solving with the transpose when there are fewer outputs than inputs halves the work:
+    G(s)^T = B^T (sI - A^T)^-1 C^T.
+    """
+    if c.shape[0] < b.shape[1]:
+        return _schur_path(a.T, c.T, b.T, d.T, s, chunk).transpose(0, 2, 1)
+    scale = balance_scaling(a)  # powers of 2: D^-1 A D exactly
+    a = a / scale[:, None] * scale[None, :]
+    b, c = b / scale[:, None], c * scale[None, :]
+    t, z, _ = real_schur(a)
+    panels = _panels(t)
+    return np.concatenate([_refined(a, b, c, t, z, panels, s[i:i + chunk])
+                           for i in range(0, len(s), chunk)]) + d[None]
+
+
+def _refined(a, b, c, t, z, panels, s) -> np.ndarray:
+    """C (sI - A)^-1 B at the points ``s`` (no D), with one step of iterative refinement.
+
+    X = Z (sI - T)^-1 Z^T B is backward stable only in norm: on a badly scaled, strongly
+    non-normal A (an ARIS closed loop: cond(V) ~ 1e9) it is off by ~1e-8 relative. One
+    correction with the residual R = B - (sI - A) X, formed with A itself, brings it to the
+    accuracy of an LU solve per point or better ([2]_, section 12.1).
+    """
+    n, m = b.shape
+    s_cols = np.repeat(s, m)  # every column of the (n, len(s) m) right-hand side has its s
+    b_cols = np.tile(b, len(s)).astype(complex)
+    x = _real_times(z, _quasi_triangular_solve(t, panels, np.tile(z.T @ b, len(s)) + 0j,
+                                               s_cols))
+    residual = b_cols - s_cols * x + _real_times(a, x)
+    correction = _quasi_triangular_solve(t, panels, _real_times(z.T, residual), s_cols)
+    g = _real_times(c, x) + _real_times(c @ z, correction)
+    return g.reshape(c.shape[0], len(s), m).transpose(1, 0, 2)
+
+
+def _real_times(m: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Real matrix times complex 2-D C-contiguous array as one real product (half the flops
+    of numpy's complex promotion)."""
+    return (m @ x.view(np.float64)).view(np.complex128)
+
+
+def _panels(t: np.ndarray, rows: int = 24) -> list[list[tuple[int, int]]]:
+    """The (start, size) of the 1 x 1 and 2 x 2 diagonal blocks of a real Schur form,
+    grouped into panels of about ``rows`` rows (a 2 x 2 block is never split)."""
+    panels, panel, i = [], [], 0
+    while i < t.shape[0]:
+        size = 2 if i + 1 < t.shape[0] and t[i + 1, i] != 0.0 else 1
+        panel.append((i, size))
+        i += size
+        if i - panel[0][0] >= rows:
+            panels.append(panel)
+            panel = []
+    return panels + [panel] if panel else panels
+
+
+def _quasi_triangular_solve(t, panels, rhs, s_cols) -> np.ndarray:
+    """Y with (s_j I - T) y_j = rhs_j for every column j, T real quasi-upper-triangular.
+
+    Block back-substitution: a panel's rows one diagonal block at a time (vectorized over
+    the columns), then one real matrix product moves the panel into the rows above it.
+    ``rhs`` is overwritten.
+    """
+    y = np.empty_like(rhs)
+    for panel in reversed(panels):
+        lo, hi = panel[0][0], panel[-1][0] + panel[-1][1]
+        for start, size in reversed(panel):
+            end = start + size
+            acc = rhs[start:end] + _real_times(t[start:end, end:hi], y[end:hi])
+            if size == 1:
+                y[start] = acc[0] / _guard(s_cols - t[start, start], s_cols, t[start, start])
+                continue
+            (t00, t01), (t10, t11) = t[start:end, start:end]
+            d0, d1 = s_cols - t00, s_cols - t11
+            det = _guard(d0 * d1 - t01 * t10, s_cols * s_cols, t00 * t11 - t01 * t10)
+            y[start] = (d1 * acc[0] + t01 * acc[1]) / det
+            y[start + 1] = (t10 * acc[0] + d0 * acc[1]) / det
+        rhs[:lo] += _real_times(t[:lo, lo:hi], y[lo:hi])
+    return y
 
 
 def _guard(diff, s, lam):
