@@ -9,7 +9,7 @@ import numpy as np
 
 from aris_ctl import build_model, load_config
 from aris_ctl.analysis.closed_loop import close_loop
-from aris_ctl.analysis.fastfreq import freqresp
+from aris_ctl.core.fastfreq import freqresp
 from aris_ctl.design.generalized import design_from_config
 from aris_ctl.synthesis import synthesize
 

@@ -20,9 +20,9 @@ import scipy.linalg as la
 from typer.testing import CliRunner
 
 from aris_ctl.analysis.check import run_check
-from aris_ctl.analysis.fastfreq import freqresp
 from aris_ctl.analysis.sampled_loop import sampled_loop
 from aris_ctl.app.cli import app
+from aris_ctl.core.fastfreq import freqresp
 from aris_ctl.core.io import load_npz, named_statespace, save_npz
 from aris_ctl.core.signals import from_ct_list
 from aris_ctl.digital.discretize import discretize

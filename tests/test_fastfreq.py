@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import scipy.linalg as la
 
-from aris_ctl.analysis.fastfreq import EIG_CONDITION_LIMIT, freqresp
+from aris_ctl.core.fastfreq import EIG_CONDITION_LIMIT, freqresp
 from aris_ctl.models import build_model
 
 from .conftest import freqresp as ct_freqresp

@@ -22,9 +22,9 @@ import control as ct
 import numpy as np
 
 from ..core.constants import AXES
+from ..core.fastfreq import freqresp as fast_freqresp
+from ..core.fastfreq import points
 from .closed_loop import close_loop, closed_loop_poles, input_loop, open_loop
-from .fastfreq import freqresp as fast_freqresp
-from .fastfreq import points
 from .systems import as_statespace
 
 

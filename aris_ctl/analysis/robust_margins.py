@@ -34,9 +34,9 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..core.fastfreq import freqresp as fast_freqresp
+from ..core.fastfreq import points
 from .closed_loop import input_loop
-from .fastfreq import freqresp as fast_freqresp
-from .fastfreq import points
 from .systems import as_statespace
 
 

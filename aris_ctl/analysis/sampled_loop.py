@@ -41,8 +41,8 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..core.fastfreq import freqresp
 from .closed_loop import _check_names, equivalent_poles
-from .fastfreq import freqresp
 from .sampled import delay_line, delay_samples
 from .systems import add_angular_acceleration, as_statespace, labels_with
 

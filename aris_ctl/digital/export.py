@@ -306,7 +306,7 @@ def precision_report(kd, sections, points: int = 400) -> dict:
     relative to the response where the controller acts and to -60 dB of its peak elsewhere (a
     Tustin controller has zeros at Nyquist, where a plain relative error is meaningless).
     """
-    from ..analysis.fastfreq import freqresp
+    from ..core.fastfreq import freqresp
     from .sections import ChannelSections, sections_response
 
     f = np.geomspace(1e-3, 0.5 / kd.dt * (1 - 1e-6), points)

@@ -14,17 +14,14 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from ..core.fastfreq import freqresp as fast_freqresp
 from ..design.plant import PartitionedPlant
 
 
 def freqresp(mats: tuple[np.ndarray, ...], w: np.ndarray) -> np.ndarray:
-    """Frequency response (out, in, len(w)) of (A, B, C, D)."""
-    A, B, C, D = mats
-    out = np.empty(D.shape + (len(w),), dtype=complex)
-    eye = np.eye(A.shape[0])
-    for k, wk in enumerate(w):
-        out[:, :, k] = D + (C @ np.linalg.solve(1j * wk * eye - A, B) if A.size else 0)
-    return out
+    """Frequency response (out, in, len(w)) of (A, B, C, D)
+    (:func:`aris_ctl.core.fastfreq.freqresp`, frequency axis last)."""
+    return np.moveaxis(fast_freqresp(*mats, 1j * np.asarray(w, float)), 0, -1)
 
 
 def _zpk_mag(theta: np.ndarray, w: np.ndarray, order: int) -> np.ndarray:

@@ -25,6 +25,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..core.errors import AssumptionError, SynthesisError
+from ..core.fastfreq import freqresp as fast_freqresp
 from ..core.lti import h2_norm
 from ..design.plant import PartitionedPlant
 from .h2 import h2_riccati
@@ -183,18 +184,8 @@ def youla_controller(data: YoulaData, Qss: tuple) -> tuple[np.ndarray, ...]:
 
 
 def freqresp(sys: tuple, w: np.ndarray) -> np.ndarray:
-    """C (jwI - A)^-1 B + D, shape (len(w), p, m)."""
-    A, B, C, D = sys
-    if A.shape[0] == 0:
-        return np.broadcast_to(D, (len(w),) + D.shape).astype(complex)
-    ev, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
-        Bt, Ct = np.linalg.solve(V, B), C @ V
-        return np.einsum("pn,wn,nm->wpm", Ct, 1.0 / (1j * w[:, None] - ev[None, :]), Bt) + D
-    n = A.shape[0]
-    R = np.linalg.solve(1j * w[:, None, None] * np.eye(n) - A, np.broadcast_to(B, (len(w),)
-                                                                               + B.shape))
-    return C @ R + D
+    """C (jwI - A)^-1 B + D, shape (len(w), p, m) (:func:`aris_ctl.core.fastfreq.freqresp`)."""
+    return fast_freqresp(*sys, 1j * np.asarray(w, float))
 
 
 def affine_map(data: YoulaData, ch: str, a: float, order: int, w: np.ndarray):

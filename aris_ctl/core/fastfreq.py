@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
-from ..core.lapack import balance_scaling, real_schur
+from .lapack import balance_scaling, real_schur
 
 
 def points(dt, f_hz) -> np.ndarray:
