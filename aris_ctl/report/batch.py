@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
+from .figures import log_grid
+
 
 def envelope_figure(f_hz, curves: dict, limit_db=None, title: str = "") -> Figure:
     """Median, 5-95 % band and worst case (max) of |T| in dB per axis over the samples.
@@ -27,7 +29,7 @@ def envelope_figure(f_hz, curves: dict, limit_db=None, title: str = "") -> Figur
         ax.set_xscale("log")
         ax.set_title(f"axis {name} ({len(t)} samples)")
         ax.set_xlabel("frequency (Hz)")
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     axs[0].set_ylabel("transmissibility |a_flotor / a_stator| (dB)")
     axs[0].legend(loc="lower left", fontsize=8)
     fig.suptitle(title, fontsize=10, weight="bold")

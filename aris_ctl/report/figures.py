@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import LogLocator
 
 from ..core.constants import MICRO_G
 from ..core.signals import from_ct
@@ -24,6 +25,19 @@ AXIS_NAMES = {"x": "x", "y": "y", "z": "z", "rx": "about x", "ry": "about y", "r
 
 def _db(h):
     return 20 * np.log10(np.maximum(np.abs(h), 1e-300))
+
+
+def log_grid(ax) -> None:
+    """Major and minor grid lines; the minor ticks of a log axis at 2 and 5 per decade.
+
+    Every tick is a set of matplotlib artists: matplotlib's default 8 minor ticks per decade
+    over the reports' 9 decades made tick handling a third of a report's drawing time; the
+    1-2-5 grid is as readable.
+    """
+    for axis in (ax.xaxis, ax.yaxis):
+        if axis.get_scale() == "log":
+            axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+    ax.grid(True, which="both", alpha=0.3)
 
 
 def _legend_below(fig: Figure, ax, ncol: int = 4) -> None:
@@ -96,7 +110,7 @@ def transmissibility_figure(f_hz, responses, limit_db=None, title: str = "",
         ax.set_title(f"axis {AXIS_NAMES.get(r.name, r.name)}: "
                      f"{from_ct(r.output)} / {from_ct(r.input)}", fontsize=10)
         ax.set_xlabel("frequency [Hz]")
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     axes[0].set_ylabel(ylabel)
     lo = min(np.nanmin(_db(r.closed)) for r in responses)
     hi = max(max(np.nanmax(_db(r.open)), np.nanmax(_db(r.closed))) for r in responses)
@@ -121,7 +135,7 @@ def loop_shapes_figure(f_hz, shapes) -> Figure:
                     lw=1.4)
         ax.set_title(name, fontsize=11)
         ax.set_xlabel("frequency [Hz]")
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     axes[0].set_ylabel("singular value [dB]")
     for ax in axes:  # an undamped open-loop mode would otherwise stretch the axes to +-300 dB
         lo, hi = ax.get_ylim()
@@ -152,7 +166,7 @@ def bands_figure(prediction, limit_rms, title: str) -> Figure:
         ax.set_yscale("log")
         ax.set_title(f"axis {ax_name}: a.{prediction.point}.{ax_name}", fontsize=10)
         ax.set_xlabel("frequency [Hz] (band edges)")
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     axes[0].set_ylabel("band RMS acceleration [ug]")
     fig.subplots_adjust(bottom=0.17, top=0.88, wspace=0.12)
     _legend_below(fig, axes[0])
@@ -188,7 +202,7 @@ def pole_map_figure(poles, open_poles=None, controller_poles=None) -> Figure:
     axes[1].set_ylabel("damping ratio [-]")
     axes[1].set_title("damping ratio vs natural frequency (upper half plane)", fontsize=11)
     for ax in axes:
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     fig.subplots_adjust(bottom=0.17, top=0.88, wspace=0.25)
     _legend_below(fig, axes[0], 4)
     return fig
@@ -279,7 +293,7 @@ def loop_margin_figure(curves, alpha_required: float, nyquist_hz: float | None =
     bottom.set_xlabel("frequency [Hz]")
     bottom.legend(fontsize=8, loc="lower left")
     for ax in (top, bottom):
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
     fig.subplots_adjust(left=0.08, right=0.97, top=0.91, bottom=0.08, hspace=0.12)
     return fig
 
@@ -387,7 +401,7 @@ def compare_figure(designs, limit_db=None) -> Figure:
     axes[1, 1].axhline(0, color="0.3", lw=0.8)
     axes[1, 2].set_visible(False)
     for ax in list(axes[0]) + [axes[1, 0], axes[1, 1]]:
-        ax.grid(True, which="both", alpha=0.3)
+        log_grid(ax)
         ax.tick_params(labelsize=7)
         ax.set_xlabel("frequency [Hz]", fontsize=8)
     axes[0, 0].legend(fontsize=7)

@@ -369,17 +369,25 @@ def _write_pngs(pdf_path: Path, png_paths: list[Path], dpi: int) -> None:
 
     Every figure is drawn once (the vector PDF); the PNGs are pictures of its very pages.
     Drawing each figure a second time with Agg cost as much as the PDF itself (~0.28 s a page,
-    half of a report's time), rasterizing a page costs ~0.07 s.
+    half of a report's time), rasterizing a page costs ~0.03 s. PDFium is not thread-safe, so
+    the pages are rasterized here one after the other; the PNG encoding (zlib, which releases
+    the GIL: half of the time) runs in two threads beside it.
     """
+    from concurrent.futures import ThreadPoolExecutor
+
     import pypdfium2 as pdfium
 
     doc = pdfium.PdfDocument(str(pdf_path))
     try:
         if len(doc) != len(png_paths):
             raise RuntimeError(f"report: {len(doc)} PDF pages for {len(png_paths)} PNGs")
-        for i, path in enumerate(png_paths):
-            image = doc[i].render(scale=dpi / 72.0).to_pil()
-            image.save(path, format="PNG")
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            bitmaps, saves = [], []
+            for i, path in enumerate(png_paths):
+                bitmaps.append(doc[i].render(scale=dpi / 72.0))  # alive until saved
+                saves.append(pool.submit(bitmaps[-1].to_pil().save, path, format="PNG"))
+            for save in saves:
+                save.result()
     finally:
         doc.close()
 

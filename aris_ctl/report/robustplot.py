@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .figures import log_grid
+
 
 def mu_figure(result, title: str):
     """Upper and lower mu bounds, the mu = 1 line (robust stability over the whole box).
@@ -33,7 +35,7 @@ def mu_figure(result, title: str):
     verdict = "robustly stable" if result.robustly_stable else "robust stability NOT proven"
     ax.set_title(f"{title}: {verdict} (margin {result.margin_lower:.3g} to "
                  f"{result.margin_upper:.3g} x the ranges)")
-    ax.grid(True, which="both", alpha=0.3)
+    log_grid(ax)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     return fig
