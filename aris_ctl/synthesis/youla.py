@@ -53,7 +53,7 @@ from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..core.lti import h2_gramian_gap, h2_norm
 from ..design.plant import PartitionedPlant
 from .region import check_region, loop_violations, region_violations
-from .result import channel_norms, close_loop_abcd, make_result
+from .result import channel_hinf, channel_norms, close_loop_abcd, make_result
 from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
 from .youla_cuts import peak, solve_on_grid
 
@@ -224,10 +224,10 @@ def truncated_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: fl
         Kr = tuple(np.atleast_2d(np.asarray(m, dtype=float)) for m in (c.A, c.B, c.C, c.D))
         if Kr[0].size == 0:
             Kr = (np.zeros((0, 0)), np.zeros((0, Bk.shape[1])), np.zeros((Ck.shape[0], 0)), Dk)
-        nr = channel_norms(plant, Kr, mixed=True)
-        ok = (nr["closed_loop_stable"] and nr["hinf_norm"] <= gamma
-              and h2_floor * (1 - 1e-9) <= nr["h2_norm"] <= limit
-              and _h2_known(plant, Kr) and not loop_violations(plant, Kr, region))
+        nr = channel_norms(plant, Kr, mixed=True, hinf=False)
+        ok = (nr["closed_loop_stable"] and h2_floor * (1 - 1e-9) <= nr["h2_norm"] <= limit
+              and _h2_known(plant, Kr) and not loop_violations(plant, Kr, region)
+              and channel_hinf(plant, Kr, mixed=True) <= gamma)   # the costly test last
         return red.order, bool(ok), Kr
 
     try:
