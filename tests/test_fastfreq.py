@@ -85,6 +85,20 @@ def test_ill_conditioned_path_is_as_accurate_as_an_lu_solve(aris_h2_loop):
     assert np.max(np.abs(c @ x - exact)) > 1e-10 * scale
 
 
+def test_schur_path_is_pointwise_across_chunks():
+    """The Schur path works a chunk of frequencies at a time (512 here): each point's value
+    is that of evaluating it alone, on both sides of a chunk boundary, both orientations."""
+    a = np.diag(-np.ones(5)) + np.diag(np.ones(4), 1)  # one Jordan block: the Schur path
+    b, c = np.arange(10.0).reshape(5, 2), np.arange(15.0).reshape(3, 5) - 7
+    s = 1j * np.logspace(-3, 3, 1100)
+    for bb, cc in ((b, c), (c.T, b.T)):   # 2 inputs < 3 outputs, then the transpose
+        d = np.zeros((cc.shape[0], bb.shape[1]))
+        grid = freqresp(a, bb, cc, d, s)
+        for k in (0, 511, 512, 513, 1099):
+            alone = freqresp(a, bb, cc, d, s[k:k + 1])[0]
+            np.testing.assert_allclose(grid[k], alone, rtol=1e-13, atol=0)
+
+
 def test_frequency_on_an_undamped_pole_is_large_but_finite():
     a = np.array([[0.0, 1.0], [-4.0, 0.0]])  # poles +-2j exactly
     b, c, d = np.array([[0.0], [1.0]]), np.array([[1.0, 0.0]]), np.zeros((1, 1))

@@ -61,14 +61,19 @@ def freqresp(a, b, c, d, s) -> np.ndarray:
     return _schur_path(a, b, c, d, s)
 
 
-def _schur_path(a, b, c, d, s, chunk: int = 512) -> np.ndarray:
-    """Evaluation through the real Schur form of the balanced A, ``chunk`` points at a time.
+CHUNK_ENTRIES = 1 << 22  # complex entries of one (states, points x inputs) work array: 64 MB
+
+
+def _schur_path(a, b, c, d, s) -> np.ndarray:
+    """Evaluation through the real Schur form of the balanced A, a chunk of points at a time
+    (at most 512, fewer when states x inputs is large: bounded memory).
 
     Solving with the transpose when there are fewer outputs than inputs halves the work:
     G(s)^T = B^T (sI - A^T)^-1 C^T.
     """
     if c.shape[0] < b.shape[1]:
-        return _schur_path(a.T, c.T, b.T, d.T, s, chunk).transpose(0, 2, 1)
+        return _schur_path(a.T, c.T, b.T, d.T, s).transpose(0, 2, 1)
+    chunk = int(np.clip(CHUNK_ENTRIES // max(a.shape[0] * b.shape[1], 1), 8, 512))
     scale = balance_scaling(a)  # powers of 2: D^-1 A D exactly
     a = a / scale[:, None] * scale[None, :]
     b, c = b / scale[:, None], c * scale[None, :]
