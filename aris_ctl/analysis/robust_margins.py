@@ -212,16 +212,21 @@ def classical_from_response(h: np.ndarray, f_hz: np.ndarray, func=None):
     return gm, f_gm, pm, f_pm
 
 
-def _refine(g, lo: float, hi: float, steps: int = 50) -> float:
-    glo = g(lo)
-    for _ in range(steps):
-        mid = np.sqrt(lo * hi)
-        gm = g(mid)
-        if np.sign(gm) == np.sign(glo):
-            lo, glo = mid, gm
-        else:
-            hi = mid
-    return float(np.sqrt(lo * hi))
+def _refine(g, lo: float, hi: float) -> float:
+    """The crossing of ``g`` between the grid points ``lo`` < ``hi`` (a sign change on the
+    grid) by Brent's method in log f, to 1e-13 relative in f (~10 evaluations: the 50
+    bisection steps it replaces were half of a verdict's margin work).
+
+    When ``g``, evaluated pointwise, has the same sign at both ends (a grid sign change of
+    rounding size), the end nearer zero is returned.
+    """
+    from scipy.optimize import brentq
+
+    g_lo, g_hi = g(lo), g(hi)
+    if np.sign(g_lo) == np.sign(g_hi) or g_lo == 0 or g_hi == 0:
+        return float(lo if abs(g_lo) <= abs(g_hi) else hi)
+    root = brentq(lambda x: g(np.exp(x)), np.log(lo), np.log(hi), xtol=1e-13)
+    return float(np.exp(root))
 
 
 def output_loop_margins(model, controller, f_hz=None) -> list[tuple[str, float, float, float,
