@@ -36,16 +36,18 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import cvxpy as cp
 import numpy as np
 
 from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
+from ..core.lazy import lazy_module
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
 from .mixed_riccati import feasible_gamma, riccati_candidates, scales
 from .normalize import Normalization
 from .region import in_region, loop_violations
 from .result import channel_norms, make_result
+
+cp = lazy_module("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 @dataclass

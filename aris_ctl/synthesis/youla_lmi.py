@@ -20,11 +20,13 @@ from __future__ import annotations
 import time
 import warnings
 
-import cvxpy as cp
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
+from ..core.lazy import lazy_module
 from .youla_basis import YoulaData, affine_from_responses
+
+cp = lazy_module("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 def real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
