@@ -1,9 +1,14 @@
-"""Modules imported on first use (the standard library's :class:`importlib.util.LazyLoader`).
+"""Modules imported on first use.
 
 cvxpy takes ~0.2 s to import and is needed only when an LMI or conic program is actually
 solved; the Youla and Riccati paths of ``synthesize`` (and every other command that imports
-the synthesis package) do not solve one. ``cp = lazy_module("cvxpy")`` gives a module object
-whose first attribute access runs the real import.
+the synthesis package) do not solve one. ``cp = LazyModule("cvxpy")`` stands for the module:
+its first attribute access imports it through :func:`importlib.import_module`.
+
+Not :class:`importlib.util.LazyLoader`: on Python 3.11 (the oldest this package supports) its
+module object is not thread-safe at the first access (python/cpython gh-114763, fixed in
+3.12), and a Dask worker with several threads may run two designs at once. The import system's
+own locks make this one safe: concurrent first accesses import once and get the same module.
 
 References
 ----------
@@ -12,33 +17,39 @@ References
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
-import sys
 import types
 
 
-def lazy_module(name: str) -> types.ModuleType:
-    """The module ``name``: the imported one if it is loaded, else a lazily loading one.
+class LazyModule:
+    """The module ``name``, imported at the first attribute access.
 
     Raises
     ------
     ModuleNotFoundError
-        ``name`` is not installed (found out now, not at first use).
+        ``name`` is not installed (found out when the proxy is made, not at first use).
 
     Examples
     --------
-    >>> json = lazy_module("json")
+    >>> json = LazyModule("json")
     >>> json.dumps([1])
     '[1]'
     """
-    if name in sys.modules:
-        return sys.modules[name]
-    spec = importlib.util.find_spec(name)
-    if spec is None or spec.loader is None:
-        raise ModuleNotFoundError(f"No module named {name!r}", name=name)
-    loader = importlib.util.LazyLoader(spec.loader)
-    spec.loader = loader
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    loader.exec_module(module)
-    return module
+
+    def __init__(self, name: str):
+        if importlib.util.find_spec(name) is None:
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        self._name = name
+        self._module: types.ModuleType | None = None
+
+    def __getattr__(self, attr: str):
+        # only called for names the proxy itself lacks: everything but _name and _module
+        module = self._module
+        if module is None:
+            module = self._module = importlib.import_module(self._name)
+        return getattr(module, attr)
+
+    def __repr__(self) -> str:
+        state = "imported" if self._module is not None else "not imported yet"
+        return f"<lazy module {self._name!r} ({state})>"

@@ -23,10 +23,10 @@ import warnings
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
-from ..core.lazy import lazy_module
+from ..core.lazy import LazyModule
 from .youla_basis import YoulaData, affine_from_responses
 
-cp = lazy_module("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
+cp = LazyModule("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 def real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
