@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg as la
 
-from .lapack import balance_scaling, real_schur
+from .lapack import balanced, real_schur
 
 
 def points(dt, f_hz) -> np.ndarray:
@@ -74,9 +74,7 @@ def _schur_path(a, b, c, d, s) -> np.ndarray:
     if c.shape[0] < b.shape[1]:
         return _schur_path(a.T, c.T, b.T, d.T, s).transpose(0, 2, 1)
     chunk = int(np.clip(CHUNK_ENTRIES // max(a.shape[0] * b.shape[1], 1), 8, 512))
-    scale = balance_scaling(a)  # powers of 2: D^-1 A D exactly
-    a = a / scale[:, None] * scale[None, :]
-    b, c = b / scale[:, None], c * scale[None, :]
+    a, b, c = balanced(a, b, c)
     t, z, _ = real_schur(a)
     panels = _panels(t)
     return np.concatenate([_refined(a, b, c, t, z, panels, s[i:i + chunk])

@@ -91,3 +91,19 @@ def balance_scaling(a: np.ndarray) -> np.ndarray:
     if info < 0:   # pragma: no cover - LAPACK argument error
         raise ValueError(f"gebal: illegal value in argument {-info}")
     return scale
+
+
+def balanced(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(D^-1 a D, D^-1 b, c D) with D = :func:`balance_scaling` of ``a``: the same system
+    with its state scaled for the eigenvalue and Schur computations (powers of 2: exact).
+
+    Examples
+    --------
+    >>> a = np.array([[1.0, 1024.0], [1.0 / 1024, 1.0]])
+    >>> ab, bb, cb = balanced(a, np.ones((2, 1)), np.ones((1, 2)))
+    >>> float(ab[0, 1]), float(ab[1, 0]), float((cb @ bb)[0, 0])   # c b unchanged
+    (2.0, 0.5, 2.0)
+    """
+    d = balance_scaling(a)
+    return a * (1.0 / d)[:, None] * d[None, :], b / d[:, None], c * d[None, :]
+

@@ -2,8 +2,9 @@
 
 cvxpy takes ~0.2 s to import and is needed only when an LMI or conic program is actually
 solved; the Youla and Riccati paths of ``synthesize`` (and every other command that imports
-the synthesis package) do not solve one. ``cp = LazyModule("cvxpy")`` stands for the module:
-its first attribute access imports it through :func:`importlib.import_module`.
+the synthesis package) do not solve one. :data:`cvxpy` stands for the module (``from
+..core.lazy import cvxpy as cp``): its first attribute access imports it through
+:func:`importlib.import_module`.
 
 Not :class:`importlib.util.LazyLoader`: on Python 3.11 (the oldest this package supports) its
 module object is not thread-safe at the first access (python/cpython gh-114763, fixed in
@@ -53,3 +54,6 @@ class LazyModule:
     def __repr__(self) -> str:
         state = "imported" if self._module is not None else "not imported yet"
         return f"<lazy module {self._name!r} ({state})>"
+
+
+cvxpy = LazyModule("cvxpy")  # the LMI and conic programs of synthesis (~0.2 s to import)

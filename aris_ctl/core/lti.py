@@ -23,7 +23,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from .errors import ConfigError
-from .lapack import balance_scaling, real_schur
+from .lapack import balanced, real_schur
 
 
 def abcd(K) -> tuple[np.ndarray, ...]:
@@ -191,16 +191,16 @@ def h2_and_poles(A, B, C, D) -> tuple[float, np.ndarray]:
     ``scipy.linalg.solve_continuous_lyapunov``), ||G||_2^2 = trace(C P C')."""
     if not A.size:
         return (np.inf if _has_feedthrough(C, D) else 0.0), np.zeros(0, dtype=complex)
-    s = balance_scaling(A)
-    T, U, _ = real_schur(A * (1.0 / s)[:, None] * s[None, :])
+    Ab, Bb, Cb = balanced(A, B, C)
+    T, U, _ = real_schur(Ab)
     ev = _quasi_triangular_eigenvalues(T)
     if _has_feedthrough(C, D) or not stable_eigenvalues(ev):
         return np.inf, ev
-    Bu = U.T @ (B / s[:, None])
+    Bu = U.T @ Bb
     Y, scale, info = sla.lapack.dtrsyl(T, T, -Bu @ Bu.T, tranb="T")
     if info < 0:
         raise ValueError(f"dtrsyl: illegal value in argument {-info}")
-    Cu = (C * s[None, :]) @ U
+    Cu = Cb @ U
     return float(np.sqrt(max(np.trace(Cu @ (Y * scale) @ Cu.T), 0.0))), ev
 
 
@@ -215,11 +215,11 @@ def h2_gramian_gap(A, B, C, D) -> float:
     """
     if not A.size:
         return 0.0
-    s = balance_scaling(A)
-    T, U, _ = real_schur(A * (1.0 / s)[:, None] * s[None, :])
+    Ab, Bb, Cb = balanced(A, B, C)
+    T, U, _ = real_schur(Ab)
     if _has_feedthrough(C, D) or not stable_eigenvalues(_quasi_triangular_eigenvalues(T)):
         return np.inf
-    Bu, Cu = U.T @ (B / s[:, None]), (C * s[None, :]) @ U
+    Bu, Cu = U.T @ Bb, Cb @ U
     P, sp, _ = sla.lapack.dtrsyl(T, T, -Bu @ Bu.T, tranb="T")
     Q, sq, _ = sla.lapack.dtrsyl(T, T, -Cu.T @ Cu, trana="T")
     hc = np.sqrt(max(np.trace(Cu @ (P * sp) @ Cu.T), 0.0))

@@ -39,15 +39,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..core.errors import ArisError, AssumptionError, Infeasible, SynthesisError
-from ..core.lazy import LazyModule
+from ..core.lazy import cvxpy as cp
 from ..design.plant import PartitionedPlant
 from .mixed_lmi import channel_blocks, lmi_conditioning, lmi_design, lmi_gamma, lmi_normal_form
 from .mixed_riccati import feasible_gamma, riccati_candidates, scales
 from .normalize import Normalization
 from .region import in_region, loop_violations
 from .result import channel_norms, make_result
-
-cp = LazyModule("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 @dataclass

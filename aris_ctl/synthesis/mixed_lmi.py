@@ -31,14 +31,12 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..core.errors import AssumptionError, Infeasible, SynthesisError
-from ..core.lazy import LazyModule
+from ..core.lazy import cvxpy as cp
 from ..core.lti import h2_norm, hinf_norm
 from ..design.plant import PartitionedPlant
 from .h2 import h2_riccati
 from .normalize import Normalization, balance_states, normalize
 from .result import channel_norms, close_loop_abcd
-
-cp = LazyModule("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 def lmi_normal_form(plant: PartitionedPlant) -> Normalization:

@@ -29,12 +29,10 @@ import numpy as np
 from scipy.optimize import nnls
 
 from ..core.errors import Infeasible, SynthesisError
-from ..core.lazy import LazyModule
+from ..core.lazy import cvxpy as cp
 from ..core.lti import is_stable
 from .youla_basis import YoulaData, affine_map, freqresp, laguerre_freq
 from .youla_lmi import conic_least_norm, solve_lmi_cuts
-
-cp = LazyModule("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 def _soc_constraints(theta, T1v, M, gamma):

@@ -23,10 +23,8 @@ import warnings
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
-from ..core.lazy import LazyModule
+from ..core.lazy import cvxpy as cp
 from .youla_basis import YoulaData, affine_from_responses
-
-cp = LazyModule("cvxpy")  # imported on first use: ~0.2 s that the Youla path never needs
 
 
 def real_form_maps(nz: int, nw: int) -> tuple[np.ndarray, np.ndarray]:
