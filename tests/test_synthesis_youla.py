@@ -507,3 +507,28 @@ def test_region_the_nominal_loop_violates_is_refused_on_a_design_plant(monkeypat
         with pytest.raises(SynthesisError, match="outside the pole region") as err:
             mixedsyn(q, gamma=0.79)
         assert what in str(err.value) and err.value.exit_code == 3
+
+
+def test_channel_responses_are_kept_by_frequency_and_equal_a_new_evaluation(monkeypatch):
+    """Successive grids (a round adds points at the peaks) evaluate only the new frequencies,
+    and every kept value equals its evaluation on a grid of its own, bit for bit."""
+    from aris_ctl.synthesis import youla_basis as B
+    from aris_ctl.synthesis import youla_cuts as C
+    from aris_ctl.testing.catalog import generalized
+
+    p = generalized("two_mass").with_blocks(h2_w=None, h2_z=None, hinf_w=None, hinf_z=None)
+    d = B.youla_data(p)
+    w = B.frequency_grid(d, 0.68)
+    evaluated = []
+    real = C.freqresp
+    monkeypatch.setattr(C, "freqresp", lambda f, x: evaluated.append(len(x)) or real(f, x))
+    first = C.channel_response(d, w)
+    wider = np.unique(np.concatenate([w, w[40] * np.array([0.995, 1.0, 1.005])]))
+    second = C.channel_response(d, wider[::-1])        # any order, repeats included
+    assert evaluated == [len(w)] * 3 + [2] * 3          # T1, T2, T3: then the 2 new points
+    fresh = tuple(real(f, wider[::-1]) for f in d.factors["hinf"])
+    for kept, new in zip(second, fresh, strict=True):
+        assert np.array_equal(kept, new)
+    at = np.searchsorted(wider, w)
+    for a, b in zip(first, second, strict=True):
+        assert np.array_equal(a, b[::-1][at])

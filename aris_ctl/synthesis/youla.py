@@ -71,10 +71,9 @@ def _verified(data, a, order, w, gamma, rounds: int = 8, warm: list | None = Non
     for rnd in range(rounds):
         theta = solve_on_grid(data, a, order, w, g_grid)
         K = youla_controller(data, q_system(theta, a, order, nu, ny))
-        Acl, Bcl, Ccl, Dcl = close_loop_abcd(q, K)
-        hinf, fpk = peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
-        hinf = max(hinf, _originalpeak(data, K))
+        hinf, fpk = _reported_peak(data, K)
         if hinf <= gamma:
+            Acl, Bcl, Ccl, Dcl = close_loop_abcd(q, K)
             w2, z2 = q.channel("h2")
             h2 = h2_norm(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
             return theta, K, h2, hinf, len(w), rnd + 1
@@ -91,15 +90,19 @@ def _matrix_channel(data: YoulaData) -> bool:
     return min(len(wi), len(zi)) > 1
 
 
-def _originalpeak(data: YoulaData, K: tuple) -> float:
-    """The exact H-infinity norm on the plant as given (the reported one): on badly scaled
-    plants (the design plants' C1 ~ 1e5) it differs from the normal-form value by ~1e-6."""
-    if data.original is None:
-        return 0.0
-    p = data.original
-    Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, data.normalization.controller(K))
+def _reported_peak(data: YoulaData, K: tuple) -> tuple[float, float]:
+    """Exact H-infinity norm and peak frequency of the candidate's loop on the plant as given
+    (the norm every result reports), or on the normal form where that is the plant.
+
+    One AB13DD per verification round: the normal-form loop is the same map (the
+    normalization is a change of signal coordinates), so its norm would only repeat this one
+    to rounding -- ~1e-6 on the design plants, whose C1 ~ 1e5 -- at the same cost.
+    """
+    p, k = ((data.plant, K) if data.original is None
+            else (data.original, data.normalization.controller(K)))
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, k)
     wi, zi = p.channel("hinf")
-    return peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0]
+    return peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))
 
 
 def _pole_candidates(data: YoulaData, gamma: float | None = None) -> list[float]:

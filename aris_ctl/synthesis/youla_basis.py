@@ -64,6 +64,7 @@ class YoulaData:
         self.rounds_left -= 1
     original: PartitionedPlant | None = None   # the plant as given (final norms are on it)
     cuts: object = None   # youla_cuts.SpectralCuts of the H-infinity bound, shared by all solves
+    responses: tuple | None = None   # (w, (T1, T2, T3)(jw)) of the H-infinity channel so far
 
     @property
     def plant(self) -> PartitionedPlant:

@@ -74,8 +74,27 @@ def peak(sys: tuple) -> tuple[float, float]:
 
 def channel_response(data: YoulaData, w: np.ndarray) -> tuple[np.ndarray, ...]:
     """T1(jw), T2(jw), T3(jw) of the H-infinity channel (basis independent), shapes
-    (K, nz, nw), (K, nz, nu), (K, ny, nw)."""
-    return tuple(freqresp(f, w) for f in data.factors["hinf"])
+    (K, nz, nw), (K, nz, nu), (K, ny, nw).
+
+    Kept in ``data.responses`` by frequency: every solve on the plant (each verification
+    round, order, pole and gamma) evaluates only the frequencies not seen before -- the
+    grids of successive rounds differ by the few points added at the peaks. A kept value is
+    the value a new evaluation would give, bit for bit: :func:`~aris_ctl.core.fastfreq.
+    freqresp` evaluates every frequency alone after one decomposition of A.
+    """
+    w = np.asarray(w, dtype=float)
+    known_w, known = data.responses if data.responses is not None else (np.empty(0), None)
+    new = np.setdiff1d(w, known_w)
+    if new.size:
+        fresh = tuple(freqresp(f, new) for f in data.factors["hinf"])
+        known_w = np.concatenate([known_w, new])
+        order = np.argsort(known_w, kind="stable")
+        known = tuple((f if k is None else np.concatenate([k, f]))[order]
+                      for k, f in zip(known or (None,) * len(fresh), fresh, strict=True))
+        known_w = known_w[order]
+        data.responses = (known_w, known)
+    at = np.searchsorted(known_w, w)
+    return tuple(k[at] for k in known)
 
 
 def grid_sigma(resp: tuple, Phi: np.ndarray, theta: np.ndarray, nu: int,
