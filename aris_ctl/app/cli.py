@@ -306,6 +306,9 @@ def report_cmd(config: ConfigArg, controller: ControllerOpt,
                tradeoff: Annotated[Optional[Path], typer.Option(
                    "--tradeoff", help="A curve CSV written by 'aris-ctl tradeoff CONFIG' for "
                    "this config: drawn on the mixed trade-off page.")] = None,
+               jobs: Annotated[Optional[int], typer.Option(
+                   "--jobs", help="Processes drawing the pages: 1, or 2 (a helper draws half; the "
+                   "default where two CPUs are available).")] = None,
                as_json: JsonOpt = False):
     """Frequency-response and isolation report (PDF, one PNG per figure, summary.json).
 
@@ -315,7 +318,7 @@ def report_cmd(config: ConfigArg, controller: ControllerOpt,
 
     with progress(not as_json, "writing report..."):
         result = pipeline.report(config, controller, output, png_dir, summary, compare or (),
-                                 tradeoff)
+                                 tradeoff, jobs)
     for warning in pipeline.last_warnings():
         typer.echo(f"aris-ctl: warning: {warning}", err=True)
     if as_json:

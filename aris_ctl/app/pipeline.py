@@ -5,6 +5,7 @@ The CLI only parses arguments, calls one of these and prints what they return.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from ..config import load_config
@@ -224,16 +225,29 @@ def check(config_path, controller_path, discrete: bool = False):
     return run_check(config, model, controller)
 
 
+def default_jobs() -> int:
+    """Processes a report draws its pages in by default: 2 (this one and a helper,
+    :class:`~aris_ctl.report.pages.PageWriter`) where this process may use two CPUs."""
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except AttributeError:   # no affinity call (macOS, Windows)
+        cpus = os.cpu_count() or 1
+    return min(2, cpus)
+
+
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
-           compare=(), tradeoff=None):
+           compare=(), tradeoff=None, jobs: int | None = None):
     """``report``: the PDF, one PNG per figure and summary.json (+ an overlay of ``compare``;
-    + the trade-off page for a mixed design or a ``tradeoff`` curve of this config)."""
+    + the trade-off page for a mixed design or a ``tradeoff`` curve of this config).
+    ``jobs``: processes drawing the pages (default :func:`default_jobs`)."""
     from ..config import config_meta
     from ..core.errors import ConfigError
     from ..core.fileset import check_outputs
     from ..report.pdf import write_report
     from .curves import read_curve, tradeoff_page_data
 
+    if jobs is not None and jobs not in (1, 2):
+        raise ConfigError("--jobs", "expected 1 or 2 processes", jobs)
     out_pdf = Path(out_pdf)
     png = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
     inputs = [("CONFIG", config_path), ("--controller", controller_path),
@@ -253,4 +267,4 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     page = tradeoff_page_data(config, model, controller.get("meta"), curve)
     return write_report(config, model, controller, controller.get("meta"), out_pdf,
                         png_dir=png_dir, summary_json=summary_json, compare=others,
-                        tradeoff=page)
+                        tradeoff=page, jobs=default_jobs() if jobs is None else jobs)

@@ -7,9 +7,11 @@ requirement curves drawn as thick red dashed lines over a shaded forbidden regio
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import LogLocator
+from matplotlib.ticker import LogFormatterSciNotation, LogLocator
 
 from ..core.constants import MICRO_G
 from ..core.signals import from_ct
@@ -27,8 +29,44 @@ def _db(h):
     return 20 * np.log10(np.maximum(np.abs(h), 1e-300))
 
 
+_SUPERSCRIPT = str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")
+
+
+class PlainLogFormatter(LogFormatterSciNotation):
+    """Matplotlib's log-axis labels (``10^-3``, ``2 x 10^5``) as plain text with Unicode
+    superscripts instead of mathtext.
+
+    Matplotlib parses every distinct mathtext label with pyparsing (~5 ms each, per process
+    and size): a fifth of a report's drawing time. A label this cannot write in plain text
+    is left as matplotlib's.
+
+    Examples
+    --------
+    >>> ax = Figure().add_subplot(xscale="log", xlim=(1e-3, 1e3), yscale="log", ylim=(1.5e3, 6e3))
+    >>> log_grid(ax)
+    >>> major = ax.xaxis.get_major_formatter()
+    >>> major.set_locs(ax.xaxis.get_majorticklocs())
+    >>> [major(x) for x in (1e-3, 1.0, 1e3)]
+    ['10⁻³', '10⁰', '10³']
+    >>> minor = ax.yaxis.get_minor_formatter()   # less than a decade: 2 x 10^3 is labelled
+    >>> minor.set_locs(ax.yaxis.get_minorticklocs())
+    >>> minor(2e3)
+    '2×10³'
+    """
+
+    def __call__(self, x, pos=None):
+        label = super().__call__(x, pos)
+        body = re.fullmatch(r"\$\\mathdefault\{(.*)\}\$", label)
+        if body is None:
+            return label
+        text = re.sub(r"\^\{(-?[0-9]+)\}", lambda m: m.group(1).translate(_SUPERSCRIPT),
+                      body.group(1).replace(r"\times", "×"))
+        return label if any(c in text for c in "\\{}^_$") else text
+
+
 def log_grid(ax) -> None:
-    """Major and minor grid lines; the minor ticks of a log axis at 2 and 5 per decade.
+    """Major and minor grid lines; the minor ticks of a log axis at 2 and 5 per decade; its
+    labels in plain text (:class:`PlainLogFormatter`).
 
     Every tick is a set of matplotlib artists: matplotlib's default 8 minor ticks per decade
     over the reports' 9 decades made tick handling a third of a report's drawing time; the
@@ -36,7 +74,10 @@ def log_grid(ax) -> None:
     """
     for axis in (ax.xaxis, ax.yaxis):
         if axis.get_scale() == "log":
-            axis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
+            base = axis.get_transform().base
+            axis.set_minor_locator(LogLocator(base, subs=(2.0, 5.0)))
+            axis.set_major_formatter(PlainLogFormatter(base))
+            axis.set_minor_formatter(PlainLogFormatter(base, labelOnlyBase=False))
     ax.grid(True, which="both", alpha=0.3)
 
 

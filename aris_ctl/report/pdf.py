@@ -23,7 +23,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_pdf import PdfPages
 
 from ..analysis.check import analyze, evaluate
 from ..analysis.margins import pole_table
@@ -34,6 +33,7 @@ from ..core.io import _json_default, safe_filename
 from ..core.signals import from_ct
 from ..core.version import __version__
 from . import figures as F
+from .pages import PageWriter
 
 DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pypdfium2", "pydantic",
                 "pint")
@@ -227,50 +227,61 @@ def _time_responses(config, a: Analysis):
     return section7_responses(a.closed, config)  # the config's scenarios, else the TM's
 
 
-def build_figures(config, a: Analysis, result: CheckResult, meta: dict | None,
-                  date: str) -> list[tuple[str, object]]:
-    """(section name, Figure) for every page, in report order."""
+def page_plan(config, a: Analysis, result: CheckResult, meta: dict | None, date: str,
+              compare=(), tradeoff: dict | None = None) -> list[tuple[str, object]]:
+    """(section name, a function drawing that page's Figure) for every page, in report
+    order: the names (the PNG names) are known before any page is drawn, and each page can
+    be drawn -- and handed on -- as soon as it is made."""
     f = a.freq
     trans = [r for r in f.transmissibility if not r.name.startswith("r")]
     rot = [r for r in f.transmissibility if r.name.startswith("r")]
     iso = a.requirements.isolation
     iss = a.requirements.iss_vibratory
-    pages = [("title", title_page(_config_info(config), versions(), date, result.ok)),
-             ("model summary", model_page(a)), ("design summary", design_page(a, meta)),
-             ("transmissibility translational", F.transmissibility_figure(
-                 f.f_hz, trans, iso.limit_db(f.f_hz) if iso.enabled else None,
-                 f"Translational transmissibility a.{f.point} / a_in (stator)",
-                 req_label=f"isolation requirement ({iso.slope_db_per_decade:.0f} dB/decade, "
-                           "AIAA 2002-5020)"))]
+    plan = [("title", lambda: title_page(_config_info(config), versions(), date, result.ok)),
+            ("model summary", lambda: model_page(a)),
+            ("design summary", lambda: design_page(a, meta))]
+    if tradeoff is not None:
+        plan.append(("mixed trade-off", lambda: tradeoff_page(tradeoff)))
+    plan.append(("transmissibility translational", lambda: F.transmissibility_figure(
+        f.f_hz, trans, iso.limit_db(f.f_hz) if iso.enabled else None,
+        f"Translational transmissibility a.{f.point} / a_in (stator)",
+        req_label=f"isolation requirement ({iso.slope_db_per_decade:.0f} dB/decade, "
+                  "AIAA 2002-5020)")))
     if rot:
-        pages.append(("transmissibility rotational", F.transmissibility_figure(
+        plan.append(("transmissibility rotational", lambda: F.transmissibility_figure(
             f.f_hz, rot, None, "Rotational transmissibility alpha_flotor / alpha_in (stator)")))
-    pages += [("compliance", F.transmissibility_figure(
-                  f.f_hz, f.compliance, None, "Direct-disturbance compliance: flotor "
-                  "acceleration / (F_D/m, J^-1 M_D)", ylabel="compliance [dB]")),
-              ("loop shapes", F.loop_shapes_figure(f.f_hz, f.loop)),
-              ("one-third-octave bands", F.bands_figure(
-                  a.bands, iss.limit_rms(a.bands.bands.center),
-                  f"One-third-octave band RMS vs the ISS vibratory requirement "
-                  f"({iss.level_ug:g} ug level, base-{iss.band_base} bands)")),
-              ("budgets", budgets_page(a, result)), ("margins", margins_page(a)),
-              ("robustness margins", robust_margins_page(a, result)),
-              ("loop gain and disk margin", _loop_figure(a)),
-              ("characteristic loci", _loci_figure(a)),
-              ("pole map", F.pole_map_figure(a.margins.poles, pole_table(a.opened),
-                                             pole_table(a.controller)))]
-    responses = _time_responses(config, a)
-    if responses is not None:
-        pages.append(("time responses", F.time_figure(responses)))
-    else:
-        pages.append(("time responses", F.text_page("Time responses", [
-            "not computed: the config has no flotor mass/inertia"])))
+    plan += [("compliance", lambda: F.transmissibility_figure(
+                 f.f_hz, f.compliance, None, "Direct-disturbance compliance: flotor "
+                 "acceleration / (F_D/m, J^-1 M_D)", ylabel="compliance [dB]")),
+             ("loop shapes", lambda: F.loop_shapes_figure(f.f_hz, f.loop)),
+             ("one-third-octave bands", lambda: F.bands_figure(
+                 a.bands, iss.limit_rms(a.bands.bands.center),
+                 f"One-third-octave band RMS vs the ISS vibratory requirement "
+                 f"({iss.level_ug:g} ug level, base-{iss.band_base} bands)")),
+             ("budgets", lambda: budgets_page(a, result)), ("margins", lambda: margins_page(a)),
+             ("robustness margins", lambda: robust_margins_page(a, result)),
+             ("loop gain and disk margin", lambda: _loop_figure(a)),
+             ("characteristic loci", lambda: _loci_figure(a)),
+             ("pole map", lambda: F.pole_map_figure(a.margins.poles, pole_table(a.opened),
+                                                    pole_table(a.controller))),
+             ("time responses", lambda: _time_page(config, a))]
     if a.runs:
         b = a.requirements.budgets
-        pages.append(("closed-loop budgets", F.budget_runs_figure(a.runs, b.rattlespace,
-                                                                   b.current_limit)))
-    pages.append(("pass/fail", passfail_page(result)))
-    return pages
+        plan.append(("closed-loop budgets", lambda: F.budget_runs_figure(
+            a.runs, b.rattlespace, b.current_limit)))
+    if compare:
+        label = (meta or {}).get("method", "this design")
+        plan.append(("designs compared", lambda: compare_page(a, list(compare), label)))
+    plan.append(("pass/fail", lambda: passfail_page(result)))
+    return plan
+
+
+def _time_page(config, a: Analysis):
+    responses = _time_responses(config, a)
+    if responses is None:
+        return F.text_page("Time responses", [
+            "not computed: the config has no flotor mass/inertia"])
+    return F.time_figure(responses)
 
 
 def tradeoff_page(data: dict):
@@ -355,46 +366,9 @@ def _slug(name: str) -> str:
     return safe_filename("".join(c if c.isalnum() else "_" for c in name))
 
 
-def _write_pdf(path: Path, pages, name: str) -> None:
-    with open(path, "wb") as handle, PdfPages(handle) as pdf:
-        for _, fig in pages:
-            pdf.savefig(fig)
-        info = pdf.infodict()
-        info["Title"] = f"aris-ctl isolation report: {name}"
-        info["Creator"] = f"aris-ctl {__version__}"
-
-
-def _write_pngs(pdf_path: Path, png_paths: list[Path], dpi: int) -> None:
-    """One PNG per page of the written PDF, rasterized by PDFium (pypdfium2).
-
-    Every figure is drawn once (the vector PDF); the PNGs are pictures of its very pages.
-    Drawing each figure a second time with Agg cost as much as the PDF itself (~0.28 s a page,
-    half of a report's time), rasterizing a page costs ~0.03 s. PDFium is not thread-safe, so
-    the pages are rasterized here one after the other; the PNG encoding (zlib, which releases
-    the GIL: half of the time) runs in two threads beside it.
-    """
-    from concurrent.futures import ThreadPoolExecutor
-
-    import pypdfium2 as pdfium
-
-    doc = pdfium.PdfDocument(str(pdf_path))
-    try:
-        if len(doc) != len(png_paths):
-            raise RuntimeError(f"report: {len(doc)} PDF pages for {len(png_paths)} PNGs")
-        with ThreadPoolExecutor(max_workers=2) as pool:
-            bitmaps, saves = [], []
-            for i, path in enumerate(png_paths):
-                bitmaps.append(doc[i].render(scale=dpi / 72.0))  # alive until saved
-                saves.append(pool.submit(bitmaps[-1].to_pil().save, path, format="PNG"))
-            for save in saves:
-                save.result()
-    finally:
-        doc.close()
-
-
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
                  png_dir=None, summary_json=None, png_dpi: int = 110,
-                 compare=(), tradeoff: dict | None = None) -> ReportResult:
+                 compare=(), tradeoff: dict | None = None, jobs: int = 1) -> ReportResult:
     """Analyse, judge and draw one design; write the PDF, PNGs and ``summary.json``.
 
     Parameters
@@ -415,32 +389,40 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     tradeoff : dict, optional
         ``rows``, ``info`` (bounds) and ``design`` of the mixed trade-off page
         (:func:`aris_ctl.app.curves.tradeoff_page_data`); no page when None.
+    jobs : int
+        Processes that draw the pages (:class:`~.pages.PageWriter`): this one and
+        ``jobs - 1`` helpers, started before the analysis so that their start-up overlaps it.
+        The pages are the same for every ``jobs``.
 
     Returns
     -------
     ReportResult
     """
+    with PageWriter(jobs) as writer:
+        return _write_report(writer, config, model, controller, controller_meta, out_pdf,
+                             png_dir, summary_json, png_dpi, compare, tradeoff)
+
+
+def _write_report(writer: PageWriter, config, model, controller, controller_meta, out_pdf,
+                  png_dir, summary_json, png_dpi, compare, tradeoff) -> ReportResult:
     out_pdf = Path(out_pdf)
     png_dir = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
     summary_path = Path(summary_json) if summary_json else png_dir / "summary.json"
     date = _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%d %H:%M:%S UTC")
     a = analyze(config, model, controller)
     result = evaluate(a)
-    pages = build_figures(config, a, result, controller_meta, date)
-    if compare:
-        label = (controller_meta or {}).get("method", "this design")
-        pages.insert(-1, ("designs compared", compare_page(a, list(compare), label)))
-    if tradeoff is not None:
-        pages.insert(3, ("mixed trade-off", tradeoff_page(tradeoff)))
+    plan = page_plan(config, a, result, controller_meta, date, compare, tradeoff)
     pngs = [png_dir / f"{i:02d}_{_slug(name)}.png" for i, (name, _) in
-            enumerate(pages, start=1)]
+            enumerate(plan, start=1)]
     summary = summary_dict(config, a, result, date)
     info = {"config_name": _config_info(config)["name"],
             "config_sha256": _config_info(config)["sha256"], "date": date}
     # one set: PDF, PNGs and summary.json appear together (manifest in the PNG folder)
     with publish_set([out_pdf, *pngs, summary_path], png_dir / "manifest.json", info) as files:
-        _write_pdf(files.stage(out_pdf), pages, _config_info(config)["name"])
-        _write_pngs(files.stage(out_pdf), [files.stage(p) for p in pngs], png_dpi)
+        writer.write((make() for _, make in plan), files.stage(out_pdf),
+                     [files.stage(p) for p in pngs], png_dpi,
+                     {"Title": f"aris-ctl isolation report: {info['config_name']}",
+                      "Creator": f"aris-ctl {__version__}"})
         with open(files.stage(summary_path), "w") as handle:
             json.dump(summary, handle, indent=2, default=_json_default)
-    return ReportResult(out_pdf, pngs, summary_path, [n for n, _ in pages], result, summary)
+    return ReportResult(out_pdf, pngs, summary_path, [n for n, _ in plan], result, summary)
