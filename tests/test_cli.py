@@ -165,12 +165,15 @@ def test_an_oserror_no_os_call_raised_is_a_bug_not_bad_input(monkeypatch, capsys
 
 
 def test_demo_stops_at_the_first_failing_step_with_its_exit_code(tmp_path, capsys):
-    # a bad config fails build-model (exit 2) before the h2 branch's process is started
+    # a bad config fails build-model (the worker's first step, exit 2) and synthesize mixed
+    # (this process's) at once: only the first in step order is reported, with its one line
     from aris_ctl.app import demo
 
     bad = tmp_path / "bad.yaml"
     bad.write_text("system: aris\nname: x\nunknown_key: 1\n")
     assert demo.main(str(bad), str(tmp_path / "out")) == 2
-    err = capsys.readouterr().err
-    assert "demo: step failed with exit code 2: aris-ctl build-model" in err
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == f"demo: step failed with exit code 2: aris-ctl build-model {bad} --json " \
+                      f"-o {tmp_path / 'out' / 'model.npz'}"
+    assert len(err) == 2 and err[0].startswith("aris-ctl: error: ") and "unknown_key" in err[0]
     assert not (tmp_path / "out" / "model.npz").exists()
