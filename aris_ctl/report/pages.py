@@ -155,8 +155,12 @@ _PART: _Part | None = None   # in a helper: the part being drawn
 
 
 def _helper_add(part_path, info: dict, index: int, fig) -> int:
-    """A helper's task: draw page ``index`` into its part (opened at its first page)."""
+    """A helper's task: draw page ``index`` into its part (opened at its first page; a part
+    of an earlier write that never finished -- its report failed -- is dropped)."""
     global _PART
+    if _PART is not None and _PART.path != Path(part_path):
+        _PART.close()
+        _PART = None
     if _PART is None:
         _PART = _Part(part_path, info)
     _PART.add(index, fig)
