@@ -228,3 +228,32 @@ def test_nonlinear_torque_free_rotation_conserves_energy_and_momentum():
     assert np.abs(momentum - momentum[0]).max() <= 1e-8 * np.abs(momentum[0]).max()
     assert np.abs(energy - energy[0]).max() <= 1e-8 * energy[0]
     assert np.abs(res.angles).max() > 0.4  # large rotations: a genuinely nonlinear run
+
+
+def test_implicit_methods_take_the_start_jacobian_and_keep_the_trajectory(mim_config,
+                                                                          monkeypatch):
+    """BDF leans on its Jacobian at every step: with the model's Jacobian at the start (what
+    the implicit methods get) it gives LSODA's trajectory, and that of its own
+    finite-difference Jacobians, to the tolerance; the Jacobian is the model's derivative."""
+    from aris_ctl.simulation import nonlinear as NL
+
+    def inputs(t):
+        return {"w.a_d.x": 1e-4 * np.exp(-((t - 1.0) / 0.3) ** 2),
+                "w.alpha_d.z": 3e-4 * np.sin(0.9 * t)}
+
+    t = np.linspace(0.0, 10.0, 101)
+    given = NL.simulate_nonlinear(mim_config, inputs, (0.0, 10.0), t, method="BDF")
+    lsoda = NL.simulate_nonlinear(mim_config, inputs, (0.0, 10.0), t)
+    monkeypatch.setattr(NL, "IMPLICIT_METHODS", ())
+    own = NL.simulate_nonlinear(mim_config, inputs, (0.0, 10.0), t, method="BDF")
+    for key in ("dp", "theta", "accel"):
+        peak = np.abs(getattr(lsoda, key)).max()
+        for other in (lsoda, own):
+            assert np.abs(getattr(given, key) - getattr(other, key)).max() <= 1e-6 * peak, key
+    model = NL.NonlinearModel(mim_config)
+    x0 = model.equilibrium()
+    jac = model.jacobian(0.5, x0, inputs)
+    steps = 1e-5 * np.maximum(np.abs(x0), 1e-3)
+    central = np.stack([(model.rhs(0.5, x0 + h * e, inputs) - model.rhs(0.5, x0 - h * e, inputs))
+                        / (2 * h) for h, e in zip(steps, np.eye(12), strict=True)], -1)
+    np.testing.assert_allclose(jac, central, rtol=1e-5, atol=1e-6 * np.abs(central).max())
