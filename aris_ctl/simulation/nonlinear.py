@@ -112,6 +112,12 @@ def _columns(x) -> np.ndarray:
     return np.moveaxis(np.asarray(x), -1, 0)
 
 
+# samples per batched evaluation of the outputs: the ARIS chains' work arrays of 256 samples
+# (a few MB) stay in cache; the 4001 samples of crew_pushoff at once took 1.03 s on the first
+# call (fresh pages) and 0.46 s after, in batches of 256 0.35 s
+OUTPUT_CHUNK = 256
+
+
 class NonlinearModel:
     """The nonlinear equations of :func:`derive` with the numbers of one config.
 
@@ -239,8 +245,15 @@ class NonlinearModel:
 
     def outputs(self, x, w) -> dict[str, np.ndarray]:
         """Physical outputs (S components) at states x (..., 12) and inputs w (..., n_inputs):
-        all samples of a run at once."""
+        the samples of a run (n, 12) in batches of OUTPUT_CHUNK."""
         x, w = np.asarray(x, float), np.asarray(w, float)
+        if x.ndim != 2 or len(x) <= OUTPUT_CHUNK:
+            return self._outputs(x, w)
+        parts = [self._outputs(x[i:i + OUTPUT_CHUNK], w[i:i + OUTPUT_CHUNK])
+                 for i in range(0, len(x), OUTPUT_CHUNK)]
+        return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
+
+    def _outputs(self, x, w) -> dict[str, np.ndarray]:
         q, u, p = x[..., :6], x[..., 6:], self.data.params
         _, ud = self.derivatives(x, w)
         r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)], -1)
