@@ -129,6 +129,55 @@ def test_batched_assemblies_match_per_assembly_terms(aris):
         assert _rel(single[0], stacked[0][j]) <= 1e-12 and _rel(single[1], stacked[1][j]) <= 1e-12
 
 
+def _counted(batch, counts):
+    """``batch`` whose next closure appends its number of kinematics evaluations."""
+    if not hasattr(batch, "_kinematics"):
+        batch._kinematics = batch.kinematics
+
+        def kinematics(theta):
+            batch._calls += 1
+            return batch._kinematics(theta)
+        batch.kinematics = kinematics
+    batch._calls = 0
+    closure = type(batch).closure
+
+    def counted(*args):
+        out = closure(batch, *args)
+        counts.append(batch._calls)
+        return out
+    batch.closure = counted
+    return batch
+
+
+def test_warm_started_closure_is_the_first_order_started_one(aris):
+    """A single pose starts from the previous single pose's angles when they are near: the
+    same angles to rounding as a cold start, along a path, in a batch (never warm) and after
+    a jump to a far pose (cold: the warm start is out of range)."""
+    from aris_ctl.models.kinematics import body123_matrix
+
+    numbers = [n for _, n in config_data(aris).assemblies]
+    warm, rng = ChainBatch(numbers), np.random.default_rng(3)
+    q0 = _random_state(rng)[0]
+    path = [q0 + 1e-7 * k * rng.normal(size=6) for k in range(6)] + [-q0, q0]
+    iterations = {"warm": [], "cold": []}
+    for q in path:
+        cold = ChainBatch(numbers)   # a fresh batch: the first-order start
+        rot = body123_matrix(q[3:])
+        expected = _counted(cold, iterations["cold"]).closure(q[:3], rot)
+        assert np.abs(_counted(warm, iterations["warm"]).closure(q[:3], rot)
+                      - expected).max() <= 1e-14
+    # along the path (steps of 1e-7) the warm start saves Newton iterations
+    assert sum(iterations["warm"][1:6]) < sum(iterations["cold"][1:6])
+    assert warm._last is not None
+    last = warm._last.copy()
+    stacked = np.stack(path[:3])
+    batched = warm.closure(stacked[:, :3], body123_matrix(stacked[:, 3:]))
+    assert np.array_equal(warm._last, last)   # a batch neither uses nor moves it
+    for j in range(3):
+        one = ChainBatch(numbers).closure(stacked[j, :3], body123_matrix(stacked[j, 3:]))
+        assert np.abs(batched[j] - one).max() <= 1e-14
+
+
 def _current_pulse(model, amplitude):
     """Coil currents giving a static displacement ``amplitude`` along z (I = B^+ K e_z),
     switched on and off as a raised cosine over 8 s."""

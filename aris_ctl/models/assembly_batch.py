@@ -45,6 +45,10 @@ _BODY_JOINTS = np.array([[1, 1, 1, 1, 1, 1], [0, 1, 1, 1, 1, 1], [0, 0, 0, 1, 1,
 _E3 = np.array([0.0, 0.0, 1.0])
 # joint centres O_k: F for theta1, A2 for theta2-3, S for theta4-6 (rows of _point_map)
 _CENTERS = [2, 1, 1, 0, 0, 0]
+# a previous closure starts the next one if no joint angle is further than this from the
+# first-order start [rad]: well inside the branch (other branches are ~1 rad away), well
+# outside the first-order error (~|x|^2: 1e-6 rad at mm motions)
+WARM_RADIUS = 1e-2
 
 
 class ChainBatch:
@@ -68,6 +72,7 @@ class ChainBatch:
         self.point_map, self.lever = _point_maps(scalars)
         jac = self.kinematics(np.zeros((len(numbers), 6)))[2][..., 0, :, :]
         self.g0 = np.linalg.inv(_blockdiag(np.swapaxes(self.p_ref, -1, -2)) @ jac)
+        self._last = None   # the angles of the last single pose closed (a warm start)
 
     def kinematics(self, theta):
         """Flotor pose and the twist Jacobians of the chain at joint angles theta (..., n, 6).
@@ -109,10 +114,30 @@ class ChainBatch:
 
         Newton's method in local components (the same iterates: J_S^-1 e_S = J^-1 e_local)
         from the first-order closure G0 [x; vex(R_F)], the branch continuous with the
-        reference; it iterates until every assembly's step meets the tolerance.
+        reference; it iterates until every assembly's step meets the tolerance. A single pose
+        starts instead from the angles of the previous single pose where those lie within
+        WARM_RADIUS of the first-order start (the same branch): an integrator's successive
+        right-hand sides are close, and crew_pushoff's then need 2.3 iterations instead of 3.
+        The tolerance is the same, so the angles agree to rounding either way.
         """
         start = np.concatenate([x, vex_skew(rotation)], -1)
-        theta = matvec(self.g0, start[..., None, :])
+        first = matvec(self.g0, start[..., None, :])
+        single = first.ndim == 2
+        warm = self._last if single else None
+        theta = None
+        if (warm is not None and warm.dtype == first.dtype
+                and np.abs(warm - first).max() <= WARM_RADIUS):
+            try:
+                theta = self._newton(warm, x, rotation, tol, max_iter)
+            except OutOfReach:   # not from there: the first-order start decides
+                theta = None
+        if theta is None:
+            theta = self._newton(first, x, rotation, tol, max_iter)
+        if single:
+            self._last = theta
+        return theta
+
+    def _newton(self, theta, x, rotation, tol, max_iter):
         x_t = matvec(self.p_ref, x[..., None, :])
         r_t = self.p_ref @ rotation[..., None, :, :] @ _mt(self.r_f)
         for _ in range(max_iter):

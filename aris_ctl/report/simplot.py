@@ -13,15 +13,13 @@ def scenario_figure(runs: dict, title: str):
     runs : dict of label -> aris_ctl.analysis.scenario_response.TimeResponse
         e.g. ``{"linear (full model)": ..., "nonlinear": ..., "linear (same physics)": ...}``.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure  # no pyplot: no global figure state, ~0.15 s less
 
     first = next(iter(runs.values()))
     rotational = first.scenario.is_rotational
     unit = "rad" if rotational else "m"
-    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    fig = Figure(figsize=(9, 8))
+    axes = fig.subplots(3, 1, sharex=True)
     axes[0].plot(first.time, first.excitation, color="0.3")
     axes[0].set_ylabel(_excitation_label(first.scenario.kind))
     styles = ["-", "--", ":"]
