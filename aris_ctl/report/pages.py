@@ -264,6 +264,8 @@ class PageWriter:
             return []
         with tempfile.TemporaryDirectory(prefix="aris-ctl-pages-") as tmp:
             figures, tasks = self._hand_on(figures, Path(tmp) / "helper.pdf", info)
+            if not figures:   # nothing to draw (as draw_part: no file)
+                return []
             mine = _Part(Path(tmp) / "here.pdf", info)
             try:
                 for i in reversed(range(len(figures))):   # from the back: all not started
