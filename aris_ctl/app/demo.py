@@ -159,8 +159,8 @@ def main(config: str, out_dir: str) -> int:
     except BrokenProcessPool as exc:
         print(f"demo: the h2 branch's process died ({exc})", file=sys.stderr)
         return 1
-    code = _report(h2_after[:1] + list(zip([report_mixed], mixed_after[:1], strict=False))
-                   + h2_after[1:] + list(zip([check_mixed], mixed_after[1:], strict=False)))
+    mixed_after = list(zip([report_mixed, check_mixed], mixed_after, strict=False))
+    code = _report(h2_after[:1] + mixed_after[:1] + h2_after[1:] + mixed_after[1:])
     if code:
         return code
     print(f"demo: done, outputs in {out}/ (report_h2.pdf, report_mixed.pdf, png_*/, "

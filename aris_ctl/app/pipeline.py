@@ -228,11 +228,13 @@ def check(config_path, controller_path, discrete: bool = False):
 def default_jobs() -> int:
     """Processes a report draws its pages in by default: 2 (this one and a helper,
     :class:`~aris_ctl.report.pages.PageWriter`) where this process may use two CPUs."""
+    from ..report.pages import MAX_JOBS
+
     try:
         cpus = len(os.sched_getaffinity(0))
     except AttributeError:   # no affinity call (macOS, Windows)
         cpus = os.cpu_count() or 1
-    return min(2, cpus)
+    return min(MAX_JOBS, cpus)
 
 
 def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=None,
@@ -243,11 +245,12 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     from ..config import config_meta
     from ..core.errors import ConfigError
     from ..core.fileset import check_outputs
+    from ..report.pages import MAX_JOBS
     from ..report.pdf import write_report
     from .curves import read_curve, tradeoff_page_data
 
-    if jobs is not None and jobs not in (1, 2):
-        raise ConfigError("--jobs", "expected 1 or 2 processes", jobs)
+    if jobs is not None and not 1 <= jobs <= MAX_JOBS:
+        raise ConfigError("--jobs", f"expected 1 or {MAX_JOBS} processes", jobs)
     out_pdf = Path(out_pdf)
     png = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
     inputs = [("CONFIG", config_path), ("--controller", controller_path),

@@ -210,6 +210,20 @@ def _warm_up() -> int:
 
 
 # ------------------------------------------------------------------------- this side
+def _from_the_back(tasks: list, here) -> set[int]:
+    """Take the helper's tasks from the back: each one it has not started (or that never
+    reached it: None) is cancelled and done with ``here(i)``, one at a time, while the helper
+    takes them from the front; the first it has started ends this (it has every earlier one).
+    Returns the indices done here."""
+    done = set()
+    for i in reversed(range(len(tasks))):
+        if tasks[i] is not None and not tasks[i].cancel():
+            break
+        here(i)
+        done.add(i)
+    return done
+
+
 _LENT: list = []   # one-worker executors lent to the PageWriters of this process
 
 
@@ -268,11 +282,7 @@ class PageWriter:
                 return []
             mine = _Part(Path(tmp) / "here.pdf", info)
             try:
-                for i in reversed(range(len(figures))):   # from the back: all not started
-                    if tasks[i] is not None and not tasks[i].cancel():
-                        break   # the helper has page i, and every page before it
-                    tasks[i] = None
-                    mine.add(i, figures[i])
+                _from_the_back(tasks, lambda i: mine.add(i, figures[i]))
             finally:
                 finish = self._finish()   # it closes its part beside this side's PNGs
                 mine.close()
@@ -318,26 +328,22 @@ class PageWriter:
         process waiting)."""
         from concurrent.futures.process import BrokenProcessPool
 
+        def here(j):
+            write_pngs(part, [png_paths[pages[j]]], dpi, [j])
+
         try:
             tasks = [self._pool.submit(_helper_png, part, j, png_paths[i], dpi)
                      for j, i in enumerate(pages)]
-        except (BrokenProcessPool, RuntimeError):
-            tasks = []
+        except (BrokenProcessPool, RuntimeError):   # none could be submitted: all here
+            tasks = [None] * len(pages)
         self._pool.shutdown(wait=False)   # the helper ends as soon as its PNGs do
-        here = set(range(len(tasks), len(pages)))   # none could be submitted
-        for j in reversed(range(len(tasks))):   # one at a time: the helper takes some meanwhile
-            if not tasks[j].cancel():
-                break
-            here.add(j)
-            write_pngs(part, [png_paths[pages[j]]], dpi, [j])
-        for j in sorted(here - set(range(len(tasks)))):
-            write_pngs(part, [png_paths[pages[j]]], dpi, [j])
+        done = _from_the_back(tasks, here)
         for j, task in enumerate(tasks):
-            if j not in here:
+            if j not in done:
                 try:
                     task.result()
                 except BrokenProcessPool:   # the helper died: its PNG is written here
-                    write_pngs(part, [png_paths[pages[j]]], dpi, [j])
+                    here(j)
 
     @staticmethod
     def _result(finish) -> tuple[Path, list[int]] | None:

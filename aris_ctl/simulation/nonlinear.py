@@ -290,7 +290,8 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
         test sets the accuracy), and the flotor moves little about where it starts. LSODA's
         own finite-difference Jacobians cost 12 right-hand sides each -- a third of
         quasi_steady's 16 000 -- and give the same trajectories to the integrator's
-        tolerance (quasi_steady and crew_pushoff against rtol 1e-12: the same errors, 7e-11).
+        tolerance (quasi_steady against rtol 1e-12: the same largest error, 7.1e-11 m, either
+        way; crew_pushoff's two runs differ by 1.6e-14 m).
 
     Returns
     -------

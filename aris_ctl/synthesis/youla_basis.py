@@ -189,17 +189,11 @@ def freqresp(sys: tuple, w: np.ndarray) -> np.ndarray:
     return fast_freqresp(*sys, 1j * np.asarray(w, float))
 
 
-def affine_map(data: YoulaData, ch: str, a: float, order: int, w: np.ndarray):
-    """T(jw) = T1(jw) + M(jw) theta: returns T1 (K, nz*nw) and M (K, nz*nw, N*nu*ny), with
-    column-major vec (vec(T2 Theta T3) = (T3^T kron T2) vec(Theta))."""
-    T1, T2, T3 = data.factors[ch]
-    G = (freqresp(T1, w), freqresp(T2, w), freqresp(T3, w))
-    return affine_from_responses(G, laguerre_freq(a, order, w))
-
-
 def affine_from_responses(resp: tuple, Lk: np.ndarray):
-    """:func:`affine_map` from the factor responses ``(T1, T2, T3)(jw)`` and the basis
-    ``L_k(jw)`` (shape (K, N)) at the same frequencies."""
+    """T(jw) = T1(jw) + M(jw) theta from the factor responses ``(T1, T2, T3)(jw)`` and the
+    basis ``L_k(jw)`` (shape (K, N)) at the same frequencies: returns T1 (K, nz*nw) and M
+    (K, nz*nw, N*nu*ny), with column-major vec (vec(T2 Theta T3) = (T3^T kron T2)
+    vec(Theta))."""
     G1, G2, G3 = resp
     # (T3^T kron T2)[b*nz + a, j*nu + i] = T3[j, b] T2[a, i]
     kr = np.einsum("wjb,wai->wbaji", G3, G2)

@@ -31,7 +31,7 @@ from scipy.optimize import nnls
 from ..core.errors import Infeasible, SynthesisError
 from ..core.lazy import cvxpy as cp
 from ..core.lti import is_stable
-from .youla_basis import YoulaData, affine_map, freqresp, laguerre_freq
+from .youla_basis import YoulaData, affine_from_responses, freqresp, laguerre_freq
 from .youla_lmi import conic_least_norm, solve_lmi_cuts
 
 
@@ -55,7 +55,7 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
     Infeasible
         No Q of this basis meets the bound on the grid.
     """
-    T1v, M, _ = affine_map(data, "hinf", a, order, w)
+    T1v, M, _ = affine_from_responses(channel_response(data, w), laguerre_freq(a, order, w))
     return conic_least_norm(data, M.shape[2], lambda phi, sc: _soc_constraints(
         phi, T1v / gamma, M * (sc / gamma), 1.0), gamma)
 
@@ -83,15 +83,15 @@ def channel_response(data: YoulaData, w: np.ndarray) -> tuple[np.ndarray, ...]:
     freqresp` evaluates every frequency alone after one decomposition of A.
     """
     w = np.asarray(w, dtype=float)
-    known_w, known = data.responses if data.responses is not None else (np.empty(0), None)
+    known_w, known = data.responses or (np.empty(0), None)
     new = np.setdiff1d(w, known_w)
     if new.size:
         fresh = tuple(freqresp(f, new) for f in data.factors["hinf"])
+        if known is not None:
+            fresh = tuple(np.concatenate(pair) for pair in zip(known, fresh, strict=True))
         known_w = np.concatenate([known_w, new])
-        order = np.argsort(known_w, kind="stable")
-        known = tuple((f if k is None else np.concatenate([k, f]))[order]
-                      for k, f in zip(known or (None,) * len(fresh), fresh, strict=True))
-        known_w = known_w[order]
+        order = np.argsort(known_w)
+        known_w, known = known_w[order], tuple(f[order] for f in fresh)
         data.responses = (known_w, known)
     at = np.searchsorted(known_w, w)
     return tuple(k[at] for k in known)
