@@ -130,14 +130,14 @@ def test_batched_assemblies_match_per_assembly_terms(aris):
 
 
 def _counted(batch, counts):
-    """``batch`` whose next closure appends its number of kinematics evaluations."""
-    if not hasattr(batch, "_kinematics"):
-        batch._kinematics = batch.kinematics
+    """``batch`` whose next closure appends its number of pose evaluations (Newton's)."""
+    if not hasattr(batch, "_pose"):
+        batch._pose = batch.pose
 
-        def kinematics(theta):
+        def pose(theta):
             batch._calls += 1
-            return batch._kinematics(theta)
-        batch.kinematics = kinematics
+            return batch._pose(theta)
+        batch.pose = pose
     batch._calls = 0
     closure = type(batch).closure
 
@@ -176,6 +176,45 @@ def test_warm_started_closure_is_the_first_order_started_one(aris):
     for j in range(3):
         one = ChainBatch(numbers).closure(stacked[j, :3], body123_matrix(stacked[j, 3:]))
         assert np.abs(batched[j] - one).max() <= 1e-14
+
+
+def test_pose_is_the_flotor_part_of_the_kinematics(aris):
+    """Newton's pose (the flotor's x, dcm and Jacobian alone) equals those of the full
+    kinematics to rounding, for one pose and a batch."""
+    batch, rng = ChainBatch([n for _, n in config_data(aris).assemblies]), np.random.default_rng(5)
+    for theta in (0.05 * rng.normal(size=(8, 6)), 0.05 * rng.normal(size=(3, 8, 6))):
+        full, pose = batch.kinematics(theta), batch.pose(theta)
+        assert pose[2].shape == full[2][..., :1, :, :].shape
+        for a, b in zip(full[:2] + (full[2][..., :1, :, :],), pose, strict=True):
+            assert np.abs(a - b).max() <= 1e-15 * max(1.0, np.abs(a).max())
+
+
+def test_remembered_pose_saves_newtons_first_evaluation(aris):
+    """After :meth:`ChainBatch.terms` the pose at the closed angles is kept: the next nearby
+    single closure takes its first Newton step from it without evaluating the kinematics (one
+    evaluation fewer) and ends at the same angles as a closure that evaluates it; a batch
+    closure neither uses nor keeps it."""
+    from aris_ctl.models.kinematics import body123_matrix
+
+    numbers = [n for _, n in config_data(aris).assemblies]
+    rng = np.random.default_rng(7)
+    (q, u), inputs = _random_state(rng), rng.normal(size=(len(numbers), 7))
+    step = 1e-7 * rng.normal(size=6)
+    counts = {"kept": [], "evaluated": []}
+    results = {}
+    for tag in counts:
+        batch = ChainBatch(numbers)
+        batch.terms(q, u, inputs)
+        if tag == "evaluated":
+            batch._last_pose = (None, None)
+        assert (batch._last_pose[0] is batch._last) == (tag == "kept")
+        nxt = q + step
+        results[tag] = _counted(batch, counts[tag]).closure(nxt[:3], body123_matrix(nxt[3:]))
+    assert counts["kept"][0] == counts["evaluated"][0] - 1
+    assert np.abs(results["kept"] - results["evaluated"]).max() <= 1e-15
+    batch = ChainBatch(numbers)
+    batch.terms(np.stack([q, q]), np.stack([u, u]), np.stack([inputs, inputs]))
+    assert batch._last is None and batch._last_pose == (None, None)
 
 
 def _current_pulse(model, amplitude):

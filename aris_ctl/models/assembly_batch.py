@@ -70,9 +70,12 @@ class ChainBatch:
         self.r_f = np.array([n.flexure_frame for n in numbers])
         self.joint_stiffness = np.array([n.joint_stiffness for n in numbers])
         self.point_map, self.lever = _point_maps(scalars)
+        self._flotor_tables = (self.lever[:, :1].copy(), _BODY_JOINTS[:1],
+                               self.point_map[:, :1].copy())
         jac = self.kinematics(np.zeros((len(numbers), 6)))[2][..., 0, :, :]
         self.g0 = np.linalg.inv(_blockdiag(np.swapaxes(self.p_ref, -1, -2)) @ jac)
         self._last = None   # the angles of the last single pose closed (a warm start)
+        self._last_pose = (None, None)   # (those angles, their pose) once evaluated
 
     def kinematics(self, theta):
         """Flotor pose and the twist Jacobians of the chain at joint angles theta (..., n, 6).
@@ -85,6 +88,16 @@ class ChainBatch:
             flotor (F*), the arm (A*) and the pushrod (P*); frames (..., n, 2, 3, 3): arm
             (alpha) and pushrod; points (..., n, 2, 3): A*, P* from the stator origin.
         """
+        return self._chain(theta, self.lever, _BODY_JOINTS, self.point_map)
+
+    def pose(self, theta):
+        """(x, dcm, jac) of :meth:`kinematics` with jac (..., n, 1, 6, 6) of the flotor alone:
+        what the loop closure needs, the same numbers without the arm's and pushrod's
+        Jacobians and points (a third less work)."""
+        return self._chain(theta, *self._flotor_tables)[:3]
+
+    def _chain(self, theta, lever, body_joints, point_map):
+        """:meth:`kinematics` for the bodies of ``lever``, ``body_joints``, ``point_map``."""
         rot = rotations(theta, _JOINTS)
         shape = theta.shape[:-1]
         frames = np.empty(shape + (2, 3, 3), rot.dtype)  # alpha, pushrod
@@ -96,16 +109,16 @@ class ChainBatch:
         # the chain's points are sums of S, p2, alpha1, alpha2 and R_F c_F (_chain_points)
         vectors = np.empty(shape + (5, 3), rot.dtype)
         vectors[..., 0, :], vectors[..., 1, :] = self.s_loc, rod[..., 1]
-        vectors[..., 2:4, :] = np.swapaxes(alpha[..., :2], -1, -2)
+        vectors[..., 2:4, :] = alpha[..., :2].swapaxes(-1, -2)
         vectors[..., 4, :] = matvec(dcm, self.c_f)
         axes = np.empty(shape + (6, 3), rot.dtype)  # e_k of theta_k, k = 1..6
         axes[..., 0, :], axes[..., 1, :], axes[..., 2, :] = -alpha[..., 2], rod[..., 0], tee[..., 2]
         axes[..., 3, :], axes[..., 4, :], axes[..., 5, :] = _E3, rot[..., 3, :, 1], rod[..., 0]
-        arms = (self.lever @ vectors[..., None, :, :])  # (..., n, 3 bodies, 6 joints, 3)
-        jac = np.empty(shape + (3, 6, 6), rot.dtype)
-        jac[..., :3, :] = np.swapaxes(cross(axes[..., None, :, :], arms), -1, -2)
-        jac[..., 3:, :] = np.swapaxes(axes, -1, -2)[..., None, :, :] * _BODY_JOINTS[:, None, :]
-        points = self.point_map @ vectors  # F*, A*, P*
+        arms = (lever @ vectors[..., None, :, :])  # (..., n, bodies, 6 joints, 3)
+        jac = np.empty(shape + (len(body_joints), 6, 6), rot.dtype)
+        jac[..., :3, :] = cross(axes[..., None, :, :], arms).swapaxes(-1, -2)
+        jac[..., 3:, :] = axes.swapaxes(-1, -2)[..., None, :, :] * body_joints[:, None, :]
+        points = point_map @ vectors  # F*, A*, P*
         return points[..., 0, :], dcm, jac, frames, points[..., 1:, :]
 
     def closure(self, x, rotation, tol=1e-12, max_iter=30):
@@ -118,7 +131,9 @@ class ChainBatch:
         starts instead from the angles of the previous single pose where those lie within
         WARM_RADIUS of the first-order start (the same branch): an integrator's successive
         right-hand sides are close, and crew_pushoff's then need 2.3 iterations instead of 3.
-        The tolerance is the same, so the angles agree to rounding either way.
+        The tolerance is the same, so the angles agree to rounding either way. The pose of
+        the previous angles is known when :meth:`terms` evaluated the kinematics there
+        (:meth:`remember_pose`): Newton's first step from them then needs no evaluation.
         """
         start = np.concatenate([x, vex_skew(rotation)], -1)
         first = matvec(self.g0, start[..., None, :])
@@ -128,7 +143,8 @@ class ChainBatch:
         if (warm is not None and warm.dtype == first.dtype
                 and np.abs(warm - first).max() <= WARM_RADIUS):
             try:
-                theta = self._newton(warm, x, rotation, tol, max_iter)
+                known = self._last_pose[1] if self._last_pose[0] is warm else None
+                theta = self._newton(warm, x, rotation, tol, max_iter, known)
             except OutOfReach:   # not from there: the first-order start decides
                 theta = None
         if theta is None:
@@ -137,11 +153,20 @@ class ChainBatch:
             self._last = theta
         return theta
 
-    def _newton(self, theta, x, rotation, tol, max_iter):
+    def remember_pose(self, theta, kin) -> None:
+        """Keep the pose (x, dcm, jac) of :meth:`kinematics` at the angles :meth:`closure`
+        returned last (a single pose): the next closure's first Newton step starts there."""
+        if theta is self._last:
+            self._last_pose = (theta, kin[:3])
+
+    def _newton(self, theta, x, rotation, tol, max_iter, known=None):
+        """Newton's iteration from theta; ``known`` the pose (x, dcm, jac) at theta, if
+        evaluated already."""
         x_t = matvec(self.p_ref, x[..., None, :])
         r_t = self.p_ref @ rotation[..., None, :, :] @ _mt(self.r_f)
         for _ in range(max_iter):
-            x_c, dcm, jac = self.kinematics(theta)[:3]
+            x_c, dcm, jac = self.pose(theta) if known is None else known
+            known = None
             error = np.concatenate([x_t - x_c, vex_skew(r_t @ _mt(dcm))], -1)
             step = np.linalg.solve(jac[..., 0, :, :], error[..., None])[..., 0]
             theta = theta + step
@@ -180,6 +205,7 @@ class ChainBatch:
         rotation = body123_matrix(q[..., 3:])
         theta = self.closure(q[..., :3], rotation)
         kin = self.kinematics(theta)
+        self.remember_pose(theta, kin)
         jac = kin[2][..., 0, :, :]
         twist_map = np.zeros(jac.shape)
         twist_map[..., :3, :3] = self.p_ref
@@ -226,4 +252,4 @@ def _blockdiag(m):
 
 
 def _mt(m):
-    return np.swapaxes(m, -1, -2)
+    return m.swapaxes(-1, -2)

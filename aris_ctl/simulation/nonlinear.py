@@ -101,15 +101,26 @@ def _batched(function):
                                                   "array": _stacked_array})
 
     def call(*args):
-        out = code(*args)
-        return np.moveaxis(out, (0, 1), (-2, -1)) if np.ndim(out) > 2 else np.asarray(out)
+        out = np.asarray(code(*args))
+        # (rows, cols, *batch) -> (*batch, rows, cols); a transpose (np.moveaxis normalizes
+        # its axes in Python: ~5 us, a tenth of a small call)
+        return out.transpose(*range(2, out.ndim), 0, 1) if out.ndim > 2 else out
 
     return call
 
 
+def _arguments(x):
+    """A state's entries as a lambdified function takes them: Python floats for one state
+    (the generated scalar code then runs on floats, ~2x faster than on numpy scalars: a
+    right-hand side of the integrator is one state), :func:`_columns` for a batch."""
+    x = np.asarray(x)
+    return x.tolist() if x.ndim == 1 else _columns(x)
+
+
 def _columns(x) -> np.ndarray:
     """(..., k) -> (k, ...): the argument layout of a lambdified function for a batch."""
-    return np.moveaxis(np.asarray(x), -1, 0)
+    x = np.asarray(x)
+    return x if x.ndim < 2 else x.transpose(x.ndim - 1, *range(x.ndim - 1))
 
 
 # samples per batched evaluation of the outputs: the ARIS chains' work arrays of 256 samples
@@ -155,6 +166,7 @@ class NonlinearModel:
                            np.zeros((n_u, 6)) if d.bias_at_mass_center
                            else np.reshape(d.bias, (n_u, 6)))
         self._bias_w = self.bias_inputs()   # constant: once, not in every right-hand side
+        self._param_floats = np.asarray(d.params, float).tolist()   # (see _arguments)
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -169,8 +181,11 @@ class NonlinearModel:
         n_u = len(self._points)
         if not n_u:
             return np.zeros(q.shape[:-1] + (0,))
-        s = self._f["twist"](_columns(q)[..., None], _columns(u)[..., None],
-                             self._points.T)[..., 0]  # (..., n_u, 12)
+        if q.ndim == 1:   # the points broadcast against the state's floats
+            q_args, u_args = q.tolist(), u.tolist()
+        else:
+            q_args, u_args = _columns(q)[..., None], _columns(u)[..., None]
+        s = self._f["twist"](q_args, u_args, self._points.T)[..., 0]  # (..., n_u, 12)
         stiffness, damping, bias = self._umbilical
         out = -matvec(stiffness, s[..., :6]) - matvec(damping, s[..., 6:]) + bias
         return out.reshape(q.shape[:-1] + (6 * n_u,))
@@ -193,15 +208,17 @@ class NonlinearModel:
         q, u, p = x[..., :6], x[..., 6:], self.data.params
         r = np.concatenate([self.data.flotor_inputs(w + self._bias_w),
                             self.wrenches(q, u)], -1)
-        mass = self._f["mass"](_columns(q), _columns(u), p)
-        forcing = self._f["forcing"](_columns(q), _columns(u), _columns(r), p)[..., 0]
+        q_args, u_args = _arguments(q), _arguments(u)
+        p = self._param_floats if x.ndim == 1 else p
+        mass = self._f["mass"](q_args, u_args, p)
+        forcing = self._f["forcing"](q_args, u_args, _arguments(r), p)[..., 0]
         if self.chains is not None:
             shape = w.shape[:-1] + (len(self._currents), len(self._base))
             inputs = np.concatenate([w[..., self._currents, None],
                                      np.broadcast_to(w[..., None, self._base], shape)], -1)
             m_a, f_a, _ = self.chains.terms(q, u, inputs)
             mass, forcing = mass + m_a, forcing + f_a
-        qdot = self._f["qdot"](_columns(q), _columns(u))[..., 0]
+        qdot = self._f["qdot"](q_args, u_args)[..., 0]
         return qdot, np.linalg.solve(mass, forcing[..., None])[..., 0]
 
     def rhs(self, t, x, inputs_fn) -> np.ndarray:
