@@ -10,15 +10,7 @@ from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.h2 import h2syn
 from aris_ctl.synthesis.result import close_loop_abcd
 from aris_ctl.testing import catalog
-
-
-def damped_mass(c=0.5, m=1.0, q=1.0, r=1.0, v=1.0, d22=0.0):
-    """Single-DOF damped mass, velocity state: m x' = -c x + u + w1, z = [sqrt(q) x; sqrt(r) u],
-    y = x + sqrt(v) w2 (+ d22 u)."""
-    a, b = -c / m, 1.0 / m
-    return PartitionedPlant([[a]], [[b, 0.0]], [[b]], [[np.sqrt(q)], [0.0]], [[1.0]],
-                            np.zeros((2, 2)), [[0.0], [np.sqrt(r)]], [[0.0, np.sqrt(v)]],
-                            [[d22]], ["w.f", "w.n"], ["u.f"], ["z.x", "z.u"], ["y.x"])
+from aris_ctl.testing.catalog import damped_mass
 
 
 def closed_form_h2(c, m, q, r, v):

@@ -14,6 +14,7 @@ from aris_ctl.design.plant import PartitionedPlant
 from aris_ctl.synthesis.hinf import hinfsyn
 from aris_ctl.synthesis.mixsyn import mixsyn_design
 from aris_ctl.synthesis.result import close_loop_abcd
+from aris_ctl.testing import catalog
 from aris_ctl.testing.catalog import random_plant as random_plant_n
 
 COMPLEIB = Path(__file__).resolve().parent / "data" / "compleib"  # copy of ../shared
@@ -113,10 +114,10 @@ def test_mixsyn_matches_python_control():
 
 def plain_bisection(p: PartitionedPlant, tol: float) -> float:
     """The smallest feasible gamma by plain log-space bisection on the same gamma test."""
-    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_level, gamma_bounds
+    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_lower, gamma_bounds
 
     normalization, test = _gamma_problem(p)
-    lo, hi = gamma_bounds(test, _h2_level(normalization.plant))
+    lo, hi = gamma_bounds(test, _h2_lower(normalization.plant))
     while hi > lo * (1 + tol):
         mid = np.sqrt(lo * hi)
         lo, hi = (lo, mid) if test(mid) else (mid, hi)
@@ -126,14 +127,14 @@ def plain_bisection(p: PartitionedPlant, tol: float) -> float:
 @pytest.mark.parametrize("n", [6, 24])
 def test_secant_search_same_gamma_fewer_tests(n):
     """The safeguarded secant on the coupling measure ends where plain bisection does (both
-    brackets within tol / 4 of each other's) with fewer gamma tests: measured 11 / 8 tests at
+    brackets within tol / 4 of each other's) with fewer gamma tests: measured 7 / 6 tests at
     n = 6 / 24 against 20 for bisection."""
     p = random_plant_n(n, seed=n)
     res = hinfsyn(p)
     ref = plain_bisection(p, 2.5e-5)
     assert res.info["gamma_opt"] == pytest.approx(ref, rel=5e-5)
     assert res.info["gamma_lower"] < ref * (1 + 2.5e-5)
-    assert res.info["gamma_tests"] <= 13
+    assert res.info["gamma_tests"] <= 8
     feasible = [g for g, ok in res.gamma_history if ok]
     infeasible = [g for g, ok in res.gamma_history if not ok]
     assert max(infeasible) < min(feasible)   # the test is monotone along the whole search
@@ -145,14 +146,14 @@ def test_central_controller_accurate_near_optimum():
     (measured); the textbook E^-1 form misses it by 1.5e-4."""
     from aris_ctl.synthesis.hinf import (
         _gamma_problem,
-        _h2_level,
+        _h2_lower,
         central_controller,
         optimal_gamma,
     )
 
     normalization, test = _gamma_problem(random_plant_n(48, seed=48))
     p = normalization.plant
-    _, hi = optimal_gamma(test, _h2_level(p), 1e-4)
+    _, hi = optimal_gamma(test, _h2_lower(p), 1e-4)
     X, Y = test.riccatis(hi)
     achieved = hinf_norm(*close_loop_abcd(p, central_controller(p, hi, X, Y)))
     assert achieved <= hi * (1 + 1e-6)
@@ -212,7 +213,7 @@ def _random_general_plant(seed: int) -> PartitionedPlant:
 def test_secant_search_never_ends_above_plain_bisection():
     """On 40 random plants of the whole input class the search's feasible level is at most
     plain bisection's (to its tolerance), the loop meets the reported gamma, and it takes
-    fewer tests (measured over 300 plants: median 9, against 20 for bisection)."""
+    fewer tests (measured over 300 plants: median 5, against 20 for bisection)."""
     counts = []
     for seed in range(40):
         p = _random_general_plant(seed)
@@ -221,4 +222,84 @@ def test_secant_search_never_ends_above_plain_bisection():
         assert res.info["gamma_opt"] <= ref * (1 + 5e-5), seed
         assert res.closed_loop_stable and res.hinf_norm <= res.gamma * (1 + 1e-4), seed
         counts.append(res.info["gamma_tests"])
-    assert np.median(counts) <= 12
+    assert np.median(counts) <= 6
+
+
+def test_lower_bounds_without_a_test_are_infeasible():
+    """The levels the search never tests -- sqrt(rho(X2 Y2)) of the H2 Riccati solutions,
+    sqrt(rho(X Y)) of each feasible test, and so the bracket's lower end -- fail a fresh gamma
+    test, on the random plants of the whole input class whose central controller meets the
+    search's level to 1e-5 (50 of the first 60). On the others the gamma test itself is
+    unreliable at that level: the only bounds a fresh test contradicts (5 of 300 plants,
+    gamma ~ 1e7-1e8) lie 8e-6 ... 2e-5 below the search's level, and their central
+    controllers miss it by 4e-5 ... 1.5e-2."""
+    from aris_ctl.synthesis.hinf import _gamma_problem, _GammaTest, _h2_lower, optimal_gamma
+
+    checked = 0
+    for seed in range(60):
+        p = _random_general_plant(seed)
+        normalization, test = _gamma_problem(p)
+        q = normalization.plant
+        h2_bound = _h2_lower(q)
+        lo, hi = optimal_gamma(test, h2_bound, 1e-4)
+        if hinfsyn(p).gamma > hi * (1 + 1e-5):
+            continue   # the loop misses the search's level: the test may be unreliable there
+        checked += 1
+        assert h2_bound <= lo and test.lower <= lo < hi, seed
+        for level in (h2_bound, test.lower, lo):
+            assert not _GammaTest(q)(level), (seed, level)
+        assert _GammaTest(q)(hi), seed
+        assert lo >= hi / (1 + 2.5e-5) * (1 - 1e-12), seed
+    assert checked >= 45
+
+
+def test_affine_hamiltonians_equal_the_general_formula():
+    """With D11 = 0 the gamma test forms H(g) = H2 + W / g^2 (one scaled addition): equal to
+    the Hamiltonians of the general R = D1.'D1. - diag(g^2 I, 0) to rounding, at levels across
+    five decades; with D11 != 0 the general formula is used."""
+    from aris_ctl.synthesis.hinf import _gamma_problem
+    from aris_ctl.synthesis.riccati import hamiltonian
+
+    _, test = _gamma_problem(random_plant_n(6, seed=6))
+    assert test.affine is not None
+    q = test.p
+    for g in (0.3, 3.0, 15.2, 1e2, 1e4):
+        RX, RY = test.RX0.copy(), test.RY0.copy()
+        RX[: test.nw, : test.nw] -= g * g * np.eye(test.nw)
+        RY[: test.nz, : test.nz] -= g * g * np.eye(test.nz)
+        general = (hamiltonian(q.A, test.B, test.Q, RX, test.S),
+                   hamiltonian(q.A.T, test.C.T, test.Qd, RY, test.Sd))
+        for ours, ref in zip(test.hamiltonians(g), general, strict=True):
+            assert np.abs(ours - ref).max() <= 1e-14 * np.abs(ref).max()
+    with_d11 = next(p for p in map(_random_general_plant, range(20)) if np.any(p.D11))
+    assert _gamma_problem(with_d11)[1].affine is None
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"D12": [[0.0], [0.0]]}, "D12 does not have full column rank"),
+    ({"D21": [[0.0, 0.0]]}, "D21 does not have full row rank"),
+    ({"B2": [[0.0]], "A": [[0.1]]}, "not stabilizable"),
+    ({"C2": [[0.0]], "A": [[0.1]]}, "not detectable"),
+    ({"A": [[0.0]], "C1": [[0.0], [0.0]]}, "imaginary axis"),
+])
+@pytest.mark.parametrize("gamma", [None, 10.0])
+def test_assumption_messages(change, words, gamma):
+    """The standing assumptions are said in words by the search and by the fixed-gamma path,
+    although the PBH tests run only after a failure (a stable loop proves them)."""
+    plant = catalog.damped_mass().with_blocks(**{k: np.array(v) for k, v in change.items()})
+    with pytest.raises(AssumptionError, match=words):
+        hinfsyn(plant, gamma=gamma)
+
+
+def test_unreachable_unstable_mode_is_refused_as_an_assumption():
+    """An unstable mode the inputs cannot reach, in a plant whose other modes are fine, is
+    refused as not stabilizable (the PBH test after the failed search), not as infeasible."""
+    p = catalog.generalized("two_mass")
+    n = p.n
+    grow = lambda M, rows=0, cols=0: np.pad(M, ((0, rows), (0, cols)))  # noqa: E731
+    A = grow(p.A, 1, 1)
+    A[n, n], A[0, n] = 0.3, 1.0
+    q = p.with_blocks(A=A, B1=grow(p.B1, 1), B2=grow(p.B2, 1), C1=grow(p.C1, 0, 1),
+                      C2=np.hstack([p.C2, np.ones((p.C2.shape[0], 1))]))
+    with pytest.raises(AssumptionError, match="not stabilizable"):
+        hinfsyn(q)

@@ -12,10 +12,13 @@ Rt = D.1 D.1' - diag(g^2 I, 0), a controller with ||Tzw||_inf < g exists iff
 4. rho(X Y) < g^2,
 
 on the normal form (D22 = 0, D12'D12 = I, D21 D21' = I). The search keeps a bracket (an
-infeasible lower level, a feasible upper one from the closed-loop H-infinity norm of the
-H2-optimal controller) and shrinks it by a safeguarded secant on the coupling measure
-log(rho(XY)/g^2), smooth and decreasing in g (:func:`narrow_bracket`): 7-15 tests to 1e-4
-where plain bisection needs 20-24. The central controller is built once, at the smallest
+infeasible lower level, a feasible upper one) and shrinks it by a safeguarded secant on the
+coupling measure 1 - g^2 / rho(XY), smooth and increasing as g falls (:func:`narrow_bracket`).
+X and Y grow as g falls, which gives lower bounds without a test: sqrt(rho(X2 Y2)) of the
+H2 Riccati solutions (:func:`_h2_lower`), where the search starts, and sqrt(rho(XY)) of every
+feasible test (``_GammaTest.lower``). Measured: a median of 5 tests to 1e-4 over 200 random
+plants of the whole input class (random n = 6...48: 5-7; COMPleib AC4...NN14: 7-15), where
+plain bisection needs 20-24. The central controller is built once, at the smallest
 feasible gamma found (own formulas in E's singular-vector coordinates when D11 = 0; SLICOT
 SB10FD for D11 != 0), and verified by the exact norm of its loop (:func:`build_verified`).
 
@@ -39,7 +42,7 @@ import numpy as np
 from ..core.errors import Infeasible, SynthesisError, UnstableDesign
 from ..core.lti import hinf_norm
 from ..design.plant import PartitionedPlant
-from .h2 import check_h2_assumptions, h2_controller, h2_riccati
+from .h2 import check_h2_assumptions, check_h2_pbh, h2_riccati
 from .normalize import Normalization
 from .result import close_loop_abcd, make_result
 from .riccati import hamiltonian, ric
@@ -62,19 +65,29 @@ class _GammaTest:
         self.Sd = p.B1 @ self.Dd.T
         self.RX0 = self.D1.T @ self.D1
         self.RY0 = self.Dd @ self.Dd.T
-        a = (np.eye(nz) - p.D12 @ p.D12.T) @ p.D11
-        b = p.D11 @ (np.eye(nw) - p.D21.T @ p.D21)
-        self.parrott = max(_snorm(a), _snorm(b))
+        if np.any(p.D11):
+            a = (np.eye(nz) - p.D12 @ p.D12.T) @ p.D11
+            b = p.D11 @ (np.eye(nw) - p.D21.T @ p.D21)
+            self.parrott, self.affine = max(_snorm(a), _snorm(b)), None
+        else:
+            self.parrott, self.affine = 0.0, _affine_hamiltonians(p, self)
         self.count = 0
         self.history: list[tuple[float, bool]] = []  # (gamma, feasible) per test
         self.last: tuple | None = None                # (gamma, X, Y) of the last feasible test
         self.coupling: float | None = None  # log(rho(XY) / g^2) of the last test, if X, Y >= 0
+        self.lower = 0.0   # a level every gamma at or below which is infeasible (see riccatis)
 
     def riccatis(self, g: float):
         """(X, Y) at gamma ``g`` or None when a condition fails.
 
         The solution of the last feasible test is kept (``last``): the central controller at
         the end of the search is built from it without solving the Riccati equations again.
+
+        A feasible test also proves a lower bound (``lower``): X and Y grow as gamma falls
+        (Zhou et al. 1996, ch. 16: X(gamma) is the cost matrix of the full-information game,
+        nonincreasing in gamma), so rho(X Y) only grows too, and every level g' with
+        g'^2 <= rho(X(g) Y(g)) fails the coupling condition or an earlier one. The bound,
+        sqrt(rho) less a 1e-6 margin for the rounding of rho, is kept as ``lower``.
         """
         if self.last is not None and self.last[0] == g:
             return self.last[1:]
@@ -82,17 +95,13 @@ class _GammaTest:
         self.coupling = None
         if g <= self.parrott * (1 + 1e-12):
             return None
-        p = self.p
-        RX = self.RX0.copy()
-        RX[: self.nw, : self.nw] -= g * g * np.eye(self.nw)
-        RY = self.RY0.copy()
-        RY[: self.nz, : self.nz] -= g * g * np.eye(self.nz)
+        HX, HY = self.hamiltonians(g)
         try:
-            X = ric(hamiltonian(p.A, self.B, self.Q, RX, self.S))
+            X = ric(HX)
             X_root = _psd_root(X)
             if X_root is None:
                 return None
-            Y = ric(hamiltonian(p.A.T, self.C.T, self.Qd, RY, self.Sd))
+            Y = ric(HY)
             if not _psd(Y):
                 return None
         except (SynthesisError, np.linalg.LinAlgError):
@@ -102,12 +111,42 @@ class _GammaTest:
         if rho >= g * g * (1 - 1e-12):
             return None
         self.last = (g, X, Y)
+        self.lower = max(self.lower, float(np.sqrt(rho)) * (1 - 1e-6))
         return X, Y
+
+    def hamiltonians(self, g: float) -> tuple[np.ndarray, np.ndarray]:
+        """The X and Y Hamiltonians at level ``g``."""
+        if self.affine is not None:
+            HX2, WX, HY2, WY = self.affine
+            return HX2 + WX * g ** -2, HY2 + WY * g ** -2
+        p = self.p
+        RX = self.RX0.copy()
+        RX[: self.nw, : self.nw] -= g * g * np.eye(self.nw)
+        RY = self.RY0.copy()
+        RY[: self.nz, : self.nz] -= g * g * np.eye(self.nz)
+        return (hamiltonian(p.A, self.B, self.Q, RX, self.S),
+                hamiltonian(p.A.T, self.C.T, self.Qd, RY, self.Sd))
 
     def __call__(self, g: float) -> bool:
         feasible = self.riccatis(g) is not None
         self.history.append((float(g), feasible))
         return feasible
+
+
+def _affine_hamiltonians(p: PartitionedPlant, test: _GammaTest) -> tuple[np.ndarray, ...]:
+    """(HX2, WX, HY2, WY) with the Hamiltonians H(g) = H2 + W / g^2 of a plant with D11 = 0.
+
+    There R = D1.'D1. - diag(g^2 I, 0) = blockdiag(-g^2 I, D12'D12) and S = [0, C1'D12], so
+    B R^-1 B' = B2 (D12'D12)^-1 B2' - B1 B1' / g^2 and the w terms leave the other blocks:
+    H(g) is the H2 Hamiltonian of (A, B2, C1, D12) plus [[0, B1 B1'], [0, 0]] / g^2 (the dual
+    one with C1'C1). One scaled addition per test instead of two solves and six products.
+    """
+    nw, nz, n = test.nw, test.nz, p.n
+    HX2 = hamiltonian(p.A, p.B2, test.Q, test.RX0[nw:, nw:], test.S[:, nw:])
+    HY2 = hamiltonian(p.A.T, p.C2.T, test.Qd, test.RY0[nz:, nz:], test.Sd[:, nz:])
+    WX, WY = np.zeros_like(HX2), np.zeros_like(HY2)
+    WX[:n, n:], WY[:n, n:] = test.Qd, test.Q     # B1 B1', C1'C1
+    return HX2, WX, HY2, WY
 
 
 def _snorm(m: np.ndarray) -> float:
@@ -143,34 +182,59 @@ def _spectral_radius(X_root: np.ndarray, Y: np.ndarray) -> float:
     return float(np.linalg.eigvalsh(X_root @ Y @ X_root)[-1])
 
 
-def gamma_bounds(test: _GammaTest, upper: float | None) -> tuple[float, float]:
-    """A feasible upper bound and an infeasible lower bound of the optimal gamma."""
-    hi = upper if upper is not None and np.isfinite(upper) else 1.0
-    hi = max(hi, test.parrott * 1.01, 1e-300)
-    for _ in range(200):
+def gamma_bounds(test: _GammaTest, lower: float | None) -> tuple[float, float]:
+    """A feasible upper bound and an infeasible lower bound of the optimal gamma.
+
+    ``lower`` is a level known infeasible (:func:`_h2_lower`), or None. The first level
+    tested lies just above the best lower bound known (that, Parrott's, and the coupling
+    bound of each feasible test, ``_GammaTest.lower``); each infeasible test moves up by
+    FIRST_STEPS, then by 4. Neither the lower bounds nor the levels below them are tested.
+    """
+    test.lower = max(test.lower, lower or 0.0)
+    base = max(test.parrott, test.lower)
+    hi = base * FIRST_STEPS[0] if base > 0 else 1.0
+    for k in range(200):
         if test(hi):
             break
-        hi *= 4.0
+        hi *= FIRST_STEPS[k + 1] if k + 1 < len(FIRST_STEPS) else 4.0
     else:
         raise Infeasible("hinf: no stabilizing controller found for any gamma up to "
                          f"{hi:.3g}")
-    lo = test.parrott if test.parrott > 0 else hi * 1e-2
-    for _ in range(200):
-        if lo <= test.parrott or not test(lo):
+    below = [g for g, feasible in test.history if not feasible and g < hi]
+    lo = max([test.parrott, test.lower] + below)
+    for _ in range(200):   # no bound below hi / 100 (e.g. X Y = 0): test levels down
+        if lo >= hi * 1e-2:
             break
-        hi, lo = lo, lo * 1e-2
+        if not test(hi * 1e-2):
+            lo = hi * 1e-2
+            break
+        hi *= 1e-2
+        lo = max(lo, test.lower)
     return lo, hi
+
+
+# the first level tested is the lower bound x FIRST_STEPS[0]; the next ones each x the next
+FIRST_STEPS = (1.1, 2.0)
+
+
+def _measure(coupling: float) -> float:
+    """The secant's measure of a test, 1 - g^2 / rho(X Y) = 1 - exp(-c): the sign of the
+    coupling measure c, but bounded where X, Y blow up near the level at which they cease
+    to exist (c -> inf, while g^2 / rho -> 0 about linearly). Over 200 random plants of the
+    whole input class the search takes a median of 5 tests with it, 9 with c itself."""
+    return -float(np.expm1(-coupling))
 
 
 def narrow_bracket(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
     """Shrink the bracket (lo infeasible, hi feasible) until hi / lo <= 1 + tol.
 
     The gamma test is a step function, but behind it the coupling measure
-    c(g) = log(rho(X Y) / g^2) is smooth and decreasing in g where X, Y >= 0 exist (X, Y grow
-    as g falls), and the optimum is its zero when the coupling condition binds (the generic
-    case). So the next level is the secant zero of c in log g through the two latest measured
-    levels (Brent-style safeguards: inside the bracket, away from its ends, a bisection step
-    whenever the bracket did not halve over the last two tests or no measure is known),
+    m(g) = 1 - g^2 / rho(X Y) (:func:`_measure`) is smooth and decreasing in g where
+    X, Y >= 0 exist (X, Y grow as g falls), and the optimum is its zero when the coupling
+    condition binds (the generic case). So the next level is the secant zero of m in log g
+    through the two latest measured levels (Brent-style safeguards: inside the bracket, away
+    from its ends, a bisection step whenever the bracket did not halve over the last two
+    tests or no measure is known),
     placed just beyond the estimate so that the estimate's two sides are tested in turn. Every
     level still goes through the full test: hi stays feasible, lo infeasible.
 
@@ -190,8 +254,8 @@ def narrow_bracket(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[
         width_before = [width_before[1], width]
         feasible = test(mid)
         if test.coupling is not None:
-            points.append((float(np.log(mid)), test.coupling))
-        hi, lo = (mid, lo) if feasible else (hi, mid)
+            points.append((float(np.log(mid)), _measure(test.coupling)))
+        hi, lo = (mid, max(lo, test.lower)) if feasible else (hi, mid)
     return lo, hi
 
 
@@ -301,33 +365,43 @@ def build_verified(plant: PartitionedPlant, normalization: Normalization, test: 
     return best
 
 
-def _gamma_problem(plant: PartitionedPlant) -> tuple[Normalization, _GammaTest]:
-    """Normal form of ``plant`` (D11 kept) and its gamma test."""
-    normalization = check_h2_assumptions(plant.with_blocks(D11=0 * plant.D11), what="hinf")
+def _gamma_problem(plant: PartitionedPlant,
+                   pbh: bool = True) -> tuple[Normalization, _GammaTest]:
+    """Normal form of ``plant`` (D11 kept) and its gamma test; ``pbh=False`` leaves the
+    stabilizability and detectability tests to the caller (:func:`check_h2_pbh`)."""
+    normalization = check_h2_assumptions(plant.with_blocks(D11=0 * plant.D11), what="hinf",
+                                         pbh=pbh)
     normalization.plant = normalization.plant.with_blocks(D11=plant.D11)
     return normalization, _GammaTest(normalization.plant)
 
 
-def _h2_level(p: PartitionedPlant) -> float | None:
-    """A feasible level: the closed-loop H-infinity norm of the H2-optimal controller of the
-    normal form ``p`` (None if that loop is ill-posed).
+def _h2_lower(p: PartitionedPlant) -> float:
+    """A level at or below which every gamma is infeasible: sqrt(rho(X2 Y2)) of the H2
+    Riccati solutions of the normal form ``p`` (less a 1e-6 margin for rounding).
+
+    The H-infinity Riccati solutions decrease with gamma towards the H2 ones as gamma grows
+    (the w terms of the Hamiltonians vanish; Zhou et al. 1996, ch. 16-17), so
+    rho(X(g) Y(g)) >= rho(X2 Y2) at every level where they exist, and the coupling condition
+    rho < g^2 fails wherever g^2 <= rho(X2 Y2). Measured: 0.47-1.0 x the optimum on the
+    COMPleib and random plants, 1.0 to 3 digits on half of them.
 
     Raises
     ------
     AssumptionError
         The H2 Riccati equations fail (a jw-axis zero of P12 or P21).
     """
-    K = h2_controller(p, h2_riccati(p, what="hinf"))
-    try:
-        return _achieved(p, K) * (1 + 1e-6)
-    except SynthesisError:
-        return None
+    sol = h2_riccati(p, what="hinf")
+    X_root = _psd_root(sol["X"])
+    if X_root is None or not _psd(sol["Y"]):
+        return 0.0
+    return float(np.sqrt(max(_spectral_radius(X_root, sol["Y"]), 0.0))) * (1 - 1e-6)
 
 
-def optimal_gamma(test: _GammaTest, upper: float | None, tol: float) -> tuple[float, float]:
+def optimal_gamma(test: _GammaTest, lower: float | None, tol: float) -> tuple[float, float]:
     """The gamma search shared by :func:`hinfsyn` and :func:`hinf_gamma`: bounds
-    (:func:`gamma_bounds`), then :func:`narrow_bracket` to ``tol / 4``; (infeasible, feasible)."""
-    return narrow_bracket(test, *gamma_bounds(test, upper), tol / 4)
+    (:func:`gamma_bounds` from the infeasible level ``lower``), then :func:`narrow_bracket`
+    to ``tol / 4``; (infeasible, feasible)."""
+    return narrow_bracket(test, *gamma_bounds(test, lower), tol / 4)
 
 
 def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = None,
@@ -356,13 +430,32 @@ def hinfsyn(plant: PartitionedPlant, tol: float = 1e-4, gamma: float | None = No
     Raises
     ------
     AssumptionError, Infeasible, UnstableDesign
+
+    Notes
+    -----
+    As in :func:`~aris_ctl.synthesis.h2.h2syn`, the PBH tests of stabilizability and
+    detectability run only when the design fails or its closed loop is unstable, and then
+    first (the same AssumptionError as before): a stable loop proves both.
     """
     t0 = time.perf_counter()
-    normalization, test = _gamma_problem(plant)
+    normalization, test = _gamma_problem(plant, pbh=False)
+    try:
+        result = _hinf_design(plant, normalization, test, tol, gamma, allow_unstable, t0)
+    except Exception:
+        check_h2_pbh(normalization.plant, "hinf")  # a failing standing assumption first
+        raise
+    if not result.closed_loop_stable:
+        check_h2_pbh(normalization.plant, "hinf")
+    return result
+
+
+def _hinf_design(plant: PartitionedPlant, normalization: Normalization, test: _GammaTest,
+                 tol: float, gamma: float | None, allow_unstable: bool, t0: float):
+    """The gamma search (or the given gamma's test), the verified build, the result."""
     if gamma is not None and test(gamma):
         lo, hi = None, gamma   # a feasible given gamma needs no search (only the build)
     else:
-        lo, hi = optimal_gamma(test, _h2_level(normalization.plant), tol)
+        lo, hi = optimal_gamma(test, _h2_lower(normalization.plant), tol)
         if gamma is not None:   # infeasible: the search names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
@@ -387,7 +480,7 @@ def hinf_gamma(plant: PartitionedPlant, tol: float = 1e-4) -> float:
     """Only the optimal gamma (no controller), e.g. for the smallest feasible mixed bound."""
     normalization, test = _gamma_problem(plant)
     try:
-        upper = _h2_level(normalization.plant)
+        lower = _h2_lower(normalization.plant)
     except SynthesisError:
-        upper = None
-    return optimal_gamma(test, upper, tol)[1]
+        lower = None
+    return optimal_gamma(test, lower, tol)[1]

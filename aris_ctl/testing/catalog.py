@@ -180,6 +180,22 @@ def distillation_rp(M: float = 2.0, wb: float = 0.05, A: float = 2e-5):
                             meta={"source": "Skogestad & Postlethwaite 2005, sec. 8.12.4"})
 
 
+def damped_mass(c: float = 0.5, m: float = 1.0, q: float = 1.0, r: float = 1.0, v: float = 1.0,
+                d22: float = 0.0):
+    """Single-DOF damped mass, velocity state, as a PartitionedPlant: m x' = -c x + u + w1,
+    z = [sqrt(q) x; sqrt(r) u], y = x + sqrt(v) w2 (+ d22 u); its H2 design has a closed form.
+
+    >>> damped_mass().n, damped_mass().w
+    (1, ['w.f', 'w.n'])
+    """
+    from ..design.plant import PartitionedPlant
+
+    a, b = -c / m, 1.0 / m
+    return PartitionedPlant([[a]], [[b, 0.0]], [[b]], [[np.sqrt(q)], [0.0]], [[1.0]],
+                            np.zeros((2, 2)), [[0.0], [np.sqrt(r)]], [[0.0, np.sqrt(v)]],
+                            [[d22]], ["w.f", "w.n"], ["u.f"], ["z.x", "z.u"], ["y.x"])
+
+
 def random_plant(n: int, seed: int, nw: int = 3, nz: int = 3, nu: int = 2, ny: int = 2):
     """Seeded random generalized plant of ``n`` states (the benchmarks' scaling plants).
 
