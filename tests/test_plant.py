@@ -30,6 +30,23 @@ def test_wrong_block_size_names_the_block(block):
         PartitionedPlant(**b)
 
 
+@pytest.mark.parametrize("block", ["A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22"])
+def test_with_blocks_checks_what_it_replaces(block):
+    """with_blocks: a block of its old size is checked alone (finite; the copy shares the
+    names and channels, the original is unchanged), a new size goes through the constructor
+    (a size inconsistent with the other blocks is refused, naming a block)."""
+    p = PartitionedPlant(**_blocks(), h2_w=["w.1"])
+    value = np.full(getattr(p, block).shape, 0.5)
+    q = p.with_blocks(**{block: value.tolist()})
+    assert isinstance(getattr(q, block), np.ndarray) and np.array_equal(getattr(q, block), value)
+    assert q.w == p.w and q.h2_w == ["w.1"] and q.meta is p.meta
+    assert not np.any(getattr(p, block) == 0.5) or block == "A"
+    with pytest.raises(ConfigError, match=f"block {block} has non-finite entries"):
+        p.with_blocks(**{block: np.full(value.shape, np.nan)})
+    with pytest.raises(ConfigError, match="block .* must be"):
+        p.with_blocks(**{block: np.zeros((value.shape[0] + 1, value.shape[1]))})
+
+
 def test_unknown_channel_name():
     with pytest.raises(ConfigError, match="h2_w"):
         PartitionedPlant(**_blocks(), h2_w=["w.nope"])

@@ -19,6 +19,7 @@ References
 
 from __future__ import annotations
 
+import copy
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +32,29 @@ from ..core.io import load_npz, save_npz
 from ..core.signals import from_ct, from_ct_list, to_ct_list
 
 _PREFIX = {"w": "w.", "u": "u.", "z": "z.", "y": "y."}
+
+
+_BLOCKS = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22")
+
+
+def _checked_block(name: str, value, shape: tuple[int, int], n: int,
+                   sizes: dict[str, int]) -> np.ndarray:
+    """Block ``name`` as a float array of ``shape`` with finite entries.
+
+    Raises
+    ------
+    ConfigError
+        Naming the block: its size (with the plant's sizes) or non-finite entries.
+    """
+    arr = _as2d(value, *shape)
+    if arr.shape != shape:
+        raise ConfigError(name, f"block {name} must be {shape[0]}x{shape[1]} "
+                          f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
+                          f"nz={sizes['z']}, ny={sizes['y']}), got "
+                          f"{arr.shape[0]}x{arr.shape[1]}")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(name, f"block {name} has non-finite entries")
+    return arr
 
 
 def _as2d(value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
@@ -88,15 +112,8 @@ class PartitionedPlant:
                   "D11": (sizes["z"], sizes["w"]), "D12": (sizes["z"], sizes["u"]),
                   "D21": (sizes["y"], sizes["w"]), "D22": (sizes["y"], sizes["u"])}
         for name, shape in shapes.items():
-            arr = _as2d(getattr(self, name), *shape)
-            if arr.shape != shape:
-                raise ConfigError(name, f"block {name} must be {shape[0]}x{shape[1]} "
-                                  f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
-                                  f"nz={sizes['z']}, ny={sizes['y']}), got "
-                                  f"{arr.shape[0]}x{arr.shape[1]}")
-            if not np.all(np.isfinite(arr)):
-                raise ConfigError(name, f"block {name} has non-finite entries")
-            object.__setattr__(self, name, arr)
+            object.__setattr__(self, name, _checked_block(name, getattr(self, name), shape,
+                                                          n, sizes))
         for key in ("w", "u", "z", "y"):
             names = from_ct_list(getattr(self, key))
             if len(set(names)) != len(names):
@@ -151,9 +168,21 @@ class PartitionedPlant:
             meta=dict(self.meta))
 
     def with_blocks(self, **blocks) -> PartitionedPlant:
-        """A copy with some blocks (or names, channels, meta) replaced."""
-        keys = ("A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22", "w", "u", "z", "y",
-                "h2_w", "h2_z", "hinf_w", "hinf_z", "meta")
+        """A copy with some blocks (or names, channels, meta) replaced.
+
+        Blocks of their old sizes are checked alone (finite, that size): the names and
+        channels are those of this plant, checked already (a third of a small synthesis's
+        set-up went into checking them again); anything else goes through the constructor.
+        """
+        if blocks.keys() <= set(_BLOCKS) and all(
+                np.shape(v) == getattr(self, k).shape for k, v in blocks.items()):
+            new = copy.copy(self)
+            sizes = {"w": len(self.w), "u": len(self.u), "z": len(self.z), "y": len(self.y)}
+            for name, value in blocks.items():
+                object.__setattr__(new, name, _checked_block(
+                    name, value, getattr(self, name).shape, self.n, sizes))
+            return new
+        keys = _BLOCKS + ("w", "u", "z", "y", "h2_w", "h2_z", "hinf_w", "hinf_z", "meta")
         args = {k: blocks.get(k, getattr(self, k)) for k in keys}
         return PartitionedPlant(**args)
 
