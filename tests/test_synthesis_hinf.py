@@ -137,7 +137,9 @@ def test_secant_search_same_gamma_fewer_tests(n):
     assert res.info["gamma_tests"] <= 8
     feasible = [g for g, ok in res.gamma_history if ok]
     infeasible = [g for g, ok in res.gamma_history if not ok]
-    assert max(infeasible) < min(feasible)   # the test is monotone along the whole search
+    # the test is monotone along the whole search (at n = 24 every level tested is feasible:
+    # the lower end is the coupling bound of the last one)
+    assert not infeasible or max(infeasible) < min(feasible)
 
 
 def test_central_controller_accurate_near_optimum():
