@@ -40,6 +40,8 @@ class Normalization:
         Ak, Bk, Ck, Dk = abcd(K)
         # scaling: u = Tu ut, yt = Ty y0 with y0 = y - D22 u
         Bk, Ck, Dk = Bk @ self.Ty, self.Tu @ Ck, self.Tu @ Dk @ self.Ty
+        if not self.D22.any():   # no loop shift to undo
+            return Ak, Bk, Ck, Dk
         # loop shift: u = K0 (y - D22 u)
         M = np.eye(Dk.shape[0]) + Dk @ self.D22
         if np.linalg.cond(M) > 1e12:
