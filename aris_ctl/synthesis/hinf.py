@@ -18,9 +18,10 @@ X and Y grow as g falls, which gives lower bounds without a test: sqrt(rho(X2 Y2
 H2 Riccati solutions (:func:`_h2_lower`), where the search starts, and sqrt(rho(XY)) of every
 feasible test (``_GammaTest.lower``). Measured: a median of 5 tests to 1e-4 over 300 random
 plants of the whole input class (random n = 6 / 12 / 24 / 48: 6 / 6 / 5 / 5; COMPleib AC4,
-AC8, HE5, NN13, NN14: 13, 9, 10, 14, 8), where plain bisection needs 20-24. The central controller is built once, at the smallest
-feasible gamma found (own formulas in E's singular-vector coordinates when D11 = 0; SLICOT
-SB10FD for D11 != 0), and verified by the exact norm of its loop (:func:`build_verified`).
+AC8, HE5, NN13, NN14: 13, 9, 10, 14, 8), where plain bisection needs 20-24. The central
+controller is built once, at the smallest feasible gamma found (own formulas in E's
+singular-vector coordinates when D11 = 0; SLICOT SB10FD for D11 != 0), and verified by the
+exact norm of its loop (:func:`build_verified`).
 
 References
 ----------
@@ -220,8 +221,9 @@ FIRST_STEPS = (1.05, 2.0)
 def _measure(coupling: float) -> float:
     """The secant's measure of a test, 1 - g^2 / rho(X Y) = 1 - exp(-c): the sign of the
     coupling measure c, but bounded where X, Y blow up near the level at which they cease
-    to exist (c -> inf, while g^2 / rho -> 0 about linearly). Over 200 random plants of the
-    whole input class the search takes a median of 5 tests with it, 9 with c itself."""
+    to exist (c -> inf, while g^2 / rho -> 0 about linearly). Over 300 random plants of the
+    whole input class the search takes a median of 5 tests with either; on COMPleib AC4,
+    whose X blows up at the optimum, 13 with this measure and 20 with c."""
     return -float(np.expm1(-coupling))
 
 
@@ -393,8 +395,10 @@ def _h2_lower(p: PartitionedPlant) -> float:
     The H-infinity Riccati solutions decrease with gamma towards the H2 ones as gamma grows
     (the w terms of the Hamiltonians vanish; Zhou et al. 1996, ch. 16-17), so
     rho(X(g) Y(g)) >= rho(X2 Y2) at every level where they exist, and the coupling condition
-    rho < g^2 fails wherever g^2 <= rho(X2 Y2). Measured: 0.47-1.0 x the optimum on the
-    COMPleib and random plants, 1.0 to 3 digits on half of them.
+    rho < g^2 fails wherever g^2 <= rho(X2 Y2). Measured: 0.47-0.75 x the optimum on
+    COMPleib AC8, HE5, NN13, NN14 (0.003 on AC4, where Parrott's bound is the better one),
+    0.64-1.0 on the random plants of 6-48 states, equal to it to 3 digits on half of 20
+    random plants of the whole input class (0.19 the least).
 
     Raises
     ------
