@@ -11,7 +11,7 @@ from aris_ctl.core.errors import AssumptionError, Infeasible
 from aris_ctl.core.lti import hinf_norm
 from aris_ctl.design import weights as W
 from aris_ctl.design.plant import PartitionedPlant
-from aris_ctl.synthesis.hinf import hinfsyn
+from aris_ctl.synthesis.hinf import hinf_gamma, hinfsyn
 from aris_ctl.synthesis.mixsyn import mixsyn_design
 from aris_ctl.synthesis.result import close_loop_abcd
 from aris_ctl.testing import catalog
@@ -305,3 +305,18 @@ def test_unreachable_unstable_mode_is_refused_as_an_assumption():
                       C2=np.hstack([p.C2, np.ones((p.C2.shape[0], 1))]))
     with pytest.raises(AssumptionError, match="not stabilizable"):
         hinfsyn(q)
+
+
+def test_zero_optimum_stops_at_a_floor():
+    """A disturbance that enters no state of a stable plant (B1 = 0, D11 = 0): every level is
+    feasible and the optimum is 0. The search stops at ZERO_LEVEL x its first feasible level
+    (lower end 0) instead of running into levels where 1/g^2 overflows; the loop's norm is
+    below the level reached."""
+    from aris_ctl.synthesis.hinf import ZERO_LEVEL
+
+    plant = catalog.damped_mass().with_blocks(B1=np.zeros((1, 2)))
+    res = hinfsyn(plant)
+    assert res.info["gamma_lower"] == 0.0 and res.gamma <= 1e2 * ZERO_LEVEL
+    assert res.closed_loop_stable and res.hinf_norm <= res.gamma
+    assert res.info["gamma_tests"] <= 10
+    assert 0.0 < hinf_gamma(plant) <= 1e2 * ZERO_LEVEL

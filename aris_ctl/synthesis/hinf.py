@@ -96,8 +96,8 @@ class _GammaTest:
         self.coupling = None
         if g <= self.parrott * (1 + 1e-12):
             return None
-        HX, HY = self.hamiltonians(g)
         try:
+            HX, HY = self.hamiltonians(g)
             X = ric(HX)
             X_root = _psd_root(X)
             if X_root is None:
@@ -105,8 +105,8 @@ class _GammaTest:
             Y = ric(HY)
             if not _psd(Y):
                 return None
-        except (SynthesisError, np.linalg.LinAlgError):
-            return None
+        except (SynthesisError, np.linalg.LinAlgError, ValueError, ZeroDivisionError):
+            return None   # ValueError: a Hamiltonian with non-finite entries (g near 0 or inf)
         rho = _spectral_radius(X_root, Y)
         self.coupling = float(np.log(max(rho, 1e-300) / (g * g)))
         if rho >= g * g * (1 - 1e-12):
@@ -119,7 +119,8 @@ class _GammaTest:
         """The X and Y Hamiltonians at level ``g``."""
         if self.affine is not None:
             HX2, WX, HY2, WY = self.affine
-            return HX2 + WX * g ** -2, HY2 + WY * g ** -2
+            scale = 1.0 / g / g   # inf below ~1e-154 (the test then fails), never an exception
+            return HX2 + WX * scale, HY2 + WY * scale
         p = self.p
         RX = self.RX0.copy()
         RX[: self.nw, : self.nw] -= g * g * np.eye(self.nw)
@@ -203,15 +204,21 @@ def gamma_bounds(test: _GammaTest, lower: float | None) -> tuple[float, float]:
                          f"{hi:.3g}")
     below = [g for g, feasible in test.history if not feasible and g < hi]
     lo = max([test.parrott, test.lower] + below)
-    for _ in range(200):   # no bound below hi / 100 (e.g. X Y = 0): test levels down
-        if lo >= hi * 1e-2:
-            break
+    floor = hi * ZERO_LEVEL
+    while lo < hi * 1e-2:   # no bound below hi / 100 (e.g. X Y = 0): test levels down
+        if hi * 1e-2 < floor:
+            return 0.0, hi   # feasible down to the floor: the optimum is 0 to that precision
         if not test(hi * 1e-2):
             lo = hi * 1e-2
             break
         hi *= 1e-2
         lo = max(lo, test.lower)
     return lo, hi
+
+
+# feasible levels at or below this fraction of the first feasible one make the optimum 0
+# (e.g. a disturbance no output sees): the search stops there instead of chasing 0
+ZERO_LEVEL = 1e-12
 
 
 # the first level tested is the lower bound x FIRST_STEPS[0]; the next ones each x the next
@@ -244,6 +251,8 @@ def narrow_bracket(test: _GammaTest, lo: float, hi: float, tol: float) -> tuple[
     or below the float resolution would otherwise never stop.
     """
     tol = max(tol, 1e-15)
+    if lo <= 0:   # gamma_bounds found the optimum 0 (to its floor): nothing to narrow
+        return lo, hi
     points: list[tuple[float, float]] = []   # (log g, coupling) of the measured tests
     width_before = [np.inf, np.inf]
     for _ in range(200):
