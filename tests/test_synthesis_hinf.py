@@ -114,7 +114,8 @@ def test_mixsyn_matches_python_control():
 
 def plain_bisection(p: PartitionedPlant, tol: float) -> float:
     """The smallest feasible gamma by plain log-space bisection on the same gamma test."""
-    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_lower, gamma_bounds
+    from aris_ctl.synthesis.gamma_search import gamma_bounds
+    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_lower
 
     normalization, test = _gamma_problem(p)
     lo, hi = gamma_bounds(test, _h2_lower(normalization.plant))
@@ -172,7 +173,7 @@ def test_central_controller_accurate_near_optimum():
 def test_gamma_test_pieces_equal_their_definitions():
     """The in-place Hamiltonian equals the np.block formula, rho(XY) by the symmetric form
     equals the general eigenvalue problem's."""
-    from aris_ctl.synthesis.hinf import _psd_root, _spectral_radius
+    from aris_ctl.synthesis.gamma_search import psd_root, spectral_radius
     from aris_ctl.synthesis.riccati import hamiltonian
 
     rng = np.random.default_rng(3)
@@ -189,8 +190,8 @@ def test_gamma_test_pieces_equal_their_definitions():
     Gx, Gy = rng.standard_normal((n, n)), rng.standard_normal((n, 2))
     X, Y = Gx @ Gx.T, Gy @ Gy.T              # X > 0, Y >= 0 of rank 2
     rho = np.abs(np.linalg.eigvals(X @ Y)).max()
-    assert _spectral_radius(_psd_root(X), Y) == pytest.approx(rho, rel=1e-12)
-    assert _psd_root(-X) is None
+    assert spectral_radius(psd_root(X), Y) == pytest.approx(rho, rel=1e-12)
+    assert psd_root(-X) is None
 
 
 def _random_general_plant(seed: int) -> PartitionedPlant:
@@ -235,7 +236,8 @@ def test_lower_bounds_without_a_test_are_infeasible():
     unreliable at that level: the only bounds a fresh test contradicts (5 of 300 plants,
     gamma ~ 1e7-1e8) lie 8e-6 ... 2e-5 below the search's level, and their central
     controllers miss it by 4e-5 ... 1.5e-2."""
-    from aris_ctl.synthesis.hinf import _gamma_problem, _GammaTest, _h2_lower, optimal_gamma
+    from aris_ctl.synthesis.gamma_search import GammaTest
+    from aris_ctl.synthesis.hinf import _gamma_problem, _h2_lower, optimal_gamma
 
     checked = 0
     for seed in range(60):
@@ -249,8 +251,8 @@ def test_lower_bounds_without_a_test_are_infeasible():
         checked += 1
         assert h2_bound <= lo and test.lower <= lo < hi, seed
         for level in (h2_bound, test.lower, lo):
-            assert not _GammaTest(q)(level), (seed, level)
-        assert _GammaTest(q)(hi), seed
+            assert not GammaTest(q)(level), (seed, level)
+        assert GammaTest(q)(hi), seed
         assert lo >= hi / (1 + 2.5e-5) * (1 - 1e-12), seed
     assert checked >= 45
 
@@ -312,7 +314,7 @@ def test_zero_optimum_stops_at_a_floor():
     feasible and the optimum is 0. The search stops at ZERO_LEVEL x its first feasible level
     (lower end 0) instead of running into levels where 1/g^2 overflows; the loop's norm is
     below the level reached."""
-    from aris_ctl.synthesis.hinf import ZERO_LEVEL
+    from aris_ctl.synthesis.gamma_search import ZERO_LEVEL
 
     plant = catalog.damped_mass().with_blocks(B1=np.zeros((1, 2)))
     res = hinfsyn(plant)
