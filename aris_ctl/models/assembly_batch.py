@@ -93,7 +93,8 @@ class ChainBatch:
     def pose(self, theta):
         """(x, dcm, jac) of :meth:`kinematics` with jac (..., n, 1, 6, 6) of the flotor alone:
         what the loop closure needs, the same numbers without the arm's and pushrod's
-        Jacobians and points (a third less work)."""
+        Jacobians and points (the frames are the same work: 29.9 against 32.7 us for the
+        eight ARIS assemblies)."""
         return self._chain(theta, *self._flotor_tables)[:3]
 
     def _chain(self, theta, lever, body_joints, point_map):
