@@ -181,10 +181,9 @@ class NonlinearModel:
         n_u = len(self._points)
         if not n_u:
             return np.zeros(q.shape[:-1] + (0,))
-        if q.ndim == 1:   # the points broadcast against the state's floats
-            q_args, u_args = q.tolist(), u.tolist()
-        else:
-            q_args, u_args = _columns(q)[..., None], _columns(u)[..., None]
+        q_args, u_args = _arguments(q), _arguments(u)
+        if q.ndim > 1:   # a batch's columns broadcast against the points (floats do anyway)
+            q_args, u_args = q_args[..., None], u_args[..., None]
         s = self._f["twist"](q_args, u_args, self._points.T)[..., 0]  # (..., n_u, 12)
         stiffness, damping, bias = self._umbilical
         out = -matvec(stiffness, s[..., :6]) - matvec(damping, s[..., 6:]) + bias
