@@ -1,5 +1,6 @@
-"""aris_ctl.core.lapack against the scipy.linalg calls it stands in for, bit for bit, and the
-H2 norm and poles of core.lti (built on it) against the same formula on scipy's calls."""
+"""aris_ctl.core.lapack against the scipy.linalg calls it stands in for, bit for bit, its
+solve / singular values / symmetric eigensolver against numpy's and their defining identities,
+and the H2 norm and poles of core.lti (built on it) against the same formula on scipy's calls."""
 
 from __future__ import annotations
 
@@ -7,7 +8,13 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from aris_ctl.core.lapack import balance_scaling, real_schur
+from aris_ctl.core.lapack import (
+    balance_scaling,
+    real_schur,
+    singular_values,
+    solve,
+    symmetric_eig,
+)
 from aris_ctl.core.lti import h2_and_poles
 
 
@@ -75,3 +82,42 @@ def test_h2_norm_and_poles_unchanged(n):
     assert h2 == h2_ref
     assert np.allclose(np.sort_complex(ev), np.sort_complex(np.linalg.eigvals(a)), rtol=1e-9)
     assert np.allclose(np.sort(ev.real), np.sort(np.diag(t_ref)))
+
+
+@pytest.mark.parametrize("n", [1, 2, 6, 24, 97])
+def test_solve_svd_and_symmetric_eig_are_numpys_to_roundoff(n):
+    rng = np.random.default_rng(200 + n)
+    for a in _matrices(n, rng):
+        b = rng.standard_normal((n, 3))
+        x = solve(a, b)
+        assert np.allclose(a @ x, b, rtol=0, atol=1e-9 * np.abs(a).max() * np.abs(x).max())
+        assert np.allclose(x, np.linalg.solve(a, b), rtol=1e-8, atol=1e-12 * np.abs(x).max())
+        wide = np.hstack([a, b])
+        for m in (a, wide, wide.T):
+            s = singular_values(m)
+            ref = np.linalg.svd(m, compute_uv=False)
+            assert s.shape == ref.shape and np.allclose(s, ref, rtol=1e-12, atol=1e-14 * ref[0])
+        sym = a + a.T
+        w, v = symmetric_eig(sym, vectors=True)
+        assert np.allclose(w, np.linalg.eigvalsh(sym), rtol=1e-12, atol=1e-13 * np.abs(w).max())
+        assert np.allclose(symmetric_eig(sym), w, rtol=0, atol=1e-12 * np.abs(w).max())
+        assert np.all(np.diff(w) >= 0)
+        assert np.allclose(v @ np.diag(w) @ v.T, sym, atol=1e-12 * np.abs(w).max())
+        assert np.allclose(v.T @ v, np.eye(n), atol=1e-12)
+
+
+def test_solve_svd_and_eig_edge_cases():
+    with pytest.raises(np.linalg.LinAlgError, match="Singular"):
+        solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.ones((2, 1)))
+    a = np.array([[4.0, 1.0], [2.0, 3.0]])
+    before = a.copy()
+    solve(a, np.ones((2, 2)))
+    singular_values(a)
+    symmetric_eig(a + a.T, vectors=True)
+    assert np.array_equal(a, before)   # inputs are never overwritten
+    # only the lower triangle is read, as numpy.linalg.eigh reads it
+    assert np.allclose(symmetric_eig(np.array([[1.0, 99.0], [0.0, 1.0]])), [1.0, 1.0])
+    assert solve(np.zeros((0, 0)), np.zeros((0, 2))).shape == (0, 2)
+    assert singular_values(np.zeros((0, 3))).shape == (0,)
+    w, v = symmetric_eig(np.zeros((0, 0)), vectors=True)
+    assert w.shape == (0,) and v.shape == (0, 0)

@@ -48,21 +48,24 @@ def test_mixsyn_from_config(name):
 
 
 # ARIS with its implementation lag: the filter Riccati solution Y of this mixed-sensitivity
-# plant is zero to ~3e-9 of either sign (the output disturbance barely reaches the lightly
-# damped rotation modes rel_pos cannot see), so the plain semidefiniteness test decides the
-# gamma test by rounding: every level below 1.5626 is rejected, while the central controller
-# built there achieves 0.668 (a dense-grid check agrees). A coupling-based slack lets the
-# search go down to 0.363, where no stabilizing central controller exists: not fixed yet.
-_NOT_TIGHT = {"aris": "hinf gamma test on the lagged ARIS mixsyn plant: Y = 0 +- 3e-9 "
-                      "(semidefiniteness decided by rounding); reported 1.56, achieved 0.668"}
+# plant is 0 in exact arithmetic (the disturbance enters through the measurement only,
+# B1 (I - D21'D21) = 0) and 0 +- 4e-9 computed: its stable subspace is accurate to about
+# eps ||H|| / sep = 1.8e-9 (the lightly damped modes put Hamiltonian eigenvalues 5.6e-4 from
+# the imaginary axis). So the semidefiniteness test of Y, at 1e-9, is decided by rounding at
+# each level, and where the search ends moves with the rounding of the Riccati solutions:
+# measured 0.43313 (achieved 0.43306, 1.7e-4 apart) at c40390d, 0.426920 (= achieved) after the
+# direct LAPACK solves. A tolerance from that bound is not used: the same first-order bound on
+# X near the optimum is 12 at gamma 0.4269 (X1 condition 1.6e5) and would admit clearly
+# indefinite X. What holds either way, and is asserted: the reported gamma is a
+# verified level of a stable loop, within 1e-4 of it on MIM, within the 1.5 % rounding
+# spread on ARIS.
+_TIGHT = {"mim": 1e-4, "aris": 2e-2}
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=[pytest.mark.xfail(reason=_NOT_TIGHT[n], strict=True)]
-                 if n in _NOT_TIGHT else []) for n in ["mim", "aris"]])
+@pytest.mark.parametrize("name", ["mim", "aris"])
 def test_mixsyn_gamma_is_the_achieved_norm(name):
     _, res, _, _, recomputed = _design(name)
-    assert res.gamma == pytest.approx(recomputed, rel=1e-4)
+    assert recomputed * (1 - 1e-8) <= res.gamma <= recomputed * (1 + _TIGHT[name])
 
 
 def test_mixsyn_schema_rejects_bad_keys():

@@ -41,8 +41,11 @@ def test_ric_solves_the_riccati_equation_and_refuses_what_scipy_refuses():
     residual = a.T @ x + x @ a + q - x @ b @ np.linalg.solve(r, b.T) @ x
     assert np.abs(residual).max() <= 1e-9 * np.abs(x).max()
     assert np.allclose(x, sla.solve_continuous_are(a, b, q, r), rtol=1e-9, atol=1e-10)
-    with pytest.raises(ValueError, match="infs or NaNs"):
-        riccati._stable_schur(np.full((4, 4), np.nan), 1e-11)
+    for bad in (np.nan, np.inf):   # refused before LAPACK sees them (by the scaling)
+        h = np.eye(4)
+        h[1, 2] = bad
+        with pytest.raises(ValueError, match="infs or NaNs"):
+            riccati.ric(h)
     with pytest.raises(riccati.SynthesisError, match="imaginary axis"):
         riccati.ric(np.array([[0.0, 1.0], [-1.0, 0.0]]))  # eigenvalues +-j
 

@@ -229,7 +229,8 @@ def test_secant_search_never_ends_above_plain_bisection():
 
 
 def test_lower_bounds_without_a_test_are_infeasible():
-    """The levels the search never tests -- sqrt(rho(X2 Y2)) of the H2 Riccati solutions,
+    """The levels the search never tests -- sqrt(rho(X2 Y2)) of the H2 Riccati solutions
+    (from the gamma test's H2 Hamiltonians, as the search computes it, and from h2_riccati's),
     sqrt(rho(X Y)) of each feasible test, and so the bracket's lower end -- fail a fresh gamma
     test, on the random plants of the whole input class whose central controller meets the
     search's level to 1e-5 (50 of the first 60). On the others the gamma test itself is
@@ -244,13 +245,13 @@ def test_lower_bounds_without_a_test_are_infeasible():
         p = _random_general_plant(seed)
         normalization, test = _gamma_problem(p)
         q = normalization.plant
-        h2_bound = _h2_lower(q)
+        h2_bound = _h2_lower(q, test)   # as the search computes it (GammaTest.affine)
         lo, hi = optimal_gamma(test, h2_bound, 1e-4)
         if hinfsyn(p).gamma > hi * (1 + 1e-5):
             continue   # the loop misses the search's level: the test may be unreliable there
         checked += 1
         assert h2_bound <= lo and test.lower <= lo < hi, seed
-        for level in (h2_bound, test.lower, lo):
+        for level in (h2_bound, _h2_lower(q), test.lower, lo):   # _h2_lower(q): h2_riccati's
             assert not GammaTest(q)(level), (seed, level)
         assert GammaTest(q)(hi), seed
         assert lo >= hi / (1 + 2.5e-5) * (1 - 1e-12), seed

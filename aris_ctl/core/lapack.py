@@ -1,10 +1,16 @@
-"""LAPACK's real Schur form (dgees) and diagonal balancing (dgebal), called directly.
+"""LAPACK's real Schur form (dgees), diagonal balancing (dgebal), linear solve (dgesv),
+singular values (dgesdd) and symmetric eigensolver (dsyevd), called directly.
 
 ``scipy.linalg.schur`` and ``scipy.linalg.matrix_balance`` call these routines after an
 array-API dispatch and argument checks that cost ~60 us a call: on the 12 x 12 Hamiltonians of
 a small Riccati solve or the 24-state closed loop of a small H2 design, as much as the work.
 The functions here call the same routines with the same arguments and workspace, so their
-results are those of scipy to the bit (``tests/test_lapack.py``).
+results are those of scipy to the bit (``tests/test_lapack.py``). ``numpy.linalg.solve``,
+``svd`` and ``eigh`` / ``eigvalsh`` cost 3-5 us a call on 6 x 6 matrices, 2-4 us of it their
+type checks and error-state context; :func:`solve`, :func:`singular_values` and
+:func:`symmetric_eig` call the same LAPACK routines (numpy's ``eigh`` is dsyevd on the lower
+triangle, ``solve`` dgesv, ``svd`` dgesdd) for 1-3 us; they equal numpy's results to
+roundoff (``tests/test_lapack.py``; the two packages ship their own OpenBLAS builds).
 
 References
 ----------
@@ -32,11 +38,13 @@ def gees_lwork(n: int) -> int:
     return int(work[0].real)
 
 
-def real_schur(a: np.ndarray, select=None) -> tuple[np.ndarray, np.ndarray, int]:
+def real_schur(a: np.ndarray, select=None,
+               check_finite: bool = True) -> tuple[np.ndarray, np.ndarray, int]:
     """(T, Z, sdim): ``scipy.linalg.schur(a, output="real", sort=select)`` of a real square
     float array, with ``sdim`` (0 without ``select``).
 
-    ``select(re, im)`` is True for the eigenvalues ordered first.
+    ``select(re, im)`` is True for the eigenvalues ordered first. ``check_finite=False``:
+    the caller knows ``a`` is finite (LAPACK must not see infs or NaNs).
 
     Raises
     ------
@@ -51,7 +59,7 @@ def real_schur(a: np.ndarray, select=None) -> tuple[np.ndarray, np.ndarray, int]
     >>> float(t[0, 0]), k
     (-3.0, 1)
     """
-    if not np.isfinite(a).all():
+    if check_finite and not np.isfinite(a).all():
         raise ValueError("array must not contain infs or NaNs")
     n = a.shape[0]
     if n == 0:
@@ -107,3 +115,74 @@ def balanced(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, .
     d = balance_scaling(a)
     return a * (1.0 / d)[:, None] * d[None, :], b / d[:, None], c * d[None, :]
 
+
+
+def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with ``a @ x = b`` for a square ``a`` (LAPACK dgesv, LU with partial pivoting).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        ``a`` is exactly singular (a zero pivot), as ``numpy.linalg.solve`` says it.
+
+    Examples
+    --------
+    >>> solve(np.array([[2.0, 0.0], [0.0, 4.0]]), np.array([[2.0], [2.0]])).ravel().tolist()
+    [1.0, 0.5]
+    """
+    if not a.size:
+        return np.zeros((0,) + b.shape[1:])
+    _, _, x, info = lapack("gesv")(a, b)
+    if info > 0:
+        raise np.linalg.LinAlgError("Singular matrix")
+    return x
+
+
+@functools.lru_cache(maxsize=None)
+def _gesdd_lwork(m: int, n: int) -> int:
+    query = sla.get_lapack_funcs("gesdd_lwork", (np.zeros((1, 1)),))
+    return int(sla.lapack._compute_lwork(query, m, n, compute_uv=0, full_matrices=0))
+
+
+def singular_values(a: np.ndarray) -> np.ndarray:
+    """The singular values of a real matrix, largest first (LAPACK dgesdd without vectors).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        dgesdd does not converge.
+
+    Examples
+    --------
+    >>> singular_values(np.array([[3.0, 0.0], [0.0, -4.0]])).tolist()
+    [4.0, 3.0]
+    """
+    if not a.size:
+        return np.zeros(0)
+    m, n = a.shape
+    s, info = lapack("gesdd")(a, compute_uv=0, full_matrices=0, lwork=_gesdd_lwork(m, n))[1::2]
+    if info != 0:
+        raise np.linalg.LinAlgError("SVD did not converge")
+    return s
+
+
+def symmetric_eig(a: np.ndarray, vectors: bool = False):
+    """Eigenvalues (ascending) of a real symmetric matrix from its lower triangle, with the
+    orthonormal eigenvectors as columns if ``vectors`` (LAPACK dsyevd, as ``numpy.linalg.eigh``).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        dsyevd does not converge.
+
+    Examples
+    --------
+    >>> symmetric_eig(np.array([[2.0, 1.0], [1.0, 2.0]])).tolist()
+    [1.0, 3.0]
+    """
+    if not a.size:
+        return (np.zeros(0), np.zeros((0, 0))) if vectors else np.zeros(0)
+    w, v, info = lapack("syevd")(a, compute_v=int(vectors), lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    return (w, v) if vectors else w

@@ -85,13 +85,15 @@ def lower_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, max_cond: float = np.inf
     """
     Ak, Bk, Ck, Dk = abcd(K)
     n, nk = A.shape[0], Ak.shape[0]
-    M = np.eye(Dk.shape[0]) - Dk @ D22
-    if max_cond < np.inf and M.size and np.linalg.cond(M) > max_cond:
-        raise np.linalg.LinAlgError("I - Dk D22 is singular")
-    Mi = np.linalg.inv(M)
-    # u = Fu [x; xk] + Gu w ;  y = Fy [x; xk] + Gy w
-    Fu = Mi @ np.hstack([Dk @ C2, Ck])
-    Gu = Mi @ Dk @ D21
+    # u = Fu [x; xk] + Gu w ;  y = Fy [x; xk] + Gy w, with (I - Dk D22) u = Dk y0 + Ck xk
+    Fu = np.hstack([Dk @ C2, Ck])
+    Gu = Dk @ D21
+    if D22.any():   # else I - Dk D22 = I: nothing to solve
+        M = np.eye(Dk.shape[0]) - Dk @ D22
+        if max_cond < np.inf and M.size and np.linalg.cond(M) > max_cond:
+            raise np.linalg.LinAlgError("I - Dk D22 is singular")
+        Mi = np.linalg.inv(M)
+        Fu, Gu = Mi @ Fu, Mi @ Gu
     Fy = np.hstack([C2, np.zeros((C2.shape[0], nk))]) + D22 @ Fu
     Gy = D21 + D22 @ Gu
     Acl = np.vstack([B2 @ Fu, Bk @ Fy])  # + blockdiag(A, Ak), in place (np.block is slow)
@@ -241,19 +243,23 @@ def _quasi_triangular_eigenvalues(T: np.ndarray) -> np.ndarray:
     return ev
 
 
-def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None) -> float:
+def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None,
+              eigenvalues: np.ndarray | None = None) -> float:
     """H-infinity norm (slycot AB13DD; inf if unstable).
 
-    ``stable``: the caller's verdict of :func:`is_stable` on ``A`` if it has one (not redone).
-    AB13DD is called as ``control.norm(ss(A, B, C, D), "inf", tol)`` calls it (its
-    imaginary-axis pole test, then ``ab13dd("C", "I", "S", ...)``), without building a
-    StateSpace: the same number, ~0.3 ms less on a small loop. The eigenvalues of ``A`` are
-    computed once, for the stability verdict and that pole test.
+    ``stable``: the caller's verdict of :func:`is_stable` on ``A`` if it has one (not redone);
+    ``eigenvalues``: those of ``A`` if the caller has them (e.g. from
+    :func:`h2_and_poles`; not recomputed). AB13DD is called as
+    ``control.norm(ss(A, B, C, D), "inf", tol)`` calls it (its imaginary-axis pole test, then
+    ``ab13dd("C", "I", "S", ...)``), without building a StateSpace: the same number, ~0.3 ms
+    less on a small loop. The eigenvalues of ``A`` are computed at most once, for the
+    stability verdict and that pole test.
     """
     A = np.asarray(A, float)
-    ev = None
+    ev = eigenvalues
     if stable is None:
-        ev = np.linalg.eigvals(A) if A.size else np.zeros(0)
+        if ev is None:
+            ev = np.linalg.eigvals(A) if A.size else np.zeros(0)
         stable = stable_eigenvalues(ev)
     if not stable:
         return np.inf

@@ -52,7 +52,7 @@ def _checked_block(name: str, value, shape: tuple[int, int], n: int,
                           f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
                           f"nz={sizes['z']}, ny={sizes['y']}), got "
                           f"{arr.shape[0]}x{arr.shape[1]}")
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise ConfigError(name, f"block {name} has non-finite entries")
     return arr
 

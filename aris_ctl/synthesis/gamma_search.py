@@ -24,9 +24,12 @@ References
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
+from ..core.lapack import symmetric_eig
 from ..design.plant import PartitionedPlant
 from .riccati import hamiltonian, ric
 
@@ -90,11 +93,12 @@ class GammaTest:
         except (SynthesisError, np.linalg.LinAlgError, ValueError, ZeroDivisionError):
             return None   # ValueError: a Hamiltonian with non-finite entries (g near 0 or inf)
         rho = spectral_radius(X_root, Y)
-        self.coupling = float(np.log(max(rho, 1e-300) / (g * g)))
+        # log(rho / g^2) as a difference: neither quotient overflows nor underflows
+        self.coupling = math.log(max(rho, 1e-300)) - 2.0 * math.log(g)
         if rho >= g * g * (1 - 1e-12):
             return None
         self.last = (g, X, Y)
-        self.lower = max(self.lower, float(np.sqrt(rho)) * (1 - 1e-6))
+        self.lower = max(self.lower, math.sqrt(rho) * (1 - 1e-6))
         return X, Y
 
     def hamiltonians(self, g: float) -> tuple[np.ndarray, np.ndarray]:
@@ -143,7 +147,7 @@ def _psd_values(ev: np.ndarray) -> bool:
 
 
 def is_psd(X: np.ndarray) -> bool:
-    return True if not X.size else _psd_values(np.linalg.eigvalsh(X))
+    return True if not X.size else _psd_values(symmetric_eig(X))
 
 
 def psd_root(X: np.ndarray) -> np.ndarray | None:
@@ -151,10 +155,10 @@ def psd_root(X: np.ndarray) -> np.ndarray | None:
     tolerance of :func:`is_psd`), else None."""
     if not X.size:
         return X
-    ev, V = np.linalg.eigh(X)
+    ev, V = symmetric_eig(X, vectors=True)
     if not _psd_values(ev):
         return None
-    return (V * np.sqrt(np.clip(ev, 0.0, None))) @ V.T
+    return (V * np.sqrt(np.maximum(ev, 0.0))) @ V.T
 
 
 def spectral_radius(X_root: np.ndarray, Y: np.ndarray) -> float:
@@ -163,7 +167,7 @@ def spectral_radius(X_root: np.ndarray, Y: np.ndarray) -> float:
     general one, and real by construction)."""
     if not Y.size:
         return 0.0
-    return float(np.linalg.eigvalsh(X_root @ Y @ X_root)[-1])
+    return float(symmetric_eig(X_root @ Y @ X_root)[-1])
 
 
 def gamma_bounds(test: GammaTest, lower: float | None) -> tuple[float, float]:
@@ -213,7 +217,7 @@ def _measure(coupling: float) -> float:
     to exist (c -> inf, while g^2 / rho -> 0 about linearly). Over 300 random plants of the
     whole input class the search takes a median of 5 tests with either; on COMPleib AC4,
     whose X blows up at the optimum, 13 with this measure and 20 with c."""
-    return -float(np.expm1(-coupling))
+    return -math.expm1(-coupling)
 
 
 def narrow_bracket(test: GammaTest, lo: float, hi: float, tol: float) -> tuple[float, float]:
@@ -236,19 +240,19 @@ def narrow_bracket(test: GammaTest, lo: float, hi: float, tol: float) -> tuple[f
     if lo <= 0:   # gamma_bounds found the optimum 0 (to its floor): nothing to narrow
         return lo, hi
     points: list[tuple[float, float]] = []   # (log g, coupling) of the measured tests
-    width_before = [np.inf, np.inf]
+    width_before = [math.inf, math.inf]
     for _ in range(200):
-        width = np.log(hi) - np.log(lo) if lo > 0 else np.inf
+        width = math.log(hi) - math.log(lo) if lo > 0 else math.inf
         if not hi > lo * (1.0 + tol):
             break
         mid = _secant_level(points, lo, hi, tol, lo == test.lower) \
             if width < 0.5 * width_before[0] else None
         if mid is None:
-            mid = np.sqrt(lo * hi) if lo > 0 else 0.5 * hi
+            mid = math.sqrt(lo * hi) if lo > 0 else 0.5 * hi
         width_before = [width_before[1], width]
         feasible = test(mid)
         if test.coupling is not None:
-            points.append((float(np.log(mid)), _measure(test.coupling)))
+            points.append((math.log(mid), _measure(test.coupling)))
         hi, lo = (mid, max(lo, test.lower)) if feasible else (hi, mid)
     return lo, hi
 
@@ -270,12 +274,12 @@ def _secant_level(points, lo: float, hi: float, tol: float,
     if c1 == c0 or x1 == x0:
         return None
     root = x1 - c1 * (x1 - x0) / (c1 - c0)
-    if bound and root <= np.log(lo) + 0.5 * np.log1p(tol):
-        return float(lo * np.sqrt(1.0 + tol))
-    nudge = np.log1p(tol) / 3.0
+    if bound and root <= math.log(lo) + 0.5 * math.log1p(tol):
+        return float(lo * math.sqrt(1.0 + tol))
+    nudge = math.log1p(tol) / 3.0
     root += nudge if c1 > 0 else -nudge   # the last test infeasible: aim just above the zero
-    margin = 0.05 * (np.log(hi) - np.log(lo))
+    margin = 0.05 * (math.log(hi) - math.log(lo))
     margin = min(margin, 0.5 * nudge) if margin > nudge else 0.25 * margin
-    if not np.log(lo) + margin < root < np.log(hi) - margin:
+    if not math.log(lo) + margin < root < math.log(hi) - margin:
         return None
-    return float(np.exp(root))
+    return math.exp(root)

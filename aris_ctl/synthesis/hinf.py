@@ -34,7 +34,6 @@ import time
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError, UnstableDesign
-from ..core.lti import hinf_norm
 from ..design.plant import PartitionedPlant
 from .gamma_search import (
     GammaTest,
@@ -46,7 +45,8 @@ from .gamma_search import (
 )
 from .h2 import check_h2_assumptions, check_h2_pbh, h2_riccati
 from .normalize import Normalization
-from .result import close_loop_abcd, make_result
+from .result import channel_norms, make_result
+from .riccati import ric
 
 
 def central_controller(p: PartitionedPlant, g: float, X, Y) -> tuple[np.ndarray, ...]:
@@ -94,10 +94,6 @@ def _build(p: PartitionedPlant, g: float, test: GammaTest):
                       # optimum: the caller steps gamma up
 
 
-def _achieved(p, K) -> float:
-    return hinf_norm(*close_loop_abcd(p, K))
-
-
 # gamma = (the search's feasible level) x (1 + step tol), tried in order: at the level itself
 # the central controller is nearly singular (I - Y X / gamma^2); each step trades optimality
 # for conditioning
@@ -111,14 +107,15 @@ def build_verified(plant: PartitionedPlant, normalization: Normalization, test: 
     Builds at ``hi * f`` for f in 1, 1 + tol, 1 + 10 tol, ... and keeps the stable loop with
     the smallest ``max(gamma, achieved)``; stops at the first loop that meets its gamma within
     ``tol``, or when the next gamma cannot beat the best level found. ``achieved`` is the
-    exact norm (AB13DD) of the loop of the *original* plant and controller, reused as the
-    result's H-infinity norm.
+    exact norm (AB13DD) of the loop of the *original* plant and controller; that loop's
+    stability, poles and H2 norm come from the same closure (:func:`channel_norms`), and all
+    of them are the result's.
 
     Returns
     -------
     tuple or None
-        (controller of the original plant, level, achieved norm) or None if no factor gave
-        a stable loop.
+        (controller of the original plant, level, its channel_norms) or None if no factor
+        gave a stable loop.
     """
     best = None
     for step in BUILD_LADDER:
@@ -129,9 +126,10 @@ def build_verified(plant: PartitionedPlant, normalization: Normalization, test: 
         if K is None:
             continue
         K = normalization.controller(K)
-        achieved = _achieved(plant, K)
+        norms = channel_norms(plant, K)
+        achieved = norms["hinf_norm"]
         if np.isfinite(achieved) and (best is None or max(g, achieved) < best[1]):
-            best = (K, max(g, achieved), achieved)
+            best = (K, max(g, achieved), norms)
         if achieved <= g * (1 + tol):
             break
     return best
@@ -147,7 +145,7 @@ def _gamma_problem(plant: PartitionedPlant,
     return normalization, GammaTest(normalization.plant)
 
 
-def _h2_lower(p: PartitionedPlant) -> float:
+def _h2_lower(p: PartitionedPlant, test: GammaTest | None = None) -> float:
     """A level at or below which every gamma is infeasible: sqrt(rho(X2 Y2)) of the H2
     Riccati solutions of the normal form ``p`` (less a 1e-6 margin for rounding).
 
@@ -159,16 +157,36 @@ def _h2_lower(p: PartitionedPlant) -> float:
     0.64-1.0 on the random plants of 6-48 states, equal to it to 3 digits on half of 20
     random plants of the whole input class (0.19 the least).
 
+    ``test``: the plant's gamma test; when D11 = 0 its H2 Hamiltonians (``GammaTest.affine``,
+    the limit of the tested ones as gamma grows) are solved instead of being built again.
+    They use D12'D12 and D21 D21', I to rounding on the normal form, where
+    :func:`~.h2.h2_riccati` uses I. Measured over 300 random plants of the whole input class:
+    the two bounds agree to 1e-8 on most; on the badly conditioned ones (optimal gamma
+    1e5-1e8) rho(X2 Y2) is that sensitive to rounding either way and they differ by up to
+    1.2e-4, and the search's final gamma by up to 6e-5 (its tolerance is 1e-4).
+
     Raises
     ------
     AssumptionError
         The H2 Riccati equations fail (a jw-axis zero of P12 or P21).
     """
-    sol = h2_riccati(p, what="hinf")
-    X_root = psd_root(sol["X"])
-    if X_root is None or not is_psd(sol["Y"]):
+    X, Y = _h2_solutions(p, test)
+    X_root = psd_root(X)
+    if X_root is None or not is_psd(Y):
         return 0.0
-    return float(np.sqrt(max(spectral_radius(X_root, sol["Y"]), 0.0))) * (1 - 1e-6)
+    return float(np.sqrt(max(spectral_radius(X_root, Y), 0.0))) * (1 - 1e-6)
+
+
+def _h2_solutions(p: PartitionedPlant, test: GammaTest | None) -> tuple[np.ndarray, ...]:
+    """(X2, Y2) of the normal form ``p``, from ``test.affine`` when it has them."""
+    if test is None or test.affine is None:
+        sol = h2_riccati(p, what="hinf")
+        return sol["X"], sol["Y"]
+    HX2, _, HY2, _ = test.affine
+    try:
+        return ric(HX2), ric(HY2)
+    except SynthesisError:
+        return tuple(h2_riccati(p, what="hinf")[k] for k in "XY")  # its AssumptionError
 
 
 def optimal_gamma(test: GammaTest, lower: float | None, tol: float) -> tuple[float, float]:
@@ -229,7 +247,7 @@ def _hinf_design(plant: PartitionedPlant, normalization: Normalization, test: Ga
     if gamma is not None and test(gamma):
         lo, hi = None, gamma   # a feasible given gamma needs no search (only the build)
     else:
-        lo, hi = optimal_gamma(test, _h2_lower(normalization.plant), tol)
+        lo, hi = optimal_gamma(test, _h2_lower(normalization.plant, test), tol)
         if gamma is not None:   # infeasible: the search names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
@@ -246,15 +264,15 @@ def _hinf_design(plant: PartitionedPlant, normalization: Normalization, test: Ga
                                  f"{hi:.6g}")
         return make_result(plant, normalization.controller(K), "hinf", hi, t0,
                            allow_unstable=True, info=info)
-    K, g, achieved = built
-    return make_result(plant, K, "hinf", g, t0, info=info, hinf=achieved)
+    K, g, norms = built
+    return make_result(plant, K, "hinf", g, t0, info=info, norms=norms)
 
 
 def hinf_gamma(plant: PartitionedPlant, tol: float = 1e-4) -> float:
     """Only the optimal gamma (no controller), e.g. for the smallest feasible mixed bound."""
     normalization, test = _gamma_problem(plant)
     try:
-        lower = _h2_lower(normalization.plant)
+        lower = _h2_lower(normalization.plant, test)
     except SynthesisError:
         lower = None
     return optimal_gamma(test, lower, tol)[1]

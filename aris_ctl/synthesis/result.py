@@ -63,12 +63,16 @@ def channel_norms(plant: PartitionedPlant, K, mixed: bool = False, hinf: bool = 
     AB13DD) only with ``hinf`` (else ``hinf_norm`` is None: see :func:`channel_hinf`).
     """
     Acl, Bcl, Ccl, Dcl = close_loop_abcd(plant, K)
-    w2, z2, wi, zi = _channels(plant, mixed)
     has_h2 = not (mixed and plant.meta.get("no_h2_channel"))
-    h2, ev = h2_and_poles(Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
+    if mixed:
+        w2, z2, wi, zi = _channels(plant, mixed)
+        h2_map = (Acl, Bcl[:, w2], Ccl[z2, :], Dcl[np.ix_(z2, w2)])
+        hinf_map = (Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)])
+    else:   # both channels are all of w -> z
+        h2_map = hinf_map = (Acl, Bcl, Ccl, Dcl)
+    h2, ev = h2_and_poles(*h2_map)
     stable = stable_eigenvalues(ev)
-    hinf = hinf_norm(Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)], stable=stable) \
-        if hinf else None
+    hinf = hinf_norm(*hinf_map, stable=stable, eigenvalues=ev) if hinf else None
     return {"h2_norm": h2 if has_h2 else None, "hinf_norm": hinf,
             "max_real_pole": float(np.max(ev.real)) if ev.size else -np.inf,
             "closed_loop_stable": stable}
@@ -215,13 +219,14 @@ def _f(v):
 
 def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | None,
                 t0: float, allow_unstable: bool = False, mixed: bool = False,
-                info: dict | None = None, hinf: float | None = None) -> SynthesisResult:
+                info: dict | None = None, norms: dict | None = None) -> SynthesisResult:
     """Wrap (Ak, Bk, Ck, Dk), recompute the closed loop and check its stability.
 
     Every method gets the closed-loop stability and H2 norm here; the H-infinity norm is
-    computed on first access for the methods in :data:`LAZY_HINF`, here for the others,
-    unless the caller passes ``hinf``: the norm it computed (AB13DD) of this same loop, of
-    ``plant`` closed with this ``K`` (hinf verifies its controller that way).
+    computed on first access for the methods in :data:`LAZY_HINF`, here for the others.
+    ``norms``: the caller's :func:`channel_norms` of ``plant`` closed with this same ``K``
+    (with ``mixed`` as here and the H-infinity norm), not recomputed: hinf verifies each
+    controller it builds that way.
 
     Raises
     ------
@@ -234,9 +239,8 @@ def make_result(plant: PartitionedPlant, K: tuple, method: str, gamma: float | N
     sys = control.ss(Ak, Bk, Ck, Dk, inputs=to_ct_list(plant.y), outputs=to_ct_list(plant.u),
                      states=[f"xk{i}" for i in range(Ak.shape[0])])
     eager = method not in LAZY_HINF
-    norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed, hinf=eager and hinf is None)
-    if hinf is not None:
-        norms["hinf_norm"] = float(hinf)
+    if norms is None:
+        norms = channel_norms(plant, (Ak, Bk, Ck, Dk), mixed=mixed, hinf=eager)
     seconds = time.perf_counter() - t0
     if not norms["closed_loop_stable"] and not allow_unstable:
         raise UnstableDesign(f"{method}: closed loop unstable (max real pole "

@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.errors import AssumptionError, SynthesisError
-from ..core.lapack import balance_scaling, real_schur
+from ..core.lapack import balance_scaling, real_schur, singular_values, solve
 
 
 def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
@@ -33,16 +33,19 @@ def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
     """
     n = H.shape[0] // 2
     d = _symplectic_scaling(H)
-    Hs = H * np.concatenate([1.0 / d, d])[:, None] * np.concatenate([d, 1.0 / d])[None, :]
+    d_inv = 1.0 / d
+    Hs = H * np.concatenate([d_inv, d])[:, None] * np.concatenate([d, d_inv])
     eps = 1e-11 * max(1.0, float(np.abs(Hs).sum(axis=0).max()))
+    if not np.isfinite(eps):   # the scaled H overflowed (H itself is finite: see the scaling)
+        raise ValueError("array must not contain infs or NaNs")
     Z, sdim = _stable_schur(Hs, eps)
     if sdim != n:
         raise SynthesisError(f"{what}: Hamiltonian has eigenvalues on the imaginary axis")
     X1, X2 = Z[:n, :n], Z[n:, :n]
-    sv = np.linalg.svd(X1, compute_uv=False)  # cond(X1) > 1e12, without np.linalg.cond's
-    if n and not sv[0] <= 1e12 * sv[-1]:      # wrapping (a third of a small ric's time)
+    sv = singular_values(X1)              # cond(X1) > 1e12, without np.linalg.cond's
+    if n and not sv[0] <= 1e12 * sv[-1]:  # wrapping (a third of a small ric's time)
         raise SynthesisError(f"{what}: stable subspace is not complementary (X1 singular)")
-    X = np.linalg.solve(X1.T, X2.T).T / d[:, None] / d[None, :]
+    X = solve(X1.T, X2.T).T / np.multiply.outer(d, d)
     return 0.5 * (X + X.T)
 
 
@@ -51,22 +54,23 @@ def _symplectic_scaling(H: np.ndarray) -> np.ndarray:
     n = H.shape[0] // 2
     if not n:
         return np.ones(0)
-    s = balance_scaling(np.abs(H))
+    s = balance_scaling(np.abs(H))   # raises ValueError on non-finite entries of H
     d = np.sqrt(s[:n] / s[n:])
-    return np.clip(d, 1e-150, 1e150)
+    return np.minimum(np.maximum(d, 1e-150), 1e150)
 
 
 def _stable_schur(H: np.ndarray, eps: float) -> tuple[np.ndarray, int]:
     """(Z, sdim) of the real Schur form of ``H`` ordered with Re < -eps first
-    (:func:`~aris_ctl.core.lapack.real_schur`: scipy's to the bit, without its wrapper)."""
-    _, Z, sdim = real_schur(H, lambda re, im: re < -eps)
+    (:func:`~aris_ctl.core.lapack.real_schur`: scipy's to the bit, without its wrapper);
+    ``H`` is finite (the caller checked it)."""
+    _, Z, sdim = real_schur(H, lambda re, im: re < -eps, check_finite=False)
     return Z, sdim
 
 
 def hamiltonian(A, B, Q, R, S) -> np.ndarray:
     """Hamiltonian of A'X + XA + Q - (XB + S) R^-1 (B'X + S') = 0."""
     n = A.shape[0]
-    Ri_BS = np.linalg.solve(R, np.hstack([B.T, S.T])) if B.shape[1] else np.zeros((0, 2 * n))
+    Ri_BS = solve(R, np.hstack([B.T, S.T])) if B.shape[1] else np.zeros((0, 2 * n))
     RiBt, RiSt = Ri_BS[:, :n], Ri_BS[:, n:]
     Ah = A - B @ RiSt
     H = np.empty((2 * n, 2 * n))   # filled in place: np.block costs more than the products
