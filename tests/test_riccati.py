@@ -64,3 +64,41 @@ def test_hinf_norm_is_python_controls_number():
     # a pole on the imaginary axis: infinite, as python-control says
     a = np.diag([0.0, -1.0])
     assert hinf_norm(a, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)), stable=True) == np.inf
+
+
+def _gain(a, b, c, d, dt, w) -> float:
+    """The largest singular value of the frequency response at w rad/s (sampled: z = e^jw dt)."""
+    s = np.exp(1j * w * dt) if dt else 1j * w
+    return float(np.linalg.norm(c @ np.linalg.solve(s * np.eye(a.shape[0]) - a, b) + d, 2))
+
+
+def test_linf_peak_is_the_norm_at_its_peak_and_the_only_ab13dd_call():
+    """linf_peak: python-control's number (continuous and sampled, with and without D); the
+    gain at the frequency it returns is that number, and a dense sweep finds nothing above
+    it. It is the package's one AB13DD call (four call sites used three option sets)."""
+    from pathlib import Path
+
+    from aris_ctl.core.lti import linf_peak
+
+    rng = np.random.default_rng(11)
+    for n, dt in ((6, None), (20, None), (6, 0.01)):
+        for with_d in (False, True):
+            a = rng.standard_normal((n, n))
+            if dt:
+                a = sla.expm(0.3 * (a - (np.abs(np.linalg.eigvals(a).real).max() + 0.5)
+                                    * np.eye(n)))
+            else:
+                a -= (np.abs(np.linalg.eigvals(a).real).max() + 0.2) * np.eye(n)
+            b, c = rng.standard_normal((n, 2)), rng.standard_normal((3, n))
+            d = rng.standard_normal((3, 2)) if with_d else np.zeros((3, 2))
+            norm, w = linf_peak(a, b, c, d, dt=dt)
+            sys_ = control.ss(a, b, c, d, dt) if dt else control.ss(a, b, c, d)
+            assert norm == pytest.approx(control.norm(sys_, p="inf", tol=1e-10,
+                                                      print_warning=False), rel=1e-9)
+            assert _gain(a, b, c, d, dt, w) == pytest.approx(norm, rel=1e-8)
+            top = np.pi / dt if dt else 1e3
+            sweep = max(_gain(a, b, c, d, dt, x) for x in np.linspace(0.0, top, 4001))
+            assert sweep <= norm * (1 + 1e-9)
+    sources = Path(__file__).resolve().parents[1].joinpath("aris_ctl").rglob("*.py")
+    callers = sorted(p.name for p in sources if "ab13dd(" in p.read_text())
+    assert callers == ["lti.py"]

@@ -532,3 +532,30 @@ def test_channel_responses_are_kept_by_frequency_and_equal_a_new_evaluation(monk
     at = np.searchsorted(wider, w)
     for a, b in zip(first, second, strict=True):
         assert np.array_equal(a, b[::-1][at])
+
+
+def test_the_verification_norm_is_the_reported_norm_at_an_active_bound():
+    """The Youla verification and the result's check use the one AB13DD call
+    (core.lti.linf_peak). On the MIM design plant at 0.9 x the H2 design's H-infinity norm
+    the verification's former call (unbalanced, the zero D passed as a matrix) read a loop of
+    0.790782 as 0.790646 and passed it for gamma = 0.790676, and the result's check refused
+    it: the design failed. Now the design meets its bound, by the same number."""
+    from pathlib import Path
+
+    from aris_ctl import build_model, load_config
+    from aris_ctl.config.sections.design import parse_design
+    from aris_ctl.core.lti import abcd
+    from aris_ctl.synthesis import synthesize
+    from aris_ctl.synthesis.problem import design_plant
+    from aris_ctl.synthesis.result import close_loop_abcd
+    from aris_ctl.synthesis.youla_cuts import peak
+
+    config = load_config(Path(__file__).resolve().parents[1] / "configs" / "mim.yaml")
+    p = design_plant("mixed", config, build_model(config), parse_design(config.design))
+    h2 = synthesize(p.subplant(*p.channel("h2")), method="h2")
+    gamma = 0.9 * channel_norms(p, abcd(h2.controller), mixed=True)["hinf_norm"]
+    res = youlasyn(p, gamma=gamma)
+    assert res.closed_loop_stable and res.hinf_norm <= gamma
+    Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, res.controller)
+    wi, zi = p.channel("hinf")   # the verification's reading of the returned loop
+    assert peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0] == res.hinf_norm

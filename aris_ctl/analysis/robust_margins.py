@@ -36,6 +36,7 @@ import numpy as np
 
 from ..core.fastfreq import freqresp as fast_freqresp
 from ..core.fastfreq import points
+from ..core.lti import linf_peak
 from .closed_loop import input_loop
 from .systems import as_statespace
 
@@ -86,9 +87,6 @@ def loop_system(model, controller, where: str) -> ct.StateSpace:
 
 def disk_margin(model, controller, where: str = "input") -> DiskMargin:
     """Exact simultaneous disk margin alpha = 1 / ||S - I/2||_inf at the input or output."""
-    from slycot import ab13dd
-
-
     loop = loop_system(model, controller, where)
     n = loop.ninputs
     s = ct.feedback(ct.ss([], [], [], np.eye(n), loop.dt), loop, sign=+1)  # (I - loop)^-1
@@ -99,12 +97,10 @@ def disk_margin(model, controller, where: str = "input") -> DiskMargin:
     if (np.max(np.abs(eig), initial=0.0) >= 1) if discrete else \
             (np.max(eig.real, initial=-np.inf) >= 0):
         return DiskMargin(where, 0.0, 0.0, 0.0, float("nan"))
-    peak, f_rad = ab13dd("D" if discrete else "C", "I", "S", "D", a.shape[0], n, n, a,
-                         np.eye(a.shape[0]), b, c, d, tol=1e-10)
+    peak, w = linf_peak(a, b, c, d, dt=loop.dt if discrete else None)
     alpha = 1.0 / peak if peak > 0 else float("inf")
     gm, pm = disk_from_alpha(alpha)
-    return DiskMargin(where, float(alpha), gm, pm,
-                      float(f_rad) / (2 * np.pi) / (loop.dt if discrete else 1.0))
+    return DiskMargin(where, float(alpha), gm, pm, w / (2 * np.pi))
 
 
 def _frf(loop: ct.StateSpace, f_hz) -> np.ndarray:

@@ -249,11 +249,11 @@ def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None,
 
     ``stable``: the caller's verdict of :func:`is_stable` on ``A`` if it has one (not redone);
     ``eigenvalues``: those of ``A`` if the caller has them (e.g. from
-    :func:`h2_and_poles`; not recomputed). AB13DD is called as
-    ``control.norm(ss(A, B, C, D), "inf", tol)`` calls it (its imaginary-axis pole test, then
-    ``ab13dd("C", "I", "S", ...)``), without building a StateSpace: the same number, ~0.3 ms
-    less on a small loop. The eigenvalues of ``A`` are computed at most once, for the
-    stability verdict and that pole test.
+    :func:`h2_and_poles`; not recomputed). The norm is that of
+    ``control.norm(ss(A, B, C, D), "inf", tol)`` (its imaginary-axis pole test, then AB13DD
+    as :func:`linf_peak` calls it), without building a StateSpace: ~0.3 ms less on a small
+    loop. The eigenvalues of ``A`` are computed at most once, for the stability verdict and
+    that pole test.
     """
     A = np.asarray(A, float)
     ev = eigenvalues
@@ -265,12 +265,35 @@ def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None,
         return np.inf
     if not A.size or not B.size or not C.size:
         return float(np.linalg.norm(D, 2)) if D.size else 0.0
-    from slycot import ab13dd
-
-    B, C, D = (np.asarray(m, float) for m in (B, C, D))
     ev = np.linalg.eigvals(A) if ev is None else ev
     if np.any(np.isclose(ev.real, 0.0)):  # python-control's own test
         return np.inf
+    return linf_peak(A, B, C, D, tol)[0]
+
+
+def linf_peak(A, B, C, D, tol: float = 1e-10, dt: float | None = None) -> tuple[float, float]:
+    """(L-infinity norm, peak frequency in rad/s) of a realization by SLICOT AB13DD: the
+    H-infinity norm when A is stable (continuous) or Schur (``dt``: sampled, the peak
+    converted from rad/sample). The one AB13DD call of the package (norms, peaks, margins).
+
+    AB13DD is called as ``control.norm(sys, "inf")`` calls it: balanced (EQUIL = 'S') and,
+    when D = 0, told so (JOBD = 'Z'). On the 258-state loop of a Youla design of the MIM
+    plant, the unbalanced call with the zero D passed as a matrix ('N', 'D') missed the peak
+    at 0.0617 rad/s (0.790646 against 0.790782; balanced with 'D' 0.790711; a dense sweep
+    0.790780), so a verification built on it passed a loop above its bound.
+
+    Raises
+    ------
+    slycot.exceptions.SlycotArithmeticError
+        A pole on the stability boundary (AB13DD's own test).
+    """
+    from slycot import ab13dd
+
+    A, B, C, D = (np.atleast_2d(np.asarray(m, float)) for m in (A, B, C, D))
     n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    if n == 0:
+        return (float(np.linalg.norm(D, 2)) if D.size else 0.0), 0.0
     jobd = "Z" if not D.any() else "D"
-    return float(ab13dd("C", "I", "S", jobd, n, m, p, A, np.eye(n), B, C, D, tol)[0])
+    norm, w = ab13dd("D" if dt else "C", "I", "S", jobd, n, m, p, A, np.eye(n), B, C,
+                     D.reshape(p, m), tol)
+    return float(norm), float(w) / (dt if dt else 1.0)

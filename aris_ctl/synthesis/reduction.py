@@ -30,6 +30,7 @@ import control as ct
 import numpy as np
 
 from ..core.errors import ConfigError
+from ..core.lti import linf_peak
 
 
 @dataclass
@@ -50,23 +51,15 @@ class Reduction:
 def peak_gain(sys: ct.StateSpace) -> tuple[float, float]:
     """(L-infinity norm, peak frequency in Hz) of a continuous or discrete state-space.
 
-    SLICOT AB13DD on the realization; inf when a pole lies on the stability boundary.
+    SLICOT AB13DD on the realization (:func:`~aris_ctl.core.lti.linf_peak`); inf when a
+    pole lies on the stability boundary.
     """
-    from slycot import ab13dd
-
-    a, b, c, d = (np.atleast_2d(np.asarray(m, float)) for m in (sys.A, sys.B, sys.C, sys.D))
-    n, m, p = sys.nstates, sys.ninputs, sys.noutputs
-    if n == 0:
-        return float(np.linalg.norm(d.reshape(p, m), 2)), 0.0
-    dico = "D" if sys.isdtime(strict=True) else "C"
+    dt = sys.dt if sys.isdtime(strict=True) else None
     try:
-        peak, w = ab13dd(dico, "I", "N", "D", n, m, p, a, np.eye(n), b, c, d.reshape(p, m),
-                         tol=1e-10)
+        peak, w = linf_peak(sys.A, sys.B, sys.C, sys.D, dt=dt)
     except Exception:  # slycot raises when A has eigenvalues on the boundary
         return float("inf"), float("nan")
-    if dico == "D":  # AB13DD returns the discrete peak in rad per sample
-        return float(peak), float(w) / (2 * np.pi * sys.dt)
-    return float(peak), float(w) / (2 * np.pi)
+    return peak, w / (2 * np.pi)
 
 
 def stable_part(k: ct.StateSpace) -> ct.StateSpace:

@@ -30,7 +30,7 @@ from scipy.optimize import nnls
 
 from ..core.errors import Infeasible, SynthesisError
 from ..core.lazy import cvxpy as cp
-from ..core.lti import is_stable
+from ..core.lti import is_stable, linf_peak
 from .youla_basis import YoulaData, affine_from_responses, freqresp, laguerre_freq
 from .youla_lmi import conic_least_norm, solve_lmi_cuts
 
@@ -61,15 +61,12 @@ def solve_program(data: YoulaData, a: float, order: int, w: np.ndarray,
 
 
 def peak(sys: tuple) -> tuple[float, float]:
-    """Exact H-infinity norm and peak frequency (slycot AB13DD); (inf, nan) if unstable."""
-    import slycot
-
+    """Exact H-infinity norm and peak frequency in rad/s (:func:`~aris_ctl.core.lti.linf_peak`,
+    the AB13DD call of every reported norm); (inf, nan) if unstable."""
     A, B, C, D = sys
     if not is_stable(A):
         return np.inf, np.nan
-    n, m, p = A.shape[0], B.shape[1], C.shape[0]
-    g, f = slycot.ab13dd("C", "I", "N", "D", n, m, p, A, np.eye(n), B, C, D, tol=1e-10)
-    return float(g), float(f)
+    return linf_peak(A, B, C, D)
 
 
 def channel_response(data: YoulaData, w: np.ndarray) -> tuple[np.ndarray, ...]:
