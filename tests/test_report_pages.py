@@ -122,8 +122,11 @@ def test_a_busy_lent_helper_leaves_its_pages_to_this_process(tmp_path):
         two = out / "r.pdf", pngs
     finally:
         pool.shutdown(wait=True)
-    # all drawn here from the back but the one task the executor had queued behind the sleep
-    assert busy.done() and theirs in ([], [0])
+    # all drawn here from the back but the front tasks the executor had already queued for
+    # its worker (it queues max_workers + 1 = 2 calls, which cannot be cancelled: page 0
+    # beside the sleep when the worker had not started it yet, pages 0 and 1 when it had --
+    # seen in full-suite runs, where making the pages gives the spawned worker time to start)
+    assert busy.done() and theirs in ([], [0], [0, 1])
     _assert_same_report(_write(tmp_path, "one", 1), two)
 
 
