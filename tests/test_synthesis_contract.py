@@ -75,3 +75,24 @@ def test_positive_feedback_convention():
     from aris_ctl.core.lti import h2_norm
     assert h2_norm(cl.A, cl.B, cl.C, cl.D) == pytest.approx(res.h2_norm, rel=1e-8)
     assert np.max(np.linalg.eigvals(cl.A).real) < 0
+
+
+def test_a_plant_without_states():
+    """h2 and hinf design the static gain of a plant without states (here: z = [0; u], y = w
+    + 0 u, so the optimum is K = 0 with both norms 0); the other methods refuse it in one
+    sentence that names the two that apply, instead of failing inside their machinery."""
+    from aris_ctl.core.errors import AssumptionError
+    from aris_ctl.design.plant import PartitionedPlant
+
+    p = PartitionedPlant(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((0, 1)), np.zeros((2, 0)),
+                         np.zeros((1, 0)), np.zeros((2, 1)), [[0.0], [1.0]], [[1.0]],
+                         [[0.0]], ["w.a"], ["u.a"], ["z.a", "z.b"], ["y.a"])
+    for method in ("h2", "hinf"):
+        res = synthesize(p, method=method)
+        assert res.controller_order == 0 and res.closed_loop_stable
+        assert res.h2_norm == 0.0 and res.hinf_norm == 0.0
+        assert np.array_equal(res.controller.D, [[0.0]])
+    for method in ("lqg", "mixed", "mixsyn", "mu"):
+        with pytest.raises(AssumptionError, match=f"^{method}: the plant has no states.*h2 or "
+                                                  "hinf"):
+            synthesize(p, method=method)

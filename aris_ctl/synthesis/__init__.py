@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import inspect
 
-from ..core.errors import ConfigError
+from ..core.errors import AssumptionError, ConfigError
 
 METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 
@@ -96,6 +96,8 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
     ------
     ConfigError
         Unknown method or option, or a plant that cannot be partitioned.
+    AssumptionError
+        A plant without states for a method other than h2 and hinf (and each method's own).
 
     Examples
     --------
@@ -121,7 +123,17 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
         if key not in accepted:
             raise ConfigError(key, f"{method} takes no option {key!r}; expected one of "
                               f"{sorted(accepted)}")
-    return func(_as_plant(plant, nmeas, ncon), **options)
+    p = _as_plant(plant, nmeas, ncon)
+    if p.n == 0 and method not in STATIC_METHODS:
+        raise AssumptionError(f"{method}: the plant has no states (a static map from w, u to "
+                              f"z, y); use {' or '.join(STATIC_METHODS)}, which design its "
+                              "static gain")
+    return func(p, **options)
+
+
+# the methods that design a plant without states (its optimal static gain); the others build
+# state-space machinery (observers, LMIs, Youla bases, D-scales) that has nothing to act on
+STATIC_METHODS = ("h2", "hinf")
 
 
 __all__ = ["METHODS", "synthesize"]

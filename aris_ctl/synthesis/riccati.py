@@ -32,6 +32,8 @@ def ric(H: np.ndarray, what: str = "Riccati") -> np.ndarray:
         X1 is singular (message contains 'singular').
     """
     n = H.shape[0] // 2
+    if not n:   # a plant without states: the empty solution
+        return np.zeros((0, 0))
     d = _symplectic_scaling(H)
     d_inv = 1.0 / d
     Hs = H * np.concatenate([d_inv, d])[:, None] * np.concatenate([d, d_inv])
