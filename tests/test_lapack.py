@@ -13,6 +13,7 @@ from aris_ctl.core.lapack import (
     real_schur,
     singular_values,
     solve,
+    svd,
     symmetric_eig,
 )
 from aris_ctl.core.lti import h2_and_poles
@@ -97,6 +98,13 @@ def test_solve_svd_and_symmetric_eig_are_numpys_to_roundoff(n):
             s = singular_values(m)
             ref = np.linalg.svd(m, compute_uv=False)
             assert s.shape == ref.shape and np.allclose(s, ref, rtol=1e-12, atol=1e-14 * ref[0])
+            u, sv, vt = svd(m)
+            k = min(m.shape)
+            assert u.shape == (m.shape[0], k) and vt.shape == (k, m.shape[1])
+            assert np.allclose(sv, ref, rtol=1e-12, atol=1e-14 * ref[0])
+            assert np.allclose((u * sv) @ vt, m, atol=1e-12 * ref[0])
+            assert np.allclose(u.T @ u, np.eye(k), atol=1e-12)
+            assert np.allclose(vt @ vt.T, np.eye(k), atol=1e-12)
         sym = a + a.T
         w, v = symmetric_eig(sym, vectors=True)
         assert np.allclose(w, np.linalg.eigvalsh(sym), rtol=1e-12, atol=1e-13 * np.abs(w).max())
@@ -119,5 +127,6 @@ def test_solve_svd_and_eig_edge_cases():
     assert np.allclose(symmetric_eig(np.array([[1.0, 99.0], [0.0, 1.0]])), [1.0, 1.0])
     assert solve(np.zeros((0, 0)), np.zeros((0, 2))).shape == (0, 2)
     assert singular_values(np.zeros((0, 3))).shape == (0,)
+    assert [m.shape for m in svd(np.zeros((3, 0)))] == [(3, 0), (0,), (0, 0)]
     w, v = symmetric_eig(np.zeros((0, 0)), vectors=True)
     assert w.shape == (0,) and v.shape == (0, 0)

@@ -1,5 +1,5 @@
 """LAPACK's real Schur form (dgees), diagonal balancing (dgebal), linear solve (dgesv),
-singular values (dgesdd) and symmetric eigensolver (dsyevd), called directly.
+singular value decomposition (dgesdd) and symmetric eigensolver (dsyevd), called directly.
 
 ``scipy.linalg.schur`` and ``scipy.linalg.matrix_balance`` call these routines after an
 array-API dispatch and argument checks that cost ~60 us a call: on the 12 x 12 Hamiltonians of
@@ -7,14 +7,15 @@ a small Riccati solve or the 24-state closed loop of a small H2 design, as much 
 The functions here call the same routines with the same arguments and workspace, so their
 results are those of scipy to the bit (``tests/test_lapack.py``). ``numpy.linalg.solve``,
 ``svd`` and ``eigh`` / ``eigvalsh`` cost 3-5 us a call on 6 x 6 matrices, 2-4 us of it their
-type checks and error-state context; :func:`solve`, :func:`singular_values` and
+type checks and error-state context; :func:`solve`, :func:`svd`, :func:`singular_values` and
 :func:`symmetric_eig` call the same LAPACK routines (numpy's ``eigh`` is dsyevd on the lower
 triangle, ``solve`` dgesv, ``svd`` dgesdd) for 1-3 us; they equal numpy's results to
 roundoff (``tests/test_lapack.py``; the two packages ship their own OpenBLAS builds).
 
 References
 ----------
-.. [1] E. Anderson et al., LAPACK Users' Guide, 3rd ed., SIAM 1999: DGEES, DGEBAL.
+.. [1] E. Anderson et al., LAPACK Users' Guide, 3rd ed., SIAM 1999: DGEES, DGEBAL, DGESV,
+   DGESDD, DSYEVD.
 """
 
 from __future__ import annotations
@@ -142,6 +143,38 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 def _gesdd_lwork(m: int, n: int) -> int:
     query = sla.get_lapack_funcs("gesdd_lwork", (np.zeros((1, 1)),))
     return int(sla.lapack._compute_lwork(query, m, n, compute_uv=0, full_matrices=0))
+
+
+@functools.lru_cache(maxsize=None)
+def _gesdd_vectors_lwork(m: int, n: int) -> int:
+    query = sla.get_lapack_funcs("gesdd_lwork", (np.zeros((1, 1)),))
+    return int(sla.lapack._compute_lwork(query, m, n, compute_uv=1, full_matrices=0))
+
+
+def svd(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The thin SVD (U, s, Vt) of a real matrix, s largest first (LAPACK dgesdd, as
+    ``numpy.linalg.svd(a, full_matrices=False)``).
+
+    Raises
+    ------
+    numpy.linalg.LinAlgError
+        dgesdd does not converge.
+
+    Examples
+    --------
+    >>> u, s, vt = svd(np.array([[0.0, 2.0], [1.0, 0.0]]))
+    >>> s.tolist(), bool(np.allclose(u * s @ vt, [[0.0, 2.0], [1.0, 0.0]]))
+    ([2.0, 1.0], True)
+    """
+    m, n = a.shape
+    k = min(m, n)
+    if not k:
+        return np.zeros((m, 0)), np.zeros(0), np.zeros((0, n))
+    u, s, vt, info = lapack("gesdd")(a, compute_uv=1, full_matrices=0,
+                                     lwork=_gesdd_vectors_lwork(m, n))
+    if info != 0:
+        raise np.linalg.LinAlgError("SVD did not converge")
+    return u, s, vt
 
 
 def singular_values(a: np.ndarray) -> np.ndarray:

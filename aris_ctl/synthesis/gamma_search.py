@@ -142,8 +142,11 @@ def _snorm(m: np.ndarray) -> float:
 
 
 def _psd_values(ev: np.ndarray) -> bool:
-    """Eigenvalues of a symmetric matrix that is positive semidefinite to roundoff."""
-    return bool(ev.min() >= -1e-9 * max(1.0, float(np.abs(ev).max())))
+    """Eigenvalues (ascending, as :func:`~aris_ctl.core.lapack.symmetric_eig` gives them) of a
+    symmetric matrix that is positive semidefinite to roundoff: the least >= -1e-9 x
+    max(1, the largest magnitude). NaN is never semidefinite."""
+    least, most = float(ev[0]), float(ev[-1])
+    return least >= -1e-9 * max(1.0, -least, most) and most == most
 
 
 def is_psd(X: np.ndarray) -> bool:

@@ -34,6 +34,7 @@ import time
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError, UnstableDesign
+from ..core.lapack import svd
 from ..design.plant import PartitionedPlant
 from .gamma_search import (
     GammaTest,
@@ -65,7 +66,7 @@ def central_controller(p: PartitionedPlant, g: float, X, Y) -> tuple[np.ndarray,
     g2 = 1.0 / (g * g)
     E = np.eye(n) - g2 * Y @ X
     M = E @ (p.A + g2 * p.B1 @ p.B1.T @ X + p.B2 @ F) + L @ (p.C2 + g2 * p.D21 @ p.B1.T @ X)
-    U, sv, Vt = np.linalg.svd(E)
+    U, sv, Vt = svd(E)
     if n and sv[-1] <= 1e-14 * sv[0]:
         raise np.linalg.LinAlgError("I - Y X / gamma^2 is singular")
     Ak = (U.T @ M @ Vt.T) / sv[:, None]

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.errors import AssumptionError, SynthesisError
-from ..core.lapack import balance_scaling
+from ..core.lapack import balance_scaling, svd
 from ..core.lti import abcd
 from ..design.plant import PartitionedPlant
 
@@ -81,8 +81,8 @@ def normalize(plant: PartitionedPlant, balance: bool = True,
         D12 lacks full column rank or D21 full row rank (said in words).
     """
     p = plant
-    U12, s12, V12t = np.linalg.svd(p.D12, full_matrices=False)
-    U21, s21, V21t = np.linalg.svd(p.D21, full_matrices=False)
+    U12, s12, V12t = svd(p.D12)
+    U21, s21, V21t = svd(p.D21)
     nu, ny = len(p.u), len(p.y)
     r12, r21 = _rank(s12), _rank(s21)
     if r12 < nu:
