@@ -6,11 +6,13 @@ How it is measured:
 * one BLAS thread (``run()`` re-runs this module in a subprocess with one thread unless it
   already has it);
 * ours = a complete ``synthesize(p, method="hinf")`` call (gamma search, central controller,
-  its closed loop rebuilt and verified), median of ``REPEAT`` warm runs;
+  its closed loop rebuilt and verified), median of :func:`repeats_for` warm runs (``REPEAT``,
+  more for a sub-40-ms call so that the runs span ~0.2 s: at 5 runs the sub-ms medians of
+  both sides moved up to 30 % between two runs of the bench);
 * **floor** = ``FLOOR_TESTS`` gamma tests x the two ordered real Schur forms of the 2n x 2n
   X and Y Hamiltonians each (LAPACK dgees with the stable sort, called directly, timed here
-  on this plant at 1.01 x our gamma, median of ``REPEAT``): what any bisection to 1e-4 from a
-  bracket of about one decade must spend;
+  on this plant at 1.01 x our gamma, median of :func:`repeats_for` runs, as ours): what any
+  bisection to 1e-4 from a bracket of about one decade must spend;
 * **SB10AD bracketed** = slycot ``sb10ad(job=1, gamma=10 x our gamma, gtol=1e-4)`` in a
   subprocess (median of 3 inside it, timeout ``TIMEOUT``): the same Fortran as ``hinfsyn``,
   started where a good driver would start it; **hinfsyn** = ``control.hinfsyn`` as users call
@@ -35,6 +37,7 @@ import numpy as np
 from .independent import closed_loop, hinf_check
 
 REPEAT = 5
+MAX_REPEAT = 400         # timed runs of a sub-millisecond call (see repeats_for)
 FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade bracket
 EQUAL = 1e-3             # relative difference of achieved norms counted as "equal γ"
 TIMEOUT = 40.0           # s, each peer subprocess
@@ -60,6 +63,12 @@ def achieved(p, K) -> float:
     return hinf_check(*closed_loop(p, K))
 
 
+def repeats_for(seconds: float) -> int:
+    """Timed runs for a call of about ``seconds``: ``REPEAT``, or as many as span ~0.2 s (at
+    most ``MAX_REPEAT``), the same rule for ours and the floor."""
+    return max(REPEAT, min(MAX_REPEAT, int(0.2 / max(seconds, 1e-9))))
+
+
 def schur_floor(p, gamma: float) -> float:
     """FLOOR_TESTS x the two ordered Schur forms of one gamma test of ``p`` (normal form)."""
     import scipy.linalg as sla
@@ -77,13 +86,14 @@ def schur_floor(p, gamma: float) -> float:
     # ordered Schur form, without scipy.linalg.schur's wrapper (~60 us of a 12 x 12 call)
     gees = sla.get_lapack_funcs("gees", (Hs[0],))
     lwork = [int(gees(lambda re, im: None, H, lwork=-1)[-2][0].real) for H in Hs]
-    times = []
-    for _ in range(REPEAT):
+    def one_test() -> float:
         t0 = time.perf_counter()
         for H, work in zip(Hs, lwork, strict=True):
             gees(lambda re, im: re < 0.0, H, lwork=work, sort_t=1)
-        times.append(time.perf_counter() - t0)
-    return FLOOR_TESTS * statistics.median(times)
+        return time.perf_counter() - t0
+
+    runs = repeats_for(FLOOR_TESTS * one_test())
+    return FLOOR_TESTS * statistics.median(one_test() for _ in range(runs))
 
 
 def _peer_status(ref: dict, theirs: float | None, ours: float) -> tuple[str, bool]:
@@ -113,7 +123,10 @@ def row_for(name: str, p, tmp: str, index: int) -> dict:
 
     from .common import median_time, worker
 
-    t_ours, res = median_time(lambda: synthesize(p, method="hinf"), repeat=REPEAT)
+    t0 = time.perf_counter()
+    synthesize(p, method="hinf")   # a first run, for the number of timed ones
+    runs = repeats_for(time.perf_counter() - t0)
+    t_ours, res = median_time(lambda: synthesize(p, method="hinf"), repeat=runs)
     K = res.controller
     ours_norm = achieved(p, (K.A, K.B, K.C, K.D))
     floor = schur_floor(p, res.gamma)
