@@ -140,15 +140,17 @@ def solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=None)
-def _gesdd_lwork(m: int, n: int) -> int:
+def _gesdd_lwork(m: int, n: int, vectors: bool) -> int:
     query = sla.get_lapack_funcs("gesdd_lwork", (np.zeros((1, 1)),))
-    return int(sla.lapack._compute_lwork(query, m, n, compute_uv=0, full_matrices=0))
+    return int(sla.lapack._compute_lwork(query, m, n, compute_uv=int(vectors), full_matrices=0))
 
 
-@functools.lru_cache(maxsize=None)
-def _gesdd_vectors_lwork(m: int, n: int) -> int:
-    query = sla.get_lapack_funcs("gesdd_lwork", (np.zeros((1, 1)),))
-    return int(sla.lapack._compute_lwork(query, m, n, compute_uv=1, full_matrices=0))
+def _gesdd(a: np.ndarray, vectors: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    u, s, vt, info = lapack("gesdd")(a, compute_uv=int(vectors), full_matrices=0,
+                                     lwork=_gesdd_lwork(*a.shape, vectors))
+    if info != 0:
+        raise np.linalg.LinAlgError("SVD did not converge")
+    return u, s, vt
 
 
 def svd(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -167,36 +169,18 @@ def svd(a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ([2.0, 1.0], True)
     """
     m, n = a.shape
-    k = min(m, n)
-    if not k:
+    if not min(m, n):
         return np.zeros((m, 0)), np.zeros(0), np.zeros((0, n))
-    u, s, vt, info = lapack("gesdd")(a, compute_uv=1, full_matrices=0,
-                                     lwork=_gesdd_vectors_lwork(m, n))
-    if info != 0:
-        raise np.linalg.LinAlgError("SVD did not converge")
-    return u, s, vt
+    return _gesdd(a, vectors=True)
 
 
 def singular_values(a: np.ndarray) -> np.ndarray:
-    """The singular values of a real matrix, largest first (LAPACK dgesdd without vectors).
+    """The singular values of :func:`svd` without the vectors (dgesdd; raises as it does).
 
-    Raises
-    ------
-    numpy.linalg.LinAlgError
-        dgesdd does not converge.
-
-    Examples
-    --------
     >>> singular_values(np.array([[3.0, 0.0], [0.0, -4.0]])).tolist()
     [4.0, 3.0]
     """
-    if not a.size:
-        return np.zeros(0)
-    m, n = a.shape
-    s, info = lapack("gesdd")(a, compute_uv=0, full_matrices=0, lwork=_gesdd_lwork(m, n))[1::2]
-    if info != 0:
-        raise np.linalg.LinAlgError("SVD did not converge")
-    return s
+    return _gesdd(a, vectors=False)[1] if a.size else np.zeros(0)
 
 
 def symmetric_eig(a: np.ndarray, vectors: bool = False):
