@@ -206,15 +206,15 @@ def test_remembered_pose_saves_newtons_first_evaluation(aris):
         batch = ChainBatch(numbers)
         batch.terms(q, u, inputs)
         if tag == "evaluated":
-            batch._last_pose = (None, None)
-        assert (batch._last_pose[0] is batch._last) == (tag == "kept")
+            batch._last_pose = None
+        assert (batch._last is not None and batch._last_pose is not None) == (tag == "kept")
         nxt = q + step
         results[tag] = _counted(batch, counts[tag]).closure(nxt[:3], body123_matrix(nxt[3:]))
     assert counts["kept"][0] == counts["evaluated"][0] - 1
     assert np.abs(results["kept"] - results["evaluated"]).max() <= 1e-15
     batch = ChainBatch(numbers)
     batch.terms(np.stack([q, q]), np.stack([u, u]), np.stack([inputs, inputs]))
-    assert batch._last is None and batch._last_pose == (None, None)
+    assert batch._last is None and batch._last_pose is None
 
 
 def _current_pulse(model, amplitude):

@@ -74,8 +74,8 @@ class ChainBatch:
                                self.point_map[:, :1].copy())
         jac = self.kinematics(np.zeros((len(numbers), 6)))[2][..., 0, :, :]
         self.g0 = np.linalg.inv(_blockdiag(np.swapaxes(self.p_ref, -1, -2)) @ jac)
-        self._last = None   # the angles of the last single pose closed (a warm start)
-        self._last_pose = (None, None)   # (those angles, their pose) once evaluated
+        self._last = None        # the angles of the last single pose closed (a warm start)
+        self._last_pose = None   # their pose (x, dcm, jac) once evaluated (remember_pose)
 
     def kinematics(self, theta):
         """Flotor pose and the twist Jacobians of the chain at joint angles theta (..., n, 6).
@@ -144,21 +144,20 @@ class ChainBatch:
         if (warm is not None and warm.dtype == first.dtype
                 and np.abs(warm - first).max() <= WARM_RADIUS):
             try:
-                known = self._last_pose[1] if self._last_pose[0] is warm else None
-                theta = self._newton(warm, x, rotation, tol, max_iter, known)
+                theta = self._newton(warm, x, rotation, tol, max_iter, self._last_pose)
             except OutOfReach:   # not from there: the first-order start decides
                 theta = None
         if theta is None:
             theta = self._newton(first, x, rotation, tol, max_iter)
-        if single:
-            self._last = theta
+        if single:   # new angles: their pose is not known until remember_pose
+            self._last, self._last_pose = theta, None
         return theta
 
     def remember_pose(self, theta, kin) -> None:
         """Keep the pose (x, dcm, jac) of :meth:`kinematics` at the angles :meth:`closure`
         returned last (a single pose): the next closure's first Newton step starts there."""
         if theta is self._last:
-            self._last_pose = (theta, kin[:3])
+            self._last_pose = kin[:3]
 
     def _newton(self, theta, x, rotation, tol, max_iter, known=None):
         """Newton's iteration from theta; ``known`` the pose (x, dcm, jac) at theta, if

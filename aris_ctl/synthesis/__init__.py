@@ -15,6 +15,9 @@ import inspect
 from ..core.errors import AssumptionError, ConfigError
 
 METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
+# the methods that design a plant without states (its optimal static gain); the others build
+# state-space machinery (observers, LMIs, Youla bases, D-scales) that has nothing to act on
+STATIC_METHODS = ("h2", "hinf")
 
 
 def _methods() -> dict:
@@ -129,11 +132,6 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
                               f"z, y); use {' or '.join(STATIC_METHODS)}, which design its "
                               "static gain")
     return func(p, **options)
-
-
-# the methods that design a plant without states (its optimal static gain); the others build
-# state-space machinery (observers, LMIs, Youla bases, D-scales) that has nothing to act on
-STATIC_METHODS = ("h2", "hinf")
 
 
 __all__ = ["METHODS", "synthesize"]

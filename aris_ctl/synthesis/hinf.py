@@ -187,7 +187,8 @@ def _h2_solutions(p: PartitionedPlant, test: GammaTest | None) -> tuple[np.ndarr
     try:
         return ric(HX2), ric(HY2)
     except SynthesisError:
-        return tuple(h2_riccati(p, what="hinf")[k] for k in "XY")  # its AssumptionError
+        # h2_riccati's own Hamiltonians (R = I exactly): their solutions, or its AssumptionError
+        return tuple(h2_riccati(p, what="hinf")[k] for k in "XY")
 
 
 def optimal_gamma(test: GammaTest, lower: float | None, tol: float) -> tuple[float, float]:
