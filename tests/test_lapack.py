@@ -130,3 +130,21 @@ def test_solve_svd_and_eig_edge_cases():
     assert [m.shape for m in svd(np.zeros((3, 0)))] == [(3, 0), (0,), (0, 0)]
     w, v = symmetric_eig(np.zeros((0, 0)), vectors=True)
     assert w.shape == (0,) and v.shape == (0, 0)
+
+
+@pytest.mark.parametrize("n", [1, 2, 7, 30])
+def test_schur_block_eigenvalues_are_the_eigenvalues(n):
+    """The eigenvalues read from a real Schur form's 1 x 1 and 2 x 2 blocks (conjugate pairs
+    in adjacent rows, the + one first) are numpy's, on matrices with real and complex ones."""
+    from aris_ctl.core.lti import _quasi_triangular_eigenvalues
+
+    rng = np.random.default_rng(300 + n)
+    for a in (rng.standard_normal((n, n)), np.kron(np.eye(n), [[0.0, 1.0], [-1.0, 0.0]])):
+        t = real_schur(a)[0]
+        ev = _quasi_triangular_eigenvalues(t)
+        ref = np.linalg.eigvals(a)
+        assert np.allclose(np.sort_complex(ev), np.sort_complex(ref), atol=1e-9)
+        pairs = np.flatnonzero(np.diag(t, -1))
+        assert np.all(ev[pairs].imag > 0) and np.all(ev[pairs + 1] == ev[pairs].conj())
+        rest = np.setdiff1d(np.arange(len(ev)), np.concatenate([pairs, pairs + 1]))
+        assert np.all(ev[rest].imag == 0)

@@ -102,3 +102,14 @@ def test_linf_peak_is_the_norm_at_its_peak_and_the_only_ab13dd_call():
     sources = Path(__file__).resolve().parents[1].joinpath("aris_ctl").rglob("*.py")
     callers = sorted(p.name for p in sources if "ab13dd(" in p.read_text())
     assert callers == ["lti.py"]
+
+
+def test_hamiltonian_without_r_is_the_one_with_the_identity_to_the_bit():
+    """R = None stands for R = I (the H2 Hamiltonians of the normal form): the same matrix
+    as solving with I, bit for bit, with and without inputs."""
+    rng = np.random.default_rng(5)
+    for m in (3, 0):
+        A, B = rng.standard_normal((6, 6)), rng.standard_normal((6, m))
+        Q, S = rng.standard_normal((6, 6)), rng.standard_normal((6, m))
+        H = riccati.hamiltonian(A, B, Q @ Q.T, None, S)
+        assert np.array_equal(H, riccati.hamiltonian(A, B, Q @ Q.T, np.eye(m), S))

@@ -33,7 +33,10 @@ def abcd(K) -> tuple[np.ndarray, ...]:
         mats = (K.A, K.B, K.C, K.D)
     else:
         mats = K
-    Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in mats)
+    if all(type(m) is np.ndarray and m.ndim == 2 and m.dtype == np.float64 for m in mats):
+        Ak, Bk, Ck, Dk = mats   # already 2-D float (what synthesis passes): no copies
+    else:
+        Ak, Bk, Ck, Dk = (np.atleast_2d(np.asarray(m, dtype=float)) for m in mats)
     nk = Ak.shape[0] if Ak.size else 0
     if nk == 0:
         Ak = np.zeros((0, 0))
@@ -86,7 +89,8 @@ def lower_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, max_cond: float = np.inf
     Ak, Bk, Ck, Dk = abcd(K)
     n, nk = A.shape[0], Ak.shape[0]
     # u = Fu [x; xk] + Gu w ;  y = Fy [x; xk] + Gy w, with (I - Dk D22) u = Dk y0 + Ck xk
-    Fu = np.hstack([Dk @ C2, Ck])
+    # the blocks are filled in place: np.hstack / np.block cost more than the products here
+    Fu = _columns(Dk @ C2, Ck)
     Gu = Dk @ D21
     if D22.any():   # else I - Dk D22 = I: nothing to solve
         M = np.eye(Dk.shape[0]) - Dk @ D22
@@ -94,15 +98,28 @@ def lower_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, max_cond: float = np.inf
             raise np.linalg.LinAlgError("I - Dk D22 is singular")
         Mi = np.linalg.inv(M)
         Fu, Gu = Mi @ Fu, Mi @ Gu
-    Fy = np.hstack([C2, np.zeros((C2.shape[0], nk))]) + D22 @ Fu
-    Gy = D21 + D22 @ Gu
-    Acl = np.vstack([B2 @ Fu, Bk @ Fy])  # + blockdiag(A, Ak), in place (np.block is slow)
+        Fy = D22 @ Fu
+        Fy[:, :n] += C2
+        Gy = D21 + D22 @ Gu
+    else:
+        Fy, Gy = _columns(C2, np.zeros((C2.shape[0], nk))), D21.copy()
+    Acl = np.empty((n + nk, n + nk))
+    Acl[:n], Acl[n:] = B2 @ Fu, Bk @ Fy
     Acl[:n, :n] += A
     Acl[n:, n:] += Ak
-    Bcl = np.vstack([B1 + B2 @ Gu, Bk @ Gy])
-    Ccl = np.hstack([C1, np.zeros((C1.shape[0], nk))]) + D12 @ Fu
+    Bcl = np.empty((n + nk, B1.shape[1]))
+    Bcl[:n], Bcl[n:] = B1 + B2 @ Gu, Bk @ Gy
+    Ccl = D12 @ Fu
+    Ccl[:, :n] += C1
     Dcl = D11 + D12 @ Gu
     return Loop(Acl, Bcl, Ccl, Dcl, Fu, Gu, Fy, Gy)
+
+
+def _columns(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """[left, right] (``np.hstack`` of two 2-D float blocks with as many rows)."""
+    out = np.empty((left.shape[0], left.shape[1] + right.shape[1]))
+    out[:, :left.shape[1]], out[:, left.shape[1]:] = left, right
+    return out
 
 
 def connect_by_name(plant: control.StateSpace, k: control.StateSpace, inputs: list[str],
@@ -236,11 +253,13 @@ def _has_feedthrough(C, D) -> bool:
 def _quasi_triangular_eigenvalues(T: np.ndarray) -> np.ndarray:
     """Eigenvalues of a standardized real Schur form (LAPACK: a 2x2 block [[a, b], [c, a]]
     with b c < 0 has the eigenvalues a +- j sqrt(-b c))."""
-    ev = np.diag(T).astype(complex)
-    for i in np.flatnonzero(np.diag(T, -1)):
-        w = np.sqrt(abs(T[i, i + 1] * T[i + 1, i]))
-        ev[i], ev[i + 1] = ev[i] + 1j * w, ev[i + 1] - 1j * w
-    return ev
+    # w[i] = 0 unless a block starts at row i (its subdiagonal entry is 0 otherwise), and the
+    # blocks are disjoint: row i gets +w[i], row i + 1 gets -w[i], no row gets two
+    w = np.sqrt(np.abs(T.diagonal(-1) * T.diagonal(1)))
+    imag = np.zeros(T.shape[0])
+    imag[:-1] = w
+    imag[1:] -= w
+    return T.diagonal() + 1j * imag
 
 
 def hinf_norm(A, B, C, D, tol: float = 1e-10, stable: bool | None = None,

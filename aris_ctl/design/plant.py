@@ -19,7 +19,6 @@ References
 
 from __future__ import annotations
 
-import copy
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,7 +45,10 @@ def _checked_block(name: str, value, shape: tuple[int, int], n: int,
     ConfigError
         Naming the block: its size (with the plant's sizes) or non-finite entries.
     """
-    arr = _as2d(value, *shape)
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
+        arr = value   # what _as2d returns for it (np.asarray does not copy a float array)
+    else:
+        arr = _as2d(value, *shape)
     if arr.shape != shape:
         raise ConfigError(name, f"block {name} must be {shape[0]}x{shape[1]} "
                           f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
@@ -176,7 +178,8 @@ class PartitionedPlant:
         """
         if blocks.keys() <= set(_BLOCKS) and all(
                 np.shape(v) == getattr(self, k).shape for k, v in blocks.items()):
-            new = copy.copy(self)
+            new = object.__new__(type(self))   # copy.copy's result, without its protocol
+            new.__dict__.update(self.__dict__)
             sizes = {"w": len(self.w), "u": len(self.u), "z": len(self.z), "y": len(self.y)}
             for name, value in blocks.items():
                 object.__setattr__(new, name, _checked_block(

@@ -10,6 +10,7 @@ A config becomes a plant in :mod:`.problem`; the config-to-controller front door
 
 from __future__ import annotations
 
+import functools
 import inspect
 
 from ..core.errors import AssumptionError, ConfigError
@@ -20,8 +21,10 @@ METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 STATIC_METHODS = ("h2", "hinf")
 
 
+@functools.cache
 def _methods() -> dict:
-    """Method name -> (function, the functions whose keyword options it accepts)."""
+    """Method name -> (function, the functions whose keyword options it accepts); built once,
+    on the first call (the method modules are imported then, not with this package)."""
     from . import h2, hinf, lqg, mixed, mixsyn, mu, youla
 
     return {"h2": (h2.h2syn, [h2.h2syn]), "lqg": (lqg.lqgsyn, [lqg.lqgsyn]),

@@ -121,13 +121,13 @@ def h2_riccati(p: PartitionedPlant, what: str = "h2") -> dict:
         the imaginary axis.
     """
     try:
-        X = ric(hamiltonian(p.A, p.B2, p.C1.T @ p.C1, np.eye(len(p.u)), p.C1.T @ p.D12))
+        X = ric(hamiltonian(p.A, p.B2, p.C1.T @ p.C1, None, p.C1.T @ p.D12))
     except SynthesisError:
         raise AssumptionError(f"{what}: P12 = [A - jwI, B2; C1, D12] loses rank on the "
                               "imaginary axis (a control-to-performance zero on the jw axis; "
                               "e.g. an integrator in the plant not weighted in z)") from None
     try:
-        Y = ric(hamiltonian(p.A.T, p.C2.T, p.B1 @ p.B1.T, np.eye(len(p.y)), p.B1 @ p.D21.T))
+        Y = ric(hamiltonian(p.A.T, p.C2.T, p.B1 @ p.B1.T, None, p.B1 @ p.D21.T))
     except SynthesisError:
         raise AssumptionError(f"{what}: P21 = [A - jwI, B1; C2, D21] loses rank on the "
                               "imaginary axis (a disturbance-to-measurement zero on the jw "

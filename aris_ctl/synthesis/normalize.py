@@ -54,18 +54,23 @@ class Normalization:
 
 def balance_states(p: PartitionedPlant) -> np.ndarray:
     """Diagonal state scaling T (x = T xt) that balances [[A, B], [C, 0]]."""
-    return np.diag(_balance_scaling(p.A, p.B, p.C))
+    return np.diag(_balance_scaling(p.A, (p.B,), (p.C,)))
 
 
-def _balance_scaling(A: np.ndarray, B: np.ndarray, C: np.ndarray) -> np.ndarray:
-    """The diagonal of :func:`balance_states` from the matrices."""
+def _balance_scaling(A: np.ndarray, Bs: tuple, Cs: tuple) -> np.ndarray:
+    """The diagonal of :func:`balance_states` from A and the column blocks ``Bs`` of B and
+    the row blocks ``Cs`` of C (not stacked: only their largest entries per row / column)."""
     n = A.shape[0]
     if n == 0:
         return np.zeros(0)
     big = np.zeros((n + 1, n + 1))
     big[:n, :n] = np.abs(A)
-    big[:n, n] = np.abs(B).max(axis=1) if B.size else 0.0
-    big[n, :n] = np.abs(C).max(axis=0) if C.size else 0.0
+    for B in Bs:
+        if B.size:
+            np.maximum(big[:n, n], np.abs(B).max(axis=1), out=big[:n, n])
+    for C in Cs:
+        if C.size:
+            np.maximum(big[n, :n], np.abs(C).max(axis=0), out=big[n, :n])
     big[n, n] = 1.0
     scale = balance_scaling(big)
     return scale[:n] / scale[n]
@@ -93,11 +98,10 @@ def normalize(plant: PartitionedPlant, balance: bool = True,
         raise AssumptionError(f"{what}: D21 does not have full row rank (rank {r21} < "
                               f"ny = {ny}): some measurement is noise-free (add sensor noise "
                               "on it)")
-    Tu = V12t.T @ np.diag(1.0 / s12)          # u = Tu ut
-    Ty = np.diag(1.0 / s21) @ U21.T           # yt = Ty y0
+    Tu = V12t.T * (1.0 / s12)[None, :]        # u = Tu ut (= V12 diag(1/s12))
+    Ty = (1.0 / s21)[:, None] * U21.T         # yt = Ty y0 (= diag(1/s21) U21')
     B2, C2 = p.B2 @ Tu, Ty @ p.C2
-    t = _balance_scaling(p.A, np.hstack([p.B1, B2]), np.vstack([p.C1, C2])) if balance \
-        else np.ones(p.n)
+    t = _balance_scaling(p.A, (p.B1, B2), (p.C1, C2)) if balance else np.ones(p.n)
     ti = 1.0 / t
     q = p.with_blocks(A=ti[:, None] * p.A * t[None, :], B1=ti[:, None] * p.B1,
                       B2=ti[:, None] * B2, C1=p.C1 * t[None, :], C2=C2 * t[None, :],
@@ -107,4 +111,7 @@ def normalize(plant: PartitionedPlant, balance: bool = True,
 
 
 def _rank(s: np.ndarray) -> int:
-    return int(np.sum(s > 1e-10 * max(1.0, float(s.max(initial=0.0)))))
+    """Numerical rank from singular values in descending order (dgesdd's)."""
+    if not s.size:
+        return 0
+    return int(np.count_nonzero(s > 1e-10 * max(1.0, float(s[0]))))

@@ -70,10 +70,13 @@ def _stable_schur(H: np.ndarray, eps: float) -> tuple[np.ndarray, int]:
 
 
 def hamiltonian(A, B, Q, R, S) -> np.ndarray:
-    """Hamiltonian of A'X + XA + Q - (XB + S) R^-1 (B'X + S') = 0."""
+    """Hamiltonian of A'X + XA + Q - (XB + S) R^-1 (B'X + S') = 0 (``R=None``: R = I)."""
     n = A.shape[0]
-    Ri_BS = solve(R, np.hstack([B.T, S.T])) if B.shape[1] else np.zeros((0, 2 * n))
-    RiBt, RiSt = Ri_BS[:, :n], Ri_BS[:, n:]
+    if R is None:   # R = I: R^-1 [B' S'] is [B' S'] (and LU of I would return it exactly)
+        RiBt, RiSt = B.T, S.T
+    else:
+        Ri_BS = solve(R, np.hstack([B.T, S.T])) if B.shape[1] else np.zeros((0, 2 * n))
+        RiBt, RiSt = Ri_BS[:, :n], Ri_BS[:, n:]
     Ah = A - B @ RiSt
     H = np.empty((2 * n, 2 * n))   # filled in place: np.block costs more than the products
     H[:n, :n], H[:n, n:] = Ah, -B @ RiBt
