@@ -9,14 +9,21 @@ How it is measured:
   ``OPENBLAS_NUM_THREADS=OMP_NUM_THREADS=MKL_NUM_THREADS=1`` unless already so);
 * ours = a complete ``synthesize(p, method="h2")`` call (with the verification an H2 design
   does: closed loop rebuilt, its stability, its H2 norm); theirs = ``control.h2syn``; the two
-  calls alternate, one warm-up each, then the median of ``REPEAT`` (>= 3) timed runs of each;
+  calls alternate, one warm-up each, then the median of as many timed runs of each as
+  :func:`~bench.common.repeats_for` gives the slower warm-up (``REPEAT``, more for a
+  sub-40-ms call so that the runs span ~0.2 s, as in ``bench_hinf``; the count is the
+  row's ``runs``);
 * both controllers' closed-loop H2 norms are recomputed here, independently of aris_ctl: the
-  closed loop by the plain LFT formula (:func:`bench.independent.closed_loop`), its eigenvalues by
-  ``numpy.linalg.eigvals`` and the norm by ``scipy.linalg.solve_continuous_lyapunov``;
+  closed loop by the plain LFT formula (:func:`bench.independent.closed_loop`), its
+  eigenvalues by ``numpy.linalg.eigvals`` and the norm by
+  ``scipy.linalg.solve_continuous_lyapunov`` on the balanced loop, from both Gramians
+  (:func:`bench.independent.h2_pair`); ``gramian_gap`` is the larger relative gap of the two
+  readings over the two loops;
 * ``time ratio ours/h2syn`` is given only where both succeed with equal norms (relative
   difference <= ``EQUAL``); every other row is labelled (``peer failed``, ``peer unstable``,
-  ``ours refused``, ``both refused``, ``norms differ``; the errors under ``detail_*``) and has
-  no ratio.
+  ``ours refused``, ``both refused``, ``norms not resolved`` where the difference is within
+  twice the Gramian gap and so cannot rank the two, ``norms differ``; the errors under
+  ``detail_*``) and has no ratio.
 """
 
 from __future__ import annotations
@@ -28,9 +35,9 @@ import warnings
 
 import numpy as np
 
+from .common import REPEAT, repeats_for
 from .independent import h2_check
 
-REPEAT = 5
 EQUAL = 1e-6             # relative difference of the two H2 norms counted as equal
 RANDOM_ORDERS = (6, 12, 24, 48, 96)
 
@@ -49,15 +56,20 @@ def plants() -> list[tuple[str, object]]:
     return out
 
 
-def timed_pair(ours, theirs, repeat: int = REPEAT) -> dict:
-    """Alternate ours()/theirs(): one warm-up each, then ``repeat`` timed runs of each.
-    A call that raises is recorded as its error (and not timed again)."""
-    out = {}
+def timed_pair(ours, theirs, repeat: int | None = None) -> dict:
+    """Alternate ours()/theirs(): one warm-up each, then ``repeat`` timed runs of each
+    (default :func:`~bench.common.repeats_for` of the slower warm-up). A call that raises is
+    recorded as its error (and not timed again)."""
+    out, warm = {}, 0.0
     for tag, func in (("ours", ours), ("theirs", theirs)):
+        t0 = time.perf_counter()
         try:
             out[tag] = func()
         except Exception as exc:  # noqa: BLE001 - a failure is a result
             out[tag] = exc
+        else:
+            warm = max(warm, time.perf_counter() - t0)
+    repeat = repeats_for(warm) if repeat is None else repeat
     times = {"ours": [], "theirs": []}
     for _ in range(repeat):
         for tag, func in (("ours", ours), ("theirs", theirs)):
@@ -66,7 +78,8 @@ def timed_pair(ours, theirs, repeat: int = REPEAT) -> dict:
             t0 = time.perf_counter()
             out[tag] = func()
             times[tag].append(time.perf_counter() - t0)
-    return {tag: (statistics.median(t) if t else None, out[tag]) for tag, t in times.items()}
+    pair = {tag: (statistics.median(t) if t else None, out[tag]) for tag, t in times.items()}
+    return {**pair, "runs": repeat}
 
 
 def _err(exc: Exception) -> str:
@@ -82,12 +95,16 @@ def row_for(name: str, p) -> dict:
     r = timed_pair(lambda: synthesize(p, method="h2"),
                    lambda: control.h2syn(P, len(p.y), len(p.u)))
     (t_ours, ours), (t_ref, ref) = r["ours"], r["theirs"]
-    row = {"plant": name, "states": p.n, "ours_s": t_ours, "h2syn_s": t_ref}
+    row = {"plant": name, "states": p.n, "ours_s": t_ours, "h2syn_s": t_ref, "runs": r["runs"]}
+    gaps = []
     if not isinstance(ours, Exception):
         K = ours.controller
-        row["h2_ours"], _ = h2_check(p, (K.A, K.B, K.C, K.D))
+        row["h2_ours"], _, gap = h2_check(p, (K.A, K.B, K.C, K.D))
+        gaps.append(gap)
     if not isinstance(ref, Exception):
-        row["h2_h2syn"], row["h2syn_stable"] = h2_check(p, (ref.A, ref.B, ref.C, ref.D))
+        row["h2_h2syn"], row["h2syn_stable"], gap = h2_check(p, (ref.A, ref.B, ref.C, ref.D))
+        gaps.append(gap)
+    row["gramian_gap"] = max(gaps, default=None)
     if isinstance(ours, Exception):
         row["detail_ours"] = _err(ours)
     if isinstance(ref, Exception):
@@ -106,6 +123,8 @@ def row_for(name: str, p) -> dict:
         if row["rel_diff"] is not None and row["rel_diff"] <= EQUAL:
             row["status"] = "equal norms"
             row["ratio_ours_over_h2syn"] = t_ours / t_ref
+        elif row["rel_diff"] is not None and row["rel_diff"] <= 2 * row["gramian_gap"]:
+            row["status"] = "norms not resolved (Gramian gap)"   # the readings cannot rank them
         else:
             row["status"] = "norms differ, " + ("ours lower" if a < b else "h2syn lower")
     return row
@@ -121,11 +140,11 @@ def _run_here() -> list[dict]:
                "equal_norm_rows": len(equal),
                "max_ratio_ours_over_h2syn": max((r["ratio_ours_over_h2syn"] for r in equal),
                                                 default=None)}
-    print_table(f"h2 vs python-control h2syn (1 BLAS thread, median of {REPEAT}, alternating; "
-                "closed-loop H2 norms recomputed here by Lyapunov; time ratio ours/h2syn only "
-                "where both succeed with equal norms)", rows,
-                ["plant", "states", "h2_ours", "h2_h2syn", "rel_diff", "ours_s", "h2syn_s",
-                 "ratio_ours_over_h2syn", "status"])
+    print_table(f"h2 vs python-control h2syn (1 BLAS thread, medians of >= {REPEAT} "
+                "alternating runs; closed-loop H2 norms recomputed here by Lyapunov; time "
+                "ratio ours/h2syn only where both succeed with equal norms)", rows,
+                ["plant", "states", "h2_ours", "h2_h2syn", "rel_diff", "gramian_gap", "ours_s",
+                 "h2syn_s", "runs", "ratio_ours_over_h2syn", "status"])
     both = [r["plant"] for r in rows if r["status"] == "both refused"]
     print(f"both refused ({len(both)}; errors in bench/results/h2.json): {', '.join(both)}")
     for r in rows:

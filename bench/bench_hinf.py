@@ -6,9 +6,9 @@ How it is measured:
 * one BLAS thread (``run()`` re-runs this module in a subprocess with one thread unless it
   already has it);
 * ours = a complete ``synthesize(p, method="hinf")`` call (gamma search, central controller,
-  its closed loop rebuilt and verified), median of :func:`repeats_for` warm runs (``REPEAT``,
-  more for a sub-40-ms call so that the runs span ~0.2 s: at 5 runs the sub-ms medians of
-  both sides moved up to 30 % between two runs of the bench);
+  its closed loop rebuilt and verified), median of :func:`~bench.common.repeats_for` warm
+  runs (``REPEAT``, more for a sub-40-ms call so that the runs span ~0.2 s: at 5 runs the
+  sub-ms medians of both sides moved up to 30 % between two runs of the bench);
 * **floor** = ``FLOOR_TESTS`` gamma tests x the two ordered real Schur forms of the 2n x 2n
   X and Y Hamiltonians each (LAPACK dgees with the stable sort, called directly, timed here
   on this plant at 1.01 x our gamma, median of :func:`repeats_for` runs, as ours): what any
@@ -34,10 +34,9 @@ import warnings
 
 import numpy as np
 
+from .common import REPEAT, repeats_for
 from .independent import closed_loop, hinf_check
 
-REPEAT = 5
-MAX_REPEAT = 400         # timed runs of a sub-millisecond call (see repeats_for)
 FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade bracket
 EQUAL = 1e-3             # relative difference of achieved norms counted as "equal γ"
 TIMEOUT = 40.0           # s, each peer subprocess
@@ -61,12 +60,6 @@ def plants() -> list[tuple[str, object]]:
 
 def achieved(p, K) -> float:
     return hinf_check(*closed_loop(p, K))
-
-
-def repeats_for(seconds: float) -> int:
-    """Timed runs for a call of about ``seconds``: ``REPEAT``, or as many as span ~0.2 s (at
-    most ``MAX_REPEAT``), the same rule for ours and the floor."""
-    return max(REPEAT, min(MAX_REPEAT, int(0.2 / max(seconds, 1e-9))))
 
 
 def schur_floor(p, gamma: float) -> float:

@@ -13,6 +13,17 @@ from pathlib import Path
 RESULTS = Path(__file__).resolve().parent / "results"
 
 
+REPEAT = 5
+MAX_REPEAT = 400         # timed runs of a sub-millisecond call (see repeats_for)
+
+
+def repeats_for(seconds: float) -> int:
+    """Timed runs for a call of about ``seconds``: ``REPEAT``, or as many as span ~0.2 s (at
+    most ``MAX_REPEAT``), the same rule for ours and the peer or floor beside it. At 5 runs
+    the median of a sub-millisecond call moved by up to 30 % between two runs of a bench."""
+    return max(REPEAT, min(MAX_REPEAT, int(0.2 / max(seconds, 1e-9))))
+
+
 def median_time(func, repeat: int = 5, warmup: int = 1) -> tuple[float, object]:
     """Median wall time of ``func()`` over ``repeat`` runs, and its last result."""
     result = None

@@ -3,7 +3,11 @@ controller a benchmark compares, ours and the peers' alike.
 
 * the loop w -> z by the textbook LFT formula (:func:`closed_loop`);
 * stability by ``numpy.linalg.eigvals``; the H2 norm by ``scipy.linalg.
-  solve_continuous_lyapunov`` (:func:`h2_check`);
+  solve_continuous_lyapunov`` on the loop balanced by ``scipy.linalg.matrix_balance``, from
+  both Gramians (:func:`h2_pair`, :func:`h2_check`). Unbalanced, the controllability
+  Gramian misread the MIM design plant's H2 loops by 1.2e-4 (ours 7.118584 for 7.117698, the
+  observability Gramian and a frequency-domain integral agreeing with the latter): enough to
+  rank h2syn's controller above ours when it is 1e-4 worse;
 * the H-infinity norm by a Hamiltonian level-set iteration (Boyd-Balakrishnan /
   Bruinsma-Steinbuch, :func:`hinf_check`): AB13DD misreads loops with poles at 1e9-1e10 rad/s
   (python-control ``hinfsyn``'s controllers on COMPleib NN14: 9.647 for a norm of 9.4314).
@@ -34,20 +38,36 @@ def stable(A) -> bool:
     return bool(np.max(np.linalg.eigvals(A).real) < 0) if A.size else True
 
 
-def h2_of(A, B, C, D) -> float:
-    """H2 norm of a loop: inf if unstable or D != 0, else by the Lyapunov equation."""
+def h2_pair(A, B, C, D) -> tuple[float, float]:
+    """The H2 norm of a loop from its controllability and from its observability Gramian
+    (the same number in exact arithmetic; their gap is the reading's accuracy), on the
+    realization balanced by ``scipy.linalg.matrix_balance`` (powers of 2: the same system);
+    (inf, inf) if unstable or D != 0."""
     if not stable(A) or np.abs(D).max(initial=0.0) > 1e-12:
-        return np.inf
+        return np.inf, np.inf
     if not A.size:
-        return 0.0
+        return 0.0, 0.0
+    _, (s, _) = sla.matrix_balance(A, permute=False, separate=True)
+    A, B, C = A / s[:, None] * s[None, :], B / s[:, None], C * s[None, :]
     P = sla.solve_continuous_lyapunov(A, -B @ B.T)
-    return float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0)))
+    Q = sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+    return (float(np.sqrt(max(np.trace(C @ P @ C.T), 0.0))),
+            float(np.sqrt(max(np.trace(B.T @ Q @ B), 0.0))))
 
 
-def h2_check(p, K) -> tuple[float, bool]:
-    """(closed-loop H2 norm, stable) of ``p`` with ``K``; inf if unstable or D != 0."""
+def h2_of(A, B, C, D) -> float:
+    """H2 norm of a loop (:func:`h2_pair`'s controllability reading): inf if unstable or
+    D != 0."""
+    return h2_pair(A, B, C, D)[0]
+
+
+def h2_check(p, K) -> tuple[float, bool, float]:
+    """(closed-loop H2 norm, stable, relative gap of its two Gramian readings) of ``p`` with
+    ``K``; the norm inf if unstable or D != 0 (the gap then 0)."""
     A, B, C, D = closed_loop(p, K)
-    return h2_of(A, B, C, D), stable(A)
+    h2, h2_obs = h2_pair(A, B, C, D)
+    gap = abs(h2 - h2_obs) / max(h2, h2_obs, 1e-300) if np.isfinite(h2) else 0.0
+    return h2, stable(A), gap
 
 
 def _sigma_max(A, B, C, D, w: float) -> float:

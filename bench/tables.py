@@ -68,7 +68,8 @@ def main() -> None:
         parts.append("### H2: h2 vs h2syn (1 BLAS thread, same run; time ratio ours/h2syn "
                      "only where both succeed with equal norms)\n")
         parts.append(md(d["rows"], ["plant", "states", "h2_ours", "h2_h2syn", "rel_diff",
-                                    "ours_s", "h2syn_s", "ratio_ours_over_h2syn", "status"]))
+                                    "gramian_gap", "ours_s", "h2syn_s", "runs",
+                                    "ratio_ours_over_h2syn", "status"]))
     d = load("mixed")
     if d:
         parts.append("### Mixed H2/H-infinity (LMIs)\n")
