@@ -124,6 +124,8 @@ def test_check_refuses_foreign_signals_and_warns_on_an_edited_config(tmp_path):
     umask = os.umask(0)
     os.umask(umask)
     assert mode == 0o666 & ~umask  # not mkstemp's 0600
+    kinds = [json.loads(str(np.load(f)["meta"]))["kind"] for f in (k, tmp_path / "K.plant.npz")]
+    assert kinds == ["controller", "plant"]   # the plant file was labelled a controller
 
     data = dict(np.load(k))
     names = list(data["input_names"])

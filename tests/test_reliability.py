@@ -458,6 +458,36 @@ def test_path_read_only_folder(work):
         ro.chmod(0o755)
 
 
+@pytest.mark.skipif(not Path("/proc/self").exists(), reason="needs Linux /proc")
+def test_path_pseudo_file_system_refused_before_work(work):
+    """/proc takes no new files (ENOENT even for root): said of the path asked for, before
+    the model is built (was the temporary file's name, after the work)."""
+    line = refused(work, ["build-model", MIM, "-o", "/proc/m.npz"], "-o")
+    assert "cannot write /proc/m.npz" in line and ".tmp" not in line
+
+
+@pytest.mark.parametrize("args,suffix", [
+    (["build-model", MIM, "-o", "m.mat"], ".npz"), (["build-model", MIM, "-o", "m"], ".npz"),
+    (["synthesize", "h2", MIM, "-o", "K.txt"], ".npz"),
+    (["report", MIM, "--controller", "K.npz", "-o", "r.png"], ".pdf")])
+def test_path_output_suffix_is_the_format_written(work, controller_arrays, args, suffix):
+    """An output named for another format (a MATLAB .mat, a PNG) is refused, not written as
+    .npz / PDF under that name."""
+    np.savez(work / "K.npz", **controller_arrays)
+    args = [work / a if str(a).endswith((".mat", ".txt", ".png", ".npz")) or a == "m" else a
+            for a in args]
+    line = refused(work, args, "-o")
+    assert f"expected a {suffix} path" in line
+
+
+def test_model_file_is_not_a_plant(work):
+    model = work / "m.npz"
+    assert cli("build-model", MIM, "-o", model, "--json").exit_code == 0
+    line = refused(work, ["synthesize", "h2", "--plant", model, "-o", work / "K.npz"],
+                   "is a model file")
+    assert str(model) in line
+
+
 @pytest.mark.parametrize("name", ["/tmp/x", "../escape", "a/b", ".hidden", "s" * 200])
 def test_path_scenario_names_cannot_leave_output(work, name):
     data = copy.deepcopy(BASE)

@@ -47,6 +47,10 @@ def test_unit_strings_identical(text, dimension):
 def test_unit_errors_still_raised():
     with pytest.raises(ValueError, match="wrong dimension"):
         to_si("3 kg", "length")
+    with pytest.raises(ValueError, match=r"expected length \(e\.g\. m or ft\)"):
+        to_si("3 kg", "length")
+    with pytest.raises(ValueError, match=r"expected time \(e\.g\. s\)$"):   # not "s or s"
+        to_si("3 kg", "time")
     with pytest.raises(ValueError, match="unknown unit"):
         to_si("3 furlongz", "length")
     with pytest.raises(ValueError, match="expected '<number> <unit>'"):

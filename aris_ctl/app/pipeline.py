@@ -34,9 +34,10 @@ def build_and_save_model(config_path, output=None, states=None):
     The model is :class:`~aris_ctl.models.statespace.NamedMatrices` (``.to_control()`` gives
     the StateSpace): this command never imports python-control.
     """
-    from ..core.fileset import check_outputs
+    from ..core.fileset import check_outputs, expect_suffix
 
     check_outputs(files=[("-o", output)], inputs=[("CONFIG", config_path)])
+    expect_suffix("-o", output, ".npz", "the model is written as a NumPy .npz archive")
     config = load(config_path)
     sys, info = build_model_with_info(config, states, matrices_only=True)
     if output is not None:
@@ -72,7 +73,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     Nothing is written unless the synthesis succeeds with a stable closed loop (or
     ``allow_unstable``).
     """
-    from ..core.fileset import check_outputs, manifest_path_for
+    from ..core.fileset import check_outputs, expect_suffix, manifest_path_for
     from ..design.plant import load_plant
     from ..synthesis import synthesize
     from ..synthesis.problem import synthesize_from_config
@@ -84,6 +85,8 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         check_outputs(files=[("-o", output), *plant_file,
                              ("-o (its manifest)", manifest_path_for(output))],
                       inputs=[("CONFIG", config_path), ("--plant", plant_path)])
+        expect_suffix("-o", output, ".npz", "the controller is written as a NumPy .npz "
+                      "archive")
     options = {k: v for k, v in options.items() if v is not None}
     config = None
     if plant_path is not None:
@@ -118,7 +121,7 @@ def _publish_controller(output, result, plant, config, method, plant_path) -> No
     with publish_set(targets, manifest_path_for(output), info) as files:
         if plant is not None:
             save_plant(plant, files.stage(targets[1]),
-                       meta=_controller_path_meta(config, method, None))
+                       meta={**_controller_path_meta(config, method, None), "kind": "plant"})
         save_controller(files.stage(output), result, meta=_controller_path_meta(
             config, method, targets[1] if plant is not None else plant_path))
 
@@ -244,7 +247,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     ``jobs``: processes drawing the pages (default :func:`default_jobs`)."""
     from ..config import config_meta
     from ..core.errors import ConfigError
-    from ..core.fileset import check_outputs
+    from ..core.fileset import check_outputs, expect_suffix
     from ..report.pages import MAX_JOBS
     from ..report.pdf import write_report
     from .curves import read_curve, tradeoff_page_data
@@ -258,6 +261,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     check_outputs(files=[("-o", out_pdf), ("--summary", Path(summary_json) if summary_json
                                             else png / "summary.json")],
                   folders=[("--png-dir", png)], inputs=inputs)
+    expect_suffix("-o", out_pdf, ".pdf", "the report is written as a PDF")
     config, model, controller = load_model_and_controller(config_path, controller_path)
     if "dt" in controller:
         raise ConfigError("--controller", f"{controller_path} is discrete (dt); the report "

@@ -51,7 +51,30 @@ def _check_file_target(label: str, path: Path) -> None:
         if parent.exists():
             if not parent.is_dir():
                 raise ConfigError(label, f"{parent} is a file, not a directory")
+            _probe_writable(parent)
             break
+
+
+def _probe_writable(folder: Path) -> None:
+    """Create and remove a temporary file in ``folder`` (the nearest existing folder of a
+    target), as the atomic write will: a read-only or pseudo file system (EROFS, EACCES,
+    /proc's ENOENT) is found before any work, not after it. Raises OSError."""
+    fd, name = tempfile.mkstemp(prefix=TEMP_PREFIX, suffix=TEMP_SUFFIX, dir=folder)
+    os.close(fd)
+    os.unlink(name)
+
+
+def expect_suffix(label: str, path, suffix: str, what: str) -> None:
+    """Refuse an output path whose name does not end in ``suffix`` (any case): the file is
+    ``what`` whatever its name, and e.g. a ``.mat`` name would promise MATLAB's format.
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the path and the suffix expected.
+    """
+    if path is not None and Path(path).suffix.lower() != suffix:
+        raise ConfigError(label, f"expected a {suffix} path ({what})", str(path))
 
 
 def check_outputs(files=(), folders=(), inputs=()) -> None:

@@ -222,9 +222,11 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
     try:
         return float(quantity.to(si_unit).magnitude), None
     except pint.DimensionalityError:
+        other = "Hz" if dimension == "frequency" else us_unit
+        examples = si_unit if other == si_unit else f"{si_unit} or {other}"   # time: s only
         raise ValueError(
             f"unit {quantity.units:~} has the wrong dimension: expected {dimension} "
-            f"(e.g. {si_unit} or {'Hz' if dimension == 'frequency' else us_unit})"
+            f"(e.g. {examples})"
         ) from None
 
 

@@ -265,6 +265,10 @@ class PartitionedPlant:
     def load(cls, path: str | Path) -> PartitionedPlant:
         """Read a plant .npz (see :meth:`save`)."""
         data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
+        if data["meta"].get("kind") == "model":
+            raise ConfigError("", f"{path} is a model file (build-model: physical inputs and "
+                              "outputs), not a generalized plant; expected a plant .npz (w, u "
+                              "-> z, y), e.g. the K.plant.npz that synthesize writes beside K")
         A = _as2d(data["A"])
         n = A.shape[0] if A.size else 0
         ins, outs = list(data["input_names"]), list(data["output_names"])
