@@ -396,3 +396,50 @@ def test_flight_gate_of_a_study_judges_the_sampled_loop_at_the_config_rate(mim_c
     full = point_metrics(slow, model, k, "full")
     assert full["stable"] and "margins.sampled_data" in full["failures"].split(",")
     assert not full["pass:margins.sampled_data"] and full["pass:margins.disk_input"]
+
+
+def test_export_at_a_rate_beyond_float_resolution_reports_it(tmp_path):
+    """At 1 GHz the poles sit within float resolution of z = 1: the float sections' response
+    overflows. The set is still written (it is exact in double), and the precision report
+    says neither float form is usable (was an internal 'SVD did not converge', exit 1)."""
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    r = run("export", src, "--rate", "1e9", "--json", "-o", tmp_path / "out")
+    assert r.exit_code == 0, r.output
+    p = json.loads(r.stdout)["precision"]
+    assert not p["sos_float_usable"] and not p["ss_float_usable"]
+    assert p["sos_double_max_relative_error"] < 1e-2   # the double form is the one to run
+    text = run("export", src, "--rate", "1e9", "-o", tmp_path / "out2").stdout
+    assert "neither float form is usable" in text
+
+
+def test_export_refuses_a_plant_or_a_model(tmp_path):
+    """A generalized plant (w, u -> z, y) or a model file is not a controller: refused in one
+    line (a plant file was exported as if it were one)."""
+    plant = tmp_path / "P.npz"
+    save_npz(plant, {"kind": "controller"}, A=-np.eye(1), B=np.ones((1, 2)), C=np.ones((2, 1)),
+             D=np.zeros((2, 2)), input_names=["w.d", "u.f"], output_names=["z.x", "y.x"])
+    model = tmp_path / "m.npz"
+    assert run("build-model", MIM, "-o", model).exit_code == 0
+    for path, what in ((plant, "generalized plant"), (model, "model file")):
+        r = run("export", path, "--rate", "200", "-o", tmp_path / "out")
+        assert r.exit_code == 2 and what in r.stderr, r.output
+        assert len(r.stderr.strip().splitlines()) == 1
+        r = run("check", MIM, "--controller", path)
+        assert r.exit_code == 2 and what in r.stderr, r.output
+    assert not (tmp_path / "out").exists()
+
+
+def test_export_says_when_the_reduction_error_is_rounding(capsys):
+    """An error read at ~1e-10 ||K|| (dropping states of negligible Hankel singular values)
+    is said to be rounding, not left to look like a broken a priori bound."""
+    from aris_ctl.app.cli_flight import print_export
+
+    base = {"order": 47, "full_order": 62, "unstable_states_kept": 0, "method": "tustin",
+            "rate_hz": 200.0, "error_bound_inf": 1.5e-13, "controller_norm_inf": 3207.0,
+            "written": False}
+    for error, said in ((9.2e-10, True), (1e-3, False)):
+        print_export({**base, "error_inf": error})
+        first = capsys.readouterr().out.splitlines()[1]
+        assert ("the rounding level of ||K||" in first) is said, first

@@ -113,8 +113,14 @@ def export_cmd(
 def print_export(s: dict) -> None:
     typer.echo(f"order {s['order']} of {s['full_order']} ({s['unstable_states_kept']} "
                f"unstable kept), {s['method']} at {s['rate_hz']:g} Hz")
-    typer.echo(f"||K - K_r||_inf = {s['error_inf']:.4g} (a priori bound "
-               f"{s['error_bound_inf']:.4g}; ||K||_inf = {s['controller_norm_inf']:.4g})")
+    # K - K_r is a difference of nearly equal systems: its norm is not read below ~1e-10 ||K||
+    # (rounding), so dropping states of negligible Hankel singular values can show an error
+    # above their a priori bound; said so rather than left to look like a broken bound
+    rounding = s["error_inf"] <= 1e-10 * s["controller_norm_inf"]
+    typer.echo(f"||K - K_r||_inf = {s['error_inf']:.4g}"
+               + (", the rounding level of ||K||" if rounding else "")
+               + f" (a priori bound {s['error_bound_inf']:.4g}; ||K||_inf = "
+               f"{s['controller_norm_inf']:.4g})")
     if s.get("orders_searched"):
         typer.echo("orders checked: " + ", ".join(
             f"{o} {'pass' if p else 'fail'}" for o, p in s["orders_searched"]))
@@ -130,8 +136,7 @@ def print_export(s: dict) -> None:
         typer.echo(f"single precision: state-space response within "
                    f"{p['ss_float_max_relative_error']:.2g} (relative), sections "
                    f"{p['sos_float_max_relative_error']:.2g}"
-                   + ("" if p["sos_float_usable"] else
-                      " (float sections not usable: fly the state-space form)") + (
+                   + _float_verdict(p) + (
                        f", float loop max |z| {p['float_loop_max_abs_pole']:.6g}"
                        if "float_loop_max_abs_pole" in p else ""))
     if s["written"]:
@@ -139,3 +144,12 @@ def print_export(s: dict) -> None:
     else:
         typer.echo("aris-ctl: no order passes check; nothing written", err=True)
 
+
+def _float_verdict(precision: dict) -> str:
+    """What the single-precision errors mean for the form to fly."""
+    if precision["sos_float_usable"]:
+        return ""
+    if precision.get("ss_float_usable", True):
+        return " (float sections not usable: fly the state-space form)"
+    return (" (neither float form is usable at this rate: run the controller in double "
+            "precision or lower the rate)")

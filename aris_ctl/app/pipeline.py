@@ -148,10 +148,11 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     ConfigError
         Naming the option, the file and both configs.
     """
-    from ..core.io import load_npz
+    from ..core.io import check_controller_kind, load_npz
 
     controller = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
                                                      "output_names"))
+    check_controller_kind(controller, controller_path, option)
     made_from = (controller.get("meta") or {}).get("config_name")
     if made_from is not None and made_from != config.name:
         raise ConfigError(option, f"{controller_path} was synthesized from config "

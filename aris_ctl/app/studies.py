@@ -71,7 +71,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     """
     import hashlib
 
-    from ..core.io import load_npz, named_statespace
+    from ..core.io import check_controller_kind, load_npz, named_statespace
     from ..digital.discretize import check_rate
     from ..digital.export import file_set, precision_report, publish, refuse_overlap
     from ..digital.flight import flight_controller, parse_order
@@ -81,6 +81,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     order = parse_order(order)
     data = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
                                                "output_names"))
+    check_controller_kind(data, controller_path, "CONTROLLER")
     k = named_statespace(data, "controller")
     if k.isdtime(strict=True):
         raise ConfigError("controller", f"{controller_path} is already discrete (dt = "

@@ -261,7 +261,34 @@ def save_controller(path: str | Path, result, meta: dict | None = None) -> None:
              input_names=np.array(result.y_names), output_names=np.array(result.u_names))
 
 
+def check_controller_kind(data: dict, path, option: str = "--controller") -> None:
+    """Refuse a model or generalized-plant file given as a controller (y -> u).
+
+    Recognized by ``meta.kind`` ('model', 'plant') or, for plant files written before they
+    were labelled, by w. inputs or z. outputs (a controller reads y. and drives u.).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the file and what it holds.
+    """
+    kind = (data.get("meta") or {}).get("kind")
+    names_w = any(str(n).startswith("w.") for n in data.get("input_names", []))
+    names_z = any(str(n).startswith("z.") for n in data.get("output_names", []))
+    if kind in ("model", "plant") or names_w or names_z:
+        what = "a model file (build-model)" if kind == "model" else \
+            "a generalized plant (w, u -> z, y)"
+        raise ConfigError(option, f"{path} is {what}, not a controller (y -> u)")
+
+
 def load_controller(path: str | Path):
-    """Read a controller .npz; returns (named StateSpace u = K y, meta)."""
+    """Read a controller .npz; returns (named StateSpace u = K y, meta).
+
+    Raises
+    ------
+    ConfigError
+        The file is missing or malformed, or holds a model or a plant.
+    """
     data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
+    check_controller_kind(data, path)
     return named_statespace(data, "controller"), data["meta"]

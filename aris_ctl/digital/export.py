@@ -38,9 +38,10 @@ from ..core.errors import ConfigError
 from ..core.signals import from_ct, from_ct_list
 
 HEADER = "aris_ctl_controller.h"
-# Relative response error above which the single-precision sections are reported unusable (the
-# state-space form is then the one to fly, module docstring).
-SOS_FLOAT_USABLE = 1e-2
+# Relative response error above which a single-precision form (sections or state space) is
+# reported unusable (the state-space form is then the one to fly, module docstring; neither
+# at a rate that puts the poles within float resolution of z = 1)
+FLOAT_USABLE = 1e-2
 SOURCE = "aris_ctl_controller.c"
 VECTOR = "test_vector.csv"
 
@@ -314,16 +315,24 @@ def precision_report(kd, sections, points: int = 400) -> dict:
     h = freqresp(kd.A, kd.B, kd.C, kd.D, z)
     norm = np.linalg.norm(h, 2, axis=(1, 2))
     norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
-    rel = lambda hq: float(np.max(np.linalg.norm(h - hq, 2, axis=(1, 2)) / norm))  # noqa: E731
+    def rel(hq):   # a response that over- or underflowed (poles within 1e-7 of z = 1 in
+        if not np.isfinite(hq).all():   # float at a MHz rate) is no response at all
+            return np.inf
+        return float(np.max(np.linalg.norm(h - hq, 2, axis=(1, 2)) / norm))
+
     k32 = rounded(kd)
     s32 = [ChannelSections(c.output, c.input, c.sos.astype(np.float32).astype(float))
            for c in sections]
     outs, ins = kd.output_labels, kd.input_labels
-    sos_float = rel(sections_response(s32, outs, ins, z))
-    return {"ss_float_max_relative_error": rel(freqresp(k32.A, k32.B, k32.C, k32.D, z)),
-            "sos_double_max_relative_error": rel(sections_response(sections, outs, ins, z)),
+    with np.errstate(all="ignore"):   # an overflowing float response is rel's inf
+        sos_float = rel(sections_response(s32, outs, ins, z))
+        ss_float = rel(freqresp(k32.A, k32.B, k32.C, k32.D, z))
+        sos_double = rel(sections_response(sections, outs, ins, z))
+    return {"ss_float_max_relative_error": ss_float,
+            "ss_float_usable": bool(ss_float < FLOAT_USABLE),
+            "sos_double_max_relative_error": sos_double,
             "sos_float_max_relative_error": sos_float,
-            "sos_float_usable": bool(sos_float < SOS_FLOAT_USABLE),
+            "sos_float_usable": bool(sos_float < FLOAT_USABLE),
             "grid_hz": [float(f[0]), float(f[-1]), points]}
 
 
