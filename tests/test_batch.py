@@ -200,3 +200,20 @@ def test_lhs_is_stratified_and_statistics():
     assert clopper_pearson(0, 5)[0] == 0.0 and clopper_pearson(5, 5)[1] == 1.0
     front = pareto_front(np.array([1, 2, 3, 2, np.nan]), np.array([3, 1, 0, 2, 0]))
     assert front.tolist() == [True, True, True, False, False]
+
+
+def test_workers_beyond_four_per_core_refused_before_any_process(mim_h2, tmp_path):
+    """--workers 999 started 999 interpreters (~0.3 GB each) and the machine killed the
+    run; now one line, exit 2, no folder. Within the range, no more processes start than
+    there are points to run."""
+    top = engine.max_local_workers()
+    for bad in (-1, top + 1, 999):
+        r = CliRunner().invoke(app, ["montecarlo", MIM, "--controller", mim_h2, "--samples",
+                                     "2", "--workers", str(bad), "-o", str(tmp_path / "mc")])
+        assert r.exit_code == 2, r.output
+        line = r.stderr.strip()
+        assert "--workers" in line and str(bad) in line and len(line.splitlines()) == 1
+        assert not (tmp_path / "mc").exists()
+    summary = studies.montecarlo(MIM, mim_h2, tmp_path / "ok", 1, seed=3, workers=top,
+                                 progress=False)
+    assert summary["run"]["workers"] == 1

@@ -159,8 +159,8 @@ def gamma_list(text: str | None) -> list[float] | None:
 
 
 WorkersOpt = Annotated[int, typer.Option(
-    "--workers", help="LocalCluster worker processes (one BLAS thread each); 0: serial, "
-    "in this process.")]
+    "--workers", help="LocalCluster worker processes (one BLAS thread each; at most 4 "
+    "per core, and no more than the points to run); 0: serial, in this process.")]
 SchedulerOpt = Annotated[Optional[str], typer.Option(
     "--scheduler", help="Address of an existing Dask scheduler, e.g. tcp://host:8786 "
     "(--workers is then unused).")]

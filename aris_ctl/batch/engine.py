@@ -146,6 +146,29 @@ def _progress(total: int, done: int, enabled: bool):
     return progress, task
 
 
+def max_local_workers() -> int:
+    """The most LocalCluster processes accepted: 4 per core. Each runs one BLAS thread, so
+    more than the cores buys no speed, and every one holds its own interpreter and imports
+    (~0.3 GB): 999 of them exhausted a 24 GB machine. Larger runs go to a Dask cluster
+    (``--scheduler``)."""
+    return 4 * (os.cpu_count() or 1)
+
+
+def check_workers(n_workers: int) -> None:
+    """Refuse a ``--workers`` below 0 or above :func:`max_local_workers`.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``--workers``, the value and the range.
+    """
+    top = max_local_workers()
+    if not 0 <= n_workers <= top:
+        raise ConfigError("--workers", f"expected 0 (serial) to {top} local processes (4 "
+                          f"per core here); for more, give --scheduler of a Dask cluster",
+                          n_workers)
+
+
 def make_client(n_workers: int, scheduler: str | None):
     """A ``distributed.Client``: on ``scheduler`` or on a new ``LocalCluster``."""
     from distributed import Client, LocalCluster
@@ -200,8 +223,7 @@ def run_study(study, out_dir, n_workers: int = 2, scheduler: str | None = None,
         ``points`` (run now), ``skipped`` (already done), ``chunks``, ``chunk_size``,
         ``wall_seconds``, ``point_seconds`` (sum of the per-point times), ``workers``.
     """
-    if n_workers < 0:
-        raise ConfigError("--workers", "expected 0 (serial) or a positive number", n_workers)
+    check_workers(n_workers)
     if chunk_size is not None and chunk_size < 1:
         raise ConfigError("--chunk-size", "expected a positive number of points", chunk_size)
     meta = {"versions": json.dumps(versions(), sort_keys=True), **(meta or {})}
@@ -214,8 +236,8 @@ def run_study(study, out_dir, n_workers: int = 2, scheduler: str | None = None,
     if not todo:
         return stats
     own = client is None and (n_workers > 0 or scheduler)
-    if own:
-        client = make_client(n_workers, scheduler)
+    if own:   # no more local processes than points to run (each one costs its imports)
+        client = make_client(min(n_workers, len(todo)), scheduler)
     workers = len(client.scheduler_info()["workers"]) if client is not None else 1
     size = chunk_size or default_chunk_size(len(todo), workers)
     batches = chunks(todo, size)
