@@ -96,3 +96,33 @@ def test_a_plant_without_states():
         with pytest.raises(AssumptionError, match=f"^{method}: the plant has no states.*h2 or "
                                                   "hinf"):
             synthesize(p, method=method)
+
+
+def test_hinf_static_plant_with_feedthrough_reaches_parrotts_bound():
+    """A stateless plant with D11 != 0 (and D22 != 0): hinf's static gain reaches Parrott's
+    bound, the least ||D11 + D12 Q D21|| over all Q, max(||(I - P12) D11||, ||D11 (I - P21)||)
+    with the orthogonal projectors P12 = D12 D12^+ and P21 = D21^+ D21 (was UnstableDesign:
+    SLICOT SB10FD needs states). The loop-shifted Dk of D22 != 0 spans the same Q."""
+    from aris_ctl.design.plant import PartitionedPlant
+
+    rng = np.random.default_rng(2)
+    for _ in range(12):
+        nu, ny = rng.integers(1, 3, size=2)
+        nz, nw = nu + rng.integers(0, 3), ny + rng.integers(0, 3)
+        D11, D12 = rng.standard_normal((nz, nw)), rng.standard_normal((nz, nu))
+        D21, D22 = rng.standard_normal((ny, nw)), 0.3 * rng.standard_normal((ny, nu))
+        p = PartitionedPlant(np.zeros((0, 0)), np.zeros((0, nw)), np.zeros((0, nu)),
+                             np.zeros((nz, 0)), np.zeros((ny, 0)), D11, D12, D21, D22,
+                             [f"w.{i}" for i in range(nw)], [f"u.{i}" for i in range(nu)],
+                             [f"z.{i}" for i in range(nz)], [f"y.{i}" for i in range(ny)])
+        res = synthesize(p, method="hinf")
+        Dk = res.controller.D
+        achieved = np.linalg.norm(D11 + D12 @ np.linalg.solve(np.eye(nu) - Dk @ D22, Dk) @ D21,
+                                  2)
+        P12, P21 = D12 @ np.linalg.pinv(D12), np.linalg.pinv(D21) @ D21
+        bound = max(np.linalg.norm((np.eye(nz) - P12) @ D11, 2),
+                    np.linalg.norm(D11 @ (np.eye(nw) - P21), 2))
+        assert bound * (1 - 1e-12) <= achieved <= bound * (1 + 1e-4) + 1e-12
+        assert res.hinf_norm == pytest.approx(achieved, rel=1e-9, abs=1e-12)
+        assert res.controller_order == 0 and res.closed_loop_stable
+

@@ -13,8 +13,9 @@ R = D1.'D1. - diag(g^2 I, 0) and Rt = D.1 D.1' - diag(g^2 I, 0), a controller wi
 on the normal form (D22 = 0, D12'D12 = I, D21 D21' = I): the gamma test and the search over it
 are :mod:`.gamma_search` (a median of 5 tests to 1e-4 over 300 random plants). The central
 controller is built once, at the smallest feasible gamma found (own formulas in E's
-singular-vector coordinates when D11 = 0; SLICOT SB10FD for D11 != 0), and verified by the
-exact norm of its loop (:func:`build_verified`).
+singular-vector coordinates when D11 = 0; SLICOT SB10FD for D11 != 0; Parrott's
+completion for a plant without states), and verified by the exact norm of its loop
+(:func:`build_verified`).
 
 References
 ----------
@@ -74,6 +75,33 @@ def central_controller(p: PartitionedPlant, g: float, X, Y) -> tuple[np.ndarray,
     return Ak, Bk, F @ Vt.T, np.zeros((len(p.u), len(p.y)))
 
 
+def static_controller(p: PartitionedPlant, g: float) -> tuple[np.ndarray, ...]:
+    """The central static gain of a normal-form plant without states (Parrott's completion).
+
+    In orthonormal completions U = [U_perp, D12] of D12's columns and V = [V_perp; D21] of
+    D21's rows, U' (D11 + D12 Dk D21) V' = [[X11, X12], [X21, X22 + Dk]] with X = U' D11 V'.
+    Its least norm over Dk is Parrott's bound max(||[X11 X12]||, ||[X11; X21]||), and for
+    g above it the central completion X22 + Dk = -X21 X11' (g^2 I - X11 X11')^-1 X12 has
+    norm <= g (Zhou, Doyle, Glover 1996, sec. 2.11, Theorem 2.23). SLICOT SB10FD, used for
+    D11 != 0 otherwise, needs states.
+    """
+    nu, ny = len(p.u), len(p.y)
+    U = np.hstack([_complement(p.D12), p.D12])              # nz x nz, orthogonal
+    V = np.vstack([_complement(p.D21.T).T, p.D21])          # nw x nw, orthogonal
+    X = U.T @ p.D11 @ V.T
+    r, c = X.shape[0] - nu, X.shape[1] - ny
+    X11, X12, X21, X22 = X[:r, :c], X[:r, c:], X[r:, :c], X[r:, c:]
+    M = g * g * np.eye(r) - X11 @ X11.T
+    Dk = -X22 - X21 @ X11.T @ np.linalg.solve(M, X12) if r else -X22
+    return np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)), Dk
+
+
+def _complement(Q: np.ndarray) -> np.ndarray:
+    """Orthonormal columns spanning the complement of the orthonormal columns of ``Q``."""
+    u, _, _ = np.linalg.svd(Q, full_matrices=True)
+    return u[:, Q.shape[1]:]
+
+
 def _slicot_controller(p: PartitionedPlant, g: float) -> tuple[np.ndarray, ...]:
     from slycot import sb10fd
 
@@ -87,6 +115,8 @@ def _build(p: PartitionedPlant, g: float, test: GammaTest):
     if sol is None:
         return None
     try:
+        if p.n == 0:
+            return static_controller(p, g)
         if np.abs(p.D11).max(initial=0.0) > 1e-14:
             return _slicot_controller(p, g)
         return central_controller(p, g, *sol)
