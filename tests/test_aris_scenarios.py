@@ -99,3 +99,23 @@ def test_frequency_ratio_refers_to_a_mode_not_the_rayleigh_quotient(aris_config)
         {"kind": "sine_force", "amplitude": 1.0, "frequency_ratio": 1.0, "mode": 3, "axis": "y",
          "duration": 5.0, "samples": 51}))
     assert run.scenario.frequency == pytest.approx(modes[2], rel=1e-9)
+
+
+def test_a_sine_is_sampled_at_least_ten_times_a_period():
+    """The samples rise to 10 a period of a known sine (an override of '20 Hz' over 60 s drew
+    an aliased curve from 3001 samples and read its peak between the crests), up to 100001;
+    beyond, the scenario is refused with the numbers; a frequency ratio is resolved likewise
+    once the mode is known."""
+    from aris_ctl.core.errors import ConfigError
+
+    base = {"kind": "sine_force", "amplitude": 1.0, "duration": 60.0, "samples": 3001}
+    assert parse_scenario({**base, "frequency": "0.5 Hz"}).samples == 3001   # 100 a period
+    assert parse_scenario({**base, "frequency": "20 Hz"}).samples == 12001
+    with pytest.raises(ConfigError, match=r"1e\+09 Hz over 60 s is 6e\+10 periods"):
+        parse_scenario({**base, "frequency": "1e9 Hz"})
+    assert parse_scenario({**base, "frequency": "1e9 Hz", "duration": 1e-6,
+                           "samples": 20001}).samples == 20001   # set by hand: kept
+    ratio = parse_scenario({**base, "frequency_ratio": 2.0})
+    assert ratio.absolute(2 * np.pi * 10.0).samples == 12001      # 20 Hz once resolved
+    with pytest.raises(ConfigError, match="periods"):
+        ratio.absolute(2 * np.pi * 1e6)

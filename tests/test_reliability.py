@@ -488,6 +488,12 @@ def test_model_file_is_not_a_plant(work):
     assert str(model) in line
 
 
+def test_verify_dir_must_be_a_folder(work):
+    cfg = write_config(work, BASE)
+    refused(work, ["verify", "--dir", cfg], "--dir")
+    refused(work, ["verify", "--dir", work / "missing"], "--dir")
+
+
 @pytest.mark.parametrize("name", ["/tmp/x", "../escape", "a/b", ".hidden", "s" * 200])
 def test_path_scenario_names_cannot_leave_output(work, name):
     data = copy.deepcopy(BASE)

@@ -123,3 +123,42 @@ def test_page_data_of_a_mixed_design_without_a_curve_are_its_bounds():
     ref = bounds(design_plant("mixed", config, model, parse_design(config.design)))
     assert data["rows"] == [] and data["info"] == ref
     assert data["design"]["h2_norm"] == 7.2 and "0.85" in data["design"]["label"]
+
+
+@pytest.mark.parametrize("args,key", [
+    (["--points", "100000"], "--points"), (["--points", "1"], "--points"),
+    (["--order", "-1"], "--order"), (["--order", "0"], "--order"),
+    (["--budget", "-5"], "--budget"), (["--budget", "nan"], "--budget"),
+    (["--budget", "inf"], "--budget")])
+def test_sweep_options_out_of_range_are_refused_before_the_sweep(curve, tmp_path, args, key):
+    """--points 100000 ran for hours, --order -1 ended in numpy's 'negative dimensions', a
+    NaN or negative budget was taken: each is one line and exit 2 now, nothing written."""
+    _, plant, _ = curve
+    r = CliRunner().invoke(app, ["tradeoff", "--plant", str(plant), *args,
+                                 "-o", str(tmp_path / "c.csv")])
+    assert r.exit_code == 2, r.output
+    line = r.stderr.strip()
+    assert len(line.splitlines()) == 1 and line.startswith(f"aris-ctl: error: {key}:"), line
+    assert not list(tmp_path.iterdir())
+
+
+def test_youla_options_are_checked_by_the_solver_too():
+    from aris_ctl.synthesis import synthesize
+
+    for key, value in (("order", -1), ("order", 2.5), ("time_budget", float("nan")),
+                       ("max_rounds", -1), ("pole", -1.0)):
+        with pytest.raises(ConfigError, match=f"^{key}: expected a (positive|non-negative)"):
+            synthesize(scherer_ex7(), method="mixed", solver="youla", gamma=9.5,
+                       **{key: value})
+
+
+def test_report_names_the_tradeoff_option(tmp_path):
+    from .conftest import ROOT
+
+    k = tmp_path / "K.npz"
+    assert CliRunner().invoke(app, ["synthesize", "h2", str(ROOT / "configs" / "mim.yaml"),
+                                    "-o", str(k)]).exit_code == 0
+    r = CliRunner().invoke(app, ["report", str(ROOT / "configs" / "mim.yaml"), "--controller",
+                                 str(k), "--tradeoff", str(k), "-o", str(tmp_path / "r.pdf")])
+    assert r.exit_code == 2 and r.stderr.startswith("aris-ctl: error: --tradeoff:"), r.output
+

@@ -25,6 +25,8 @@ from .cli_support import (
     progress,
 )
 
+MAX_POINTS = 100   # ARIS: ~5 s a point, so the largest default sweep takes ~8 min
+
 
 @guarded
 def tradeoff_cmd(
@@ -53,8 +55,13 @@ def tradeoff_cmd(
     from ..core.errors import ConfigError
     from . import studies
 
-    if points < 2:
-        raise ConfigError("--points", "at least 2", points)
+    if not 2 <= points <= MAX_POINTS:
+        raise ConfigError("--points", f"expected 2 to {MAX_POINTS} points (each is a verified "
+                          "Youla solve of seconds)", points)
+    if order is not None and order < 1:
+        raise ConfigError("--order", "expected a positive Youla basis order", order)
+    if budget is not None and not (budget > 0 and budget < float("inf")):
+        raise ConfigError("--budget", "expected a positive, finite number of seconds", budget)
     values = gamma_list(gammas)
     with progress(not as_json, "trade-off sweep..."):
         opts = {k: v for k, v in (("order", order), ("time_budget", budget)) if v is not None}

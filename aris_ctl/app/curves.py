@@ -18,8 +18,8 @@ from ..core.errors import ConfigError
 TEXT_COLUMNS = ("youla_status", "lmi_status")
 
 
-def curve_files(output) -> tuple[Path, Path, Path]:
-    """(CSV, PNG, manifest) of the curve whose CSV is ``output``.
+def curve_files(output, option: str = "-o") -> tuple[Path, Path, Path]:
+    """(CSV, PNG, manifest) of the curve whose CSV is ``output`` (given by ``option``).
 
     Raises
     ------
@@ -30,8 +30,8 @@ def curve_files(output) -> tuple[Path, Path, Path]:
 
     out = Path(output)
     if out.suffix.lower() != ".csv":
-        raise ConfigError("-o", "expected a .csv path (the PNG and the manifest go beside it)",
-                          str(out))
+        raise ConfigError(option, "expected a .csv path (the PNG and the manifest go beside "
+                          "it)", str(out))
     return out, out.with_suffix(".png"), manifest_path_for(out)
 
 
@@ -63,7 +63,7 @@ def read_curve(path, config_sha256: str) -> tuple[list[dict], dict]:
     """
     from ..core.fileset import file_sha256, reading_set
 
-    csv_path, _, manifest = curve_files(path)
+    csv_path, _, manifest = curve_files(path, "--tradeoff")
     if not csv_path.is_file():
         raise ConfigError("--tradeoff", "no such file", str(csv_path))
     with reading_set(manifest) as man:

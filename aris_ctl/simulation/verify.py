@@ -290,9 +290,12 @@ def run_verification(config_dir="configs/verify",
     ConfigError
         No case found, or a case config is invalid.
     """
+    if not Path(config_dir).is_dir():
+        raise ConfigError("--dir", "expected a folder of verification configs (*.yaml)",
+                          str(config_dir))
     paths = sorted(Path(config_dir).glob("*.yaml"))
     if not paths:
-        raise ConfigError("", f"no verification configs (*.yaml) in {config_dir}")
+        raise ConfigError("--dir", f"no verification configs (*.yaml) in {config_dir}")
     masses = None
     if "with_assembly_masses" in system_variants:
         source = assembly_masses or Path(config_dir).resolve().parent / "aris.yaml"

@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..core.errors import AssumptionError, Infeasible, SynthesisError
+from ..core.errors import AssumptionError, ConfigError, Infeasible, SynthesisError
 from ..core.lti import h2_gramian_gap, h2_norm
 from ..design.plant import PartitionedPlant
 from .region import check_region, loop_violations, region_violations
@@ -271,6 +271,32 @@ class YoulaSolution:
         return int(self.best[-1])
 
 
+def _check_options(order, pole, tol_gain, time_budget, max_rounds) -> None:
+    """Refuse options outside their range before any work (``order=-1`` ended in numpy's
+    'negative dimensions are not allowed', a NaN budget was never reached).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the value and the range.
+    """
+    # (key, value, least integer or None for a positive real); max_rounds = 0 is a budget
+    # that buys nothing (SynthesisError 'budget'), a legitimate question
+    for key, value, least in (("order", order, 1), ("max_rounds", max_rounds, 0),
+                              ("pole", pole, None), ("tol_gain", tol_gain, None),
+                              ("time_budget", time_budget, None)):
+        if value is None:
+            continue
+        if least is not None:
+            ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) \
+                and value >= least
+            what = "a positive integer" if least else "a non-negative integer"
+        else:
+            ok, what = bool(np.isfinite(value) and value > 0), "a positive, finite number"
+        if not ok:
+            raise ConfigError(key, f"expected {what}", value)
+
+
 def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
                    pole: float | None = None, tol_gain: float = 1e-3, max_vars: int = 800,
                    time_budget: float | None = None, max_rounds: int | None = None,
@@ -280,6 +306,7 @@ def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: i
     parameters and exceptions are those of :func:`youlasyn`."""
     from .hinf import hinf_gamma
 
+    _check_options(order, pole, tol_gain, time_budget, max_rounds)
     t0 = time.perf_counter()
     data = youla_data(plant) if data is None else data
     data.deadline, data.exhausted = np.inf, False

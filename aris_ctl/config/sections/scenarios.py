@@ -40,6 +40,7 @@ References
 
 from __future__ import annotations
 
+import math
 from typing import Any, Literal
 
 import numpy as np
@@ -66,6 +67,10 @@ AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "impulse_base": "acceleration", "sine_current": "current"}
 AXES = "xyz"
 MAX_SAMPLES = 1_000_000
+# a sine is sampled at least this often a period (the samples are exact, the plotted curve and
+# the peaks read from them are not beyond it); raised by itself up to AUTO_SAMPLES
+SAMPLES_PER_PERIOD = 10
+AUTO_SAMPLES = 100_001
 
 
 class Scenario(BaseModel):
@@ -149,7 +154,33 @@ class Scenario(BaseModel):
         if not sine and self.start == "steady":
             raise ValueError("start: steady needs a sinusoidal scenario (an impulse has no "
                              "steady state)")
+        object.__setattr__(self, "samples", self._samples_resolving_the_period())
         return self
+
+    def _samples_resolving_the_period(self) -> int:
+        """``samples``, raised to SAMPLES_PER_PERIOD a period of a sine of known frequency
+        (up to AUTO_SAMPLES: e.g. --frequency '1e9 Hz' drew an aliased curve, its peaks read
+        between the crests).
+
+        Raises
+        ------
+        ValueError
+            More than AUTO_SAMPLES would be needed (the scenario's own ``samples`` may be set
+            up to MAX_SAMPLES).
+        """
+        if self.frequency is None or not self.frequency > 0:
+            return self.samples
+        periods = self.frequency * self.duration / (2 * math.pi)
+        needed = math.ceil(SAMPLES_PER_PERIOD * periods) + 1
+        if needed <= self.samples:
+            return self.samples
+        if needed > AUTO_SAMPLES:
+            raise ValueError(f"a sine of {self.frequency / (2 * math.pi):.4g} Hz over "
+                             f"{self.duration:.4g} s is {periods:.4g} periods: at "
+                             f"{SAMPLES_PER_PERIOD} samples a period that is {needed:.4g} "
+                             f"samples, more than {AUTO_SAMPLES}; shorten the duration, lower "
+                             f"the frequency or set samples (<= {MAX_SAMPLES}) in the scenario")
+        return needed
 
     @property
     def is_rotational(self) -> bool:
@@ -166,8 +197,13 @@ class Scenario(BaseModel):
         """The same scenario with ``frequency_ratio`` turned into ``frequency``."""
         if self.frequency_ratio is None:
             return self
-        return self.model_copy(update={"frequency": self.frequency_ratio * natural_frequency,
-                                       "frequency_ratio": None})
+        out = self.model_copy(update={"frequency": self.frequency_ratio * natural_frequency,
+                                      "frequency_ratio": None})
+        try:
+            object.__setattr__(out, "samples", out._samples_resolving_the_period())
+        except ValueError as exc:
+            raise ConfigError("simulation", str(exc)) from None
+        return out
 
     def exponent(self) -> tuple[complex, complex]:
         """(c, s) with the scalar waveform Re(c e^{s t}); base motion gives its acceleration."""
