@@ -191,6 +191,22 @@ def test_bad_value_and_bad_samples_exit_2(tmp_path, mim_h2):
     assert r.exit_code == 2 and "--samples" in r.stderr
 
 
+@pytest.mark.parametrize("text, key, expect", [
+    ("grid:\n  flotor.mass: {low: 1 kg, high: 30 kg}\n", "grid.flotor.mass", "plain numbers"),
+    ("methods: [h7]\ngrid:\n  flotor.mass: [10 kg]\n", "grid.yaml: methods", "'h7'"),
+])
+def test_grid_range_of_quantities_and_unknown_method_say_so(tmp_path, text, key, expect):
+    """A range of quantities was refused as 'expected low < high'; a grid file's unknown
+    method was said of 'method' (the CLI option's name)."""
+    grid = tmp_path / "grid.yaml"
+    grid.write_text(text)
+    r = CliRunner().invoke(app, ["sweep", MIM, "--grid", str(grid), "--random", "2",
+                                 "--workers", "0", "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2 and r.stderr.count("\n") == 1, r.output
+    assert key in r.stderr and expect in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
 def test_lhs_is_stratified_and_statistics():
     u = lhs_design(10, 3, seed=4)
     assert np.array_equal(np.sort(np.floor(u * 10), axis=0), np.tile(np.arange(10.0), (3, 1)).T)

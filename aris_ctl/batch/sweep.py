@@ -183,8 +183,13 @@ def _validate(raw: dict, grid: dict, sha: str, source: str) -> None:
     for path, values in grid.items():
         if _is_range(values):
             lo, hi = values["low"], values["high"]
-            if not (isinstance(lo, (int, float)) and isinstance(hi, (int, float)) and lo < hi
-                    and (not values.get("log") or lo > 0)):
+            if not all(isinstance(x, (int, float)) and not isinstance(x, bool)
+                       for x in (lo, hi)):
+                raise ConfigError(f"grid.{path}", "range ends must be plain numbers in the "
+                                  "config's units (the values drawn between them are plain "
+                                  "numbers): e.g. {low: 1, high: 30}, or a list of quantities",
+                                  values)
+            if not (lo < hi and (not values.get("log") or lo > 0)):
                 raise ConfigError(f"grid.{path}", "expected a range with low < high "
                                   "(and low > 0 with log: true)", values)
             values = [lo, hi]
@@ -210,12 +215,13 @@ def sweep_study(config_path, grid_path, method: str | None = None, n_random: int
     if checks not in CHECKS:
         raise ConfigError("--checks", f"expected one of {list(CHECKS)}", checks)
     grid, methods = read_grid(grid_path)
+    label = "--method" if method is not None else f"{grid_path}: methods"
     if method is not None:
         methods = [method]
     methods = methods or ["h2"]
     for m in methods:
         if m not in METHODS:
-            raise ConfigError("method", f"unknown synthesis method; expected one of "
+            raise ConfigError(label, f"unknown synthesis method; expected one of "
                               f"{list(METHODS)}", m)
     _validate(raw, grid, sha, str(config_path))
     points = _points(grid, methods, n_random, seed)
