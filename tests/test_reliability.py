@@ -352,12 +352,17 @@ def _bad_npz(arrays: dict, case: str) -> dict:
     elif case == "nan in A":
         a.update(A=np.array([[NAN, 0], [0, -1.0]]), B=np.ones((2, d.shape[1])),
                  C=np.ones((d.shape[0], 2)))
+    elif case == "complex D":   # was cast to real with a ComplexWarning (two more lines)
+        a["D"] = d + 1j
+    elif case == "text A":      # was "array A must be 2-D, got shape (1,)"
+        a["A"] = np.array([["a"]])
     return a
 
 
 NPZ_CASES = {"1-D B": "B", "nan in D": "D", "inf in D": "D", "A not square": "A",
              "C columns": "C", "name count": "input_names", "meta not JSON": "meta",
-             "nan in A": "A"}
+             "nan in A": "A", "complex D": "expected real numbers",
+             "text A": "holds text"}
 
 
 @pytest.mark.parametrize("command", ["inspect", "check"])
