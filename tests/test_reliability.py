@@ -519,6 +519,12 @@ def test_cli_synthesis_numbers(work, option, value):
     refused(work, ["synthesize", "hinf", MIM, "-o", work / "K.npz", option, value], option)
 
 
+def test_cli_gamma_above_its_bound_names_the_bound(work):
+    line = refused(work, ["synthesize", "hinf", MIM, "-o", work / "K.npz", "--gamma", "1e300"],
+                   "--gamma")
+    assert "at most 1e+20" in line   # was "must be positive and finite" of a finite 1e300
+
+
 @pytest.mark.parametrize("option,value", [
     ("--duration", "-1 s"), ("--duration", "inf"), ("--duration", "1e400 s"),
     ("--duration", "nan"), ("--frequency", "9**9**9 Hz"), ("--frequency", "-1 Hz"),

@@ -559,3 +559,29 @@ def test_the_verification_norm_is_the_reported_norm_at_an_active_bound():
     Acl, Bcl, Ccl, Dcl = close_loop_abcd(p, res.controller)
     wi, zi = p.channel("hinf")   # the verification's reading of the returned loop
     assert peak((Acl, Bcl[:, wi], Ccl[zi, :], Dcl[np.ix_(zi, wi)]))[0] == res.hinf_norm
+
+
+def test_failure_without_the_channel_optimum_says_gamma_may_be_infeasible(monkeypatch):
+    """Where the H-infinity channel's optimum cannot be computed (the MIM design plant: its
+    channel's D21 lacks full row rank), a gamma below it is not refused as Infeasible; a
+    failed search then says so and why, instead of only 'cutting planes stalled' (MIM at
+    gamma 0.5). With the optimum known the search's own message stands."""
+    from aris_ctl.core.errors import AssumptionError, SynthesisError
+    from aris_ctl.synthesis import youla
+
+    def stalled(*args, **kwargs):
+        raise SynthesisError("youla: cutting planes stalled after 150 rounds")
+
+    monkeypatch.setattr(youla, "_best_design", stalled)
+    with pytest.raises(SynthesisError, match="stalled") as known:
+        youlasyn(scherer_ex7(), gamma=9.5)
+    assert "may be below it" not in str(known.value)
+
+    def unknown(plant, tol=1e-4):
+        raise AssumptionError("hinf: D21 does not have full row rank")
+
+    monkeypatch.setattr("aris_ctl.synthesis.hinf.hinf_gamma", unknown)
+    with pytest.raises(SynthesisError, match=r"stalled after 150 rounds; no verified design at "
+                                             r"gamma = 9\.5, .*\(hinf: D21 does not have full "
+                                             r"row rank\), so gamma may be below it"):
+        youlasyn(scherer_ex7(), gamma=9.5)

@@ -116,7 +116,7 @@ def positive_number(option: str, value: float | None, low: float = 0.0,
     if value is None:
         return
     if not (math.isfinite(value) and value > 0 and low <= value <= high):
-        what = f"in [{low:g}, {high:g}]" if low > 0 else "positive and finite"
+        what = f"in [{low:g}, {high:g}]" if low > 0 else f"positive and at most {high:g}"
         raise ConfigError(option, f"must be {what}", value)
 
 

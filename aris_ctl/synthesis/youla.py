@@ -319,9 +319,9 @@ def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: i
     q = data.plant
     gamma = gamma if gamma is not None else plant.meta.get("gamma")
     try:
-        g_opt = hinf_gamma(q.subplant(*q.channel("hinf")))
-    except (SynthesisError, AssumptionError):
-        g_opt = None
+        g_opt, unknown = hinf_gamma(q.subplant(*q.channel("hinf"))), ""
+    except (SynthesisError, AssumptionError) as exc:
+        g_opt, unknown = None, str(exc)
     if gamma is None:
         if g_opt is None:
             raise SynthesisError("youla: no gamma given and the H-infinity optimum is unknown")
@@ -329,8 +329,19 @@ def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: i
     if g_opt is not None and gamma < g_opt * (1 - 1e-4):
         raise Infeasible(f"youla: gamma = {gamma:.6g} is infeasible; the smallest feasible "
                          f"gamma is {g_opt:.6g}", smallest_feasible_gamma=g_opt)
-    best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
-                                    region.get("max_natural_frequency"))
+    try:
+        best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
+                                        region.get("max_natural_frequency"))
+    except Infeasible:
+        raise
+    except SynthesisError as exc:
+        if g_opt is not None:
+            raise
+        # without the channel's optimum an infeasible gamma and a hard one look the same
+        raise SynthesisError(f"{exc}; no verified design at gamma = {gamma:.6g}, and the "
+                             "H-infinity channel's optimum is not known for this plant "
+                             f"({unknown}), so gamma may be below it: try a larger gamma") \
+            from None
     return YoulaSolution(data, best, history, a, float(gamma), g_opt)
 
 
