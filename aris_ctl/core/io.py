@@ -97,7 +97,7 @@ def load_npz(path: str | Path, required: tuple[str, ...] = ("A", "B", "C", "D"))
             except json.JSONDecodeError:
                 raise ConfigError("meta", f"{p}: meta is not valid JSON") from None
         elif value.dtype.kind in "US":
-            if key in "ABCD" or key == "dt":   # e.g. [['a']]: was "must be 2-D, shape (1,)"
+            if key in ("A", "B", "C", "D", "dt"):   # [["a"]] was "must be 2-D, shape (1,)"
                 raise ConfigError(key, f"{p}: array {key} holds text, expected numbers")
             result[key] = [str(v) for v in value.tolist()]
         elif value.dtype.kind not in "biuf":   # complex: casting dropped the imaginary part
