@@ -1,5 +1,7 @@
-"""Model-build speed: the build-model CLI on configs/aris.yaml, load + build of ARIS with 1, 100,
-1000, 5000 umbilicals (written to YAML, so parsing counts) beside the numpy assembly floor."""
+"""Model-build speed and CLI start-up: ``aris-ctl --help``, ``inspect`` and ``build-model`` on
+configs/aris.yaml as subprocesses beside the interpreter's own start-up, and load + build of
+ARIS with 1, 100, 1000, 5000 umbilicals (written to YAML, so parsing counts) beside the numpy
+assembly floor."""
 
 from __future__ import annotations
 
@@ -36,16 +38,33 @@ def _with_umbilicals(data: dict, count: int, seed: int = 0) -> dict:
     return out
 
 
-def _cli_wall(config: Path, repeat: int = 3) -> float:
-    """Median wall time of ``aris-ctl build-model CONFIG --json`` as a subprocess."""
-    cli = Path(sys.executable).with_name("aris-ctl")
+def _wall(command: list[str], repeat: int = 5) -> float:
+    """Median wall time of ``command`` as a subprocess (its output discarded)."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        subprocess.run([str(cli), "build-model", str(config), "--json"], check=True,
-                       stdout=subprocess.DEVNULL)
+        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
         times.append(time.perf_counter() - t0)
     return float(np.median(times))
+
+
+def cli_rows(aris_path: Path, tmp: str) -> list[dict]:
+    """The CLI start-up targets of issue 16 (subprocess wall, median of 5), each beside its
+    floor: the interpreter starting and exiting (``python -c pass``), which no command of a
+    Python CLI can beat."""
+    cli = str(Path(sys.executable).with_name("aris-ctl"))
+    model = Path(tmp) / "model.npz"
+    subprocess.run([cli, "build-model", str(aris_path), "-o", str(model), "--json"],
+                   check=True, stdout=subprocess.DEVNULL)
+    floor = _wall([sys.executable, "-c", "pass"])
+    commands = (("aris-ctl --help", [cli, "--help"], 0.15),
+                ("aris-ctl inspect model.npz", [cli, "inspect", str(model)], 0.2),
+                ("aris-ctl build-model configs/aris.yaml",
+                 [cli, "build-model", str(aris_path), "--json"], 0.5))
+    return [{"model": f"{label} (subprocess, wall)",
+             "umbilicals": 13 if "build" in label else None, "seconds": _wall(command),
+             "target_s": target, "interpreter_floor_s": floor}
+            for label, command, target in commands]
 
 
 def _numpy_floor_us(count: int, repeat: int = 5) -> float:
@@ -76,10 +95,9 @@ def _numpy_floor_us(count: int, repeat: int = 5) -> float:
 def run() -> list[dict]:
     rows = []
     aris_path = ROOT / "configs" / "aris.yaml"
-    rows.append({"model": "aris-ctl build-model configs/aris.yaml (subprocess, wall)",
-                 "umbilicals": 13, "seconds": _cli_wall(aris_path)})
     aris, _ = read_yaml(aris_path)
     with tempfile.TemporaryDirectory() as tmp:
+        rows += cli_rows(aris_path, tmp)
         for count in (1, 100, 1000, 5000):
             path = Path(tmp) / f"aris_{count}.yaml"
             path.write_text(yaml.safe_dump(_with_umbilicals(aris, count), sort_keys=False))
@@ -99,8 +117,9 @@ def run() -> list[dict]:
     config = parse_config(mim)
     t, _ = median_time(lambda: build_model(config), repeat=7)
     rows.append({"model": "mim, build only", "umbilicals": 1, "seconds": t})
-    print_table("model build (median)", rows, ["model", "umbilicals", "seconds",
-                                               "per_umbilical_us", "numpy_floor_us"])
+    print_table("model build and CLI start-up (median)", rows,
+                ["model", "umbilicals", "seconds", "target_s", "interpreter_floor_s",
+                 "per_umbilical_us", "numpy_floor_us"])
     write_result("model_build", rows)
     return rows
 
