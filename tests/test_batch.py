@@ -207,6 +207,34 @@ def test_grid_range_of_quantities_and_unknown_method_say_so(tmp_path, text, key,
     assert not (tmp_path / "o").exists()
 
 
+@pytest.mark.parametrize("command, option, value", [
+    ("montecarlo", "--samples", "100000000"), ("montecarlo", "--seed", "-5"),
+    ("sweep", "--random", "1000000000"), ("sweep", "--seed", "-1")])
+def test_study_size_and_seed_refused_before_any_work(tmp_path, mim_h2, command, option,
+                                                     value):
+    """--samples 1e8 and --random 1e9 hung in setting the study up; a negative seed ended in
+    numpy's 'expected non-negative integer' as an internal error."""
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("grid:\n  flotor.mass: {low: 10, high: 30}\n")
+    args = (["montecarlo", MIM, "--controller", mim_h2] if command == "montecarlo" else
+            ["sweep", MIM, "--grid", str(grid), "--random", "2"])
+    r = CliRunner().invoke(app, [*args, option, value, "--workers", "0",
+                                 "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2, r.output
+    assert r.stderr.count("\n") == 1 and r.stderr.startswith(f"aris-ctl: error: {option}:")
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_grid_product_beyond_the_limit_is_refused():
+    from aris_ctl.batch.sweep import _points
+    from aris_ctl.core.errors import ConfigError
+
+    grid = {f"k{i}": list(range(10)) for i in range(6)}     # 1e6 x 2 methods
+    with pytest.raises(ConfigError, match="got 2000000"):
+        _points(grid, ["h2", "hinf"], None, 0)
+    assert len(_points({"a": [1, 2], "b": [3]}, ["h2"], None, 0)) == 2
+
+
 def test_lhs_is_stratified_and_statistics():
     u = lhs_design(10, 3, seed=4)
     assert np.array_equal(np.sort(np.floor(u * 10), axis=0), np.tile(np.arange(10.0), (3, 1)).T)

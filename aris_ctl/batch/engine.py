@@ -146,6 +146,37 @@ def _progress(total: int, done: int, enabled: bool):
     return progress, task
 
 
+# the most points one study may hold: at ~0.2 s a point (light checks on ARIS) a million is
+# ~55 h of one core; beyond it the point list, the seeds and the table outgrow one machine's
+# bookkeeping (--samples 100000000 hung in setting it up)
+MAX_POINTS = 1_000_000
+
+
+def check_points(label: str, n: int) -> None:
+    """Refuse a study of fewer than 1 or more than MAX_POINTS points (``label``: the option).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the count and the range.
+    """
+    if not 1 <= n <= MAX_POINTS:
+        raise ConfigError(label, f"expected 1 to {MAX_POINTS} points (split a larger study "
+                          "into several)", n)
+
+
+def check_seed(seed: int) -> None:
+    """Refuse a negative ``--seed`` (numpy's seed sequences take non-negative integers).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``--seed`` and the value.
+    """
+    if seed < 0:
+        raise ConfigError("--seed", "expected a non-negative integer", seed)
+
+
 def max_local_workers() -> int:
     """The most LocalCluster processes accepted: 4 per core. Each runs one BLAS thread, so
     more than the cores buys no speed, and every one holds its own interpreter and imports

@@ -30,6 +30,7 @@ from ..config.loader import config_meta, parse_config
 from ..config.sections.uncertainty import parse_uncertainty
 from ..core.errors import ConfigError
 from ..design.uncertainty import parameters, perturbed_model
+from .engine import check_points, check_seed
 from .metrics import CHECKS, point_metrics
 
 _CONFIGS: dict = {}  # per worker process: study key -> parsed config
@@ -110,8 +111,8 @@ class MonteCarloStudy:
 def montecarlo_study(config, raw: dict, controller, samples: int, seed: int = 0,
                      lhs: bool = False, checks: str = "light") -> MonteCarloStudy:
     """Validate the inputs and set up the study (nothing is run)."""
-    if samples < 1:
-        raise ConfigError("--samples", "expected a positive number of samples", samples)
+    check_points("--samples", samples)
+    check_seed(seed)
     if checks not in CHECKS:
         raise ConfigError("--checks", f"expected one of {list(CHECKS)}", checks)
     spec = parse_uncertainty(config)

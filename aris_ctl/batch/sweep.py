@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +33,7 @@ from ..core.errors import ConfigError
 from ..models import build_model_with_info
 from ..synthesis import METHODS
 from ..synthesis.problem import synthesize_from_config
+from .engine import check_points, check_seed
 from .metrics import CHECKS, point_metrics
 from .montecarlo import _digest
 
@@ -148,15 +150,17 @@ def _f(v) -> float:
 
 def _points(grid: dict, methods: list[str], n_random: int | None, seed: int):
     keys = list(grid)
+    check_seed(seed)
     if n_random is None:
         for k in keys:
             if not isinstance(grid[k], list) or not grid[k]:
                 raise ConfigError(f"grid.{k}", "expected a non-empty list of values (ranges "
                                   "{low, high} need --random)", grid[k])
+        check_points("grid (the product of its lists and methods)",
+                     math.prod(len(grid[k]) for k in keys) * len(methods))
         return [(m, dict(zip(keys, combo, strict=True))) for m in methods
                 for combo in itertools.product(*(grid[k] for k in keys))]
-    if n_random < 1:
-        raise ConfigError("--random", "expected a positive number of points", n_random)
+    check_points("--random", n_random)
     out = []
     for i in range(n_random):
         rng = np.random.default_rng([seed, i])
