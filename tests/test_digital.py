@@ -443,3 +443,19 @@ def test_export_says_when_the_reduction_error_is_rounding(capsys):
         print_export({**base, "error_inf": error})
         first = capsys.readouterr().out.splitlines()[1]
         assert ("the rounding level of ||K||" in first) is said, first
+
+
+def test_export_refuses_a_controller_of_another_config(tmp_path):
+    """--config of another config than the controller's was taken: the set was written and
+    judged against the wrong requirements (exit 1, 26 lines); now one line, exit 2, as in
+    check and report."""
+    _, k = sdof_pd()
+    src = tmp_path / "K.npz"
+    save_npz(src, {"kind": "controller", "config_name": "aris-ispr-representative"},
+             A=k.A, B=k.B, C=k.C, D=k.D, input_names=from_ct_list(k.input_labels),
+             output_names=from_ct_list(k.output_labels))
+    r = run("export", src, "--config", MIM, "--rate", "1000", "-o", tmp_path / "out")
+    assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.output
+    assert "--config" in r.stderr and "aris-ispr-representative" in r.stderr
+    assert not (tmp_path / "out").exists()
+

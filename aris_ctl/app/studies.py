@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..core.errors import ConfigError
 from ..models import build_model_with_info
-from .pipeline import load, load_controller_for
+from .pipeline import check_controller_config, load, load_controller_for
 
 
 def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
@@ -92,6 +92,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
         from ..config.sections.controller import parse_controller
 
         config = load(config_path)
+        check_controller_config(data, config, controller_path, "--config")
         model = build_model_with_info(config)[0]
         spec = parse_controller(config)
     if rate is None and spec is None:
