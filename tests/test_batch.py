@@ -225,6 +225,19 @@ def test_study_size_and_seed_refused_before_any_work(tmp_path, mim_h2, command, 
     assert not (tmp_path / "o").exists()
 
 
+def test_montecarlo_refuses_a_controller_of_another_config(tmp_path):
+    """An ARIS controller sampled on the MIM config ran (exit 0); check, report, robustness
+    and simulate refuse it, and so does montecarlo now."""
+    k = tmp_path / "K.npz"
+    np.savez(k, A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=np.zeros((1, 1)),
+             input_names=np.array(["y.acc.x"]), output_names=np.array(["u.coil1"]),
+             meta=np.array(json.dumps({"config_name": "aris-ispr-representative"})))
+    r = CliRunner().invoke(app, ["montecarlo", MIM, "--controller", str(k), "--samples", "2",
+                                 "--workers", "0", "-o", str(tmp_path / "o")])
+    assert r.exit_code == 2 and "aris-ispr-representative" in r.stderr, r.output
+    assert r.stderr.count("\n") == 1 and not (tmp_path / "o").exists()
+
+
 def test_a_grid_product_beyond_the_limit_is_refused():
     from aris_ctl.batch.sweep import _points
     from aris_ctl.core.errors import ConfigError

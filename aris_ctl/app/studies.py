@@ -223,7 +223,8 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
 
     config = load(config_path)
     raw, _ = read_yaml(config_path)
-    controller, _ = load_controller(controller_path)
+    controller, meta = load_controller(controller_path)
+    check_controller_config({"meta": meta}, config, controller_path, "--controller")
     study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
     out = _study_dir(out_dir, study.key, (config_path, controller_path))
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
