@@ -180,8 +180,8 @@ def check_seed(seed: int) -> None:
 def max_local_workers() -> int:
     """The most LocalCluster processes accepted: 4 per core. Each runs one BLAS thread, so
     more than the cores buys no speed, and every one holds its own interpreter and imports
-    (~0.2 GB before any work): 999 of them exhausted a 24 GB machine. Larger runs go to a Dask cluster
-    (``--scheduler``)."""
+    (~0.2 GB before any work): 999 of them exhausted a 24 GB machine. Larger runs go to a
+    Dask cluster (``--scheduler``)."""
     return 4 * (os.cpu_count() or 1)
 
 
