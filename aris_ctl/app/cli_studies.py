@@ -25,7 +25,7 @@ from .cli_support import (
     progress,
 )
 
-MAX_POINTS = 100   # ARIS: ~5 s a point, so the largest default sweep takes ~8 min
+MAX_CURVE_POINTS = 100   # ARIS: ~5 s a point, so the largest default sweep takes ~8 min
 
 
 @guarded
@@ -55,9 +55,9 @@ def tradeoff_cmd(
     from ..core.errors import ConfigError
     from . import studies
 
-    if not 2 <= points <= MAX_POINTS:
-        raise ConfigError("--points", f"expected 2 to {MAX_POINTS} points (each is a verified "
-                          "Youla solve of seconds)", points)
+    if not 2 <= points <= MAX_CURVE_POINTS:
+        raise ConfigError("--points", f"expected 2 to {MAX_CURVE_POINTS} points (each is a "
+                          "verified Youla solve of seconds)", points)
     if order is not None and order < 1:
         raise ConfigError("--order", "expected a positive Youla basis order", order)
     if budget is not None and not (budget > 0 and budget < float("inf")):

@@ -153,12 +153,12 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     controller = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
                                                      "output_names"))
     check_controller_kind(controller, controller_path, option)
-    check_controller_config(controller, config, controller_path, option)
+    check_controller_config(controller["meta"], config, controller_path, option)
     return controller
 
 
-def check_controller_config(controller: dict, config, controller_path, option: str) -> None:
-    """Refuse a controller file whose ``meta.config_name`` is another config's (see
+def check_controller_config(meta: dict, config, controller_path, option: str) -> None:
+    """Refuse a controller file whose ``meta`` names another config (``config_name``; see
     :func:`load_controller_for`).
 
     Raises
@@ -166,7 +166,7 @@ def check_controller_config(controller: dict, config, controller_path, option: s
     ConfigError
         Naming the option, the file and both configs.
     """
-    made_from = (controller.get("meta") or {}).get("config_name")
+    made_from = (meta or {}).get("config_name")
     if made_from is not None and made_from != config.name:
         raise ConfigError(option, f"{controller_path} was synthesized from config "
                           f"{made_from!r}, not from {config.name!r} (its signals and "

@@ -92,7 +92,7 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
         from ..config.sections.controller import parse_controller
 
         config = load(config_path)
-        check_controller_config(data, config, controller_path, "--config")
+        check_controller_config(data["meta"], config, controller_path, "--config")
         model = build_model_with_info(config)[0]
         spec = parse_controller(config)
     if rate is None and spec is None:
@@ -224,7 +224,7 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     config = load(config_path)
     raw, _ = read_yaml(config_path)
     controller, meta = load_controller(controller_path)
-    check_controller_config({"meta": meta}, config, controller_path, "--controller")
+    check_controller_config(meta, config, controller_path, "--controller")
     study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
     out = _study_dir(out_dir, study.key, (config_path, controller_path))
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
