@@ -332,10 +332,8 @@ def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: i
     try:
         best, history, a = _best_design(data, gamma, order, pole, tol_gain, max_vars,
                                         region.get("max_natural_frequency"))
-    except Infeasible:
-        raise
     except SynthesisError as exc:
-        if g_opt is not None:
+        if g_opt is not None or isinstance(exc, Infeasible):
             raise
         # without the channel's optimum an infeasible gamma and a hard one look the same
         raise SynthesisError(f"{exc}; no verified design at gamma = {gamma:.6g}, and the "
