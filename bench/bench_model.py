@@ -9,7 +9,6 @@ import copy
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -40,12 +39,8 @@ def _with_umbilicals(data: dict, count: int, seed: int = 0) -> dict:
 
 def _wall(command: list[str], repeat: int = 5) -> float:
     """Median wall time of ``command`` as a subprocess (its output discarded)."""
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
+    return median_time(lambda: subprocess.run(command, check=True, stdout=subprocess.DEVNULL),
+                       repeat=repeat, warmup=0)[0]
 
 
 def cli_rows(aris_path: Path, tmp: str) -> list[dict]:
