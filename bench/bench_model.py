@@ -106,7 +106,8 @@ def run() -> list[dict]:
                 t, _ = median_time(load_build, repeat=3 if count < 5000 else 1)
                 row.update(seconds=t, per_umbilical_us=1e6 * t / count)
             except ConfigError as exc:  # 5000 exceeds the 200 000-node rule of a config
-                row.update(seconds=f"refused: {exc}"[:60])
+                # the reason, not the temporary file's path that the message starts with
+                row.update(seconds=f"refused: {str(exc).rsplit(': ', 1)[-1]}"[:72])
             rows.append(row)
     mim, _ = read_yaml(ROOT / "configs" / "mim.yaml")
     config = parse_config(mim)
