@@ -6,6 +6,7 @@ assembly floor."""
 from __future__ import annotations
 
 import copy
+import os
 import subprocess
 import sys
 import tempfile
@@ -37,29 +38,48 @@ def _with_umbilicals(data: dict, count: int, seed: int = 0) -> dict:
     return out
 
 
-def _wall(command: list[str], repeat: int = 5) -> float:
+def _wall(command: list[str], repeat: int = 5, env: dict | None = None) -> float:
     """Median wall time of ``command`` as a subprocess (its output discarded)."""
-    return median_time(lambda: subprocess.run(command, check=True, stdout=subprocess.DEVNULL),
+    return median_time(lambda: subprocess.run(command, check=True, stdout=subprocess.DEVNULL,
+                                              env=env),
                        repeat=repeat, warmup=0)[0]
+
+
+def _cached_env(tmp: str) -> dict:
+    """The environment of an installed tool's second run: bytecode read from a cache.
+
+    This machine sets PYTHONDONTWRITEBYTECODE=1, so the editable install has no cache and every
+    start compiles the ~100 kB of aris_ctl source a command imports (~25 ms). A cache under
+    ``tmp`` (PYTHONPYCACHEPREFIX), filled by a warm-up run, is what a user's machine reads.
+    """
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(Path(tmp) / "pycache")
+    return env
 
 
 def cli_rows(aris_path: Path, tmp: str) -> list[dict]:
     """The CLI start-up targets of issue 16 (subprocess wall, median of 5), each beside its
     floor: the interpreter starting and exiting (``python -c pass``), which no command of a
-    Python CLI can beat."""
+    Python CLI can beat. ``seconds`` is with the bytecode cache (:func:`_cached_env`), as a
+    user runs it; ``uncached_s`` compiles the source on every start, as this machine does."""
     cli = str(Path(sys.executable).with_name("aris-ctl"))
     model = Path(tmp) / "model.npz"
     subprocess.run([cli, "build-model", str(aris_path), "-o", str(model), "--json"],
                    check=True, stdout=subprocess.DEVNULL)
-    floor = _wall([sys.executable, "-c", "pass"])
+    cached = _cached_env(tmp)
+    floor = _wall([sys.executable, "-c", "pass"], env=cached)
     commands = (("aris-ctl --help", [cli, "--help"], 0.15),
                 ("aris-ctl inspect model.npz", [cli, "inspect", str(model)], 0.2),
                 ("aris-ctl build-model configs/aris.yaml",
                  [cli, "build-model", str(aris_path), "--json"], 0.5))
-    return [{"model": f"{label} (subprocess, wall)",
-             "umbilicals": 13 if "build" in label else None, "seconds": _wall(command),
-             "target_s": target, "interpreter_floor_s": floor}
-            for label, command, target in commands]
+    rows = []
+    for label, command, target in commands:
+        _wall(command, repeat=1, env=cached)  # fills the cache
+        rows.append({"model": f"{label} (subprocess, wall)",
+                     "umbilicals": 13 if "build" in label else None,
+                     "seconds": _wall(command, env=cached), "uncached_s": _wall(command),
+                     "target_s": target, "interpreter_floor_s": floor})
+    return rows
 
 
 def _numpy_floor_us(count: int, repeat: int = 5) -> float:
@@ -114,7 +134,8 @@ def run() -> list[dict]:
     t, _ = median_time(lambda: build_model(config), repeat=7)
     rows.append({"model": "mim, build only", "umbilicals": 1, "seconds": t})
     print_table("model build and CLI start-up (median)", rows,
-                ["model", "umbilicals", "seconds", "target_s", "interpreter_floor_s",
+                ["model", "umbilicals", "seconds", "uncached_s", "target_s",
+                 "interpreter_floor_s",
                  "per_umbilical_us", "numpy_floor_us"])
     write_result("model_build", rows)
     return rows

@@ -10,6 +10,7 @@ which is why pyproject.toml keeps typer below 0.29.
 
 from __future__ import annotations
 
+import inspect
 import json
 import subprocess
 import sys
@@ -67,3 +68,14 @@ def test_build_model_imports_only_numpy_and_the_config_parser(tmp_path):
     assert _imports("build-model", ARIS, "-o", str(tmp_path / "m.npz")) == [
         "numpy", "pydantic", "yaml"]
 
+
+
+def test_command_annotations_are_objects_not_strings():
+    # typer evaluates string annotations (PEP 563) on every call: ~17 ms of eval, a 3x
+    # slower command tree. The CLI modules do without `from __future__ import annotations`.
+    callbacks = [info.callback for info in app.registered_commands]
+    assert len(callbacks) >= 12
+    for callback in callbacks:
+        hints = inspect.unwrap(callback).__annotations__
+        strings = [name for name, hint in hints.items() if isinstance(hint, str)]
+        assert not strings, (callback.__name__, strings)

@@ -5,7 +5,9 @@ The model, synthesis and judgement commands live here; the study commands in
 (one-line errors, exit codes, option types) in :mod:`.cli_support`.
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations` in the CLI modules: typer reads every command's
+# annotations on every call, and string annotations cost ~17 ms of eval per call
+# (tests/test_cli_startup.py).
 
 import os
 from pathlib import Path
@@ -89,7 +91,7 @@ def inspect_cmd(file: Annotated[Path, typer.Argument(help="A model, plant or con
 
     Example: aris-ctl inspect K_h2.npz --json
     """
-    from ..models.summary import file_summary
+    from ..core.summary import file_summary
 
     summary = file_summary(file)
     if as_json:

@@ -3,7 +3,9 @@
 Registered on the ``aris-ctl`` app in :mod:`.cli`.
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations` in the CLI modules: typer reads every command's
+# annotations on every call, and string annotations cost ~17 ms of eval per call
+# (tests/test_cli_startup.py).
 
 from pathlib import Path
 from typing import Annotated, Optional

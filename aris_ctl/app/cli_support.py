@@ -4,7 +4,9 @@ Errors become exit codes here and only here: bad input 2 (ConfigError), synthesi
 failed checks or verifications 1, interrupted 130, terminated 143.
 """
 
-from __future__ import annotations
+# No `from __future__ import annotations` in the CLI modules: typer reads every command's
+# annotations on every call, and string annotations cost ~17 ms of eval per call
+# (tests/test_cli_startup.py).
 
 import functools
 import json

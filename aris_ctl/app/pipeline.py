@@ -11,8 +11,9 @@ from pathlib import Path
 from ..config import load_config
 from ..core.errors import ConfigError
 from ..core.signals import from_ct_list
+from ..core.summary import summary_of
 from ..models import build_model_with_info
-from ..models.summary import model_meta, save_model, summary_of
+from ..models.summary import model_meta, save_model
 
 _last = {}
 
