@@ -15,6 +15,12 @@ def modes(a: np.ndarray, dt: float = 0) -> list[dict]:
     """Open-loop modes: one entry per real pole or complex pair, sorted by frequency.
 
     With a sample time ``dt`` (a discrete file) the poles z are given as s = ln(z)/dt.
+
+    Examples
+    --------
+    >>> m = modes(np.array([[0.0, 1.0], [-4.0, -0.4]]))   # s^2 + 0.4 s + 4: wn 2, zeta 0.1
+    >>> [(round(x["wn_rad_s"], 12), round(x["zeta"], 12)) for x in m]
+    [(2.0, 0.1)]
     """
     out = []
     poles = np.linalg.eigvals(a)
