@@ -106,7 +106,7 @@ def main() -> None:
         parts.append("\nmixed refuses on a D12/D21 rank assumption it does not need: "
                      + ", ".join(d["mixed_needless_refusals"]))
     for name, title, cols in (("model_build", "Model build and CLI start-up",
-                               ["model", "umbilicals", "seconds", "target_s",
+                               ["model", "umbilicals", "seconds", "uncached_s", "target_s",
                                 "interpreter_floor_s", "per_umbilical_us", "numpy_floor_us"]),
                               ("freqresp", "Frequency response", ["system", "lu_floor_s",
                                                                   "ours_s", "ours_over_floor",
