@@ -56,6 +56,33 @@ def machine() -> dict:
             "versions": versions}
 
 
+def _python_loop() -> int:
+    total = 0
+    for i in range(1_000_000):
+        total += i
+    return total
+
+
+def machine_speed() -> dict:
+    """The machine's speed now, by two fixed pieces of work (medians of 5): a pure-Python
+    loop of 10^6 additions and the eigenvalues of a fixed 200 x 200 matrix (LAPACK, one
+    thread). Taken at the start and the end of ``make bench``: a run whose readings are 1.5 x
+    another's ran on a 1.5 x slower machine, whatever the code did (this machine's speed has
+    varied by 2 x within a day)."""
+    import numpy as np
+
+    a = np.random.default_rng(0).standard_normal((200, 200))
+    loop, _ = median_time(_python_loop)
+    lapack, _ = median_time(lambda: np.linalg.eigvals(a))
+    return {"python_loop_s": loop, "eigvals_200_s": lapack}
+
+
+def speed_text(speed: dict) -> str:
+    """One line of a :func:`machine_speed` reading."""
+    return (f"Python loop of 10^6 additions {speed['python_loop_s']:.3f} s, eigvals of a "
+            f"200 x 200 matrix {speed['eigvals_200_s']:.3f} s")
+
+
 def write_result(name: str, rows: list[dict], extra: dict | None = None) -> Path:
     RESULTS.mkdir(parents=True, exist_ok=True)
     path = RESULTS / f"{name}.json"

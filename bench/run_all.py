@@ -23,7 +23,7 @@ from . import (
     bench_simulate,
     bench_youla,
 )
-from .common import machine, write_result
+from .common import machine, machine_speed, speed_text, write_result
 
 BENCHMARKS = [("model_build", bench_model), ("freqresp", bench_freqresp), ("h2", bench_h2),
               ("hinf", bench_hinf), ("mixed", bench_mixed), ("compleib", bench_compleib),
@@ -37,6 +37,8 @@ def main() -> int:
     times, failed = {}, []
     m = machine()
     print(f"machine: {m['cores']} cores, {m['cpu']}, python {m['python']}, {m['versions']}")
+    speed = {"start": machine_speed()}
+    print(f"machine speed at the start: {speed_text(speed['start'])}", flush=True)
     for name, module in BENCHMARKS:
         t = time.perf_counter()
         print(f"\n=== {name} ===", flush=True)
@@ -54,8 +56,10 @@ def main() -> int:
         times[name] = time.perf_counter() - t
         print(f"[{name}: {times[name]:.1f} s]", flush=True)
     total = time.perf_counter() - t0
+    speed["end"] = machine_speed()
+    print(f"machine speed at the end: {speed_text(speed['end'])}")
     write_result("run_all", [{"benchmark": k, "seconds": v} for k, v in times.items()],
-                 {"total_s": total, "failed": failed})
+                 {"total_s": total, "failed": failed, "machine_speed": speed})
     print(f"\nbench total: {total:.1f} s ({total / 60:.1f} min); failed: {failed or 'none'}")
     return 1 if failed else 0
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 
-from .common import RESULTS
+from .common import RESULTS, speed_text
 
 
 def _fmt(v) -> str:
@@ -53,6 +53,9 @@ def main() -> None:
                      + ", ".join(f"{k} {v}" for k, v in m["versions"].items()) + ".\n")
         parts.append(f"`make bench` total: {d['total_s']:.0f} s ({d['total_s'] / 60:.1f} min); "
                      f"failed benchmarks: {d['failed'] or 'none'}.\n")
+        for when, speed in (d.get("machine_speed") or {}).items():
+            parts.append(f"Machine speed at the {when}: {speed_text(speed)} (the same "
+                         "work every run: the machine's speed).\n")
         parts.append(md(d["rows"], ["benchmark", "seconds"]))
     d = load("hinf")
     if d:

@@ -73,3 +73,14 @@ def test_h2_says_when_d11_cannot_be_cancelled(name):
         with pytest.raises(AssumptionError, match="D11 must be 0.*no controller feedthrough "
                                                    "can cancel it"):
             synthesize(p, method="h2", **options)
+
+
+def test_machine_speed_reads_both_pieces_of_work():
+    # make bench records it at its start and end: runs on a slower machine are told apart
+    # from slower code (the demo's 7.1 s and 11.9 s of two runs with the same code).
+    from bench.common import machine_speed, speed_text
+
+    speed = machine_speed()
+    assert set(speed) == {"python_loop_s", "eigvals_200_s"}
+    assert all(0 < v < 60 for v in speed.values())
+    assert speed_text(speed).startswith("Python loop of 10^6 additions ")
