@@ -63,24 +63,37 @@ def _python_loop() -> int:
     return total
 
 
+def _small_solves(a, b) -> None:
+    import numpy as np
+
+    for _ in range(10_000):
+        np.linalg.solve(a, b)
+
+
 def machine_speed() -> dict:
-    """The machine's speed now, by two fixed pieces of work (medians of 5): a pure-Python
-    loop of 10^6 additions and the eigenvalues of a fixed 200 x 200 matrix (LAPACK, one
-    thread). Taken at the start and the end of ``make bench``: a run whose readings are 1.5 x
+    """The machine's speed now, by three fixed pieces of work (medians of 5): a pure-Python
+    loop of 10^6 additions, 10^4 numpy solves of a 3 x 3 system (the per-call overhead that
+    small-plant synthesis and the nonlinear simulation spend most of their time in) and the
+    eigenvalues of a fixed 200 x 200 matrix (LAPACK, one thread).
+
+    Taken at the start and the end of ``make bench``: a run whose readings are 1.5 x
     another's ran on a 1.5 x slower machine, whatever the code did (this machine's speed has
     varied by 2 x within a day)."""
     import numpy as np
 
     a = np.random.default_rng(0).standard_normal((200, 200))
+    small = (np.eye(3) * 2.0 + 0.1, np.ones(3))
     loop, _ = median_time(_python_loop)
+    calls, _ = median_time(lambda: _small_solves(*small))
     lapack, _ = median_time(lambda: np.linalg.eigvals(a))
-    return {"python_loop_s": loop, "eigvals_200_s": lapack}
+    return {"python_loop_s": loop, "numpy_small_solves_s": calls, "eigvals_200_s": lapack}
 
 
 def speed_text(speed: dict) -> str:
     """One line of a :func:`machine_speed` reading."""
-    return (f"Python loop of 10^6 additions {speed['python_loop_s']:.3f} s, eigvals of a "
-            f"200 x 200 matrix {speed['eigvals_200_s']:.3f} s")
+    return (f"Python loop of 10^6 additions {speed['python_loop_s']:.3f} s, 10^4 numpy "
+            f"3 x 3 solves {speed['numpy_small_solves_s']:.3f} s, eigvals of a 200 x 200 "
+            f"matrix {speed['eigvals_200_s']:.3f} s")
 
 
 def write_result(name: str, rows: list[dict], extra: dict | None = None) -> Path:

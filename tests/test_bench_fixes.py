@@ -81,6 +81,6 @@ def test_machine_speed_reads_both_pieces_of_work():
     from bench.common import machine_speed, speed_text
 
     speed = machine_speed()
-    assert set(speed) == {"python_loop_s", "eigvals_200_s"}
+    assert set(speed) == {"python_loop_s", "numpy_small_solves_s", "eigvals_200_s"}
     assert all(0 < v < 60 for v in speed.values())
     assert speed_text(speed).startswith("Python loop of 10^6 additions ")
