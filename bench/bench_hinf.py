@@ -11,8 +11,10 @@ How it is measured:
   sub-ms medians of both sides moved up to 30 % between two runs of the bench);
 * **floor** = ``FLOOR_TESTS`` gamma tests x the two ordered real Schur forms of the 2n x 2n
   X and Y Hamiltonians each (LAPACK dgees with the stable sort, called directly, timed here
-  on this plant at 1.01 x our gamma, median of :func:`repeats_for` runs, as ours): what any
-  bisection to 1e-4 from a bracket of about one decade must spend;
+  on this plant at 1.01 x our gamma): what any bisection to 1e-4 from a bracket of about one
+  decade must spend. The floor's tests are timed in rounds alternating with ours
+  (:func:`ours_and_floor`), hot (back to back, the ratio's base) and cold (right after a
+  run of ours, ``floor_cold_s``: what each test of a real search sees);
 * **SB10AD bracketed** = slycot ``sb10ad(job=1, gamma=10 x our gamma, gtol=1e-4)`` in a
   subprocess (median of 3 inside it, timeout ``TIMEOUT``): the same Fortran as ``hinfsyn``,
   started where a good driver would start it; **hinfsyn** = ``control.hinfsyn`` as users call
@@ -62,15 +64,16 @@ def achieved(p, K) -> float:
     return hinf_check(*closed_loop(p, K))
 
 
-def schur_floor(p, gamma: float) -> float:
-    """FLOOR_TESTS x the two ordered Schur forms of one gamma test of ``p`` (normal form)."""
+def floor_test(p, gamma: float):
+    """One gamma test's two ordered Schur forms of ``p`` (normal form) at ``gamma``, as a
+    callable: the unit of the floor (``FLOOR_TESTS`` of them)."""
     import scipy.linalg as sla
 
     from aris_ctl.synthesis.hinf import _gamma_problem
     from aris_ctl.synthesis.riccati import hamiltonian
 
     _, t = _gamma_problem(p)
-    q, g = t.p, 1.01 * gamma
+    q, g = t.p, gamma
     RX, RY = t.RX0.copy(), t.RY0.copy()
     RX[: t.nw, : t.nw] -= g * g * np.eye(t.nw)
     RY[: t.nz, : t.nz] -= g * g * np.eye(t.nz)
@@ -79,14 +82,41 @@ def schur_floor(p, gamma: float) -> float:
     # ordered Schur form, without scipy.linalg.schur's wrapper (~60 us of a 12 x 12 call)
     gees = sla.get_lapack_funcs("gees", (Hs[0],))
     lwork = [int(gees(lambda re, im: None, H, lwork=-1)[-2][0].real) for H in Hs]
-    def one_test() -> float:
-        t0 = time.perf_counter()
+
+    def one_test() -> None:
         for H, work in zip(Hs, lwork, strict=True):
             gees(lambda re, im: re < 0.0, H, lwork=work, sort_t=1)
-        return time.perf_counter() - t0
 
-    runs = repeats_for(FLOOR_TESTS * one_test())
-    return FLOOR_TESTS * statistics.median(one_test() for _ in range(runs))
+    return one_test
+
+
+def ours_and_floor(ours, test, runs: int) -> tuple[float, object, float, float]:
+    """(ours median, its last result, hot floor test, cold floor test), sampled alternately.
+
+    Each round times one ``ours()`` and then ``HOT_BLOCK`` floor tests back to back: the
+    first of them runs on the caches ``ours`` left (cold: what each test of a real search
+    sees), the others on their own (hot: the floor's definition, the least any bisection can
+    spend per test). Alternating puts a slow minute of the machine on both sides of the
+    ratio: measured one after the other, the small COMPleib plants' ratios differed by up to
+    1.7 x between two runs of the same code.
+    """
+    t_ours, hot, cold, result = [], [], [], None
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        result = ours()
+        t_ours.append(time.perf_counter() - t0)
+        block = []
+        for _ in range(HOT_BLOCK):
+            t0 = time.perf_counter()
+            test()
+            block.append(time.perf_counter() - t0)
+        cold.append(block[0])
+        hot.append(statistics.median(block[1:]))
+    return (statistics.median(t_ours), result, statistics.median(hot),
+            statistics.median(cold))
+
+
+HOT_BLOCK = 5   # floor tests per round: the first cold, the median of the other 4 hot
 
 
 def _peer_status(ref: dict, theirs: float | None, ours: float) -> tuple[str, bool]:
@@ -114,17 +144,19 @@ def _peer_columns(tag: str, p, ref: dict, ours_norm: float, t_ours: float) -> di
 def row_for(name: str, p, tmp: str, index: int) -> dict:
     from aris_ctl.synthesis import synthesize
 
-    from .common import median_time, worker
+    from .common import worker
 
     t0 = time.perf_counter()
-    synthesize(p, method="hinf")   # a first run, for the number of timed ones
+    gamma = synthesize(p, method="hinf").gamma   # a first run: caches, and the test level
     runs = repeats_for(time.perf_counter() - t0)
-    t_ours, res = median_time(lambda: synthesize(p, method="hinf"), repeat=runs)
+    t_ours, res, t_hot, t_cold = ours_and_floor(lambda: synthesize(p, method="hinf"),
+                                                floor_test(p, 1.01 * gamma), runs)
     K = res.controller
     ours_norm = achieved(p, (K.A, K.B, K.C, K.D))
-    floor = schur_floor(p, res.gamma)
+    floor = FLOOR_TESTS * t_hot
     row = {"plant": name, "states": p.n, "gamma_ours": res.gamma, "achieved_ours": ours_norm,
-           "gamma_tests": res.info.get("gamma_tests"), "floor_s": floor, "ours_s": t_ours,
+           "gamma_tests": res.info.get("gamma_tests"), "floor_s": floor,
+           "floor_cold_s": FLOOR_TESTS * t_cold, "ours_s": t_ours,
            "ours_over_floor": t_ours / floor}
     bracket = worker("ct_sb10ad", p, TIMEOUT, tmp, f"p{index}",
                      options={"gamma": 10.0 * res.gamma, "repeat": 3})
@@ -145,9 +177,10 @@ def _run_here() -> list[dict]:
     print_table(f"hinf: ours vs its Schur floor ({FLOOR_TESTS} tests x 2 ordered Schur forms), "
                 "SB10AD bracketed at 10x our gamma, hinfsyn (1 BLAS thread; achieved norms "
                 "recomputed here; ratios peer/ours only at equal γ)", rows,
-                ["plant", "states", "achieved_ours", "gamma_tests", "floor_s", "ours_s",
-                 "ours_over_floor", "sb10ad_achieved", "sb10ad_s", "ratio_sb10ad_over_ours",
-                 "sb10ad_status", "hinfsyn_s", "ratio_hinfsyn_over_ours", "hinfsyn_status"])
+                ["plant", "states", "achieved_ours", "gamma_tests", "floor_s",
+                 "floor_cold_s", "ours_s", "ours_over_floor", "sb10ad_achieved", "sb10ad_s",
+                 "ratio_sb10ad_over_ours", "sb10ad_status", "hinfsyn_s",
+                 "ratio_hinfsyn_over_ours", "hinfsyn_status"])
     summary = {"blas_threads": {v: os.environ.get(v) for v in THREAD_VARS}, "repeat": REPEAT,
                "floor_tests": FLOOR_TESTS, "equal": EQUAL, "timeout_s": TIMEOUT,
                "max_ours_over_floor": max(r["ours_over_floor"] for r in rows)}

@@ -63,7 +63,8 @@ def main() -> None:
                      "thread; achieved norms recomputed by a level-set iteration; ratios "
                      "peer/ours only at equal γ)\n")
         parts.append(md(d["rows"], ["plant", "states", "achieved_ours", "gamma_tests",
-                                    "floor_s", "ours_s", "ours_over_floor", "sb10ad_s",
+                                    "floor_s", "floor_cold_s", "ours_s", "ours_over_floor",
+                                    "sb10ad_s",
                                     "ratio_sb10ad_over_ours", "sb10ad_status", "hinfsyn_s",
                                     "ratio_hinfsyn_over_ours", "hinfsyn_status"]))
     d = load("h2")

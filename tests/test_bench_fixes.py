@@ -84,3 +84,24 @@ def test_machine_speed_reads_both_pieces_of_work():
     assert set(speed) == {"python_loop_s", "numpy_small_solves_s", "eigvals_200_s"}
     assert all(0 < v < 60 for v in speed.values())
     assert speed_text(speed).startswith("Python loop of 10^6 additions ")
+
+
+def test_hinf_floor_is_sampled_hot_and_cold_between_runs_of_ours(monkeypatch):
+    # A fake clock: ours takes 10, a floor test 3 right after ours (cold caches) and 1 after
+    # another test (hot). The floor's base is the hot time; the cold one is reported beside.
+    import bench.bench_hinf as bh
+
+    clock = {"t": 0.0, "cold": False}
+    monkeypatch.setattr(bh.time, "perf_counter", lambda: clock["t"])
+
+    def ours():
+        clock["t"] += 10.0
+        clock["cold"] = True
+        return "K"
+
+    def test():
+        clock["t"] += 3.0 if clock["cold"] else 1.0
+        clock["cold"] = False
+
+    t_ours, result, hot, cold = bh.ours_and_floor(ours, test, runs=4)
+    assert (t_ours, result, hot, cold) == (10.0, "K", 1.0, 3.0)
