@@ -40,6 +40,7 @@ from .common import REPEAT, repeats_for
 from .independent import closed_loop, hinf_check
 
 FLOOR_TESTS = 20         # gamma tests of a bisection to 1e-4 from a one-decade bracket
+HOT_BLOCK = 5            # floor tests per round of ours_and_floor: the first cold, 4 hot
 EQUAL = 1e-3             # relative difference of achieved norms counted as "equal γ"
 TIMEOUT = 40.0           # s, each peer subprocess
 RANDOM_ORDERS = (6, 12, 24, 48, 96)
@@ -115,8 +116,6 @@ def ours_and_floor(ours, test, runs: int) -> tuple[float, object, float, float]:
     return (statistics.median(t_ours), result, statistics.median(hot),
             statistics.median(cold))
 
-
-HOT_BLOCK = 5   # floor tests per round: the first cold, the median of the other 4 hot
 
 
 def _peer_status(ref: dict, theirs: float | None, ours: float) -> tuple[str, bool]:

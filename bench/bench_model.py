@@ -38,11 +38,12 @@ def _with_umbilicals(data: dict, count: int, seed: int = 0) -> dict:
     return out
 
 
-def _wall(command: list[str], repeat: int = 5, env: dict | None = None) -> float:
-    """Median wall time of ``command`` as a subprocess (its output discarded)."""
+def _wall(command: list[str], env: dict | None = None, warmup: int = 0) -> float:
+    """Median wall time of ``command`` as a subprocess (its output discarded), 5 runs after
+    ``warmup`` untimed ones."""
     return median_time(lambda: subprocess.run(command, check=True, stdout=subprocess.DEVNULL,
                                               env=env),
-                       repeat=repeat, warmup=0)[0]
+                       warmup=warmup)[0]
 
 
 def _cached_env(tmp: str) -> dict:
@@ -74,10 +75,10 @@ def cli_rows(aris_path: Path, tmp: str) -> list[dict]:
                  [cli, "build-model", str(aris_path), "--json"], 0.5))
     rows = []
     for label, command, target in commands:
-        _wall(command, repeat=1, env=cached)  # fills the cache
         rows.append({"model": f"{label} (subprocess, wall)",
                      "umbilicals": 13 if "build" in label else None,
-                     "seconds": _wall(command, env=cached), "uncached_s": _wall(command),
+                     "seconds": _wall(command, env=cached, warmup=1),  # it fills the cache
+                     "uncached_s": _wall(command),
                      "target_s": target, "interpreter_floor_s": floor})
     return rows
 

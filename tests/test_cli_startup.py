@@ -4,7 +4,7 @@ Start-up time is measured in bench/bench_model.py. What a test can hold without 
 import set: ``--help`` needs no numerical library, ``inspect`` needs numpy alone (it reads an
 .npz), and ``build-model`` adds only the config's parser (pydantic, yaml). A heavy import slipping
 into one of these paths (scipy, control, cvxpy, matplotlib, pint, sympy, dask) costs 0.05-0.3 s
-per call; typer 0.29 routes every parameter through pydantic and costs ~0.1 s on ``inspect``,
+per call; typer 0.29 routes every parameter through pydantic and costs ~0.15 s on ``inspect``,
 which is why pyproject.toml keeps typer below 0.29.
 """
 
@@ -67,7 +67,6 @@ def test_build_model_imports_only_numpy_and_the_config_parser(tmp_path):
     # Also the probe's own check: it reports the imports a command does make.
     assert _imports("build-model", ARIS, "-o", str(tmp_path / "m.npz")) == [
         "numpy", "pydantic", "yaml"]
-
 
 
 def test_command_annotations_are_objects_not_strings():

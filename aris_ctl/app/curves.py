@@ -26,12 +26,10 @@ def curve_files(output, option: str = "-o") -> tuple[Path, Path, Path]:
     ConfigError
         ``output`` is not a ``.csv`` path.
     """
-    from ..core.fileset import manifest_path_for
+    from ..core.fileset import expect_suffix, manifest_path_for
 
     out = Path(output)
-    if out.suffix.lower() != ".csv":
-        raise ConfigError(option, "expected a .csv path (the PNG and the manifest go beside "
-                          "it)", str(out))
+    expect_suffix(option, out, ".csv", "the PNG and the manifest go beside it")
     return out, out.with_suffix(".png"), manifest_path_for(out)
 
 
