@@ -175,6 +175,33 @@ def test_bias_equilibrium_matches_linear_shift_to_first_order():
     assert 5 < errors[0] / errors[1] < 20  # and the rest is second order (relative ~ eps)
 
 
+def _mode_gap_at_equilibrium(config) -> float:
+    """Largest relative gap between the linear model's modes (|eigenvalues| of the seeds'
+    linearization at the reference) and those of the nonlinear model linearized at its exact
+    static equilibrium under the biases."""
+    lin = mim_second_order(config)
+    n = lin.mass.shape[0]
+    A = np.block([[np.zeros((n, n)), np.eye(n)],
+                  [-np.linalg.solve(lin.mass, lin.stiffness),
+                   -np.linalg.solve(lin.mass, lin.damping)]])
+    nl = NonlinearModel(config)
+    zero = np.zeros(nl.n_inputs)
+    J = nl.jacobian(0.0, nl.equilibrium(), lambda t: zero)
+    e_lin, e_nl = (np.sort(np.abs(np.linalg.eigvals(M))) for M in (A, J))
+    return float(np.max(np.abs(e_nl / e_lin - 1.0)))
+
+
+def test_bias_mode_gap_is_what_the_readme_says(mim_config):
+    """The README's model.bias row: the bias loads add no stiffness to the linear model, so
+    against the nonlinear model at its exact equilibrium the shipped MIM's modes move by
+    0.19 %; without biases the two agree to the Jacobian's finite differences, and the gap
+    grows about linearly with the bias (equilibrium angle x umbilical geometry)."""
+    gap = _mode_gap_at_equilibrium(mim_config)
+    assert 1.5e-3 < gap < 2.3e-3, gap
+    assert _mode_gap_at_equilibrium(_scaled_bias(mim_config, 0.0)) < 1e-6
+    assert 5.0 < _mode_gap_at_equilibrium(_scaled_bias(mim_config, 10.0)) / gap < 15.0
+
+
 def symbolic_theta(config, x):
     return np.ravel(NonlinearModel(config).derivation.theta(x[:6]))
 

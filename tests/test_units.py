@@ -58,6 +58,18 @@ def test_unit_errors_still_raised():
     assert unit_factor("ft", "length") == (0.30479999999999996, None)
 
 
+@pytest.mark.parametrize("text, tesla", [
+    ("2000 gauss", 0.2), ("2000 G", 0.2), ("3.5 kG", 0.35), ("250 mG", 2.5e-5),
+    ("1e4 maxwell/cm**2", 1.0), ("0.35 T", 0.35), ("350 mT", 0.35),
+])
+def test_gauss_is_a_ten_thousandth_tesla(text, tesla):
+    """pint's gauss is CGS-Gaussian (its own dimension; its Gaussian context gives
+    0.99999999993e-4 T): as a flux density in SI it is 1e-4 T exactly, as magnet data give it."""
+    assert to_si(text, "flux_density") == pytest.approx(tesla, rel=1e-15)
+    with pytest.raises(ValueError, match="wrong dimension: expected force"):
+        to_si(text, "force")
+
+
 _LOAD = ("import sys, numpy as np; from aris_ctl import build_model, load_config; "
          "m = build_model(load_config(sys.argv[1])); "
          "np.save(sys.argv[2], np.hstack([m.A.ravel(), m.B.ravel(), m.C.ravel()])); "

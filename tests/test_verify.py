@@ -33,6 +33,7 @@ def test_every_section_7_case_passes(results):
         limit = 1e-9 if r.variant == "flotor_only" else 1e-3
         assert r.max_relative_error <= limit
         assert abs(r.natural_frequency - r.seed_frequency) <= 5e-5
+        assert r.reference == "seed" and r.reference_frequency == r.seed_frequency
         assert r.natural_frequency == pytest.approx(r.truth_frequency, rel=limit)
 
 
@@ -108,6 +109,10 @@ def test_section_7_with_real_assembly_masses_shifts_the_modes(massive):
         assert r.natural_frequency < massless - 1e-3  # a shift the seed's rounding can't hide
         assert r.max_relative_error <= 1e-2
         assert abs(r.natural_frequency - r.truth_frequency) <= 1e-3 * r.truth_frequency
+        # the seed's number stays the seed's; the band the mode is judged by is labelled
+        assert r.seed_frequency == massless
+        assert r.reference == f"measured band {low}-{high}"
+        assert r.reference_frequency == pytest.approx(0.5 * (low + high), abs=1e-12)
 
 
 def _exact_added_inertia(config, twist, h=1e-6):

@@ -219,6 +219,11 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
         text = f"{quantity.units}"
         if "hertz" in text or "cycle" in text or "revolutions" in text:
             return float(quantity.to("Hz").magnitude), 2.0 * math.pi
+    if dimension == "flux_density" and quantity.check(_GAUSSIAN_FLUX_DENSITY):
+        # pint's gauss is the CGS-Gaussian unit (its own dimension, convertible to tesla
+        # only through the "Gaussian" context, whose constants make 1 G = 0.99999999993e-4 T);
+        # as an SI value 1 G is 1e-4 T exactly (BIPM SI Brochure, 9th ed., table 9)
+        return float(quantity.to("gauss").magnitude) * 1e-4, None
     try:
         return float(quantity.to(si_unit).magnitude), None
     except pint.DimensionalityError:
@@ -229,6 +234,9 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
             f"(e.g. {examples})"
         ) from None
 
+
+# the dimension of pint's gauss (CGS-Gaussian: g^0.5 cm^-0.5 s^-1), not that of tesla
+_GAUSSIAN_FLUX_DENSITY = "[mass] ** 0.5 / [length] ** 0.5 / [time]"
 
 # what the stored factors depend on besides pint's version: the registry's own definitions
 REGISTRY_DEFINITIONS = ("micro_g = 1e-6 * g_0 = ug",)

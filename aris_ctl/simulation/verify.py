@@ -80,9 +80,14 @@ class CaseResult:
     threshold: float
     natural_frequency: float  # found in the model [rad/s]
     truth_frequency: float  # sqrt(k/m) of the truth model [rad/s]
-    seed_frequency: float  # 0.7346 or 0.4241 rad/s
+    seed_frequency: float  # the seed's 0.7346 or 0.4241 rad/s (section 7.1 / 7.3)
     passed: bool
     note: str = ""
+    # what natural_frequency is judged against: the seed's value, or for with_assembly_masses
+    # the middle of the measured MASSIVE_BANDS band (not a seed number: the seed has no
+    # assembly masses), and which of the two it is
+    reference_frequency: float = float("nan")
+    reference: str = "seed"
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -210,16 +215,18 @@ def added_inertia(config, scenario: Scenario) -> float:
 
 
 def _frequency_check(variant, found, truth, threshold, rotational):
-    """(ok, note, reference) of the natural frequency found against truth and the seed."""
+    """(ok, note, reference frequency, its source) of the natural frequency found against
+    truth and the seed (or, with the assembly masses, the measured band)."""
     if variant == "with_assembly_masses":
         low, high = MASSIVE_BANDS[rotational]
         ok = (abs(found - truth.natural_frequency) <= RAYLEIGH_TOLERANCE * found
               and low - SEED_ROUNDING <= found <= high + SEED_ROUNDING)
-        return ok, f"natural frequency {found:.6g} rad/s outside {low}-{high}", 0.5 * (low + high)
+        return (ok, f"natural frequency {found:.6g} rad/s outside {low}-{high}",
+                0.5 * (low + high), f"measured band {low}-{high}")
     seed = SEED_FREQUENCIES[rotational]
     ok = (abs(found - truth.natural_frequency) <= threshold * truth.natural_frequency
           and abs(found - seed) <= SEED_ROUNDING)
-    return ok, f"natural frequency {found:.6g} rad/s off (seed {seed})", seed
+    return ok, f"natural frequency {found:.6g} rad/s off (seed {seed})", seed, "seed"
 
 
 def run_case(config, variant: str, masses=None) -> CaseResult:
@@ -246,14 +253,15 @@ def run_case(config, variant: str, masses=None) -> CaseResult:
     if not zeta_ok:
         notes.append(f"config damping gives zeta = {zeta_config:.6g}, scenario says "
                      f"{zeta_scenario:.6g}")
-    freq_ok, freq_note, seed = _frequency_check(variant, found, truth, threshold,
-                                                scenario.is_rotational)
+    freq_ok, freq_note, reference, source = _frequency_check(variant, found, truth, threshold,
+                                                             scenario.is_rotational)
     if not freq_ok:
         notes.append(freq_note)
     return CaseResult(config.name.removeprefix("verify-"), _section(config), variant,
                       scenario.kind, ratio, truth.zeta, error, threshold, found,
-                      truth.natural_frequency, seed,
-                      bool(error <= threshold and freq_ok and zeta_ok), "; ".join(notes))
+                      truth.natural_frequency, SEED_FREQUENCIES[scenario.is_rotational],
+                      bool(error <= threshold and freq_ok and zeta_ok), "; ".join(notes),
+                      reference, source)
 
 
 def _section(config) -> str:
@@ -310,10 +318,14 @@ def run_verification(config_dir="configs/verify",
 def format_table(results: list[CaseResult]) -> str:
     """Plain-text table, one row per case and variant."""
     head = (f"{'case':28s} {'variant':20s} {'max rel err':>11s} {'limit':>7s} "
-            f"{'w_n model':>10s} {'w_n seed':>8s}  result")
+            f"{'w_n model':>10s} {'w_n ref':>8s}  result")
     rows = [head, "-" * len(head)]
     for r in results:
         rows.append(f"{r.case:28s} {r.variant:20s} {r.max_relative_error:11.3e} "
-                    f"{r.threshold:7.0e} {r.natural_frequency:10.6f} {r.seed_frequency:8.4f}  "
+                    f"{r.threshold:7.0e} {r.natural_frequency:10.6f} "
+                    f"{r.reference_frequency:8.4f}{' ' if r.reference == 'seed' else '*'} "
                     f"{'pass' if r.passed else 'FAIL'}{'  ' + r.note if r.note else ''}")
+    if any(r.reference != "seed" for r in results):
+        rows.append("* not a seed value: the middle of the band measured with the assembly "
+                    "masses (the seed's modes are 0.7346 / 0.4241 rad/s without them)")
     return "\n".join(rows)
