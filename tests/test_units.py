@@ -19,8 +19,7 @@ def _pint_to_si(value, dimension: str, system: str) -> float:
                      .to(si_unit).magnitude)
     number, _, unit = value.partition(" ")
     quantity = ureg.Quantity(float(number), ureg.parse_units(unit))
-    if dimension == "frequency" and any(t in f"{quantity.units}" for t in ("hertz", "cycle",
-                                                                           "revolutions")):
+    if dimension == "frequency" and "hertz" in f"{quantity.units}":
         return float(2.0 * math.pi * quantity.to("Hz").magnitude)
     return float(quantity.to(si_unit).magnitude)
 
@@ -56,6 +55,24 @@ def test_unit_errors_still_raised():
     with pytest.raises(ValueError, match="expected '<number> <unit>'"):
         to_si("9**9**9 kg", "mass")
     assert unit_factor("ft", "length") == (0.30479999999999996, None)
+
+
+@pytest.mark.parametrize("text, hz", [
+    ("6000 rpm", 100.0), ("60 rpm", 1.0), ("3 rps", 3.0), ("120 revolutions/min", 2.0),
+    ("2 cycle/s", 2.0), ("2 turn/s", 2.0), ("720 deg/s", 2.0), ("0.5 Hz", 0.5),
+    ("2 kHz", 2000.0), ("40 mHz", 0.04), ("6.283185307179586 rad/s", 1.0),
+    ("6.283185307179586 1/s", 1.0),
+])
+def test_frequency_units_in_rad_per_s(text, hz):
+    """Closed forms: a frequency is 2 pi f rad/s whatever the unit. The units that carry their
+    angle (rpm, rps, turn/s: pint's turn is 2 pi rad) are not multiplied by 2 pi again, as
+    rpm and rps were (6000 rpm read as 628 Hz)."""
+    assert to_si(text, "frequency") == pytest.approx(2.0 * math.pi * hz, rel=1e-14)
+
+
+def test_count_rate_is_not_a_frequency():
+    with pytest.raises(ValueError, match="count rate"):   # pint's cps: counts per second
+        to_si("100 cps", "frequency")
 
 
 @pytest.mark.parametrize("text, tesla", [

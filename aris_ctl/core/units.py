@@ -180,7 +180,7 @@ def unit_factor(unit: str, dimension: str) -> tuple[float, float | None]:
     """pint's conversion of the unit text ``unit`` to the SI unit of ``dimension``, cached.
 
     Returns ``(factor, cycles)``: the value in SI is ``magnitude * factor``, or
-    ``cycles * (magnitude * factor)`` for a frequency in cycles (Hz, rpm: pint treats rad as
+    ``cycles * (magnitude * factor)`` for a frequency in hertz (pint treats rad as
     dimensionless, so Hz and rad/s would convert 1:1; ``cycles`` is 2 pi and ``factor`` is to
     Hz). The same floats as converting each Quantity with pint, which multiplies by the same
     factor; one pint parse per distinct unit text instead of one Quantity per value.
@@ -216,9 +216,9 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
         raise ValueError(f"unknown unit {unit!r} ({type(exc).__name__})") from None
     quantity = ureg.Quantity(1.0, units)
     if dimension == "frequency" and quantity.check("[frequency]"):
-        text = f"{quantity.units}"
-        if "hertz" in text or "cycle" in text or "revolutions" in text:
-            return float(quantity.to("Hz").magnitude), 2.0 * math.pi
+        cycles = _frequency_cycles(quantity)
+        if cycles is not None:
+            return float(quantity.to("Hz").magnitude), cycles
     if dimension == "flux_density" and quantity.check(_GAUSSIAN_FLUX_DENSITY):
         # pint's gauss is the CGS-Gaussian unit (its own dimension, convertible to tesla
         # only through the "Gaussian" context, whose constants make 1 G = 0.99999999993e-4 T);
@@ -235,12 +235,31 @@ def _pint_factor(unit: str, dimension: str) -> tuple[float, float | None]:
         ) from None
 
 
+def _frequency_cycles(quantity) -> float | None:
+    """2 pi for a frequency in hertz (kHz, mHz, ...): pint's hertz is 1/s and its radian is
+    dimensionless, so a hertz value converted by pint would be read as rad/s. None for every
+    other frequency unit: rad/s, 1/s, deg/s, and the units that carry their angle (turn/s,
+    cycle/s, rpm, rps: pint's turn is 2 pi rad), which pint converts to rad/s itself.
+
+    Raises
+    ------
+    ValueError
+        For a count rate (pint's ``cps`` is counts per second, not cycles per second).
+    """
+    names = [name for name, _ in quantity.unit_items()]
+    if any("count" in name for name in names):
+        raise ValueError(f"unit {quantity.units:~} is a count rate, not a frequency: give "
+                         "Hz or rad/s")
+    return 2.0 * math.pi if any(name.endswith("hertz") for name in names) else None
+
+
 # the dimension of pint's gauss (CGS-Gaussian: g^0.5 cm^-0.5 s^-1), not that of tesla
 _GAUSSIAN_FLUX_DENSITY = "[mass] ** 0.5 / [length] ** 0.5 / [time]"
 
 # what the stored factors depend on besides pint's version: the registry's own definitions
 REGISTRY_DEFINITIONS = ("micro_g = 1e-6 * g_0 = ug",)
-FACTORS_FORMAT = 1
+# 2: rpm and rps were stored 2 pi too large by format 1 (they carry their angle)
+FACTORS_FORMAT = 2
 
 
 def _factors_entry_name() -> str:
