@@ -41,6 +41,14 @@ def test_simulate_overrides_with_units_and_bad_scenario(tmp_path):
     assert r.exit_code == 2 and "wrong dimension" in r.stderr
 
 
+def test_simulate_refuses_a_frequency_for_an_impulse(tmp_path):
+    # an override the scenario cannot use is refused, not silently ignored
+    r = run("simulate", str(ROOT / "configs" / "mim.yaml"), "--scenario", "impulse_force",
+            "--frequency", "1 Hz", "--no-nonlinear", "-o", str(tmp_path / "out"))
+    assert r.exit_code == 2 and "--frequency" in r.stderr and "impulse" in r.stderr
+    assert not (tmp_path / "out").exists()
+
+
 def test_verify_json_every_case_passes():
     r = run("verify", "--dir", str(ROOT / "configs" / "verify"), "--json")
     assert r.exit_code == 0, r.output

@@ -45,6 +45,9 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 
     config = load(config_path)
     kind = scenario_of(config, scenario_name).kind
+    if frequency is not None and kind.startswith("impulse"):   # not silently ignored
+        raise ConfigError("--frequency", f"the scenario is an impulse ({kind}: A e^-dt, no "
+                          "frequency); give it to a sine_* or base_* scenario", frequency)
     scenario = scenario_of(
         config, scenario_name,
         amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
