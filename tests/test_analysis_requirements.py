@@ -158,3 +158,44 @@ class _cfg:
         self.disturbances = disturbances or {}
         self.units = "si"
         self.name = "test"
+
+
+@pytest.mark.parametrize("section, weaker", [
+    ("isolation", {"enabled": False}), ("isolation", {"axes": ["x", "y"]}),
+    ("isolation", {"corner": "0.05 Hz"}), ("isolation", {"end": "30 Hz", "f_max": "30 Hz"}),
+    ("isolation", {"f_max": "5 Hz", "end": "5 Hz"}), ("isolation", {"attenuation_db": 40}),
+    ("isolation", {"margin_db": -3}),
+    ("iss_vibratory", {"enabled": False}), ("iss_vibratory", {"level_ug": 50}),
+    ("iss_vibratory", {"axes": ["z"]}),
+    ("iss_vibratory", {"f_max": "100 Hz", "knee_high": "50 Hz"}),
+    ("iss_vibratory", {"knee_low": "0.05 Hz"}), ("iss_vibratory", {"margin_db": -1}),
+    ("budgets", {"enabled": False}), ("budgets", {"sigma": 1}),
+    ("time_domain", {"enabled": False}),
+])
+def test_loosening_any_default_requirement_needs_the_flag(section, weaker):
+    """Every requirement, not only the margins: a weaker value is refused (naming the key and
+    the value) unless ``loosened: true``, and then every row of it says LOOSENED."""
+    with pytest.raises(ConfigError, match=rf"requirements\.{section}: .*loosen.*"
+                                          rf"requirements\.{section}\.loosened: true"):
+        parse_requirements({section: weaker})
+    req = getattr(parse_requirements({section: {**weaker, "loosened": True}}), section)
+    assert req.loosened_keys()
+
+
+@pytest.mark.parametrize("section, stricter", [
+    ("isolation", {"attenuation_db": 80, "f_max": "300 Hz"}), ("isolation", {"margin_db": 3}),
+    ("iss_vibratory", {"level_ug": 1.6}), ("iss_vibratory", {"knee_low": "0.2 Hz"}),
+    ("budgets", {"sigma": 4, "rattlespace": "1 cm"}), ("time_domain", {"scenarios": ["a"]}),
+])
+def test_tightening_needs_no_flag(section, stricter):
+    assert getattr(parse_requirements({section: stricter}), section).loosened_keys() == []
+
+
+def test_a_loosened_requirement_is_marked_on_its_rows():
+    model = sdof_isolator(fn_hz=0.001, zeta=0.0)
+    cfg = {"isolation": {"axes": ["x", "y"], "loosened": True},
+           "margins": {"enabled": False, "loosened": True}}
+    rows = [r for r in run_check(_cfg(cfg), model, _good_controller()).requirements
+            if r.name.startswith("isolation")]
+    assert [r.name for r in rows] == ["isolation.x", "isolation.y"]
+    assert all("LOOSENED by the config: requirements.isolation: axes" in r.detail for r in rows)

@@ -55,7 +55,7 @@ def test_aris_yaml_marks_sources_and_carries_a_design(aris_dict):
         frame=[[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]), "actuators[4].cross_flexure.frame"),
     (lambda d: d["actuators"][0]["arm"].update(mass=-1.0), "actuators[0].arm.mass"),
     (lambda d: d["actuators"][6]["pushrod"].update(principal=[1e-4, -1e-4, 1e-4]),
-     "actuators[6].pushrod"),
+     "actuators[6].pushrod.principal"),
     (lambda d: d["actuators"][5].update(flexure_stiffness=-1.0),
      "actuators[5].flexure_stiffness"),
     (lambda d: d["actuators"][5].update(force_constant="2 N/m"), "actuators[5].force_constant"),

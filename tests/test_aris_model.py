@@ -147,7 +147,8 @@ def test_off_center_umbilical_is_rigid_body_transfer():
         "name": "off-center", "system": "aris",
         "flotor": {"mass": 800.0, "principal": [260.0, 280.0, 100.0], "mass_center": [0, 0, 1.0]},
         "umbilicals": [{"name": "u1", "flotor_point": (r + [0, 0, 1.0]).tolist(),
-                        "frame": rot.tolist(), "stiffness": k.tolist(), "damping": c.tolist()}]})
+                        "frame": rot.tolist(), "stiffness": k.tolist(), "damping": c.tolist()}],
+        "actuators_underactuated": True})  # no coils: a passive umbilical study
     x, y, z = r
     r_cross = np.array([[0, -z, y], [z, 0, -x], [-y, x, 0]])
     t = np.block([[rot, -rot @ r_cross], [np.zeros((3, 3)), rot]])
@@ -195,7 +196,8 @@ def test_massless_stiffless_assemblies_reproduce_flotor_model_exactly(aris_dict)
         act["pushrod"] = {"mass": 0.0}
         act["flexure_stiffness"] = 0.0
     with_assemblies = second_order(parse_config(data))
-    data["actuators"] = []
+    data.update(actuators=[], actuators_underactuated=True)  # the flotor alone: passive
+    data["simulation"]["scenarios"].pop("coil_drive")  # it drives coils the flotor lacks
     flotor_only = second_order(parse_config(data))
     for key in ("mass", "stiffness", "damping", "bias"):
         np.testing.assert_array_equal(getattr(with_assemblies, key), getattr(flotor_only, key))

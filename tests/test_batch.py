@@ -231,7 +231,8 @@ def test_montecarlo_refuses_a_controller_of_another_config(tmp_path):
     k = tmp_path / "K.npz"
     np.savez(k, A=np.zeros((0, 0)), B=np.zeros((0, 1)), C=np.zeros((1, 0)), D=np.zeros((1, 1)),
              input_names=np.array(["y.acc.x"]), output_names=np.array(["u.coil1"]),
-             meta=np.array(json.dumps({"config_name": "aris-ispr-representative"})))
+             meta=np.array(json.dumps({"kind": "controller",
+                                       "config_name": "aris-ispr-representative"})))
     r = CliRunner().invoke(app, ["montecarlo", MIM, "--controller", str(k), "--samples", "2",
                                  "--workers", "0", "-o", str(tmp_path / "o")])
     assert r.exit_code == 2 and "aris-ispr-representative" in r.stderr, r.output

@@ -88,7 +88,9 @@ def test_sine_current_needs_known_coils(tmp_path):
     (tmp_path / "bad.yaml").write_text(text)
     r = run("simulate", str(tmp_path / "bad.yaml"), "--scenario", "coil_drive",
             "--no-nonlinear", "-o", str(tmp_path))
-    assert r.exit_code == 2 and "simulation.coils.coil9" in r.stderr
+    # refused at load, naming the scenario (every command, not only simulate)
+    assert r.exit_code == 2 and "simulation.scenarios.coil_drive.coils.coil9" in r.stderr
+    assert run("build-model", str(tmp_path / "bad.yaml")).exit_code == 2
     text = text.replace("coils: {coil9: 1.0, coil3: 1.0, coil5: 1.0, coil7: 1.0}, ", "")
     (tmp_path / "bad.yaml").write_text(text)
     r = run("simulate", str(tmp_path / "bad.yaml"), "--scenario", "coil_drive",

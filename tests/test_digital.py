@@ -210,6 +210,21 @@ def test_discrete_check_reaches_the_continuous_margins_at_a_high_rate(mim_config
                - cont.margins.multiloop_disk_gain_margin_db) < 0.3
 
 
+def test_a_discrete_controller_at_another_rate_than_the_config_fails(mim_config):
+    """The config's controller.sample_rate is the flight computer's: the same design
+    discretized at 2 kHz and judged against the 1 kHz config FAILs, naming both rates; at
+    1 kHz no rate row is added (the requirement count of a matching file is unchanged)."""
+    from aris_ctl.models import build_model
+
+    model, k = build_model(mim_config), _mim_h2(mim_config)
+    at_config = run_check(mim_config, model, discretize(k, 1000.0))
+    assert "controller.sample_rate" not in [r.name for r in at_config.requirements]
+    other = run_check(mim_config, model, discretize(k, 2000.0))
+    row = next(r for r in other.requirements if r.name == "controller.sample_rate")
+    assert not row.passed and not other.ok
+    assert "2000 Hz" in row.where and "1000 Hz" in row.where
+
+
 _CACHE = {}
 
 
@@ -293,10 +308,13 @@ def test_export_cli_bad_input_exits_2_with_one_line(tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and key in lines[0], (args, r.stderr)
     assert not (tmp_path / "out").exists()
-    # the output may not be an input (nor contain one): nothing is overwritten
+    # no file of the set may be an input: nothing is overwritten
+    named = tmp_path / "K_d.npz"
+    named.write_bytes(src.read_bytes())
     before = src.read_bytes()
-    r = run("export", src, "--rate", "100", "-o", tmp_path)
-    assert r.exit_code == 2 and "-o" in r.stderr and src.read_bytes() == before
+    r = run("export", named, "--rate", "100", "-o", tmp_path)
+    assert r.exit_code == 2 and "-o" in r.stderr and "is also the CONTROLLER" in r.stderr
+    assert named.read_bytes() == before and not (tmp_path / "manifest.json").exists()
     r = run("export", src, "--rate", "100", "-o", src)
     assert r.exit_code == 2 and src.read_bytes() == before
 

@@ -83,3 +83,59 @@ def test_destabilized_controller_fails_check(shipped_design, tmp_path, change):
 def test_check_bad_controller_file_exits_2(tmp_path):
     r = run("check", ROOT / "configs" / "mim.yaml", "--controller", tmp_path / "none.npz")
     assert r.exit_code == 2 and "not found" in r.stderr
+
+
+@pytest.mark.parametrize("signal", ["a.E.x", "x.x_a.x", "y.rel_pos.x"])
+def test_controller_reading_an_unmeasured_or_repeated_signal_is_bad_input(shipped_design,
+                                                                         tmp_path, signal):
+    """A controller input that is a model output but no sensor (the ideal acceleration a.E,
+    a state) could not be built; a name given twice is ambiguous: exit 2, naming it."""
+    config, controller, _ = shipped_design
+    data = load_npz(controller)
+    names = [str(n) for n in data["input_names"]]
+    if signal in names:        # the repeated case: the first input's name given twice
+        names[1] = names[0] = signal
+    else:
+        names[0] = signal
+    bad = tmp_path / "bad.npz"
+    save_npz(bad, meta=data["meta"], A=data["A"], B=data["B"], C=data["C"], D=data["D"],
+             input_names=np.array(names), output_names=np.array(data["output_names"]))
+    r = run("check", config, "--controller", bad)
+    assert r.exit_code == 2, r.output
+    assert "controller.input_names" in r.stderr and signal in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_reported_gain_margin_is_where_the_loop_goes_unstable(shipped_design, tmp_path):
+    """margins.gain is the smallest loop-at-a-time margin: every loop (a coil: its controller
+    row; a measurement: its column) scaled either way by the reported margin -0.5 dB stays
+    stable, and the loop it names scaled by +0.5 dB does not. The loop is rebuilt from the
+    saved files with python-control alone. On the shipped MIM h2 design the smallest is the
+    crossing at 0 Hz of y.rel_pos.z (17.4 dB), which the frequency grid alone did not see
+    (19.3 dB at y.rel_rot.z was reported)."""
+    import control as ct
+
+    from .robust_probe import loop_parts
+
+    config, controller, _ = shipped_design
+    verdict = json.loads(run("check", config, "--controller", controller, "--json").stdout)
+    row = next(q for q in verdict["requirements"] if q["name"] == "margins.gain")
+    named, gm = row["where"].split(":")[0], row["value"]
+    assert run("build-model", config, "-o", tmp_path / "m.npz").exit_code == 0
+    g, k = loop_parts(tmp_path / "m.npz", controller)
+    data = load_npz(controller)
+    ins, outs = [str(n) for n in data["input_names"]], [str(n) for n in data["output_names"]]
+
+    def unstable(signal, db):
+        left, right = np.ones(len(outs)), np.ones(len(ins))
+        if signal in outs:
+            left[outs.index(signal)] = 10 ** (db / 20)
+        else:
+            right[ins.index(signal)] = 10 ** (db / 20)
+        kk = ct.ss(k.A, k.B * right, left[:, None] * k.C, left[:, None] * k.D * right)
+        return np.max(np.linalg.eigvals(ct.feedback(g, kk, sign=+1).A).real) > 0
+
+    for signal in outs + ins:
+        for sign in (1.0, -1.0):
+            assert not unstable(signal, sign * (abs(gm) - 0.5)), (signal, sign, gm)
+    assert unstable(named, np.sign(gm) * (abs(gm) + 0.5)), (named, gm)

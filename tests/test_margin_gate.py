@@ -214,3 +214,22 @@ def test_analysis_is_remembered_by_content_and_recomputed_on_any_change():
     assert analyze(None, model, louder) is not first
     assert analyze(None, model, k, f_hz=np.logspace(-3, 2, 50)) is not first
     assert analyze(_cfg(), model, k) is not analyze(_cfg(), model, k)
+
+
+def test_gain_margin_counts_the_crossing_at_zero_frequency():
+    """Closed form: G = 1/(s + 1), u = 0.5 y (positive feedback), L = -K G, L(0) = -0.5 and
+    Im L(jw) > 0 for every w > 0: no grid sign change, yet a gain of 2 (6.02 dB) puts the
+    closed-loop pole at s = 0."""
+    from aris_ctl.analysis.robust_margins import classical_from_response
+
+    def h(f):
+        return -0.5 / (2j * np.pi * np.asarray(f) + 1.0)
+
+    f = np.logspace(-5, 3, 400)
+    gm, f_gm, _, _ = classical_from_response(h(f), f, lambda x: complex(h(x)))
+    assert gm == pytest.approx(20 * np.log10(2.0), rel=1e-12) and f_gm == 0.0
+    assert classical_from_response(h(f), f)[0] == np.inf      # the grid alone misses it
+    # an integrator (h(0) infinite) has no finite crossing there
+    gm_int = classical_from_response(-1 / (2j * np.pi * f), f,
+                                     lambda x: complex(-1 / (2j * np.pi * x)))[0]
+    assert gm_int == np.inf

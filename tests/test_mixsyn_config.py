@@ -76,3 +76,20 @@ def test_mixsyn_schema_rejects_bad_keys():
         parse_design({"mixsyn": {"at": "middle"}})
     with pytest.raises(ConfigError):
         parse_design({"mixsyn": {"outputs": []}})
+
+
+def test_mixsyn_refuses_a_channel_entry_that_matches_nothing():
+    """[y.rel_pos, y.rel_rott]: the typo would drop the rotation channel silently."""
+    import copy
+
+    from aris_ctl.config.loader import load_config
+    from aris_ctl.core.errors import ConfigError
+    from aris_ctl.models import build_model
+
+    config = load_config(ROOT / "configs" / "mim.yaml")
+    design = copy.deepcopy(config.design)
+    design["mixsyn"]["outputs"] = ["y.rel_pos", "y.rel_rott"]
+    bad = config.model_copy(update={"design": design})
+    with pytest.raises(ConfigError) as err:
+        synthesize_from_config("mixsyn", bad, build_model(config))
+    assert str(err.value).startswith("design.mixsyn.outputs[1]") and "y.rel_rott" in str(err.value)

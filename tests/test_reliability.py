@@ -327,7 +327,8 @@ def controller_arrays():
     return {"A": np.zeros((0, 0)), "B": np.zeros((0, len(ins))), "C": np.zeros((len(outs), 0)),
             "D": np.zeros((len(outs), len(ins))), "input_names": np.array(ins),
             "output_names": np.array(outs),
-            "meta": np.array(json.dumps({"method": "zero", "config_name": BASE["name"]}))}
+            "meta": np.array(json.dumps({"kind": "controller", "method": "zero",
+                                         "config_name": BASE["name"]}))}
 
 
 def _bad_npz(arrays: dict, case: str) -> dict:
@@ -606,6 +607,207 @@ def test_publish_set_stale_entry_outside_is_not_deleted(work):
         outside.unlink()
 
 
+# --------------------------------------------------------------------------- inputs and sets
+def test_publish_set_never_removes_an_input_or_a_changed_member(work):
+    """Of the old set's members the new one drops, only a file the command did not read and
+    that still holds the bytes the old manifest recorded is removed."""
+    members = [work / f"f{i}.txt" for i in range(4)]
+    with publish_set(members, work / "manifest.json") as files:
+        for p in members:
+            files.stage(p).write_text("old")
+    members[1].write_text("edited by the user")
+    with publish_set(members[:1], work / "manifest.json",
+                     inputs=[("--plant", members[2])]) as files:
+        files.stage(members[0]).write_text("new")
+    assert_complete_set(work / "manifest.json")
+    assert members[1].read_text() == "edited by the user"   # replaced: not the set's any more
+    assert members[2].read_text() == "old"                  # an input of this command
+    assert not members[3].exists()                          # the set's own stale member
+
+
+def test_publish_set_refuses_to_overwrite_an_input(work):
+    from aris_ctl.core.errors import ConfigError
+
+    _publish(work, "old")
+    before = tree(work)
+    with pytest.raises(ConfigError, match="also the --controller"), publish_set(
+            _members(work), work / "manifest.json", inputs=[("--controller", _members(work)[1])]
+    ) as files:
+        for p in _members(work):
+            files.stage(p).write_text("new")
+    assert tree(work) == before
+
+
+def test_synthesize_from_the_plant_file_of_the_set_keeps_it(work):
+    """synthesize --plant K.plant.npz -o K.npz removed its own input (the old set listed it)."""
+    assert cli("synthesize", "h2", MIM, "-o", work / "K.npz", "--json").exit_code == 0
+    plant = work / "K.plant.npz"
+    before = plant.read_bytes()
+    r = cli("synthesize", "h2", "--plant", plant, "-o", work / "K.npz", "--json")
+    assert r.exit_code == 0, r.output
+    assert plant.read_bytes() == before
+    data = assert_complete_set(work / "K.manifest.json")
+    assert list(data["members"]) == ["K.npz"] and data["set_kind"] == "controller"
+
+
+def test_a_hand_made_manifest_deletes_nothing(work):
+    """A manifest listing the config (even with its true SHA-256) and a file it never wrote:
+    both stay."""
+    cfg = write_config(work, BASE, "cfg.yaml")
+    (work / "notes.txt").write_text("mine")
+    digest = hashlib.sha256(cfg.read_bytes()).hexdigest()
+    (work / "K.manifest.json").write_text(json.dumps({
+        "kind": "aris-ctl file set", "members": {"K.npz": "x", "cfg.yaml": digest,
+                                                 "notes.txt": "y"}}))
+    r = cli("synthesize", "h2", cfg, "-o", work / "K.npz", "--json")
+    assert r.exit_code == 0, r.output
+    assert cfg.read_text() == yaml.safe_dump(BASE, sort_keys=False)
+    assert (work / "notes.txt").read_text() == "mine"
+
+
+def _labelled(arrays: dict) -> dict:
+    """``arrays`` with ``meta.kind`` = controller, as aris-ctl writes controller files."""
+    meta = {**json.loads(str(arrays["meta"])), "kind": "controller"}
+    return {**arrays, "meta": np.array(json.dumps(meta))}
+
+
+def _copy(src: Path, dst: Path) -> Path:
+    dst.parent.mkdir(parents=True, exist_ok=True)
+    dst.write_bytes(src.read_bytes())
+    return dst
+
+
+@pytest.mark.parametrize("case", ["sweep", "sweep-pareto", "montecarlo", "report-png",
+                                  "report-manifest", "robustness-manifest", "export",
+                                  "simulate-manifest", "simulate-closed-loop"])
+def test_path_fixed_output_names_never_replace_an_input(work, controller_arrays, case):
+    """The files a command writes under fixed names in its output folder (a study's
+    summary.json, a report page, a set's manifest, export's K_d.npz, a closed-loop CSV) were
+    not checked against the inputs: sweep, montecarlo and report overwrote them."""
+    k = work / "K.npz"
+    np.savez(k, **_labelled(controller_arrays))
+    grid = "grid:\n  design.performance.rattlespace.weight.gain: [10.0]\n"
+    o = work / "o"
+    if case == "sweep":
+        cfg, g = _copy(MIM, o / "summary.json"), o / "pareto.png"
+        g.write_text(grid)
+        args, named = ["sweep", cfg, "--grid", g, "--workers", "0", "-o", o], "pareto.png"
+    elif case == "sweep-pareto":
+        g = o / "pareto" / "point-00000-h2.yaml"
+        g.parent.mkdir(parents=True)
+        g.write_text(grid)
+        args, named = ["sweep", MIM, "--grid", g, "--workers", "0", "-o", o], g.name
+    elif case == "montecarlo":
+        cfg, kk = _copy(MIM, o / "report.pdf"), _copy(k, o / "summary.json")
+        args = ["montecarlo", cfg, "--controller", kk, "--samples", "2", "--workers", "0",
+                "-o", o]
+        named = "report.pdf"
+    elif case.startswith("report"):
+        kk = _copy(k, o / ("01_title.png" if case == "report-png" else "manifest.json"))
+        args = ["report", MIM, "--controller", kk, "-o", work / "r" / "r.pdf", "--png-dir", o,
+                "--summary", work / "r" / "s.json"]
+        named = kk.name
+    elif case == "robustness-manifest":
+        kk = _copy(k, o / "robustness.manifest.json")
+        args, named = ["robustness", MIM, "--controller", kk, "-o", o], kk.name
+    elif case == "export":
+        kk = _copy(k, o / "K_d.npz")
+        args, named = ["export", kk, "--rate", "1000", "-o", o], "K_d.npz"
+    else:
+        closed = case == "simulate-closed-loop"
+        named = ("impulse_force_closed_loop_linear.csv" if closed else
+                 "impulse_force.manifest.json")
+        src = _copy(k if closed else MIM, o / named)
+        args = ["simulate", MIM, "--controller", src] if closed else ["simulate", src]
+        args += ["--scenario", "impulse_force", "--no-nonlinear", "-o", o]
+    line = refused(work, args, "--png-dir" if case.startswith("report") else "-o")
+    assert named in line and "refusing to overwrite it" in line
+
+
+def _dynamic(arrays: dict) -> dict:
+    """``arrays`` with one stable state (export reduces and discretizes a dynamic controller)."""
+    m, p = arrays["B"].shape[1], arrays["C"].shape[0]
+    return {**_labelled(arrays), "A": -np.eye(1), "B": np.ones((1, m)),
+            "C": 0.1 * np.ones((p, 1))}
+
+
+def test_export_into_a_folder_holding_its_input_under_another_name(work, controller_arrays):
+    """Refused as 'would replace the input' though no file of the set has its name."""
+    k = work / "K.npz"
+    np.savez(k, **_dynamic(controller_arrays))
+    before = k.read_bytes()
+    r = cli("export", k, "--rate", "1000", "-o", work, "--json")
+    assert r.exit_code == 0, r.output
+    assert k.read_bytes() == before
+    data = assert_complete_set(work / "manifest.json")
+    assert data["set_kind"] == "export" and data["kind"] == "aris-ctl file set"
+
+
+def _fake_set(folder: Path, kind: str | None, names=("01_title.png", "summary.json")) -> None:
+    """A set of ``kind`` (None: an old manifest without set_kind) with the given members."""
+    members = [folder / n for n in names]
+    with publish_set(members, folder / "manifest.json", {"date": "x"}, kind or "report") as f:
+        for p in members:
+            f.stage(p).write_text(p.name)
+    if kind is None:
+        data = json.loads((folder / "manifest.json").read_text())
+        del data["set_kind"]
+        (folder / "manifest.json").write_text(json.dumps(data))
+
+
+@pytest.mark.parametrize("old", ["report", None], ids=["report", "old-report-manifest"])
+def test_export_into_a_report_png_folder_is_refused(work, controller_arrays, old):
+    """Every set's manifest had the same kind: an export into a report's PNG folder removed
+    the report's PNGs and summary.json as stale members."""
+    k = work / "K.npz"
+    np.savez(k, **_dynamic(controller_arrays))
+    folder = work / "r_png"
+    folder.mkdir()
+    _fake_set(folder, old, ("01_title.png", "summary.json", "../r.pdf"))
+    line = refused(work, ["export", k, "--rate", "1000", "-o", folder], "-o")
+    assert "another set" in line and "'report'" in line and "'export'" in line
+
+
+def test_report_into_an_export_folder_is_refused(work, controller_arrays):
+    k = work / "K.npz"
+    np.savez(k, **_dynamic(controller_arrays))
+    assert cli("export", k, "--rate", "1000", "-o", work / "flight", "--json").exit_code == 0
+    line = refused(work, ["report", MIM, "--controller", k, "-o", work / "r.pdf", "--png-dir",
+                          work / "flight"], "--png-dir")
+    assert "'export'" in line and "'report'" in line
+
+
+def test_a_curve_and_a_controller_of_one_stem_are_two_sets(work):
+    """tradeoff -o K.csv and synthesize -o K.npz share K.manifest.json: the second would
+    have removed the first's files."""
+    _fake_set(work, "tradeoff curve", ("K.csv", "K.png"))
+    (work / "manifest.json").rename(work / "K.manifest.json")
+    line = refused(work, ["synthesize", "h2", MIM, "-o", work / "K.npz"], "-o")
+    assert "'tradeoff curve'" in line and "'controller'" in line
+
+
+def test_an_old_export_manifest_is_read_as_an_export_set(work, controller_arrays):
+    """Export manifests written before set_kind said "kind": "controller" (the controller's
+    meta overrode it): a new export over one replaces that set, stale members included."""
+    from aris_ctl.core.fileset import set_kind
+
+    k = work / "K.npz"
+    np.savez(k, **_dynamic(controller_arrays))
+    flight = work / "flight"
+    assert cli("export", k, "--rate", "1000", "-o", flight, "--json").exit_code == 0
+    data = json.loads((flight / "manifest.json").read_text())
+    (flight / "old.csv").write_text("stale")
+    data.update(kind="controller", members={**data["members"],
+                                            "old.csv": hashlib.sha256(b"stale").hexdigest()})
+    del data["set_kind"]
+    (flight / "manifest.json").write_text(json.dumps(data))
+    assert set_kind(read_manifest(flight / "manifest.json"), flight / "manifest.json") == \
+        "export"
+    assert cli("export", k, "--rate", "500", "-o", flight, "--json").exit_code == 0
+    assert_complete_set(flight / "manifest.json")
+    assert not (flight / "old.csv").exists()
+
+
 _SLOW_WRITER = """
 import sys, time
 from pathlib import Path
@@ -717,7 +919,8 @@ def runs(tmp_path_factory, controller_arrays):
     base = tmp_path_factory.mktemp("signals")
     cfg = _small_config(base)
     k0 = base / "K0.npz"
-    np.savez(k0, **{**controller_arrays, "meta": np.array(json.dumps({"method": "zero"}))})
+    np.savez(k0, **{**controller_arrays, "meta": np.array(json.dumps({"kind": "controller",
+                                                                      "method": "zero"}))})
     old_report = base / "old_report"
     old_synth = base / "old_synth"
     report = [PY, "-m", "aris_ctl", "report", str(cfg), "--controller", str(k0), "-o",

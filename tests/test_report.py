@@ -35,6 +35,17 @@ def test_report_has_every_section_and_one_png_per_page(report):
     assert not list(out.rglob("*.tmp"))  # atomic writes leave no temporaries
 
 
+def test_png_names_are_known_before_the_analysis(report):
+    """report checks the page PNG names against its inputs before analysing: every name a
+    report writes is one of possible_png_names()."""
+    from aris_ctl.report.pdf import PAGE_ORDER, possible_png_names
+
+    _, res = report
+    assert {p.name for p in res.pngs} <= possible_png_names()
+    assert res.sections == [p for p in PAGE_ORDER if p in res.sections]
+    assert "04_mixed_trade_off.png" in possible_png_names()   # an optional page's name
+
+
 def test_pdf_page_count(report):
     _, res = report
     pages = res.pdf.read_bytes().count(b"/Type /Page") - res.pdf.read_bytes().count(

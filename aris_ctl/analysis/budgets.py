@@ -61,10 +61,16 @@ def _inputs(sys) -> list[str]:
 
 
 def output_psd(sys: ct.StateSpace, outputs: list[str], env: EnvironmentPSD, f_hz) -> np.ndarray:
-    """PSD of each output, shape (len(f_hz), len(outputs)), (unit of output)^2/Hz."""
+    """PSD of each output, shape (len(f_hz), len(outputs)), (unit of output)^2/Hz: the
+    stator environment and, where ``sys`` has the inputs, the sensor noise of ``env.noise``
+    (:mod:`.noise`), all independent."""
     ins = _inputs(sys)
-    h = response(sys, outputs, ins, f_hz)
-    g = np.column_stack([env.at(f_hz, i.split(":")[-1]) for i in ins])
+    labels = set(sys.input_labels)
+    noise = [i for i in env.noise if i in labels and env.noise[i] > 0]
+    h = response(sys, outputs, ins + noise, f_hz)
+    f = np.asarray(f_hz, float)
+    g = np.column_stack([env.at(f, i.split(":")[-1]) for i in ins]
+                        + [np.full(f.shape, env.noise[i]) for i in noise])
     return np.einsum("foj,fj->fo", np.abs(h) ** 2, g)
 
 

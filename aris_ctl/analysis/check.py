@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
+from dataclasses import replace
 
 import control as ct
 import numpy as np
@@ -31,12 +32,13 @@ from .judges import (
     judge_isolation,
     judge_iss,
     judge_margins,
+    judge_rate,
     judge_robustness,
     judge_time_domain,
     margin_info,
-    rate_info,
 )
 from .margins import MarginData, margin_data
+from .noise import noise_psd, with_noise_inputs
 from .robust_margins import delay_margin, disk_margin, output_loop_margins
 from .sampled import SampledStability, sampled_stability
 from .systems import as_statespace
@@ -115,6 +117,28 @@ def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
     return data
 
 
+# result name prefix -> requirements section (margins mark their own rows: judges.margin_result)
+_SECTIONS = {"isolation.": "isolation", "iss_vibratory.": "iss_vibratory",
+             "budget.": "budgets", "time_domain.": "time_domain"}
+
+
+def _mark_loosened(requirements, results) -> None:
+    """Say LOOSENED on every row of a requirement the config weakened (``loosened: true``)."""
+    for prefix, section in _SECTIONS.items():
+        keys = getattr(requirements, section).loosened_keys()
+        if not keys:
+            continue
+        note = f"LOOSENED by the config: requirements.{section}: {', '.join(keys)}"
+        for item in results:
+            if item.name.startswith(prefix):
+                item.detail = (item.detail + "; " if item.detail else "") + note
+
+
+def _with_noise(config, env):
+    """The environment with the config's sensor noise (:func:`.noise.noise_psd`)."""
+    return replace(env, noise=noise_psd(config))
+
+
 def anti_alias_of(spec) -> tuple[float, int] | None:
     """(corner Hz, order) of ``controller.anti_alias``, or None."""
     aa = spec.anti_alias
@@ -179,6 +203,8 @@ def _analyze(config, model, controller, f_hz) -> Analysis:
     if controller.isdtime(strict=True):
         return analyze_sampled(config, model, controller, reqs, env, f_hz)
     closed, opened = close_loop(model, controller), open_loop(model)
+    # the budgets and bands see the sensor noise too (analysis.noise), on their own loop
+    noisy, env_noise = close_loop(with_noise_inputs(model), controller), _with_noise(config, env)
     freq = frequency_data(model, controller, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
     bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
@@ -193,8 +219,8 @@ def _analyze(config, model, controller, f_hz) -> Analysis:
         model=model, controller=controller, closed=closed, opened=opened,
         requirements=reqs, environment=env, freq=freq,
         margins=margins,
-        bands=predict_bands(closed, opened, env, bands, point=iss.point),
-        budgets=budgets(closed, env, reqs.budgets.sigma, point=iss.point),
+        bands=predict_bands(noisy, opened, env_noise, bands, point=iss.point),
+        budgets=budgets(noisy, env_noise, reqs.budgets.sigma, point=iss.point),
         robust=robust_data(config, model, controller, margins) if reqs.margins.enabled else None,
         runs=runs,
         mu=_mu_analysis(config, controller) if stable and reqs.robustness.stability else None,
@@ -228,12 +254,15 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
         else float(controller.dt)
     loop = sampled_loop(model, controller, delay, _hz(spec.amplifier_bandwidth),
                         anti_alias_of(spec))
+    # sensor noise enters before the anti-alias filter and the sampler (analysis.noise)
+    noisy = sampled_loop(with_noise_inputs(model), controller, delay,
+                         _hz(spec.amplifier_bandwidth), anti_alias_of(spec))
+    env_noise = _with_noise(config, env)
     opened = open_loop(model)
     freq = sampled_frequency_data(loop, model, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
     bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
-    nyquist = 0.5 / loop.dt
-    f_margin = freq.f_hz[freq.f_hz < nyquist]
+    f_margin = _margin_grid(freq.f_hz, 0.5 / loop.dt)
     margins = margin_data(loop.discrete_model, loop.delayed, loop.closed, f_margin)
     stable = bool(margins.max_real_pole < 0)
     runs = []
@@ -244,10 +273,20 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
         name=getattr(config, "name", "") if config is not None else "",
         model=model, controller=controller, closed=loop, opened=opened,
         requirements=reqs, environment=env, freq=freq, margins=margins,
-        bands=predict_bands(loop, opened, env, bands, point=iss.point),
-        budgets=budgets(loop, env, reqs.budgets.sigma, point=iss.point),
+        bands=predict_bands(noisy, opened, env_noise, bands, point=iss.point),
+        budgets=budgets(noisy, env_noise, reqs.budgets.sigma, point=iss.point),
         robust=sampled_robust_data(config, loop, margins) if reqs.margins.enabled else None,
         runs=runs, sampled=loop)
+
+
+def _margin_grid(f_hz: np.ndarray, nyquist: float, points: int = 200) -> np.ndarray:
+    """The analysis grid below Nyquist, where a discrete loop's margins live; a log grid of
+    its own up to Nyquist when fewer than ``points`` / 10 of it are: a rate whose Nyquist
+    lies below the analysis band (an export at 0.001 Hz) is judged, not left without a grid."""
+    below = f_hz[f_hz < nyquist]
+    if below.size >= points // 10:
+        return below
+    return np.geomspace(nyquist * 1e-5, nyquist * (1 - 1e-9), points)
 
 
 def evaluate(a: Analysis) -> CheckResult:
@@ -272,7 +311,8 @@ def evaluate(a: Analysis) -> CheckResult:
         info += td_info
     reqs += judge_robustness(a)
     if a.sampled is not None:
-        info += rate_info(a)
+        reqs += judge_rate(a)
+    _mark_loosened(r, reqs)
     if not stable:
         for item in reqs:
             item.passed = False

@@ -23,6 +23,24 @@ from .systems import add_angular_acceleration, as_statespace, labels_with
 
 
 def _check_names(model: ct.StateSpace, controller: ct.StateSpace) -> None:
+    """The controller reads sensor signals (``y:*`` outputs of the model) and drives
+    actuators (``u:*`` inputs), each once: a state, the ideal acceleration ``a:E:*`` or an
+    umbilical force is an output of the model but no sensor measures it, so a controller
+    reading it could not be built."""
+    for key, names in (("controller.input_names", controller.input_labels),
+                       ("controller.output_names", controller.output_labels)):
+        repeated = sorted({n for n in names if list(names).count(n) > 1})
+        if repeated:
+            raise ConfigError(key, "each signal may appear once; repeated",
+                              from_ct_list(repeated))
+    not_sensors = [n for n in controller.input_labels if not n.startswith("y:")]
+    if not_sensors:
+        raise ConfigError("controller.input_names", "a controller reads sensor signals y.* "
+                          "only (states, a.*, f.* are not measured)", from_ct_list(not_sensors))
+    not_actuators = [n for n in controller.output_labels if not n.startswith("u:")]
+    if not_actuators:
+        raise ConfigError("controller.output_names", "a controller drives actuator inputs u.* "
+                          "only", from_ct_list(not_actuators))
     outs, ins = set(model.output_labels), set(model.input_labels)
     missing_y = [n for n in controller.input_labels if n not in outs]
     missing_u = [n for n in controller.output_labels if n not in ins]

@@ -15,7 +15,7 @@ Replace it with measured PIMS data for a real design.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -37,6 +37,9 @@ class EnvironmentPSD:
     freq_hz: np.ndarray
     psd: dict[str, np.ndarray]
     source: str
+    # white sensor noise: input label w:n:<measurement> -> one-sided PSD (SI^2/Hz), an input
+    # of the loops built from analysis.noise.with_noise_inputs (empty: environment alone)
+    noise: dict[str, float] = field(default_factory=dict)
 
     def at(self, f_hz, axis: str) -> np.ndarray:
         """Log-log interpolated PSD at ``f_hz`` (0 outside the tabulated range)."""

@@ -72,6 +72,10 @@ class AxisResponse:
     unit: str  # unit of the ratio, e.g. "-" or "(m/s^2)/(m/s^2)"
     open: np.ndarray
     closed: np.ndarray
+    # the closed-loop row over every input of the same kind (w:a_in:x, y, z for a:E:x): its
+    # 2-norm, |T| of this output for a unit input in the worst direction (cross-axis
+    # transmission included); what the isolation requirement judges. None: not computed
+    closed_row: np.ndarray | None = None
 
     @staticmethod
     def db(h) -> np.ndarray:
@@ -120,8 +124,15 @@ def axis_responses(ol, cl, pairs, f_hz, unit: str) -> list[AxisResponse]:
     outs = list(dict.fromkeys(o for _, o, _ in pairs))
     ins = list(dict.fromkeys(i for _, _, i in pairs))
     h_ol, h_cl = (response(sys, outs, ins, f_hz) for sys in (ol, cl))
+
+    def row(o, i):
+        kind = i.rsplit(":", 1)[0] + ":"
+        cols = [j for j, name in enumerate(ins) if name.startswith(kind)]
+        return np.sqrt(np.sum(np.abs(h_cl[:, outs.index(o), cols]) ** 2, axis=1))
+
     return [AxisResponse(name, o, i, unit, h_ol[:, outs.index(o), ins.index(i)],
-                         h_cl[:, outs.index(o), ins.index(i)]) for name, o, i in pairs]
+                         h_cl[:, outs.index(o), ins.index(i)], row(o, i))
+            for name, o, i in pairs]
 
 
 def loop_shapes(model, controller, f_hz) -> LoopShapes:

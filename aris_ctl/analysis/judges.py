@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.errors import ConfigError
 from ..core.signals import from_ct
 from .verdict import Analysis, RequirementResult
 
@@ -30,29 +31,53 @@ def judge_robustness(a: Analysis) -> list[RequirementResult]:
         "x ranges", "requirements.robustness (mu upper bound, D-G scalings)")]
 
 
+def _require_axes(key: str, point: str, found, axes: list[str]) -> None:
+    """Every configured axis has its response: a requirement is judged or refused, never
+    left out (check must not pass on fewer requirements than the config asks for).
+
+    Raises
+    ------
+    ConfigError
+        At ``requirements.<key>.point`` naming the missing signal pair.
+    """
+    missing = [ax for ax in axes if ax not in found]
+    if missing:
+        ax = missing[0]
+        raise ConfigError(f"requirements.{key}.point", f"cannot judge {key}.{ax}: the closed "
+                          f"loop has no output a.{point}.{ax} or no input w.a_in.{ax} (the "
+                          "model must have both)", point)
+
+
 def judge_isolation(a: Analysis) -> list[RequirementResult]:
     req = a.requirements.isolation
+    _require_axes("isolation", req.point, {r.name for r in a.freq.transmissibility}, req.axes)
+    limit = req.limit_db(a.freq.f_hz)
+    ok = np.isfinite(limit)
+    if not ok.any():
+        raise ConfigError("requirements.isolation", f"no frequency of the analysis grid "
+                          f"({a.freq.f_hz.min():.4g}-{a.freq.f_hz.max():.4g} Hz) lies between "
+                          "corner and f_max: nothing to judge")
     out = []
     for resp in a.freq.transmissibility:
         if resp.name not in req.axes:
             continue
-        limit = req.limit_db(a.freq.f_hz)
-        ok = np.isfinite(limit)
-        if not ok.any():
-            continue
-        margin = limit[ok] - resp.db(resp.closed)[ok]
+        # the row norm: stator motion in any direction, not only along this axis (a
+        # controller coupling stator y into flotor z passed on the diagonal alone)
+        t_db = resp.db(resp.closed if resp.closed_row is None else resp.closed_row)[ok]
+        margin = limit[ok] - t_db
         j = int(np.argmin(margin))
         f = a.freq.f_hz[ok][j]
         out.append(RequirementResult(
             f"isolation.{resp.name}", bool(margin[j] >= req.margin_db), float(margin[j]),
-            f"axis {resp.name} at {f:.4g} Hz: |T| = {resp.db(resp.closed)[ok][j]:.2f} dB, "
-            f"limit {limit[ok][j] + 0.0:.2f} dB", float(resp.db(resp.closed)[ok][j]),
+            f"axis {resp.name} at {f:.4g} Hz: |T| = {t_db[j]:.2f} dB (worst stator "
+            f"direction), limit {limit[ok][j] + 0.0:.2f} dB", float(t_db[j]),
             float(limit[ok][j]), "dB", req.source))
     return out
 
 
 def judge_iss(a: Analysis) -> list[RequirementResult]:
     req, bp = a.requirements.iss_vibratory, a.bands
+    _require_axes("iss_vibratory", req.point, set(bp.flotor), req.axes)
     limit = req.limit_rms(bp.bands.center)
     out = []
     for ax, flotor in bp.flotor.items():
@@ -214,14 +239,17 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
     return judged, info
 
 
-def rate_info(a: Analysis) -> list[RequirementResult]:
-    """The rate of a discrete controller against the config's ``controller.sample_rate``."""
+def judge_rate(a: Analysis) -> list[RequirementResult]:
+    """A discrete controller must run at the config's ``controller.sample_rate``: the flight
+    computer's rate. At another rate its coefficients are another control law (a file
+    exported at 2 kHz and stepped at 1 kHz fails isolation and the disk margin), so a
+    mismatch FAILs; a matching rate adds no row."""
     rate = 1.0 / a.sampled.dt
     spec = a.robust.controller if a.robust is not None else None
     if spec is None or abs(rate - spec.sample_rate_hz) <= 1e-9 * rate:
         return []
-    return [RequirementResult("controller.sample_rate", True, None,
+    return [RequirementResult("controller.sample_rate", False, None,
                               f"the controller runs at {rate:g} Hz, the config's "
                               f"controller.sample_rate is {spec.sample_rate_hz:g} Hz", rate,
-                              spec.sample_rate_hz, "Hz", "not judged: the loop is analysed "
-                              "at the controller's rate", False)]
+                              spec.sample_rate_hz, "Hz", "the flight rate (controller."
+                              "sample_rate): re-export the controller at it")]

@@ -131,9 +131,10 @@ def loop_grid(loop: ct.StateSpace, per_decade: int = 300) -> np.ndarray:
     its poles: a grid that stops below the crossover would miss it), at most to 1e12 Hz.
     A discrete loop is periodic in frequency: its grid ends just below the Nyquist frequency.
     """
-    if loop.isdtime(strict=True):
-        top = 0.5 / loop.dt * (1 - 1e-9)
-        return np.logspace(-5, np.log10(top), int(per_decade * (np.log10(top) + 5)) + 1)
+    if loop.isdtime(strict=True):   # from 5 decades below Nyquist when that is below 1 Hz
+        top = 0.5 / loop.dt * (1 - 1e-9)   # (dt = 1e6 s: Nyquist 5e-7 Hz, below 1e-5 Hz)
+        low = min(-5.0, np.log10(top) - 5)
+        return np.logspace(low, np.log10(top), int(per_decade * (np.log10(top) - low)) + 1)
     poles = np.abs(np.linalg.eigvals(np.asarray(loop.A, float))) if loop.nstates else [0.0]
     top = max(1e4, 100 * float(np.max(poles)) / (2 * np.pi))
 
@@ -185,7 +186,8 @@ def classical_from_response(h: np.ndarray, f_hz: np.ndarray, func=None):
     Crossings of |h| = 1 (phase margin) and of Im h = 0 with Re h < 0 (gain margin) are
     bracketed on the grid; when ``func`` (f -> h) is given each bracket is refined by
     bisection. A gain margin < 0 dB is a lower (gain-reduction) margin; the one nearest 0 dB
-    is kept.
+    is kept. With ``func`` the crossing at f = 0 counts too (:func:`_dc_gain_margin`; its
+    frequency is reported as 0).
     """
     gm, f_gm, pm, f_pm = float("inf"), float("nan"), float("inf"), float("nan")
     mag = np.abs(h) - 1.0
@@ -205,7 +207,28 @@ def classical_from_response(h: np.ndarray, f_hz: np.ndarray, func=None):
         value = -20 * np.log10(max(abs(val), 1e-300))
         if abs(value) < abs(gm):
             gm, f_gm = float(value), float(f)
+    dc = _dc_gain_margin(func) if func else None
+    if dc is not None and abs(dc) < abs(gm):
+        gm, f_gm = dc, 0.0
     return gm, f_gm, pm, f_pm
+
+
+def _dc_gain_margin(func) -> float | None:
+    """The gain margin of the crossing at f = 0, where the grid cannot see a sign change of
+    Im h: h(0) is real, and if it is negative a gain of 1/|h(0)| puts a closed-loop pole at
+    s = 0 (z = 1). A centring loop with some negative-stiffness action has one (the shipped
+    MIM h2 design: y.rel_pos.z, h(0) = -0.135, 17.4 dB; the first grid point is 1e-5 Hz).
+    None when h(0) is not negative or not finite (an integrator: no finite gain crosses)."""
+    try:
+        with np.errstate(all="ignore"):
+            h0 = complex(func(0.0))
+    except (np.linalg.LinAlgError, ValueError, ZeroDivisionError):
+        return None
+    if not (np.isfinite(h0.real) and h0.real < 0 and abs(h0.real) < 1e12):
+        return None
+    if abs(h0.imag) > 1e-9 * abs(h0):   # pragma: no cover - a real system is real at f = 0
+        return None
+    return float(-20 * np.log10(abs(h0.real)))
 
 
 def _refine(g, lo: float, hi: float) -> float:

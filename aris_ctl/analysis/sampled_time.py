@@ -64,10 +64,15 @@ def sampled_run(loop, plant, scenario, current_limit=None) -> ClosedLoopRun:
     T = loop.dt
     ks = np.floor(scenario.time() / T + 1e-9).astype(int)
     lam = np.exp(s * T)
-    zp = np.linalg.solve(lam * np.eye(f.shape[0]) - f, g)  # particular: z_k = zp xi_k
     xi = coef * np.exp(s * T * ks)
-    ys = np.outer(xi, out_c @ zp + out_w)
-    if scenario.start != "steady":
+    try:
+        zp = np.linalg.solve(lam * np.eye(f.shape[0]) - f, g)  # particular: z_k = zp xi_k
+    except np.linalg.LinAlgError:   # e^{sT} is an eigenvalue of F: no steady state
+        ys = _from_rest(f, g, coef, lam, ks) @ out_c.T + np.outer(xi, out_w)
+        zp = None
+    else:
+        ys = np.outer(xi, out_c @ zp + out_w)
+    if scenario.start != "steady" and zp is not None:
         h = -zp * coef  # homogeneous part, z_0 = 0
         hom = np.empty((len(ks), f.shape[0]), complex)
         cache, last = {}, 0
@@ -86,6 +91,20 @@ def sampled_run(loop, plant, scenario, current_limit=None) -> ClosedLoopRun:
     if current_limit is not None and cur.size:
         over = float(np.mean(np.any(np.abs(cur) > current_limit, axis=1)))
     return _result(scenario, ks * T, names, y, cur, [names[i] for i in iu], over)
+
+
+def _from_rest(f, g, coef, lam, ks) -> np.ndarray:
+    """Loop states z_k at the samples ``ks`` of z_{k+1} = F z_k + G xi_k, xi_k = coef lam^k,
+    from z_0 = 0, by recursion: the exact response when (lam I - F) is singular (a decaying
+    scenario whose e^{sT} underflows to 0 at a very slow rate, where F is singular too, or a
+    forcing at a pole of the loop), with no steady state to start from."""
+    want, out = set(int(k) for k in ks), {}
+    z, x = np.zeros(f.shape[0], complex), complex(coef)
+    for k in range(int(max(ks, default=0)) + 1):
+        if k in want:
+            out[k] = z
+        z, x = f @ z + g * x, x * lam
+    return np.array([out[int(k)] for k in ks]).reshape(len(ks), f.shape[0])
 
 
 def sampled_scenario_runs(config, loop, names=None, current_limit=None) -> list[ClosedLoopRun]:

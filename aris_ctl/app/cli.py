@@ -243,6 +243,11 @@ def check_cmd(config: ConfigArg,
         if not lines:
             typer.echo(f"PASS: closed loop stable (max real pole {result.max_real_pole:.4g}), "
                        f"{len(result.requirements)} requirements met")
+        # a verdict against weakened requirements says so, pass or fail
+        notes = dict.fromkeys(part.strip() for r in result.requirements
+                              for part in r.detail.split(";") if "LOOSENED" in part)
+        for note in notes:
+            typer.echo(f"LOOSENED: {note.removeprefix('LOOSENED ')}")
     raise typer.Exit(result.exit_code)
 
 

@@ -42,13 +42,15 @@ def simulate_cmd(
     from ..core.fileset import check_outputs
     from . import simulate
 
-    check_outputs(folders=[("-o", output_dir)], inputs=[("CONFIG", config),
-                                                        ("--controller", controller)])
+    inputs = [("CONFIG", config), ("--controller", controller)]
+    check_outputs(folders=[("-o", output_dir)], inputs=inputs)
 
     if controller is not None:
         with progress(not as_json, "simulating the closed loop..."):
-            cfg, found, runs = simulate.simulate_closed_loop(config, controller, scenario)
-            summary = simulate.write_closed_loop_simulation(output_dir, cfg, found, runs)
+            cfg, found, runs = simulate.simulate_closed_loop(config, controller, scenario,
+                                                             output_dir)
+            summary = simulate.write_closed_loop_simulation(output_dir, cfg, found, runs,
+                                                            inputs)
         if as_json:
             print_json(summary)
             return
@@ -59,8 +61,9 @@ def simulate_cmd(
         return
     with progress(not as_json, "simulating..."):
         cfg, found, runs = simulate.simulate(config, scenario, nonlinear, amplitude=amplitude,
-                                             frequency=frequency, duration=duration)
-        summary = simulate.write_simulation(output_dir, cfg, found, runs)
+                                             frequency=frequency, duration=duration,
+                                             out_dir=output_dir)
+        summary = simulate.write_simulation(output_dir, cfg, found, runs, inputs[:1])
     if as_json:
         print_json(summary)
         return
@@ -141,6 +144,8 @@ def print_export(s: dict) -> None:
                    + _float_verdict(p) + (
                        f", float loop max |z| {p['float_loop_max_abs_pole']:.6g}"
                        if "float_loop_max_abs_pole" in p else ""))
+    for warning in s.get("warnings", []):
+        typer.echo(f"aris-ctl: warning: {warning}", err=True)
     if s["written"]:
         typer.echo("wrote " + ", ".join(s["files"]))
     else:

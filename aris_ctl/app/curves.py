@@ -33,15 +33,16 @@ def curve_files(output, option: str = "-o") -> tuple[Path, Path, Path]:
     return out, out.with_suffix(".png"), manifest_path_for(out)
 
 
-def write_curve(output, rows: list[dict], info: dict, source: dict) -> None:
+def write_curve(output, rows: list[dict], info: dict, source: dict, inputs=()) -> None:
     """Publish the CSV, its figure and the manifest (``source``: config or plant SHA-256)
-    as one set."""
+    as one set (``inputs``: the command's (label, path) input files, never touched)."""
     from ..core.fileset import publish_set
     from ..report.tradeoffplot import tradeoff_figure
     from ..synthesis.tradeoff import COLUMNS
 
     csv_path, png, manifest = curve_files(output)
-    with publish_set([csv_path, png], manifest, {**source, "bounds": info}) as files:
+    with publish_set([csv_path, png], manifest, {**source, "bounds": info}, "tradeoff curve",
+                     inputs) as files:
         with open(files.stage(csv_path), "w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=COLUMNS)
             writer.writeheader()

@@ -85,7 +85,8 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         plant_file = [("-o (its plant file)", plant_path_for(output))] if config_path else []
         check_outputs(files=[("-o", output), *plant_file,
                              ("-o (its manifest)", manifest_path_for(output))],
-                      inputs=[("CONFIG", config_path), ("--plant", plant_path)])
+                      inputs=[("CONFIG", config_path), ("--plant", plant_path)],
+                      sets=[("-o", manifest_path_for(output), "controller")])
         expect_suffix("-o", output, ".npz", "the controller is written as a NumPy .npz "
                       "archive")
     options = {k: v for k, v in options.items() if v is not None}
@@ -103,11 +104,12 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         result.info["verdict"] = _verdict(config, model, result.controller)
     if output is not None:
         _publish_controller(output, result, plant if config is not None else None, config,
-                            method, plant_path)
+                            method, plant_path, config_path)
     return result
 
 
-def _publish_controller(output, result, plant, config, method, plant_path) -> None:
+def _publish_controller(output, result, plant, config, method, plant_path,
+                        config_path=None) -> None:
     """K.npz (and K.plant.npz) as one set with ``K.manifest.json``: both or neither."""
     from ..config import config_meta
     from ..core.fileset import manifest_path_for, publish_set
@@ -119,7 +121,9 @@ def _publish_controller(output, result, plant, config, method, plant_path) -> No
     info = {"method": method}
     if config is not None:
         info.update(config_name=config.name, config_sha256=config_meta(config)["sha256"])
-    with publish_set(targets, manifest_path_for(output), info) as files:
+    # the --plant read is never removed, though the old set of this name may list it
+    inputs = [("CONFIG", config_path), ("--plant", plant_path)]
+    with publish_set(targets, manifest_path_for(output), info, "controller", inputs) as files:
         if plant is not None:
             save_plant(plant, files.stage(targets[1]),
                        meta={**_controller_path_meta(config, method, None), "kind": "plant"})
@@ -149,11 +153,9 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     ConfigError
         Naming the option, the file and both configs.
     """
-    from ..core.io import check_controller_kind, load_npz
+    from ..core.io import load_controller_file
 
-    controller = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
-                                                     "output_names"))
-    check_controller_kind(controller, controller_path, option)
+    controller = load_controller_file(controller_path, option)
     check_controller_config(controller["meta"], config, controller_path, option)
     return controller
 
@@ -203,7 +205,11 @@ def config_hash_warning(config, controller: dict, controller_path) -> str | None
     """A one-line warning when the controller came from an edited copy of the config."""
     from ..config import config_meta
 
-    made_from = (controller.get("meta") or {}).get("config_sha256")
+    meta = controller.get("meta") or {}
+    made_from = meta.get("config_sha256")
+    if not made_from and not meta.get("config_name"):
+        return (f"{controller_path} names no config (meta.config_name): not known to be a "
+                f"design of {config.name!r}; judged against it as it is")
     if made_from and made_from != config_meta(config)["sha256"]:
         return (f"{controller_path} was synthesized from another version of {config.name!r} "
                 "(config hash differs): judged against the config as it is now")
@@ -263,7 +269,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     from ..core.errors import ConfigError
     from ..core.fileset import check_outputs, expect_suffix
     from ..report.pages import MAX_JOBS
-    from ..report.pdf import write_report
+    from ..report.pdf import possible_png_names, write_report
     from .curves import read_curve, tradeoff_page_data
 
     if jobs is not None and not 1 <= jobs <= MAX_JOBS:
@@ -274,7 +280,9 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
               ("--tradeoff", tradeoff)] + [("--compare", c) for c in compare]
     check_outputs(files=[("-o", out_pdf), ("--summary", Path(summary_json) if summary_json
                                             else png / "summary.json")],
-                  folders=[("--png-dir", png)], inputs=inputs)
+                  folders=[("--png-dir", png)], inputs=inputs,
+                  possible=[("--png-dir", png / name) for name in sorted(possible_png_names())],
+                  sets=[("--png-dir", png / "manifest.json", "report")])
     expect_suffix("-o", out_pdf, ".pdf", "the report is written as a PDF")
     config, model, controller = load_model_and_controller(config_path, controller_path)
     if "dt" in controller:
@@ -288,4 +296,5 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     page = tradeoff_page_data(config, model, controller.get("meta"), curve)
     return write_report(config, model, controller, controller.get("meta"), out_pdf,
                         png_dir=png_dir, summary_json=summary_json, compare=others,
-                        tradeoff=page, jobs=default_jobs() if jobs is None else jobs)
+                        tradeoff=page, jobs=default_jobs() if jobs is None else jobs,
+                        inputs=inputs)

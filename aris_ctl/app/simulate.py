@@ -29,7 +29,7 @@ def _override_si(text, dimension: str, option: str):
 
 
 def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,
-             duration=None):
+             duration=None, out_dir=None):
     """``simulate``: a scenario on the linear model and (optionally) the nonlinear model.
 
     ``amplitude``, ``frequency`` and ``duration`` override the scenario; they are strings
@@ -38,7 +38,8 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     model has the same physics as the linear one (for ARIS the assemblies: arms, pushrods,
     springs and the coil pair on the arm, :mod:`aris_ctl.models.assembly_chain`), so the two
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
-    is cached on disk (:mod:`aris_ctl.models.derivation_cache`).
+    is cached on disk (:mod:`aris_ctl.models.derivation_cache`). With ``out_dir``, the files
+    the runs will be written to are checked first (:func:`check_simulation_outputs`).
     """
     from ..analysis.scenario_response import run_linear_scenario
     from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
@@ -53,6 +54,11 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
         frequency=_override_si(frequency, "frequency", "--frequency"),
         duration=_override_si(duration, "time", "--duration"))
+    if out_dir is not None:   # before the runs: they may take minutes
+        labels = ["linear", "nonlinear"] if nonlinear else ["linear"]
+        check_simulation_outputs(out_dir, scenario.name,
+                                 [_table_name(scenario, label) for label in labels],
+                                 [("CONFIG", config_path)])
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
         from ..simulation.nonlinear import run_nonlinear_scenario
@@ -62,9 +68,10 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     return config, scenario, runs
 
 
-def simulate_closed_loop(config_path, controller_path, scenario_name=None):
+def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
-    saturated at ``requirements.budgets.current_limit`` (when one is configured)."""
+    saturated at ``requirements.budgets.current_limit`` (when one is configured). With
+    ``out_dir``, the files the runs will be written to are checked first."""
     from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run, saturated_run
     from ..config.sections.requirements import parse_requirements
@@ -76,14 +83,19 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None):
 
     scenario = scenario_of(config, scenario_name)
     limit = parse_requirements(config).budgets.current_limit
+    labels = ["closed loop (linear)"] + ([f"currents saturated at {limit:g} A"]
+                                         if limit is not None else [])
+    if out_dir is not None:
+        check_simulation_outputs(out_dir, _closed_loop_set(scenario),
+                                 [_table_name(scenario, label) for label in labels],
+                                 [("CONFIG", config_path), ("--controller", controller_path)])
     so = second_order(config)
     closed = close_loop(model, controller)
     plant = ScenarioPlant(closed, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
-    runs = {"closed loop (linear)": closed_loop_run(closed, plant, scenario, limit)}
+    runs = {labels[0]: closed_loop_run(closed, plant, scenario, limit)}
     if limit is not None:
         try:
-            runs[f"currents saturated at {limit:g} A"] = saturated_run(model, controller, plant,
-                                                                       scenario, limit)
+            runs[labels[1]] = saturated_run(model, controller, plant, scenario, limit)
         except ValueError as exc:
             raise ConfigError("controller", str(exc)) from None
     return config, scenario, runs
@@ -103,32 +115,62 @@ def _slug(label: str) -> str:
     return safe_filename(slug)
 
 
-def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure) -> list[str]:
-    """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``.
+def _table_name(scenario, label: str) -> str:
+    """The name of a run's CSV (without ``.csv``): the scenario and the run's label."""
+    return f"{scenario.name}_{_slug(label)}"
+
+
+def _closed_loop_set(scenario) -> str:
+    return f"{scenario.name}_closed_loop"
+
+
+def simulation_files(out_dir, set_name: str, table_names) -> tuple[list[Path], Path, Path]:
+    """(CSVs, PNG, manifest) of a simulation set in ``out_dir``: ``<table>.csv`` per run,
+    ``<set>.png`` and ``<set>.manifest.json``.
 
     File names come from the scenario (checked at config load) through
     :func:`aris_ctl.core.io.safe_filename`, so nothing is written outside ``out_dir``.
     """
-    from ..config import config_meta
-    from ..core.fileset import check_outputs, publish_set
     from ..core.io import safe_filename
 
     out = Path(out_dir)
     stem = safe_filename(set_name)
-    csvs = {out / f"{safe_filename(name)}.csv": table for name, table in tables.items()}
-    png = out / f"{stem}.png"
-    check_outputs(files=[(str(p), p) for p in [*csvs, png]], folders=[("-o", out)],
-                  inputs=[("CONFIG", config_meta(config)["source"])])
+    return ([out / f"{safe_filename(name)}.csv" for name in table_names], out / f"{stem}.png",
+            out / f"{stem}.manifest.json")
+
+
+def check_simulation_outputs(out_dir, set_name: str, table_names, inputs) -> None:
+    """Refuse a file of the set that is an input ((label, path) pairs) or cannot be written,
+    and a manifest of another kind of set (:func:`aris_ctl.core.fileset.check_outputs`)."""
+    from ..core.fileset import check_outputs
+
+    csvs, png, manifest = simulation_files(out_dir, set_name, table_names)
+    check_outputs(files=[("-o", p) for p in [*csvs, png]], folders=[("-o", Path(out_dir))],
+                  inputs=inputs, sets=[("-o", manifest, "simulation")])
+
+
+def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
+                        inputs=()) -> list[str]:
+    """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``
+    (:func:`simulation_files`; ``inputs``: the command's input files, default the config)."""
+    from ..config import config_meta
+    from ..core.fileset import publish_set
+
+    paths, png, manifest = simulation_files(out_dir, set_name, tables)
+    csvs = dict(zip(paths, tables.values(), strict=True))
+    inputs = list(inputs) or [("CONFIG", config_meta(config)["source"])]
+    check_simulation_outputs(out_dir, set_name, tables, inputs)
     info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
-    with publish_set([*csvs, png], out / f"{stem}.manifest.json", info) as files:
+    with publish_set([*csvs, png], manifest, info, "simulation", inputs) as files:
         for path, (header, data) in csvs.items():
             _write_csv(files.stage(path), header, data)
         figure.savefig(files.stage(png), format="png", dpi=110)
     return [str(p) for p in [*csvs, png]]
 
 
-def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
-    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary."""
+def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> dict:
+    """CSV per run (time, rel_pos, rel_rot, currents) and one PNG; returns the summary
+    (``inputs``: the command's (label, path) input files, never touched)."""
     import numpy as np
 
     from ..config.sections.requirements import parse_requirements
@@ -139,7 +181,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
         header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
             from_ct(c) for c in run.coil_names]
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
-        tables[f"{scenario.name}_{_slug(label)}"] = (header, data)
+        tables[_table_name(scenario, label)] = (header, data)
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
                         "current_a": run.peak_current, "coil": run.peak_current_coil,
                         "saturated_fraction": run.saturated_fraction}
@@ -147,17 +189,18 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs) -> dict:
     fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
-    files = _publish_simulation(out_dir, config, f"{scenario.name}_closed_loop", tables, fig)
+    files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,
+                                inputs)
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
-def write_simulation(out_dir, config, scenario, runs) -> dict:
+def write_simulation(out_dir, config, scenario, runs, inputs=()) -> dict:
     """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
     from ..report.simplot import scenario_figure
 
-    tables = {f"{scenario.name}_{_slug(label)}": run.columns() for label, run in runs.items()}
+    tables = {_table_name(scenario, label): run.columns() for label, run in runs.items()}
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    files = _publish_simulation(out_dir, config, scenario.name, tables, fig)
+    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs)
     return {**simulation_summary(scenario, runs), "files": files}
 
 

@@ -29,8 +29,10 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
 
     out = Path(out_dir) if out_dir is not None else None
     targets = [out / "robustness.json", out / "mu.png"] if out is not None else []
-    check_outputs(files=[(str(t), t) for t in targets], folders=[("-o", out)],
-                  inputs=[("CONFIG", config_path), ("--controller", controller_path)])
+    inputs = [("CONFIG", config_path), ("--controller", controller_path)]
+    manifest = out / "robustness.manifest.json" if out is not None else None
+    check_outputs(files=[("-o", t) for t in targets], folders=[("-o", out)], inputs=inputs,
+                  sets=[("-o", manifest, "robustness")] if out is not None else ())
     config = load(config_path)   # the uncertain model rebuilds the model itself
     controller = load_controller_for(config, controller_path)
     spec = parse_uncertainty(config)
@@ -54,7 +56,7 @@ def robustness(config_path, controller_path, out_dir=None, performance: bool = T
 
         summary["files"] = [str(t) for t in targets]
         info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
-        with publish_set(targets, out / "robustness.manifest.json", info) as files:
+        with publish_set(targets, manifest, info, "robustness", inputs) as files:
             with open(files.stage(targets[0]), "w") as handle:
                 json.dump(summary, handle, indent=2, default=float)
             mu_figure(result, config.name).savefig(files.stage(targets[1]), format="png",
@@ -67,21 +69,20 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     """``export``: reduce, discretize, (check), write the flight file set; return a summary.
 
     Nothing is written when the inputs are bad or ``--order auto`` finds no passing order.
-    The output folder may not be, or contain, an input file.
+    No file of the set may be an input (the folder may hold them under other names).
     """
     import hashlib
 
-    from ..core.io import check_controller_kind, load_npz, named_statespace
+    from ..core.io import load_controller_file, named_statespace
     from ..digital.discretize import check_rate
-    from ..digital.export import file_set, precision_report, publish, refuse_overlap
+    from ..digital.export import check_targets, file_set, precision_report, publish
     from ..digital.flight import flight_controller, parse_order
     from ..digital.sections import controller_sections
 
-    refuse_overlap(out_dir, [controller_path, config_path])
+    inputs = [("CONTROLLER", controller_path), ("--config", config_path)]
+    check_targets(out_dir, inputs)
     order = parse_order(order)
-    data = load_npz(controller_path, required=("A", "B", "C", "D", "input_names",
-                                               "output_names"))
-    check_controller_kind(data, controller_path, "CONTROLLER")
+    data = load_controller_file(controller_path, "CONTROLLER")
     k = named_statespace(data, "controller")
     if k.isdtime(strict=True):
         raise ConfigError("controller", f"{controller_path} is already discrete (dt = "
@@ -117,7 +118,8 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     summary = _export_summary(fc, controller_path, config, precision, meta, written=True)
     meta["export"] = summary
     files = publish(out_dir, file_set(fc.discrete, sections, meta,
-                                      f"{Path(controller_path).name} at {rate:g} Hz"))
+                                      f"{Path(controller_path).name} at {rate:g} Hz"),
+                    inputs=inputs)
     summary["files"] = files
     return summary
 
@@ -137,6 +139,9 @@ def _float_loop(model, fc, spec) -> dict:
 
 
 def _export_summary(fc, controller_path, config, precision, meta, written) -> dict:
+    from ..digital.export import vector_samples
+    from ..digital.flight import max_abs_pole
+
     red = fc.reduction
     out = {"source": str(controller_path), "rate_hz": fc.rate_hz, "method": fc.method,
            "prewarp_hz": fc.prewarp_hz, "order": red.order, "full_order": red.full_order,
@@ -145,7 +150,10 @@ def _export_summary(fc, controller_path, config, precision, meta, written) -> di
            "error_bound_inf": red.bound, "error_inf": red.error_inf,
            "error_peak_hz": red.error_hz, "controller_norm_inf": red.norm_inf,
            "orders_searched": [[int(o), bool(p)] for o, p in fc.searched],
-           "written": written}
+           # an unstable controller (judged with --config) has a shorter test vector
+           "controller_max_abs_pole": max_abs_pole(fc.discrete),
+           "test_vector_samples": vector_samples(fc.discrete),
+           "warnings": fc.warnings + _vector_warning(fc.discrete), "written": written}
     if config is not None:
         out["config"] = config.name
         out["isolation_lost_db"] = {f"{f:g} Hz": v for f, v in fc.isolation_lost_db.items()}
@@ -154,6 +162,19 @@ def _export_summary(fc, controller_path, config, precision, meta, written) -> di
     if precision is not None:
         out["precision"] = precision
     return out
+
+
+def _vector_warning(kd) -> list[str]:
+    """The one-line warning of a test vector cut short (an unstable controller)."""
+    from ..digital.export import VECTOR_GROWTH, VECTOR_ROWS, vector_samples
+    from ..digital.flight import max_abs_pole
+
+    rows = vector_samples(kd)
+    if rows == VECTOR_ROWS:
+        return []
+    return [f"the discrete controller is unstable on its own (max |z| = {max_abs_pole(kd):.6g}):"
+            f" the test vector holds its first {rows} samples (its free response grows by at "
+            f"most {VECTOR_GROWTH:g} over them)"]
 
 
 # --------------------------------------------------------------------------- batch studies
@@ -171,16 +192,28 @@ def _write_png(path, fig, dpi: int = 110) -> str:
     return str(path)
 
 
-def _study_dir(out_dir, key: str, inputs) -> Path:
-    """The output folder: not an input, and any table in it is of this very study."""
-    from ..batch.engine import read_results, table_dir
+MONTECARLO_FILES = ("envelope.png", "pass_rates.png", "report.pdf", "summary.json")
+SWEEP_FILES = ("pareto.png", "report.pdf", "summary.json")   # + pareto/point-NNNNN-<m>.yaml
+
+
+def _check_study_outputs(out_dir, names, inputs, folders=()) -> Path:
+    """The output folder, once none of the files a study writes there (``names``; its table
+    folder and ``folders`` inside it) is an input and each can be written; before any work."""
+    from ..batch.engine import table_dir
+    from ..core.fileset import check_outputs
 
     out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ConfigError("-o", "expected a folder, not an existing file", str(out))
-    for p in inputs:
-        if p is not None and Path(p).resolve() in (out.resolve(), table_dir(out).resolve()):
-            raise ConfigError("-o", "the output folder would overwrite an input", str(out))
+    check_outputs(files=[("-o", out / name) for name in names],
+                  folders=[("-o", out), ("-o", table_dir(out)),
+                           *[("-o", out / name) for name in folders]], inputs=inputs)
+    return out
+
+
+def _check_study_key(out, key: str) -> None:
+    """Refuse an output folder whose table holds rows of another study (a rerun of this
+    one resumes it)."""
+    from ..batch.engine import read_results, table_dir
+
     table = read_results(out)
     if table is not None:
         other = set(table.column("study_key").to_pylist()) - {key}
@@ -188,7 +221,23 @@ def _study_dir(out_dir, key: str, inputs) -> Path:
             raise ConfigError("-o", f"{table_dir(out)} holds the results of another study "
                               "(different config, controller, seed, sampling or grid); "
                               "give a new folder", str(out))
-    return out
+
+
+def _check_pareto_names(out: Path, study, inputs) -> None:
+    """Refuse an input at the name of a non-dominated design's config (``pareto/``): which
+    points those are is known at the end, the names each point may take are known now."""
+    import re
+
+    from ..core.fileset import refuse_input
+
+    folder = (out / "pareto").resolve()
+    for label, path in inputs:
+        p = Path(path) if path is not None else None
+        found = re.fullmatch(r"point-(\d{5,})-.+\.yaml", p.name) if p else None
+        if found and p.resolve().parent == folder:
+            k = int(found.group(1))
+            if k < len(study.points) and p.name == f"point-{k:05d}-{study.points[k][0]}.yaml":
+                refuse_input("-o", out / "pareto" / p.name, [(label, p)])
 
 
 def _write_json(path, data) -> str:
@@ -221,12 +270,14 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     from ..core.io import load_controller
     from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
 
+    out = _check_study_outputs(out_dir, MONTECARLO_FILES,
+                               [("CONFIG", config_path), ("--controller", controller_path)])
     config = load(config_path)
     raw, _ = read_yaml(config_path)
     controller, meta = load_controller(controller_path)
     check_controller_config(meta, config, controller_path, "--controller")
     study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
-    out = _study_dir(out_dir, study.key, (config_path, controller_path))
+    _check_study_key(out, study.key)
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
                       meta={"config_sha256": study.sha256})
     table = read_results(out, study.key)
@@ -266,8 +317,11 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     from ..batch.sweep import pareto_front, sweep_study, write_pareto_configs
     from ..report.batch import pareto_figure, write_pdf
 
+    inputs = [("CONFIG", config_path), ("--grid", grid_path)]
+    out = _check_study_outputs(out_dir, SWEEP_FILES, inputs, ["pareto"])
     study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
-    out = _study_dir(out_dir, study.key, (config_path, grid_path))
+    _check_pareto_names(out, study, inputs)
+    _check_study_key(out, study.key)
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
                       meta={"config_sha256": study.sha256})
     table = read_results(out, study.key)
@@ -322,9 +376,10 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
     csv_path, png, manifest = curve_files(output)
+    inputs = [("CONFIG", config_path), ("--plant", plant_path)]
     check_outputs(files=[("-o", csv_path), ("-o (its figure)", png),
-                         ("-o (its manifest)", manifest)],
-                  inputs=[("CONFIG", config_path), ("--plant", plant_path)])
+                         ("-o (its manifest)", manifest)], inputs=inputs,
+                  sets=[("-o", manifest, "tradeoff curve")])
     if plant_path is not None:
         plant = load_plant(plant_path)
         source = {"plant_file": str(plant_path), "plant_sha256": file_sha256(plant_path)}
@@ -335,5 +390,5 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
         source = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
     rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points,
                                    youla_options=youla_options)
-    write_curve(csv_path, rows, info, source)
+    write_curve(csv_path, rows, info, source, inputs)
     return rows, {**info, "csv": str(csv_path), "png": str(png)}

@@ -106,13 +106,32 @@ class _ConfigRules:
         return tag
 
     def construct_object(self, node, deep=False):
-        if node.__class__ is not yaml.ScalarNode or node.tag not in _SCALAR_TAGS:
+        if node.__class__ is not yaml.ScalarNode:
+            return super().construct_object(node, deep=deep)
+        try:
+            return self._construct_scalar(node, deep)
+        except (ValueError, OverflowError) as exc:
+            # e.g. a date-like scalar that is no date (2024-13-01: month 13), or an integer of
+            # more digits than Python converts: the YAML error handler then gives the line
+            raise self._unreadable(node, exc) from None
+
+    def _construct_scalar(self, node, deep):
+        if node.tag not in _SCALAR_TAGS:
             return super().construct_object(node, deep=deep)
         key = (node.tag, node.value)
         value = self._scalars.get(key, self)
         if value is self:
             value = self._scalars[key] = super().construct_object(node, deep=deep)
         return value
+
+    @staticmethod
+    def _unreadable(node, exc) -> yaml.constructor.ConstructorError:
+        kind = node.tag.rsplit(":", 1)[-1]
+        hint = " (a date-like scalar; quote it to give text)" if kind == "timestamp" else ""
+        text = str(exc).splitlines()[0][:100] if str(exc) else type(exc).__name__
+        return yaml.constructor.ConstructorError(
+            None, None, f"cannot read {node.value[:40]!r} as YAML {kind}{hint}: {text}",
+            node.start_mark)
 
     def construct_mapping(self, node, deep=False):
         seen: dict = {}
@@ -294,7 +313,7 @@ def validate_sections(config) -> dict:
         Section key -> its validated value.
     """
     sections = {key: parse(config) for key, parse in SECTIONS}
-    check_references(sections)
+    check_references(sections, config)
     return sections
 
 

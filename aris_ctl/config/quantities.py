@@ -5,12 +5,52 @@ The unit system of bare numbers is passed in the validation context (``{"units":
 
 from __future__ import annotations
 
+import re
+from functools import lru_cache
 from typing import Annotated
 
 import numpy as np
 from pydantic import BeforeValidator, ValidationInfo
 
-from ..core.units import to_si
+from ..core.units import registry, to_si
+
+# pint treats the radian as dimensionless, so to_si reads '-157 percent' or '-1.57 m/m' as an
+# angle. An angle is a bare number or a unit pint roots to the radian; the common spellings
+# are known here so that a config of them never imports pint (0.6 s).
+ANGLE_UNITS = frozenset({"rad", "radian", "radians", "mrad", "urad", "\u00b5rad", "deg",
+                         "degree", "degrees", "\u00b0", "arcmin", "arcminute", "arcsec",
+                         "arcsecond", "turn", "turns", "revolution"})
+_UNIT_TEXT = re.compile(r"\s*[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?\s*(.*?)\s*")
+
+
+def quantity_to_si(value, dimension: str, system: str = "si") -> float:
+    """:func:`~aris_ctl.core.units.to_si`, and for an angle a unit that is an angle.
+
+    Raises
+    ------
+    ValueError
+        As ``to_si``, or for an angle given in a dimensionless unit that is not an angle
+        (``percent``, ``m/m``, ``ppm``).
+    """
+    si = to_si(value, dimension, system)
+    if dimension == "angle" and isinstance(value, str):
+        unit = _UNIT_TEXT.fullmatch(value).group(1)  # to_si accepted the '<number> <unit>'
+        if unit and not is_angle_unit(unit):
+            raise ValueError(f"unit {unit!r} is not an angle: expected an angle unit (rad, "
+                             "deg, ...) or a bare number in rad")
+    return si
+
+
+@lru_cache(maxsize=256)
+def is_angle_unit(unit: str) -> bool:
+    """True when pint reads ``unit`` as one angle unit (its root unit the radian)."""
+    if unit in ANGLE_UNITS:
+        return True
+    ureg = registry()
+    units = ureg.parse_units(unit)  # known to parse: to_si converted it
+    items = list(ureg.Quantity(1.0, units).unit_items())
+    return (len(items) == 1 and items[0][1] == 1
+            and str(ureg.get_root_units(units)[1]) == "radian")
 
 
 def _system(info: ValidationInfo) -> str:
@@ -20,17 +60,17 @@ def _system(info: ValidationInfo) -> str:
 def _entry(value, dimension: str, system: str, index: str) -> float:
     """One vector or matrix entry in SI; an error names the entry (``[2]``, ``[0][1]``)."""
     try:
-        return to_si(value, dimension, system)
+        return quantity_to_si(value, dimension, system)
     except ValueError as exc:
         # the loader appends the leading index to the key path
         raise ValueError(f"{index}: {exc}") from None
 
 
 def _scalar(dimension: str):
-    def convert(value, info: ValidationInfo):
-        return to_si(value, dimension, _system(info))
+    def scalar(value, info: ValidationInfo):
+        return quantity_to_si(value, dimension, _system(info))
 
-    return BeforeValidator(convert)
+    return BeforeValidator(scalar)
 
 
 def _vector(dimension: str, length: int):

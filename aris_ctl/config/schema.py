@@ -15,12 +15,12 @@ References
 
 from __future__ import annotations
 
-import warnings
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from . import members
 from . import quantities as q
 
 
@@ -38,14 +38,13 @@ def _check_spd(matrix: np.ndarray, what: str) -> None:
 
 
 def _check_psd(matrix: np.ndarray, what: str) -> None:
+    # a non-symmetric matrix is allowed (the seed allows full matrices): the config's root
+    # validator warns about it, naming the umbilical (members.warn_asymmetric)
     sym = 0.5 * (matrix + matrix.T)
     scale = max(np.abs(matrix).max(), 1e-300)
     if np.linalg.eigvalsh(sym).min() < -1e-9 * scale:
         raise ValueError(f"{what} must be positive semi-definite (its symmetric part has a "
                          f"negative eigenvalue {np.linalg.eigvalsh(sym).min():.4g})")
-    if not np.allclose(matrix, matrix.T, rtol=1e-9, atol=1e-12 * scale):
-        warnings.warn(f"{what} is not symmetric; kept as given (the seed allows full matrices)",
-                      stacklevel=2)
 
 
 def _check_triangle(moments, what: str) -> None:
@@ -286,15 +285,30 @@ class Arm(Strict):
             raise ValueError("mass must not be negative")
         return v
 
+    # zero is allowed (a massless assembly body), so semi-definite, unlike the flotor's
+    @field_validator("inertia")
+    @classmethod
+    def _psd_inertia(cls, v):
+        if v is not None:
+            m = np.array(v, dtype=float)
+            if not np.allclose(m, m.T) or np.linalg.eigvalsh(m).min() < 0:
+                raise ValueError("inertia must be symmetric positive semi-definite")
+            _check_triangle(np.linalg.eigvalsh(m), "inertia")
+        return v
+
+    @field_validator("principal")
+    @classmethod
+    def _nonneg_principal(cls, v):
+        if v is not None:
+            if min(v) < 0:
+                raise ValueError("principal moments of inertia must not be negative")
+            _check_triangle(v, "principal")
+        return v
+
     @model_validator(mode="after")
     def _inertia(self):
         if self.inertia is not None and self.principal is not None:
             raise ValueError("give at most one of 'inertia' or 'principal'")
-        m = self.inertia_matrix()
-        if not np.allclose(m, m.T) or np.linalg.eigvalsh(m).min() < 0:
-            raise ValueError("inertia must be symmetric positive semi-definite")
-        _check_triangle(np.linalg.eigvalsh(m), "inertia" if self.inertia is not None
-                        else "principal")
         return self
 
     def inertia_matrix(self) -> np.ndarray:
@@ -368,6 +382,15 @@ class ArisActuator(Strict):
             raise ValueError("flexure_stiffness must not be negative")
         return v
 
+    @field_validator("force_constant")
+    @classmethod
+    def _force_constant(cls, v):
+        # as the MIM coil_length: a zero constant is a dead coil (no authority, and a zero
+        # column of the wrench matrix); the direction of the force is the geometry's
+        if not v > 0:
+            raise ValueError("force_constant must be positive")
+        return v
+
     @model_validator(mode="after")
     def _reaction_needs_bare_assembly(self):
         # Without the coil's reaction on the arm, the bell crank is out of static equilibrium:
@@ -431,16 +454,22 @@ class ConfigBase(Strict):
     uncertainty: dict[str, Any] | None = None
     sources: dict[str, str] = Field(default_factory=dict)
     # A layout without full 6-DOF authority is an error at model build unless this is set
-    # (aris_ctl.models.actuation).
+    # (aris_ctl.models.actuation); a config without any actuator is one at load.
     actuators_underactuated: bool = False
 
     @model_validator(mode="after")
-    def _unique_names(self):
-        for key, items in (("umbilicals", self.umbilicals), ("actuators", self.actuators)):
-            names = [i.name for i in items]
-            if len(set(names)) != len(names):
-                raise ValueError(f"{key} names must be unique")
+    def _names_and_members(self):
+        # names of list entries and mapping keys (actuators[2].name, sensors.points.E): this
+        # is the root model, so aris_ctl.config.members raises with the full key path
+        members.check_names(self)
+        members.require_actuators(self)
+        members.warn_asymmetric(self)
         return self
+
+    def acceleration_points(self) -> list[str]:
+        """The names of the model's acceleration outputs ``a.<name>.*``: E, cm and the
+        ``sensors.points`` names (what a requirement's or the design's ``point`` may name)."""
+        return [*members.RESERVED_POINTS, *self.sensors.points]
 
 
 class MimConfig(ConfigBase):

@@ -1,9 +1,11 @@
 """The safe publication of outputs: checked targets, and file sets that appear whole.
 
 The files of one result appear together or not at all (:func:`publish_set`, with a
-manifest naming every member and its SHA-256); a reader holds :func:`reading_set` so it
-never sees half of two sets. :func:`check_outputs` refuses, before anything is computed, an
-output that would overwrite an input or cannot be written.
+manifest naming every member, its SHA-256 and the kind of set); a reader holds
+:func:`reading_set` so it never sees half of two sets. :func:`check_outputs` refuses, before
+anything is computed, an output that would overwrite an input or cannot be written, and a set
+published over another kind of set. No input of a command is ever overwritten or removed,
+whatever an old manifest lists.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from pathlib import Path
 from .errors import ConfigError
 from .interrupts import held_signals, sigterm_raises
 from .io import MANIFEST_KIND, TEMP_PREFIX, TEMP_SUFFIX
+
+_RESERVED = ("kind", "set_kind", "set_id", "created", "members")  # manifest keys of the set
 
 
 def _same_file(a: Path, b: Path) -> bool:
@@ -77,7 +81,7 @@ def expect_suffix(label: str, path, suffix: str, what: str) -> None:
         raise ConfigError(label, f"expected a {suffix} path ({what})", str(path))
 
 
-def check_outputs(files=(), folders=(), inputs=()) -> None:
+def check_outputs(files=(), folders=(), inputs=(), possible=(), sets=()) -> None:
     """Refuse outputs that would destroy an input or cannot be written, before any work.
 
     Parameters
@@ -88,16 +92,36 @@ def check_outputs(files=(), folders=(), inputs=()) -> None:
         Folders to be written into (created when missing).
     inputs : iterable of (label, path)
         Files the command reads.
+    possible : iterable of (label, path)
+        Files the command may write, depending on its results (a report's page PNGs):
+        refused only when one is an input.
+    sets : iterable of (label, manifest, kind)
+        The sets the command publishes (:func:`publish_set`): the manifest may not be an
+        input, nor the manifest of another kind of set (publishing would remove its files).
 
     Raises
     ------
     ConfigError
         Naming the option and the path: an output is an input, an output file is an existing
-        folder (or a folder an existing file), two outputs are one file, or a name is longer
-        than the file system allows.
+        folder (or a folder an existing file), two outputs are one file, a name is longer
+        than the file system allows, or a set would replace another kind of set.
     """
     inputs = [(lbl, Path(p)) for lbl, p in inputs if p is not None]
-    files = [(lbl, Path(p)) for lbl, p in files if p is not None]
+    _check_files([(lbl, Path(p)) for lbl, p in files if p is not None], inputs)
+    for label, path in ((lbl, Path(p)) for lbl, p in folders if p is not None):
+        if path.exists() and not path.is_dir():
+            raise ConfigError(label, f"{path} exists and is not a directory")
+        for other, known in inputs:
+            if _same_file(path, known):
+                raise ConfigError(label, f"{path} is also the {other} of this command")
+    for label, path in possible:
+        refuse_input(label, Path(path), inputs, ", and a name its outputs may take")
+    for label, manifest, kind in sets:
+        refuse_input(label, Path(manifest), inputs)
+        check_set_kind(label, manifest, kind)
+
+
+def _check_files(files: list[tuple[str, Path]], inputs: list[tuple[str, Path]]) -> None:
     seen: list[tuple[str, Path]] = []
     for label, path in files:
         # the length first: stat() of a name that is too long fails itself
@@ -108,17 +132,23 @@ def check_outputs(files=(), folders=(), inputs=()) -> None:
             _check_file_target(label, path)
         except OSError as exc:
             raise ConfigError(label, f"cannot write {path}: {exc.strerror}") from None
-        for other, known in inputs + seen:
-            if _same_file(path, known):
-                raise ConfigError(label, f"{path} is also the {other} of this command; "
-                                  "refusing to overwrite it")
+        refuse_input(label, path, inputs + seen)
         seen.append((label, path))
-    for label, path in ((lbl, Path(p)) for lbl, p in folders if p is not None):
-        if path.exists() and not path.is_dir():
-            raise ConfigError(label, f"{path} exists and is not a directory")
-        for other, known in inputs:
-            if _same_file(path, known):
-                raise ConfigError(label, f"{path} is also the {other} of this command")
+
+
+def refuse_input(label: str, path: Path, inputs, note: str = "") -> None:
+    """Refuse to write ``path`` (an output of option ``label``) when it is one of ``inputs``
+    ((label, path) pairs; hard links and symbolic links to an input count as the input).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the path and the input it is.
+    """
+    for other, known in inputs:
+        if _same_file(path, Path(known)):
+            raise ConfigError(label, f"{path} is also the {other} of this command{note}; "
+                              "refusing to overwrite it")
 
 
 # --------------------------------------------------------------------------- file sets
@@ -157,12 +187,67 @@ def reading_set(manifest: str | Path):
 
 
 def read_manifest(path: str | Path) -> dict | None:
-    """A set's manifest (None when missing or not an aris-ctl manifest)."""
+    """A set's manifest (None when missing or not an aris-ctl manifest).
+
+    An export manifest written before ``set_kind`` existed says ``"kind": "controller"`` (the
+    exported controller's meta overrode the set's kind): it is read as the set it is.
+    """
     try:
         data = json.loads(Path(path).read_text())
     except (OSError, ValueError):
         return None
-    return data if isinstance(data, dict) and data.get("kind") == MANIFEST_KIND else None
+    if not isinstance(data, dict):
+        return None
+    return data if data.get("kind") == MANIFEST_KIND or _old_export(data) else None
+
+
+def _old_export(data: dict) -> bool:
+    return (data.get("kind") == "controller" and "export" in data and "set_id" in data
+            and isinstance(data.get("members"), dict))
+
+
+def set_kind(data: dict | None, manifest: str | Path) -> str | None:
+    """The kind of set a manifest describes (see :func:`publish_set`), None when unknown.
+
+    A manifest written before ``set_kind`` was recorded is known by what it holds: the
+    layouts aris-ctl wrote then. A hand-made one that matches none is of no known kind.
+    """
+    if not data:
+        return None
+    if isinstance(data.get("set_kind"), str):
+        return data["set_kind"]
+    members = data.get("members")
+    suffixes = {Path(m).suffix for m in members if isinstance(m, str)} \
+        if isinstance(members, dict) else set()
+    if _old_export(data):
+        return "export"
+    if "bounds" in data:
+        return "tradeoff curve"
+    if Path(manifest).name == "robustness.manifest.json":
+        return "robustness"
+    if ".pdf" in suffixes:
+        return "report"
+    if suffixes == {".npz"}:
+        return "controller"
+    if ".csv" in suffixes and suffixes <= {".csv", ".png"}:
+        return "simulation"
+    return None
+
+
+def check_set_kind(label: str, manifest: str | Path, kind: str) -> None:
+    """Refuse to publish a ``kind`` set where the manifest of another kind of set is:
+    replacing it would remove that set's files (an export into a report's PNG folder).
+
+    Raises
+    ------
+    ConfigError
+        Naming the option, the manifest and both kinds.
+    """
+    old = set_kind(read_manifest(manifest), manifest)
+    if old is not None and old != kind:
+        raise ConfigError(label, f"{manifest} is the manifest of another set (of kind "
+                          f"'{old}', not '{kind}'): publishing here would remove or replace "
+                          "its files; choose another output")
 
 
 class FileSet:
@@ -172,9 +257,13 @@ class FileSet:
     the final renames stay within one file system.
     """
 
-    def __init__(self, targets, manifest: Path):
+    def __init__(self, targets, manifest: Path, kind: str = "files", inputs=(),
+                 label: str = "-o"):
         self.targets = [Path(t) for t in targets]
         self.manifest = Path(manifest)
+        self.kind = kind
+        self.inputs = [(lbl, Path(p)) for lbl, p in inputs if p is not None]
+        self.label = label
         self._staging: dict[Path, Path] = {}
         self._staged: dict[Path, Path] = {}
         self._created: list[Path] = []
@@ -207,9 +296,12 @@ class FileSet:
     def manifest_text(self, info: dict) -> str:
         base = self.manifest.parent
         members = {os.path.relpath(t, base): file_sha256(self._staged[t]) for t in self.targets}
-        return json.dumps({"kind": MANIFEST_KIND, "set_id": uuid.uuid4().hex,
+        # info never overrides what identifies the set (an export's meta has its own "kind")
+        extra = {k: v for k, v in info.items() if k not in _RESERVED}
+        return json.dumps({"kind": MANIFEST_KIND, "set_kind": self.kind,
+                           "set_id": uuid.uuid4().hex,
                            "created": _dt.datetime.now(_dt.timezone.utc).isoformat(),
-                           **info, "members": members}, indent=2, default=str)
+                           **extra, "members": members}, indent=2, default=str)
 
     def prepare(self, info: dict) -> None:
         """Check that every member was written and stage the manifest (written last)."""
@@ -222,18 +314,40 @@ class FileSet:
     def commit(self) -> None:
         """Rename every staged file over its target, the manifest last (call under the lock).
 
-        Members of the previous set (named by its manifest) that are not in this one are
-        removed, so the folder never holds a mix of two sets; only files in the folders of
-        this set are removed, whatever an old manifest says. On an OS error the targets
-        replaced so far are restored.
+        Refused (nothing renamed) when a target is an input or the manifest there is of
+        another kind of set: :func:`check_outputs` said so before the work, this holds under
+        the lock whatever happened meanwhile. Members of the previous set that are not in
+        this one are removed (:meth:`stale`), so the folder never holds a mix of two sets.
+        On an OS error the targets replaced so far are restored.
         """
-        old = read_manifest(self.manifest) or {}
-        folders = {t.parent.resolve() for t in self.targets}
-        stale = [(self.manifest.parent / m) for m in old.get("members", {})
-                 if isinstance(m, str)]
-        stale = [p for p in stale if p.parent.resolve() in folders and p.is_file()
-                 and all(not _same_file(p, t) for t in self.targets + [self.manifest])]
+        for target in self.targets + [self.manifest]:
+            refuse_input(self.label, target, self.inputs)
+        check_set_kind(self.label, self.manifest, self.kind)
+        stale = self.stale(read_manifest(self.manifest) or {})
         self._replace_all(self.targets + [self.manifest], stale)
+
+    def stale(self, old: dict) -> list[Path]:
+        """The members of the previous set (its manifest ``old``) to remove.
+
+        Only what this command itself would have written: members of a set of this kind (a
+        manifest of no known kind names files nobody can vouch for), in the folders of this
+        set whatever the old manifest says, not replaced by this set, never an input of the
+        command, and whose bytes are still the SHA-256 the old manifest recorded -- a file
+        the user replaced (or linked), or one the manifest never wrote, is left alone.
+        """
+        if set_kind(old, self.manifest) != self.kind:
+            return []
+        folders = {t.parent.resolve() for t in self.targets}
+        keep = self.targets + [self.manifest] + [p for _, p in self.inputs]
+        members = old.get("members") if isinstance(old.get("members"), dict) else {}
+        stale = []
+        for name, digest in members.items():
+            path = self.manifest.parent / str(name)
+            if (path.parent.resolve() in folders and path.is_file() and not path.is_symlink()
+                    and all(not _same_file(path, k) for k in keep)
+                    and _sha256_or_none(path) == digest):
+                stale.append(path)
+        return stale
 
     def _replace_all(self, targets: list[Path], stale: list[Path]) -> None:
         backups: list[tuple[Path, Path | None]] = []
@@ -256,8 +370,16 @@ class FileSet:
             raise
 
 
+def _sha256_or_none(path: Path) -> str | None:
+    try:
+        return file_sha256(path)
+    except OSError:
+        return None
+
+
 @contextmanager
-def publish_set(targets, manifest, info: dict | None = None):
+def publish_set(targets, manifest, info: dict | None = None, kind: str = "files",
+                inputs=(), label: str = "-o"):
     """Write a set of files so that readers see the old set or the new one, never a mix.
 
     Usage::
@@ -272,6 +394,11 @@ def publish_set(targets, manifest, info: dict | None = None):
     SIGTERM are held back. On an error or an interrupt nothing is renamed and the temporary
     files are removed: the previous set stays intact.
 
+    A set replaces the previous set of its manifest: its members that the new set does not
+    have are removed, but only files of a set of the same ``kind``, never an input, and only
+    while they hold the bytes the old manifest recorded (:meth:`FileSet.stale`). A manifest
+    of another kind of set is not replaced (:func:`check_set_kind`).
+
     Parameters
     ----------
     targets : iterable of path
@@ -280,8 +407,20 @@ def publish_set(targets, manifest, info: dict | None = None):
         Where the manifest goes (a member of the set itself).
     info : dict, optional
         Added to the manifest (``config_name``, ``config_sha256``, ...).
+    kind : str
+        The kind of set, recorded as ``set_kind``: ``controller`` (synthesize), ``report``,
+        ``simulation``, ``robustness``, ``tradeoff curve``, ``export``; ``files`` by default.
+    inputs : iterable of (label, path)
+        The command's input files: never overwritten, never removed as stale members.
+    label : str
+        The option the set's outputs were given by (named in a refusal).
+
+    Raises
+    ------
+    ConfigError
+        A target is an input, or the manifest is another kind of set's (nothing renamed).
     """
-    files = FileSet(targets, manifest)
+    files = FileSet(targets, manifest, kind, inputs, label)
     published = False
     with sigterm_raises():
         try:

@@ -70,17 +70,31 @@ def _json_default(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
-def load_npz(path: str | Path, required: tuple[str, ...] = ("A", "B", "C", "D")) -> dict:
-    """Read an aris-ctl .npz file; string arrays become lists, ``meta`` a dict.
+CONTROLLER_ARRAYS = ("A", "B", "C", "D", "input_names", "output_names")
+_NAME_LISTS = ("input_names", "output_names", "state_names")
+
+
+def load_npz(path: str | Path, required: tuple[str, ...] = ("A", "B", "C", "D"),
+             kind: str | None = None, option: str = "") -> dict:
+    """Read an aris-ctl .npz file; name lists become lists of str, ``meta`` a dict.
+
+    Checked before anything is decompressed: the sizes its headers declare
+    (:func:`~.filecheck.check_npz_size`); then the arrays (:func:`check_arrays`), the kind
+    (``meta.kind``; ``kind`` given: the one ``option`` reads), the signal names and the
+    ``meta`` of that kind (:mod:`.filecheck`).
 
     Raises
     ------
     ConfigError
-        Missing or unreadable file, or a required array missing.
+        Missing, unreadable or oversized file, a required array missing, malformed arrays,
+        names or meta, or a file of another kind.
     """
+    from . import filecheck
+
     p = Path(path)
     if not p.exists():
         raise ConfigError("", f"file not found: {p}")
+    filecheck.check_npz_size(p)
     try:
         with np.load(p, allow_pickle=False) as data:
             out = {k: data[k] for k in data.files}
@@ -89,27 +103,45 @@ def load_npz(path: str | Path, required: tuple[str, ...] = ("A", "B", "C", "D"))
     for key in required:
         if key not in out:
             raise ConfigError(key, f"{p} has no array '{key}'")
-    result = {}
-    for key, value in out.items():
-        if key == "meta":
-            try:
-                result[key] = json.loads(str(value))
-            except json.JSONDecodeError:
-                raise ConfigError("meta", f"{p}: meta is not valid JSON") from None
-        elif value.dtype.kind in "US":
-            if key in ("A", "B", "C", "D", "dt"):   # [["a"]] was "must be 2-D, shape (1,)"
-                raise ConfigError(key, f"{p}: array {key} holds text, expected numbers")
-            result[key] = [str(v) for v in value.tolist()]
-        elif value.dtype.kind not in "biuf":   # complex: casting dropped the imaginary part
-            raise ConfigError(key, f"{p}: array {key} has dtype {value.dtype}, expected real "
-                              "numbers")
-        else:
-            result[key] = np.asarray(value, dtype=float)
+    result = {key: _converted(key, value, p) for key, value in out.items()}
+    # a file made by hand (np.savez of A, B, C, D and the names) may have no meta: its kind
+    # then comes from its signal names (filecheck.file_kind)
     result.setdefault("meta", {})
-    if not isinstance(result["meta"], dict):
-        raise ConfigError("meta", f"{p}: meta must be a JSON object")
     check_arrays(result, p)
+    found = filecheck.file_kind(result, p)
+    if kind is not None:
+        filecheck.check_kind(result, found, kind, p, option)
+    if "dt" in result and found != "controller":
+        raise ConfigError("dt", f"{p}: only a controller file is discrete (has dt); this is "
+                          f"a {found} file")
+    filecheck.check_names(result, found, p)
+    filecheck.check_meta(result["meta"], found, p)
     return result
+
+
+def _converted(key: str, value: np.ndarray, p: Path):
+    """One array as load_npz returns it (see there), or ConfigError naming it."""
+    if key == "meta":
+        try:
+            meta = json.loads(str(value))
+        except json.JSONDecodeError:
+            raise ConfigError("meta", f"{p}: meta is not valid JSON") from None
+        if not isinstance(meta, dict):
+            raise ConfigError("meta", f"{p}: meta must be a JSON object")
+        return meta
+    if key in _NAME_LISTS:   # numbers, a single string or a table are no list of names
+        if value.dtype.kind not in "US" or value.ndim != 1:
+            raise ConfigError(key, f"{p}: expected a 1-D array of signal names (text), got "
+                              f"{value.dtype.name} of shape {value.shape}")
+        return [str(v) for v in value.tolist()]
+    if value.dtype.kind in "US":
+        if key in ("A", "B", "C", "D", "dt"):   # [["a"]] was "must be 2-D, shape (1,)"
+            raise ConfigError(key, f"{p}: array {key} holds text, expected numbers")
+        return [str(v) for v in np.ravel(value).tolist()]
+    if value.dtype.kind not in "biuf":   # complex: casting dropped the imaginary part
+        raise ConfigError(key, f"{p}: array {key} has dtype {value.dtype}, expected real "
+                          "numbers")
+    return np.asarray(value, dtype=float)
 
 
 def check_arrays(data: dict, source: str | Path = "") -> None:
@@ -123,10 +155,19 @@ def check_arrays(data: dict, source: str | Path = "") -> None:
     ConfigError
         Naming the array and the file.
     """
+    from .filecheck import MAX_MAGNITUDE
+
     where = f"{source}: " if source else ""
     for key, value in data.items():
-        if isinstance(value, np.ndarray) and not np.all(np.isfinite(value)):
+        if not isinstance(value, np.ndarray):
+            continue
+        if not np.all(np.isfinite(value)):
             raise ConfigError(key, f"{where}array {key} has non-finite entries (nan or inf)")
+        if value.size and np.max(np.abs(value)) > MAX_MAGNITUDE:
+            raise ConfigError(key, f"{where}array {key} has entries up to "
+                              f"{np.max(np.abs(value)):.3g} in size; expected at most "
+                              f"{MAX_MAGNITUDE:g} (the products every analysis forms would "
+                              "overflow double precision)")
     if not all(k in data for k in "ABCD"):
         return
     shapes = {k: np.shape(data[k]) for k in "ABCD"}
@@ -259,7 +300,8 @@ def save_controller(path: str | Path, result, meta: dict | None = None) -> None:
         except md.PackageNotFoundError:
             pass
     K = result.controller
-    payload = {**result.summary(), "versions": versions, **(meta or {})}
+    # labelled: a file without meta.kind is refused on reading (core.filecheck)
+    payload = {"kind": "controller", **result.summary(), "versions": versions, **(meta or {})}
     save_npz(path, meta=payload, A=np.asarray(K.A).reshape(K.nstates, K.nstates),
              B=np.asarray(K.B).reshape(K.nstates, K.ninputs),
              C=np.asarray(K.C).reshape(K.noutputs, K.nstates), D=np.asarray(K.D),
@@ -269,24 +311,32 @@ def save_controller(path: str | Path, result, meta: dict | None = None) -> None:
 def check_controller_kind(data: dict, path, option: str = "--controller") -> None:
     """Refuse a model or generalized-plant file given as a controller (y -> u).
 
-    Recognized by ``meta.kind`` ('model', 'plant') or, for plant files written before they
-    were labelled, by w. inputs or z. outputs (a controller reads y. and drives u.).
+    :func:`load_npz` with ``kind="controller"`` does this on reading; this is for a dict
+    read without it.
 
     Raises
     ------
     ConfigError
         Naming the option, the file and what it holds.
     """
-    kind = (data.get("meta") or {}).get("kind")
-    names_w = any(str(n).startswith("w.") for n in data.get("input_names", []))
-    names_z = any(str(n).startswith("z.") for n in data.get("output_names", []))
-    if kind in ("model", "plant") or names_w or names_z:
-        what = "a model file (build-model)" if kind == "model" else \
-            "a generalized plant (w, u -> z, y)"
-        raise ConfigError(option, f"{path} is {what}, not a controller (y -> u)")
+    from .filecheck import check_kind, file_kind
+
+    check_kind(data, file_kind(data, path), "controller", path, option)
 
 
-def load_controller(path: str | Path):
+def load_controller_file(path: str | Path, option: str = "--controller") -> dict:
+    """A controller file as :func:`load_npz` reads it, checked to be a controller's (its
+    kind, y. inputs and u. outputs, meta; refused naming ``option``).
+
+    Raises
+    ------
+    ConfigError
+        The file is missing or malformed, or holds a model or a plant.
+    """
+    return load_npz(path, required=CONTROLLER_ARRAYS, kind="controller", option=option)
+
+
+def load_controller(path: str | Path, option: str = "--controller"):
     """Read a controller .npz; returns (named StateSpace u = K y, meta).
 
     Raises
@@ -294,6 +344,5 @@ def load_controller(path: str | Path):
     ConfigError
         The file is missing or malformed, or holds a model or a plant.
     """
-    data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
-    check_controller_kind(data, path)
+    data = load_controller_file(path, option)
     return named_statespace(data, "controller"), data["meta"]

@@ -156,6 +156,7 @@ def build_generalized_plant(model: control.StateSpace, design: DesignSpec,
         b.add_measurement(names, getattr(design.noise, g), g)
     sys = b.build(controls)
     plant = PartitionedPlant.from_statespace(sys)
+    check_channel_lists(plant, design)
     return apply_channels(plant, design)
 
 
@@ -187,6 +188,46 @@ def _select(names: list[str], prefixes: list[str]) -> list[str] | None:
         return None
     idx = sorted({i for p in prefixes for i in group(names, p)})
     return [names[i] for i in idx]
+
+
+def _groups(names: list[str]) -> list[str]:
+    """``w.a_in.x, w.a_in.y, w.n.acc.x`` -> ``w.a_in, w.n.acc``: the prefixes a list may use."""
+    return list(dict.fromkeys(n.replace(":", ".").rsplit(".", 1)[0] for n in names))
+
+
+def check_each_prefix(names: list[str], prefixes: list[str], key: str,
+                      where: str = "the design plant") -> None:
+    """Every entry of a signal-prefix list matches at least one of ``names`` (of ``where``).
+
+    A typo in one entry would otherwise drop that channel silently while the other entries
+    still match (``[w.a_dd, w.alpha_d]`` was the alpha_d channel alone).
+
+    Raises
+    ------
+    ConfigError
+        At ``key[i]`` for the first entry that matches nothing, listing the groups there are.
+    """
+    for i, prefix in enumerate(prefixes):
+        if not group(names, prefix):
+            raise ConfigError(f"{key}[{i}]", f"matches no signal of {where}; expected a prefix "
+                              f"of one of {', '.join(_groups(names))}", prefix)
+
+
+def check_channel_lists(plant: PartitionedPlant, design: DesignSpec) -> None:
+    """The prefix lists of ``design.mixed`` and ``design.mu.performance`` against ``plant``.
+
+    The mu performance channels are chosen among the design's own w and z (the uncertainty
+    channels ``w.delta*`` / ``z.delta*`` never are: aris_ctl.synthesis.problem.mu_problem).
+    """
+    mixed = design.mixed
+    lists = [("design.mixed.hinf", mixed.hinf, plant.w, plant.z)]
+    if mixed.h2 is not None:
+        lists.append(("design.mixed.h2", mixed.h2, plant.w, plant.z))
+    own = lambda names: [n for n in names if not n.startswith(("w.delta", "z.delta"))]  # noqa: E731
+    lists.append(("design.mu.performance", design.mu.performance, own(plant.w), own(plant.z)))
+    for key, channel, w, z in lists:
+        check_each_prefix(w, channel.inputs, f"{key}.inputs")
+        check_each_prefix(z, channel.outputs, f"{key}.outputs")
 
 
 def apply_channels(plant: PartitionedPlant, design: DesignSpec) -> PartitionedPlant:

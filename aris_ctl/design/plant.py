@@ -251,7 +251,10 @@ class PartitionedPlant:
                    names("y", nmeas))
 
     def save(self, path: str | Path, meta: dict | None = None) -> None:
-        """Write the plant .npz of docs/conventions.md (atomically)."""
+        """Write the plant .npz of docs/conventions.md (atomically), labelled ``kind: plant``
+        with the aris-ctl version (a file without its kind is refused on reading)."""
+        from ..core.version import __version__
+
         arrays = {"A": self.A, "B": self.B, "C": self.C, "D": self.D,
                   "input_names": np.array(self.w + self.u),
                   "output_names": np.array(self.z + self.y)}
@@ -259,16 +262,23 @@ class PartitionedPlant:
                            ("hinf_w", "hinf_inputs"), ("hinf_z", "hinf_outputs")):
             if getattr(self, key) is not None:
                 arrays[fname] = np.array(getattr(self, key), dtype=str)
-        save_npz(path, meta={**self.meta, **(meta or {})}, **arrays)
+        save_npz(path, meta={**self.meta, **(meta or {}), "kind": "plant",
+                             "aris_ctl_version": __version__}, **arrays)
 
     @classmethod
-    def load(cls, path: str | Path) -> PartitionedPlant:
-        """Read a plant .npz (see :meth:`save`)."""
-        data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"))
-        if data["meta"].get("kind") == "model":
-            raise ConfigError("", f"{path} is a model file (build-model: physical inputs and "
-                              "outputs), not a generalized plant; expected a plant .npz (w, u "
-                              "-> z, y), e.g. the K.plant.npz that synthesize writes beside K")
+    def load(cls, path: str | Path, option: str = "--plant") -> PartitionedPlant:
+        """Read a plant .npz (see :meth:`save`).
+
+        Raises
+        ------
+        ConfigError
+            The file is missing or malformed (arrays, names, meta: see
+            :func:`~aris_ctl.core.io.load_npz`), not a plant, or its mu options or block
+            structure do not fit it.
+        """
+        data = load_npz(path, required=("A", "B", "C", "D", "input_names", "output_names"),
+                        kind="plant", option=option)
+        _check_mu_meta(data, path)
         A = _as2d(data["A"])
         n = A.shape[0] if A.size else 0
         ins, outs = list(data["input_names"]), list(data["output_names"])
@@ -297,6 +307,54 @@ class PartitionedPlant:
                    meta={"source": "COMPleib", "name": data.get("name", Path(path).stem)})
 
 
+def _check_mu_meta(data: dict, path) -> None:
+    """``meta.mu`` valid mu options and ``meta.mu_structure`` blocks that fill the w and z
+    channels they claim (what :func:`aris_ctl.synthesis.problem.mu_problem` writes).
+
+    Raises
+    ------
+    ConfigError
+        ``meta.mu...`` or ``meta.mu_structure``: the file, what was expected, the value.
+    """
+    from ..core.errors import validation_to_config_error
+
+    meta = data["meta"]
+    if "mu" in meta:
+        import pydantic
+
+        from ..config.sections.design import MuOptions
+
+        try:
+            MuOptions.model_validate(meta["mu"])
+        except pydantic.ValidationError as exc:
+            err = validation_to_config_error(exc, "meta.mu", MuOptions)
+            raise ConfigError(err.path, f"{path}: {err.message}", err.value, err.entry) from None
+    s = meta.get("mu_structure")
+    if s is None:
+        return
+    nw = sum(n.startswith("w.") for n in data["input_names"])
+    nz = sum(n.startswith("z.") for n in data["output_names"])
+    if not _structure_fits(s, nw, nz):
+        raise ConfigError("meta.mu_structure", f"{path}: expected {{blocks: [[size >= 1, "
+                          "'real' or 'complex'], ...], n_perf_z, n_perf_w}} whose blocks and "
+                          f"performance channels add up to the plant's {nw} w and {nz} z "
+                          "signals", s)
+
+
+def _structure_fits(s, nw: int, nz: int) -> bool:
+    def count(v):
+        return isinstance(v, int) and not isinstance(v, bool) and v >= 0
+
+    blocks = s.get("blocks") if isinstance(s, dict) else None
+    if not isinstance(blocks, list) or not all(
+            isinstance(b, list) and len(b) == 2 and count(b[0]) and b[0] >= 1
+            and b[1] in ("real", "complex") for b in blocks):
+        return False
+    n_delta = sum(b[0] for b in blocks)
+    zp, wp = s.get("n_perf_z"), s.get("n_perf_w")
+    return count(zp) and count(wp) and n_delta + wp == nw and n_delta + zp == nz
+
+
 class _Raw:
     """Minimal StateSpace-like holder used when reading files."""
 
@@ -322,9 +380,9 @@ def save_plant(plant: PartitionedPlant, path: str | Path, meta: dict | None = No
     plant.save(path, meta)
 
 
-def load_plant(path: str | Path) -> PartitionedPlant:
-    """Read a plant .npz written by :func:`save_plant`."""
-    return PartitionedPlant.load(path)
+def load_plant(path: str | Path, option: str = "--plant") -> PartitionedPlant:
+    """Read a plant .npz written by :func:`save_plant` (errors name ``option``)."""
+    return PartitionedPlant.load(path, option)
 
 
 def names_ct(names: list[str]) -> list[str]:

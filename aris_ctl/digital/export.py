@@ -44,10 +44,34 @@ HEADER = "aris_ctl_controller.h"
 FLOAT_USABLE = 1e-2
 SOURCE = "aris_ctl_controller.c"
 VECTOR = "test_vector.csv"
+VECTOR_ROWS = 1000    # samples of the test vector
+VECTOR_GROWTH = 1e6   # an unstable controller's free response grows at most this much in it
+FILE_NAMES = ("K_d.npz", "K_d.json", HEADER, SOURCE, VECTOR, "manifest.json")  # file_set's
+SET_KIND = "export"   # the set_kind of its manifest (aris_ctl.core.fileset.publish_set)
 
 
-def test_vector(kd, samples: int = 1000, seed: int = 12) -> tuple[np.ndarray, np.ndarray]:
-    """(y, u): a deterministic input (steps, a chirp-like sum of sines, noise) and the response."""
+def vector_samples(kd, samples: int = VECTOR_ROWS) -> int:
+    """Rows of the test vector: ``samples``, or for a controller with poles outside the unit
+    circle the first rows over which its free response grows by at most VECTOR_GROWTH
+    (|z|^k <= 1e6), so that every expected output is finite and meaningful in float."""
+    from .flight import UNSTABLE_Z, max_abs_pole
+
+    zmax = max_abs_pole(kd)
+    if zmax <= UNSTABLE_Z:
+        return samples
+    return int(min(samples, max(2, np.floor(np.log(VECTOR_GROWTH) / np.log(zmax)))))
+
+
+def test_vector(kd, samples: int = VECTOR_ROWS, seed: int = 12) -> tuple[np.ndarray, np.ndarray]:
+    """(y, u): a deterministic input (steps, a chirp-like sum of sines, noise) and the response
+    (cut to :func:`vector_samples` rows for an unstable controller).
+
+    Raises
+    ------
+    ConfigError
+        The response overflows double precision all the same (entries of ~1e100).
+    """
+    samples = vector_samples(kd, samples)
     rng = np.random.default_rng(seed)
     k = np.arange(samples)
     y = 0.5 * rng.standard_normal((samples, kd.ninputs))
@@ -56,10 +80,14 @@ def test_vector(kd, samples: int = 1000, seed: int = 12) -> tuple[np.ndarray, np
     a, b, c, d = (np.atleast_2d(np.asarray(m, float)) for m in (kd.A, kd.B, kd.C, kd.D))
     x = np.zeros(kd.nstates)
     u = np.zeros((samples, kd.noutputs))
-    for i in range(samples):
-        u[i] = (c @ x if kd.nstates else 0.0) + d.reshape(kd.noutputs, kd.ninputs) @ y[i]
-        if kd.nstates:
-            x = a @ x + b @ y[i]
+    with np.errstate(all="ignore"):   # an overflow is refused below, not printed
+        for i in range(samples):
+            u[i] = (c @ x if kd.nstates else 0.0) + d.reshape(kd.noutputs, kd.ninputs) @ y[i]
+            if kd.nstates:
+                x = a @ x + b @ y[i]
+    if not np.isfinite(u).all():
+        raise ConfigError("CONTROLLER", "its test vector overflows double precision (the "
+                          "controller's coefficients are too large to step in double)")
     return y, u
 
 
@@ -238,24 +266,36 @@ def controller_json(kd, sections, meta: dict) -> dict:
             "meta": meta}
 
 
-def refuse_overlap(out_dir, inputs) -> Path:
-    """``out_dir`` resolved; ConfigError (exit 2) when it is, or contains, an input file."""
-    out = Path(out_dir).resolve()
-    for p in inputs:
-        if p is None:
-            continue
-        src = Path(p).resolve()
-        if src == out or out in src.parents:
-            raise ConfigError("-o", f"the output folder would replace the input {p}; choose "
-                              "another folder", str(out_dir))
-    if out.exists() and not out.is_dir():
-        raise ConfigError("-o", "expected a folder (an existing file is in the way)",
-                          str(out_dir))
+def check_targets(out_dir, inputs) -> Path:
+    """``out_dir`` as a Path, once no file of the set (:data:`FILE_NAMES`) is an input and
+    the folder holds no other kind of set; the folder may hold inputs of other names.
+
+    Parameters
+    ----------
+    out_dir : path
+        The folder of the set (``-o``).
+    inputs : iterable of (label, path)
+        The command's input files.
+
+    Raises
+    ------
+    ConfigError
+        (``-o``) a file of the set is an input, the folder is an existing file or an input,
+        or its ``manifest.json`` is another kind of set's.
+    """
+    from ..core.fileset import check_outputs
+
+    out = Path(out_dir)
+    check_outputs(files=[("-o", out / name) for name in FILE_NAMES], folders=[("-o", out)],
+                  inputs=inputs,
+                  sets=[("-o", out / "manifest.json", SET_KIND)])
     return out
 
 
-def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None) -> list[str]:
-    """Write ``files`` (name -> content) into ``out_dir`` as one set (``publish_set``).
+def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None,
+            inputs=()) -> list[str]:
+    """Write ``files`` (name -> content) into ``out_dir`` as one set (``publish_set``, of kind
+    ``export``; ``inputs``: the command's (label, path) input files, never touched).
 
     ``manifest.json`` in ``files`` (what was exported and the checks made) is merged into the
     set's manifest, which names every member with its SHA-256 and is written last.
@@ -270,7 +310,7 @@ def publish(out_dir, files: dict[str, bytes | str], info: dict | None = None) ->
             meta.update(json.loads(content))
         else:
             members[out / name] = content
-    with publish_set(list(members), out / "manifest.json", meta) as staged:
+    with publish_set(list(members), out / "manifest.json", meta, SET_KIND, inputs) as staged:
         for path, content in members.items():
             mode = "wb" if isinstance(content, bytes) else "w"
             with open(staged.stage(path), mode) as handle:

@@ -24,6 +24,8 @@ from ..synthesis.reduction import Reduction, reduce_controller, smallest_passing
 from .discretize import discretize
 
 LOSS_HZ = (0.1, 1.0, 10.0)
+# |z| above this is a pole outside the unit circle, not the rounding of an integrator (z = 1)
+UNSTABLE_Z = 1 + 1e-6
 
 
 @dataclass
@@ -36,6 +38,7 @@ class FlightController:
     check: object = None  # CheckResult of the discrete controller (with a config)
     searched: list = field(default_factory=list)  # (order, passed)
     isolation_lost_db: dict = field(default_factory=dict)  # f -> worst-axis dB
+    warnings: list = field(default_factory=list)  # one line each (rate_warning)
 
 
 def _checked(config, model, k, order, rate, method, prewarp):
@@ -120,6 +123,7 @@ def flight_controller(k, rate_hz, order=None, method="tustin", prewarp_hz=None,
     """
     if order == "auto" and config is None:
         raise ConfigError("--order", "'auto' needs --config (the requirements to keep)", order)
+    warnings = [w for w in [rate_warning(k, rate_hz)] if w]
     searched = []
     if order == "auto":
         red, kd, result, searched = search_order(config, model, k, rate_hz, method,
@@ -127,12 +131,71 @@ def flight_controller(k, rate_hz, order=None, method="tustin", prewarp_hz=None,
     else:
         red = reduce_controller(k, k.nstates if order is None else order)
         kd = discretize(red.controller, rate_hz, method, prewarp_hz)
+        if config is None:
+            check_stable_alone(kd)
         result = None
         if config is not None:
             from ..analysis.check import run_check
 
             result = run_check(config, model, kd)
-    out = FlightController(kd, red, method, float(rate_hz), prewarp_hz, result, searched)
+    out = FlightController(kd, red, method, float(rate_hz), prewarp_hz, result, searched,
+                           warnings=warnings)
     if config is not None:
         out.isolation_lost_db = isolation_loss(config, model, k, kd)
     return out
+
+
+def rate_warning(k, rate_hz: float, flat: float = 0.1) -> str | None:
+    """A warning when the continuous controller ``k`` is flat below the Nyquist frequency
+    (its response within ``flat`` relative of its value at 1e-3 Nyquist), i.e. all its
+    dynamics lie above it: the discrete controller is then nearly a static gain (an export
+    at 0.001 Hz of a design acting from 0.01 Hz up). Not refused: a gain with a roll-off
+    above Nyquist is that by design, and only the loop (``--config``) can tell.
+
+    Returns
+    -------
+    str or None
+        The warning (naming Nyquist and the slowest pole), None when the controller acts
+        below Nyquist or is a static gain.
+    """
+    from ..core.fastfreq import freqresp
+
+    if not k.nstates:
+        return None
+    nyquist = 0.5 * rate_hz
+    f = np.geomspace(1e-3 * nyquist, nyquist, 60)
+    with np.errstate(all="ignore"):
+        h = freqresp(k.A, k.B, k.C, k.D, 2j * np.pi * f)
+        change = np.max(np.linalg.norm(h - h[:1], 2, axis=(1, 2)))
+        scale = np.linalg.norm(h[0], 2)
+    if not (np.isfinite(change) and change <= flat * scale):
+        return None
+    wn = np.abs(np.linalg.eigvals(np.asarray(k.A, float))) / (2 * np.pi)
+    return (f"the controller is flat below the Nyquist frequency {nyquist:.4g} Hz of "
+            f"{rate_hz:g} Hz (its slowest pole at {wn.min():.4g} Hz): the discrete controller "
+            "is nearly a static gain; judge it with --config or export at a higher rate")
+
+
+def max_abs_pole(kd) -> float:
+    """The largest |z| of the poles of a discrete controller (0 for a static gain)."""
+    if not kd.nstates:
+        return 0.0
+    return float(np.max(np.abs(np.linalg.eigvals(np.asarray(kd.A, float)))))
+
+
+def check_stable_alone(kd) -> None:
+    """Refuse a discrete controller with poles outside the unit circle when no config says
+    what loop it closes: it diverges on its own, which is right only for a loop that is
+    stable with it (``--config`` judges that). Integrators (|z| = 1) are kept.
+
+    Raises
+    ------
+    ConfigError
+        (``CONTROLLER``) naming the pole's |z| and its equivalent s = ln|z| / T.
+    """
+    zmax = max_abs_pole(kd)
+    if zmax > UNSTABLE_Z:
+        raise ConfigError("CONTROLLER", f"the discrete controller is unstable on its own (a "
+                          f"pole at |z| = {zmax:.6g}, s = {np.log(zmax) / kd.dt:+.4g} 1/s, "
+                          f"outside the unit circle at {1 / kd.dt:g} Hz): give --config to "
+                          "judge the closed loop it is meant for")

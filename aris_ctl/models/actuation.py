@@ -104,8 +104,9 @@ def describe_direction(direction) -> str:
 def require_full_authority(act: Actuation, allowed: bool) -> None:
     """Raise ConfigError (exit 2) for a rank-deficient layout unless ``allowed``.
 
-    A configuration without actuators is a passive model (the section-7 truth models, an
-    umbilical study): there is no authority to judge.
+    A model without actuators is passive (verify's flotor_only variant, derived in code):
+    there is no authority to judge. A config file without them is refused at load unless it
+    sets ``actuators_underactuated`` (aris_ctl.config.schema.ConfigBase).
     """
     if act.rank == 6 or allowed or act.wrench.shape[1] == 0:
         return

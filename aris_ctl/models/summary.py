@@ -31,8 +31,9 @@ def model_meta(config, info) -> dict:
 
 
 def save_model(path, sys, meta: dict) -> None:
-    """Write a model .npz: A, B, C, D, state/input/output names (dotted), meta JSON."""
-    save_npz(path, meta=meta, A=sys.A, B=sys.B, C=sys.C, D=sys.D,
+    """Write a model .npz: A, B, C, D, state/input/output names (dotted), meta JSON (its
+    ``kind`` always ``model``: the loader reads a file by its kind)."""
+    save_npz(path, meta={**meta, "kind": "model"}, A=sys.A, B=sys.B, C=sys.C, D=sys.D,
              state_names=np.array(from_ct_list(sys.state_labels)),
              input_names=np.array(from_ct_list(sys.input_labels)),
              output_names=np.array(from_ct_list(sys.output_labels)))

@@ -145,6 +145,11 @@ def transmissibility_figure(f_hz, responses, limit_db=None, title: str = "",
     for ax, r in zip(axes, responses, strict=True):
         ax.semilogx(f_hz, _db(r.open), label="open loop (K = 0)", **OPEN)
         ax.semilogx(f_hz, _db(r.closed), label="closed loop", **CLOSED)
+        if limit_db is not None and getattr(r, "closed_row", None) is not None:
+            # what the isolation requirement judges: this flotor axis for stator motion in
+            # the worst direction (the row norm; on top of the diagonal when uncoupled)
+            ax.semilogx(f_hz, _db(r.closed_row), label="closed loop, worst stator direction "
+                        "(judged)", color="#9467bd", ls="-.", lw=1.2)
         if limit_db is not None:
             ax.fill_between(f_hz, limit_db, 200, where=np.isfinite(limit_db), **REQ_FILL)
             ax.semilogx(f_hz, limit_db, label=req_label, **REQ)

@@ -227,6 +227,40 @@ def _time_responses(config, a: Analysis):
     return section7_responses(a.closed, config)  # the config's scenarios, else the TM's
 
 
+# every page a report can have, in report order; the optional ones are drawn for some designs
+# only (page_plan): so the PNG names a report may write are known before any analysis
+PAGE_ORDER = ("title", "model summary", "design summary", "mixed trade-off",
+              "transmissibility translational", "transmissibility rotational", "compliance",
+              "loop shapes", "one-third-octave bands", "budgets", "margins",
+              "robustness margins", "loop gain and disk margin", "characteristic loci",
+              "pole map", "time responses", "closed-loop budgets", "designs compared",
+              "pass/fail")
+OPTIONAL_PAGES = ("mixed trade-off", "transmissibility rotational", "closed-loop budgets",
+                  "designs compared")
+
+
+def possible_png_names() -> set[str]:
+    """Every ``NN_<section>.png`` name a report may write, whichever optional pages it has
+    (checked against the inputs before the analysis: the page numbers depend on it)."""
+    import itertools
+
+    names = set()
+    for n in range(len(OPTIONAL_PAGES) + 1):
+        for present in itertools.combinations(OPTIONAL_PAGES, n):
+            pages = [p for p in PAGE_ORDER if p not in OPTIONAL_PAGES or p in present]
+            names.update(f"{i:02d}_{_slug(p)}.png" for i, p in enumerate(pages, start=1))
+    return names
+
+
+def _check_plan(names: list[str]) -> None:
+    """The pages are PAGE_ORDER less some optional ones, so their PNG names are among
+    :func:`possible_png_names`, which were checked against the inputs (a page added to
+    page_plan alone would escape that check)."""
+    mandatory = set(PAGE_ORDER) - set(OPTIONAL_PAGES)
+    if names != [p for p in PAGE_ORDER if p in names] or not mandatory <= set(names):
+        raise RuntimeError(f"report pages {names} do not follow PAGE_ORDER")
+
+
 def page_plan(config, a: Analysis, result: CheckResult, meta: dict | None, date: str,
               compare=(), tradeoff: dict | None = None) -> list[tuple[str, object]]:
     """(section name, a function drawing that page's Figure) for every page, in report
@@ -368,7 +402,8 @@ def _slug(name: str) -> str:
 
 def write_report(config, model, controller, controller_meta: dict | None, out_pdf,
                  png_dir=None, summary_json=None, png_dpi: int = 110,
-                 compare=(), tradeoff: dict | None = None, jobs: int = 1) -> ReportResult:
+                 compare=(), tradeoff: dict | None = None, jobs: int = 1,
+                 inputs=()) -> ReportResult:
     """Analyse, judge and draw one design; write the PDF, PNGs and ``summary.json``.
 
     Parameters
@@ -393,6 +428,8 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
         Processes that draw the pages (:class:`~.pages.PageWriter`): this one and
         ``jobs - 1`` helpers, started before the analysis so that their start-up overlaps it.
         The pages are the same for every ``jobs``.
+    inputs : iterable of (label, path)
+        The files the report was made from: never overwritten nor removed by the set.
 
     Returns
     -------
@@ -400,11 +437,11 @@ def write_report(config, model, controller, controller_meta: dict | None, out_pd
     """
     with PageWriter(jobs) as writer:
         return _write_report(writer, config, model, controller, controller_meta, out_pdf,
-                             png_dir, summary_json, png_dpi, compare, tradeoff)
+                             png_dir, summary_json, png_dpi, compare, tradeoff, inputs)
 
 
 def _write_report(writer: PageWriter, config, model, controller, controller_meta, out_pdf,
-                  png_dir, summary_json, png_dpi, compare, tradeoff) -> ReportResult:
+                  png_dir, summary_json, png_dpi, compare, tradeoff, inputs) -> ReportResult:
     out_pdf = Path(out_pdf)
     png_dir = Path(png_dir) if png_dir else out_pdf.with_name(out_pdf.stem + "_png")
     summary_path = Path(summary_json) if summary_json else png_dir / "summary.json"
@@ -412,13 +449,15 @@ def _write_report(writer: PageWriter, config, model, controller, controller_meta
     a = analyze(config, model, controller)
     result = evaluate(a)
     plan = page_plan(config, a, result, controller_meta, date, compare, tradeoff)
+    _check_plan([name for name, _ in plan])
     pngs = [png_dir / f"{i:02d}_{_slug(name)}.png" for i, (name, _) in
             enumerate(plan, start=1)]
     summary = summary_dict(config, a, result, date)
     info = {"config_name": _config_info(config)["name"],
             "config_sha256": _config_info(config)["sha256"], "date": date}
     # one set: PDF, PNGs and summary.json appear together (manifest in the PNG folder)
-    with publish_set([out_pdf, *pngs, summary_path], png_dir / "manifest.json", info) as files:
+    with publish_set([out_pdf, *pngs, summary_path], png_dir / "manifest.json", info,
+                     "report", inputs, "--png-dir") as files:
         writer.write((make() for _, make in plan), files.stage(out_pdf),
                      [files.stage(p) for p in pngs], png_dpi,
                      {"Title": f"aris-ctl isolation report: {info['config_name']}",

@@ -115,10 +115,13 @@ def plant_channels(model: control.StateSpace, inputs: list[str], outputs: list[s
     """The sub-system of the named physical model from the ``inputs`` to the ``outputs``
     (dotted or colon prefixes, e.g. ``u.coil`` -> ``y.rel_pos``)."""
     from ..core.signals import group, to_ct
+    from ..design.generalized import check_each_prefix
 
     ins, outs = list(model.input_labels), list(model.output_labels)
 
     def pick(names, prefixes, what):
+        # each entry must match (a typo in one would drop that channel silently)
+        check_each_prefix(names, list(prefixes), f"design.mixsyn.{what}", "the model")
         idx = sorted({i for pre in prefixes for i in group(names, to_ct(pre))})
         if not idx:
             raise ConfigError(f"design.mixsyn.{what}", "no model signal matches", prefixes)

@@ -86,16 +86,37 @@ def stable_part(k: ct.StateSpace) -> ct.StateSpace:
                  np.zeros((k.noutputs, k.ninputs)))
 
 
+def _ab09md(*args, **kwargs):
+    """SLICOT AB09MD; an arithmetic failure of it is the controller's (bad input).
+
+    Raises
+    ------
+    ConfigError
+        The stable part cannot be split off (eigenvalues too close to tell apart, as for a
+        controller file with A scaled by 1e50).
+    """
+    from slycot import ab09md
+    from slycot.exceptions import SlycotArithmeticError
+
+    try:
+        return ab09md(*args, **kwargs)
+    except SlycotArithmeticError as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise ConfigError("controller", "balanced truncation cannot split this controller "
+                          f"into its stable and unstable parts (SLICOT AB09MD: {reason}); its "
+                          "A is numerically ill-conditioned") from None
+
+
 def hankel_split(k: ct.StateSpace) -> tuple[np.ndarray, int]:
     """(Hankel singular values of the stable part, number of non-stable states)."""
-    from slycot import ab09md
-
     a, b, c = (np.asarray(m, float) for m in (k.A, k.B, k.C))
     n = a.shape[0]
+    if n == 0:   # a static gain: AB09MD refuses empty arrays
+        return np.zeros(0), 0
     with warnings.catch_warnings():  # "order greater than the minimal order": expected here
         warnings.simplefilter("ignore")
-        *_, ns, hsv = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a, b, c, alpha=0.0,
-                             nr=n, tol=0.0)
+        *_, ns, hsv = _ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a, b, c, alpha=0.0,
+                              nr=n, tol=0.0)
     return np.asarray(hsv[:ns], float), n - int(ns)
 
 
@@ -124,8 +145,6 @@ def reduce_controller(controller, order: int, measure: bool = True) -> Reduction
     ConfigError
         ``--order`` outside [unstable states, full order] or a discrete controller.
     """
-    from slycot import ab09md
-
     k = controller
     if k.isdtime(strict=True):
         raise ConfigError("--order", "reduce the continuous controller, before discretizing")
@@ -140,8 +159,8 @@ def reduce_controller(controller, order: int, measure: bool = True) -> Reduction
     else:
         with warnings.catch_warnings():  # SLICOT lowers the order to the minimal one when the
             warnings.simplefilter("ignore")  # tail HSVs are at rounding level (e.g. full order)
-            nr, ar, br, cr, *_ = ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a.copy(),
-                                        b.copy(), c.copy(), alpha=0.0, nr=order, tol=0.0)
+            nr, ar, br, cr, *_ = _ab09md("C", "B", "N", n, k.ninputs, k.noutputs, a.copy(),
+                                         b.copy(), c.copy(), alpha=0.0, nr=order, tol=0.0)
         order = int(nr)
         kr = ct.ss(ar[:nr, :nr], br[:nr], cr[:, :nr], k.D)
     kr = ct.ss(kr.A, kr.B, kr.C, kr.D, inputs=list(k.input_labels),

@@ -35,13 +35,21 @@ SECTIONS: tuple[tuple[str, Callable], ...] = (
 )
 
 
-def check_references(sections: dict) -> None:
-    """Checks across sections: ``requirements.time_domain.scenarios`` names scenarios.
+def check_references(sections: dict, config=None) -> None:
+    """Checks across sections: names that must name something elsewhere in the config.
+
+    ``requirements.time_domain.scenarios`` names scenarios; with ``config``, the ``point`` of
+    ``requirements.isolation``, ``requirements.iss_vibratory`` and
+    ``design.performance.acceleration`` names one of the model's acceleration outputs (E, cm
+    or a ``sensors.points`` name: an unknown one would make check judge nothing there), and
+    the ``coils`` of a ``sine_current`` scenario name actuators.
 
     Parameters
     ----------
     sections : dict
         Section key -> the value its parser of :data:`SECTIONS` returned.
+    config : MimConfig or ArisConfig, optional
+        The validated top-level config the sections belong to.
 
     Raises
     ------
@@ -55,6 +63,47 @@ def check_references(sections: dict) -> None:
             raise ConfigError(f"requirements.time_domain.scenarios[{i}]", "not a scenario of "
                               f"simulation: (expected one of {sorted(known) or 'none defined'})",
                               name)
+    if config is None:
+        return
+    points = [("requirements.isolation.point", reqs.isolation.point),
+              ("requirements.iss_vibratory.point", reqs.iss_vibratory.point)]
+    design = sections.get("design")
+    if design is not None and design.performance.acceleration is not None:
+        points.append(("design.performance.acceleration.point",
+                       design.performance.acceleration.point))
+    for path, point in points:
+        check_point(config, path, point)
+    _check_coils(config, known)
 
 
-__all__ = ["SECTIONS", "check_references"]
+def check_point(config, path: str, point: str) -> None:
+    """``point`` must be an acceleration output ``a.<point>.*`` of the config's model.
+
+    Raises
+    ------
+    ConfigError
+        At ``path``, listing the names there are (and the one meant, for a case typo).
+    """
+    names = config.acceleration_points()
+    if point in names:
+        return
+    meant = [n for n in names if n.lower() == str(point).lower()]
+    hint = f"; did you mean {meant[0]!r}?" if meant else ""
+    raise ConfigError(path, f"names no acceleration output a.<point>.* of the model; expected "
+                      f"one of {', '.join(names)} (E: sensors.acceleration_point, cm: the mass "
+                      f"centre, others: sensors.points){hint}", point)
+
+
+def _check_coils(config, scenarios: dict[str, Scenario]) -> None:
+    """The coils of a sine_current scenario are actuators of the config."""
+    have = [a.name for a in config.actuators]
+    form = "scenarios" in (config.simulation or {})
+    for name, scenario in scenarios.items():
+        for coil in scenario.coils or {}:
+            if coil not in have:
+                where = f"simulation.scenarios.{name}" if form else "simulation"
+                raise ConfigError(f"{where}.coils.{coil}", "names no actuator of the config "
+                                  f"(expected one of {', '.join(have) or 'none defined'})", coil)
+
+
+__all__ = ["SECTIONS", "check_point", "check_references"]

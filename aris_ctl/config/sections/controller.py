@@ -25,24 +25,35 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, ValidationError, ValidationInfo, field_validator
 
 from ...core.errors import validation_to_config_error
 from .. import quantities as q
 from ..schema import Strict
+
+NOISE_KEYS = ("accelerometer_noise_ug_rthz", "position_noise_um_rthz", "rotation_noise_urad_rthz")
+
+# Every check is a field validator, so that the error names the key and echoes its value
+# (``controller.sample_rate: ... (got '-5 Hz')``); defaults are valid and not re-checked.
 
 
 class AntiAlias(Strict):
     corner: q.Frequency
     order: int = 2
 
-    @model_validator(mode="after")
-    def _check(self):
-        if not (self.corner > 0 and np.isfinite(self.corner)):
-            raise ValueError("corner must be a positive frequency")
-        if not 1 <= self.order <= 8:
-            raise ValueError("order must be 1..8")
-        return self
+    @field_validator("corner")
+    @classmethod
+    def _corner(cls, v):
+        if not (v > 0 and np.isfinite(v)):
+            raise ValueError("must be a positive frequency")
+        return v
+
+    @field_validator("order")
+    @classmethod
+    def _order(cls, v):
+        if not 1 <= v <= 8:
+            raise ValueError("must be 1..8")
+        return v
 
 
 class ControllerSpec(Strict):
@@ -60,24 +71,42 @@ class ControllerSpec(Strict):
     force_constant_tolerance: float = 0.1
     sources: dict[str, str] = Field(default_factory=dict)
 
-    @model_validator(mode="after")
-    def _check(self):
-        if not (np.isfinite(self.sample_rate) and self.sample_rate > 0):
-            raise ValueError("sample_rate must be a positive, finite frequency")
-        for key in ("computational_delay", "prewarp", "amplifier_bandwidth"):
-            v = getattr(self, key)
-            if v is not None and not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{key} must be positive and finite (or null)")
-        for key in ("accelerometer_noise_ug_rthz", "position_noise_um_rthz",
-                    "rotation_noise_urad_rthz"):
-            v = getattr(self, key)
-            if not (np.isfinite(v) and v > 0):
-                raise ValueError(f"{key} must be positive and finite")
-        if not 0 <= self.force_constant_tolerance < 1:
-            raise ValueError("force_constant_tolerance must be in [0, 1)")
-        if self.prewarp is not None and self.prewarp >= self.sample_rate / 2:
-            raise ValueError("prewarp must be below the Nyquist frequency")
-        return self
+    @field_validator("sample_rate")
+    @classmethod
+    def _rate(cls, v):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError("must be a positive, finite frequency")
+        return v
+
+    @field_validator("computational_delay", "prewarp", "amplifier_bandwidth")
+    @classmethod
+    def _positive_or_null(cls, v):
+        if v is not None and not (np.isfinite(v) and v > 0):
+            raise ValueError("must be positive and finite (or null)")
+        return v
+
+    @field_validator("prewarp")
+    @classmethod
+    def _below_nyquist(cls, v, info: ValidationInfo):
+        rate = info.data.get("sample_rate")  # absent when it was refused itself
+        if v is not None and rate is not None and v >= rate / 2:
+            raise ValueError(f"must be below the Nyquist frequency (sample_rate / 2 = "
+                             f"{rate / (4 * np.pi):.6g} Hz)")
+        return v
+
+    @field_validator(*NOISE_KEYS)
+    @classmethod
+    def _noise(cls, v):
+        if not (np.isfinite(v) and v > 0):
+            raise ValueError("must be positive and finite")
+        return v
+
+    @field_validator("force_constant_tolerance")
+    @classmethod
+    def _tolerance(cls, v):
+        if not 0 <= v < 1:
+            raise ValueError("must be in [0, 1) (a relative tolerance)")
+        return v
 
     @property
     def sample_rate_hz(self) -> float:

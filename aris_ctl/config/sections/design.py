@@ -22,13 +22,14 @@ Read :mod:`aris_ctl.design.weights` on how weights interact (implicit frequency 
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator
+from pydantic import Discriminator, Field, Tag, ValidationError, field_validator
 
 from ...core.errors import validation_to_config_error
 from .. import quantities as q
+from ..members import unique_axes
 from ..schema import Strict
 from .weights import WeightSpec
 
@@ -232,7 +233,15 @@ class MuOptions(Strict):
 # covariance W), a weight spec is an amplitude filter (z = W(s) x, w = W(s) white): the
 # frequency-shaped cost and coloured noise of Gupta (1980), which Hampton et al. (1996) use for
 # the ARIS/MIM isolation problem. A constant weight of gain g equals the intensity g**2.
-LqgWeight = float | WeightSpec
+#
+# The member is chosen by the value's form (a mapping is a weight spec), so that an error in a
+# weight spec is reported at its own key: an untagged union also reported "not a number" at
+# ``a_in.float`` and that path could win. The tags hold "[", so the loader leaves them out of
+# the key path (aris_ctl.core.errors.format_loc drops union member names).
+LqgWeight = Annotated[
+    Annotated[float, Tag("[number]")] | Annotated[WeightSpec, Tag("[weight spec]")],
+    Discriminator(lambda v: "[weight spec]" if isinstance(v, (dict, WeightSpec))
+                  else "[number]")]
 LQG_GROUPS = {"state_weights": {"x_a", "x_b", "x_c", "x_d", "x_e"},
               "process_noise": {"a_in", "alpha_in", "a_d", "alpha_d", "input"},
               "sensor_noise": {"rel_pos", "rel_rot", "acc"}}
@@ -307,6 +316,12 @@ class DesignSpec(Strict):
     # Controller roll-off by design: a SISO low-pass put on every coil of the design plant and
     # appended to the synthesized controller (K = rolloff * K_design), unit DC gain expected.
     rolloff: WeightSpec | None = None
+
+    @field_validator("axes", "rotations")
+    @classmethod
+    def _axes(cls, v):
+        # a repeated axis silently drops another from the design plant
+        return unique_axes(v)
 
     @field_validator("measurements")
     @classmethod

@@ -62,18 +62,42 @@ class Environment(Strict):
         given = [k for k in ("preset", "band_rms_ug", "psd_g2_per_hz") if getattr(self, k)]
         if len(given) > 1:
             raise ValueError("give exactly one of preset, band_rms_ug, psd_g2_per_hz")
-        table = self.band_rms_ug or self.psd_g2_per_hz
-        if table is not None:
-            grid = table.centers_hz if self.band_rms_ug else table.frequency_hz
-            if len(grid) < 2 or np.any(np.diff(grid) <= 0) or min(grid) <= 0:
-                raise ValueError("frequencies must be positive and increasing (2 or more)")
-            for ax in AXES:
-                col = table.column(ax)
-                if col is None:
-                    raise ValueError(f"no levels for axis {ax} (give {ax}: or all:)")
-                if len(col) != len(grid) or min(col) < 0:
-                    raise ValueError(f"axis {ax}: need {len(grid)} non-negative levels")
         return self
+
+
+PREFIX = "disturbances.environment"
+
+
+def check_table(env: Environment) -> None:
+    """The grid and level lists of a table environment, each error naming its own list.
+
+    Raises
+    ------
+    ConfigError
+        E.g. ``disturbances.environment.band_rms_ug.all`` for a column of the wrong length
+        (the list that was given, ``all`` or the axis), or one entry of it that is negative.
+    """
+    key = "band_rms_ug" if env.band_rms_ug is not None else "psd_g2_per_hz"
+    table = getattr(env, key)
+    if table is None:
+        return
+    grid_key = "centers_hz" if key == "band_rms_ug" else "frequency_hz"
+    grid = getattr(table, grid_key)
+    path = f"{PREFIX}.{key}"
+    if len(grid) < 2 or np.any(np.diff(grid) <= 0) or min(grid) <= 0:
+        raise ConfigError(f"{path}.{grid_key}", "frequencies must be positive and increasing "
+                          "(2 or more)", grid)
+    for ax in AXES:
+        col, given = table.column(ax), ax if getattr(table, ax) is not None else "all"
+        if col is None:
+            raise ConfigError(path, f"no levels for axis {ax} (give {ax}: or all:)")
+        if len(col) != len(grid):
+            raise ConfigError(f"{path}.{given}", f"need {len(grid)} levels, one per "
+                              f"{grid_key} entry; have {len(col)}", col)
+        for j, level in enumerate(col):
+            if level < 0:
+                raise ConfigError(f"{path}.{given}", "levels must not be negative", level,
+                                  f"[{j}]")
 
 
 def parse_environment(config_or_dict) -> Environment:
@@ -89,10 +113,11 @@ def parse_environment(config_or_dict) -> Environment:
     else:
         data = (config_or_dict.disturbances or {}).get("environment")
     try:
-        return Environment.model_validate(data or {"preset": "iss_representative"})
+        env = Environment.model_validate(data or {"preset": "iss_representative"})
     except ValidationError as exc:
-        raise validation_to_config_error(exc, prefix="disturbances.environment",
-                                         model=Environment) from None
+        raise validation_to_config_error(exc, prefix=PREFIX, model=Environment) from None
+    check_table(env)
+    return env
 
 
 def parse_disturbances(config) -> Environment:

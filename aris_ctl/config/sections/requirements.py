@@ -38,6 +38,7 @@ from pydantic import Field, ValidationError, field_validator, model_validator
 
 from ...core.errors import validation_to_config_error
 from .. import quantities as q
+from ..members import unique_axes
 from ..schema import Strict
 
 G0 = 9.80665  # standard gravity, m/s^2 (1 ug = 9.80665e-6 m/s^2)
@@ -49,6 +50,28 @@ ISOLATION_SOURCE = ("Calhoun & Hampton, AIAA 2002-5020: 20 dB/decade attenuation
 ISS_SOURCE = ("ISS vibratory requirement (SSP 41000), one-third-octave band RMS 0.01-300 Hz, "
               "as PIMS processes it: level_ug (f <= 0.1 Hz), 10*level_ug/Hz * f "
               "(0.1-100 Hz), 1000*level_ug (above 100 Hz)")
+
+
+def _hz(*pairs: tuple[str, float]) -> str:
+    """``corner 0.01 Hz, end 20 Hz`` from (key, rad/s) pairs: the values of an order check."""
+    return ", ".join(f"{key} {value / TWO_PI:.6g} Hz" for key, value in pairs)
+
+
+def _require_flag(section: str, requirement) -> None:
+    """Loosening a default requirement needs ``loosened: true`` (then check and the report
+    print LOOSENED); tightening never does. Raises ValueError naming each weakened key with
+    its value."""
+    weaker = requirement.loosened_keys()
+    if weaker and not requirement.loosened:
+        given = ", ".join(f"{k} = {_shown(k, getattr(requirement, k))}" for k in weaker)
+        raise ValueError(f"{given} loosen(s) the default {section} requirement; set "
+                         f"requirements.{section}.loosened: true to do so explicitly")
+
+
+def _shown(key: str, value):
+    if key in ("corner", "end", "f_max", "f_min", "knee_low", "knee_high"):
+        return f"{value / TWO_PI:.4g} Hz"   # rad/s inside
+    return [str(v) for v in value] if isinstance(value, list) else value
 
 
 class IsolationRequirement(Strict):
@@ -69,6 +92,7 @@ class IsolationRequirement(Strict):
     axes: list[Axis] = Field(default_factory=lambda: ["x", "y", "z"])
     point: str = "E"
     margin_db: float = 0.0
+    loosened: bool = False
     source: str = ISOLATION_SOURCE
 
     @field_validator("corner", "end", "f_max")
@@ -78,13 +102,43 @@ class IsolationRequirement(Strict):
             raise ValueError("frequency must be positive")
         return v
 
+    @field_validator("attenuation_db")
+    @classmethod
+    def _attenuation(cls, v):
+        if not v > 0:
+            raise ValueError("must be positive (dB of attenuation at end)")
+        return v
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, v):
+        return unique_axes(v, "to judge none, set enabled: false")
+
     @model_validator(mode="after")
     def _order(self):
+        # defaults take part (f_max 10 Hz = end), so this is not a field check
         if not 0 < self.corner < self.end <= self.f_max:
-            raise ValueError("need 0 < corner < end <= f_max")
-        if not self.attenuation_db > 0:
-            raise ValueError("attenuation_db must be positive")
+            raise ValueError("need 0 < corner < end <= f_max; have " + _hz(
+                ("corner", self.corner), ("end", self.end), ("f_max", self.f_max)))
         return self
+
+    @model_validator(mode="after")
+    def _no_silent_loosening(self):
+        _require_flag("isolation", self)
+        return self
+
+    def loosened_keys(self) -> list[str]:
+        """The keys that weaken the default line: off, fewer axes, a later corner, a
+        shallower or shorter line, less attenuation or a negative margin."""
+        d = IsolationRequirement.model_construct()   # the defaults, unvalidated
+        out = [k for k in ("enabled",) if not self.enabled]
+        out += ["axes"] if set(self.axes) < {"x", "y", "z"} else []
+        out += ["corner"] if self.corner > d.corner * (1 + 1e-12) else []
+        out += ["end"] if self.end > d.end * (1 + 1e-12) else []
+        out += ["f_max"] if self.f_max < d.f_max * (1 - 1e-12) else []
+        out += ["attenuation_db"] if self.attenuation_db < d.attenuation_db else []
+        out += ["margin_db"] if self.margin_db < d.margin_db else []
+        return out
 
     @property
     def slope_db_per_decade(self) -> float:
@@ -119,15 +173,48 @@ class IssVibratoryRequirement(Strict):
     axes: list[Axis] = Field(default_factory=lambda: ["x", "y", "z"])
     point: str = "E"
     margin_db: float = 0.0
+    loosened: bool = False
     source: str = ISS_SOURCE
+
+    @field_validator("level_ug")
+    @classmethod
+    def _level(cls, v):
+        if not v > 0:
+            raise ValueError("must be positive (ug)")
+        return v
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, v):
+        return unique_axes(v, "to judge none, set enabled: false")
 
     @model_validator(mode="after")
     def _order(self):
-        if not self.level_ug > 0:
-            raise ValueError("level_ug must be positive")
         if not 0 < self.f_min < self.knee_low < self.knee_high < self.f_max:
-            raise ValueError("need 0 < f_min < knee_low < knee_high < f_max")
+            raise ValueError("need 0 < f_min < knee_low < knee_high < f_max; have " + _hz(
+                ("f_min", self.f_min), ("knee_low", self.knee_low),
+                ("knee_high", self.knee_high), ("f_max", self.f_max)))
         return self
+
+    @model_validator(mode="after")
+    def _no_silent_loosening(self):
+        _require_flag("iss_vibratory", self)
+        return self
+
+    def loosened_keys(self) -> list[str]:
+        """The keys that raise or shorten the default curve: off, fewer axes, a higher level,
+        a later f_min or earlier f_max, a lower knee_low or a higher knee_high (the curve
+        rises from knee_low to knee_high: both widen it), a negative margin."""
+        d = IssVibratoryRequirement.model_construct()
+        out = [k for k in ("enabled",) if not self.enabled]
+        out += ["axes"] if set(self.axes) < {"x", "y", "z"} else []
+        out += ["level_ug"] if self.level_ug > d.level_ug else []
+        out += ["f_min"] if self.f_min > d.f_min * (1 + 1e-12) else []
+        out += ["f_max"] if self.f_max < d.f_max * (1 - 1e-12) else []
+        out += ["knee_low"] if self.knee_low < d.knee_low * (1 - 1e-12) else []
+        out += ["knee_high"] if self.knee_high > d.knee_high * (1 + 1e-12) else []
+        out += ["margin_db"] if self.margin_db < d.margin_db else []
+        return out
 
     def limit_rms(self, center_hz) -> np.ndarray:
         """Band RMS limit in m/s^2 at band centers ``center_hz``."""
@@ -150,14 +237,32 @@ class BudgetRequirement(Strict):
     rattlespace: q.Length | None = None
     current_limit: q.Current | None = None
     sigma: float = 3.0
+    loosened: bool = False
 
     @model_validator(mode="after")
-    def _positive(self):
-        for key in ("rattlespace", "current_limit", "sigma"):
-            value = getattr(self, key)
-            if value is not None and not value > 0:
-                raise ValueError(f"{key} must be positive")
+    def _no_silent_loosening(self):
+        _require_flag("budgets", self)
         return self
+
+    def loosened_keys(self) -> list[str]:
+        """Off, or a smaller multiple of the RMS than 3 sigma (the limits are the config's
+        own: any value is a requirement the defaults do not have)."""
+        return ([k for k in ("enabled",) if not self.enabled]
+                + (["sigma"] if self.sigma < 3.0 else []))
+
+    @field_validator("rattlespace", "current_limit")
+    @classmethod
+    def _positive(cls, v):
+        if v is not None and not v > 0:
+            raise ValueError("must be positive (or null: reported, not judged)")
+        return v
+
+    @field_validator("sigma")
+    @classmethod
+    def _sigma(cls, v):
+        if not v > 0:
+            raise ValueError("must be positive (the multiple of the RMS judged)")
+        return v
 
 
 MARGIN_SOURCE = ("classical 6 dB / 30 deg loop-at-a-time and 6 dB / 35 deg disk margins, "
@@ -222,6 +327,16 @@ class TimeDomainRequirement(Strict):
 
     enabled: bool = True
     scenarios: list[str] = Field(default_factory=list)
+    loosened: bool = False
+
+    @model_validator(mode="after")
+    def _no_silent_loosening(self):
+        _require_flag("time_domain", self)
+        return self
+
+    def loosened_keys(self) -> list[str]:
+        """Off (the listed scenarios' peaks are then not judged)."""
+        return [] if self.enabled else ["enabled"]
 
 
 class RobustnessRequirement(Strict):

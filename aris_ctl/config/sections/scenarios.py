@@ -56,7 +56,6 @@ from pydantic import (
 
 from ...core.errors import ConfigError, validation_to_config_error
 from ...core.io import check_name
-from ...core.units import to_si
 from .. import quantities as q
 
 KINDS = ("impulse_force", "impulse_moment", "sine_force", "sine_moment", "base_translation",
@@ -106,7 +105,8 @@ class Scenario(BaseModel):
         kind = info.data.get("kind")
         if kind not in AMPLITUDE_DIMENSION:
             return v  # the kind is reported; nothing to convert against
-        return to_si(v, AMPLITUDE_DIMENSION[kind], (info.context or {}).get("units", "si"))
+        return q.quantity_to_si(v, AMPLITUDE_DIMENSION[kind],
+                                (info.context or {}).get("units", "si"))
 
     @field_validator("axis", mode="before")
     @classmethod

@@ -76,9 +76,14 @@ class WeightSpec(BaseModel):
 
     @field_validator("gain", "dc_gain", "hf_gain")
     @classmethod
-    def _finite_gain(cls, v):
+    def _finite_gain(cls, v, info):
         if v is not None and not (np.isfinite(v) and abs(v) <= MAX_GAIN):
             raise ValueError("gains must be finite (|gain| <= 1e20)")
+        # a weight is a magnitude: a negative gain only flips its sign (the same design, a
+        # silently different meaning), a zero one removes the channel or puts a zero on the
+        # imaginary axis (shelf dc_gain 0: use a highpass); gain_db reaches any level > 0
+        if v is not None and not v > 0:
+            raise ValueError(f"{info.field_name} must be positive (a weight magnitude > 0)")
         return v
 
     @field_validator("num", "den")
