@@ -136,3 +136,21 @@ def test_unreachable_unstable_mode_is_still_refused_as_an_assumption(allow_unsta
                       C2=np.hstack([p.C2, np.ones((p.C2.shape[0], 1))]))
     with pytest.raises(AssumptionError, match="not stabilizable"):
         h2syn(q, allow_unstable=allow_unstable)
+
+
+@pytest.mark.parametrize("size", [1e-11, 1e-3])
+def test_an_uncancellable_d11_is_refused_at_any_size(size):
+    """D11 outside the range of D12 (no feedthrough reaches it): every H2 norm is infinite.
+    An absolute 1e-9 floor called a 1e-11 one cancellable; cancel_d11 then returned an
+    infinite H2 norm without an error."""
+    from aris_ctl.testing.catalog import random_plant
+
+    p = random_plant(6, seed=6)
+    U = np.linalg.svd(p.D12)[0]
+    outside = U[:, -1:]                       # orthogonal to every column of D12
+    assert np.abs(outside.T @ p.D12).max() < 1e-12
+    d11 = size * outside @ np.ones((1, len(p.w)))
+    bad = p.with_blocks(D11=d11)
+    for cancel in (False, True):
+        with pytest.raises(AssumptionError, match="no controller feedthrough can cancel it"):
+            h2syn(bad, cancel_d11=cancel)

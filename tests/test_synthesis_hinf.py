@@ -323,3 +323,34 @@ def test_zero_optimum_stops_at_a_floor():
     assert res.closed_loop_stable and res.hinf_norm <= res.gamma
     assert res.info["gamma_tests"] <= 10
     assert 0.0 < hinf_gamma(plant) <= 1e2 * ZERO_LEVEL
+
+
+def test_a_falsely_feasible_level_does_not_end_the_search():
+    """A 17-state plant with square D12 (X = 0) and a P21 zero at s = +9.78: Y(g) of the other
+    Riccati branch, -3.8 g^2 I, is semidefinite to the test's absolute 1e-9 below g ~ 1.6e-5,
+    so the search ended at 2.4e-8 and raised UnstableDesign. A level whose central controller
+    does not stabilize is not feasible: the search resumes above it and finds the optimum
+    2.5935. SLICOT SB10FD's controller (independent of our search) is stable within 2.6 at
+    2.6 and unstable at 2.58."""
+    import slycot
+
+    d = np.load(Path(__file__).parent / "data" / "regression"
+                / "hinf_x_zero_unstable_p21_zero.npz")
+    P = control.ss(d["A"], d["B"], d["C"], d["D"])
+    p = PartitionedPlant.from_counts(P, 1, 3)
+    res = hinfsyn(p)
+    assert res.closed_loop_stable and res.gamma == pytest.approx(2.5935, rel=2e-4)
+    A, B, C, D = close_loop_abcd(p, res.controller)
+    assert hinf_norm(A, B, C, D) <= res.gamma * (1 + 1e-4)
+    with pytest.raises(Infeasible, match="smallest feasible gamma is about 2.59"):
+        hinfsyn(p, gamma=1.0)
+    n, m, np_ = P.nstates, P.ninputs, P.noutputs
+
+    def sb10fd_loop(g):   # SLICOT's controller at g (u = K y), closed on the plant
+        ak, bk, ck, dk = slycot.sb10fd(n, m, np_, 3, 1, g, np.asarray(P.A), np.asarray(P.B),
+                                       np.asarray(P.C), np.asarray(P.D))[:4]
+        return close_loop_abcd(p, (ak, bk, ck, dk))
+
+    A, B, C, D = sb10fd_loop(2.6)
+    assert np.max(np.linalg.eigvals(A).real) < 0 and hinf_norm(A, B, C, D) <= 2.6
+    assert np.max(np.linalg.eigvals(sb10fd_loop(2.58)[0]).real) > 0

@@ -116,7 +116,9 @@ class GammaTest:
                 hamiltonian(p.A.T, self.C.T, self.Qd, RY, self.Sd))
 
     def __call__(self, g: float) -> bool:
-        feasible = self.riccatis(g) is not None
+        # a level near 0 or inf overflows the Hamiltonian (the test then fails): not a warning
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+            feasible = self.riccatis(g) is not None
         self.history.append((float(g), feasible))
         return feasible
 

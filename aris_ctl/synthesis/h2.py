@@ -25,6 +25,11 @@ from .normalize import Normalization, normalize
 from .result import make_result
 from .riccati import check_stabilizable, hamiltonian, ric
 
+# D11 is cancellable when the part no feedthrough reaches is this small relative to D11 itself
+# (an absolute floor called an uncancellable D11 of 1e-11 cancellable, and the design's H2
+# norm was then infinite)
+D11_CANCEL_RTOL = 1e-9
+
 
 def check_h2_assumptions(plant: PartitionedPlant, what: str = "h2",
                          cancel_d11: bool = False, pbh: bool = True) -> Normalization:
@@ -68,7 +73,7 @@ def _d11_message(plant: PartitionedPlant, d11: float, what: str) -> str:
     P21 = np.linalg.pinv(plant.D21) @ plant.D21
     resid = float(np.abs(plant.D11 - P12 @ plant.D11 @ P21).max(initial=0.0))
     head = f"{what}: D11 must be 0 on the H2 channel (max |D11| = {d11:.3g})"
-    if resid <= 1e-9 * max(1.0, d11):
+    if resid <= D11_CANCEL_RTOL * d11:
         return (head + "; here a controller feedthrough can cancel it (D11 + D12 Dk D21 = 0 "
                 "is solvable): call h2syn(plant, cancel_d11=True) to fold it into the design, "
                 "or use strictly proper weights on that path")
@@ -99,7 +104,7 @@ def fold_d11(normalization: Normalization, what: str = "h2") -> np.ndarray | Non
         return None
     Dk0 = -p.D12.T @ p.D11 @ p.D21.T
     resid = float(np.abs(p.D11 + p.D12 @ Dk0 @ p.D21).max(initial=0.0))
-    if resid > 1e-9 * max(1.0, d11):
+    if resid > D11_CANCEL_RTOL * d11:
         raise AssumptionError(f"{what}: D11 must be 0 on the H2 channel (max |D11| = "
                               f"{d11:.3g}): w feeds z directly and no controller feedthrough "
                               "can cancel it (D11 + D12 Dk D21 = 0 has no solution; residual "

@@ -278,14 +278,15 @@ def _hinf_design(plant: PartitionedPlant, normalization: Normalization, test: Ga
     """The gamma search (or the given gamma's test), the verified build, the result."""
     if gamma is not None and test(gamma):
         lo, hi = None, gamma   # a feasible given gamma needs no search (only the build)
+        built = build_verified(plant, normalization, test, hi, tol)
     else:
-        lo, hi = optimal_gamma(test, _h2_lower(normalization.plant, test), tol)
+        lo, hi, built = _search_and_build(plant, normalization, test, tol)
         if gamma is not None:   # infeasible: the search names the smallest feasible gamma
             if gamma < hi / (1 + tol):
                 raise Infeasible(f"hinf: gamma = {gamma:.6g} is infeasible; the smallest "
                                  f"feasible gamma is about {hi:.6g}", smallest_feasible_gamma=hi)
-            hi = max(gamma, hi)  # within the tolerance of the optimum: build there
-    built = build_verified(plant, normalization, test, hi, tol)
+            if gamma > hi:   # within the tolerance of the optimum: build there
+                hi, built = gamma, build_verified(plant, normalization, test, gamma, tol)
     info = {"gamma_lower": lo, "gamma_opt": hi if lo is not None else None,
             "gamma_tests": test.count, "parrott": test.parrott,
             "gamma_history": list(test.history)}
@@ -298,6 +299,34 @@ def _hinf_design(plant: PartitionedPlant, normalization: Normalization, test: Ga
                            allow_unstable=True, info=info)
     K, g, norms = built
     return make_result(plant, K, "hinf", g, t0, info=info, norms=norms)
+
+
+# how far above a level whose central controller does not stabilize the search resumes, and
+# how often: a false feasible test (a Riccati solution of the wrong branch that passes the
+# semidefinite test to its absolute floor, e.g. Y = -3.8 g^2 I for g below ~1.6e-5) ends the
+# search far below the optimum; x10 per round climbs out of any such range in a few rounds
+RESTART_FACTOR, RESTARTS = 10.0, 24
+
+
+def _search_and_build(plant: PartitionedPlant, normalization: Normalization,
+                      test: GammaTest, tol: float):
+    """(lo, hi, built): the gamma search, then the verified build at its end; when no loop
+    built there is stable, the level was feasible only to the test's tolerance, so the
+    search resumes above it (RESTART_FACTOR x hi), at most RESTARTS times.
+
+    On a 17-state plant with square D12 (X = 0) and a P21 zero at +9.78 every level below
+    ~1.6e-5 passed the test: the search ended at 2.4e-8 and raised UnstableDesign; it now
+    climbs to the optimum 2.5935 in 3 restarts (SLICOT SB10FD's controller is stable at 2.6
+    and not at 2.58).
+    """
+    lower = _h2_lower(normalization.plant, test)
+    for _ in range(RESTARTS + 1):
+        lo, hi = optimal_gamma(test, lower, tol)
+        built = build_verified(plant, normalization, test, hi, tol)
+        if built is not None:
+            break
+        lower = hi * RESTART_FACTOR
+    return lo, hi, built
 
 
 def hinf_gamma(plant: PartitionedPlant, tol: float = 1e-4) -> float:
