@@ -275,3 +275,31 @@ def test_workers_beyond_four_per_core_refused_before_any_process(mim_h2, tmp_pat
     summary = studies.montecarlo(MIM, mim_h2, tmp_path / "ok", 1, seed=3, workers=top,
                                  progress=False)
     assert summary["run"]["workers"] == 1
+
+
+def test_study_table_reads_whole_with_pyarrow_when_a_chunk_failed(tmp_path):
+    """A part of failed rows has fewer columns and a text error where the others have nulls;
+    pyarrow.parquet.read_table takes the first part's schema (it refused the cast, or dropped
+    the metrics). After unify_parts every part has the union schema."""
+    import pyarrow.parquet as pq
+
+    from aris_ctl.batch.engine import unify_parts, write_part
+
+    meta = {"study_key": "k"}
+    write_part(tmp_path, [{"index": 0, "error": "AssumptionError: x", "passed": False}], meta)
+    write_part(tmp_path, [{"index": 1, "error": None, "passed": True, "isolation_1hz_db": -41.5}],
+               meta)
+    unify_parts(tmp_path)
+    table = pq.read_table(tmp_path / "results.parquet").sort_by("index")
+    assert table.column("isolation_1hz_db").to_pylist() == [None, -41.5]
+    assert table.column("error").to_pylist() == ["AssumptionError: x", None]
+
+
+def test_an_unreadable_part_of_a_study_table_is_bad_input(tmp_path):
+    from aris_ctl.batch.engine import read_results, write_part
+    from aris_ctl.core.errors import ConfigError
+
+    part = write_part(tmp_path, [{"index": 0, "error": None, "passed": True}], {"study_key": "k"})
+    part.write_bytes(part.read_bytes()[:100])       # truncated
+    with pytest.raises(ConfigError, match="not a readable part of a study table"):
+        read_results(tmp_path)

@@ -78,3 +78,21 @@ def test_each_png_is_its_page_at_the_given_dpi(report):
         assert im.min() < 128 < im.max()          # ink on paper
     for a, b in zip(images[:-1], images[1:], strict=True):
         assert np.abs(a - b).mean() > 0.1          # consecutive pages differ
+
+
+@pytest.mark.parametrize("name", ["01_title.png", "manifest.json"])
+def test_summary_onto_a_file_of_the_png_set_is_refused_before_drawing(tmp_path, name):
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    from .conftest import ROOT
+
+    r = CliRunner().invoke(app, ["synthesize", "h2", str(ROOT / "configs" / "mim.yaml"),
+                                 "-o", str(tmp_path / "K.npz")])
+    assert r.exit_code == 0, r.output
+    r = CliRunner().invoke(app, ["report", str(ROOT / "configs" / "mim.yaml"), "--controller",
+                                 str(tmp_path / "K.npz"), "-o", str(tmp_path / "rp" / "r.pdf"),
+                                 "--summary", str(tmp_path / "rp" / "r_png" / name)])
+    assert r.exit_code == 2 and r.stderr.startswith("aris-ctl: error: --summary:"), r.output
+    assert "PNG set" in r.stderr and not (tmp_path / "rp").exists()

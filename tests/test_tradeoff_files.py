@@ -162,3 +162,32 @@ def test_report_names_the_tradeoff_option(tmp_path):
                                  str(k), "--tradeoff", str(k), "-o", str(tmp_path / "r.pdf")])
     assert r.exit_code == 2 and r.stderr.startswith("aris-ctl: error: --tradeoff:"), r.output
 
+
+
+def test_bounds_below_the_optimum_or_repeated_are_refused(curve, tmp_path):
+    """Scherer Ex. 7's H-infinity optimum is 5.2151: a bound at or below it has no controller
+    (rows of NaN were published with exit 0, replacing a good curve); a bound given twice is
+    refused too. Nothing is written."""
+    _, plant, _ = curve
+    runner = CliRunner()
+    for gammas, why in (("5.0,7", "above the H-infinity optimum 5.21511"),
+                        ("7,9.5,7", "7 is repeated")):
+        r = runner.invoke(app, ["tradeoff", "--plant", str(plant), "--gammas", gammas,
+                                "-o", str(tmp_path / "c.csv")])
+        assert r.exit_code == 2 and why in r.stderr, r.output
+        assert len(r.stderr.strip().splitlines()) == 1
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_curve_without_a_verified_point_is_a_failure_and_not_written(curve, tmp_path,
+                                                                        monkeypatch):
+    from aris_ctl.synthesis import tradeoff as tr
+
+    _, plant, _ = curve
+    failed = ([{"gamma": 6.0, "youla_status": "failed: no basis order meets gamma"}],
+              {"verified_points": 0})
+    monkeypatch.setattr(tr, "tradeoff_curve", lambda *a, **k: failed)
+    r = CliRunner().invoke(app, ["tradeoff", "--plant", str(plant), "--gammas", "6",
+                                 "-o", str(tmp_path / "c.csv")])
+    assert r.exit_code == 3 and "no point of the curve was verified" in r.stderr, r.output
+    assert not list(tmp_path.iterdir())

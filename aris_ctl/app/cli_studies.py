@@ -72,6 +72,8 @@ def tradeoff_cmd(
         print_json({"bounds": info, "points": rows})
         return
     g_opt = "unknown" if info["hinf_optimum"] is None else f"{info['hinf_optimum']:.6g}"
+    if info["hinf_optimum"] == 0:   # K = 0 attains it (a stable plant, a controller channel)
+        g_opt = "0 (attained by K = 0)"
     typer.echo(f"H2 optimum {info['h2_optimum']:.6g}; H-inf optimum {g_opt}; "
                f"H2 design's H-inf {info['hinf_of_h2_design']:.6g}")
     for r in rows:
@@ -150,7 +152,8 @@ def sweep_cmd(
         return
     run = summary["run"]
     typer.echo(f"{summary['points']} designs ({run['points']} run, {run['skipped']} already "
-               f"done): {summary['passed']} meet every requirement, {summary['errors']} failed "
+               f"done): {summary['passed']} {_passing(summary.get('checks', 'light'))}, "
+               f"{summary['errors']} failed "
                f"with an error, {len(summary['non_dominated'])} non-dominated; "
                f"{run['wall_seconds']:.1f} s wall")
     for line in summary["first_errors"]:
@@ -159,3 +162,9 @@ def sweep_cmd(
                                      summary["files"]["summary"]]) +
                f" and {len(summary['files']['pareto_configs'])} configs in pareto/")
 
+
+def _passing(checks: str) -> str:
+    """What a passing point of a study passed: the light gate is a subset of check."""
+    if checks == "light":
+        return "pass the light gate (a subset of check; --checks full judges every requirement)"
+    return f"pass the {checks} gate (every requirement of check)"

@@ -157,6 +157,10 @@ def gamma_list(text: str | None) -> list[float] | None:
                           text) from None
     if not values or not all(v > 0 and v < float("inf") for v in values):
         raise ConfigError("--gammas", "expected comma-separated positive numbers", text)
+    repeated = sorted({v for v in values if values.count(v) > 1})
+    if repeated:   # one curve point per bound (two runs of one bound differ only by rounding)
+        raise ConfigError("--gammas", f"each bound at most once; {repeated[0]:g} is repeated",
+                          text)
     return values
 
 

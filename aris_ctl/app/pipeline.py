@@ -160,6 +160,18 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     return controller
 
 
+def _summary_not_a_page(summary_json, png: Path, pages) -> None:
+    """--summary may not be a file of the PNG set (a page or its manifest): both are written;
+    refused before the pages are drawn (it was refused after, naming a temporary file)."""
+    if summary_json is None:
+        return
+    target = Path(summary_json).resolve()
+    for name in sorted(pages) + ["manifest.json"]:
+        if target == (png / name).resolve():
+            raise ConfigError("--summary", f"{summary_json} is a file of the report's PNG set "
+                              f"({png}/{name}); give another path")
+
+
 def check_controller_config(meta: dict, config, controller_path, option: str) -> None:
     """Refuse a controller file whose ``meta`` names another config (``config_name``; see
     :func:`load_controller_for`).
@@ -283,6 +295,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
                   folders=[("--png-dir", png)], inputs=inputs,
                   possible=[("--png-dir", png / name) for name in sorted(possible_png_names())],
                   sets=[("--png-dir", png / "manifest.json", "report")])
+    _summary_not_a_page(summary_json, png, possible_png_names())
     expect_suffix("-o", out_pdf, ".pdf", "the report is written as a PDF")
     config, model, controller = load_model_and_controller(config_path, controller_path)
     if "dt" in controller:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from ..core.errors import ConfigError
+from ..core.errors import ConfigError, SynthesisError
 from ..models import build_model_with_info
 from .pipeline import check_controller_config, load, load_controller_for
 
@@ -348,7 +348,8 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
                 for i in np.flatnonzero(mask)]
 
     summary = {"config": str(config_path), "grid": str(grid_path), "study_key": study.key,
-               "points": len(rows), "passed": int(passed.sum()), "errors": int((~ok).sum()),
+               "points": len(rows), "checks": study.checks, "passed": int(passed.sum()),
+               "errors": int((~ok).sum()),
                "first_errors": [f"point {r['index']}: {r['error']}" for r in rows
                                 if r["error"]][:5],
                "pareto_axes": ["isolation_1hz_db (worst axis |T(1 Hz)|, dB)",
@@ -390,5 +391,9 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
         source = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
     rows, info = tr.tradeoff_curve(plant, gammas=gammas, points=points,
                                    youla_options=youla_options)
+    if not info["verified_points"]:   # a curve of failures would replace a good one
+        reasons = "; ".join(f"{r['gamma']:.6g}: {r['youla_status']}" for r in rows)
+        raise SynthesisError(f"tradeoff: no point of the curve was verified ({reasons[:300]}); "
+                             "nothing written")
     write_curve(csv_path, rows, info, source, inputs)
     return rows, {**info, "csv": str(csv_path), "png": str(png)}

@@ -76,9 +76,42 @@ def table_dir(out_dir) -> Path:
     return Path(out_dir) / TABLE
 
 
+def _parts(path: Path) -> list[Path]:
+    return sorted(path.glob("part-*.parquet")) if path.is_dir() else []
+
+
+def _read_part(p: Path) -> pa.Table:
+    try:
+        return pq.read_table(p)
+    except (pa.ArrowException, OSError) as exc:
+        raise ConfigError("-o", f"{p} is not a readable part of a study table "
+                          f"({type(exc).__name__}); remove it or choose another folder") from None
+
+
 def _read_parts(path: Path) -> list[pa.Table]:
-    parts = sorted(path.glob("part-*.parquet")) if path.is_dir() else []
-    return [pq.read_table(p) for p in parts]
+    return [_read_part(p) for p in _parts(path)]
+
+
+def unify_parts(out_dir) -> None:
+    """Give every part file of the table one schema (the union, types promoted: a part of
+    failed rows has fewer columns and an ``error`` of text where the others have nulls), so
+    that ``pyarrow.parquet.read_table(DIR/results.parquet)`` -- which takes the first part's
+    schema -- reads every column of every row. Each part is rewritten whole (temporary name,
+    then rename), only when its schema differs."""
+    path = table_dir(out_dir)
+    parts = _parts(path)
+    tables = [_read_part(p) for p in parts]
+    if len(tables) < 2:
+        return
+    schema = pa.unify_schemas([t.schema for t in tables], promote_options="permissive")
+    for part, table in zip(parts, tables, strict=True):
+        if table.schema.equals(schema):
+            continue
+        full = pa.table({f.name: (table[f.name].cast(f.type) if f.name in table.column_names
+                                  else pa.nulls(table.num_rows, f.type)) for f in schema})
+        tmp = path / f".{part.name}.tmp"
+        pq.write_table(full, tmp)
+        os.replace(tmp, part)
 
 
 def read_results(out_dir, key: str | None = None) -> pa.Table | None:
@@ -285,6 +318,7 @@ def run_study(study, out_dir, n_workers: int = 2, scheduler: str | None = None,
     finally:
         if own:
             close_client(client)
+    unify_parts(out_dir)
     stats["wall_seconds"] = time.perf_counter() - t0
     return stats
 

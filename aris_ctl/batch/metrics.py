@@ -25,6 +25,7 @@ transmissibility on the study's fixed envelope grid (:func:`envelope_grid`).
 
 from __future__ import annotations
 
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -36,6 +37,7 @@ from ..analysis.closed_loop import close_loop
 from ..analysis.environment import environment_psd
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
 from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
+from ..analysis.noise import noise_psd, with_noise_inputs
 from ..analysis.robust_margins import disk_margin
 from ..analysis.systems import as_statespace
 from ..analysis.verdict import RequirementResult
@@ -60,8 +62,20 @@ def _transmissibility(closed, point: str, f_hz) -> list[AxisResponse]:
     if not pairs:
         return []
     h = response(closed, [p[1] for p in pairs], [p[2] for p in pairs], f_hz)
-    return [AxisResponse(name, o, i, "-", h[:, k, k], h[:, k, k])
+    row = np.sqrt(np.sum(np.abs(h) ** 2, axis=2))   # the worst stator direction, as check
+    return [AxisResponse(name, o, i, "-", h[:, k, k], h[:, k, k], row[:, k])
             for k, (name, o, i) in enumerate(pairs)]
+
+
+def _inputs_and_psd(closed, env, f) -> tuple[list[str], np.ndarray]:
+    """The environment inputs and the sensor-noise inputs of ``closed`` (analysis.noise) with
+    their PSDs on ``f``: the same sources as the full gate's budgets and bands."""
+    labels = set(closed.input_labels)
+    ins = [f"w:a_in:{ax}" for ax in AXES if f"w:a_in:{ax}" in labels]
+    noise = [n for n in env.noise if n in labels and env.noise[n] > 0]
+    g = np.column_stack([env.at(f, i.split(":")[-1]) for i in ins]
+                        + [np.full(np.shape(f), env.noise[n]) for n in noise])
+    return ins + noise, g
 
 
 def _light_budgets(closed, env, sigma: float, point: str) -> Budgets:
@@ -72,9 +86,8 @@ def _light_budgets(closed, env, sigma: float, point: str) -> Budgets:
     acc = [f"a:{point}:{ax}" for ax in AXES if f"a:{point}:{ax}" in outs]
     labels = disp + cur + acc
     f, _ = environment_grid(env, closed, points_per_band=16)
-    ins = [f"w:a_in:{ax}" for ax in AXES if f"w:a_in:{ax}" in closed.input_labels]
+    ins, g = _inputs_and_psd(closed, env, f)
     h = response(closed, labels, ins, f)
-    g = np.column_stack([env.at(f, i.split(":")[-1]) for i in ins])
     rms = np.sqrt(np.trapezoid(np.einsum("foj,fj->fo", np.abs(h) ** 2, g), f, axis=0))
     last = lambda lab: lab.split(":")[-1]  # noqa: E731
 
@@ -91,9 +104,8 @@ def _light_bands(closed, env, req) -> BandPrediction:
     bands = third_octave_bands(req.f_min / TWO_PI, req.f_max / TWO_PI, req.band_base)
     f = band_grid(bands, 16)
     outs = [f"a:{req.point}:{ax}" for ax in AXES if f"a:{req.point}:{ax}" in closed.output_labels]
-    ins = [f"w:a_in:{ax}" for ax in AXES if f"w:a_in:{ax}" in closed.input_labels]
+    ins, g = _inputs_and_psd(closed, env, f)
     h = response(closed, outs, ins, f)
-    g = np.column_stack([env.at(f, i.split(":")[-1]) for i in ins])
     psd = np.einsum("foj,fj->fo", np.abs(h) ** 2, g)
     flotor = {o.split(":")[-1]: band_rms(f, psd[:, k], bands) for k, o in enumerate(outs)}
     return BandPrediction(bands, {}, flotor, flotor, req.point, env.source)
@@ -104,6 +116,9 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
     reqs = parse_requirements(config)
     env = environment_psd(parse_environment(config))
     closed = close_loop(model, controller)
+    # the budgets and bands: environment and sensor noise (analysis.noise), as the full gate
+    noisy = close_loop(with_noise_inputs(model), controller)
+    env_noise = replace(env, noise=noise_psd(config))
     max_real = float(np.max(np.linalg.eigvals(np.asarray(closed.A)).real, initial=-np.inf))
     stable = max_real < 0
     out = [RequirementResult("stability", stable, None, f"max real pole {max_real:.4g} 1/s",
@@ -126,9 +141,9 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
     if iso.enabled:
         out += judge_isolation(a)
     if reqs.iss_vibratory.enabled:
-        a.bands = _light_bands(closed, env, reqs.iss_vibratory)
+        a.bands = _light_bands(noisy, env_noise, reqs.iss_vibratory)
         out += judge_iss(a)
-    a.budgets = _light_budgets(closed, env, reqs.budgets.sigma, reqs.iss_vibratory.point)
+    a.budgets = _light_budgets(noisy, env_noise, reqs.budgets.sigma, reqs.iss_vibratory.point)
     extras["rattlespace_3sigma_m"] = max((it.peak for it in a.budgets.displacement),
                                          default=float("nan"))
     if reqs.budgets.enabled:

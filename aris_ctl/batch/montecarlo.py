@@ -163,8 +163,10 @@ def summarize(table, study: MonteCarloStudy, stats: dict) -> dict:
         "parameters": [{"name": p.name, "low": p.low, "high": p.high} for p in study.params],
         "passed": k, "errors": len(errors), "unstable": sum(r["stable"] is False for r in rows),
         "yield": k / n if n else None, "yield_ci95": [lo, hi],
-        "yield_text": (f"{100 * k / n:.1f} % of {n} samples meet every requirement "
-                       f"(95 % Clopper-Pearson interval {100 * lo:.1f}-{100 * hi:.1f} %)")
+        "yield_text": (f"{100 * k / n:.1f} % of {n} samples pass the {study.checks} gate"
+                       + (" (a subset of check; --checks full judges every requirement)"
+                          if study.checks == "light" else " (every requirement of check)")
+                       + f" (95 % Clopper-Pearson interval {100 * lo:.1f}-{100 * hi:.1f} %)")
         if n else "no samples",
         "first_errors": [f"sample {r['index']}: {r['error']}" for r in errors[:5]],
         "requirements": per,

@@ -47,7 +47,7 @@ def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -
     front, passed = np.asarray(front, bool), np.asarray(passed, bool)
     fig = Figure(figsize=(8.5, 6))
     ax = fig.subplots()
-    ax.scatter(x[passed], 1e3 * y[passed], c="tab:green", s=18, label="meets requirements")
+    ax.scatter(x[passed], 1e3 * y[passed], c="tab:green", s=18, label="passes the study's gate")
     ax.scatter(x[~passed], 1e3 * y[~passed], c="tab:gray", s=18, marker="x",
                label="fails a requirement")
     order = np.argsort(x[front])

@@ -21,7 +21,7 @@ import time
 
 import numpy as np
 
-from ..core.errors import SynthesisError
+from ..core.errors import ConfigError, SynthesisError
 from ..design.plant import PartitionedPlant
 
 COLUMNS = ("gamma", "youla_h2", "youla_hinf", "youla_order", "youla_seconds", "youla_status",
@@ -109,6 +109,11 @@ def tradeoff_curve(plant: PartitionedPlant, gammas: list[float] | None = None,
     from .youla import youla_data, youlasyn
 
     info = bounds(plant)
+    g_opt = info["hinf_optimum"]
+    if gammas is not None and g_opt and min(gammas) <= g_opt:
+        raise ConfigError("gammas", f"every bound must lie above the H-infinity optimum "
+                          f"{g_opt:.6g} of the channel (no controller reaches a smaller one)",
+                          min(gammas))
     data = youla_data(plant)
     if gammas is None:
         if info["hinf_optimum"] is None:
