@@ -303,3 +303,24 @@ def test_an_unreadable_part_of_a_study_table_is_bad_input(tmp_path):
     part.write_bytes(part.read_bytes()[:100])       # truncated
     with pytest.raises(ConfigError, match="not a readable part of a study table"):
         read_results(tmp_path)
+
+
+def test_montecarlo_warns_for_a_controller_of_another_version_of_the_config(tmp_path):
+    """As check does: the controller came from an edited copy of this config."""
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    from .conftest import ROOT
+
+    k = tmp_path / "K.npz"
+    r = CliRunner().invoke(app, ["synthesize", "h2", str(ROOT / "configs" / "mim.yaml"),
+                                 "-o", str(k)])
+    assert r.exit_code == 0, r.output
+    edited = tmp_path / "mim.yaml"
+    edited.write_text((ROOT / "configs" / "mim.yaml").read_text().replace(
+        "sample_rate: 1000 Hz", "sample_rate: 2000 Hz"))
+    r = CliRunner().invoke(app, ["montecarlo", str(edited), "--controller", str(k),
+                                 "--samples", "2", "--workers", "0", "-o", str(tmp_path / "mc")])
+    assert r.exit_code == 0, r.output
+    assert "another version of 'mim-representative'" in r.stderr

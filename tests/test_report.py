@@ -96,3 +96,22 @@ def test_summary_onto_a_file_of_the_png_set_is_refused_before_drawing(tmp_path, 
                                  "--summary", str(tmp_path / "rp" / "r_png" / name)])
     assert r.exit_code == 2 and r.stderr.startswith("aris-ctl: error: --summary:"), r.output
     assert "PNG set" in r.stderr and not (tmp_path / "rp").exists()
+
+
+def test_compare_with_the_same_design_is_refused(tmp_path):
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    from .conftest import ROOT
+
+    mim = str(ROOT / "configs" / "mim.yaml")
+    k = tmp_path / "K.npz"
+    assert CliRunner().invoke(app, ["synthesize", "h2", mim, "-o", str(k)]).exit_code == 0
+    for extra, why in ((["--compare", str(k)], "is the --controller"),
+                       (["--compare", str(tmp_path / "K2.npz")] * 2, "given twice")):
+        (tmp_path / "K2.npz").write_bytes(k.read_bytes())
+        r = CliRunner().invoke(app, ["report", mim, "--controller", str(k), *extra,
+                                     "-o", str(tmp_path / "rp" / "r.pdf")])
+        assert r.exit_code == 2 and why in r.stderr, r.output
+    assert not (tmp_path / "rp").exists()

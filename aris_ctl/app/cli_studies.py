@@ -108,6 +108,8 @@ def montecarlo_cmd(
 
     summary = studies.montecarlo(config, controller, output, samples, seed, lhs, workers,
                                   scheduler, checks, chunk_size, progress=not as_json)
+    for warning in summary.get("warnings", []):
+        typer.echo(f"aris-ctl: warning: {warning}", err=True)
     if as_json:
         print_json(summary)
         return

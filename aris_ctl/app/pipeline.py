@@ -160,6 +160,17 @@ def load_controller_for(config, controller_path, option: str = "--controller") -
     return controller
 
 
+def _distinct_designs(controller_path, compare) -> None:
+    """Each --compare names another design (an overlay of a design with itself says nothing)."""
+    seen = [Path(controller_path).resolve()]
+    for path in compare:
+        here = Path(path).resolve()
+        if here in seen:
+            what = "the --controller" if here == seen[0] else "given twice"
+            raise ConfigError("--compare", f"{path} is {what}; compare other designs", str(path))
+        seen.append(here)
+
+
 def _summary_not_a_page(summary_json, png: Path, pages) -> None:
     """--summary may not be a file of the PNG set (a page or its manifest): both are written;
     refused before the pages are drawn (it was refused after, naming a temporary file)."""
@@ -301,6 +312,7 @@ def report(config_path, controller_path, out_pdf, png_dir=None, summary_json=Non
     if "dt" in controller:
         raise ConfigError("--controller", f"{controller_path} is discrete (dt); the report "
                           "draws continuous designs: judge it with check --discrete")
+    _distinct_designs(controller_path, compare)
     others = []
     for path in compare:
         k = load_controller_for(config, path, "--compare")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from ..core.errors import ConfigError, SynthesisError
 from ..models import build_model_with_info
-from .pipeline import check_controller_config, load, load_controller_for
+from .pipeline import check_controller_config, config_hash_warning, load, load_controller_for
 
 
 def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
@@ -276,6 +276,7 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     raw, _ = read_yaml(config_path)
     controller, meta = load_controller(controller_path)
     check_controller_config(meta, config, controller_path, "--controller")
+    stale = config_hash_warning(config, {"meta": meta}, controller_path)   # as check says it
     study = montecarlo_study(config, raw, controller, samples, seed, lhs, checks)
     _check_study_key(out, study.key)
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
@@ -283,6 +284,7 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     table = read_results(out, study.key)
     table = table.filter(np.asarray(table.column("index").to_pylist()) < samples)
     summary = summarize(table, study, stats)
+    summary["warnings"] = [stale] if stale else []
     f = envelope_grid(config)
     curves = {}
     for col in table.column_names:
