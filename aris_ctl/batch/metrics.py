@@ -31,7 +31,13 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..analysis.bands import band_grid, band_rms, third_octave_bands
-from ..analysis.budgets import BandPrediction, BudgetItem, Budgets, environment_grid
+from ..analysis.budgets import (
+    BandPrediction,
+    BudgetItem,
+    Budgets,
+    environment_grid,
+    output_psd,
+)
 from ..analysis.check import run_check
 from ..analysis.closed_loop import close_loop
 from ..analysis.environment import environment_psd
@@ -67,17 +73,6 @@ def _transmissibility(closed, point: str, f_hz) -> list[AxisResponse]:
             for k, (name, o, i) in enumerate(pairs)]
 
 
-def _inputs_and_psd(closed, env, f) -> tuple[list[str], np.ndarray]:
-    """The environment inputs and the sensor-noise inputs of ``closed`` (analysis.noise) with
-    their PSDs on ``f``: the same sources as the full gate's budgets and bands."""
-    labels = set(closed.input_labels)
-    ins = [f"w:a_in:{ax}" for ax in AXES if f"w:a_in:{ax}" in labels]
-    noise = [n for n in env.noise if n in labels and env.noise[n] > 0]
-    g = np.column_stack([env.at(f, i.split(":")[-1]) for i in ins]
-                        + [np.full(np.shape(f), env.noise[n]) for n in noise])
-    return ins + noise, g
-
-
 def _light_budgets(closed, env, sigma: float, point: str) -> Budgets:
     outs = list(closed.output_labels)
     disp = [f"x:x_a:{ax}" for ax in AXES if f"x:x_a:{ax}" in outs] or [
@@ -86,9 +81,8 @@ def _light_budgets(closed, env, sigma: float, point: str) -> Budgets:
     acc = [f"a:{point}:{ax}" for ax in AXES if f"a:{point}:{ax}" in outs]
     labels = disp + cur + acc
     f, _ = environment_grid(env, closed, points_per_band=16)
-    ins, g = _inputs_and_psd(closed, env, f)
-    h = response(closed, labels, ins, f)
-    rms = np.sqrt(np.trapezoid(np.einsum("foj,fj->fo", np.abs(h) ** 2, g), f, axis=0))
+    # environment and sensor noise (env.noise, where closed has its inputs), as the full gate
+    rms = np.sqrt(np.trapezoid(output_psd(closed, labels, env, f), f, axis=0))
     last = lambda lab: lab.split(":")[-1]  # noqa: E731
 
     def items(group, unit, fmt):
@@ -104,9 +98,7 @@ def _light_bands(closed, env, req) -> BandPrediction:
     bands = third_octave_bands(req.f_min / TWO_PI, req.f_max / TWO_PI, req.band_base)
     f = band_grid(bands, 16)
     outs = [f"a:{req.point}:{ax}" for ax in AXES if f"a:{req.point}:{ax}" in closed.output_labels]
-    ins, g = _inputs_and_psd(closed, env, f)
-    h = response(closed, outs, ins, f)
-    psd = np.einsum("foj,fj->fo", np.abs(h) ** 2, g)
+    psd = output_psd(closed, outs, env, f)
     flotor = {o.split(":")[-1]: band_rms(f, psd[:, k], bands) for k, o in enumerate(outs)}
     return BandPrediction(bands, {}, flotor, flotor, req.point, env.source)
 
