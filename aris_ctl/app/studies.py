@@ -336,7 +336,7 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     fig = pareto_figure(x, y, front, passed, index,
                         f"{Path(config_path).name}: {len(index)} designs, "
                         f"{int(front.sum())} non-dominated, {int(front_ok.sum())} among "
-                        "those meeting every requirement", front_ok)
+                        f"those passing the {study.checks} gate", front_ok)
     files = {"table": str(out / "results.parquet"),
              "pareto_plot": _write_png(out / "pareto.png", fig),
              "report": write_pdf(out / "report.pdf", [fig]),

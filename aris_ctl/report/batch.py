@@ -41,7 +41,7 @@ def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -
     """Isolation at 1 Hz (dB) against 3-sigma rattlespace (mm); non-dominated designs marked.
 
     ``front``: non-dominated among every completed design; ``front_ok``: among the designs
-    that meet every requirement.
+    that pass the study's gate (``--checks``).
     """
     x, y = np.asarray(x, float), np.asarray(y, float)
     front, passed = np.asarray(front, bool), np.asarray(passed, bool)
@@ -49,7 +49,7 @@ def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -
     ax = fig.subplots()
     ax.scatter(x[passed], 1e3 * y[passed], c="tab:green", s=18, label="passes the study's gate")
     ax.scatter(x[~passed], 1e3 * y[~passed], c="tab:gray", s=18, marker="x",
-               label="fails a requirement")
+               label="fails the study's gate")
     order = np.argsort(x[front])
     ax.plot(x[front][order], 1e3 * y[front][order], "o-", mfc="none", mec="tab:red",
             color="tab:red", ms=10, label="non-dominated")
@@ -58,7 +58,7 @@ def pareto_figure(x, y, front, passed, labels, title: str = "", front_ok=None) -
         order = np.argsort(x[front_ok])
         ax.plot(x[front_ok][order], 1e3 * y[front_ok][order], "s--", mfc="none",
                 mec="tab:green", color="tab:green", ms=12,
-                label="non-dominated among those meeting requirements")
+                label="non-dominated among those passing")
         front = front | front_ok
     for i in np.flatnonzero(front):
         ax.annotate(str(labels[i]), (x[i], 1e3 * y[i]), textcoords="offset points",
