@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import hashlib
 from collections import OrderedDict
-from dataclasses import replace
 
 import control as ct
 import numpy as np
@@ -36,9 +35,10 @@ from .judges import (
     judge_robustness,
     judge_time_domain,
     margin_info,
+    mark_loosened,
 )
 from .margins import MarginData, margin_data
-from .noise import noise_psd, with_noise_inputs
+from .noise import with_noise, with_noise_inputs
 from .robust_margins import delay_margin, disk_margin, output_loop_margins
 from .sampled import SampledStability, sampled_stability
 from .systems import as_statespace
@@ -117,28 +117,6 @@ def sampled_robust_data(config, loop, margins: MarginData) -> RobustData:
     return data
 
 
-# result name prefix -> requirements section (margins mark their own rows: judges.margin_result)
-_SECTIONS = {"isolation.": "isolation", "iss_vibratory.": "iss_vibratory",
-             "budget.": "budgets", "time_domain.": "time_domain"}
-
-
-def _mark_loosened(requirements, results) -> None:
-    """Say LOOSENED on every row of a requirement the config weakened (``loosened: true``)."""
-    for prefix, section in _SECTIONS.items():
-        keys = getattr(requirements, section).loosened_keys()
-        if not keys:
-            continue
-        note = f"LOOSENED by the config: requirements.{section}: {', '.join(keys)}"
-        for item in results:
-            if item.name.startswith(prefix):
-                item.detail = (item.detail + "; " if item.detail else "") + note
-
-
-def _with_noise(config, env):
-    """The environment with the config's sensor noise (:func:`.noise.noise_psd`)."""
-    return replace(env, noise=noise_psd(config))
-
-
 def anti_alias_of(spec) -> tuple[float, int] | None:
     """(corner Hz, order) of ``controller.anti_alias``, or None."""
     aa = spec.anti_alias
@@ -204,7 +182,7 @@ def _analyze(config, model, controller, f_hz) -> Analysis:
         return analyze_sampled(config, model, controller, reqs, env, f_hz)
     closed, opened = close_loop(model, controller), open_loop(model)
     # the budgets and bands see the sensor noise too (analysis.noise), on their own loop
-    noisy, env_noise = close_loop(with_noise_inputs(model), controller), _with_noise(config, env)
+    noisy, env_noise = close_loop(with_noise_inputs(model), controller), with_noise(env, config)
     freq = frequency_data(model, controller, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
     bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
@@ -257,7 +235,7 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
     # sensor noise enters before the anti-alias filter and the sampler (analysis.noise)
     noisy = sampled_loop(with_noise_inputs(model), controller, delay,
                          _hz(spec.amplifier_bandwidth), anti_alias_of(spec))
-    env_noise = _with_noise(config, env)
+    env_noise = with_noise(env, config)
     opened = open_loop(model)
     freq = sampled_frequency_data(loop, model, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
@@ -312,7 +290,7 @@ def evaluate(a: Analysis) -> CheckResult:
     reqs += judge_robustness(a)
     if a.sampled is not None:
         reqs += judge_rate(a)
-    _mark_loosened(r, reqs)
+    mark_loosened(r, reqs)
     if not stable:
         for item in reqs:
             item.passed = False

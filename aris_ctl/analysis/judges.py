@@ -16,6 +16,23 @@ from ..core.errors import ConfigError
 from ..core.signals import from_ct
 from .verdict import Analysis, RequirementResult
 
+# result name prefix -> the requirements section whose ``loosened_keys`` the row is judged by
+_SECTIONS = {"isolation.": "isolation", "iss_vibratory.": "iss_vibratory",
+             "budget.": "budgets", "margins.": "margins", "time_domain.": "time_domain"}
+
+
+def mark_loosened(requirements, results: list[RequirementResult]) -> None:
+    """Say LOOSENED on every row of a requirement the config weakened (``loosened: true``):
+    the one marking of check's rows and of a study's light gate."""
+    for prefix, section in _SECTIONS.items():
+        keys = getattr(requirements, section).loosened_keys()
+        if not keys:
+            continue
+        note = f"LOOSENED by the config: requirements.{section}: {', '.join(keys)}"
+        for item in results:
+            if item.name.startswith(prefix):
+                item.detail = (item.detail + "; " if item.detail else "") + note
+
 
 def judge_robustness(a: Analysis) -> list[RequirementResult]:
     """The proven robust-stability margin 1/mu_upper against the required one."""
@@ -117,9 +134,6 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
 
 def margin_result(name, passed, value, limit, unit, where, req, detail="") -> RequirementResult:
     margin_db = float(value - limit) if unit == "dB" and np.isfinite(value) else None
-    if req.loosened and req.loosened_keys():
-        detail = (detail + "; " if detail else "") + \
-            f"LOOSENED by the config: {', '.join(req.loosened_keys())}"
     return RequirementResult(name, bool(passed), margin_db, where, float(value), float(limit),
                              unit, req.source, detail=detail)
 

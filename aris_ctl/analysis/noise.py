@@ -33,6 +33,8 @@ Examples
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import control as ct
 import numpy as np
 
@@ -75,3 +77,10 @@ def with_noise_inputs(model: ct.StateSpace) -> ct.StateSpace:
     return ct.ss(a, np.hstack([b, np.zeros((a.shape[0], len(ys)))]), c, np.hstack([d, e]),
                  inputs=list(model.input_labels) + names, outputs=list(model.output_labels),
                  states=list(model.state_labels))
+
+
+def with_noise(env, config):
+    """The environment PSD ``env`` (:class:`~.environment.EnvironmentPSD`) with the config's
+    sensor noise (:func:`noise_psd`): what the budgets and bands of a loop built from
+    :func:`with_noise_inputs` integrate."""
+    return replace(env, noise=noise_psd(config))

@@ -25,7 +25,6 @@ transmissibility on the study's fixed envelope grid (:func:`envelope_grid`).
 
 from __future__ import annotations
 
-from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -42,8 +41,14 @@ from ..analysis.check import run_check
 from ..analysis.closed_loop import close_loop
 from ..analysis.environment import environment_psd
 from ..analysis.freqresp import AxisResponse, FrequencyData, pole_frequencies_hz, response
-from ..analysis.judges import judge_budgets, judge_isolation, judge_iss, margin_result
-from ..analysis.noise import noise_psd, with_noise_inputs
+from ..analysis.judges import (
+    judge_budgets,
+    judge_isolation,
+    judge_iss,
+    margin_result,
+    mark_loosened,
+)
+from ..analysis.noise import with_noise, with_noise_inputs
 from ..analysis.robust_margins import disk_margin
 from ..analysis.systems import as_statespace
 from ..analysis.verdict import RequirementResult
@@ -110,7 +115,7 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
     closed = close_loop(model, controller)
     # the budgets and bands: environment and sensor noise (analysis.noise), as the full gate
     noisy = close_loop(with_noise_inputs(model), controller)
-    env_noise = replace(env, noise=noise_psd(config))
+    env_noise = with_noise(env, config)
     max_real = float(np.max(np.linalg.eigvals(np.asarray(closed.A)).real, initial=-np.inf))
     stable = max_real < 0
     out = [RequirementResult("stability", stable, None, f"max real pole {max_real:.4g} 1/s",
@@ -147,6 +152,7 @@ def light_check(config, model, controller) -> tuple[list[RequirementResult], dic
         out.append(margin_result("margins.disk_input", d.gain_margin_db >= gmin and
                                   d.phase_margin_deg >= pmin, d.gain_margin_db, gmin, "dB",
                                   "simultaneous input disk", m))
+    mark_loosened(reqs, out)
     return out, extras
 
 

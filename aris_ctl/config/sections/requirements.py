@@ -303,10 +303,7 @@ class MarginRequirement(Strict):
             value = getattr(self, key)
             if value is not None and not (np.isfinite(value) and value >= 0):
                 raise ValueError(f"{key} must be a finite, non-negative number (or null)")
-        weaker = self.loosened_keys()
-        if weaker and not self.loosened:
-            raise ValueError(f"{', '.join(weaker)} loosen(s) the default margin requirements "
-                             f"({MARGIN_DEFAULTS}); set loosened: true to do so explicitly")
+        _require_flag("margins", self)
         return self
 
     def loosened_keys(self) -> list[str]:
