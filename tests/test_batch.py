@@ -164,6 +164,25 @@ def test_sweep_three_points_pareto_and_configs(client, tmp_path):
         assert cfg.design["performance"]["rattlespace"]["weight"]["gain"] == [3.0, 10.0,
                                                                               30.0][i]
     assert grid.read_text().startswith("grid:")  # inputs untouched
+    data = _manifest(out)
+    assert data["set_kind"] == "sweep study"
+    configs = {os.path.relpath(p, out) for p in summary["files"]["pareto_configs"]}
+    assert configs and configs <= set(data["members"])
+    # the config of a design the previous set named, not named now, goes with that set;
+    # a file the user put there stays
+    from aris_ctl.core.fileset import file_sha256
+
+    old = out / "pareto" / "point-00009-h2.yaml"
+    old.write_text("# from an earlier set\n")
+    data["members"]["pareto/point-00009-h2.yaml"] = file_sha256(old)
+    (out / "manifest.json").write_text(json.dumps(data))
+    mine = out / "pareto" / "notes.yaml"
+    mine.write_text("mine\n")
+    r = CliRunner().invoke(app, ["sweep", MIM, "--grid", str(grid), "--method", "h2", "-o",
+                                 str(out), "--workers", "0", "--json"])
+    assert r.exit_code == 0, r.output
+    assert not old.exists() and mine.read_text() == "mine\n"
+    assert json.loads(r.stdout)["run"]["skipped"] == 3 and _manifest(out)
 
 
 @pytest.mark.parametrize("key, expect", [
@@ -324,3 +343,54 @@ def test_montecarlo_warns_for_a_controller_of_another_version_of_the_config(tmp_
                                  "--samples", "2", "--workers", "0", "-o", str(tmp_path / "mc")])
     assert r.exit_code == 0, r.output
     assert "another version of 'mim-representative'" in r.stderr
+
+
+# --------------------------------------------------------------------------- one set per study
+def _manifest(out):
+    from aris_ctl.core.fileset import file_sha256
+
+    data = json.loads((out / "manifest.json").read_text())
+    for name, digest in data["members"].items():   # every member as recorded
+        assert file_sha256(out / name) == digest, name
+    return data
+
+
+def test_a_study_folder_is_one_published_set_with_its_table(reference, mim_h2, tmp_path,
+                                                            monkeypatch):
+    out, summary = reference
+    data = _manifest(out)
+    assert data["set_kind"] == "montecarlo study" and data["study_key"] == summary["study_key"]
+    parts = {f"results.parquet/{p.name}" for p in engine.part_files(out)}
+    assert len(parts) == 3 and parts <= set(data["members"])
+    assert {"summary.json", "envelope.png", "pass_rates.png", "report.pdf"} <= set(
+        data["members"])
+    # a rerun of fewer samples says which rows it summarized, and the manifest too
+    fewer = studies.montecarlo(MIM, mim_h2, out, 5, seed=7, workers=0, progress=False)
+    assert fewer["run"]["points"] == 0 and fewer["samples"] == 5 and fewer["table_rows"] == 8
+    assert _manifest(out)["summarized_rows"] == 5
+    # a publication that fails leaves the previous set whole (nothing half-written)
+    before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
+    import aris_ctl.report.batch as batch_report
+
+    def broken(figures):
+        raise RuntimeError("injected: the PDF could not be drawn")
+
+    monkeypatch.setattr(batch_report, "pdf_bytes", broken)
+    with pytest.raises(RuntimeError, match="injected"):
+        studies.montecarlo(MIM, mim_h2, out, 8, seed=7, workers=0, progress=False)
+    assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()} == before
+    assert not list(out.glob(".aris-*")), "staging left behind"
+    assert json.loads((out / "summary.json").read_text())["samples"] == 5
+
+
+def test_a_study_is_not_published_over_another_kind_of_set(mim_h2, tmp_path):
+    folder = tmp_path / "png"
+    folder.mkdir()
+    (folder / "01_title.png").write_bytes(b"png")
+    (folder / "manifest.json").write_text(json.dumps(
+        {"kind": "aris-ctl file set", "set_kind": "report", "members": {}}))
+    r = CliRunner().invoke(app, ["montecarlo", MIM, "--controller", mim_h2, "--samples", "2",
+                                 "--workers", "0", "-o", str(folder)])
+    assert r.exit_code == 2, r.output
+    assert "another set" in r.output and "'report'" in r.output
+    assert not (folder / "results.parquet").exists()   # refused before any work

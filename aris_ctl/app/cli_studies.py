@@ -120,6 +120,10 @@ def montecarlo_cmd(
                f"{run['wall_seconds']:.1f} s wall")
     for line in summary["first_errors"]:
         typer.echo(f"error: {line}", err=True)
+    if summary["table_rows"] > summary["samples"]:
+        typer.echo(f"note: {summary['files']['table']} holds {summary['table_rows']} samples "
+                   f"of this study (an earlier, longer run); the summary covers the first "
+                   f"{summary['samples']}")
     typer.echo("wrote " + ", ".join(summary["files"].values()))
 
 

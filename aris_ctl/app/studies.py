@@ -178,35 +178,55 @@ def _vector_warning(kd) -> list[str]:
 
 
 # --------------------------------------------------------------------------- batch studies
-def _write_png(path, fig, dpi: int = 110) -> str:
-    """One figure as a PNG, written atomically (study folders stream their table, so their
-    figures are single files, not a published set)."""
+def _png_bytes(fig, dpi: int = 110) -> bytes:
     import io as _io
-
-    from ..core.io import atomic_write
 
     buf = _io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    with atomic_write(path) as handle:
-        handle.write(buf.getvalue())
-    return str(path)
+    return buf.getvalue()
 
 
+STUDY_MANIFEST = "manifest.json"
 MONTECARLO_FILES = ("envelope.png", "pass_rates.png", "report.pdf", "summary.json")
 SWEEP_FILES = ("pareto.png", "report.pdf", "summary.json")   # + pareto/point-NNNNN-<m>.yaml
 
 
-def _check_study_outputs(out_dir, names, inputs, folders=()) -> Path:
+def _check_study_outputs(out_dir, names, inputs, kind: str, folders=()) -> Path:
     """The output folder, once none of the files a study writes there (``names``; its table
-    folder and ``folders`` inside it) is an input and each can be written; before any work."""
+    folder and ``folders`` inside it) is an input and each can be written, and its manifest
+    is not another kind of set's; before any work."""
     from ..batch.engine import table_dir
     from ..core.fileset import check_outputs
 
     out = Path(out_dir)
     check_outputs(files=[("-o", out / name) for name in names],
                   folders=[("-o", out), ("-o", table_dir(out)),
-                           *[("-o", out / name) for name in folders]], inputs=inputs)
+                           *[("-o", out / name) for name in folders]], inputs=inputs,
+                  sets=[("-o", out / STUDY_MANIFEST, kind)])
     return out
+
+
+def _publish_study(out: Path, kind: str, contents: dict, info: dict, inputs) -> None:
+    """Publish a study's figures, report, configs and summary (``contents``: path -> bytes
+    or text) as one set with the table's part files recorded in it (``DIR/manifest.json``):
+    a reader sees the summary together with the table it was made from, and a rerun's
+    set replaces the previous one whole (a design no longer non-dominated loses its config).
+    The part files themselves stay where the run streamed them (the resumable table)."""
+    from ..batch.engine import part_files
+    from ..core.fileset import publish_set
+
+    with publish_set(list(contents), out / STUDY_MANIFEST, info, kind, inputs,
+                     recorded=part_files(out)) as files:
+        for path, data in contents.items():
+            mode = "w" if isinstance(data, str) else "wb"
+            with open(files.stage(path), mode) as handle:
+                handle.write(data)
+
+
+def _json_text(data) -> str:
+    import json
+
+    return json.dumps(data, indent=2, default=float) + "\n"
 
 
 def _check_study_key(out, key: str) -> None:
@@ -240,17 +260,6 @@ def _check_pareto_names(out: Path, study, inputs) -> None:
                 refuse_input("-o", out / "pareto" / p.name, [(label, p)])
 
 
-def _write_json(path, data) -> str:
-    import json
-
-    from ..core.io import atomic_write
-
-    with atomic_write(path, "w") as fh:
-        json.dump(data, fh, indent=2, default=float)
-        fh.write("\n")
-    return str(path)
-
-
 def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 0,
                lhs: bool = False, workers: int = 2, scheduler: str | None = None,
                checks: str = "light", chunk_size: int | None = None, progress: bool = True,
@@ -258,7 +267,8 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     """``montecarlo``: sample the uncertainty section, run, plot the envelope, write summary.
 
     Returns the summary dict (also ``DIR/summary.json``); the table is ``DIR/results.parquet``,
-    the envelope ``DIR/envelope.png``.
+    the envelope ``DIR/envelope.png``; the figures, report and summary are one set with the
+    table's parts recorded (``DIR/manifest.json``, :func:`_publish_study`).
     """
     import numpy as np
 
@@ -268,10 +278,10 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     from ..config.loader import read_yaml
     from ..config.sections.requirements import parse_requirements
     from ..core.io import load_controller
-    from ..report.batch import envelope_figure, pass_rate_figure, write_pdf
+    from ..report.batch import envelope_figure, pass_rate_figure, pdf_bytes
 
-    out = _check_study_outputs(out_dir, MONTECARLO_FILES,
-                               [("CONFIG", config_path), ("--controller", controller_path)])
+    inputs = [("CONFIG", config_path), ("--controller", controller_path)]
+    out = _check_study_outputs(out_dir, MONTECARLO_FILES, inputs, "montecarlo study")
     config = load(config_path)
     raw, _ = read_yaml(config_path)
     controller, meta = load_controller(controller_path)
@@ -282,8 +292,10 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     stats = run_study(study, out, workers, scheduler, chunk_size, progress, client,
                       meta={"config_sha256": study.sha256})
     table = read_results(out, study.key)
+    rows_in_table = table.num_rows   # a run of more samples before leaves its rows (resume)
     table = table.filter(np.asarray(table.column("index").to_pylist()) < samples)
     summary = summarize(table, study, stats)
+    summary["table_rows"] = rows_in_table
     summary["warnings"] = [stale] if stale else []
     f = envelope_grid(config)
     curves = {}
@@ -297,12 +309,25 @@ def montecarlo(config_path, controller_path, out_dir, samples: int, seed: int = 
     fig = envelope_figure(f, curves, iso.limit_db(f) if iso.enabled else None, title)
     rates = pass_rate_figure(summary, f"{config.name}: requirements over the samples")
     summary["files"] = {"table": str(out / "results.parquet"),
-                        "envelope": _write_png(out / "envelope.png", fig),
-                        "pass_rates": _write_png(out / "pass_rates.png", rates),
-                        "report": write_pdf(out / "report.pdf", [fig, rates])}
-    summary["files"]["summary"] = str(out / "summary.json")
-    _write_json(out / "summary.json", summary)
+                        "envelope": str(out / "envelope.png"),
+                        "pass_rates": str(out / "pass_rates.png"),
+                        "report": str(out / "report.pdf"),
+                        "summary": str(out / "summary.json"),
+                        "manifest": str(out / STUDY_MANIFEST)}
+    contents = {out / "envelope.png": _png_bytes(fig), out / "pass_rates.png": _png_bytes(rates),
+                out / "report.pdf": pdf_bytes([fig, rates]),
+                out / "summary.json": _json_text(summary)}
+    _publish_study(out, "montecarlo study", contents, _study_info(study, table.num_rows),
+                   inputs)
     return summary
+
+
+def _study_info(study, summarized: int) -> dict:
+    """What a study's manifest records beside its members."""
+    return {"study_key": study.key, "config_sha256": study.sha256,
+            "summarized_rows": summarized,
+            "table_note": "rows with index < summarized_rows of the study key are the ones "
+                          "summarized; a longer run before may have left more (resume)"}
 
 
 def sweep(config_path, grid_path, out_dir, method: str | None = None,
@@ -316,11 +341,11 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
     import numpy as np
 
     from ..batch.engine import read_results, run_study, to_numpy
-    from ..batch.sweep import pareto_front, sweep_study, write_pareto_configs
-    from ..report.batch import pareto_figure, write_pdf
+    from ..batch.sweep import pareto_configs, pareto_front, sweep_study
+    from ..report.batch import pareto_figure, pdf_bytes
 
     inputs = [("CONFIG", config_path), ("--grid", grid_path)]
-    out = _check_study_outputs(out_dir, SWEEP_FILES, inputs, ["pareto"])
+    out = _check_study_outputs(out_dir, SWEEP_FILES, inputs, "sweep study", ["pareto"])
     study = sweep_study(config_path, grid_path, method, n_random, seed, checks)
     _check_pareto_names(out, study, inputs)
     _check_study_key(out, study.key)
@@ -337,10 +362,10 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
                         f"{Path(config_path).name}: {len(index)} designs, "
                         f"{int(front.sum())} non-dominated, {int(front_ok.sum())} among "
                         f"those passing the {study.checks} gate", front_ok)
-    files = {"table": str(out / "results.parquet"),
-             "pareto_plot": _write_png(out / "pareto.png", fig),
-             "report": write_pdf(out / "report.pdf", [fig]),
-             "pareto_configs": write_pareto_configs(study, table, front | front_ok, out)}
+    configs = pareto_configs(study, table, front | front_ok, out)
+    files = {"table": str(out / "results.parquet"), "pareto_plot": str(out / "pareto.png"),
+             "report": str(out / "report.pdf"), "pareto_configs": [str(p) for p in configs],
+             "summary": str(out / "summary.json"), "manifest": str(out / STUDY_MANIFEST)}
     rows = table.to_pylist()
 
     def entries(mask):
@@ -359,7 +384,9 @@ def sweep(config_path, grid_path, out_dir, method: str | None = None,
                "non_dominated": entries(front),
                "non_dominated_meeting_requirements": entries(front_ok),
                "run": stats, "files": files}
-    files["summary"] = _write_json(out / "summary.json", summary)
+    contents = {out / "pareto.png": _png_bytes(fig), out / "report.pdf": pdf_bytes([fig]),
+                **configs, out / "summary.json": _json_text(summary)}
+    _publish_study(out, "sweep study", contents, _study_info(study, len(rows)), inputs)
     return summary
 
 

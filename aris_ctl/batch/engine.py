@@ -80,6 +80,11 @@ def _parts(path: Path) -> list[Path]:
     return sorted(path.glob("part-*.parquet")) if path.is_dir() else []
 
 
+def part_files(out_dir) -> list[Path]:
+    """The part files of the study table of ``DIR`` (what its manifest records)."""
+    return _parts(table_dir(out_dir))
+
+
 def _read_part(p: Path) -> pa.Table:
     try:
         return pq.read_table(p)

@@ -250,24 +250,20 @@ def pareto_front(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return front
 
 
-def write_pareto_configs(study: SweepStudy, table, front: np.ndarray, out_dir) -> list[str]:
-    """The config of every non-dominated design as ``DIR/pareto/point-NNNNN-<method>.yaml``."""
-    from ..core.io import atomic_write
-
-    files = []
+def pareto_configs(study: SweepStudy, table, front: np.ndarray, out_dir) -> dict[Path, str]:
+    """The config of every non-dominated design: ``{DIR/pareto/point-NNNNN-<method>.yaml:
+    text}`` (the caller publishes them with the study's other files)."""
+    configs = {}
     index = table.column("index").to_pylist()
     for i in np.flatnonzero(front):
         k = index[i]
         method = study.points[k][0]
         path = Path(out_dir) / "pareto" / f"point-{k:05d}-{method}.yaml"
-        text = (f"# aris-ctl sweep: non-dominated design {k} (method {method}) of "
-                f"{study.source}\n# overrides: {study.points[k][1]}\n"
-                + yaml.safe_dump(study.config_dict(k), sort_keys=False))
-        with atomic_write(path, "w") as fh:
-            fh.write(text)
-        files.append(str(path))
-    return files
+        configs[path] = (f"# aris-ctl sweep: non-dominated design {k} (method {method}) of "
+                         f"{study.source}\n# overrides: {study.points[k][1]}\n"
+                         + yaml.safe_dump(study.config_dict(k), sort_keys=False))
+    return configs
 
 
-__all__ = ["SweepStudy", "sweep_study", "pareto_front", "write_pareto_configs", "read_grid",
+__all__ = ["SweepStudy", "sweep_study", "pareto_front", "pareto_configs", "read_grid",
            "with_overrides"]

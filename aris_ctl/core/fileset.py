@@ -258,8 +258,9 @@ class FileSet:
     """
 
     def __init__(self, targets, manifest: Path, kind: str = "files", inputs=(),
-                 label: str = "-o"):
+                 label: str = "-o", recorded=()):
         self.targets = [Path(t) for t in targets]
+        self.recorded = [Path(r) for r in recorded]
         self.manifest = Path(manifest)
         self.kind = kind
         self.inputs = [(lbl, Path(p)) for lbl, p in inputs if p is not None]
@@ -296,6 +297,7 @@ class FileSet:
     def manifest_text(self, info: dict) -> str:
         base = self.manifest.parent
         members = {os.path.relpath(t, base): file_sha256(self._staged[t]) for t in self.targets}
+        members.update({os.path.relpath(r, base): file_sha256(r) for r in self.recorded})
         # info never overrides what identifies the set (an export's meta has its own "kind")
         extra = {k: v for k, v in info.items() if k not in _RESERVED}
         return json.dumps({"kind": MANIFEST_KIND, "set_kind": self.kind,
@@ -309,6 +311,9 @@ class FileSet:
                    not self._staged[t].exists()]
         if missing:
             raise RuntimeError(f"set member not written: {missing[0]}")
+        absent = [r for r in self.recorded if not r.is_file()]
+        if absent:
+            raise RuntimeError(f"recorded set member missing: {absent[0]}")
         self.stage(self.manifest).write_text(self.manifest_text(info))
 
     def commit(self) -> None:
@@ -338,7 +343,7 @@ class FileSet:
         if set_kind(old, self.manifest) != self.kind:
             return []
         folders = {t.parent.resolve() for t in self.targets}
-        keep = self.targets + [self.manifest] + [p for _, p in self.inputs]
+        keep = self.targets + self.recorded + [self.manifest] + [p for _, p in self.inputs]
         members = old.get("members") if isinstance(old.get("members"), dict) else {}
         stale = []
         for name, digest in members.items():
@@ -379,7 +384,7 @@ def _sha256_or_none(path: Path) -> str | None:
 
 @contextmanager
 def publish_set(targets, manifest, info: dict | None = None, kind: str = "files",
-                inputs=(), label: str = "-o"):
+                inputs=(), label: str = "-o", recorded=()):
     """Write a set of files so that readers see the old set or the new one, never a mix.
 
     Usage::
@@ -409,18 +414,23 @@ def publish_set(targets, manifest, info: dict | None = None, kind: str = "files"
         Added to the manifest (``config_name``, ``config_sha256``, ...).
     kind : str
         The kind of set, recorded as ``set_kind``: ``controller`` (synthesize), ``report``,
-        ``simulation``, ``robustness``, ``tradeoff curve``, ``export``; ``files`` by default.
+        ``simulation``, ``robustness``, ``tradeoff curve``, ``export``, ``montecarlo study``,
+        ``sweep study``; ``files`` by default.
     inputs : iterable of (label, path)
         The command's input files: never overwritten, never removed as stale members.
     label : str
         The option the set's outputs were given by (named in a refusal).
+    recorded : iterable of path
+        Members already in place, written before the set by the command itself (a study's
+        resumable table parts): listed in the manifest with their SHA-256, never renamed,
+        never removed as stale.
 
     Raises
     ------
     ConfigError
         A target is an input, or the manifest is another kind of set's (nothing renamed).
     """
-    files = FileSet(targets, manifest, kind, inputs, label)
+    files = FileSet(targets, manifest, kind, inputs, label, recorded)
     published = False
     with sigterm_raises():
         try:

@@ -94,18 +94,14 @@ def pass_rate_figure(summary: dict, title: str = "") -> Figure:
     return fig
 
 
-def write_pdf(path, figures) -> str:
-    """One page per figure, written atomically."""
+def pdf_bytes(figures) -> bytes:
+    """One page per figure: the PDF's bytes (the caller publishes them)."""
     import io
 
     from matplotlib.backends.backend_pdf import PdfPages
-
-    from ..core.io import atomic_write
 
     buf = io.BytesIO()
     with PdfPages(buf) as pdf:
         for fig in figures:
             pdf.savefig(fig)
-    with atomic_write(path) as fh:
-        fh.write(buf.getvalue())
-    return str(path)
+    return buf.getvalue()
