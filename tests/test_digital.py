@@ -22,6 +22,7 @@ from typer.testing import CliRunner
 from aris_ctl.analysis.check import run_check
 from aris_ctl.analysis.sampled_loop import sampled_loop
 from aris_ctl.app.cli import app
+from aris_ctl.core.errors import ConfigError
 from aris_ctl.core.fastfreq import freqresp
 from aris_ctl.core.io import load_npz, named_statespace, save_npz
 from aris_ctl.core.signals import from_ct_list
@@ -476,4 +477,21 @@ def test_export_refuses_a_controller_of_another_config(tmp_path):
     assert r.exit_code == 2 and len(r.stderr.strip().splitlines()) == 1, r.output
     assert "--config" in r.stderr and "aris-ispr-representative" in r.stderr
     assert not (tmp_path / "out").exists()
+
+
+
+@pytest.mark.parametrize("method", ["zoh", "matched"])
+def test_export_refuses_prewarp_with_a_method_that_has_none(tmp_path, method):
+    """--prewarp only means something for Tustin: with zoh or matched it was silently
+    ignored and still recorded in the manifest (prewarp_hz 10 of a zoh export)."""
+    src = tmp_path / "K.npz"
+    save_controller(src, second_order())
+    r = run("export", src, "--rate", "100", "--method", method, "--prewarp", "10",
+            "-o", tmp_path / "out")
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--prewarp" in lines[0] and method in lines[0], r.stderr
+    assert not (tmp_path / "out").exists()
+    with pytest.raises(ConfigError, match="--prewarp"):
+        discretize(second_order(), 100.0, method, 10.0)
 

@@ -188,7 +188,8 @@ def as_flown(config, controller):
 
     spec = parse_controller(config)
     return discretize(as_statespace(controller, "controller"), spec.sample_rate_hz,
-                      spec.discretization, spec.prewarp_hz)
+                      spec.discretization,
+                      spec.prewarp_hz if spec.discretization == "tustin" else None)
 
 
 def _num(v) -> float:

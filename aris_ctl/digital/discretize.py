@@ -56,7 +56,9 @@ def discretize(controller: ct.StateSpace, rate_hz: float, method: str = "tustin"
     Raises
     ------
     ConfigError
-        Unknown method, bad rate, pre-warping at or above Nyquist, matched on a MIMO controller.
+        Unknown method, bad rate, pre-warping at or above Nyquist or with another method than
+        tustin (zoh and matched have no pre-warping: it would be ignored), matched on a MIMO
+        controller.
 
     Examples
     --------
@@ -70,6 +72,9 @@ def discretize(controller: ct.StateSpace, rate_hz: float, method: str = "tustin"
     rate = check_rate(rate_hz)
     if method not in METHODS:
         raise ConfigError("--method", f"expected one of {', '.join(METHODS)}", method)
+    if prewarp_hz is not None and method != "tustin":
+        raise ConfigError("--prewarp", f"applies to --method tustin only (not {method}, which "
+                          "has no pre-warping)", prewarp_hz)
     if prewarp_hz is not None and not 0 < prewarp_hz < rate / 2:
         raise ConfigError("--prewarp", f"must be in (0, {rate / 2:g}) Hz (below Nyquist)",
                           prewarp_hz)
