@@ -495,3 +495,36 @@ def test_export_refuses_prewarp_with_a_method_that_has_none(tmp_path, method):
     with pytest.raises(ConfigError, match="--prewarp"):
         discretize(second_order(), 100.0, method, 10.0)
 
+
+def test_sampled_stability_of_a_continuous_design_includes_the_anti_alias_filter(tmp_path):
+    """check of a continuous controller judged margins.sampled_data on a loop without the
+    configured anti-alias filter: MIM h2 with a 3 Hz 4th-order Butterworth before the ADC
+    said max |z| = 0.99998 (stable) while that loop has max |z| = 1.012. The reference: the
+    loop built by hand (python-control: Butterworth on every measurement, amplifier lag on
+    every coil, ZOH at 1 kHz, one sample of delay, u = K_d y)."""
+    from scipy import signal
+
+    from aris_ctl import load_config
+    from aris_ctl.models import build_model
+
+    text = (ROOT / "configs" / "mim.yaml").read_text()
+    text = text.replace("  amplifier_bandwidth: 1000 Hz",
+                        "  anti_alias: {corner: 3 Hz, order: 4}\n  amplifier_bandwidth: 1000 Hz")
+    (tmp_path / "mim.yaml").write_text(text)
+    config = load_config(tmp_path / "mim.yaml")
+    model, k = build_model(config), _mim_h2(load_config(MIM))
+    ins, outs = list(k.input_labels), list(k.output_labels)
+    p = model[ins, outs]
+    m, wa, dt = len(outs), 2 * np.pi * 1000.0, 1e-3
+    lag = ct.ss(-wa * np.eye(m), wa * np.eye(m), np.eye(m), np.zeros((m, m)))
+    bw = ct.ss(ct.tf(*signal.butter(4, 2 * np.pi * 3.0, analog=True)))
+    filt = ct.append(*[bw] * len(ins))
+    pd = ct.c2d(filt * ct.ss(p.A, p.B, p.C, p.D) * lag, dt, "zoh")
+    kd = discretize(k, 1000.0, "tustin")
+    delay = ct.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt)
+    loop = ct.feedback(pd, delay * ct.ss(kd.A, kd.B, kd.C, kd.D, dt), sign=1)
+    want = float(np.max(np.abs(loop.poles())))
+    assert want > 1.001   # the reference loop is unstable: the filter's lag at the crossover
+    row = next(r for r in run_check(config, model, k).requirements
+               if r.name == "margins.sampled_data")
+    assert not row.passed and row.value == pytest.approx(want, rel=1e-9), row

@@ -62,7 +62,7 @@ def robust_data(config, model, controller, margins: MarginData) -> RobustData:
     data.output_loops = output_loop_margins(model, controller)
     data.sampled = sampled_stability(model, controller, spec.sample_rate_hz, spec.delay_s,
                                      spec.discretization, spec.prewarp_hz,
-                                     _hz(spec.amplifier_bandwidth))
+                                     _hz(spec.amplifier_bandwidth), anti_alias_of(spec))
     if data.sampled.stable:
         data.sampled_disk = sampled_input_disk(model, controller, spec)
     return data

@@ -71,28 +71,26 @@ def discretize_controller(controller, sample_rate_hz: float, method: str = "tust
 
 def sampled_stability(model, controller, sample_rate_hz: float, delay_s: float,
                       method: str = "tustin", prewarp_hz: float | None = None,
-                      amplifier_hz: float | None = None) -> SampledStability:
+                      amplifier_hz: float | None = None,
+                      anti_alias: tuple[float, int] | None = None) -> SampledStability:
     """Stability of the ZOH-sampled loop with a computational delay (module docstring).
 
-    ``amplifier_hz``: the coil current loop as a first-order lag of that bandwidth on every
-    coil, part of the continuous plant that is sampled.
+    The loop is :func:`~aris_ctl.analysis.sampled_loop.sampled_loop` of the discretized
+    controller, the one ``check --discrete`` judges: ``amplifier_hz``, the coil current loop
+    as a first-order lag of that bandwidth on every coil, and ``anti_alias`` (corner Hz,
+    order), the analog filter on the measurements, are part of the continuous plant sampled.
     """
+    from .sampled_loop import sampled_loop
+
     k = as_statespace(controller, "controller")
-    dt = 1.0 / sample_rate_hz
-    p = as_statespace(model, "model")[list(k.input_labels), list(k.output_labels)]
-    p = ct.ss(p.A, p.B, p.C, p.D)
-    if amplifier_hz:
-        wa = 2 * np.pi * amplifier_hz
-        lag = ct.ss(-wa * np.eye(k.noutputs), wa * np.eye(k.noutputs), np.eye(k.noutputs),
-                    np.zeros((k.noutputs, k.noutputs)))
-        p = p * lag
-    pd = ct.c2d(p, dt, method="zoh")
-    samples = delay_samples(delay_s, dt)
     kd = discretize_controller(k, sample_rate_hz, method, prewarp_hz)
-    forward = delay_line(k.noutputs, samples, dt) * kd
-    loop = ct.feedback(pd, forward, sign=+1)
-    z = np.linalg.eigvals(np.asarray(loop.A, float)) if loop.nstates else np.zeros(1)
+    kd = ct.ss(kd.A, kd.B, kd.C, kd.D, kd.dt, inputs=list(k.input_labels),
+               outputs=list(k.output_labels))
+    loop = sampled_loop(model, kd, delay_s, amplifier_hz, anti_alias)
+    a = np.asarray(loop.closed.A, float)
+    z = np.linalg.eigvals(a) if a.size else np.zeros(1)
     j = int(np.argmax(np.abs(z)))
-    zmax = float(abs(z[j]))
+    zmax, dt = float(abs(z[j])), float(kd.dt)
     f = float(abs(np.log(z[j] + 0j)) / (2 * np.pi * dt)) if abs(z[j]) > 0 else float("inf")
-    return SampledStability(float(sample_rate_hz), samples, method, bool(zmax < 1.0), zmax, f)
+    return SampledStability(float(sample_rate_hz), loop.delay_samples, method, bool(zmax < 1.0),
+                            zmax, f)
