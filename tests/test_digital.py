@@ -528,3 +528,31 @@ def test_sampled_stability_of_a_continuous_design_includes_the_anti_alias_filter
     row = next(r for r in run_check(config, model, k).requirements
                if r.name == "margins.sampled_data")
     assert not row.passed and row.value == pytest.approx(want, rel=1e-9), row
+
+
+def test_a_rate_that_puts_the_delay_at_too_many_samples_is_refused(tmp_path):
+    """The computational delay is n = ceil(tau / T) samples, n x 8 states of MIM's sampled
+    loop: export --rate 1e300 with --config asked for a 1e297-sample delay line (internal
+    error), --rate 1e5 (100 samples, 800 states) ran for over 5 minutes. Refused before any
+    work, naming the option, the delay and the samples; up to 32 samples are judged."""
+    src = tmp_path / "K.npz"
+    assert run("synthesize", "h2", MIM, "-o", src).exit_code == 0
+    for rate, samples in (("1e300", "1e+297"), ("1e5", "100"), ("3.3e4", "33")):
+        r = run("export", src, "--rate", rate, "--config", MIM, "-o", tmp_path / "out")
+        assert r.exit_code == 2, (rate, r.output)
+        lines = r.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("aris-ctl: error: --rate:"), r.stderr
+        assert f"{samples} samples" in lines[0] and "0.001 s" in lines[0], lines[0]
+    assert not (tmp_path / "out").exists()
+    from aris_ctl.analysis.sampled import MAX_DELAY_SAMPLES, checked_delay_samples
+
+    assert checked_delay_samples(1e-3, 1e-3 / MAX_DELAY_SAMPLES) == MAX_DELAY_SAMPLES
+    assert checked_delay_samples(1.5e-3, 1e-3) == 2
+    with pytest.raises(ConfigError, match="controller.computational_delay"):
+        checked_delay_samples(1e-3, 1e-3 / (MAX_DELAY_SAMPLES + 1))
+    text = (ROOT / "configs" / "mim.yaml").read_text().replace("  sample_rate: 1000 Hz",
+                                                                "  sample_rate: 1 MHz")
+    (tmp_path / "fast.yaml").write_text(text)
+    r = run("check", tmp_path / "fast.yaml", "--controller", src)
+    assert r.exit_code == 2 and "controller.computational_delay" in r.stderr, r.output
+    assert "1000 samples" in r.stderr

@@ -21,7 +21,15 @@ from dataclasses import dataclass
 import control as ct
 import numpy as np
 
+from ..core.errors import ConfigError
 from .systems import as_statespace
+
+# The computational delay is n whole samples, n x (coils) states of the sampled loop: beyond
+# this many, the loop's frequency analysis (margins, disk, transmissibility) takes minutes
+# (30 samples on MIM's 8 coils: 35 s; 100: over 5 min) and a rate of 1e300 Hz asks for a
+# delay line of 1e297 samples. A delay of more samples is a controller stepped far faster
+# than it computes; such a rate is refused with what it puts the delay at.
+MAX_DELAY_SAMPLES = 32
 
 
 @dataclass
@@ -43,6 +51,29 @@ def delay_samples(delay_s: float, dt: float) -> int:
     (1, 2)
     """
     return int(np.ceil(delay_s / dt - 1e-9)) if delay_s > 0 else 0
+
+
+def checked_delay_samples(delay_s: float, dt: float,
+                          key: str = "controller.computational_delay") -> int:
+    """:func:`delay_samples`, at most :data:`MAX_DELAY_SAMPLES`.
+
+    Raises
+    ------
+    ConfigError
+        (``key``) naming the delay, the rate and the samples they make.
+
+    Examples
+    --------
+    >>> checked_delay_samples(1e-3, 1e-4)
+    10
+    """
+    with np.errstate(over="ignore"):
+        samples = np.ceil(float(np.float64(delay_s) / np.float64(dt)) - 1e-9)  # inf: too many
+    if samples > MAX_DELAY_SAMPLES:
+        raise ConfigError(key, f"a computational delay of {delay_s:g} s at {1 / dt:g} Hz is "
+                          f"{samples:.4g} samples of delay (at most {MAX_DELAY_SAMPLES} are "
+                          "modelled: lower the sample rate or the delay)")
+    return delay_samples(delay_s, dt)
 
 
 def delay_line(n_inputs: int, samples: int, dt: float) -> ct.StateSpace:

@@ -43,7 +43,7 @@ import numpy as np
 
 from ..core.fastfreq import freqresp
 from .closed_loop import _check_names, equivalent_poles
-from .sampled import delay_line, delay_samples
+from .sampled import checked_delay_samples, delay_line
 from .systems import add_angular_acceleration, as_statespace, labels_with
 
 
@@ -166,16 +166,18 @@ def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None =
     controller : control.StateSpace or dict
         Discrete (``dt`` > 0), inputs ``y:*``, outputs ``u:*``, positive feedback u = K y.
     delay_s : float
-        Computational delay, rounded up to whole samples.
+        Computational delay, rounded up to whole samples (at most
+        :data:`~aris_ctl.analysis.sampled.MAX_DELAY_SAMPLES`, else ConfigError).
     amplifier_hz : float, optional
         Coil current-loop bandwidth (first-order lag), part of the sampled plant.
     anti_alias : (corner_hz, order), optional
         Analog Butterworth filter on every measurement before the sampler.
     """
     k = as_statespace(controller, "controller")
+    dt = float(k.dt)
+    n = checked_delay_samples(delay_s, dt)
     plant = add_angular_acceleration(as_statespace(model, "model"))
     _check_names(plant, k)
-    dt = float(k.dt)
     plant = with_amplifier(plant, k.output_labels, amplifier_hz)
     if anti_alias is not None:
         plant = with_anti_alias(plant, k.input_labels, *anti_alias)
@@ -183,7 +185,6 @@ def sampled_loop(model, controller, delay_s: float, amplifier_hz: float | None =
     pd = ct.c2d(ct.ss(pyu.A, pyu.B, pyu.C, pyu.D), dt, method="zoh")
     pd = ct.ss(pd.A, pd.B, pd.C, pd.D, dt, inputs=list(k.output_labels),
                outputs=list(k.input_labels))
-    n = delay_samples(delay_s, dt)
     kk = delay_line(k.noutputs, n, dt) * ct.ss(k.A, k.B, k.C, k.D, dt)
     delayed = ct.ss(kk.A, kk.B, kk.C, kk.D, dt, inputs=list(k.input_labels),
                     outputs=list(k.output_labels))

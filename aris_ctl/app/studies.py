@@ -99,6 +99,11 @@ def export(controller_path, out_dir, rate=None, order=None, method=None, prewarp
     if rate is None and spec is None:
         raise ConfigError("--rate", "required (or give --config for controller.sample_rate)")
     rate = check_rate(rate) if rate is not None else spec.sample_rate_hz
+    if spec is not None:   # the delay line of the loop check judges, refused before any work
+        from ..analysis.sampled import checked_delay_samples
+
+        delay = spec.computational_delay if spec.computational_delay is not None else 1 / rate
+        checked_delay_samples(delay, 1 / rate, "--rate")
     method = method or (spec.discretization if spec else "tustin")
     if prewarp is None and spec is not None and method == "tustin":
         prewarp = spec.prewarp_hz
