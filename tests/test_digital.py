@@ -556,3 +556,35 @@ def test_a_rate_that_puts_the_delay_at_too_many_samples_is_refused(tmp_path):
     r = run("check", tmp_path / "fast.yaml", "--controller", src)
     assert r.exit_code == 2 and "controller.computational_delay" in r.stderr, r.output
     assert "1000 samples" in r.stderr
+
+
+def test_matched_with_an_integrator_or_a_washout_matches_the_low_frequency_gain(tmp_path):
+    """matched pole-zero of a PI controller (pole at s = 0) was an internal error (python-
+    control divides by its infinite DC gain: LinAlgError). Closed forms (FPW sec. 6.2), T =
+    0.01 s: PI 2 + 3/s -> g (z - e^{-1.5T})/(z - 1), g = 3T/(1 - e^{-1.5T}) (K ~ 3/s, K_d ~
+    3T/(z - 1)); washout s/(s + 2) -> g (z - 1)/(z - e^{-2T}), g = (1 - e^{-2T})/(2T); without
+    roots at s = 0 the same as python-control's c2d(matched)."""
+    dt = 0.01
+    pi = ct.ss(ct.tf([2, 3], [1, 0]), inputs=["y:rel_pos:x"], outputs=["u:coil1"])
+    washout = ct.ss(ct.tf([1, 0], [1, 2]), inputs=["y:rel_pos:x"], outputs=["u:coil1"])
+    for k, num, den in ((pi, [3 * dt / (1 - np.exp(-1.5 * dt)), -3 * dt * np.exp(-1.5 * dt)
+                              / (1 - np.exp(-1.5 * dt))], [1, -1]),
+                        (washout, [(1 - np.exp(-2 * dt)) / (2 * dt),
+                                   -(1 - np.exp(-2 * dt)) / (2 * dt)], [1, -np.exp(-2 * dt)])):
+        tf = ct.ss2tf(discretize(k, 1 / dt, "matched"))
+        a0 = tf.den[0][0][0]
+        assert np.allclose(np.asarray(tf.num[0][0]) / a0, num, rtol=1e-12, atol=1e-14)
+        assert np.allclose(np.asarray(tf.den[0][0]) / a0, den, rtol=1e-12, atol=1e-14)
+    sec = second_order()
+    ours = discretize(sec, 100.0, "matched")
+    ref = ct.c2d(ct.ss2tf(ct.ss(sec.A, sec.B, sec.C, sec.D)), dt, method="matched")
+    zs = np.exp(1j * np.array([0.01, 0.3, 1.0, 3.0]))
+    assert np.allclose([complex(ours(z)) for z in zs], [complex(ref(z)) for z in zs],
+                       rtol=1e-10)
+    src = tmp_path / "K.npz"
+    save_controller(src, pi)
+    r = run("export", src, "--rate", "100", "--method", "matched", "-o", tmp_path / "out")
+    assert r.exit_code == 0 and not r.stderr, r.output
+    kd = named_statespace(load_npz(tmp_path / "out" / "K_d.npz"), "controller")
+    z = np.exp(2j * np.pi * 0.01 * dt)   # 0.01 Hz: K_d ~ 3T/(z - 1) ~ K(j w)
+    assert abs(complex(kd(z)) / complex(pi(2j * np.pi * 0.01)) - 1) < 1e-3
