@@ -588,3 +588,32 @@ def test_matched_with_an_integrator_or_a_washout_matches_the_low_frequency_gain(
     kd = named_statespace(load_npz(tmp_path / "out" / "K_d.npz"), "controller")
     z = np.exp(2j * np.pi * 0.01 * dt)   # 0.01 Hz: K_d ~ 3T/(z - 1) ~ K(j w)
     assert abs(complex(kd(z)) / complex(pi(2j * np.pi * 0.01)) - 1) < 1e-3
+
+
+def test_check_judges_a_continuous_design_discretized_by_matched(tmp_path):
+    """controller.discretization: matched made check of a continuous controller an internal
+    error (python-control's c2d of a StateSpace has no 'matched'). A SISO loop against its
+    closed form: P = b/s (ZOH: bT/(z - 1)), one sample of delay, K = -k (s + a)/(s + c) ->
+    K_d = -g (z - e^{-aT})/(z - e^{-cT}), g = k (a/c)(1 - e^{-cT})/(1 - e^{-aT}); u = K y:
+    z (z - 1)(z - e^{-cT}) + b T g (z - e^{-aT}) = 0. A MIMO design: one line, exit 2."""
+    from aris_ctl.analysis.sampled import sampled_stability
+
+    b, T, a, c = 2.0, 1e-3, 5.0, 50.0
+    model = ct.ss([[0.0]], [[b]], [[1.0]], [[0.0]], inputs=["u:coil1"], outputs=["y:acc:x"])
+    for gain in (100.0, 2000.0):   # stable (max |z| 0.996), unstable (1.978)
+        k = ct.ss(ct.tf([-gain, -gain * a], [1, c]), inputs=["y:acc:x"], outputs=["u:coil1"])
+        g = gain * (a / c) * (1 - np.exp(-c * T)) / (1 - np.exp(-a * T))
+        poly = np.polyadd(np.polymul([1, 0], np.polymul([1, -1], [1, -np.exp(-c * T)])),
+                          b * T * g * np.array([1, -np.exp(-a * T)]))
+        res = sampled_stability(model, k, 1 / T, T, "matched")
+        assert res.max_abs_pole == pytest.approx(max(abs(np.roots(poly))), rel=1e-9)
+        assert res.stable == (gain < 1000)
+    src = tmp_path / "K.npz"
+    assert run("synthesize", "h2", MIM, "-o", src).exit_code == 0
+    text = (ROOT / "configs" / "mim.yaml").read_text().replace("  discretization: tustin",
+                                                                "  discretization: matched")
+    (tmp_path / "matched.yaml").write_text(text)
+    r = run("check", tmp_path / "matched.yaml", "--controller", src)
+    errors = [ln for ln in r.stderr.splitlines() if "error" in ln]
+    assert r.exit_code == 2 and len(errors) == 1, r.output
+    assert "controller.discretization" in errors[0] and "SISO" in errors[0], errors

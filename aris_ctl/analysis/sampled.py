@@ -92,11 +92,28 @@ def delay_line(n_inputs: int, samples: int, dt: float) -> ct.StateSpace:
 
 def discretize_controller(controller, sample_rate_hz: float, method: str = "tustin",
                           prewarp_hz: float | None = None) -> ct.StateSpace:
+    """``controller`` discretized at ``sample_rate_hz`` by ``method`` (tustin, pre-warped at
+    ``prewarp_hz`` when given; zoh; matched, SISO only); a discrete one is returned as is.
+
+    Raises
+    ------
+    ConfigError
+        (``controller.discretization``) matched on a MIMO controller.
+    """
     k = as_statespace(controller, "controller")
     if k.dt not in (0, None):
         return k
     dt = 1.0 / sample_rate_hz
-    opts = {"prewarp_frequency": 2 * np.pi * prewarp_hz} if prewarp_hz else {}
+    if method == "matched":
+        from .matched import matched
+
+        if k.ninputs != 1 or k.noutputs != 1:
+            raise ConfigError("controller.discretization", "matched pole-zero is defined for "
+                              f"SISO controllers (this one is {k.noutputs}x{k.ninputs}); use "
+                              "tustin or zoh", method)
+        return matched(ct.ss(k.A, k.B, k.C, k.D), dt)
+    opts = {"prewarp_frequency": 2 * np.pi * prewarp_hz} \
+        if prewarp_hz and method == "tustin" else {}
     return ct.c2d(ct.ss(k.A, k.B, k.C, k.D), dt, method=method, **opts)
 
 
