@@ -14,6 +14,7 @@ import functools
 import inspect
 
 from ..core.errors import AssumptionError, ConfigError
+from .options import check_option_values
 
 METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 # the methods that design a plant without states (its optimal static gain); the others build
@@ -91,7 +92,9 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
         structure and D-K options in ``meta``) and runs the D-K iteration.
     **options
         The method's keywords (``gamma``, ``tol``, ``allow_unstable``, ...); an unknown one
-        raises (``tolerance=`` for ``tol=`` is an error, not ignored).
+        raises (``tolerance=`` for ``tol=`` is an error, not ignored), and so does a value
+        outside its range (:mod:`.options`: ``gamma`` positive and finite, ``tol`` in
+        [1e-12, 1] as ``--tol``, flags True or False).
 
     Returns
     -------
@@ -101,7 +104,8 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
     Raises
     ------
     ConfigError
-        Unknown method or option, or a plant that cannot be partitioned.
+        Unknown method or option, an option value out of range, or a plant that cannot be
+        partitioned.
     AssumptionError
         A plant without states for a method other than h2 and hinf (and each method's own).
 
@@ -129,6 +133,7 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
         if key not in accepted:
             raise ConfigError(key, f"{method} takes no option {key!r}; expected one of "
                               f"{sorted(accepted)}")
+    check_option_values(options)
     p = _as_plant(plant, nmeas, ncon)
     if p.n == 0 and method not in STATIC_METHODS:
         raise AssumptionError(f"{method}: the plant has no states (a static map from w, u to "

@@ -49,9 +49,10 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..core.errors import AssumptionError, ConfigError, Infeasible, SynthesisError
+from ..core.errors import AssumptionError, Infeasible, SynthesisError
 from ..core.lti import h2_gramian_gap, h2_norm
 from ..design.plant import PartitionedPlant
+from .options import check_option_values
 from .region import check_region, loop_violations, region_violations
 from .result import channel_hinf, channel_norms, close_loop_abcd, make_result
 from .youla_basis import YoulaData, freqresp, frequency_grid, q_system, youla_controller, youla_data
@@ -273,28 +274,16 @@ class YoulaSolution:
 
 def _check_options(order, pole, tol_gain, time_budget, max_rounds) -> None:
     """Refuse options outside their range before any work (``order=-1`` ended in numpy's
-    'negative dimensions are not allowed', a NaN budget was never reached).
+    'negative dimensions are not allowed', a NaN budget was never reached): the ranges of
+    :mod:`.options`, which :func:`aris_ctl.synthesis.synthesize` checks for every method.
 
     Raises
     ------
     ConfigError
         Naming the option, the value and the range.
     """
-    # (key, value, least integer or None for a positive real); max_rounds = 0 is a budget
-    # that buys nothing (SynthesisError 'budget'), a legitimate question
-    for key, value, least in (("order", order, 1), ("max_rounds", max_rounds, 0),
-                              ("pole", pole, None), ("tol_gain", tol_gain, None),
-                              ("time_budget", time_budget, None)):
-        if value is None:
-            continue
-        if least is not None:
-            ok = isinstance(value, (int, np.integer)) and not isinstance(value, bool) \
-                and value >= least
-            what = "a positive integer" if least else "a non-negative integer"
-        else:
-            ok, what = bool(np.isfinite(value) and value > 0), "a positive, finite number"
-        if not ok:
-            raise ConfigError(key, f"expected {what}", value)
+    check_option_values({"order": order, "max_rounds": max_rounds, "pole": pole,
+                         "tol_gain": tol_gain, "time_budget": time_budget})
 
 
 def youla_solution(plant: PartitionedPlant, gamma: float | None = None, order: int | None = None,
