@@ -2,6 +2,7 @@
 input with a ConfigError naming the option or block, the value and what was expected; what
 they accept they design as python-control would (independent references)."""
 
+import control
 import numpy as np
 import pytest
 
@@ -44,3 +45,53 @@ def test_option_values_in_range_are_used(sdof):
     assert sub.gamma == pytest.approx(100.0) and sub.hinf_norm <= 100.0
     with pytest.raises(Infeasible):
         aris_ctl.synthesize(sdof, method="hinf", gamma=1.0)
+
+
+@pytest.mark.parametrize("dt", [0.01, True])
+@pytest.mark.parametrize("by", ["counts", "names"])
+def test_a_discrete_time_statespace_is_refused(dt, by):
+    """A sampled plant's A is a z-domain matrix: read as continuous it is another plant (the
+    random plant of seed 3 at dt = 0.01 was designed without a word: 'closed loop stable',
+    while the sampled loop with that controller stepped at dt has a pole at |z| = 2.37)."""
+    p = catalog.random_plant(6, seed=3)
+    P = p.to_statespace()
+    Pd = control.c2d(P, 0.01) if dt is not True else control.ss(P.A, P.B, P.C, P.D, True)
+    Pd = control.ss(Pd.A, Pd.B, Pd.C, Pd.D, Pd.dt, inputs=P.input_labels,
+                    outputs=P.output_labels)
+    counts = (len(p.y), len(p.u)) if by == "counts" else (None, None)
+    with pytest.raises(ConfigError, match="discrete-time") as err:
+        aris_ctl.synthesize(Pd, *counts, method="h2")
+    assert err.value.path == "plant" and err.value.value == Pd.dt
+    # the continuous plant of the same signals is designed (dt = 0 and dt = None)
+    for cont in (P, control.ss(P.A, P.B, P.C, P.D, None, inputs=P.input_labels,
+                               outputs=P.output_labels)):
+        assert aris_ctl.synthesize(cont, *counts, method="h2").closed_loop_stable
+
+
+@pytest.mark.parametrize("nmeas, ncon", [(True, 1), (2, True), (np.True_, 1)])
+def test_counts_are_integers_not_booleans(sdof, nmeas, ncon):
+    with pytest.raises(ConfigError, match="must be an integer"):
+        aris_ctl.synthesize(sdof.to_statespace(), nmeas, ncon, method="h2")
+
+
+@pytest.mark.parametrize("empty", ["w", "u", "z", "y"])
+def test_a_plant_without_one_signal_group_is_refused(empty):
+    """A plant with no u (or no y, w, z) gave a '1 y -> 0 u' controller; plant files and
+    from_counts need at least one signal of each group, so does synthesize."""
+    sizes = {"w": 1, "u": 1, "z": 1, "y": 1, empty: 0}
+    nw, nu, nz, ny = (sizes[k] for k in "wuzy")
+    z = np.zeros
+    p = aris_ctl.PartitionedPlant(
+        -np.eye(1), np.ones((1, nw)), np.ones((1, nu)), np.ones((nz, 1)), np.ones((ny, 1)),
+        z((nz, nw)), np.ones((nz, nu)), np.ones((ny, nw)), z((ny, nu)),
+        [f"w.{i}" for i in range(nw)], [f"u.{i}" for i in range(nu)],
+        [f"z.{i}" for i in range(nz)], [f"y.{i}" for i in range(ny)])
+    with pytest.raises(ConfigError, match="at least one w, u, z and y") as err:
+        aris_ctl.synthesize(p, method="h2")
+    assert err.value.path == empty
+
+
+def test_a_transfer_function_is_refused_with_the_conversion():
+    G = control.tf([1.0], [1.0, 1.0])
+    with pytest.raises(ConfigError, match=r"control\.ss"):
+        aris_ctl.synthesize(G, 1, 1)

@@ -239,7 +239,8 @@ class PartitionedPlant:
         """
         n_in, n_out = sys.ninputs, sys.noutputs
         for key, value, total in (("ncon", ncon, n_in), ("nmeas", nmeas, n_out)):
-            if not (isinstance(value, (int, np.integer)) and 1 <= value < total):
+            if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+                    and 1 <= value < total):
                 raise ConfigError(key, f"must be an integer in [1, {total - 1}] (the plant has "
                                   f"{total} {'inputs' if key == 'ncon' else 'outputs'})", value)
         A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (sys.A, sys.B, sys.C,

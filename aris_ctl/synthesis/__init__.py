@@ -54,7 +54,8 @@ def _signature_names(functions) -> set[str]:
 
 
 def _as_plant(plant, nmeas, ncon):
-    """A PartitionedPlant from a PartitionedPlant, or a StateSpace by counts or by names."""
+    """A PartitionedPlant from a PartitionedPlant, or a continuous-time StateSpace by counts
+    or by names; every one of w, u, z, y has at least one signal (as in a plant file)."""
     import control
 
     from ..design.plant import PartitionedPlant
@@ -63,13 +64,34 @@ def _as_plant(plant, nmeas, ncon):
         if nmeas is not None or ncon is not None:
             raise ConfigError("nmeas", "a PartitionedPlant carries its own partition; give "
                               "nmeas/ncon only with a plain StateSpace")
-        return plant
-    if isinstance(plant, control.StateSpace):
+        p = plant
+    elif isinstance(plant, control.StateSpace):
+        _continuous(plant)
         if nmeas is None and ncon is None:   # named w:/u:/z:/y: signals
-            return PartitionedPlant.from_statespace(plant)
-        return PartitionedPlant.from_counts(plant, nmeas, ncon)
-    raise ConfigError("plant", "expected a PartitionedPlant or a control.StateSpace",
-                      type(plant).__name__)
+            p = PartitionedPlant.from_statespace(plant)
+        else:
+            p = PartitionedPlant.from_counts(plant, nmeas, ncon)
+    else:
+        hint = " (convert it with control.ss)" if isinstance(plant, control.LTI) else ""
+        raise ConfigError("plant", f"expected a PartitionedPlant or a control.StateSpace{hint}",
+                          type(plant).__name__)
+    for key, what in (("w", "disturbance inputs"), ("u", "control inputs"),
+                      ("z", "performance outputs"), ("y", "measurements")):
+        if not getattr(p, key):
+            raise ConfigError(key, f"the plant has no {what} ({key}); a generalized plant "
+                              "needs at least one w, u, z and y signal")
+    return p
+
+
+def _continuous(sys) -> None:
+    """Refuse a discrete-time StateSpace: every method designs a continuous controller from
+    continuous-time Riccati equations and s-plane stability; a z-domain A read as an s-domain
+    one is another plant (its modes at z = 0.95 are unstable at s = 0.95)."""
+    if sys.isdtime(strict=True):
+        raise ConfigError("plant", "a discrete-time StateSpace (dt given); synthesis is "
+                          "continuous-time: give the continuous-time plant (the model before "
+                          "sampling) and discretize the controller after "
+                          "(aris-ctl export)", sys.dt)
 
 
 def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
