@@ -95,3 +95,46 @@ def test_a_transfer_function_is_refused_with_the_conversion():
     G = control.tf([1.0], [1.0, 1.0])
     with pytest.raises(ConfigError, match=r"control\.ss"):
         aris_ctl.synthesize(G, 1, 1)
+
+
+def _blocks(**names):
+    one = [[1.0]]
+    blocks = dict(A=[[-1.0]], B1=one, B2=one, C1=one, C2=one, D11=[[0.0]], D12=one, D21=one,
+                  D22=[[0.0]], w=["w.a"], u=["u.a"], z=["z.a"], y=["y.a"])
+    return {**blocks, **names}
+
+
+@pytest.mark.parametrize("key, names", [
+    ("w", ["u.a"]), ("u", ["w.a"]), ("z", ["y.a"]), ("y", ["u.a"]), ("w", ["d"]),
+    ("w", [1]), ("y", ["y.a b"]), ("z", ["z."]), ("u", "u.a")])
+def test_signal_names_need_their_groups_prefix(key, names, tmp_path):
+    """A plant whose names lack their group's prefix was accepted, designed (a controller
+    driving 'w:a'), saved, and then refused by its own load: now refused when built."""
+    with pytest.raises(ConfigError, match=f"{key}.<name>|list of {key}") as err:
+        aris_ctl.PartitionedPlant(**_blocks(**{key: names}))
+    assert err.value.path.startswith(key)
+
+
+def test_names_of_a_built_plant_survive_its_file(tmp_path):
+    p = aris_ctl.PartitionedPlant(**_blocks(w=["w:a_in:x"], y=["y.acc.x"]))
+    assert p.w == ["w.a_in.x"]
+    p.save(tmp_path / "P.npz")
+    q = aris_ctl.PartitionedPlant.load(tmp_path / "P.npz")
+    assert (q.w, q.u, q.z, q.y) == (p.w, p.u, p.z, p.y)
+
+
+@pytest.mark.parametrize("block, value, match", [
+    ("A", [[-1.0 + 1.0j]], "complex entries"), ("B2", np.array([[1.0 + 1e-3j]]), "complex"),
+    ("A", "abc", "real numbers"), ("C1", [[1.0, [2.0]]], "real numbers"),
+    ("D12", [[None]], "non-finite|real numbers"), ("A", np.zeros((1, 1, 1)), "got 1x1x1")])
+def test_blocks_must_be_real_matrices(block, value, match):
+    """A complex or non-numeric block raised TypeError / ValueError (a complex numpy block
+    would lose its imaginary part with a warning); a 3-D block was reported as '1x1'."""
+    with pytest.raises(ConfigError, match=match) as err:
+        aris_ctl.PartitionedPlant(**_blocks(**{block: value}))
+    assert err.value.path == block
+
+
+def test_a_complex_block_with_zero_imaginary_part_is_its_real_part():
+    p = aris_ctl.PartitionedPlant(**_blocks(A=np.array([[-2.0 + 0.0j]])))
+    assert p.A.dtype == np.float64 and p.A[0, 0] == -2.0

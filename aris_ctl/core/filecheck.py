@@ -14,6 +14,7 @@ refused otherwise; a controller that names no config is judged with a warning sa
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 import zipfile
@@ -32,6 +33,7 @@ MAX_MAGNITUDE = 1e100   # entries beyond ~1e150 overflow the products every anal
 PREFIXES = {"controller": (("y",), ("u",)), "plant": (("w", "u"), ("z", "y")),
             "model": (("u", "w"), ("x", "a", "y", "f"))}
 _PART = re.compile(r"[^\s.:]+")   # a dotted part: no space, no '.', no ':' (python-control's)
+_DOTTED = re.compile(r"[^\s.:]+(?:\.[^\s.:]+)*")   # parts joined by single dots
 
 
 # --------------------------------------------------------------------------- sizes
@@ -196,10 +198,24 @@ def check_names(data: dict, kind: str, source) -> None:
             _ordered(names, prefixes, key, where)
 
 
+@functools.cache
+def name_pattern(prefixes: tuple[str, ...] | None = None) -> re.Pattern:
+    """The compiled form of a dotted signal name (parts without spaces, '.' or ':') whose
+    first part is one of ``prefixes`` followed by at least one more part (None: any name)."""
+    if prefixes is None:
+        return _DOTTED
+    heads = "|".join(re.escape(p) for p in prefixes)
+    return re.compile(rf"(?:{heads})(?:\.{_PART.pattern})+")
+
+
+def dotted_name_ok(name, prefixes=None) -> bool:
+    """True for a name :func:`name_pattern` of ``prefixes`` matches (text only)."""
+    return isinstance(name, str) and bool(name_pattern(
+        None if prefixes is None else tuple(prefixes)).fullmatch(name))
+
+
 def _check_form(name: str, prefixes, kind: str, key: str, where: str) -> None:
-    parts = name.split(".")
-    if all(_PART.fullmatch(p) for p in parts) and (
-            prefixes is None or (len(parts) >= 2 and parts[0] in prefixes)):
+    if dotted_name_ok(name, prefixes):
         return
     form = " or ".join(f"'{p}.<name>'" for p in prefixes) if prefixes else "a dotted name"
     raise ConfigError(key, f"{where}expected {form} in a {kind} file (dotted parts without "

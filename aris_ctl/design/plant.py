@@ -27,6 +27,7 @@ import control
 import numpy as np
 
 from ..core.errors import ConfigError
+from ..core.filecheck import name_pattern
 from ..core.io import load_npz, save_npz
 from ..core.signals import from_ct, from_ct_list, to_ct_list
 
@@ -48,15 +49,65 @@ def _checked_block(name: str, value, shape: tuple[int, int], n: int,
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
         arr = value   # what _as2d returns for it (np.asarray does not copy a float array)
     else:
-        arr = _as2d(value, *shape)
+        arr = _as2d(_real(name, value), *shape)
     if arr.shape != shape:
         raise ConfigError(name, f"block {name} must be {shape[0]}x{shape[1]} "
                           f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
                           f"nz={sizes['z']}, ny={sizes['y']}), got "
-                          f"{arr.shape[0]}x{arr.shape[1]}")
+                          f"{'x'.join(map(str, arr.shape))}")
     if not np.isfinite(arr).all():
         raise ConfigError(name, f"block {name} has non-finite entries")
     return arr
+
+
+def _real(name: str, value):
+    """``value`` as a real array: numbers only (a complex entry with a non-zero imaginary
+    part is refused, not cut to its real part as ``np.asarray(dtype=float)`` does).
+
+    Raises
+    ------
+    ConfigError
+        Naming the block.
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
+    try:
+        arr = np.asarray(value)
+        if np.iscomplexobj(arr):
+            if np.any(arr.imag != 0):
+                raise ConfigError(name, f"block {name} has complex entries; a state-space "
+                                  "plant is real")
+            arr = arr.real
+        return arr.astype(float, copy=False)
+    except (TypeError, ValueError):
+        raise ConfigError(name, f"block {name} must be a matrix of real numbers",
+                          type(value).__name__) from None
+
+
+def _checked_names(key: str, names) -> list[str]:
+    """The ``key`` signal names in dotted spelling: a list of text, each ``<key>.<name>``
+    (colon spelling accepted), none twice; what :meth:`PartitionedPlant.save` writes must
+    be what :meth:`PartitionedPlant.load` reads, and the prefix is how a StateSpace's
+    signals are told apart.
+
+    Raises
+    ------
+    ConfigError
+        ``<key>[i]`` and the name, or ``key`` and a name given twice.
+    """
+    if isinstance(names, str) or not hasattr(names, "__iter__"):
+        raise ConfigError(key, f"expected a list of {key} signal names", names)
+    given = list(names)
+    names = [from_ct(n) if isinstance(n, str) else n for n in given]
+    form = name_pattern((key,))
+    for i, name in enumerate(names):
+        if not (isinstance(name, str) and form.fullmatch(name)):
+            raise ConfigError(f"{key}[{i}]", f"expected a signal name '{key}.<name>' (dotted "
+                              "or colon parts without spaces)", given[i])
+    if len(set(names)) != len(names):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        raise ConfigError(key, f"duplicate {key} signal names", twice)
+    return names
 
 
 def _as2d(value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
@@ -107,7 +158,10 @@ class PartitionedPlant:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        n = np.atleast_2d(np.asarray(self.A, dtype=float)).shape[0] if np.size(self.A) else 0
+        for key in ("w", "u", "z", "y"):
+            object.__setattr__(self, key, _checked_names(key, getattr(self, key)))
+        a = _real("A", self.A)
+        n = np.atleast_2d(a).shape[0] if a.size else 0
         sizes = {"w": len(self.w), "u": len(self.u), "z": len(self.z), "y": len(self.y)}
         shapes = {"A": (n, n), "B1": (n, sizes["w"]), "B2": (n, sizes["u"]),
                   "C1": (sizes["z"], n), "C2": (sizes["y"], n),
@@ -116,11 +170,6 @@ class PartitionedPlant:
         for name, shape in shapes.items():
             object.__setattr__(self, name, _checked_block(name, getattr(self, name), shape,
                                                           n, sizes))
-        for key in ("w", "u", "z", "y"):
-            names = from_ct_list(getattr(self, key))
-            if len(set(names)) != len(names):
-                raise ConfigError(key, f"duplicate {key} signal names")
-            object.__setattr__(self, key, names)
         for key, pool in (("h2_w", "w"), ("hinf_w", "w"), ("h2_z", "z"), ("hinf_z", "z")):
             sub = getattr(self, key)
             if sub is None:
