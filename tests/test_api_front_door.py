@@ -138,3 +138,21 @@ def test_blocks_must_be_real_matrices(block, value, match):
 def test_a_complex_block_with_zero_imaginary_part_is_its_real_part():
     p = aris_ctl.PartitionedPlant(**_blocks(A=np.array([[-2.0 + 0.0j]])))
     assert p.A.dtype == np.float64 and p.A[0, 0] == -2.0
+
+
+@pytest.mark.parametrize("method, option", [
+    ("h2", ["--gamma", "5"]), ("lqg", ["--tol", "1e-3"]),
+    ("mu", ["--allow-unstable"])])   # mu takes no --allow-unstable (always a stable loop)
+def test_cli_names_a_refused_option_as_typed(sdof, tmp_path, method, option):
+    """The CLI said 'gamma: h2 takes no option 'gamma'; expected one of ['allow_unstable',
+    'cancel_d11']': the API's keywords, which the command does not have."""
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    plant = tmp_path / "P.npz"
+    sdof.save(plant)
+    result = CliRunner().invoke(app, ["synthesize", method, "--plant", str(plant), *option])
+    assert result.exit_code == 2
+    line = result.output.strip().splitlines()[-1]
+    assert line == f"aris-ctl: error: {option[0]}: {method} takes no {option[0]}"

@@ -6,6 +6,7 @@ The CLI only parses arguments, calls one of these and prints what they return.
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
 from pathlib import Path
 
 from ..config import load_config
@@ -75,9 +76,6 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     ``allow_unstable``).
     """
     from ..core.fileset import check_outputs, expect_suffix, manifest_path_for
-    from ..design.plant import load_plant
-    from ..synthesis import synthesize
-    from ..synthesis.problem import synthesize_from_config
 
     if (config_path is None) == (plant_path is None):
         raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
@@ -90,6 +88,34 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         expect_suffix("-o", output, ".npz", "the controller is written as a NumPy .npz "
                       "archive")
     options = {k: v for k, v in options.items() if v is not None}
+    with _named_as_options(options):
+        result, plant, config = _synthesize(method, config_path, plant_path, options)
+    if output is not None:
+        _publish_controller(output, result, plant if config is not None else None, config,
+                            method, plant_path, config_path)
+    return result
+
+
+@contextmanager
+def _named_as_options(options: dict):
+    """A refusal of one of the command's options names it as typed (``--gamma``, not the
+    API keyword ``gamma``), without the API's list of keywords the CLI does not have."""
+    try:
+        yield
+    except ConfigError as err:
+        if err.path not in options:
+            raise
+        flag = "--" + err.path.replace("_", "-")
+        raise ConfigError(flag, err.message.split("; expected one of")[0].replace(
+            f"option {err.path!r}", flag), err.value) from None
+
+
+def _synthesize(method, config_path, plant_path, options):
+    """(result, design plant, config or None) of ``synthesize`` from a config or a plant."""
+    from ..design.plant import load_plant
+    from ..synthesis import synthesize
+    from ..synthesis.problem import synthesize_from_config
+
     config = None
     if plant_path is not None:
         if method == "mu" and options.pop("solver", "dk") == "dgq":
@@ -102,10 +128,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
         model = build_model_with_info(config)[0]
         result, plant = synthesize_from_config(method, config, model, **options)
         result.info["verdict"] = _verdict(config, model, result.controller)
-    if output is not None:
-        _publish_controller(output, result, plant if config is not None else None, config,
-                            method, plant_path, config_path)
-    return result
+    return result, plant, config
 
 
 def _publish_controller(output, result, plant, config, method, plant_path,
