@@ -10,6 +10,8 @@ import aris_ctl
 from aris_ctl.core.errors import ConfigError, Infeasible
 from aris_ctl.testing import catalog
 
+from .conftest import ROOT
+
 
 @pytest.fixture(scope="module")
 def sdof():
@@ -156,3 +158,29 @@ def test_cli_names_a_refused_option_as_typed(sdof, tmp_path, method, option):
     assert result.exit_code == 2
     line = result.output.strip().splitlines()[-1]
     assert line == f"aris-ctl: error: {option[0]}: {method} takes no {option[0]}"
+
+
+def test_a_named_statespace_split_by_counts_keeps_its_names():
+    """README's flow (plant.to_statespace(), then synthesize by counts) gave a controller
+    on 'y:1'.. -> 'u:1'..: run_check refused it ('controller.input_names: not outputs of the
+    model'); the names of a StateSpace whose parts carry their prefixes are kept now."""
+    config = aris_ctl.load_config(ROOT / "configs" / "mim.yaml")
+    model = aris_ctl.build_model(config)
+    by_config, plant = aris_ctl.synthesize_from_config("h2", config, model)
+    P = plant.to_statespace()
+    r = aris_ctl.synthesize(P, nmeas=len(plant.y), ncon=len(plant.u), method="h2")
+    assert r.K.input_labels == by_config.K.input_labels
+    assert r.K.output_labels == by_config.K.output_labels
+    assert r.h2_norm == pytest.approx(by_config.h2_norm, rel=1e-9)
+    assert aris_ctl.run_check(config, model, r.K).ok
+
+
+@pytest.mark.parametrize("nmeas, ncon", [(1, 1), (3, 1), (2, 2)])
+def test_counts_that_cut_across_the_names_give_numbered_signals(sdof, nmeas, ncon):
+    """Counts other than the names' partition (or unnamed signals) number every signal."""
+    P = sdof.to_statespace()
+    p = aris_ctl.PartitionedPlant.from_counts(P, nmeas, ncon)
+    assert p.u == [f"u.{i + 1}" for i in range(ncon)]
+    assert p.y == [f"y.{i + 1}" for i in range(nmeas)]
+    unnamed = control.ss(P.A, P.B, P.C, P.D)
+    assert aris_ctl.PartitionedPlant.from_counts(unnamed, 2, 1).w == ["w.1", "w.2", "w.3"]

@@ -84,6 +84,18 @@ def _real(name: str, value):
                           type(value).__name__) from None
 
 
+def _count_names(sys, nw: int, nz: int) -> list[list[str]]:
+    """[w, u, z, y] names of a StateSpace split by counts: its own when each is a name of
+    its part (unique within it), else ``w.1``, ``u.1``, ... for all four."""
+    ins, outs = from_ct_list(sys.input_labels), from_ct_list(sys.output_labels)
+    own = dict(zip("wuzy", [ins[:nw], ins[nw:], outs[:nz], outs[nz:]], strict=True))
+    if all(len(set(group)) == len(group) and all(name_pattern((key,)).fullmatch(n)
+                                                 for n in group)
+           for key, group in own.items()):
+        return list(own.values())
+    return [[f"{key}.{i + 1}" for i in range(len(group))] for key, group in own.items()]
+
+
 def _checked_names(key: str, names) -> list[str]:
     """The ``key`` signal names in dotted spelling: a list of text, each ``<key>.<name>``
     (colon spelling accepted), none twice; what :meth:`PartitionedPlant.save` writes must
@@ -271,7 +283,10 @@ class PartitionedPlant:
         """Partition a StateSpace by counts, as ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB:
         the last ``ncon`` inputs are u, the last ``nmeas`` outputs y.
 
-        Signals are named ``w.1..``, ``u.1..``, ``z.1..``, ``y.1..``.
+        The signals keep the StateSpace's names when every one of them is a name of its
+        part (``w:``... for the first inputs, ``u:``... for the last ``ncon``, ``z:``/``y:``
+        outputs; e.g. :meth:`to_statespace`'s), so the controller connects by name; else
+        they are named ``w.1..``, ``u.1..``, ``z.1..``, ``y.1..``.
 
         Raises
         ------
@@ -295,10 +310,9 @@ class PartitionedPlant:
         A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (sys.A, sys.B, sys.C,
                                                                           sys.D))
         nw, nz = n_in - ncon, n_out - nmeas
-        names = lambda prefix, k: [f"{prefix}.{i + 1}" for i in range(k)]  # noqa: E731
+        names = _count_names(sys, nw, nz)
         return cls(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
-                   D[nz:, :nw], D[nz:, nw:], names("w", nw), names("u", ncon), names("z", nz),
-                   names("y", nmeas))
+                   D[nz:, :nw], D[nz:, nw:], *names)
 
     def save(self, path: str | Path, meta: dict | None = None) -> None:
         """Write the plant .npz of docs/conventions.md (atomically), labelled ``kind: plant``

@@ -102,8 +102,10 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
     ----------
     plant : PartitionedPlant or control.StateSpace
         A StateSpace is partitioned like ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB's
-        ``h2syn``/``hinfsyn``: the last ``ncon`` inputs are u, the last ``nmeas`` outputs y;
-        without counts its signals must be named ``w:``/``u:`` and ``z:``/``y:``.
+        ``h2syn``/``hinfsyn``: the last ``ncon`` inputs are u, the last ``nmeas`` outputs y
+        (its signal names are kept when they carry those prefixes:
+        :meth:`~aris_ctl.design.plant.PartitionedPlant.from_counts`); without counts its
+        signals must be named ``w:``/``u:`` and ``z:``/``y:``. Continuous-time only.
     nmeas, ncon : int, optional
         Measurement and control counts (only with a StateSpace).
     method : {"h2", "lqg", "hinf", "mixed", "mixsyn", "mu"}
