@@ -184,3 +184,30 @@ def test_counts_that_cut_across_the_names_give_numbered_signals(sdof, nmeas, nco
     assert p.y == [f"y.{i + 1}" for i in range(nmeas)]
     unnamed = control.ss(P.A, P.B, P.C, P.D)
     assert aris_ctl.PartitionedPlant.from_counts(unnamed, 2, 1).w == ["w.1", "w.2", "w.3"]
+
+
+@pytest.mark.parametrize("given", ["configs/mim.yaml", "path", {"system": "mim"}, None])
+@pytest.mark.parametrize("entry", ["synthesize_from_config", "design_from_config",
+                                   "build_model", "run_check"])
+def test_the_config_entries_refuse_what_is_not_a_config(mim_config, given, entry):
+    """synthesize_from_config('configs/mim.yaml', ...) (or a dict, or None) designed with
+    the default weights without a word: H2 5.11194 instead of the config's 7.11770;
+    build_model and run_check raised AttributeError on a path. run_check(None, ...) keeps
+    its meaning (the default requirements)."""
+    from pathlib import Path
+
+    if given == "path":
+        given = Path(ROOT / "configs" / "mim.yaml")
+    model = aris_ctl.build_model(mim_config)
+    call = {"synthesize_from_config": lambda: aris_ctl.synthesize_from_config("h2", given,
+                                                                              model),
+            "design_from_config": lambda: aris_ctl.design_from_config(given, model),
+            "build_model": lambda: aris_ctl.build_model(given),
+            "run_check": lambda: aris_ctl.run_check(given, model, None)}[entry]
+    if entry == "run_check" and given is None:
+        pytest.skip("None is the default requirements")
+    with pytest.raises(ConfigError, match="expected a config from aris_ctl.load_config") as e:
+        call()
+    assert e.value.path == "config"
+    if isinstance(given, (str, Path)):
+        assert "aris_ctl.load_config(" in e.value.message

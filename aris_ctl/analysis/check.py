@@ -14,6 +14,7 @@ References
 from __future__ import annotations
 
 import hashlib
+import os
 from collections import OrderedDict
 
 import control as ct
@@ -328,6 +329,11 @@ def run_check(config, model, controller, f_hz=None) -> CheckResult:
     Raises
     ------
     ConfigError
-        Bad requirements/environment keys or controller signals that are not model signals.
+        Bad requirements/environment keys, controller signals that are not model signals,
+        or a ``config`` that is a path or a mapping (not a loaded config).
     """
+    if isinstance(config, (str, os.PathLike, dict)):   # None: the default requirements
+        from ..config.loader import require_config
+
+        require_config(config)
     return evaluate(analyze(config, model, controller, f_hz))

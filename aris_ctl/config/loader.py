@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import math
+import os
 import re
 import warnings
 from pathlib import Path
@@ -337,6 +338,27 @@ def load_config(path: str | Path):
     """
     data, raw = read_yaml(path)
     return parse_config(data, hashlib.sha256(raw).hexdigest(), str(path))
+
+
+def require_config(config, what: str = "config") -> None:
+    """Refuse what is not a loaded config: a path, a mapping, None (a function that reads
+    ``config.design`` with a default would design with the default weights, silently).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``what``, the type given and how to get a config.
+    """
+    if isinstance(config, (str, os.PathLike)):
+        hint = f"; load the file with aris_ctl.load_config({str(config)!r})"
+    elif isinstance(config, dict):
+        hint = "; validate a mapping with aris_ctl.config.parse_config"
+    elif getattr(config, "system", None) not in _SCHEMAS:
+        hint = ""
+    else:
+        return
+    raise ConfigError(what, f"expected a config from aris_ctl.load_config (a MimConfig or "
+                      f"ArisConfig){hint}", type(config).__name__)
 
 
 def config_meta(config) -> dict:

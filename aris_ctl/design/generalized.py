@@ -250,8 +250,17 @@ def apply_channels(plant: PartitionedPlant, design: DesignSpec) -> PartitionedPl
 
 
 def design_from_config(config, model: control.StateSpace) -> PartitionedPlant:
-    """Generalized plant of a loaded config (its ``design:`` section) around ``model``."""
+    """Generalized plant of a loaded config (its ``design:`` section) around ``model``.
+
+    Raises
+    ------
+    ConfigError
+        ``config`` is not a loaded config (a path, a mapping, None), or a bad design key.
+    """
+    from ..config.loader import require_config
     from ..config.sections.design import parse_design
+
+    require_config(config)
 
     section = getattr(config, "design", None)
     if isinstance(section, DesignSpec):

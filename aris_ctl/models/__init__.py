@@ -82,6 +82,9 @@ def build_model_with_info(config, states: str | None = None, matrices_only: bool
     ``matrices_only`` gives a :class:`~.statespace.NamedMatrices` (same matrices and names)
     instead of a python-control StateSpace: ``build-model`` then never imports python-control.
     """
+    from ..config.loader import require_config
+
+    require_config(config)
     states = states or default_states(config)
     if states not in STATE_SETS:
         raise ConfigError("states", f"expected one of {', '.join(STATE_SETS)}", states)

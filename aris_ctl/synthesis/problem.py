@@ -188,9 +188,11 @@ def synthesize_from_config(method: str, config, model, **options):
         (SynthesisResult, PartitionedPlant): save the plant next to the controller with
         :func:`aris_ctl.design.plant.save_plant` (``K.plant.npz``).
     """
+    from ..config.loader import require_config
     from ..config.sections.design import parse_design
     from . import synthesize
 
+    require_config(config)
     spec = parse_design(getattr(config, "design", None))
     if method == "mu" and (options.pop("solver", None) or spec.mu.solver) == "dgq":
         return dgq_from_config(config, model, spec, **options)
