@@ -186,9 +186,11 @@ def test_counts_that_cut_across_the_names_give_numbered_signals(sdof, nmeas, nco
     assert aris_ctl.PartitionedPlant.from_counts(unnamed, 2, 1).w == ["w.1", "w.2", "w.3"]
 
 
-@pytest.mark.parametrize("given", ["configs/mim.yaml", "path", {"system": "mim"}, None])
-@pytest.mark.parametrize("entry", ["synthesize_from_config", "design_from_config",
-                                   "build_model", "run_check"])
+@pytest.mark.parametrize("entry, given", [
+    (entry, given) for entry in ("synthesize_from_config", "design_from_config", "build_model",
+                                 "run_check")
+    for given in ("configs/mim.yaml", "path", {"system": "mim"}, None)
+    if (entry, given) != ("run_check", None)])
 def test_the_config_entries_refuse_what_is_not_a_config(mim_config, given, entry):
     """synthesize_from_config('configs/mim.yaml', ...) (or a dict, or None) designed with
     the default weights without a word: H2 5.11194 instead of the config's 7.11770;
@@ -204,10 +206,21 @@ def test_the_config_entries_refuse_what_is_not_a_config(mim_config, given, entry
             "design_from_config": lambda: aris_ctl.design_from_config(given, model),
             "build_model": lambda: aris_ctl.build_model(given),
             "run_check": lambda: aris_ctl.run_check(given, model, None)}[entry]
-    if entry == "run_check" and given is None:
-        pytest.skip("None is the default requirements")
     with pytest.raises(ConfigError, match="expected a config from aris_ctl.load_config") as e:
         call()
     assert e.value.path == "config"
     if isinstance(given, (str, Path)):
         assert "aris_ctl.load_config(" in e.value.message
+
+
+def test_a_partitioned_plant_is_never_built_from_a_sampled_statespace(tmp_path):
+    """from_statespace / from_counts made a PartitionedPlant of a dt = 0.01 system (the dt
+    dropped), whose save() wrote a plant file every command then read as continuous."""
+    P = catalog.generalized("sdof").to_statespace()
+    Pd = control.c2d(P, 0.01)
+    Pd = control.ss(Pd.A, Pd.B, Pd.C, Pd.D, 0.01, inputs=P.input_labels,
+                    outputs=P.output_labels)
+    for build in (lambda: aris_ctl.PartitionedPlant.from_statespace(Pd),
+                  lambda: aris_ctl.PartitionedPlant.from_counts(Pd, 2, 1)):
+        with pytest.raises(ConfigError, match="discrete-time"):
+            build()

@@ -84,6 +84,24 @@ def _real(name: str, value):
                           type(value).__name__) from None
 
 
+def _continuous(sys) -> None:
+    """Refuse a discrete-time StateSpace: a PartitionedPlant is continuous-time (every
+    synthesis method solves continuous Riccati equations and judges s-plane stability), and
+    a z-domain A read as an s-domain one is another plant (a mode at z = 0.95 is stable,
+    at s = 0.95 unstable).
+
+    Raises
+    ------
+    ConfigError
+        ``plant``, with the sample time.
+    """
+    if getattr(sys, "isdtime", None) is not None and sys.isdtime(strict=True):
+        raise ConfigError("plant", "a discrete-time StateSpace (dt given); a generalized "
+                          "plant is continuous-time: give the continuous-time plant (the "
+                          "model before sampling) and discretize the controller after "
+                          "(aris-ctl export)", sys.dt)
+
+
 def _count_names(sys, nw: int, nz: int) -> list[list[str]]:
     """[w, u, z, y] names of a StateSpace split by counts: its own when each is a name of
     its part (unique within it), else ``w.1``, ``u.1``, ... for all four."""
@@ -268,6 +286,7 @@ class PartitionedPlant:
             A signal name has none of the prefixes, or the inputs/outputs are not ordered
             w before u and z before y.
         """
+        _continuous(sys)
         ins = from_ct_list(sys.input_labels)
         outs = from_ct_list(sys.output_labels)
         wi, ui = _split(ins, "w", "u", "inputs")
@@ -301,6 +320,7 @@ class PartitionedPlant:
         >>> p.w, p.u, p.z, p.y
         (['w.1'], ['u.1'], ['z.1'], ['y.1'])
         """
+        _continuous(sys)
         n_in, n_out = sys.ninputs, sys.noutputs
         for key, value, total in (("ncon", ncon, n_in), ("nmeas", nmeas, n_out)):
             if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool)

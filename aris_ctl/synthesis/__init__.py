@@ -65,8 +65,7 @@ def _as_plant(plant, nmeas, ncon):
             raise ConfigError("nmeas", "a PartitionedPlant carries its own partition; give "
                               "nmeas/ncon only with a plain StateSpace")
         p = plant
-    elif isinstance(plant, control.StateSpace):
-        _continuous(plant)
+    elif isinstance(plant, control.StateSpace):   # continuous-time: from_* refuse a dt
         if nmeas is None and ncon is None:   # named w:/u:/z:/y: signals
             p = PartitionedPlant.from_statespace(plant)
         else:
@@ -81,17 +80,6 @@ def _as_plant(plant, nmeas, ncon):
             raise ConfigError(key, f"the plant has no {what} ({key}); a generalized plant "
                               "needs at least one w, u, z and y signal")
     return p
-
-
-def _continuous(sys) -> None:
-    """Refuse a discrete-time StateSpace: every method designs a continuous controller from
-    continuous-time Riccati equations and s-plane stability; a z-domain A read as an s-domain
-    one is another plant (its modes at z = 0.95 are unstable at s = 0.95)."""
-    if sys.isdtime(strict=True):
-        raise ConfigError("plant", "a discrete-time StateSpace (dt given); synthesis is "
-                          "continuous-time: give the continuous-time plant (the model before "
-                          "sampling) and discretize the controller after "
-                          "(aris-ctl export)", sys.dt)
 
 
 def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
