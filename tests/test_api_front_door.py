@@ -224,3 +224,22 @@ def test_a_partitioned_plant_is_never_built_from_a_sampled_statespace(tmp_path):
                   lambda: aris_ctl.PartitionedPlant.from_counts(Pd, 2, 1)):
         with pytest.raises(ConfigError, match="discrete-time"):
             build()
+
+
+@pytest.mark.parametrize("command", ["synthesize", "tradeoff"])
+def test_cli_says_whether_the_plant_source_is_missing_or_doubled(sdof, tmp_path, command):
+    """With neither CONFIG nor --plant the refusal said '(not both)'."""
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    plant = tmp_path / "P.npz"
+    sdof.save(plant)
+    head = ["synthesize", "h2"] if command == "synthesize" else ["tradeoff"]
+    tail = [] if command == "synthesize" else ["-o", str(tmp_path / "c.csv")]
+    neither = CliRunner().invoke(app, [*head, *tail])
+    both = CliRunner().invoke(app, [*head, str(ROOT / "configs" / "mim.yaml"), "--plant",
+                                    str(plant), *tail])
+    assert neither.exit_code == both.exit_code == 2
+    assert neither.output.strip().splitlines()[-1].endswith("(neither was given)")
+    assert both.output.strip().splitlines()[-1].endswith("not both")

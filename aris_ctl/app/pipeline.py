@@ -68,6 +68,20 @@ def plant_path_for(controller_path) -> Path:
     return p.with_name(p.stem + ".plant.npz")
 
 
+def one_source(config_path, plant_path) -> None:
+    """A command of a config or a plant file gets exactly one of them.
+
+    Raises
+    ------
+    ConfigError
+        Saying which way it is wrong: neither given, or both.
+    """
+    if config_path is None and plant_path is None:
+        raise ConfigError("", "give a CONFIG or --plant P.npz (neither was given)")
+    if config_path is not None and plant_path is not None:
+        raise ConfigError("", "give a CONFIG or --plant P.npz, not both")
+
+
 def synthesize_and_save(method: str, config_path=None, plant_path=None, output=None,
                         **options):
     """``synthesize``: config or plant file -> controller file (+ plant file); return result.
@@ -77,8 +91,7 @@ def synthesize_and_save(method: str, config_path=None, plant_path=None, output=N
     """
     from ..core.fileset import check_outputs, expect_suffix, manifest_path_for
 
-    if (config_path is None) == (plant_path is None):
-        raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    one_source(config_path, plant_path)
     if output is not None:
         plant_file = [("-o (its plant file)", plant_path_for(output))] if config_path else []
         check_outputs(files=[("-o", output), *plant_file,

@@ -8,7 +8,13 @@ from pathlib import Path
 
 from ..core.errors import ConfigError, SynthesisError
 from ..models import build_model_with_info
-from .pipeline import check_controller_config, config_hash_warning, load, load_controller_for
+from .pipeline import (
+    check_controller_config,
+    config_hash_warning,
+    load,
+    load_controller_for,
+    one_source,
+)
 
 
 def robustness(config_path, controller_path, out_dir=None, performance: bool = True) -> dict:
@@ -403,8 +409,7 @@ def tradeoff(config_path=None, plant_path=None, output=None, gammas=None, points
     from ..synthesis.problem import design_plant
     from .curves import curve_files, write_curve
 
-    if (config_path is None) == (plant_path is None):
-        raise ConfigError("", "give either a CONFIG or --plant P.npz (not both)")
+    one_source(config_path, plant_path)
     csv_path, png, manifest = curve_files(output)
     inputs = [("CONFIG", config_path), ("--plant", plant_path)]
     check_outputs(files=[("-o", csv_path), ("-o (its figure)", png),
