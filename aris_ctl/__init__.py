@@ -13,11 +13,18 @@ Public API (the pipeline config -> models -> design -> synthesis -> analysis -> 
   errors :class:`ArisError` (base), :class:`ConfigError` (bad input), :class:`SynthesisError`
   (:class:`Infeasible`, :class:`AssumptionError`, :class:`UnstableDesign`).
 
-Example (the README's "Python API" section runs this and more):
+Example (the README's "Python API" section runs this and more): the H2 design of a damped
+mass (x' = -x/2 + u + w, z = [x; u], y = x + v: :func:`aris_ctl.testing.catalog.damped_mass`),
+whose optimum has the closed form sqrt(X + X^3), X = (sqrt(5) - 1)/2 (both scalar Riccati
+equations, X^2 + X - 1 = 0):
 
 >>> import aris_ctl
->>> P = aris_ctl.PartitionedPlant  # a generalized plant with named, size-checked blocks
->>> "synthesize" in dir(aris_ctl)
+>>> from aris_ctl.testing.catalog import damped_mass
+>>> result = aris_ctl.synthesize(damped_mass(), method="h2")
+>>> result.closed_loop_stable, result.K.input_labels, result.K.output_labels
+(True, ['y:x'], ['u:f'])
+>>> X = (5 ** 0.5 - 1) / 2
+>>> abs(result.h2_norm - (X + X ** 3) ** 0.5) < 1e-9
 True
 
 The heavier entries are imported on first use (cvxpy and matplotlib load slowly).
