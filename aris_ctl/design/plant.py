@@ -27,6 +27,7 @@ import control
 import numpy as np
 
 from ..core.errors import ConfigError
+from ..core.filecheck import name_pattern
 from ..core.io import load_npz, save_npz
 from ..core.signals import from_ct, from_ct_list, to_ct_list
 
@@ -48,15 +49,95 @@ def _checked_block(name: str, value, shape: tuple[int, int], n: int,
     if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == shape:
         arr = value   # what _as2d returns for it (np.asarray does not copy a float array)
     else:
-        arr = _as2d(value, *shape)
+        arr = _as2d(_real(name, value), *shape)
     if arr.shape != shape:
         raise ConfigError(name, f"block {name} must be {shape[0]}x{shape[1]} "
                           f"(n={n}, nw={sizes['w']}, nu={sizes['u']}, "
                           f"nz={sizes['z']}, ny={sizes['y']}), got "
-                          f"{arr.shape[0]}x{arr.shape[1]}")
+                          f"{'x'.join(map(str, arr.shape))}")
     if not np.isfinite(arr).all():
         raise ConfigError(name, f"block {name} has non-finite entries")
     return arr
+
+
+def _real(name: str, value):
+    """``value`` as a real array: numbers only (a complex entry with a non-zero imaginary
+    part is refused, not cut to its real part as ``np.asarray(dtype=float)`` does).
+
+    Raises
+    ------
+    ConfigError
+        Naming the block.
+    """
+    if type(value) is np.ndarray and value.dtype == np.float64:
+        return value
+    try:
+        arr = np.asarray(value)
+        if np.iscomplexobj(arr):
+            if np.any(arr.imag != 0):
+                raise ConfigError(name, f"block {name} has complex entries; a state-space "
+                                  "plant is real")
+            arr = arr.real
+        return arr.astype(float, copy=False)
+    except (TypeError, ValueError):
+        raise ConfigError(name, f"block {name} must be a matrix of real numbers",
+                          type(value).__name__) from None
+
+
+def _continuous(sys) -> None:
+    """Refuse a discrete-time StateSpace: a PartitionedPlant is continuous-time (every
+    synthesis method solves continuous Riccati equations and judges s-plane stability), and
+    a z-domain A read as an s-domain one is another plant (a mode at z = 0.95 is stable,
+    at s = 0.95 unstable).
+
+    Raises
+    ------
+    ConfigError
+        ``plant``, with the sample time.
+    """
+    if getattr(sys, "isdtime", None) is not None and sys.isdtime(strict=True):
+        raise ConfigError("plant", "a discrete-time StateSpace (dt given); a generalized "
+                          "plant is continuous-time: give the continuous-time plant (the "
+                          "model before sampling) and discretize the controller after "
+                          "(aris-ctl export)", sys.dt)
+
+
+def _count_names(sys, nw: int, nz: int) -> list[list[str]]:
+    """[w, u, z, y] names of a StateSpace split by counts: its own when each is a name of
+    its part (unique within it), else ``w.1``, ``u.1``, ... for all four."""
+    ins, outs = from_ct_list(sys.input_labels), from_ct_list(sys.output_labels)
+    own = dict(zip("wuzy", [ins[:nw], ins[nw:], outs[:nz], outs[nz:]], strict=True))
+    if all(len(set(group)) == len(group) and all(name_pattern((key,)).fullmatch(n)
+                                                 for n in group)
+           for key, group in own.items()):
+        return list(own.values())
+    return [[f"{key}.{i + 1}" for i in range(len(group))] for key, group in own.items()]
+
+
+def _checked_names(key: str, names) -> list[str]:
+    """The ``key`` signal names in dotted spelling: a list of text, each ``<key>.<name>``
+    (colon spelling accepted), none twice; what :meth:`PartitionedPlant.save` writes must
+    be what :meth:`PartitionedPlant.load` reads, and the prefix is how a StateSpace's
+    signals are told apart.
+
+    Raises
+    ------
+    ConfigError
+        ``<key>[i]`` and the name, or ``key`` and a name given twice.
+    """
+    if isinstance(names, str) or not hasattr(names, "__iter__"):
+        raise ConfigError(key, f"expected a list of {key} signal names", names)
+    given = list(names)
+    names = [from_ct(n) if isinstance(n, str) else n for n in given]
+    form = name_pattern((key,))
+    for i, name in enumerate(names):
+        if not (isinstance(name, str) and form.fullmatch(name)):
+            raise ConfigError(f"{key}[{i}]", f"expected a signal name '{key}.<name>' (dotted "
+                              "or colon parts without spaces)", given[i])
+    if len(set(names)) != len(names):
+        twice = sorted({n for n in names if names.count(n) > 1})
+        raise ConfigError(key, f"duplicate {key} signal names", twice)
+    return names
 
 
 def _as2d(value, rows: int | None = None, cols: int | None = None) -> np.ndarray:
@@ -107,7 +188,10 @@ class PartitionedPlant:
     meta: dict = field(default_factory=dict)
 
     def __post_init__(self):
-        n = np.atleast_2d(np.asarray(self.A, dtype=float)).shape[0] if np.size(self.A) else 0
+        for key in ("w", "u", "z", "y"):
+            object.__setattr__(self, key, _checked_names(key, getattr(self, key)))
+        a = _real("A", self.A)
+        n = np.atleast_2d(a).shape[0] if a.size else 0
         sizes = {"w": len(self.w), "u": len(self.u), "z": len(self.z), "y": len(self.y)}
         shapes = {"A": (n, n), "B1": (n, sizes["w"]), "B2": (n, sizes["u"]),
                   "C1": (sizes["z"], n), "C2": (sizes["y"], n),
@@ -116,11 +200,6 @@ class PartitionedPlant:
         for name, shape in shapes.items():
             object.__setattr__(self, name, _checked_block(name, getattr(self, name), shape,
                                                           n, sizes))
-        for key in ("w", "u", "z", "y"):
-            names = from_ct_list(getattr(self, key))
-            if len(set(names)) != len(names):
-                raise ConfigError(key, f"duplicate {key} signal names")
-            object.__setattr__(self, key, names)
         for key, pool in (("h2_w", "w"), ("hinf_w", "w"), ("h2_z", "z"), ("hinf_z", "z")):
             sub = getattr(self, key)
             if sub is None:
@@ -207,6 +286,7 @@ class PartitionedPlant:
             A signal name has none of the prefixes, or the inputs/outputs are not ordered
             w before u and z before y.
         """
+        _continuous(sys)
         ins = from_ct_list(sys.input_labels)
         outs = from_ct_list(sys.output_labels)
         wi, ui = _split(ins, "w", "u", "inputs")
@@ -222,7 +302,10 @@ class PartitionedPlant:
         """Partition a StateSpace by counts, as ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB:
         the last ``ncon`` inputs are u, the last ``nmeas`` outputs y.
 
-        Signals are named ``w.1..``, ``u.1..``, ``z.1..``, ``y.1..``.
+        The signals keep the StateSpace's names when every one of them is a name of its
+        part (``w:``... for the first inputs, ``u:``... for the last ``ncon``, ``z:``/``y:``
+        outputs; e.g. :meth:`to_statespace`'s), so the controller connects by name; else
+        they are named ``w.1..``, ``u.1..``, ``z.1..``, ``y.1..``.
 
         Raises
         ------
@@ -237,18 +320,19 @@ class PartitionedPlant:
         >>> p.w, p.u, p.z, p.y
         (['w.1'], ['u.1'], ['z.1'], ['y.1'])
         """
+        _continuous(sys)
         n_in, n_out = sys.ninputs, sys.noutputs
         for key, value, total in (("ncon", ncon, n_in), ("nmeas", nmeas, n_out)):
-            if not (isinstance(value, (int, np.integer)) and 1 <= value < total):
+            if not (isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+                    and 1 <= value < total):
                 raise ConfigError(key, f"must be an integer in [1, {total - 1}] (the plant has "
                                   f"{total} {'inputs' if key == 'ncon' else 'outputs'})", value)
         A, B, C, D = (np.atleast_2d(np.asarray(m, dtype=float)) for m in (sys.A, sys.B, sys.C,
                                                                           sys.D))
         nw, nz = n_in - ncon, n_out - nmeas
-        names = lambda prefix, k: [f"{prefix}.{i + 1}" for i in range(k)]  # noqa: E731
+        names = _count_names(sys, nw, nz)
         return cls(A, B[:, :nw], B[:, nw:], C[:nz], C[nz:], D[:nz, :nw], D[:nz, nw:],
-                   D[nz:, :nw], D[nz:, nw:], names("w", nw), names("u", ncon), names("z", nz),
-                   names("y", nmeas))
+                   D[nz:, :nw], D[nz:, nw:], *names)
 
     def save(self, path: str | Path, meta: dict | None = None) -> None:
         """Write the plant .npz of docs/conventions.md (atomically), labelled ``kind: plant``

@@ -14,6 +14,7 @@ import functools
 import inspect
 
 from ..core.errors import AssumptionError, ConfigError
+from .options import check_option_values
 
 METHODS = ("h2", "lqg", "hinf", "mixed", "mixsyn", "mu")
 # the methods that design a plant without states (its optimal static gain); the others build
@@ -53,7 +54,8 @@ def _signature_names(functions) -> set[str]:
 
 
 def _as_plant(plant, nmeas, ncon):
-    """A PartitionedPlant from a PartitionedPlant, or a StateSpace by counts or by names."""
+    """A PartitionedPlant from a PartitionedPlant, or a continuous-time StateSpace by counts
+    or by names; every one of w, u, z, y has at least one signal (as in a plant file)."""
     import control
 
     from ..design.plant import PartitionedPlant
@@ -62,13 +64,22 @@ def _as_plant(plant, nmeas, ncon):
         if nmeas is not None or ncon is not None:
             raise ConfigError("nmeas", "a PartitionedPlant carries its own partition; give "
                               "nmeas/ncon only with a plain StateSpace")
-        return plant
-    if isinstance(plant, control.StateSpace):
+        p = plant
+    elif isinstance(plant, control.StateSpace):   # continuous-time: from_* refuse a dt
         if nmeas is None and ncon is None:   # named w:/u:/z:/y: signals
-            return PartitionedPlant.from_statespace(plant)
-        return PartitionedPlant.from_counts(plant, nmeas, ncon)
-    raise ConfigError("plant", "expected a PartitionedPlant or a control.StateSpace",
-                      type(plant).__name__)
+            p = PartitionedPlant.from_statespace(plant)
+        else:
+            p = PartitionedPlant.from_counts(plant, nmeas, ncon)
+    else:
+        hint = " (convert it with control.ss)" if isinstance(plant, control.LTI) else ""
+        raise ConfigError("plant", f"expected a PartitionedPlant or a control.StateSpace{hint}",
+                          type(plant).__name__)
+    for key, what in (("w", "disturbance inputs"), ("u", "control inputs"),
+                      ("z", "performance outputs"), ("y", "measurements")):
+        if not getattr(p, key):
+            raise ConfigError(key, f"the plant has no {what} ({key}); a generalized plant "
+                              "needs at least one w, u, z and y signal")
+    return p
 
 
 def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
@@ -79,8 +90,10 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
     ----------
     plant : PartitionedPlant or control.StateSpace
         A StateSpace is partitioned like ``control.hinfsyn(P, nmeas, ncon)`` and MATLAB's
-        ``h2syn``/``hinfsyn``: the last ``ncon`` inputs are u, the last ``nmeas`` outputs y;
-        without counts its signals must be named ``w:``/``u:`` and ``z:``/``y:``.
+        ``h2syn``/``hinfsyn``: the last ``ncon`` inputs are u, the last ``nmeas`` outputs y
+        (its signal names are kept when they carry those prefixes:
+        :meth:`~aris_ctl.design.plant.PartitionedPlant.from_counts`); without counts its
+        signals must be named ``w:``/``u:`` and ``z:``/``y:``. Continuous-time only.
     nmeas, ncon : int, optional
         Measurement and control counts (only with a StateSpace).
     method : {"h2", "lqg", "hinf", "mixed", "mixsyn", "mu"}
@@ -91,7 +104,9 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
         structure and D-K options in ``meta``) and runs the D-K iteration.
     **options
         The method's keywords (``gamma``, ``tol``, ``allow_unstable``, ...); an unknown one
-        raises (``tolerance=`` for ``tol=`` is an error, not ignored).
+        raises (``tolerance=`` for ``tol=`` is an error, not ignored), and so does a value
+        outside its range (:mod:`.options`: ``gamma`` positive and finite, ``tol`` in
+        [1e-12, 1] as ``--tol``, flags True or False).
 
     Returns
     -------
@@ -101,7 +116,8 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
     Raises
     ------
     ConfigError
-        Unknown method or option, or a plant that cannot be partitioned.
+        Unknown method or option, an option value out of range, or a plant that cannot be
+        partitioned.
     AssumptionError
         A plant without states for a method other than h2 and hinf (and each method's own).
 
@@ -129,6 +145,7 @@ def synthesize(plant, nmeas: int | None = None, ncon: int | None = None, *,
         if key not in accepted:
             raise ConfigError(key, f"{method} takes no option {key!r}; expected one of "
                               f"{sorted(accepted)}")
+    check_option_values(options)
     p = _as_plant(plant, nmeas, ncon)
     if p.n == 0 and method not in STATIC_METHODS:
         raise AssumptionError(f"{method}: the plant has no states (a static map from w, u to "
