@@ -617,3 +617,51 @@ def test_check_judges_a_continuous_design_discretized_by_matched(tmp_path):
     errors = [ln for ln in r.stderr.splitlines() if "error" in ln]
     assert r.exit_code == 2 and len(errors) == 1, r.output
     assert "controller.discretization" in errors[0] and "SISO" in errors[0], errors
+
+
+@pytest.mark.parametrize("method", ["zoh", "tustin"])
+def test_sections_run_in_step_with_the_state_space(mim_config, method):
+    """Every channel's cascade replays the discrete state space sample for sample. ZOH
+    channels of a strictly proper controller have more poles than zeros; zpk2sos padded
+    them with zeros at the origin, so the ZOH sections ran one sample ahead: 14 % response
+    error at 22 Hz on the MIM h2 design at 1 kHz (|1 - e^{-jwT}|), the C self-test 1.14 A
+    off. Reference: scipy.signal.sosfilt of the sections against a numpy run of x+ = Ax + Bu
+    on a random input, channel by channel."""
+    from scipy import signal as sig
+
+    from aris_ctl.app.cli_flight import _float_verdict
+    from aris_ctl.digital.export import precision_report
+
+    kd = discretize(_mim_h2(mim_config), 1000.0, method=method)
+    sections = controller_sections(kd)
+    u = np.random.default_rng(3).standard_normal((400, kd.ninputs))
+    x, y = np.zeros(kd.nstates), np.zeros((400, kd.noutputs))
+    for k in range(400):
+        y[k] = kd.C @ x + kd.D @ u[k]
+        x = kd.A @ x + kd.B @ u[k]
+    outs, ins = list(kd.output_labels), list(kd.input_labels)
+    y_sos = np.zeros_like(y)
+    for ch in sections:
+        i, j = outs.index(ch.output), ins.index(ch.input)
+        y_sos[:, i] += sig.sosfilt(ch.sos, u[:, j])
+    assert np.max(np.abs(y_sos - y)) < 1e-6 * np.max(np.abs(y))
+    report = precision_report(kd, sections)
+    assert report["sos_double_usable"] and report["sos_double_max_relative_error"] < 1e-6
+    assert "even in double" not in _float_verdict(report)
+
+
+def test_a_cascade_of_a_strictly_proper_channel_keeps_its_delay():
+    """1/(z - 0.5): impulse response 0, 1, 0.5, 0.25 (closed form), not 1, 0.5, ..."""
+    from scipy import signal as sig
+
+    from aris_ctl.digital.sections import channel_sos
+
+    kd = ct.ss([[0.5]], [[1.0]], [[1.0]], [[0.0]], 0.01)
+    sos = channel_sos(kd, 0, 0)
+    impulse = sig.sosfilt(sos, np.r_[1.0, np.zeros(4)])
+    assert np.allclose(impulse, [0.0, 1.0, 0.5, 0.25, 0.125], atol=1e-14)
+    two = ct.ss([[0.5, 0.0], [1.0, 0.2]], [[1.0], [0.0]], [[0.0, 1.0]], [[0.0]], 0.01)
+    h = sig.sosfilt(channel_sos(two, 0, 0), np.r_[1.0, np.zeros(5)])   # 1/((z-0.5)(z-0.2))
+    ref = [float((two.C @ np.linalg.matrix_power(two.A, k - 1) @ two.B)[0, 0]) if k else 0.0
+           for k in range(6)]
+    assert np.allclose(h, ref, atol=1e-14)

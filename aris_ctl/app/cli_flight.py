@@ -153,7 +153,12 @@ def print_export(s: dict) -> None:
 
 
 def _float_verdict(precision: dict) -> str:
-    """What the single-precision errors mean for the form to fly."""
+    """What the single-precision errors (and the double sections') mean for the form to fly."""
+    if not precision.get("sos_double_usable", True):
+        return (f" (the sections are not usable even in double, "
+                f"{precision['sos_double_max_relative_error']:.2g}: fly the state-space form"
+                + ("" if precision.get("ss_float_usable", True) else " in double precision")
+                + ")")
     if precision["sos_float_usable"]:
         return ""
     if precision.get("ss_float_usable", True):

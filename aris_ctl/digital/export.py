@@ -38,9 +38,9 @@ from ..core.errors import ConfigError
 from ..core.signals import from_ct, from_ct_list
 
 HEADER = "aris_ctl_controller.h"
-# Relative response error above which a single-precision form (sections or state space) is
-# reported unusable (the state-space form is then the one to fly, module docstring; neither
-# at a rate that puts the poles within float resolution of z = 1)
+# Relative response error above which a form (single-precision sections or state space, or
+# the double sections) is reported unusable (the state-space form is then the one to fly,
+# module docstring; neither at a rate that puts the poles within float resolution of z = 1)
 FLOAT_USABLE = 1e-2
 SOURCE = "aris_ctl_controller.c"
 VECTOR = "test_vector.csv"
@@ -371,6 +371,8 @@ def precision_report(kd, sections, points: int = 400) -> dict:
     return {"ss_float_max_relative_error": ss_float,
             "ss_float_usable": bool(ss_float < FLOAT_USABLE),
             "sos_double_max_relative_error": sos_double,
+            # sections whose double response misses the state space's are not to be flown
+            "sos_double_usable": bool(sos_double < FLOAT_USABLE),
             "sos_float_max_relative_error": sos_float,
             "sos_float_usable": bool(sos_float < FLOAT_USABLE),
             "grid_hz": [float(f[0]), float(f[-1]), points]}

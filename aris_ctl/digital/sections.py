@@ -55,7 +55,31 @@ def channel_sos(kd: ct.StateSpace, i: int, j: int) -> np.ndarray:
     h0 = complex(sub(z0))
     shape = np.prod(z0 - z) / np.prod(z0 - p)
     gain = float(np.real(h0 / shape))
-    return signal.zpk2sos(z, p, gain, pairing="nearest" if len(z) <= len(p) else None)
+    sos = signal.zpk2sos(z, p, gain, pairing="nearest" if len(z) <= len(p) else None)
+    return delayed(sos, len(p) - len(z))
+
+
+def delayed(sos: np.ndarray, r: int) -> np.ndarray:
+    """The cascade ``sos`` times z^-r (r >= 0).
+
+    ``scipy.signal.zpk2sos`` pads the zeros of a channel with fewer zeros than poles (a
+    strictly proper channel: relative degree r, every ZOH channel of a strictly proper
+    controller) with r zeros at the origin, which is z^r H(z): the cascade then runs r
+    samples ahead of the controller. Each padded zero left a trailing 0 in a numerator
+    ``[b0, b1, 0]``; shifting it to ``[0, b0, b1]`` is one factor z^-1 back.
+
+    >>> delayed(np.array([[1.0, 0.0, 0.0, 1.0, -0.5, 0.0]]), 1).tolist()   # 1/(z - 0.5)
+    [[0.0, 1.0, 0.0, 1.0, -0.5, 0.0]]
+    """
+    sos = np.array(sos, float)
+    for row in sos:
+        while r > 0 and row[2] == 0.0 and np.any(row[:2]):
+            row[:3] = (0.0, row[0], row[1])
+            r -= 1
+    if r:   # not reached through zpk2sos's padding; a pure delay section for the rest
+        sos = np.vstack([sos] + [[0.0, 0.0, 1.0, 1.0, 0.0, 0.0]] * (r // 2)
+                        + [[0.0, 1.0, 0.0, 1.0, 0.0, 0.0]] * (r % 2))
+    return sos
 
 
 def controller_sections(kd: ct.StateSpace, names_in=None, names_out=None
