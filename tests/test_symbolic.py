@@ -153,6 +153,31 @@ def test_nonlinear_at_rest_stays_at_rest(mim_config):
     assert np.abs(res.dp).max() < 1e-14 and np.abs(res.accel).max() < 1e-14
 
 
+@pytest.mark.parametrize("kind, amplitude", [("base_translation", 0.01),
+                                              ("sine_force", 0.02), ("base_rotation", 1e-3)])
+def test_nonlinear_steady_start_matches_linear_steady_state(mim_config, kind, amplitude):
+    """``start: steady`` (quasi_steady): the nonlinear run starts on the linear steady state,
+    so on the unbiased MIM the two agree to first order (it started at rest: 0.9 % off at
+    every amplitude on quasi_steady, the free oscillation of the linear run's missing
+    transient); the error is second order (10x smaller amplitude: ~10x smaller relative)."""
+    from aris_ctl.analysis.scenario_response import run_linear_scenario
+    from aris_ctl.config.sections.scenarios import parse_scenario
+    from aris_ctl.simulation.nonlinear import run_nonlinear_scenario
+
+    cfg = _unbiased(mim_config)
+
+    def rel_error(a):
+        sc = parse_scenario({"kind": kind, "amplitude": a, "frequency": 0.3, "axis": "y",
+                             "duration": 30.0, "samples": 301, "start": "steady"})
+        lin, nl = run_linear_scenario(cfg, sc), run_nonlinear_scenario(cfg, sc)
+        peak = np.abs(lin.response).max()
+        return np.abs(nl.response - lin.response).max() / peak
+
+    large, small = rel_error(amplitude), rel_error(amplitude / 10)
+    assert large < 5e-3 and small < 5e-4, (large, small)
+    assert 5 < large / small < 20, (large, small)
+
+
 def _scaled_bias(config, eps):
     raw = copy.deepcopy(config.model_dump())
     for u in raw["umbilicals"]:

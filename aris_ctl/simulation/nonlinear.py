@@ -396,13 +396,43 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
                             sol.message)
 
 
+def _steady_start(model, x_eq, plant, bvec, coef, s) -> np.ndarray:
+    """The nonlinear state at t = 0 of a ``start: steady`` run: the equilibrium plus the
+    linear model's sinusoidal steady state at t = 0 (``x_a``, ``x_b``, theta = 2 ``x_d``,
+    omega = 2 ``x_e``), mapped to q, u through the Jacobians of theta(q) and omega(q, u)
+    at the equilibrium (exact to first order: the run starts O(amplitude^2) off the
+    nonlinear steady state, as the nonlinear response differs from the linear one)."""
+    from ..analysis.scenario_response import exponential_response
+    from ..core.signals import from_ct_list
+
+    sys = plant.system
+    y0 = exponential_response(np.asarray(sys.A), np.asarray(sys.B) @ bvec, np.asarray(sys.C),
+                              np.asarray(sys.D) @ bvec, np.zeros(1), coef, s, steady=True)[0]
+    names = from_ct_list(sys.output_labels)
+
+    def state(prefix):
+        return y0[[names.index(f"{prefix}.{a}") for a in AXES]]
+
+    q_eq, h = x_eq[:6], 1e-6
+    theta_of = model.derivation.theta
+    d_theta = np.column_stack([(np.ravel(theta_of(q_eq + h * e)) -
+                                np.ravel(theta_of(q_eq - h * e))) / (2 * h)
+                               for e in np.eye(6)[3:]])
+    d_omega = np.column_stack([np.ravel(model.derivation.omega(q_eq, np.r_[0, 0, 0, e]))
+                               for e in np.eye(3)])   # omega is linear in u
+    q0 = q_eq + np.r_[state("x.x_a"), np.linalg.solve(d_theta, 2 * state("x.x_d"))]
+    u0 = np.r_[state("x.x_b"), np.linalg.solve(d_omega, 2 * state("x.x_e"))]
+    return np.concatenate([q0, u0])
+
+
 def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = None):
     """A simulation scenario (:mod:`aris_ctl.config.sections.scenarios`) on the nonlinear model.
 
     The counterpart of :func:`~aris_ctl.analysis.scenario_response.run_linear_scenario`: the
     same input u(t) = Re(c e^{s t}) b over the same inputs and time grid, the same
     :class:`~aris_ctl.analysis.scenario_response.TimeResponse` fields. The run starts at rest
-    at the static equilibrium under the umbilical biases, and displacement and rotation are
+    at the static equilibrium under the umbilical biases (``start: steady``: there plus the
+    linear steady state at t = 0, :func:`_steady_start`), and displacement and rotation are
     reported relative to it (the linear model's states with ``model.bias: shift``);
     ``acceleration`` is the inertial acceleration of F*.
 
@@ -443,7 +473,8 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     t = scenario.time()
     model = NonlinearModel(config)
     x_eq = model.equilibrium()
-    res = simulate_nonlinear(config, inputs, (t[0], t[-1]), t, x0=x_eq)
+    x0 = x_eq if scenario.start == "rest" else _steady_start(model, x_eq, plant, bvec, coef, s)
+    res = simulate_nonlinear(config, inputs, (t[0], t[-1]), t, x0=x0)
     theta_eq = np.ravel(model.derivation.theta(x_eq[:6]))
     disp, rot = res.dp - x_eq[:3], res.theta - theta_eq
     axis = np.asarray(scenario.axis)
