@@ -28,6 +28,10 @@ def _setup():
      "samples": 601},
     {"kind": "impulse_base", "amplitude": 9.8e-3, "decay": 10.0, "axis": "x", "duration": 30.0,
      "samples": 601},
+    # start: steady -- the saturated run started from rest (a 30 % transient on quasi_steady
+    # of configs/mim.yaml with no current near the limit)
+    {"kind": "base_translation", "amplitude": 1e-3, "frequency": 0.5, "axis": "x",
+     "duration": 30.0, "samples": 601, "start": "steady"},
 ])
 def test_linear_run_matches_ode_with_an_inactive_limit(raw):
     model, k, plant = _setup()

@@ -100,6 +100,22 @@ def scenario_runs(config, model, controller, names=None, current_limit=None
     return [closed_loop_run(closed, plant, scen[n], current_limit) for n in wanted]
 
 
+def _linear_steady_state(a, bw_plant, plant_maps, controller, bw, coef, s) -> np.ndarray:
+    """[x; x_k] at t = 0 of the unsaturated loop's sinusoidal steady state (``start:
+    steady``): Re(c (sI - A_cl)^-1 B_cl b), the loop closed as in :func:`saturated_run`.
+
+    ``plant_maps`` = (B_u, C_y, D_yu, D_yw) of the model, ``controller`` = (A_k, B_k, C_k, D_k),
+    ``bw_plant`` the model's B over every input, ``bw`` the scenario's input vector.
+    """
+    bu, cy, dyu, dyw = plant_maps
+    ak, bk, ck, dk = controller
+    m = np.linalg.inv(np.eye(dk.shape[0]) - dk @ dyu)   # u = m (C_k x_k + D_k (C_y x + D_yw w))
+    ux, uk, uw = m @ dk @ cy, m @ ck, m @ dk @ dyw @ bw
+    a_cl = np.block([[a + bu @ ux, bu @ uk], [bk @ (cy + dyu @ ux), ak + bk @ dyu @ uk]])
+    b_cl = np.concatenate([bw_plant @ bw + bu @ uw, bk @ (dyw @ bw + dyu @ uw)])
+    return np.real(coef * np.linalg.solve(s * np.eye(len(a_cl)) - a_cl, b_cl.astype(complex)))
+
+
 def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: float
                   ) -> ClosedLoopRun:
     """The same scenario with every coil current clipped at +-``limit`` (nonlinear loop).
@@ -107,7 +123,9 @@ def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: floa
     x' = A x + B_u sat(u) + B_w w(t), y = C_y x + D_yu sat(u) + D_yw w(t), controller
     x_k' = A_k x_k + B_k y, u = C_k x_k + D_k y, integrated with scipy's LSODA on the scenario
     grid. A controller feedthrough D_k with the accelerometer's D_yu makes u implicit; it is
-    solved by fixed-point iteration (a contraction when ||D_k D_yu|| < 1, checked).
+    solved by fixed-point iteration (a contraction when ||D_k D_yu|| < 1, checked). The run
+    starts at rest, or (``start: steady``) at the unsaturated loop's steady state, as
+    :func:`closed_loop_run` does: the two agree while no current reaches the limit.
     """
     from scipy.integrate import solve_ivp
 
@@ -144,8 +162,12 @@ def saturated_run(model, controller, plant: ScenarioPlant, scenario, limit: floa
         return np.concatenate([a @ x + bu @ u + b @ w, ak @ xk + bk @ y])
 
     t = scenario.time()
-    sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(n + k.nstates), t_eval=t, method="LSODA",
-                    rtol=1e-8, atol=1e-12)
+    z0 = np.zeros(n + k.nstates)
+    if scenario.start == "steady":
+        z0 = _linear_steady_state(a, b, (bu, cy, dyu, d[iy]), (ak, bk, ck, dk), bw, coef, s)
+    sol = solve_ivp(rhs, (t[0], t[-1]), z0, t_eval=t, method="LSODA", rtol=1e-8, atol=1e-12)
+    if not sol.success:
+        raise ValueError(f"the saturated loop could not be integrated: {sol.message}")
     z = sol.y.T
     w_t = np.outer(np.real(coef * np.exp(s * t)), bw)
     u_t = np.array([currents(zi[:n], zi[n:], wi) for zi, wi in zip(z, w_t, strict=True)])
