@@ -47,8 +47,9 @@ def simulate_cmd(
 
     if controller is not None:
         with progress(not as_json, "simulating the closed loop..."):
-            cfg, found, runs = simulate.simulate_closed_loop(config, controller, scenario,
-                                                             output_dir)
+            cfg, found, runs = simulate.simulate_closed_loop(
+                config, controller, scenario, output_dir, amplitude=amplitude,
+                frequency=frequency, duration=duration)
             summary = simulate.write_closed_loop_simulation(output_dir, cfg, found, runs,
                                                             inputs)
         if as_json:

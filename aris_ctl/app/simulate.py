@@ -28,6 +28,29 @@ def _override_si(text, dimension: str, option: str):
     return si
 
 
+def scenario_with_overrides(config, scenario_name, amplitude=None, frequency=None,
+                            duration=None):
+    """The config's scenario ``scenario_name`` with the command-line overrides (strings with
+    units or SI numbers; the amplitude's dimension follows the scenario kind) applied.
+
+    Raises
+    ------
+    ConfigError
+        An override of the wrong dimension or sign, or ``--frequency`` for an impulse.
+    """
+    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
+
+    kind = scenario_of(config, scenario_name).kind
+    if frequency is not None and kind.startswith("impulse"):   # not silently ignored
+        raise ConfigError("--frequency", f"the scenario is an impulse ({kind}: A e^-dt, no "
+                          "frequency); give it to a sine_* or base_* scenario", frequency)
+    return scenario_of(
+        config, scenario_name,
+        amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
+        frequency=_override_si(frequency, "frequency", "--frequency"),
+        duration=_override_si(duration, "time", "--duration"))
+
+
 def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,
              duration=None, out_dir=None):
     """``simulate``: a scenario on the linear model and (optionally) the nonlinear model.
@@ -42,18 +65,9 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     the runs will be written to are checked first (:func:`check_simulation_outputs`).
     """
     from ..analysis.scenario_response import run_linear_scenario
-    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
 
     config = load(config_path)
-    kind = scenario_of(config, scenario_name).kind
-    if frequency is not None and kind.startswith("impulse"):   # not silently ignored
-        raise ConfigError("--frequency", f"the scenario is an impulse ({kind}: A e^-dt, no "
-                          "frequency); give it to a sine_* or base_* scenario", frequency)
-    scenario = scenario_of(
-        config, scenario_name,
-        amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
-        frequency=_override_si(frequency, "frequency", "--frequency"),
-        duration=_override_si(duration, "time", "--duration"))
+    scenario = scenario_with_overrides(config, scenario_name, amplitude, frequency, duration)
     if out_dir is not None:   # before the runs: they may take minutes
         labels = ["linear", "nonlinear"] if nonlinear else ["linear"]
         check_simulation_outputs(out_dir, scenario.name,
@@ -68,20 +82,20 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     return config, scenario, runs
 
 
-def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None):
+def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None,
+                         amplitude=None, frequency=None, duration=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
     saturated at ``requirements.budgets.current_limit`` (when one is configured). With
-    ``out_dir``, the files the runs will be written to are checked first."""
+    ``out_dir``, the files the runs will be written to are checked first; ``amplitude``,
+    ``frequency``, ``duration``: the overrides of :func:`scenario_with_overrides`."""
     from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run, saturated_run
     from ..config.sections.requirements import parse_requirements
-    from ..config.sections.scenarios import scenario_of
-
     config, model, controller = load_model_and_controller(config_path, controller_path)
     from ..analysis.closed_loop import close_loop
     from ..models import second_order
 
-    scenario = scenario_of(config, scenario_name)
+    scenario = scenario_with_overrides(config, scenario_name, amplitude, frequency, duration)
     limit = parse_requirements(config).budgets.current_limit
     labels = ["closed loop (linear)"] + ([f"currents saturated at {limit:g} A"]
                                          if limit is not None else [])

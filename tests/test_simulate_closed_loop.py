@@ -1,0 +1,76 @@
+"""``simulate --controller``: the scenario overrides apply to the closed loop as to the open one.
+
+The closed loop of a zero (static) controller is the passive plant, so its linear run is linear
+in the amplitude: doubling ``--amplitude`` doubles every peak; ``--duration`` sets the grid's
+end; a wrong-dimension override is refused (exit 2, one line, nothing written). Before, the
+closed-loop path dropped ``--amplitude``, ``--frequency`` and ``--duration`` silently (even
+``--amplitude '3 m'`` for a force ran the config's 2 N).
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from aris_ctl.app.cli import app
+
+from .conftest import ROOT
+
+MIM = ROOT / "configs" / "mim.yaml"
+
+
+def cli(*args):
+    return CliRunner().invoke(app, [str(a) for a in args])
+
+
+@pytest.fixture(scope="module")
+def zero_controller(tmp_path_factory):
+    from aris_ctl.app.pipeline import build_and_save_model
+
+    _, summary = build_and_save_model(MIM)
+    ins = [n for n in summary["outputs"] if n.startswith("y.")]
+    outs = [n for n in summary["inputs"] if n.startswith("u.")]
+    path = tmp_path_factory.mktemp("k") / "K0.npz"
+    np.savez(path, A=np.zeros((0, 0)), B=np.zeros((0, len(ins))), C=np.zeros((len(outs), 0)),
+             D=np.zeros((len(outs), len(ins))), input_names=np.array(ins),
+             output_names=np.array(outs),
+             meta=np.array(json.dumps({"kind": "controller", "method": "zero",
+                                       "config_name": "mim-representative"})))
+    return path
+
+
+def _peaks(k, out, *overrides):
+    r = cli("simulate", MIM, "--scenario", "impulse_force", "--controller", k, "-o", out,
+            "--json", *overrides)
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout)["peaks"]["closed loop (linear)"]
+
+
+def test_closed_loop_amplitude_and_duration_overrides_apply(zero_controller, tmp_path):
+    base = _peaks(zero_controller, tmp_path / "a")                     # config: 2 N
+    double = _peaks(zero_controller, tmp_path / "b", "--amplitude", "4 N")
+    assert double["rel_pos_m"] == pytest.approx(2 * base["rel_pos_m"], rel=1e-12)
+    assert double["rel_rot_rad"] == pytest.approx(2 * base["rel_rot_rad"], rel=1e-12)
+    lbf = _peaks(zero_controller, tmp_path / "c", "--amplitude", "3 lbf")
+    assert lbf["rel_pos_m"] == pytest.approx(base["rel_pos_m"] * 13.3446648 / 2, rel=1e-8)
+    _peaks(zero_controller, tmp_path / "d", "--duration", "5 s")
+    t = np.loadtxt(tmp_path / "d" / "impulse_force_closed_loop_linear.csv", delimiter=",",
+                   skiprows=1)[:, 0]
+    assert t[-1] == pytest.approx(5.0, rel=1e-12) and np.all(np.diff(t) > 0)
+
+
+@pytest.mark.parametrize("option, value, says", [
+    ("--amplitude", "3 m", "wrong dimension"),
+    ("--duration", "-1 s", "positive"),
+    ("--frequency", "1 Hz", "impulse"),
+])
+def test_closed_loop_bad_override_is_refused(zero_controller, tmp_path, option, value, says):
+    r = cli("simulate", MIM, "--scenario", "impulse_force", "--controller", zero_controller,
+            option, value, "-o", tmp_path / "out")
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and option in lines[0] and says in lines[0], r.stderr
+    assert not (tmp_path / "out").exists()
