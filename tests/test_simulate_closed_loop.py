@@ -74,3 +74,35 @@ def test_closed_loop_bad_override_is_refused(zero_controller, tmp_path, option, 
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and option in lines[0] and says in lines[0], r.stderr
     assert not (tmp_path / "out").exists()
+
+
+def _header(path):
+    return path.read_text().splitlines()[0].split(",")
+
+
+@pytest.mark.parametrize("scenario, excitation, response", [
+    ("impulse_force", "N", "m"), ("sine_moment", "N m", "rad"),
+    ("base_translation", "m", "m"), ("base_rotation", "rad", "rad"),
+    ("crew_pushoff", "m/s^2", "m")])
+def test_open_loop_csv_columns_carry_their_units(tmp_path, scenario, excitation, response):
+    """Every CSV column names its SI unit: the excitation's is the scenario kind's (N, N m,
+    m, rad, m/s^2), the response's m or rad; before, 'excitation' and 'response' said none."""
+    r = cli("simulate", MIM, "--scenario", scenario, "--no-nonlinear", "-o", tmp_path, "--json")
+    assert r.exit_code == 0, r.output
+    path = tmp_path / f"{scenario}_linear.csv"
+    header = _header(path)
+    assert header[:3] == ["t [s]", f"excitation [{excitation}]", f"response [{response}]"]
+    assert header[3:] == ([f"disp.{a} [m]" for a in "xyz"] + [f"rot.{a} [rad]" for a in "xyz"]
+                          + [f"acc.{a} [m/s^2]" for a in "xyz"])
+    t = np.loadtxt(path, delimiter=",", skiprows=1)[:, 0]
+    assert t[0] == 0.0 and np.all(np.diff(t) > 0)
+    manifest = json.loads((tmp_path / f"{scenario}.manifest.json").read_text())
+    assert set(manifest["members"]) == {f"{scenario}_linear.csv", f"{scenario}.png"}
+
+
+def test_closed_loop_csv_columns_carry_their_units(zero_controller, tmp_path):
+    _peaks(zero_controller, tmp_path)
+    header = _header(tmp_path / "impulse_force_closed_loop_linear.csv")
+    assert header[:7] == (["t [s]"] + [f"rel_pos.{a} [m]" for a in "xyz"]
+                          + [f"rel_rot.{a} [rad]" for a in "xyz"])
+    assert header[7:] == [f"u.coil{k} [A]" for k in range(1, 9)]

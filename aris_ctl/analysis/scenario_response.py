@@ -32,6 +32,12 @@ from ..core.errors import ConfigError
 from ..core.signals import from_ct_list
 from ..models import build_model_with_info, second_order
 
+# SI unit of each scenario kind's waveform (Scenario.waveform: force, moment, base displacement
+# or rotation, stator acceleration, coil current), for the CSV headers
+EXCITATION_UNIT = {"impulse_force": "N", "sine_force": "N", "impulse_moment": "N m",
+                   "sine_moment": "N m", "base_translation": "m", "base_rotation": "rad",
+                   "impulse_base": "m/s^2", "sine_current": "A"}
+
 
 @dataclass
 class ScenarioPlant:
@@ -83,10 +89,13 @@ class TimeResponse:
 
     def columns(self) -> tuple[list[str], np.ndarray]:
         """(header, (N, 15) array): time, excitation, response, displacement, rotation and
-        acceleration components, e.g. for a CSV file."""
-        header = ["t", "excitation", "response"]
-        for label in ("disp", "rot", "acc"):
-            header += [f"{label}.{a}" for a in AXES]
+        acceleration components, e.g. for a CSV file; each name carries its SI unit
+        (``t [s]``, ``excitation [N]``: the unit of the scenario kind's amplitude)."""
+        rotational = self.scenario.is_rotational
+        header = ["t [s]", f"excitation [{EXCITATION_UNIT[self.scenario.kind]}]",
+                  f"response [{'rad' if rotational else 'm'}]"]
+        for label, unit in (("disp", "m"), ("rot", "rad"), ("acc", "m/s^2")):
+            header += [f"{label}.{a} [{unit}]" for a in AXES]
         data = np.column_stack([self.time, self.excitation, self.response, self.displacement,
                                 self.rotation, self.acceleration])
         return header, data

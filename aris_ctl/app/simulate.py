@@ -192,8 +192,9 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
 
     tables, peaks = {}, {}
     for label, run in runs.items():
-        header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
-            from_ct(c) for c in run.coil_names]
+        header = (["t [s]"] + [f"rel_pos.{a} [m]" for a in "xyz"]
+                  + [f"rel_rot.{a} [rad]" for a in "xyz"]
+                  + [f"{from_ct(c)} [A]" for c in run.coil_names])
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
         tables[_table_name(scenario, label)] = (header, data)
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
