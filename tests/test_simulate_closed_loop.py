@@ -106,3 +106,17 @@ def test_closed_loop_csv_columns_carry_their_units(zero_controller, tmp_path):
     assert header[:7] == (["t [s]"] + [f"rel_pos.{a} [m]" for a in "xyz"]
                           + [f"rel_rot.{a} [rad]" for a in "xyz"])
     assert header[7:] == [f"u.coil{k} [A]" for k in range(1, 9)]
+
+
+def test_zero_amplitude_stays_at_equilibrium_and_has_no_relative_difference(tmp_path):
+    """--amplitude 0: the nonlinear run stays at its equilibrium (no drift, roundoff only);
+    the relative difference against a zero linear run is undefined (null), not
+    diff / 1e-300 (it printed 2.58e+285)."""
+    r = cli("simulate", MIM, "--scenario", "sine_force", "--amplitude", "0 N", "-o", tmp_path,
+            "--json")
+    assert r.exit_code == 0, r.output
+    out = json.loads(r.stdout)
+    assert out["peaks"]["linear"] == 0.0 and out["peaks"]["nonlinear"] < 1e-12
+    assert out["nonlinear_vs_linear"]["max_relative_difference"] is None
+    r = cli("simulate", MIM, "--scenario", "sine_force", "--amplitude", "0 N", "-o", tmp_path)
+    assert r.exit_code == 0 and "zero reference" in r.stdout, r.output

@@ -72,8 +72,9 @@ def simulate_cmd(
         typer.echo(f"peak |response| {label:24s} {peak:.6g}")
     if "nonlinear_vs_linear" in summary:
         d = summary["nonlinear_vs_linear"]
+        rel = d["max_relative_difference"]
         typer.echo(f"nonlinear vs {d['reference']}: max difference {d['max_abs_difference']:.3g}"
-                   f" ({d['max_relative_difference']:.3g} relative)")
+                   + (f" ({rel:.3g} relative)" if rel is not None else " (zero reference)"))
     typer.echo("wrote " + ", ".join(summary["files"]))
 
 

@@ -227,9 +227,10 @@ def simulation_summary(scenario, runs) -> dict:
     if "nonlinear" in runs:
         ref_label = "linear"
         ref = runs[ref_label].response
-        diff = np.max(np.abs(runs["nonlinear"].response - ref))
+        diff, peak = np.max(np.abs(runs["nonlinear"].response - ref)), np.max(np.abs(ref))
+        # a zero reference (--amplitude 0) has no relative difference (was diff / 1e-300)
         summary["nonlinear_vs_linear"] = {"reference": ref_label,
                                           "max_abs_difference": float(diff),
                                           "max_relative_difference":
-                                          float(diff / max(np.max(np.abs(ref)), 1e-300))}
+                                          float(diff / peak) if peak > 0 else None}
     return summary
