@@ -149,3 +149,18 @@ def test_added_inertia_against_exact_chain(case, rotational):
     exact = _exact_added_inertia(config, twist)
     assert added_inertia(config, scenario) == pytest.approx(exact, rel=1e-6)
     assert exact > 1.0  # kg (kg m^2): a real shift, 0.2 % (0.7 %) of the flotor's
+
+
+def test_assembly_masses_from_a_mim_config_is_refused():
+    """--assembly-masses configs/mim.yaml: a MIM config has no arms or pushrods. It was an
+    'internal error' (AttributeError, exit 1); now one line naming the option, exit 2."""
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    mim = str(ROOT / "configs" / "mim.yaml")
+    r = CliRunner().invoke(app, ["verify", "--dir", str(VERIFY), "--assembly-masses", mim])
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--assembly-masses" in lines[0] and "ARIS" in lines[0]
+    assert "internal error" not in lines[0]

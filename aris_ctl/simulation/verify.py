@@ -308,6 +308,10 @@ def run_verification(config_dir="configs/verify",
     if "with_assembly_masses" in system_variants:
         source = assembly_masses or Path(config_dir).resolve().parent / "aris.yaml"
         masses = load_config(source)
+        if masses.system != "aris":   # a MIM config has no arms or pushrods to copy
+            raise ConfigError("--assembly-masses", f"expected an ARIS config (the arm and "
+                              f"pushrod masses of its assemblies), not a {masses.system} one",
+                              str(source))
     results = []
     for path in paths:
         config = load_config(path)
