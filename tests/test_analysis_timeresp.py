@@ -59,8 +59,9 @@ def test_section7_defaults_come_from_the_scenario_objects():
     assert scen["sine_force"].amplitude == 13.34 and scen["sine_force"].frequency == 0.7346
     assert scen["base_translation"].amplitude == 0.00635
     assert scen["base_rotation"].frequency == 0.4241
-    assert all(s.axis == [0.0, 1.0, 0.0] and s.duration == 60.0 and s.samples == 6001
-               for s in scen.values())
+    # the impulses (decay 100 1/s) are sampled 10 times per 2 pi / d: 9551 samples over 60 s
+    assert all(s.axis == [0.0, 1.0, 0.0] and s.duration == 60.0 and s.samples ==
+               (9551 if s.kind.startswith("impulse") else 6001) for s in scen.values())
     assert "eq. 60" in scen["impulse_force"].description
 
 
@@ -72,7 +73,7 @@ def test_section7_takes_the_configs_scenarios():
     # configs/aris.yaml: 1 Hz base translation, frequency_ratio 1 for the sine force
     assert chosen["base_translation"].frequency == pytest.approx(2 * np.pi)
     assert chosen["sine_force"].frequency_ratio == 1.0
-    assert chosen["impulse_force"].samples == 3001
+    assert chosen["impulse_force"].samples == 9551   # 3001 raised: 10 per 2 pi / (100 1/s)
 
 
 def _reference(closed, scenario, t, mass, inertia):

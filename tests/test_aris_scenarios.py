@@ -119,3 +119,27 @@ def test_a_sine_is_sampled_at_least_ten_times_a_period():
     assert ratio.absolute(2 * np.pi * 10.0).samples == 12001      # 20 Hz once resolved
     with pytest.raises(ConfigError, match="periods"):
         ratio.absolute(2 * np.pi * 1e6)
+
+
+def test_an_impulse_is_sampled_ten_times_per_two_pi_over_its_decay():
+    """An impulse A e^{-dt} gets SAMPLES_PER_PERIOD samples per 2 pi / d as a sine per
+    period: on configs/mim.yaml (2 N, decay 100 1/s, 2001 samples over 40 s) the closed-loop
+    current peak read from the grid was 0.1919 A against 0.1963 A resolved (2.2 % low, a
+    current limit judged on it); over --duration '1e7 s' the impulse fell between the first
+    two samples (peak 5e-21 m for 1.6 mm) -- now refused with the numbers."""
+    from aris_ctl.core.errors import ConfigError
+
+    base = {"kind": "impulse_force", "amplitude": 1.0, "decay": 100.0, "duration": 40.0,
+            "samples": 2001}
+    s = parse_scenario(base)
+    assert s.samples == int(np.ceil(10 * 100.0 * 40.0 / (2 * np.pi))) + 1 == 6368
+    assert np.diff(s.time())[0] <= 2 * np.pi / 100.0 / 10
+    assert parse_scenario({**base, "decay": 1.0}).samples == 2001          # already resolved
+    with pytest.raises(ConfigError, match=r"impulse decaying at 100 1/s over 1e\+07 s"):
+        parse_scenario({**base, "duration": 1e7})
+    # the linear response on the raised grid against a 10x finer one: the peak acceleration
+    # of the impulse (at t = 0) and the peak displacement agree
+    cfg = load_config(ROOT / "configs" / "mim.yaml")
+    fine = parse_scenario({**base, "samples": 10 * (s.samples - 1) + 1})
+    a, b = run_linear_scenario(cfg, s), run_linear_scenario(cfg, fine)
+    assert np.abs(a.response).max() == pytest.approx(np.abs(b.response).max(), rel=1e-4)

@@ -66,8 +66,9 @@ AMPLITUDE_DIMENSION = {"impulse_force": "force", "impulse_moment": "moment",
                        "impulse_base": "acceleration", "sine_current": "current"}
 AXES = "xyz"
 MAX_SAMPLES = 1_000_000
-# a sine is sampled at least this often a period (the samples are exact, the plotted curve and
-# the peaks read from them are not beyond it); raised by itself up to AUTO_SAMPLES
+# a sine is sampled at least this often a period, an impulse A e^{-dt} as often per 2 pi / d
+# (the samples are exact, the plotted curve and the peaks read from them are not beyond it);
+# raised by itself up to AUTO_SAMPLES
 SAMPLES_PER_PERIOD = 10
 AUTO_SAMPLES = 100_001
 
@@ -158,9 +159,11 @@ class Scenario(BaseModel):
         return self
 
     def _samples_resolving_the_period(self) -> int:
-        """``samples``, raised to SAMPLES_PER_PERIOD a period of a sine of known frequency
-        (up to AUTO_SAMPLES: e.g. --frequency '1e9 Hz' drew an aliased curve, its peaks read
-        between the crests).
+        """``samples``, raised to SAMPLES_PER_PERIOD a period 2 pi / w of a sine of known
+        frequency, or a "period" 2 pi / d of an impulse A e^{-d t} (up to AUTO_SAMPLES: e.g.
+        --frequency '1e9 Hz' drew an aliased curve, its peaks read between the crests; an
+        impulse of decay 100 1/s over --duration '1e7 s' fell between the first two samples,
+        its peak reported as 5e-21 m instead of 1.6 mm).
 
         Raises
         ------
@@ -168,18 +171,22 @@ class Scenario(BaseModel):
             More than AUTO_SAMPLES would be needed (the scenario's own ``samples`` may be set
             up to MAX_SAMPLES).
         """
-        if self.frequency is None or not self.frequency > 0:
+        impulse = self.kind.startswith("impulse")
+        rate = self.decay if impulse else self.frequency
+        if rate is None or not rate > 0:
             return self.samples
-        periods = self.frequency * self.duration / (2 * math.pi)
+        periods = rate * self.duration / (2 * math.pi)
         needed = math.ceil(SAMPLES_PER_PERIOD * periods) + 1
         if needed <= self.samples:
             return self.samples
         if needed > AUTO_SAMPLES:
-            raise ValueError(f"a sine of {self.frequency / (2 * math.pi):.4g} Hz over "
-                             f"{self.duration:.4g} s is {periods:.4g} periods: at "
-                             f"{SAMPLES_PER_PERIOD} samples a period that is {needed:.4g} "
-                             f"samples, more than {AUTO_SAMPLES}; shorten the duration, lower "
-                             f"the frequency or set samples (<= {MAX_SAMPLES}) in the scenario")
+            what = (f"an impulse decaying at {rate:.4g} 1/s" if impulse else
+                    f"a sine of {rate / (2 * math.pi):.4g} Hz")
+            raise ValueError(f"{what} over {self.duration:.4g} s is {periods:.4g} periods "
+                             f"(2 pi / rate): at {SAMPLES_PER_PERIOD} samples a period that is "
+                             f"{needed:.4g} samples, more than {AUTO_SAMPLES}; shorten the "
+                             f"duration, lower the {'decay' if impulse else 'frequency'} or "
+                             f"set samples (<= {MAX_SAMPLES}) in the scenario")
         return needed
 
     @property
