@@ -120,3 +120,26 @@ def test_zero_amplitude_stays_at_equilibrium_and_has_no_relative_difference(tmp_
     assert out["nonlinear_vs_linear"]["max_relative_difference"] is None
     r = cli("simulate", MIM, "--scenario", "sine_force", "--amplitude", "0 N", "-o", tmp_path)
     assert r.exit_code == 0 and "zero reference" in r.stdout, r.output
+
+
+def test_manifest_records_the_scenario_as_run_and_the_inputs(zero_controller, tmp_path):
+    """The set's manifest names the scenario actually run (SI, overrides applied: '3 lbf' is
+    13.3446648 N) and the SHA-256 of each input (the config, the controller); before, a set
+    written with --amplitude could not be told from one of the config's amplitude, and a
+    closed-loop set did not say which controller made it."""
+    import hashlib
+
+    r = cli("simulate", MIM, "--scenario", "sine_force", "--amplitude", "3 lbf",
+            "--no-nonlinear", "-o", tmp_path / "o", "--json")
+    assert r.exit_code == 0, r.output
+    manifest = json.loads((tmp_path / "o" / "sine_force.manifest.json").read_text())
+    assert manifest["scenario"]["amplitude"] == pytest.approx(13.3446648, rel=1e-8)
+    assert manifest["scenario"]["frequency"] > 0 and manifest["scenario"]["kind"] == "sine_force"
+    sha = hashlib.sha256(MIM.read_bytes()).hexdigest()
+    assert manifest["inputs_sha256"] == {"CONFIG": sha}
+    _peaks(zero_controller, tmp_path / "c", "--amplitude", "4 N")
+    manifest = json.loads((tmp_path / "c" / "impulse_force_closed_loop.manifest.json")
+                          .read_text())
+    assert manifest["scenario"]["amplitude"] == 4.0
+    assert manifest["inputs_sha256"]["--controller"] == hashlib.sha256(
+        zero_controller.read_bytes()).hexdigest()

@@ -164,9 +164,13 @@ def check_simulation_outputs(out_dir, set_name: str, table_names, inputs) -> Non
 
 
 def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
-                        inputs=()) -> list[str]:
+                        inputs=(), scenario=None) -> list[str]:
     """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``
-    (:func:`simulation_files`; ``inputs``: the command's input files, default the config)."""
+    (:func:`simulation_files`; ``inputs``: the command's input files, default the config).
+    The manifest records the scenario as run (SI, overrides applied) and the SHA-256 of
+    every input file."""
+    import hashlib
+
     from ..config import config_meta
     from ..core.fileset import publish_set
 
@@ -174,7 +178,11 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
     csvs = dict(zip(paths, tables.values(), strict=True))
     inputs = list(inputs) or [("CONFIG", config_meta(config)["source"])]
     check_simulation_outputs(out_dir, set_name, tables, inputs)
-    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
+    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"],
+            "inputs_sha256": {label: hashlib.sha256(Path(path).read_bytes()).hexdigest()
+                              for label, path in inputs if path is not None}}
+    if scenario is not None:
+        info["scenario"] = scenario.model_dump()
     with publish_set([*csvs, png], manifest, info, "simulation", inputs) as files:
         for path, (header, data) in csvs.items():
             _write_csv(files.stage(path), header, data)
@@ -205,7 +213,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
     files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,
-                                inputs)
+                                inputs, runs_scenario(runs, scenario))
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
@@ -215,8 +223,15 @@ def write_simulation(out_dir, config, scenario, runs, inputs=()) -> dict:
 
     tables = {_table_name(scenario, label): run.columns() for label, run in runs.items()}
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs)
+    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs,
+                                runs_scenario(runs, scenario))
     return {**simulation_summary(scenario, runs), "files": files}
+
+
+def runs_scenario(runs, scenario):
+    """The scenario as run (a ``frequency_ratio`` resolved), else ``scenario``."""
+    first = next(iter(runs.values()), None)
+    return getattr(first, "scenario", None) or scenario
 
 
 def simulation_summary(scenario, runs) -> dict:
