@@ -28,6 +28,29 @@ def _override_si(text, dimension: str, option: str):
     return si
 
 
+def scenario_with_overrides(config, scenario_name, amplitude=None, frequency=None,
+                            duration=None):
+    """The config's scenario ``scenario_name`` with the command-line overrides (strings with
+    units or SI numbers; the amplitude's dimension follows the scenario kind) applied.
+
+    Raises
+    ------
+    ConfigError
+        An override of the wrong dimension or sign, or ``--frequency`` for an impulse.
+    """
+    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
+
+    kind = scenario_of(config, scenario_name).kind
+    if frequency is not None and kind.startswith("impulse"):   # not silently ignored
+        raise ConfigError("--frequency", f"the scenario is an impulse ({kind}: A e^-dt, no "
+                          "frequency); give it to a sine_* or base_* scenario", frequency)
+    return scenario_of(
+        config, scenario_name,
+        amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
+        frequency=_override_si(frequency, "frequency", "--frequency"),
+        duration=_override_si(duration, "time", "--duration"))
+
+
 def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,
              duration=None, out_dir=None):
     """``simulate``: a scenario on the linear model and (optionally) the nonlinear model.
@@ -42,18 +65,9 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     the runs will be written to are checked first (:func:`check_simulation_outputs`).
     """
     from ..analysis.scenario_response import run_linear_scenario
-    from ..config.sections.scenarios import AMPLITUDE_DIMENSION, scenario_of
 
     config = load(config_path)
-    kind = scenario_of(config, scenario_name).kind
-    if frequency is not None and kind.startswith("impulse"):   # not silently ignored
-        raise ConfigError("--frequency", f"the scenario is an impulse ({kind}: A e^-dt, no "
-                          "frequency); give it to a sine_* or base_* scenario", frequency)
-    scenario = scenario_of(
-        config, scenario_name,
-        amplitude=_override_si(amplitude, AMPLITUDE_DIMENSION[kind], "--amplitude"),
-        frequency=_override_si(frequency, "frequency", "--frequency"),
-        duration=_override_si(duration, "time", "--duration"))
+    scenario = scenario_with_overrides(config, scenario_name, amplitude, frequency, duration)
     if out_dir is not None:   # before the runs: they may take minutes
         labels = ["linear", "nonlinear"] if nonlinear else ["linear"]
         check_simulation_outputs(out_dir, scenario.name,
@@ -68,20 +82,20 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     return config, scenario, runs
 
 
-def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None):
+def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None,
+                         amplitude=None, frequency=None, duration=None):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
     saturated at ``requirements.budgets.current_limit`` (when one is configured). With
-    ``out_dir``, the files the runs will be written to are checked first."""
+    ``out_dir``, the files the runs will be written to are checked first; ``amplitude``,
+    ``frequency``, ``duration``: the overrides of :func:`scenario_with_overrides`."""
     from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run, saturated_run
     from ..config.sections.requirements import parse_requirements
-    from ..config.sections.scenarios import scenario_of
-
     config, model, controller = load_model_and_controller(config_path, controller_path)
     from ..analysis.closed_loop import close_loop
     from ..models import second_order
 
-    scenario = scenario_of(config, scenario_name)
+    scenario = scenario_with_overrides(config, scenario_name, amplitude, frequency, duration)
     limit = parse_requirements(config).budgets.current_limit
     labels = ["closed loop (linear)"] + ([f"currents saturated at {limit:g} A"]
                                          if limit is not None else [])
@@ -150,9 +164,13 @@ def check_simulation_outputs(out_dir, set_name: str, table_names, inputs) -> Non
 
 
 def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
-                        inputs=()) -> list[str]:
+                        inputs=(), scenario=None) -> list[str]:
     """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``
-    (:func:`simulation_files`; ``inputs``: the command's input files, default the config)."""
+    (:func:`simulation_files`; ``inputs``: the command's input files, default the config).
+    The manifest records the scenario as run (SI, overrides applied) and the SHA-256 of
+    every input file."""
+    import hashlib
+
     from ..config import config_meta
     from ..core.fileset import publish_set
 
@@ -160,7 +178,11 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
     csvs = dict(zip(paths, tables.values(), strict=True))
     inputs = list(inputs) or [("CONFIG", config_meta(config)["source"])]
     check_simulation_outputs(out_dir, set_name, tables, inputs)
-    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"]}
+    info = {"config_name": config.name, "config_sha256": config_meta(config)["sha256"],
+            "inputs_sha256": {label: hashlib.sha256(Path(path).read_bytes()).hexdigest()
+                              for label, path in inputs if path is not None}}
+    if scenario is not None:
+        info["scenario"] = scenario.model_dump()
     with publish_set([*csvs, png], manifest, info, "simulation", inputs) as files:
         for path, (header, data) in csvs.items():
             _write_csv(files.stage(path), header, data)
@@ -178,8 +200,9 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
 
     tables, peaks = {}, {}
     for label, run in runs.items():
-        header = ["t"] + [f"rel_pos.{a}" for a in "xyz"] + [f"rel_rot.{a}" for a in "xyz"] + [
-            from_ct(c) for c in run.coil_names]
+        header = (["t [s]"] + [f"rel_pos.{a} [m]" for a in "xyz"]
+                  + [f"rel_rot.{a} [rad]" for a in "xyz"]
+                  + [f"{from_ct(c)} [A]" for c in run.coil_names])
         data = np.column_stack([run.time, run.displacement, run.rotation, run.currents])
         tables[_table_name(scenario, label)] = (header, data)
         peaks[label] = {"rel_pos_m": run.peak_displacement, "rel_rot_rad": run.peak_rotation,
@@ -190,7 +213,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
     files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,
-                                inputs)
+                                inputs, runs_scenario(runs, scenario))
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
@@ -200,8 +223,15 @@ def write_simulation(out_dir, config, scenario, runs, inputs=()) -> dict:
 
     tables = {_table_name(scenario, label): run.columns() for label, run in runs.items()}
     fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs)
+    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs,
+                                runs_scenario(runs, scenario))
     return {**simulation_summary(scenario, runs), "files": files}
+
+
+def runs_scenario(runs, scenario):
+    """The scenario as run (a ``frequency_ratio`` resolved), else ``scenario``."""
+    first = next(iter(runs.values()), None)
+    return getattr(first, "scenario", None) or scenario
 
 
 def simulation_summary(scenario, runs) -> dict:
@@ -212,9 +242,10 @@ def simulation_summary(scenario, runs) -> dict:
     if "nonlinear" in runs:
         ref_label = "linear"
         ref = runs[ref_label].response
-        diff = np.max(np.abs(runs["nonlinear"].response - ref))
+        diff, peak = np.max(np.abs(runs["nonlinear"].response - ref)), np.max(np.abs(ref))
+        # a zero reference (--amplitude 0) has no relative difference (was diff / 1e-300)
         summary["nonlinear_vs_linear"] = {"reference": ref_label,
                                           "max_abs_difference": float(diff),
                                           "max_relative_difference":
-                                          float(diff / max(np.max(np.abs(ref)), 1e-300))}
+                                          float(diff / peak) if peak > 0 else None}
     return summary
