@@ -214,3 +214,54 @@ def test_worst_case_transmissibility_bounds_hold_on_rebuilt_models(mim_h2):
     assert gain_db(wc.worst) == pytest.approx(wc.lower_db, abs=1e-3)
     for s in np.linspace(0.5, 2.0, 7):
         assert gain_db({"umbilical_stiffness.all": s}) <= wc.upper_db + 1e-9
+
+
+def test_unstable_centre_of_the_box_has_margin_zero(mim_h2):
+    """A common stiffness scale in [0.5, 60]: the h2 loop is stable at the config's values
+    (scale 1) but unstable at the box centre 30.25 (a pole near 1 Hz, checked here on a model
+    rebuilt from the scaled config). The main loop theorem needs a stable centre, so the margin
+    is 0, the centre is the verified destabilizing set and nothing claims robust stability
+    (was: ZeroDivisionError from a destabilizing scale k = 0)."""
+    import json
+
+    from aris_ctl import load_config
+    from aris_ctl.analysis.closed_loop import close_loop
+    from aris_ctl.analysis.robustness import robust_stability
+    from aris_ctl.config.sections.uncertainty import UncertaintySpec
+    from aris_ctl.core.io import load_npz
+    from aris_ctl.design.uncertainty import perturbed_model, uncertain_model
+
+    config = load_config(ROOT / "configs" / "mim.yaml")
+    spec = UncertaintySpec.model_validate({"source": "test",
+                                           "umbilical_stiffness": {"all": [0.5, 60.0]}})
+    um = uncertain_model(config, spec)
+    K = load_npz(mim_h2)
+    centre = perturbed_model(config, um.params, {"umbilical_stiffness.all": 30.25})
+    assert np.linalg.eigvals(close_loop(centre, K).A).real.max() > 0
+    res = robust_stability(um, K, config, f_hz=np.logspace(-2, 2, 21))
+    assert not res.robustly_stable
+    assert res.margin_lower == 0.0 and res.margin_upper == 0.0
+    assert res.destabilizing == {"umbilical_stiffness.all": 30.25} and res.destabilizing_verified
+    data = json.loads(json.dumps(res.to_dict()), parse_constant=lambda c: 1 / 0)  # strict JSON
+    assert data["mu_upper_peak"] is None and "centre" in data["destabilizing_reason"]
+    assert len(data["f_hz"]) == len(data["mu_upper"]) == len(data["mu_lower"]) == 21
+
+
+def test_robustness_json_has_the_curves_and_says_why_no_set_was_found(mim_h2):
+    """The shipped MIM section and h2 design: no destabilizing real set in the box; the JSON
+    says why and holds the bounds per frequency (lower <= upper at each), in strict JSON."""
+    import json
+
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    r = CliRunner().invoke(app, ["robustness", str(ROOT / "configs" / "mim.yaml"),
+                                 "--controller", str(mim_h2), "--json", "--no-performance"])
+    assert r.exit_code == 0, r.output
+    rs = json.loads(r.stdout, parse_constant=lambda c: 1 / 0)["robust_stability"]
+    assert rs["destabilizing"] == {} and "trial directions" in rs["destabilizing_reason"]
+    up, low = np.array(rs["mu_upper"]), np.array(rs["mu_lower"])
+    assert len(rs["f_hz"]) == up.size == low.size >= 61
+    assert np.all(low <= up) and up.max() == rs["mu_upper_peak"]
+    assert rs["f_hz"][int(np.argmax(up))] == rs["frequency_hz"]

@@ -46,6 +46,7 @@ class RobustStability:
     destabilizing: dict = field(default_factory=dict)   # parameter -> scale factor
     destabilizing_verified: bool = False
     dg_frequencies: int = 0
+    reason: str = ""          # why ``destabilizing`` is what it is (empty set or centre)
 
     @property
     def margin_lower(self) -> float:
@@ -60,12 +61,27 @@ class RobustStability:
         return self.margin_lower >= 1.0
 
     def to_dict(self) -> dict:
-        return {"mu_upper_peak": self.mu_upper_peak, "mu_lower_peak": self.mu_lower_peak,
-                "frequency_hz": self.frequency_hz, "margin_lower": self.margin_lower,
-                "margin_upper": self.margin_upper, "gap": self.mu_upper_peak - self.mu_lower_peak,
+        """The JSON of the analysis: peaks, margins, the curves per frequency (JSON has no
+        inf: a non-finite number is null, e.g. mu at an unstable centre)."""
+        gap = self.mu_upper_peak - self.mu_lower_peak
+        return {"mu_upper_peak": _finite(self.mu_upper_peak),
+                "mu_lower_peak": _finite(self.mu_lower_peak),
+                "frequency_hz": _finite(self.frequency_hz),
+                "margin_lower": _finite(self.margin_lower),
+                "margin_upper": _finite(self.margin_upper), "gap": _finite(gap),
                 "destabilizing": self.destabilizing,
                 "destabilizing_verified": self.destabilizing_verified,
-                "dg_frequencies": self.dg_frequencies, "robustly_stable": self.robustly_stable}
+                "destabilizing_reason": self.reason,
+                "dg_frequencies": self.dg_frequencies, "robustly_stable": self.robustly_stable,
+                "f_hz": [float(v) for v in self.f_hz],
+                "mu_upper": [_finite(v) for v in self.mu_upper],
+                "mu_lower": [_finite(v) for v in self.mu_lower]}
+
+
+def _finite(v):
+    """A float for JSON, None when it is not finite."""
+    v = float(v)
+    return v if np.isfinite(v) else None
 
 
 def delta_loop(um: UncertainModel, controller, extra_in=(), extra_out=(),
@@ -108,6 +124,9 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
     scaled config (:func:`~aris_ctl.design.uncertainty.perturbed_model`).
     """
     f = np.logspace(-3, 3, 61) if f_hz is None else np.asarray(f_hz, float)
+    centre = _closed_poles(um, controller, {})
+    if centre.real.max(initial=-np.inf) >= 0:
+        return _unstable_centre(um, controller, config, f, centre)
     best_k, best_dir, crossings = None, None, []
     for d in um.box_directions(n_random, seed) if um.params else []:
         # tight tolerance: the crossing frequency must be exact for the grid point to see it
@@ -122,12 +141,35 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
     lower_peak = float(lower.max(initial=0.0))
     result = RobustStability(f, upper, lower, float(upper.max()), lower_peak,
                              float(f[int(np.argmax(upper))]), dg_frequencies=n_dg)
-    if best_k is not None:
+    if best_k is None:
+        result.reason = (f"none found along {len(um.box_directions(n_random, seed))} trial "
+                         f"directions up to {um.physical_limit():.4g} x the ranges (where a "
+                         "scale factor would reach 0)" if um.params else
+                         "no real parameter: only the complex block's per-frequency bound")
+    else:
         result.mu_lower_peak = max(lower_peak, 1.0 / best_k)
         deltas = {p: best_k * v for p, v in best_dir.items()}
         result.destabilizing = um.scales(deltas)
         if config is not None:
             result.destabilizing_verified = _verify(config, um, controller, deltas)
+    return result
+
+
+def _unstable_centre(um: UncertainModel, controller, config, f: np.ndarray,
+                     poles: np.ndarray) -> RobustStability:
+    """The result when the loop is unstable at the centre of the box (every delta 0).
+
+    The main loop theorem needs a stable M(s); here Delta = 0 itself destabilizes, so the
+    margin is 0 (mu infinite at every frequency) and the centre is the destabilizing set.
+    """
+    worst = poles[np.argmax(poles.real)]
+    inf = np.full(f.shape, np.inf)
+    result = RobustStability(f, inf, inf.copy(), np.inf, np.inf,
+                             float(abs(worst.imag) / (2 * np.pi)), destabilizing=um.scales({}),
+                             reason="the loop is unstable at the centre of the ranges "
+                                    f"(closed-loop pole {worst:.4g})")
+    if config is not None:
+        result.destabilizing_verified = _verify(config, um, controller, {})
     return result
 
 

@@ -276,14 +276,17 @@ def robustness_cmd(config: ConfigArg, controller: ControllerOpt,
     else:
         verdict = "PASS: robustly stable" if rs["robustly_stable"] else \
             "FAIL: robust stability not proven"
+        g = lambda v: "inf" if v is None else f"{v:.4g}"  # noqa: E731 (JSON null: not finite)
         typer.echo(f"{verdict} over the uncertainty ranges ({summary['source']}): mu upper "
-                   f"{rs['mu_upper_peak']:.4g} at {rs['frequency_hz']:.4g} Hz, lower "
-                   f"{rs['mu_lower_peak']:.4g}; stability margin {rs['margin_lower']:.4g} to "
-                   f"{rs['margin_upper']:.4g} x the ranges")
+                   f"{g(rs['mu_upper_peak'])} at {g(rs['frequency_hz'])} Hz, lower "
+                   f"{g(rs['mu_lower_peak'])}; stability margin {g(rs['margin_lower'])} to "
+                   f"{g(rs['margin_upper'])} x the ranges")
         if rs["destabilizing"]:
             worst = ", ".join(f"{k}={v:.4g}" for k, v in rs["destabilizing"].items())
             how = "verified by rebuild" if rs["destabilizing_verified"] else "LFT only"
             typer.echo(f"smallest destabilizing set found ({how}): {worst}")
+        if rs["destabilizing_reason"]:
+            typer.echo(f"destabilizing set: {rs['destabilizing_reason']}")
         for axis, rows in summary.get("robust_performance", {}).get(
                 "worst_case_transmissibility_db", {}).items():
             for f, r in rows.items():
