@@ -80,16 +80,19 @@ def test_unmodelled_block_is_input_multiplicative():
                                atol=1e-12 * max(1.0, np.abs(nominal.D).max()))
 
 
-BAD = [({"umbilical_stiffness": {"all": [-0.5, 2.0]}}, "uncertainty.umbilical_stiffness"),
-       ({"umbilical_damping": {"all": [1.0, 1.0]}}, "uncertainty.umbilical_damping"),
-       ({"force_constant": {"each": [1.2, 0.8]}}, "uncertainty.force_constant"),
+BAD = [({"umbilical_stiffness": {"all": [-0.5, 2.0]}}, "uncertainty.umbilical_stiffness.all: "),
+       ({"umbilical_damping": {"all": [1.0, 1.0]}}, "uncertainty.umbilical_damping.all: "),
+       ({"force_constant": {"each": [1.2, 0.8]}}, "uncertainty.force_constant.each: "),
        ({"umbilical_stiffness": {"no_such_umbilical": [0.5, 2.0]}},
         "uncertainty.umbilical_stiffness.no_such_umbilical"),
        ({"sensor_scale": {"gyro": [0.9, 1.1]}}, "uncertainty.sensor_scale.gyro"),
        ({"umbilical_stiffness": {"all": [0.5, 2.0], "each": [0.5, 2.0]}},
         "uncertainty.umbilical_stiffness"),
-       ({"umbilical_stiffness": {"all": [0.5, ".inf"]}}, "uncertainty.umbilical_stiffness"),
-       ({"color": "red"}, "uncertainty.color")]
+       ({"umbilical_stiffness": {"all": [0.5, ".inf"]}}, "uncertainty.umbilical_stiffness.all"),
+       ({"color": "red"}, "uncertainty.color"),
+       ({}, "uncertainty: names nothing uncertain"),
+       ({"umbilical_stiffness": {}, "distribution": "uniform"},
+        "uncertainty: names nothing uncertain")]
 
 
 @pytest.mark.parametrize("section, path", BAD)

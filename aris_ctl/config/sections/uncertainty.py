@@ -29,7 +29,7 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, ValidationError, field_validator
+from pydantic import Field, ValidationError
 
 from ...core.errors import ConfigError, validation_to_config_error
 from ..schema import Strict
@@ -50,17 +50,6 @@ class UncertaintySpec(Strict):
     unmodelled: WeightSpec | None = None
     distribution: Literal["uniform", "log_uniform"] = "uniform"
 
-    @field_validator(*SCALE_MAPS)
-    @classmethod
-    def _ranges(cls, v):
-        for key, (low, high) in v.items():
-            if not (np.isfinite(low) and np.isfinite(high)):
-                raise ValueError(f"{key}: a range must be finite (got [{low}, {high}])")
-            if not 0 < low < high:
-                raise ValueError(f"{key}: expected a scale range [low, high] with "
-                                 f"0 < low < high (got [{low}, {high}])")
-        return v
-
 
 def members(config, kind: str) -> list[str]:
     """What the scale map ``kind`` can name: umbilicals, actuators or measurement groups."""
@@ -69,6 +58,15 @@ def members(config, kind: str) -> list[str]:
     if kind == "force_constant":
         return [a.name for a in config.actuators]
     return list(SENSOR_GROUPS)
+
+
+def _check_ranges(spec: UncertaintySpec) -> None:
+    """Every range a finite scale range 0 < low < high, named by its key path."""
+    for kind in SCALE_MAPS:
+        for key, (low, high) in getattr(spec, kind).items():
+            if not (np.isfinite(low) and np.isfinite(high) and 0 < low < high):
+                raise ConfigError(f"uncertainty.{kind}.{key}", "expected a finite scale range "
+                                  "[low, high] with 0 < low < high", [low, high])
 
 
 def _check_keys(config, spec: UncertaintySpec) -> None:
@@ -93,5 +91,9 @@ def parse_uncertainty(config) -> UncertaintySpec | None:
         spec = UncertaintySpec.model_validate(section)
     except ValidationError as exc:
         raise validation_to_config_error(exc, prefix="uncertainty", model=UncertaintySpec) from None
+    _check_ranges(spec)
     _check_keys(config, spec)
+    if spec.unmodelled is None and not any(getattr(spec, kind) for kind in SCALE_MAPS):
+        raise ConfigError("uncertainty", "names nothing uncertain (expected at least one of "
+                          f"{', '.join(SCALE_MAPS)} or unmodelled)", sorted(section))
     return spec
