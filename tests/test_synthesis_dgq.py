@@ -233,3 +233,18 @@ def test_cli_bad_dgq_options_exit_2(tmp_path, new, key):
     r = _run("synthesize", "mu", cfg, "-o", str(tmp_path / "K.npz"))
     assert r.exit_code == 2, r.output
     assert key in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_reported_robust_stability_mu_is_the_peak_over_frequency(result, setup):
+    """info['mu_rs'] is the robust-stability peak over frequency, not that of the iteration's
+    4-per-decade points: no D-G bound of the loop (closed by python-control's interconnect,
+    not the synthesis algebra) on a dense grid over the band of the peak exceeds it by more
+    than a local optimum's spread (the full design's peak near 0.16 Hz lay between 0.1 and
+    0.178 Hz: 0.542 against a reported 0.507)."""
+    M = delta_loop(setup["um"], result.controller)
+    blocks = [(size, kind) for _, size, kind in setup["um"].blocks]
+    f = np.logspace(-2, 0, 121)
+    dense = max(dg_bound(np.asarray(M(2j * np.pi * x)), blocks) for x in f)
+    assert dense <= result.info["mu_rs"] * (1 + 5e-3)
+    analysed = robust_stability(setup["um"], result.controller).mu_upper_peak
+    assert result.info["mu_rs"] == pytest.approx(analysed, rel=1e-2)   # what robustness says

@@ -27,11 +27,12 @@ import numpy as np
 
 from ..design.uncertainty import (
     ROBUST_ISOLATION_HZ,
+    ROBUST_STABILITY_HZ,
     UncertainModel,
     perturbed_model,
     smallest_destabilizing,
 )
-from ..synthesis.dscales import dg_bound, mu_bounds
+from ..synthesis.dscales import dg_bound, refined_mu_bounds
 from .closed_loop import close_loop
 
 
@@ -123,7 +124,7 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
     With ``config`` the destabilizing point is verified by rebuilding the model from the
     scaled config (:func:`~aris_ctl.design.uncertainty.perturbed_model`).
     """
-    f = np.logspace(-3, 3, 61) if f_hz is None else np.asarray(f_hz, float)
+    f = np.asarray(ROBUST_STABILITY_HZ if f_hz is None else f_hz, float)
     centre = _closed_poles(um, controller, {})
     if centre.real.max(initial=-np.inf) >= 0:
         return _unstable_centre(um, controller, config, f, centre)
@@ -137,7 +138,8 @@ def robust_stability(um: UncertainModel, controller, config=None, f_hz=None,
             if best_k is None or k < best_k:
                 best_k, best_dir = k, d
     f = np.unique(np.concatenate([f, crossings]))   # the grid holds every crossing found
-    upper, lower, n_dg = mu_bounds(delta_loop(um, controller), _structure(um), f, budget)
+    f, upper, lower, n_dg = refined_mu_bounds(delta_loop(um, controller), _structure(um), f,
+                                              budget)
     lower_peak = float(lower.max(initial=0.0))
     result = RobustStability(f, upper, lower, float(upper.max()), lower_peak,
                              float(f[int(np.argmax(upper))]), dg_frequencies=n_dg)

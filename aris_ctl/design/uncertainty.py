@@ -42,6 +42,9 @@ AFFINE_TOL = 1e-9
 # Hz: where robust isolation is judged (``aris-ctl robustness``) and designed for (``synthesize
 # mu`` with the dgq solver): one point per decade of the isolation requirement's band
 ROBUST_ISOLATION_HZ = (0.01, 0.1, 1.0, 10.0)
+# Hz: the grid of robust-stability mu (``aris-ctl robustness`` and the mu a synthesis reports),
+# ten points per decade; the peak is refined between grid points on top of it
+ROBUST_STABILITY_HZ = tuple(np.logspace(-3, 3, 61))
 
 
 @dataclass(frozen=True)

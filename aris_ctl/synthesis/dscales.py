@@ -273,3 +273,51 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
         peak = max(peak, upper[i])
         done += 1
     return upper, np.minimum(lower, upper), done
+
+
+def refine_peak(M: ct.StateSpace, blocks, f_hz: np.ndarray, upper: np.ndarray,
+                rounds: int = 16) -> tuple[float, float]:
+    """(f, bound): the D-G bound maximized in log f between the grid neighbours of the grid's
+    largest ``upper`` (golden section, ``rounds`` steps: the bracket shrinks to 0.618^rounds).
+
+    A grid peak is that of the grid: a resonance between two points is under-reported, so
+    the peak claimed over frequency is the larger of the grid's and this refined one.
+    """
+    i = int(np.argmax(upper))
+    a, b = np.log(f_hz[max(i - 1, 0)]), np.log(f_hz[min(i + 1, len(f_hz) - 1)])
+    if not b > a:
+        return float(f_hz[i]), float(upper[i])
+
+    def bound(x):
+        return dg_bound(np.asarray(M(2j * np.pi * np.exp(x))).reshape(M.noutputs, M.ninputs),
+                        blocks)
+
+    r = 0.5 * (np.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    fc, fd = bound(c), bound(d)
+    for _ in range(rounds):
+        if fc >= fd:
+            b, d, fd = d, c, fc
+            c = b - r * (b - a)
+            fc = bound(c)
+        else:
+            a, c, fc = c, d, fd
+            d = a + r * (b - a)
+            fd = bound(d)
+    x, value = (c, fc) if fc >= fd else (d, fd)
+    return float(np.exp(x)), float(value)
+
+
+def refined_mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """:func:`mu_bounds` on ``f_hz`` plus the frequency of :func:`refine_peak` (the peak
+    between two grid points): (grid, upper, lower, number of D-G frequencies)."""
+    f_hz = np.asarray(f_hz, float)
+    upper, lower, n_dg = mu_bounds(M, blocks, f_hz, budget)
+    f_pk = refine_peak(M, blocks, f_hz, upper)[0]
+    if np.any(np.abs(f_hz - f_pk) <= 1e-9 * f_pk):
+        return f_hz, upper, lower, n_dg
+    up, low, _ = mu_bounds(M, blocks, np.array([f_pk]), 1)
+    order = np.argsort(np.append(f_hz, f_pk))
+    return (np.append(f_hz, f_pk)[order], np.append(upper, up)[order],
+            np.append(lower, low)[order], n_dg + 1)

@@ -37,6 +37,7 @@ import numpy as np
 from ..core.signals import to_ct_list
 from ..design.plant import PartitionedPlant
 from ..design.uncertainty import smallest_destabilizing
+from .dscales import refined_mu_bounds
 from .youla_basis import YoulaData
 
 
@@ -160,3 +161,14 @@ def rs_crossings(um, loop_abcd: tuple, k_max: float, tol: float = 1e-3) -> list[
         if f_hz is not None:
             out.append(f_hz)
     return sorted(set(np.round(out, 9)))
+
+
+def rs_mu_peak(um, plant: PartitionedPlant, K: tuple, f_hz) -> float:
+    """Robust-stability mu (D-G upper bound) peak of the loop closed by ``K`` (tuple, the
+    plant's u = K y): on ``f_hz`` and refined between its points
+    (:func:`~.dscales.refined_mu_bounds`), as ``aris-ctl robustness`` computes it."""
+    import control
+
+    M = control.ss(*delta_closed_loop(um, plant, K))
+    blocks = [(size, kind) for _, size, kind in um.blocks]
+    return float(refined_mu_bounds(M, blocks, np.asarray(f_hz, float))[1].max())

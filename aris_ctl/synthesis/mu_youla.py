@@ -65,6 +65,7 @@ import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
 from ..design.plant import PartitionedPlant
+from ..design.uncertainty import ROBUST_STABILITY_HZ
 from .dscales import Blocks, _Scalings, dg_bound
 from .mu_guards import Guard, isolation_guards, sensitivity_guards
 from .mu_loop import (
@@ -74,6 +75,7 @@ from .mu_loop import (
     loop,
     rp_points,
     rs_crossings,
+    rs_mu_peak,
 )
 from .result import SynthesisResult, channel_norms, make_result
 from .youla import minimal_controller, truncated_controller, youla_solution
@@ -458,7 +460,11 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     K, mu = _reduced(pr, plant, K, mu_full, region)
     crossings = rs_crossings(um, delta_closed_loop(um, plant, K), 1.0)   # inside the box
     h2_start = channel_norms(plant, K_start, mixed=True)["h2_norm"]
-    (rp0, rs0), (rp, rs) = _peaks(pr, mu_start), _peaks(pr, mu)
+    rp0, rp = _peaks(pr, mu_start)[0], _peaks(pr, mu)[0]
+    # robust stability as the analysis reports it: its grid, the points, refined peak
+    f_rs = np.unique(np.concatenate([ROBUST_STABILITY_HZ, crossings,
+                                     [pt.f_hz for pt in pr.points[pr.n_rp:]]]))
+    rs0, rs = (rs_mu_peak(um, plant, k, f_rs) for k in (K_start, K))
     info = {"solver": "dgq", "mu_solver": "dgq", "mu_rp_start": rp0, "mu_rp": rp,
             "mu_rs_start": rs0, "mu_rs": rs, "mu_rp_full_order": _peaks(pr, mu_full)[0],
             "rs_points": len(pr.points) - pr.n_rp, "destabilizing_hz_in_box": crossings,
