@@ -265,3 +265,25 @@ def test_robustness_json_has_the_curves_and_says_why_no_set_was_found(mim_h2):
     assert len(rs["f_hz"]) == up.size == low.size >= 61
     assert np.all(low <= up) and up.max() == rs["mu_upper_peak"]
     assert rs["f_hz"][int(np.argmax(up))] == rs["frequency_hz"]
+
+
+def test_check_of_a_discrete_controller_never_passes_robustness_unjudged(tmp_path, mim_h2):
+    """requirements.robustness.stability with a discrete controller: the mu analysis is of the
+    continuous loop, so check must not pass the requirement by leaving it out (it did: 27
+    rows, no robustness.stability, exit 0 even with a box whose centre is unstable)."""
+    import yaml
+    from typer.testing import CliRunner
+
+    from aris_ctl.app.cli import app
+
+    out = tmp_path / "flight"
+    r = CliRunner().invoke(app, ["export", str(mim_h2), "-o", str(out), "--config",
+                                 str(ROOT / "configs" / "mim.yaml")])
+    assert r.exit_code == 0, r.output
+    data = yaml.safe_load((ROOT / "configs" / "mim.yaml").read_text())
+    data["requirements"]["robustness"] = {"stability": True}
+    cfg = tmp_path / "robust.yaml"
+    cfg.write_text(yaml.safe_dump(data))
+    r = CliRunner().invoke(app, ["check", str(cfg), "--controller", str(out / "K_d.npz")])
+    assert r.exit_code == 1, r.output
+    assert "FAIL robustness.stability" in r.output and "discrete" in r.output

@@ -35,10 +35,20 @@ def mark_loosened(requirements, results: list[RequirementResult]) -> None:
 
 
 def judge_robustness(a: Analysis) -> list[RequirementResult]:
-    """The proven robust-stability margin 1/mu_upper against the required one."""
-    if a.mu is None:
-        return []
+    """The proven robust-stability margin 1/mu_upper against the required one.
+
+    Required but not analysed (a discrete controller: the mu analysis is of the continuous
+    loop; or an unstable nominal loop) is a failed row saying why, never a silent pass.
+    """
     need, mu = a.requirements.robustness.margin, a.mu
+    if mu is None:
+        if not a.requirements.robustness.stability:
+            return []
+        why = ("not proven for a discrete controller: the mu analysis is of the continuous "
+               "loop (judge the continuous controller it was sampled from)"
+               if a.sampled is not None else "not analysed: the nominal loop is unstable")
+        return [RequirementResult("robustness.stability", False, None, why, None, need,
+                                  "x ranges", "requirements.robustness")]
     return [RequirementResult(
         "robustness.stability", bool(mu.margin_lower >= need),
         float(20 * np.log10(max(mu.margin_lower, 1e-300) / need)),
