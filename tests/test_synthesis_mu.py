@@ -220,3 +220,20 @@ def test_a_given_start_is_iterate_zero_and_never_beaten_by_the_result(dk):
     poor = dksyn(p, ST, iterations=4, order=4, f_hz=F_HZ,
                  start=(k0.A, k0.B, k0.C, k0.D))
     assert poor.best >= 1 and poor.steps[poor.best].mu_peak < 0.9 * poor.steps[0].mu_peak
+
+
+def test_verified_peak_is_not_the_grid_peak():
+    """The reported mu_verified_upper bounds mu between the grid points too: on a coarse D-step
+    grid (one point per decade) no D-G bound of the result on a dense grid exceeds it by more
+    than the bound's own spread (was: the grid maximum; the shipped MIM dk design reported
+    3.419 where the D-G bound reaches 3.484 between two of its 40 points)."""
+    from aris_ctl.synthesis.mu import musyn_structured
+
+    p = distillation_rp()
+    coarse = np.logspace(-4, 2, 7) / (2 * np.pi)
+    res = musyn_structured(p, ST, iterations=2, order=2, f_hz=coarse)
+    dense = np.logspace(-4, 2, 241) / (2 * np.pi)
+    upper = verify_mu(p, ST, tuple(np.asarray(m) for m in (res.controller.A, res.controller.B,
+                                                           res.controller.C, res.controller.D)),
+                      dense, budget=len(dense))[0]
+    assert upper.max() <= res.info["mu_verified_upper"] * (1 + 2e-3)

@@ -275,37 +275,49 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
     return upper, np.minimum(lower, upper), done
 
 
-def refine_peak(M: ct.StateSpace, blocks, f_hz: np.ndarray, upper: np.ndarray,
-                rounds: int = 16) -> tuple[float, float]:
-    """(f, bound): the D-G bound maximized in log f between the grid neighbours of the grid's
-    largest ``upper`` (golden section, ``rounds`` steps: the bracket shrinks to 0.618^rounds).
+def _golden_max(g, a: float, b: float, rounds: int) -> tuple[float, float]:
+    """(x, g(x)): golden-section maximum of ``g`` on [a, b] (the bracket shrinks to
+    0.618^rounds of its width)."""
+    r = 0.5 * (np.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    gc, gd = g(c), g(d)
+    for _ in range(rounds):
+        if gc >= gd:
+            b, d, gd = d, c, gc
+            c = b - r * (b - a)
+            gc = g(c)
+        else:
+            a, c, gc = c, d, gd
+            d = a + r * (b - a)
+            gd = g(d)
+    return (c, gc) if gc >= gd else (d, gd)
 
-    A grid peak is that of the grid: a resonance between two points is under-reported, so
-    the peak claimed over frequency is the larger of the grid's and this refined one.
+
+def refine_peak(M: ct.StateSpace, blocks, f_hz: np.ndarray, upper: np.ndarray,
+                intervals: int = 3, rounds: int = 12) -> tuple[float, float]:
+    """(f, bound): the D-G bound maximized in log f inside the ``intervals`` grid intervals
+    whose larger end bound is largest (golden section, ``rounds`` steps each).
+
+    A grid peak is that of the grid: a resonance between two points is under-reported (and
+    need not lie next to the largest grid value), so the peak claimed over frequency is the
+    larger of the grid's and this refined one.
     """
+    f_hz, upper = np.asarray(f_hz, float), np.asarray(upper, float)
     i = int(np.argmax(upper))
-    a, b = np.log(f_hz[max(i - 1, 0)]), np.log(f_hz[min(i + 1, len(f_hz) - 1)])
-    if not b > a:
+    if f_hz.size < 2:
         return float(f_hz[i]), float(upper[i])
 
     def bound(x):
         return dg_bound(np.asarray(M(2j * np.pi * np.exp(x))).reshape(M.noutputs, M.ninputs),
                         blocks)
 
-    r = 0.5 * (np.sqrt(5.0) - 1.0)
-    c, d = b - r * (b - a), a + r * (b - a)
-    fc, fd = bound(c), bound(d)
-    for _ in range(rounds):
-        if fc >= fd:
-            b, d, fd = d, c, fc
-            c = b - r * (b - a)
-            fc = bound(c)
-        else:
-            a, c, fc = c, d, fd
-            d = a + r * (b - a)
-            fd = bound(d)
-    x, value = (c, fc) if fc >= fd else (d, fd)
-    return float(np.exp(x)), float(value)
+    ends = np.maximum(upper[:-1], upper[1:])
+    best = (float(f_hz[i]), float(upper[i]))
+    for j in np.argsort(-ends)[:intervals]:
+        x, value = _golden_max(bound, np.log(f_hz[j]), np.log(f_hz[j + 1]), rounds)
+        if value > best[1]:
+            best = (float(np.exp(x)), float(value))
+    return best
 
 
 def refined_mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40

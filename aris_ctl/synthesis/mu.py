@@ -55,7 +55,7 @@ import numpy as np
 from ..core.errors import SynthesisError
 from ..core.lti import abcd
 from ..design.plant import PartitionedPlant
-from .dscales import Blocks, mu_bounds, osborne_scaling
+from .dscales import Blocks, mu_bounds, osborne_scaling, refined_mu_bounds
 from .hinf import hinfsyn
 from .mu_fit import fit_scaling, freqresp, scaled_plant
 from .result import SynthesisResult, close_loop_abcd, make_result
@@ -353,7 +353,7 @@ def _fits(w, mu, d, order):
 
 
 def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
-              budget: int = 40) -> tuple[np.ndarray, np.ndarray]:
+              budget: int = 40, refine: bool = False) -> tuple[np.ndarray, ...]:
     """Fresh mixed real/complex mu bounds of the closed loop (analysis D-G scalings).
 
     Independent of the iteration: the closed loop is recomputed from ``K`` and the plant, the
@@ -362,7 +362,8 @@ def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
 
     Returns
     -------
-    (upper, lower) : ndarray on ``f_hz``
+    (upper, lower) : ndarray on ``f_hz``; with ``refine`` (f, upper, lower) on ``f_hz`` plus
+        the peak refined between its grid points (:func:`~.dscales.refined_mu_bounds`)
     """
     A, B, C, D = close_loop_abcd(plant, K)
     n = st.n_delta + st.perf_size
@@ -371,6 +372,8 @@ def verify_mu(plant: PartitionedPlant, st: MuStructure, K, f_hz: np.ndarray,
     Dp = np.zeros((n, n))
     Bp[:, :B.shape[1]], Cp[:C.shape[0]], Dp[:D.shape[0], :D.shape[1]] = B, C, D
     M = control.ss(A, Bp, Cp, Dp)
+    if refine:
+        return refined_mu_bounds(M, st.mixed_blocks(), f_hz, budget)[:3]
     upper, lower, _ = mu_bounds(M, st.mixed_blocks(), np.asarray(f_hz, float), budget)
     return upper, lower
 
@@ -403,10 +406,10 @@ def musyn_structured(plant: PartitionedPlant, st: MuStructure, verify: bool = Tr
     info["mu_complex_peak"] = float(mu.max())
     if verify:
         small = st.n_delta + st.perf_size <= 16      # D-G everywhere when it is cheap
-        upper, lower = verify_mu(plant, st, K, dk.f_hz,
-                                 budget=len(dk.f_hz) if small else VERIFY_BUDGET)
+        f, upper, lower = verify_mu(plant, st, K, dk.f_hz, refine=True,
+                                    budget=len(dk.f_hz) if small else VERIFY_BUDGET)
         info.update(mu_verified_upper=float(upper.max()), mu_verified_lower=float(lower.max()),
-                    mu_verified_hz=float(dk.f_hz[int(np.argmax(upper))]))
+                    mu_verified_hz=float(f[int(np.argmax(upper))]))
     return make_result(plant, K, "mu", dk.steps[dk.best].gamma, t0, info=info)
 
 
