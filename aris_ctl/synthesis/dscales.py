@@ -273,3 +273,63 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
         peak = max(peak, upper[i])
         done += 1
     return upper, np.minimum(lower, upper), done
+
+
+def _golden_max(g, a: float, b: float, rounds: int) -> tuple[float, float]:
+    """(x, g(x)): golden-section maximum of ``g`` on [a, b] (the bracket shrinks to
+    0.618^rounds of its width)."""
+    r = 0.5 * (np.sqrt(5.0) - 1.0)
+    c, d = b - r * (b - a), a + r * (b - a)
+    gc, gd = g(c), g(d)
+    for _ in range(rounds):
+        if gc >= gd:
+            b, d, gd = d, c, gc
+            c = b - r * (b - a)
+            gc = g(c)
+        else:
+            a, c, gc = c, d, gd
+            d = a + r * (b - a)
+            gd = g(d)
+    return (c, gc) if gc >= gd else (d, gd)
+
+
+def refine_peak(M: ct.StateSpace, blocks, f_hz: np.ndarray, upper: np.ndarray,
+                intervals: int = 3, rounds: int = 12) -> tuple[float, float]:
+    """(f, bound): the D-G bound maximized in log f inside the ``intervals`` grid intervals
+    whose larger end bound is largest (golden section, ``rounds`` steps each).
+
+    A grid peak is that of the grid: a resonance between two points is under-reported (and
+    need not lie next to the largest grid value), so the peak claimed over frequency is the
+    larger of the grid's and this refined one.
+    """
+    f_hz, upper = np.asarray(f_hz, float), np.asarray(upper, float)
+    i = int(np.argmax(upper))
+    if f_hz.size < 2:
+        return float(f_hz[i]), float(upper[i])
+
+    def bound(x):
+        return dg_bound(np.asarray(M(2j * np.pi * np.exp(x))).reshape(M.noutputs, M.ninputs),
+                        blocks)
+
+    ends = np.maximum(upper[:-1], upper[1:])
+    best = (float(f_hz[i]), float(upper[i]))
+    for j in np.argsort(-ends)[:intervals]:
+        x, value = _golden_max(bound, np.log(f_hz[j]), np.log(f_hz[j + 1]), rounds)
+        if value > best[1]:
+            best = (float(np.exp(x)), float(value))
+    return best
+
+
+def refined_mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """:func:`mu_bounds` on ``f_hz`` plus the frequency of :func:`refine_peak` (the peak
+    between two grid points): (grid, upper, lower, number of D-G frequencies)."""
+    f_hz = np.asarray(f_hz, float)
+    upper, lower, n_dg = mu_bounds(M, blocks, f_hz, budget)
+    f_pk = refine_peak(M, blocks, f_hz, upper)[0]
+    if np.any(np.abs(f_hz - f_pk) <= 1e-9 * f_pk):
+        return f_hz, upper, lower, n_dg
+    up, low, _ = mu_bounds(M, blocks, np.array([f_pk]), 1)
+    order = np.argsort(np.append(f_hz, f_pk))
+    return (np.append(f_hz, f_pk)[order], np.append(upper, up)[order],
+            np.append(lower, low)[order], n_dg + 1)
