@@ -596,7 +596,7 @@ def test_check_judges_a_continuous_design_discretized_by_matched(tmp_path):
     closed form: P = b/s (ZOH: bT/(z - 1)), one sample of delay, K = -k (s + a)/(s + c) ->
     K_d = -g (z - e^{-aT})/(z - e^{-cT}), g = k (a/c)(1 - e^{-cT})/(1 - e^{-aT}); u = K y:
     z (z - 1)(z - e^{-cT}) + b T g (z - e^{-aT}) = 0. A MIMO design: one line, exit 2."""
-    from aris_ctl.analysis.sampled import sampled_stability
+    from aris_ctl.analysis.sampled_loop import sampled_stability
 
     b, T, a, c = 2.0, 1e-3, 5.0, 50.0
     model = ct.ss([[0.0]], [[b]], [[1.0]], [[0.0]], inputs=["u:coil1"], outputs=["y:acc:x"])

@@ -10,7 +10,7 @@ import pytest
 
 from aris_ctl.analysis.check import analyze, run_check
 from aris_ctl.analysis.robust_margins import delay_margin, disk_margin
-from aris_ctl.analysis.sampled import sampled_stability
+from aris_ctl.analysis.sampled_loop import sampled_stability
 from aris_ctl.config.sections.requirements import parse_requirements
 from aris_ctl.core.errors import ConfigError
 from aris_ctl.testing.examples import pd_controller, sdof_isolator

@@ -41,7 +41,8 @@ from .judges import (
 from .margins import MarginData, margin_data
 from .noise import with_noise, with_noise_inputs
 from .robust_margins import delay_margin, disk_margin, output_loop_margins
-from .sampled import SampledStability, sampled_stability
+from .sampled import SampledStability
+from .sampled_loop import sampled_stability
 from .systems import as_statespace
 from .timedomain import scenario_runs
 from .verdict import Analysis, CheckResult, RequirementResult, RobustData

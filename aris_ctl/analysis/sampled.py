@@ -7,6 +7,8 @@ k + n; a fractional delay is rounded up, the conservative side); a continuous co
 discretized by Tustin, pre-warped at ``prewarp_hz`` when given. The discrete closed loop
 u = K_d y is stable iff every eigenvalue lies inside the unit circle. Exact at the sampling
 instants for a ZOH plant; intersample ripple is not part of a stability verdict.
+Here: the delay line, the controller's discretization and the verdict's record; the loop and
+:func:`~aris_ctl.analysis.sampled_loop.sampled_stability` are in ``sampled_loop``.
 
 References
 ----------
@@ -115,30 +117,3 @@ def discretize_controller(controller, sample_rate_hz: float, method: str = "tust
     opts = {"prewarp_frequency": 2 * np.pi * prewarp_hz} \
         if prewarp_hz and method == "tustin" else {}
     return ct.c2d(ct.ss(k.A, k.B, k.C, k.D), dt, method=method, **opts)
-
-
-def sampled_stability(model, controller, sample_rate_hz: float, delay_s: float,
-                      method: str = "tustin", prewarp_hz: float | None = None,
-                      amplifier_hz: float | None = None,
-                      anti_alias: tuple[float, int] | None = None) -> SampledStability:
-    """Stability of the ZOH-sampled loop with a computational delay (module docstring).
-
-    The loop is :func:`~aris_ctl.analysis.sampled_loop.sampled_loop` of the discretized
-    controller, the one ``check --discrete`` judges: ``amplifier_hz``, the coil current loop
-    as a first-order lag of that bandwidth on every coil, and ``anti_alias`` (corner Hz,
-    order), the analog filter on the measurements, are part of the continuous plant sampled.
-    """
-    from .sampled_loop import sampled_loop
-
-    k = as_statespace(controller, "controller")
-    kd = discretize_controller(k, sample_rate_hz, method, prewarp_hz)
-    kd = ct.ss(kd.A, kd.B, kd.C, kd.D, kd.dt, inputs=list(k.input_labels),
-               outputs=list(k.output_labels))
-    loop = sampled_loop(model, kd, delay_s, amplifier_hz, anti_alias)
-    a = np.asarray(loop.closed.A, float)
-    z = np.linalg.eigvals(a) if a.size else np.zeros(1)
-    j = int(np.argmax(np.abs(z)))
-    zmax, dt = float(abs(z[j])), float(kd.dt)
-    f = float(abs(np.log(z[j] + 0j)) / (2 * np.pi * dt)) if abs(z[j]) > 0 else float("inf")
-    return SampledStability(float(sample_rate_hz), loop.delay_samples, method, bool(zmax < 1.0),
-                            zmax, f)

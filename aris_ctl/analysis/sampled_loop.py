@@ -43,7 +43,12 @@ import numpy as np
 
 from ..core.fastfreq import freqresp
 from .closed_loop import _check_names, equivalent_poles
-from .sampled import checked_delay_samples, delay_line
+from .sampled import (
+    SampledStability,
+    checked_delay_samples,
+    delay_line,
+    discretize_controller,
+)
 from .systems import add_angular_acceleration, as_statespace, labels_with
 
 
@@ -221,3 +226,28 @@ def sampled_frequency_data(loop: SampledLoop, model, f_hz=None, point: str = "E"
         transmissibility=axis_responses(ol, loop, trans, f_hz, "-"),
         compliance=axis_responses(ol, loop, comp, f_hz, "-"),
         loop=loop_shapes(loop.discrete_model, loop.delayed, f_hz))
+
+
+def sampled_stability(model, controller, sample_rate_hz: float, delay_s: float,
+                      method: str = "tustin", prewarp_hz: float | None = None,
+                      amplifier_hz: float | None = None,
+                      anti_alias: tuple[float, int] | None = None) -> SampledStability:
+    """Stability of the ZOH-sampled loop with a computational delay (module docstring).
+
+    The loop is :func:`~aris_ctl.analysis.sampled_loop.sampled_loop` of the discretized
+    controller, the one ``check --discrete`` judges: ``amplifier_hz``, the coil current loop
+    as a first-order lag of that bandwidth on every coil, and ``anti_alias`` (corner Hz,
+    order), the analog filter on the measurements, are part of the continuous plant sampled.
+    """
+    k = as_statespace(controller, "controller")
+    kd = discretize_controller(k, sample_rate_hz, method, prewarp_hz)
+    kd = ct.ss(kd.A, kd.B, kd.C, kd.D, kd.dt, inputs=list(k.input_labels),
+               outputs=list(k.output_labels))
+    loop = sampled_loop(model, kd, delay_s, amplifier_hz, anti_alias)
+    a = np.asarray(loop.closed.A, float)
+    z = np.linalg.eigvals(a) if a.size else np.zeros(1)
+    j = int(np.argmax(np.abs(z)))
+    zmax, dt = float(abs(z[j])), float(kd.dt)
+    f = float(abs(np.log(z[j] + 0j)) / (2 * np.pi * dt)) if abs(z[j]) > 0 else float("inf")
+    return SampledStability(float(sample_rate_hz), loop.delay_samples, method, bool(zmax < 1.0),
+                            zmax, f)
