@@ -260,7 +260,35 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
             judged.append(RequirementResult(
                 name, bool(margin >= 0), float(margin), text + f", limit {limit:.4g} {unit}",
                 value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
+        rows = _point_rows(run, a.requirements.time_domain.points, b.rattlespace)
+        judged += [r for r in rows if r.judged]
+        info += [r for r in rows if not r.judged]
     return judged, info
+
+
+def _point_rows(run, listed: list[str], limit) -> list[RequirementResult]:
+    """The named flotor points' peak relative displacement in a run against the rattlespace:
+    judged for the ``listed`` points, reported for the others (worst one)."""
+    if limit is None or not run.point_peaks:
+        return []
+    name = f"time_domain.{run.name}.rattlespace_points"
+    rows = []
+    for judged, points in ((True, [p for p in listed if p in run.point_peaks]),
+                           (False, [p for p in run.point_peaks if p not in listed])):
+        if not points:
+            continue
+        worst = max(points, key=run.point_peaks.get)
+        value = run.point_peaks[worst]
+        margin = 20 * np.log10(limit / max(value, 1e-300))
+        where = (f"scenario {run.name}: peak relative displacement at {worst} {value:.4g} m ("
+                 + ", ".join(f"{p} {run.point_peaks[p]:.4g}" for p in points)
+                 + f"), limit {limit:.4g} m")
+        source = ("requirements.time_domain.points (closed-loop scenario peak)" if judged else
+                  "not judged: requirements.time_domain.points lists the points to judge")
+        rows.append(RequirementResult(name if judged else name + ".unlisted",
+                                      bool(margin >= 0), float(margin), where, value, limit,
+                                      "m", source, judged))
+    return rows
 
 
 def judge_rate(a: Analysis) -> list[RequirementResult]:

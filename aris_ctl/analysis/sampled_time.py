@@ -22,7 +22,7 @@ import numpy as np
 import scipy.linalg as la
 
 from ..core.signals import from_ct_list
-from .timedomain import ClosedLoopRun, _resolve, _result
+from .timedomain import ClosedLoopRun, _resolve, _result, with_point_peaks
 
 
 def _loop_matrices(loop, bw: np.ndarray, s: complex):
@@ -117,4 +117,5 @@ def sampled_scenario_runs(config, loop, names=None, current_limit=None) -> list[
     wanted = list(scen) if names is None else list(names)
     so = second_order(config)
     plant = ScenarioPlant(loop, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
-    return [sampled_run(loop, plant, scen[n], current_limit) for n in wanted]
+    return with_point_peaks([sampled_run(loop, plant, scen[n], current_limit)
+                             for n in wanted], config)

@@ -8,12 +8,15 @@ solution plus the matrix exponential on the time grid), so the peaks are those a
 points.
 
 Peaks: relative displacement |y.rel_pos.*| and rotation |y.rel_rot.*| per axis, coil current
-|u.*| per coil; with ``current_limit`` the fraction of time a coil would be saturated.
+|u.*| per coil; with ``current_limit`` the fraction of time a coil would be saturated; and the
+relative displacement of every named flotor point P (``E``, ``cm``, ``sensors.points``),
+d_P = d + theta x (r_P - r_pos) from the same run (small rotations, as the model's outputs):
+a rack that rotates moves its top farther than its bottom, where y.rel_pos is measured.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -43,6 +46,7 @@ class ClosedLoopRun:
     peak_current: float
     peak_current_coil: str
     saturated_fraction: float | None = None  # of samples with any |i| > limit
+    point_peaks: dict[str, float] = field(default_factory=dict)  # named point -> peak |d_P|
 
 
 def _cols(names, prefix):
@@ -97,7 +101,40 @@ def scenario_runs(config, model, controller, names=None, current_limit=None
     so = second_order(config)
     closed = close_loop(model, controller)
     plant = ScenarioPlant(closed, so.flotor_mass, so.flotor_inertia, so.mass, so.stiffness)
-    return [closed_loop_run(closed, plant, scen[n], current_limit) for n in wanted]
+    return with_point_peaks([closed_loop_run(closed, plant, scen[n], current_limit)
+                             for n in wanted], config)
+
+
+def point_offsets(config) -> dict[str, np.ndarray]:
+    """Each named flotor point (E, cm, ``sensors.points``) from the position point (m)."""
+    from ..models import flotor_points
+
+    position, points = flotor_points(config)
+    return {name: np.asarray(r, float) - position for name, r in points.items()}
+
+
+def with_point_peaks(runs: list[ClosedLoopRun], config) -> list[ClosedLoopRun]:
+    """``runs`` with :attr:`ClosedLoopRun.point_peaks` filled (module docstring).
+
+    >>> import numpy as np
+    >>> run = ClosedLoopRun("r", "k", np.zeros(1), np.array([[1e-3, 0, 0]]),
+    ...                     np.array([[0, 2e-3, 0]]), np.zeros((1, 0)), [], 1e-3, 2e-3, 0, "")
+    >>> top = {"top": np.array([0.0, 0.0, 2.0])}   # theta_y 2 mrad moves x at 2 m by 4 mm
+    >>> round(point_peaks(run, top)["top"], 6)
+    0.005
+    """
+    offsets = point_offsets(config)
+    for run in runs:
+        run.point_peaks = point_peaks(run, offsets)
+    return runs
+
+
+def point_peaks(run: ClosedLoopRun, offsets: dict[str, np.ndarray]) -> dict[str, float]:
+    """Peak |component| of d_P = d + theta x r_P over the run, for each offset r_P."""
+    if not run.displacement.size or run.rotation.shape != run.displacement.shape:
+        return {}
+    return {name: float(np.max(np.abs(run.displacement + np.cross(run.rotation, r)),
+                               initial=0.0)) for name, r in offsets.items()}
 
 
 def _linear_steady_state(a, bw_plant, plant_maps, controller, bw, coef, s) -> np.ndarray:

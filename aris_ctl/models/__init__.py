@@ -62,6 +62,13 @@ def _points(config) -> tuple[np.ndarray, np.ndarray, dict]:
     return accel, position, named
 
 
+def flotor_points(config) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The position point and the named flotor points (``E``, ``cm``, ``sensors.points``),
+    about the mass centre (m): where the model's ``y.rel_pos`` and ``a.<point>.*`` are."""
+    accel, position, named = _points(config)
+    return position, {"E": accel, "cm": np.zeros(3), **named}
+
+
 def config_actuation(config, model: SecondOrderModel | None = None) -> Actuation:
     """The :class:`~.actuation.Actuation` of a config's coils about its mass centre."""
     model = model if model is not None else second_order(config)

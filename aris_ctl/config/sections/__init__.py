@@ -71,6 +71,8 @@ def check_references(sections: dict, config=None) -> None:
     if design is not None and design.performance.acceleration is not None:
         points.append(("design.performance.acceleration.point",
                        design.performance.acceleration.point))
+    points += [(f"requirements.time_domain.points[{i}]", point)
+               for i, point in enumerate(reqs.time_domain.points)]
     for path, point in points:
         check_point(config, path, point)
     _check_coils(config, known)

@@ -319,11 +319,15 @@ class TimeDomainRequirement(Strict):
 
     For each scenario the linear closed loop is simulated; the peak relative displacement
     |y.rel_pos| per axis is judged against ``budgets.rattlespace`` and the peak coil current
-    against ``budgets.current_limit`` (limits left null are reported only).
+    against ``budgets.current_limit`` (limits left null are reported only). ``points``: named
+    flotor points (``E``, ``cm``, ``sensors.points`` names) whose peak relative displacement
+    (translation plus rotation times the lever arm) is judged against the rattlespace too;
+    the points not listed are reported (``time_domain.<scenario>.rattlespace_points``).
     """
 
     enabled: bool = True
     scenarios: list[str] = Field(default_factory=list)
+    points: list[str] = Field(default_factory=list)
     loosened: bool = False
 
     @model_validator(mode="after")
