@@ -101,3 +101,18 @@ def test_check_says_what_it_did_not_judge(tmp_path):
     assert r.exit_code == 0, r.output
     line = [ln for ln in r.output.splitlines() if ln.startswith("NOT JUDGED:")]
     assert line and "quasi_steady.rattlespace_points" in line[0] and "rack_top" in line[0]
+
+
+def test_a_table_page_with_long_rows_stays_on_the_page():
+    """The pass/fail page with the points rows (52-character names) ran off both edges."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    from aris_ctl.report.figures import table_page
+
+    rows = [[f"time_domain.scenario_{i}.rattlespace_points.unlisted", "info", "-",
+             "scenario: peak relative displacement at rack_top 0.04441 " * 2] for i in range(30)]
+    fig = table_page("t", ["requirement", "verdict", "worst margin [dB]", "where"], rows)
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    box = fig.axes[0].tables[0].get_window_extent(renderer)
+    assert box.x0 >= 0 and box.x1 <= fig.bbox.width

@@ -65,7 +65,13 @@ def _line(step: list[str], stdout: str) -> str:
                 f"{step[-1]}")
     if command == "report":
         return f"report -> {step[step.index('-o') + 1]}"
-    return stdout.strip().splitlines()[-1] if stdout.strip() else ""
+    lines = stdout.strip().splitlines()
+    if command == "check":   # the verdict, and what check reported but did not judge
+        verdict = [ln for ln in lines if ln.startswith(("PASS", "FAIL"))]
+        unjudged = [ln.split(":")[1].strip() for ln in lines if ln.startswith("NOT JUDGED:")]
+        return ((verdict[0] if verdict else "") + (
+            f"; NOT JUDGED beyond its limit: {', '.join(unjudged)}" if unjudged else ""))
+    return lines[-1] if lines else ""
 
 
 def _steps(config: str, out: Path) -> list[list[str]]:

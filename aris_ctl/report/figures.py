@@ -121,6 +121,7 @@ def table_page(title: str, header: list[str], rows: list[list[str]],
     table.set_fontsize(size)
     table.scale(1.0, 1.35 if len(rows) < 22 else 1.1)
     table.auto_set_column_width(list(range(len(header))))
+    _fit_width(fig, ax, table, size)
     colors = {True: "#d8f0d8", False: "#f6d0d0", None: "#eeeeee"}
     for i, st in enumerate(status or []):
         for j in range(len(header)):
@@ -130,6 +131,21 @@ def table_page(title: str, header: list[str], rows: list[list[str]],
     if note:
         fig.text(0.05, 0.02, note, fontsize=8, va="bottom", wrap=True)
     return fig
+
+
+def _fit_width(fig, ax, table, size: float) -> None:
+    """Shrink the font of a table wider than its axes until it fits (long requirement names
+    or texts otherwise run off both edges of the page)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    for _ in range(4):
+        ratio = (table.get_window_extent(renderer).width
+                 / max(ax.get_window_extent(renderer).width, 1.0))
+        if ratio <= 0.96:
+            return
+        size = size / ratio * 0.92
+        table.set_fontsize(size)   # the auto column widths follow the font at each draw
 
 
 def transmissibility_figure(f_hz, responses, limit_db=None, title: str = "",
