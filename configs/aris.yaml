@@ -405,6 +405,12 @@ design:
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
+      # the mass centre in x and y: the rack pivoted about its bottom (where y.rel_pos is
+      # measured) under the 1 ug quasi-steady load, 19.6 mrad, its top 44.5 mm out against
+      # the 12.7 mm rattlespace; with this penalty the worst flotor point moves 7.4 mm
+      # (quasi_steady) and 5.2 mm (crew_pushoff). z carries no quasi-steady load and keeps
+      # its isolation margin (weights 20 / 30 / 40 measured: 15.6 / 10.4 / 7.4 mm)
+      points: [{point: cm, axes: [x, y], weight: {shape: constant, gain: 40.0}}]
     current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}}
   disturbances:
     a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
@@ -419,15 +425,16 @@ design:
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force/torque disturbances -> weighted currents (close to the input complementary
   # sensitivity: the robust-stability channel of an input multiplicative uncertainty). The h2
-  # design gives that channel 0.2879; gamma 0.26 (0.9 x) is an active bound, solved by the
-  # Youla path in ~8.5 s (one BLAS thread): H2 2.63012 against 2.62655 (+0.14 %), channel
-  # 0.259996, controller balanced-truncated 150 -> 64 states (verified), check passes (input
-  # disk 7.68 dB, sampled 7.03 dB, delay margin 4.85 ms). The basis order search has a budget
+  # design gives that channel 0.2817; gamma 0.26 (0.92 x) is an active bound, solved by the
+  # Youla path in ~4.7 s (one BLAS thread): H2 2.68637 against 2.68302 (+0.12 %), channel
+  # 0.259972, controller of order 63 (balanced-truncated, verified), check passes (30
+  # requirements; input disk 7.71 dB, sampled 7.03 dB, delay margin 4.85 ms; measured
+  # 2026-12-24 with the mass-centre rattlespace penalty). The basis order search has a budget
   # of work (cutting-plane rounds), not of seconds: the same design on every machine.
   mixed:
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
-    gamma: 0.26     # representative: 0.9 x the h2 design's channel norm
+    gamma: 0.26     # representative: 0.92 x the h2 design's channel norm
   # Mixed sensitivity (MATLAB mixsyn, `aris-ctl synthesize mixsyn`): a relative-position
   # centering loop from the coil currents to y.rel_pos, S/T at the plant output. W1 asks for
   # |S| < 0.1 below 0.01 Hz (the flotor held centered against quasi-static stator motion), W2
@@ -460,7 +467,8 @@ design:
   # scalings), dQ on a 1 Hz Laguerre basis of order 8, guarded (mu_guards.py) so that the
   # disk margins, the nominal isolation and robust-stability mu stay at the mixed design's
   # levels on their grids (each may rise to 0.9 x its peak where it is lower). Measured
-  # 2026-12-23 by `aris-ctl robustness` (independent of the synthesis): robust isolation mu
+  # 2026-12-23, before the mass-centre rattlespace penalty and the finer mu peak search of
+  # 2026-12-24 (not re-measured since), by `aris-ctl robustness` (independent of the synthesis): robust isolation mu
   # 0.930 (mixed design 0.970), robust stability mu 0.613 (0.600), H2 +0.09 %, nominal z
   # transmissibility at 0.1 Hz -22.2 dB (mixed -24.4 dB; limit -20 dB), check passes (28
   # requirements); 114 s. `--solver dk` runs the D-K iteration (options below): it treats the
@@ -492,6 +500,7 @@ design:
       x_a: 100.0
       x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
       x_d: 36.0
+    point_weights: [{point: cm, axes: [x, y], weight: 1600.0}]   # the h2 design's mass-centre penalty (40 squared): worst flotor point 7.4 mm in quasi_steady
     current_weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}
     process_noise:
       a_in: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}

@@ -1,5 +1,6 @@
 """Rattlespace at the named flotor points: a rack that rotates moves its top farther than its
-bottom, where y.rel_pos is measured (time_domain.<scenario>.rattlespace_points)."""
+bottom, where y.rel_pos is measured (time_domain.<scenario>.rattlespace_points), and the
+design-side penalty on a point (design.performance.rattlespace.points)."""
 
 from __future__ import annotations
 
@@ -15,47 +16,64 @@ from aris_ctl.analysis.timedomain import scenario_runs
 from aris_ctl.app.cli import app
 from aris_ctl.config import load_config, parse_config
 from aris_ctl.core.errors import ConfigError
-from aris_ctl.models import build_model
+from aris_ctl.design.generalized import with_point_displacements
+from aris_ctl.models import build_model, flotor_points
 from aris_ctl.synthesis.problem import synthesize_from_config
 
 from .conftest import ROOT
 
 ARIS = ROOT / "configs" / "aris.yaml"
+LIMIT = 0.0127   # configs/aris.yaml budgets.rattlespace
+
+
+def _variant(edit) -> object:
+    raw = copy.deepcopy(yaml.safe_load(ARIS.read_text()))
+    edit(raw)
+    return parse_config(raw, "sha", str(ARIS))
+
+
+def _without_point_penalty(raw):   # the ARIS design before 2026-12-24
+    raw["design"]["performance"]["rattlespace"].pop("points")
 
 
 @pytest.fixture(scope="module")
-def aris_h2():
-    config = load_config(ARIS)
-    model = build_model(config)
-    return config, model, synthesize_from_config("h2", config, model)[0].controller
+def designs():
+    """(config, model, controller) of the shipped ARIS h2 design and of the same weights
+    without the mass-centre penalty."""
+    out = {}
+    for tag, config in (("shipped", load_config(ARIS)),
+                        ("no_penalty", _variant(_without_point_penalty))):
+        model = build_model(config)
+        out[tag] = config, model, synthesize_from_config("h2", config, model)[0].controller
+    return out
 
 
 def _loop_response(model, k, s, w_name, outputs):
     """The closed loop's response at ``s`` from ``w_name`` to ``outputs``, by the LFT of the
     model's and the controller's transfer matrices (u = K y), numpy alone. The state-space
     closed loop evaluated at 0.001 Hz loses ~0.5 % to conditioning (python-control's
-    interconnect reads 0.0052205 where this and the time run read 0.0052420)."""
+    interconnect read 0.0052205 where this and the time run read 0.0052420)."""
     ins, outs = list(model.input_labels), list(model.output_labels)
     iu = [ins.index(n) for n in k.output_labels]
     iy = [outs.index(n) for n in k.input_labels]
     a, b, c, d = (np.asarray(m, float) for m in (model.A, model.B, model.C, model.D))
 
     def g(rows, cols):
-        return c[rows] @ np.linalg.solve(s * np.eye(len(a)) - a, b[:, cols]) + d[np.ix_(rows,
-                                                                                     cols)]
+        return (c[rows] @ np.linalg.solve(s * np.eye(len(a)) - a, b[:, cols])
+                + d[np.ix_(rows, cols)])
     ak, bk, ck, dk = (np.atleast_2d(np.asarray(m, float)) for m in (k.A, k.B, k.C, k.D))
     kf = ck @ np.linalg.solve(s * np.eye(len(ak)) - ak, bk) + dk
     iw, io = [ins.index(w_name)], [outs.index(o) for o in outputs]
-    closed = g(iy, iu) @ kf
-    return (g(io, iw) + g(io, iu) @ kf @ np.linalg.solve(np.eye(len(iy)) - closed,
+    return (g(io, iw) + g(io, iu) @ kf @ np.linalg.solve(np.eye(len(iy)) - g(iy, iu) @ kf,
                                                           g(iy, iw)))[:, 0]
 
 
-def test_quasi_steady_peak_at_the_rack_top_is_the_frequency_response(aris_h2):
+@pytest.mark.parametrize("tag", ["shipped", "no_penalty"])
+def test_quasi_steady_peak_at_the_rack_top_is_the_frequency_response(designs, tag):
     """Steady sinusoid at 0.001 Hz: the peak of d_top = d + theta x (0, 0, 2 m) over the run
     equals A w^2 |G_top(jw)| per axis, G_top from the loop's transfer matrices
     (w.a_in.x in; y.rel_pos, y.rel_rot out; :func:`_loop_response`)."""
-    config, model, k = aris_h2
+    config, model, k = designs[tag]
     run = scenario_runs(config, model, k, ["quasi_steady"])[0]
     w = 2 * np.pi * 0.001
     outs = [*[f"y:rel_pos:{a}" for a in "xyz"], *[f"y:rel_rot:{a}" for a in "xyz"]]
@@ -64,43 +82,97 @@ def test_quasi_steady_peak_at_the_rack_top_is_the_frequency_response(aris_h2):
     expected = 0.248 * w**2 * np.max(np.abs(top))
     # 2001 samples over 2 periods: the sampled peak is within 1 - cos(pi / 1000) of it
     assert run.point_peaks["rack_top"] == pytest.approx(expected, rel=1e-5)
-    assert run.point_peaks["rack_top"] > 3 * run.peak_displacement   # the rotation's share
 
 
-def _with_points(points):
-    raw = yaml.safe_load(ARIS.read_text())
-    raw = copy.deepcopy(raw)
-    raw["requirements"]["time_domain"]["points"] = points
-    return parse_config(raw, "sha", str(ARIS))
+def test_every_flotor_point_is_judged_by_default(designs):
+    """The rack bottom alone (y.rel_pos) passed a design whose top moved 44.5 mm."""
+    rows = {}
+    for tag in designs:
+        config, model, k = designs[tag]
+        result = run_check(config, model, k)
+        rows[tag] = {r.name: r for r in result.requirements}
+        assert all(r.judged for r in result.requirements)
+    old = rows["no_penalty"]
+    assert old["time_domain.quasi_steady.rattlespace"].passed   # 5.2 mm at the bottom
+    top = old["time_domain.quasi_steady.rattlespace_points"]
+    assert not top.passed and top.value > 3 * LIMIT and "rack_top" in top.where
+    new = rows["shipped"]
+    assert all(r.passed for r in new.values()), [n for n, r in new.items() if not r.passed]
+    assert new["time_domain.quasi_steady.rattlespace_points"].value < 0.7 * LIMIT
+    assert len(new) == 30
 
 
-def test_listed_points_are_judged_against_the_rattlespace(aris_h2):
-    _, model, k = aris_h2
-    result = run_check(_with_points(["rack_top", "E"]), model, k)
-    rows = {r.name: r for r in result.requirements}
-    row = rows["time_domain.quasi_steady.rattlespace_points"]
-    assert not row.passed and row.value > 0.0127 and "rack_top" in row.where
-    assert not result.ok
-    # the same design judged on the default requirements: reported, not judged
-    info = {r.name: r for r in run_check(load_config(ARIS), model, k).info}
+def _points(points, loosened=False):
+    def edit(raw):
+        raw["requirements"]["time_domain"]["points"] = points
+        if loosened:
+            raw["requirements"]["time_domain"]["loosened"] = True
+    return edit
+
+
+@pytest.mark.parametrize("points", [["E", "rack_top"], ["E", "cm"], []])
+def test_leaving_a_point_out_is_loosening(points):
+    with pytest.raises(ConfigError, match=r"requirements\.time_domain.*loose"):
+        _variant(_points(points))
+
+
+def test_a_point_left_out_is_reported_and_said(designs, tmp_path):
+    config = _variant(_points(["E", "cm"], loosened=True))
+    _, model, k = designs["no_penalty"]
+    result = run_check(config, model, k)
+    info = {r.name: r for r in result.info}
     unlisted = info["time_domain.quasi_steady.rattlespace_points.unlisted"]
-    assert not unlisted.judged and unlisted.value == pytest.approx(row.value, rel=1e-12)
+    assert not unlisted.judged and not unlisted.passed and "rack_top" in unlisted.where
+    judged = {r.name: r for r in result.requirements}["time_domain.quasi_steady."
+                                                        "rattlespace_points"]
+    assert "LOOSENED" in judged.detail and "rack_top" not in judged.where
 
 
-@pytest.mark.parametrize("points, index", [(["Q"], 0), (["E", "top"], 1)])
-def test_a_point_that_names_no_flotor_point_is_refused(points, index):
-    with pytest.raises(ConfigError, match=rf"requirements\.time_domain\.points\[{index}\]"):
-        _with_points(points)
+@pytest.mark.parametrize("path, edit", [
+    ("requirements.time_domain.points[2]",
+     _points(["E", "cm", "rack_tp"], loosened=True)),
+    ("design.performance.rattlespace.points[0].point",
+     lambda raw: raw["design"]["performance"]["rattlespace"]["points"][0].update(point="Cm")),
+    ("design.lqg.point_weights[0].point",
+     lambda raw: raw["design"]["lqg"]["point_weights"][0].update(point="top")),
+])
+def test_a_point_that_names_no_flotor_point_is_refused(path, edit):
+    with pytest.raises(ConfigError, match=path.replace(".", r"\.").replace("[", r"\[")):
+        _variant(edit)
 
 
-def test_check_says_what_it_did_not_judge(tmp_path):
+def test_point_displacement_outputs_are_the_double_integral_of_the_point_acceleration():
+    """With the stator still, d_P'' = a_P: the model's a.cm (inertial acceleration of the
+    mass centre) against s^2 d.cm from with_point_displacements, for a force on the flotor."""
+    config = load_config(ARIS)
+    model = build_model(config)
+    position, points = flotor_points(config)
+    m = with_point_displacements(model, {"cm": points["cm"] - position,
+                                         "rack_top": points["rack_top"] - position})
+    ins, outs = list(m.input_labels), list(m.output_labels)
+    for w in ("w:a_d:x", "w:alpha_d:y"):
+        for s in (0.3j, 2j):
+            h = np.asarray(m(s))[:, ins.index(w)]
+            for p in ("cm", "rack_top"):
+                d = np.array([h[outs.index(f"d:{p}:{a}")] for a in "xyz"])
+                acc = np.array([h[outs.index(f"a:{p}:{a}")] for a in "xyz"])
+                assert np.allclose(s**2 * d, acc, rtol=1e-9, atol=1e-12 * np.abs(acc).max())
+
+
+def test_check_prints_what_it_left_unjudged(tmp_path):
+    cfg = tmp_path / "aris_loose.yaml"
+    raw = yaml.safe_load(ARIS.read_text())
+    raw["design"]["performance"]["rattlespace"].pop("points")
+    raw["requirements"]["time_domain"].update(points=[], loosened=True)
+    cfg.write_text(yaml.safe_dump(raw, sort_keys=False))
     path = tmp_path / "K.npz"
-    r = CliRunner().invoke(app, ["synthesize", "h2", str(ARIS), "-o", str(path)])
+    r = CliRunner().invoke(app, ["synthesize", "h2", str(cfg), "-o", str(path)])
     assert r.exit_code == 0, r.output
-    r = CliRunner().invoke(app, ["check", str(ARIS), "--controller", str(path)])
+    r = CliRunner().invoke(app, ["check", str(cfg), "--controller", str(path)])
     assert r.exit_code == 0, r.output
     line = [ln for ln in r.output.splitlines() if ln.startswith("NOT JUDGED:")]
     assert line and "quasi_steady.rattlespace_points" in line[0] and "rack_top" in line[0]
+    assert any(ln.startswith("LOOSENED:") for ln in r.output.splitlines())
 
 
 def test_a_table_page_with_long_rows_stays_on_the_page():
@@ -116,3 +188,28 @@ def test_a_table_page_with_long_rows_stays_on_the_page():
     fig.draw(renderer)
     box = fig.axes[0].tables[0].get_window_extent(renderer)
     assert box.x0 >= 0 and box.x1 <= fig.bbox.width
+
+
+def test_the_lqg_cost_reads_the_point_displacement():
+    """design.lqg.point_weights: z.point_pos.cm.x|y in the LQG plant, sqrt(1600) = 40 times
+    the mass centre's relative displacement (its rows against the d.cm rows)."""
+    from aris_ctl.config.sections.design import parse_design
+    from aris_ctl.synthesis.problem import design_plant
+
+    config = load_config(ARIS)
+    model = build_model(config)
+    plant = design_plant("lqg", config, model, parse_design(config.design))
+    z = [n for n in plant.z if n.startswith("z.point_pos")]
+    assert z == ["z.point_pos.cm.x", "z.point_pos.cm.y"]
+    position, points = flotor_points(config)
+    d = with_point_displacements(model, {"cm": points["cm"] - position})
+    h_plant = np.asarray(plant.to_statespace()(0.5j))
+    h_model = np.asarray(d(0.5j))
+    w = list(plant.w).index("w.a_in.x")
+    row = h_plant[list(plant.to_statespace().output_labels).index("z:point_pos:cm:x"), w]
+    ref = h_model[list(d.output_labels).index("d:cm:x"), list(d.input_labels).index("w:a_in:x")]
+    from aris_ctl.design.weights import weight
+
+    shaping = complex(weight(config.design["lqg"]["process_noise"]["a_in"])(0.5j))
+    # open loop (u = 0): sqrt(1600) times the model's d.cm.x, times the a_in noise shaping
+    assert row == pytest.approx(40.0 * ref * shaping, rel=1e-9)

@@ -260,7 +260,9 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
             judged.append(RequirementResult(
                 name, bool(margin >= 0), float(margin), text + f", limit {limit:.4g} {unit}",
                 value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
-        rows = _point_rows(run, a.requirements.time_domain.points, b.rattlespace)
+        listed = a.requirements.time_domain.points
+        rows = _point_rows(run, list(run.point_peaks) if listed is None else listed,
+                           b.rattlespace)
         judged += [r for r in rows if r.judged]
         info += [r for r in rows if not r.judged]
     return judged, info
@@ -268,7 +270,7 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
 
 def _point_rows(run, listed: list[str], limit) -> list[RequirementResult]:
     """The named flotor points' peak relative displacement in a run against the rattlespace:
-    judged for the ``listed`` points, reported for the others (worst one)."""
+    judged for the ``listed`` points (all by default), reported for the others (worst one)."""
     if limit is None or not run.point_peaks:
         return []
     name = f"time_domain.{run.name}.rattlespace_points"
@@ -283,8 +285,8 @@ def _point_rows(run, listed: list[str], limit) -> list[RequirementResult]:
         where = (f"scenario {run.name}: peak relative displacement at {worst} {value:.4g} m ("
                  + ", ".join(f"{p} {run.point_peaks[p]:.4g}" for p in points)
                  + f"), limit {limit:.4g} m")
-        source = ("requirements.time_domain.points (closed-loop scenario peak)" if judged else
-                  "not judged: requirements.time_domain.points lists the points to judge")
+        source = ("requirements.time_domain (closed-loop scenario peak at the flotor points)"
+                  if judged else "not judged: left out of requirements.time_domain.points")
         rows.append(RequirementResult(name if judged else name + ".unlisted",
                                       bool(margin >= 0), float(margin), where, value, limit,
                                       "m", source, judged))

@@ -250,8 +250,8 @@ def check_cmd(config: ConfigArg,
             typer.echo(f"LOOSENED: {note.removeprefix('LOOSENED ')}")
         for r in result.info:   # reported beyond its limit, though no requirement lists it
             if r.name.endswith(".rattlespace_points.unlisted") and not r.passed:
-                typer.echo(f"NOT JUDGED: {r.name}: {r.where} (list the points in "
-                           "requirements.time_domain.points to judge them)")
+                typer.echo(f"NOT JUDGED: {r.name}: {r.where} (left out of "
+                           "requirements.time_domain.points)")
     raise typer.Exit(result.exit_code)
 
 

@@ -92,6 +92,49 @@ class _Builder:
         return control.ss(sys)
 
 
+def with_point_displacements(model: control.StateSpace, offsets: dict) -> control.StateSpace:
+    """``model`` with outputs ``d:<point>:<axis>``: the relative displacement of each flotor
+    point at ``offsets[point]`` from the position point, d = rel_pos + theta x r (small
+    rotations, as the model's own outputs), a static map of ``y:rel_pos`` and ``y:rel_rot``.
+
+    >>> import control, numpy as np
+    >>> m = control.ss(-np.eye(6), np.eye(6), np.eye(6), np.zeros((6, 6)), outputs=[
+    ...     *[f"y:rel_pos:{a}" for a in "xyz"], *[f"y:rel_rot:{a}" for a in "xyz"]])
+    >>> d = with_point_displacements(m, {"top": np.array([0.0, 0.0, 2.0])})
+    >>> float(d.C[list(d.output_labels).index("d:top:x"), 4])   # theta_y moves x at 2 m
+    2.0
+    """
+    outs = list(model.output_labels)
+    pos = [outs.index(f"y:rel_pos:{a}") for a in "xyz"]
+    rot = [outs.index(f"y:rel_rot:{a}") for a in "xyz"]
+    c, d = np.asarray(model.C, float), np.asarray(model.D, float)
+    rows_c, rows_d, names = [c], [d], list(outs)
+    for point, r in offsets.items():
+        # theta x r = -skew(r) theta
+        sk = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        rows_c.append(c[pos] - sk @ c[rot])
+        rows_d.append(d[pos] - sk @ d[rot])
+        names += [f"d:{point}:{a}" for a in "xyz"]
+    return control.ss(model.A, model.B, np.vstack(rows_c), np.vstack(rows_d),
+                      inputs=list(model.input_labels), outputs=names,
+                      states=list(model.state_labels))
+
+
+def with_design_points(config, model: control.StateSpace, spec: DesignSpec):
+    """``model`` with the ``d:<point>:*`` outputs the design's rattlespace point penalties
+    need (:func:`with_point_displacements`; unchanged when it has them or none is asked)."""
+    penalties = spec.performance.rattlespace.points if spec.performance.rattlespace else []
+    wanted = [p.point for p in [*penalties, *spec.lqg.point_weights]
+              if f"d:{p.point}:x" not in list(model.output_labels)]
+    if not wanted:
+        return model
+    from ..models import flotor_points
+
+    position, points = flotor_points(config)
+    return with_point_displacements(model, {p: np.asarray(points[p]) - position
+                                            for p in dict.fromkeys(wanted)})
+
+
 def with_input_disturbance(model: control.StateSpace) -> control.StateSpace:
     """``model`` with inputs ``w:input:<coil>`` entering exactly like the coil currents."""
     ins = list(model.input_labels)
@@ -178,6 +221,14 @@ def _add_performance(b: _Builder, model, design: DesignSpec, controls: list[str]
             names = _axes(_labels(model, "y:rel_rot", "out"), design.rotations)
             b.add_output(names, perf.rattlespace.rotation_weight,
                          [f"z:rel_rot:{n.split(':')[-1]}" for n in names])
+        for pen in perf.rattlespace.points:
+            names = _axes(_labels(model, f"d:{pen.point}", "out"), pen.axes)
+            if not names:
+                raise ConfigError("design.performance.rattlespace.points", "the design model "
+                                  f"has no d.{pen.point} outputs (with_point_displacements)",
+                                  pen.point)
+            b.add_output(names, pen.weight,
+                         [f"z:point_pos:{pen.point}:{n.split(':')[-1]}" for n in names])
     if perf.current is not None:
         b.add_output(controls, perf.current.weight,
                      [f"z:u:{c.split(':', 1)[1]}" for c in controls])
@@ -267,7 +318,7 @@ def design_from_config(config, model: control.StateSpace) -> PartitionedPlant:
         spec = section
     else:
         spec = parse_design(section)
-    plant = build_generalized_plant(model, spec)
+    plant = build_generalized_plant(with_design_points(config, model, spec), spec)
     return plant.with_blocks(meta={**plant.meta, "config": getattr(config, "name", "")})
 
 
@@ -299,6 +350,14 @@ def lqg_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Part
         names = _labels(model, f"x:{state}", "out")
         if q != 0:
             b.add_output(names, _lqg_weight(q), ["z:" + n for n in names])
+    for pen in lq.point_weights:
+        names = _axes(_labels(model, f"d:{pen.point}", "out"), pen.axes)
+        if not names:
+            raise ConfigError("design.lqg.point_weights", "the design model has no "
+                              f"d.{pen.point} outputs (with_design_points)", pen.point)
+        if pen.weight != 0:
+            b.add_output(names, _lqg_weight(pen.weight),
+                         [f"z:point_pos:{pen.point}:{n.split(':')[-1]}" for n in names])
     controls = _labels(model, "u", "in")
     b.add_output(controls, _lqg_weight(lq.current_weight),
                  [f"z:u:{c.split(':', 1)[1]}" for c in controls])

@@ -38,7 +38,9 @@ def design_model(config, model, spec):
         model = delayed_model(model, implementation_lag(parse_controller(config)))
     if spec.rolloff is not None:
         model = filtered_model(model, weight(spec.rolloff), "rolloff")
-    return model
+    from ..design.generalized import with_design_points
+
+    return with_design_points(config, model, spec)
 
 
 def design_plant(method: str, config, model, spec) -> PartitionedPlant:

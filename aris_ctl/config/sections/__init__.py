@@ -71,11 +71,31 @@ def check_references(sections: dict, config=None) -> None:
     if design is not None and design.performance.acceleration is not None:
         points.append(("design.performance.acceleration.point",
                        design.performance.acceleration.point))
+    td = reqs.time_domain
     points += [(f"requirements.time_domain.points[{i}]", point)
-               for i, point in enumerate(reqs.time_domain.points)]
+               for i, point in enumerate(td.points or [])]
+    if design is not None and design.performance.rattlespace is not None:
+        points += [(f"design.performance.rattlespace.points[{i}].point", pen.point)
+                   for i, pen in enumerate(design.performance.rattlespace.points)]
+    if design is not None:
+        points += [(f"design.lqg.point_weights[{i}].point", pen.point)
+                   for i, pen in enumerate(design.lqg.point_weights)]
     for path, point in points:
         check_point(config, path, point)
+    _check_points_kept(config, td)
     _check_coils(config, known)
+
+
+def _check_points_kept(config, td) -> None:
+    """A ``time_domain.points`` list that leaves out a named flotor point loosens the default
+    (every one judged): refused without ``loosened: true``."""
+    left_out = [] if td.points is None else [n for n in config.acceleration_points()
+                                             if n not in td.points]
+    if left_out and not td.loosened:
+        raise ConfigError("requirements.time_domain.points", f"leaves out {left_out}: loosens "
+                          "the default time_domain requirement (every named flotor point); "
+                          "set requirements.time_domain.loosened: true to do so explicitly",
+                          td.points)
 
 
 def check_point(config, path: str, point: str) -> None:

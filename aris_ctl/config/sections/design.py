@@ -44,11 +44,29 @@ class Acceleration(Strict):
     weight: WeightSpec = Field(default_factory=lambda: WeightSpec(shape="constant", gain=1.0))
 
 
+class PointPenalty(Strict):
+    """Relative displacement of a named flotor point (E, cm, a ``sensors.points`` name),
+    d + theta x (r_P - r_pos), on ``axes``: a rack's top or mass centre kept in its gap."""
+
+    point: str
+    axes: list[Axis] = Field(default_factory=lambda: ["x", "y", "z"])
+    weight: WeightSpec = Field(default_factory=lambda: WeightSpec(shape="constant", gain=1.0))
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, v):
+        return unique_axes(v)
+
+
 class Rattlespace(Strict):
-    """Relative position (and optionally rotation) penalty: keeps the flotor in its gap."""
+    """Relative position (and optionally rotation) penalty: keeps the flotor in its gap.
+
+    ``points``: penalties on the relative displacement of named flotor points too
+    (z.point_pos.<point>.<axis>)."""
 
     weight: WeightSpec = Field(default_factory=lambda: WeightSpec(shape="constant", gain=1.0))
     rotation_weight: WeightSpec | None = None
+    points: list[PointPenalty] = Field(default_factory=list)
 
 
 class Current(Strict):
@@ -247,6 +265,20 @@ LQG_GROUPS = {"state_weights": {"x_a", "x_b", "x_c", "x_d", "x_e"},
               "sensor_noise": {"rel_pos", "rel_rot", "acc"}}
 
 
+class LqgPointWeight(Strict):
+    """LQG cost q d_P'd_P on the relative displacement d_P of a named flotor point (E, cm,
+    a ``sensors.points`` name) on ``axes`` (``weight``: an intensity or a weight spec)."""
+
+    point: str
+    axes: list[Axis] = Field(default_factory=lambda: ["x", "y", "z"])
+    weight: LqgWeight = 1.0
+
+    @field_validator("axes")
+    @classmethod
+    def _axes(cls, v):
+        return unique_axes(v)
+
+
 class Lqg(Strict):
     """Hampton's LQG: cost sum q_i x_i'x_i + r u'u, noise intensities, optionally shaped.
 
@@ -266,6 +298,9 @@ class Lqg(Strict):
     state_weights: dict[str, LqgWeight] = Field(
         default_factory=lambda: {"x_a": 1.0, "x_b": 0.0, "x_c": 1.0, "x_d": 1.0, "x_e": 0.0})
     current_weight: LqgWeight = 1.0
+    # cost on the relative displacement of named flotor points (an intensity or a shaping
+    # weight per entry, as state_weights): [{point: cm, axes: [x, y], weight: 1600}]
+    point_weights: list[LqgPointWeight] = Field(default_factory=list)
     process_noise: dict[str, LqgWeight] = Field(default_factory=lambda: {"a_in": 1.0})
     sensor_noise: dict[str, LqgWeight] = Field(
         default_factory=lambda: {"rel_pos": 1e-12, "rel_rot": 1e-12, "acc": 1e-10})

@@ -319,15 +319,16 @@ class TimeDomainRequirement(Strict):
 
     For each scenario the linear closed loop is simulated; the peak relative displacement
     |y.rel_pos| per axis is judged against ``budgets.rattlespace`` and the peak coil current
-    against ``budgets.current_limit`` (limits left null are reported only). ``points``: named
-    flotor points (``E``, ``cm``, ``sensors.points`` names) whose peak relative displacement
-    (translation plus rotation times the lever arm) is judged against the rattlespace too;
-    the points not listed are reported (``time_domain.<scenario>.rattlespace_points``).
+    against ``budgets.current_limit`` (limits left null are reported only). The peak relative
+    displacement of the named flotor points (translation plus rotation times the lever arm)
+    is judged against the rattlespace too (``time_domain.<scenario>.rattlespace_points``):
+    ``points`` null (default) judges every one (``E``, ``cm`` and the ``sensors.points``);
+    a list that leaves one out loosens the requirement (the others are then reported).
     """
 
     enabled: bool = True
     scenarios: list[str] = Field(default_factory=list)
-    points: list[str] = Field(default_factory=list)
+    points: list[str] | None = None
     loosened: bool = False
 
     @model_validator(mode="after")
@@ -336,8 +337,14 @@ class TimeDomainRequirement(Strict):
         return self
 
     def loosened_keys(self) -> list[str]:
-        """Off (the listed scenarios' peaks are then not judged)."""
-        return [] if self.enabled else ["enabled"]
+        """Off (the listed scenarios' peaks are then not judged), or the mass centre or E
+        left out of ``points`` (a ``sensors.points`` name left out: checked with the config,
+        :func:`aris_ctl.config.sections.check_references`)."""
+        keys = [] if self.enabled else ["enabled"]
+        # with loosened: true an explicit list is marked (the config may name more points)
+        if self.points is not None and (self.loosened or not {"E", "cm"} <= set(self.points)):
+            keys.append("points")
+        return keys
 
 
 class RobustnessRequirement(Strict):
