@@ -170,8 +170,9 @@ def test_check_prints_what_it_left_unjudged(tmp_path):
     assert r.exit_code == 0, r.output
     r = CliRunner().invoke(app, ["check", str(cfg), "--controller", str(path)])
     assert r.exit_code == 0, r.output
-    line = [ln for ln in r.output.splitlines() if ln.startswith("NOT JUDGED:")]
-    assert line and "quasi_steady.rattlespace_points" in line[0] and "rack_top" in line[0]
+    line = [ln for ln in r.output.splitlines()
+            if ln.startswith("NOT JUDGED: time_domain.quasi_steady.rattlespace_points")]
+    assert line and "rack_top" in line[0]
     assert any(ln.startswith("LOOSENED:") for ln in r.output.splitlines())
 
 
@@ -213,3 +214,21 @@ def test_the_lqg_cost_reads_the_point_displacement():
     shaping = complex(weight(config.design["lqg"]["process_noise"]["a_in"])(0.5j))
     # open loop (u = 0): sqrt(1600) times the model's d.cm.x, times the a_in noise shaping
     assert row == pytest.approx(40.0 * ref * shaping, rel=1e-9)
+
+
+def test_budgets_report_the_sigma_displacement_of_every_flotor_point(designs):
+    """The 3 sigma budgets at the named points, beside the judged one. ARIS's x_a states are
+    the mass centre's displacement, so the budget's rel_disp (from the states) and the cm
+    entry (y.rel_pos + theta x r, another derivation) must agree."""
+    config, model, k = designs["shipped"]
+    result = run_check(config, model, k)
+    judged = {r.name: r for r in result.requirements}
+    info = {r.name: r for r in result.info}
+    for ax in "xyz":
+        row = info[f"budget.rel_disp_points.{ax}"]
+        assert not row.judged
+        cm = float(row.where.split("cm ")[1].split(",")[0].split(")")[0])
+        assert cm == pytest.approx(judged[f"budget.rel_disp.{ax}"].value, rel=2e-3)
+    # the rack top is over the rattlespace (README: not judged yet)
+    assert not info["budget.rel_disp_points.y"].passed
+    assert "rack_top" in info["budget.rel_disp_points.y"].where

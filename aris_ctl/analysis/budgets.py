@@ -15,7 +15,7 @@ References
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import control as ct
 import numpy as np
@@ -54,6 +54,8 @@ class Budgets:
     acceleration: list[BudgetItem]
     sigma: float
     f_range_hz: tuple[float, float]
+    # d:<point>:* outputs of the loop (analysis.check adds them): the named flotor points
+    points: list[BudgetItem] = field(default_factory=list)
 
 
 def _inputs(sys) -> list[str]:
@@ -119,12 +121,15 @@ def budgets(closed: ct.StateSpace, env: EnvironmentPSD, sigma: float = 3.0,
         f"y:rel_pos:{ax}" for ax in AXES if f"y:rel_pos:{ax}" in outs]
     cur = [o for o in outs if o.startswith("u:")]
     acc = [f"a:{point}:{ax}" for ax in AXES if f"a:{point}:{ax}" in outs]
+    pts = [o for o in outs if o.startswith("d:")]
     last = lambda lab: lab.split(":")[-1]  # noqa: E731
-    labels = list(dict.fromkeys(disp + cur + acc))
+    labels = list(dict.fromkeys(disp + cur + acc + pts))
     # one response for every budget output: one LU per frequency, not one per kind
     values = dict(zip(labels, rms(closed, labels, env), strict=True)) if labels else {}
     return Budgets(
         displacement=_items(disp, values, sigma, "m", lambda s: f"rel_disp.{last(s)}"),
         current=_items(cur, values, sigma, "A", lambda s: f"current.{last(s)}"),
         acceleration=_items(acc, values, sigma, "m/s^2", lambda s: f"accel.{last(s)}"),
-        sigma=sigma, f_range_hz=(float(env.freq_hz[0]), float(env.freq_hz[-1])))
+        sigma=sigma, f_range_hz=(float(env.freq_hz[0]), float(env.freq_hz[-1])),
+        points=_items(pts, values, sigma, "m", lambda s: "rel_disp." + ".".join(
+            s.split(":")[1:])))

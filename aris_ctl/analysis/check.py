@@ -146,6 +146,19 @@ def _memo_key(config, model, controller, f_hz) -> str | None:
     return h.hexdigest()
 
 
+
+def budget_model(model, config):
+    """The model the budgets and bands are computed on: the sensor-noise inputs
+    (:mod:`.noise`) and, with a config, the displacement ``d:<point>:*`` of every named
+    flotor point (reported beside the budgets: a rotating rack moves its top most)."""
+    noisy = with_noise_inputs(model)
+    if config is None or getattr(config, "flotor", None) is None:
+        return noisy
+    from ..design.generalized import with_point_displacements
+    from .timedomain import point_offsets
+
+    return with_point_displacements(noisy, point_offsets(config))
+
 def analyze(config, model, controller, f_hz=None) -> Analysis:
     """Close the loop and compute every analysis of the report and the check.
 
@@ -184,7 +197,8 @@ def _analyze(config, model, controller, f_hz) -> Analysis:
         return analyze_sampled(config, model, controller, reqs, env, f_hz)
     closed, opened = close_loop(model, controller), open_loop(model)
     # the budgets and bands see the sensor noise too (analysis.noise), on their own loop
-    noisy, env_noise = close_loop(with_noise_inputs(model), controller), with_noise(env, config)
+    noisy, env_noise = close_loop(budget_model(model, config), controller), with_noise(env,
+                                                                                     config)
     freq = frequency_data(model, controller, f_hz, point=reqs.isolation.point)
     iss = reqs.iss_vibratory
     bands = third_octave_bands(iss.f_min / TWO_PI, iss.f_max / TWO_PI, iss.band_base)
@@ -235,7 +249,7 @@ def analyze_sampled(config, model, controller, reqs, env, f_hz=None) -> Analysis
     loop = sampled_loop(model, controller, delay, _hz(spec.amplifier_bandwidth),
                         anti_alias_of(spec))
     # sensor noise enters before the anti-alias filter and the sampler (analysis.noise)
-    noisy = sampled_loop(with_noise_inputs(model), controller, delay,
+    noisy = sampled_loop(budget_model(model, config), controller, delay,
                          _hz(spec.amplifier_bandwidth), anti_alias_of(spec))
     env_noise = with_noise(env, config)
     opened = open_loop(model)

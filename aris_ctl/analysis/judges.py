@@ -139,7 +139,30 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
                 f"budget.{it.name}", bool(margin >= 0), float(margin),
                 where + f", {what} {limit:.4g} {it.unit}", it.peak, limit, it.unit,
                 f"requirements.budgets ({what})"))
-    return judged, info
+    return judged, info + _point_budget_rows(b, req.rattlespace)
+
+
+def _point_budget_rows(b, limit) -> list[RequirementResult]:
+    """The sigma displacement of the named flotor points per axis, worst point, against the
+    rattlespace: reported, not judged (the shipped ARIS rack top is over it; README)."""
+    if limit is None or not b.points:
+        return []
+    rows = []
+    for ax in ("x", "y", "z"):
+        items = [it for it in b.points if it.name.endswith(f".{ax}")]
+        if not items:
+            continue
+        worst = max(items, key=lambda it: it.peak)
+        margin = 20 * np.log10(limit / max(worst.peak, 1e-300))
+        where = (f"{b.sigma:g} sigma relative displacement at {worst.name.split('.')[1]} "
+                 f"{worst.peak:.4g} m (" + ", ".join(
+                     f"{it.name.split('.')[1]} {it.peak:.4g}" for it in items)
+                 + f"), rattlespace {limit:.4g} m")
+        rows.append(RequirementResult(f"budget.rel_disp_points.{ax}", bool(margin >= 0),
+                                      float(margin), where, worst.peak, limit, "m",
+                                      "not judged: the budgets judge one point (x_a or "
+                                      "y.rel_pos)", False))
+    return rows
 
 
 def margin_result(name, passed, value, limit, unit, where, req, detail="") -> RequirementResult:

@@ -248,10 +248,9 @@ def check_cmd(config: ConfigArg,
                               for part in r.detail.split(";") if "LOOSENED" in part)
         for note in notes:
             typer.echo(f"LOOSENED: {note.removeprefix('LOOSENED ')}")
-        for r in result.info:   # reported beyond its limit, though no requirement lists it
-            if r.name.endswith(".rattlespace_points.unlisted") and not r.passed:
-                typer.echo(f"NOT JUDGED: {r.name}: {r.where} (left out of "
-                           "requirements.time_domain.points)")
+        for r in result.info:   # reported beyond its limit, though no requirement judges it
+            if not r.passed:
+                typer.echo(f"NOT JUDGED: {r.name}: {r.where} ({r.source})")
     raise typer.Exit(result.exit_code)
 
 
