@@ -151,13 +151,15 @@ def budget_model(model, config):
     """The model the budgets and bands are computed on: the sensor-noise inputs
     (:mod:`.noise`) and, with a config, the displacement ``d:<point>:*`` of every named
     flotor point (reported beside the budgets: a rotating rack moves its top most)."""
-    noisy = with_noise_inputs(model)
-    if config is None or getattr(config, "flotor", None) is None:
-        return noisy
     from ..design.generalized import with_point_displacements
     from .timedomain import point_offsets
 
-    return with_point_displacements(noisy, point_offsets(config))
+    noisy = with_noise_inputs(model)
+    outs = list(noisy.output_labels)
+    offsets = point_offsets(config) if config is not None else {}
+    if not offsets or not {"y:rel_pos:x", "y:rel_rot:x"} <= set(outs):
+        return noisy
+    return with_point_displacements(noisy, offsets)
 
 def analyze(config, model, controller, f_hz=None) -> Analysis:
     """Close the loop and compute every analysis of the report and the check.

@@ -106,8 +106,12 @@ def scenario_runs(config, model, controller, names=None, current_limit=None
 
 
 def point_offsets(config) -> dict[str, np.ndarray]:
-    """Each named flotor point (E, cm, ``sensors.points``) from the position point (m)."""
+    """Each named flotor point (E, cm, ``sensors.points``) from the position point (m); none
+    for a config-like object without sensors (a test fixture)."""
     from ..models import flotor_points
+
+    if getattr(config, "sensors", None) is None:
+        return {}
 
     position, points = flotor_points(config)
     return {name: np.asarray(r, float) - position for name, r in points.items()}
