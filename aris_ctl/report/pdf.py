@@ -212,7 +212,8 @@ def robust_margins_page(a: Analysis, result: CheckResult):
 def passfail_page(result: CheckResult):
     rows = [[r.name, "PASS" if r.passed else "FAIL", _fmt(r.worst_margin_db, ".2f"),
              r.where[:95]] for r in result.requirements]
-    rows += [[r.name, "info", "-", f"{r.where[:70]} ({r.source})"] for r in result.info]
+    rows += [[r.name, "info" if r.passed else "info: over", "-", f"{r.where[:70]} ({r.source})"]
+             for r in result.info]   # "over": beyond its limit, reported but not judged
     status = [r.passed for r in result.requirements] + [None] * len(result.info)
     verdict = "PASS" if result.ok else "FAIL"
     return F.table_page(f"Requirements: pass/fail (overall {verdict})",
