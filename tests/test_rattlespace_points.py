@@ -17,7 +17,7 @@ from aris_ctl.app.cli import app
 from aris_ctl.config import load_config, parse_config
 from aris_ctl.core.errors import ConfigError
 from aris_ctl.design.generalized import with_point_displacements
-from aris_ctl.models import build_model, flotor_points
+from aris_ctl.models import build_model, point_offsets
 from aris_ctl.synthesis.problem import synthesize_from_config
 
 from .conftest import ROOT
@@ -146,9 +146,8 @@ def test_point_displacement_outputs_are_the_double_integral_of_the_point_acceler
     mass centre) against s^2 d.cm from with_point_displacements, for a force on the flotor."""
     config = load_config(ARIS)
     model = build_model(config)
-    position, points = flotor_points(config)
-    m = with_point_displacements(model, {"cm": points["cm"] - position,
-                                         "rack_top": points["rack_top"] - position})
+    offsets = point_offsets(config)
+    m = with_point_displacements(model, {"cm": offsets["cm"], "rack_top": offsets["rack_top"]})
     ins, outs = list(m.input_labels), list(m.output_labels)
     for w in ("w:a_d:x", "w:alpha_d:y"):
         for s in (0.3j, 2j):
@@ -202,8 +201,7 @@ def test_the_lqg_cost_reads_the_point_displacement():
     plant = design_plant("lqg", config, model, parse_design(config.design))
     z = [n for n in plant.z if n.startswith("z.point_pos")]
     assert z == ["z.point_pos.cm.x", "z.point_pos.cm.y"]
-    position, points = flotor_points(config)
-    d = with_point_displacements(model, {"cm": points["cm"] - position})
+    d = with_point_displacements(model, {"cm": point_offsets(config)["cm"]})
     h_plant = np.asarray(plant.to_statespace()(0.5j))
     h_model = np.asarray(d(0.5j))
     w = list(plant.w).index("w.a_in.x")

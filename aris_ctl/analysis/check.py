@@ -146,20 +146,19 @@ def _memo_key(config, model, controller, f_hz) -> str | None:
     return h.hexdigest()
 
 
-
 def budget_model(model, config):
     """The model the budgets and bands are computed on: the sensor-noise inputs
     (:mod:`.noise`) and, with a config, the displacement ``d:<point>:*`` of every named
     flotor point (reported beside the budgets: a rotating rack moves its top most)."""
     from ..design.generalized import with_point_displacements
-    from .timedomain import point_offsets
+    from ..models import point_offsets
 
     noisy = with_noise_inputs(model)
-    outs = list(noisy.output_labels)
-    offsets = point_offsets(config) if config is not None else {}
-    if not offsets or not {"y:rel_pos:x", "y:rel_rot:x"} <= set(outs):
+    offsets = point_offsets(config)
+    if not offsets or not {"y:rel_pos:x", "y:rel_rot:x"} <= set(noisy.output_labels):
         return noisy
     return with_point_displacements(noisy, offsets)
+
 
 def analyze(config, model, controller, f_hz=None) -> Analysis:
     """Close the loop and compute every analysis of the report and the check.

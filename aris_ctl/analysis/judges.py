@@ -134,9 +134,9 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
                 info.append(RequirementResult(f"budget.{it.name}", True, None, where, it.peak,
                                               None, it.unit, f"no {what} configured", False))
                 continue
-            margin = 20 * np.log10(limit / max(it.peak, 1e-300))
+            margin = _db_margin(limit, it.peak)
             judged.append(RequirementResult(
-                f"budget.{it.name}", bool(margin >= 0), float(margin),
+                f"budget.{it.name}", bool(margin >= 0), margin,
                 where + f", {what} {limit:.4g} {it.unit}", it.peak, limit, it.unit,
                 f"requirements.budgets ({what})"))
     return judged, info + _point_budget_rows(b, req.rattlespace)
@@ -145,24 +145,34 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
 def _point_budget_rows(b, limit) -> list[RequirementResult]:
     """The sigma displacement of the named flotor points per axis, worst point, against the
     rattlespace: reported, not judged (the shipped ARIS rack top is over it; README)."""
-    if limit is None or not b.points:
+    if limit is None:
         return []
     rows = []
     for ax in ("x", "y", "z"):
-        items = [it for it in b.points if it.name.endswith(f".{ax}")]
-        if not items:
-            continue
-        worst = max(items, key=lambda it: it.peak)
-        margin = 20 * np.log10(limit / max(worst.peak, 1e-300))
-        where = (f"{b.sigma:g} sigma relative displacement at {worst.name.split('.')[1]} "
-                 f"{worst.peak:.4g} m (" + ", ".join(
-                     f"{it.name.split('.')[1]} {it.peak:.4g}" for it in items)
-                 + f"), rattlespace {limit:.4g} m")
-        rows.append(RequirementResult(f"budget.rel_disp_points.{ax}", bool(margin >= 0),
-                                      float(margin), where, worst.peak, limit, "m",
-                                      "not judged: the budgets judge one point (x_a or "
-                                      "y.rel_pos)", False))
+        peaks = {it.name.split(".")[1]: it.peak for it in b.points if it.name.endswith(f".{ax}")}
+        if peaks:
+            rows.append(_worst_point_row(
+                f"budget.rel_disp_points.{ax}", peaks, limit,
+                f"{b.sigma:g} sigma relative displacement", "rattlespace",
+                "not judged: the budgets judge one point (x_a or y.rel_pos)", False))
     return rows
+
+
+def _worst_point_row(name, peaks: dict[str, float], limit, what: str, limit_name: str,
+                     source: str, judged: bool) -> RequirementResult:
+    """One row for the worst of the named points' ``peaks`` (m) against ``limit``."""
+    worst = max(peaks, key=peaks.get)
+    where = (f"{what} at {worst} {peaks[worst]:.4g} m ("
+             + ", ".join(f"{p} {v:.4g}" for p, v in peaks.items())
+             + f"), {limit_name} {limit:.4g} m")
+    margin = _db_margin(limit, peaks[worst])
+    return RequirementResult(name, bool(margin >= 0), margin, where, peaks[worst], limit, "m",
+                             source, judged)
+
+
+def _db_margin(limit: float, value: float) -> float:
+    """20 log10(limit / value): >= 0 passes."""
+    return float(20 * np.log10(limit / max(value, 1e-300)))
 
 
 def margin_result(name, passed, value, limit, unit, where, req, detail="") -> RequirementResult:
@@ -279,9 +289,9 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
                 info.append(RequirementResult(name, True, None, text, value, None, unit,
                                               f"no {what} budget configured", False))
                 continue
-            margin = 20 * np.log10(limit / max(value, 1e-300))
+            margin = _db_margin(limit, value)
             judged.append(RequirementResult(
-                name, bool(margin >= 0), float(margin), text + f", limit {limit:.4g} {unit}",
+                name, bool(margin >= 0), margin, text + f", limit {limit:.4g} {unit}",
                 value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
         listed = a.requirements.time_domain.points
         rows = _point_rows(run, list(run.point_peaks) if listed is None else listed,
@@ -294,25 +304,20 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
 def _point_rows(run, listed: list[str], limit) -> list[RequirementResult]:
     """The named flotor points' peak relative displacement in a run against the rattlespace:
     judged for the ``listed`` points (all by default), reported for the others (worst one)."""
-    if limit is None or not run.point_peaks:
+    if limit is None:
         return []
     name = f"time_domain.{run.name}.rattlespace_points"
+    what = f"scenario {run.name}: peak relative displacement"
     rows = []
     for judged, points in ((True, [p for p in listed if p in run.point_peaks]),
                            (False, [p for p in run.point_peaks if p not in listed])):
-        if not points:
-            continue
-        worst = max(points, key=run.point_peaks.get)
-        value = run.point_peaks[worst]
-        margin = 20 * np.log10(limit / max(value, 1e-300))
-        where = (f"scenario {run.name}: peak relative displacement at {worst} {value:.4g} m ("
-                 + ", ".join(f"{p} {run.point_peaks[p]:.4g}" for p in points)
-                 + f"), limit {limit:.4g} m")
-        source = ("requirements.time_domain (closed-loop scenario peak at the flotor points)"
-                  if judged else "not judged: left out of requirements.time_domain.points")
-        rows.append(RequirementResult(name if judged else name + ".unlisted",
-                                      bool(margin >= 0), float(margin), where, value, limit,
-                                      "m", source, judged))
+        if points:
+            rows.append(_worst_point_row(
+                name if judged else name + ".unlisted", {p: run.point_peaks[p] for p in points},
+                limit, what, "limit",
+                "requirements.time_domain (closed-loop scenario peak at the flotor points)"
+                if judged else "not judged: left out of requirements.time_domain.points",
+                judged))
     return rows
 
 

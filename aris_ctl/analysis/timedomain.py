@@ -105,18 +105,6 @@ def scenario_runs(config, model, controller, names=None, current_limit=None
                              for n in wanted], config)
 
 
-def point_offsets(config) -> dict[str, np.ndarray]:
-    """Each named flotor point (E, cm, ``sensors.points``) from the position point (m); none
-    for a config-like object without sensors (a test fixture)."""
-    from ..models import flotor_points
-
-    if getattr(config, "sensors", None) is None:
-        return {}
-
-    position, points = flotor_points(config)
-    return {name: np.asarray(r, float) - position for name, r in points.items()}
-
-
 def with_point_peaks(runs: list[ClosedLoopRun], config) -> list[ClosedLoopRun]:
     """``runs`` with :attr:`ClosedLoopRun.point_peaks` filled (module docstring).
 
@@ -127,6 +115,8 @@ def with_point_peaks(runs: list[ClosedLoopRun], config) -> list[ClosedLoopRun]:
     >>> round(point_peaks(run, top)["top"], 6)
     0.005
     """
+    from ..models import point_offsets
+
     offsets = point_offsets(config)
     for run in runs:
         run.point_peaks = point_peaks(run, offsets)

@@ -128,11 +128,10 @@ def with_design_points(config, model: control.StateSpace, spec: DesignSpec):
               if f"d:{p.point}:x" not in list(model.output_labels)]
     if not wanted:
         return model
-    from ..models import flotor_points
+    from ..models import point_offsets
 
-    position, points = flotor_points(config)
-    return with_point_displacements(model, {p: np.asarray(points[p]) - position
-                                            for p in dict.fromkeys(wanted)})
+    offsets = point_offsets(config)
+    return with_point_displacements(model, {p: offsets[p] for p in dict.fromkeys(wanted)})
 
 
 def with_input_disturbance(model: control.StateSpace) -> control.StateSpace:
@@ -221,17 +220,23 @@ def _add_performance(b: _Builder, model, design: DesignSpec, controls: list[str]
             names = _axes(_labels(model, "y:rel_rot", "out"), design.rotations)
             b.add_output(names, perf.rattlespace.rotation_weight,
                          [f"z:rel_rot:{n.split(':')[-1]}" for n in names])
-        for pen in perf.rattlespace.points:
-            names = _axes(_labels(model, f"d:{pen.point}", "out"), pen.axes)
-            if not names:
-                raise ConfigError("design.performance.rattlespace.points", "the design model "
-                                  f"has no d.{pen.point} outputs (with_point_displacements)",
-                                  pen.point)
-            b.add_output(names, pen.weight,
-                         [f"z:point_pos:{pen.point}:{n.split(':')[-1]}" for n in names])
+        _add_point_outputs(b, model, perf.rattlespace.points,
+                           "design.performance.rattlespace.points", lambda w: w)
     if perf.current is not None:
         b.add_output(controls, perf.current.weight,
                      [f"z:u:{c.split(':', 1)[1]}" for c in controls])
+
+
+def _add_point_outputs(b: _Builder, model, penalties, key: str, as_weight) -> None:
+    """z.point_pos.<point>.<axis>: each penalty's weight (``as_weight`` of it) on the model's
+    ``d:<point>:*`` outputs (:func:`with_design_points`) on its axes."""
+    for pen in penalties:
+        names = _axes(_labels(model, f"d:{pen.point}", "out"), pen.axes)
+        if not names:
+            raise ConfigError(key, f"the design model has no d.{pen.point} outputs "
+                              "(with_design_points)", pen.point)
+        b.add_output(names, as_weight(pen.weight),
+                     [f"z:point_pos:{pen.point}:{n.split(':')[-1]}" for n in names])
 
 
 def _select(names: list[str], prefixes: list[str]) -> list[str] | None:
@@ -350,14 +355,8 @@ def lqg_generalized_plant(model: control.StateSpace, design: DesignSpec) -> Part
         names = _labels(model, f"x:{state}", "out")
         if q != 0:
             b.add_output(names, _lqg_weight(q), ["z:" + n for n in names])
-    for pen in lq.point_weights:
-        names = _axes(_labels(model, f"d:{pen.point}", "out"), pen.axes)
-        if not names:
-            raise ConfigError("design.lqg.point_weights", "the design model has no "
-                              f"d.{pen.point} outputs (with_design_points)", pen.point)
-        if pen.weight != 0:
-            b.add_output(names, _lqg_weight(pen.weight),
-                         [f"z:point_pos:{pen.point}:{n.split(':')[-1]}" for n in names])
+    _add_point_outputs(b, model, [p for p in lq.point_weights if p.weight != 0],
+                       "design.lqg.point_weights", _lqg_weight)
     controls = _labels(model, "u", "in")
     b.add_output(controls, _lqg_weight(lq.current_weight),
                  [f"z:u:{c.split(':', 1)[1]}" for c in controls])

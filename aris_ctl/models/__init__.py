@@ -62,11 +62,15 @@ def _points(config) -> tuple[np.ndarray, np.ndarray, dict]:
     return accel, position, named
 
 
-def flotor_points(config) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-    """The position point and the named flotor points (``E``, ``cm``, ``sensors.points``),
-    about the mass centre (m): where the model's ``y.rel_pos`` and ``a.<point>.*`` are."""
+def point_offsets(config) -> dict[str, np.ndarray]:
+    """Each named flotor point (``E``, ``cm``, ``sensors.points``: the model's ``a.<point>.*``)
+    from the position point (``y.rel_pos``), in m; none for a config-like object without
+    sensors (a test fixture)."""
+    if getattr(config, "sensors", None) is None:
+        return {}
     accel, position, named = _points(config)
-    return position, {"E": accel, "cm": np.zeros(3), **named}
+    return {name: np.asarray(r, float) - position
+            for name, r in {"E": accel, "cm": np.zeros(3), **named}.items()}
 
 
 def config_actuation(config, model: SecondOrderModel | None = None) -> Actuation:

@@ -265,18 +265,11 @@ LQG_GROUPS = {"state_weights": {"x_a", "x_b", "x_c", "x_d", "x_e"},
               "sensor_noise": {"rel_pos", "rel_rot", "acc"}}
 
 
-class LqgPointWeight(Strict):
+class LqgPointWeight(PointPenalty):
     """LQG cost q d_P'd_P on the relative displacement d_P of a named flotor point (E, cm,
     a ``sensors.points`` name) on ``axes`` (``weight``: an intensity or a weight spec)."""
 
-    point: str
-    axes: list[Axis] = Field(default_factory=lambda: ["x", "y", "z"])
     weight: LqgWeight = 1.0
-
-    @field_validator("axes")
-    @classmethod
-    def _axes(cls, v):
-        return unique_axes(v)
 
 
 class Lqg(Strict):
