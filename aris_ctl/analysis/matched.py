@@ -15,22 +15,31 @@ import numpy as np
 ORIGIN_ST = 1e-10
 
 
-def _zpk(k: ct.StateSpace) -> tuple[np.ndarray, np.ndarray, float]:
+def siso_zpk(k: ct.StateSpace, radius: float | None = None
+             ) -> tuple[np.ndarray, np.ndarray, float]:
     """(finite zeros, poles, gain) of a SISO state-space, from its minimal realization:
     zeros by SLICOT AB08ND, poles by eig, the gain from the response at a point away from
     both (not from transfer-function coefficients, whose rounded leading terms would add
-    spurious zeros near infinity)."""
+    spurious zeros near infinity).
+
+    The point is the first of eight on the circle of ``radius`` (default 1 + the largest
+    |root|; 1, the unit circle, for a discrete channel) farther than 1e-3 ``radius`` from
+    every root (the last one if none is).
+    """
     scale = max(float(np.abs(k.B).max() * np.abs(k.C).max()), 1e-300)
-    k = ct.minreal(ct.ss(k.A, k.B, k.C, k.D), tol=1e-10 * np.sqrt(scale), verbose=False)
+    k = ct.minreal(ct.ss(k.A, k.B, k.C, k.D, k.dt), tol=1e-10 * np.sqrt(scale),
+                   verbose=False)
     poles = np.linalg.eigvals(np.asarray(k.A, float)) if k.nstates else np.zeros(0)
     zeros = np.atleast_1d(k.zeros()) if k.nstates else np.zeros(0)
     zeros = zeros[np.isfinite(zeros)]
     roots = np.concatenate([poles, zeros])
-    size = 1.0 + (np.abs(roots).max() if roots.size else 0.0)
-    s0 = next(s for s in size * np.exp(1j * (0.377 + 0.5 * np.arange(8)))
-              if roots.size == 0 or np.min(np.abs(roots - s)) > 1e-3 * size)
+    if radius is None:
+        radius = 1.0 + (np.abs(roots).max() if roots.size else 0.0)
+    for s0 in radius * np.exp(1j * (0.377 + 0.5 * np.arange(8))):
+        if roots.size == 0 or np.min(np.abs(roots - s0)) > 1e-3 * radius:
+            break
     h0 = complex(np.squeeze(k(s0)))
-    return zeros, poles, float(np.real(h0 * np.prod(s0 - poles) / np.prod(s0 - zeros)))
+    return zeros, poles, float(np.real(h0 / (np.prod(s0 - zeros) / np.prod(s0 - poles))))
 
 
 def matched(k: ct.StateSpace, dt: float) -> ct.StateSpace:
@@ -54,7 +63,7 @@ def matched(k: ct.StateSpace, dt: float) -> ct.StateSpace:
     """
     if not k.nstates:
         return ct.ss([], [], [], k.D, dt)
-    zeros, poles, g = _zpk(k)
+    zeros, poles, g = siso_zpk(k)
     if g == 0:   # no transfer at all (K = 0): the zero system
         return ct.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[0.0]], dt)
     z0, p0 = np.abs(zeros) * dt < ORIGIN_ST, np.abs(poles) * dt < ORIGIN_ST

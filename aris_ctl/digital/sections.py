@@ -22,6 +22,8 @@ import control as ct
 import numpy as np
 from scipy import signal
 
+from ..analysis.matched import siso_zpk
+
 
 @dataclass
 class ChannelSections:
@@ -32,11 +34,7 @@ class ChannelSections:
 
 def _channel(kd: ct.StateSpace, i: int, j: int) -> ct.StateSpace:
     a, b, c, d = (np.atleast_2d(np.asarray(m, float)) for m in (kd.A, kd.B, kd.C, kd.D))
-    sub = ct.ss(a, b[:, [j]], c[[i]], d[[i]][:, [j]], kd.dt)
-    if sub.nstates == 0:
-        return sub
-    scale = max(np.abs(sub.B).max() * np.abs(sub.C).max(), 1e-300)
-    return ct.minreal(sub, tol=1e-10 * np.sqrt(scale), verbose=False)
+    return ct.ss(a, b[:, [j]], c[[i]], d[[i]][:, [j]], kd.dt)
 
 
 def channel_sos(kd: ct.StateSpace, i: int, j: int) -> np.ndarray:
@@ -44,17 +42,7 @@ def channel_sos(kd: ct.StateSpace, i: int, j: int) -> np.ndarray:
     sub = _channel(kd, i, j)
     if sub.nstates == 0 or not np.any(np.asarray(sub.C)) or not np.any(np.asarray(sub.B)):
         return np.array([[float(np.asarray(kd.D)[i, j]), 0, 0, 1, 0, 0]])
-    p = np.linalg.eigvals(np.asarray(sub.A, float))
-    z = np.atleast_1d(sub.zeros())
-    z = z[np.isfinite(z)]
-    theta = 0.377 + 0.5 * np.arange(8)  # trial points on the unit circle
-    for t in theta:
-        z0 = np.exp(1j * t)
-        if np.min(np.abs(p - z0)) > 1e-3 and (z.size == 0 or np.min(np.abs(z - z0)) > 1e-3):
-            break
-    h0 = complex(sub(z0))
-    shape = np.prod(z0 - z) / np.prod(z0 - p)
-    gain = float(np.real(h0 / shape))
+    z, p, gain = siso_zpk(sub, radius=1.0)   # the gain read on the unit circle
     sos = signal.zpk2sos(z, p, gain, pairing="nearest" if len(z) <= len(p) else None)
     return delayed(sos, len(p) - len(z))
 
