@@ -380,8 +380,10 @@ simulation:
 # requirement of check. The recipe is configs/mim.yaml's, scaled to the 40x heavier rack:
 # * a_in at a realistic level (1e-4 m/s^2/sqrt(Hz)) beside honest sensor noise (1 ug/sqrt(Hz),
 #   1 um/sqrt(Hz)): with a_in = 1 noise never limited bandwidth (crossover above 1 kHz).
-# * acceleration weight only in the isolation band 0.01-3 Hz (the old 0.001 Hz corner gave a
-#   near-cancelled centering loop: gain margin 0.03 dB, delay margin 1 us).
+# * acceleration weight only in the isolation band, from 0.005 Hz to 3 Hz (the old 0.001 Hz
+#   corner gave a near-cancelled centering loop: gain margin 0.03 dB, delay margin 1 us; the
+#   0.01 Hz corner of 2026-12-23 lagged the transmissibility at 0.01 Hz, and the environment's
+#   3 sigma relative displacement, dominated by that band, was larger).
 # * a_d / alpha_d shelf, large below 0.05 Hz: punishes a near-zero net centering stiffness; the
 #   torque shelf at 1e-2 also removes a rotational-loop disk-margin limit at 0.89 Hz.
 # Redesigned for the flight loop (the export issue): the sampled 1 kHz loop with 1 ms latency
@@ -401,16 +403,25 @@ design:
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
-    acceleration: {point: E, weight: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}}
+    acceleration: {point: E, weight: {shape: bandpass, low: "0.005 Hz", high: "3 Hz", gain: 3.0e+4}}
     rattlespace:
-      weight: {shape: constant, gain: 10.0}
-      rotation_weight: {shape: constant, gain: 3.0}
-      # the mass centre in x and y: the rack pivoted about its bottom (where y.rel_pos is
-      # measured) under the 1 ug quasi-steady load, 19.6 mrad, its top 44.5 mm out against
-      # the 12.7 mm rattlespace; with this penalty the worst flotor point moves 7.4 mm
-      # (quasi_steady) and 5.2 mm (crew_pushoff). z carries no quasi-steady load and keeps
-      # its isolation margin (weights 20 / 30 / 40 measured: 15.6 / 10.4 / 7.4 mm)
-      points: [{point: cm, axes: [x, y], weight: {shape: constant, gain: 40.0}}]
+      weight: {shape: constant, gain: 7.5}
+      rotation_weight: {shape: constant, gain: 5.0}
+      # Flotor points (z.point_pos.<point>.<axis>), the rack held inside its 12.7 mm gap:
+      # * the mass centre in x and y, constant: the rack pivoted about its bottom (where
+      #   y.rel_pos is measured) under the 1 ug quasi-steady load, 19.6 mrad, its top 44.5 mm
+      #   out; z carries no quasi-steady load and keeps its isolation margin;
+      # * the rack top in x and y, in the band 0.0015-0.028 Hz: the 3 sigma budget of the
+      #   environment lives in its lowest one-third-octave band (0.009-0.016 Hz holds 80 %),
+      #   where the rack rotated about x and y and its top moved 13.9 / 15.3 mm.
+      # Found by a random then a local search over these weights, the acceleration corner
+      # (0.005 Hz: less phase lag of the transmissibility at 0.01 Hz, so a smaller relative
+      # displacement there) and the rattlespace gains, maximizing the smallest margin of
+      # check: 0.84 dB (isolation.y); point budgets 11.1 / 11.2 mm, quasi_steady 10.7 mm.
+      points:
+        - {point: cm, axes: [x, y], weight: {shape: constant, gain: 30.0}}
+        - {point: rack_top, axes: [x], weight: {shape: bandpass, low: "0.0015 Hz", high: "0.028 Hz", gain: 10.0}}
+        - {point: rack_top, axes: [y], weight: {shape: bandpass, low: "0.0015 Hz", high: "0.028 Hz", gain: 30.0}}
     current: {weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}}
   disturbances:
     a_in: {weight: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}}
@@ -425,11 +436,11 @@ design:
   # Mixed H2/H-infinity: H2 = the whole plant (the h2 problem); H-infinity = the input-like
   # force/torque disturbances -> weighted currents (close to the input complementary
   # sensitivity: the robust-stability channel of an input multiplicative uncertainty). The h2
-  # design gives that channel 0.2817; gamma 0.26 (0.92 x) is an active bound, solved by the
-  # Youla path in ~4.7 s (one BLAS thread): H2 2.68637 against 2.68302 (+0.12 %), channel
-  # 0.259972, controller of order 63 (balanced-truncated, verified), check passes (30
-  # requirements; input disk 7.71 dB, sampled 7.03 dB, delay margin 4.85 ms; measured
-  # 2026-12-24 with the mass-centre rattlespace penalty). The basis order search has a budget
+  # design gives that channel 0.2815; gamma 0.26 (0.92 x) is an active bound, solved by the
+  # Youla path in ~5.8 s (one BLAS thread): H2 2.73747 against 2.73393 (+0.13 %), channel
+  # 0.259992, controller of order 70 (balanced-truncated, verified), check passes (33
+  # requirements; input disk 7.50 dB, sampled 7.03 dB, delay margin 4.85 ms; measured
+  # 2026-12-24 with the rack-top budget penalties). The basis order search has a budget
   # of work (cutting-plane rounds), not of seconds: the same design on every machine.
   mixed:
     h2: {inputs: [], outputs: []}
@@ -467,12 +478,15 @@ design:
   # scalings), dQ on a 1 Hz Laguerre basis of order 8, guarded (mu_guards.py) so that the
   # disk margins, the nominal isolation and robust-stability mu stay at the mixed design's
   # levels on their grids (each may rise to 0.9 x its peak where it is lower). Measured
-  # 2026-12-23, before the mass-centre rattlespace penalty and the finer mu peak search of
-  # 2026-12-24 (not re-measured since), by `aris-ctl robustness` (independent of the synthesis): robust isolation mu
-  # 0.930 (mixed design 0.970), robust stability mu 0.613 (0.600), H2 +0.09 %, nominal z
-  # transmissibility at 0.1 Hz -22.2 dB (mixed -24.4 dB; limit -20 dB), check passes (28
-  # requirements); 114 s. `--solver dk` runs the D-K iteration (options below): it treats the
-  # real ranges as complex discs, which alone costs a factor 4.4 here (robust stability of
+  # 2026-12-24 with the rack-top budget penalties, by `aris-ctl robustness` (independent of
+  # the synthesis): robust isolation mu 0.913-0.930 (mixed design 0.937-0.970), robust
+  # stability mu 0.765 at 0.27 Hz (mixed 0.668: the guards hold the robust-stability points,
+  # not the peak between them; margin 1.31 x the ranges), H2 +0.03 %, controller of order
+  # 117, check passes (33 requirements); 89 s. A D,G-Q step that fails at 0.97 x the peak is
+  # retried at 0.99 x without its cuts (they made the retry infeasible: no step at all on
+  # these weights), and the later steps start at 0.99 x. `--solver dk` runs the D-K
+  # iteration (options below): it treats the real ranges as complex discs, which alone
+  # costs a factor 4.4 here (measured 2026-12-23 on the earlier weights: robust stability of
   # the mixed design at 0.398 Hz: complex mu 1.69 with full D-scales, 1.75 with diagonal
   # ones, mixed real/complex 0.388), and returns its start, the H2 design of these weights
   # on the centre model (complex mu 3.29, verified mixed 3.11; robust isolation 1.178).
@@ -491,16 +505,19 @@ design:
   # acceleration cost must live in the isolation band and the current cost must rise above the
   # crossover. The state-space translation of the h2 weights: x_c = the accelerometer-filtered
   # a_E (omega_h = 100 Hz, eq. 93), so its filter is the h2 acceleration band; x_a is the
-  # flotor displacement at the umbilical point (intensity 100 = the rattlespace gain 10
-  # squared); x_d = theta/2 (eq. 96), so 36 = (2 x 3)^2 is the rotation gain 3. The current
+  # flotor displacement at the umbilical point (intensity 56.25 = the rattlespace gain 7.5
+  # squared); x_d = theta/2 (eq. 96), so 100 = (2 x 5)^2 is the rotation gain 5. The current
   # weight and the coil disturbance (process_noise.input) are the h2 design's flight-loop
   # recipe (above): sampled 1 kHz loop disk margin 6.9 dB.
   lqg:
     state_weights:
-      x_a: 100.0
-      x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
-      x_d: 36.0
-    point_weights: [{point: cm, axes: [x, y], weight: 1600.0}]   # the h2 design's mass-centre penalty (40 squared): worst flotor point 7.4 mm in quasi_steady
+      x_a: 56.25
+      x_c: {shape: bandpass, low: "0.005 Hz", high: "3 Hz", gain: 3.0e+4}
+      x_d: 100.0
+    point_weights:   # the h2 design's point penalties (an intensity is the h2 gain squared)
+      - {point: cm, axes: [x, y], weight: 900.0}
+      - {point: rack_top, axes: [x], weight: {shape: bandpass, low: "0.0015 Hz", high: "0.028 Hz", gain: 10.0}}
+      - {point: rack_top, axes: [y], weight: {shape: bandpass, low: "0.0015 Hz", high: "0.028 Hz", gain: 30.0}}
     current_weight: {shape: zpk, zeros: ["-0.3 Hz", "-400 Hz"], poles: ["-60 Hz", "-3000 Hz"], gain: 214.5}
     process_noise:
       a_in: {shape: lowpass, corner: "100 Hz", gain: 1.0e-4}

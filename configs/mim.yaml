@@ -60,8 +60,12 @@ model:
 # * a_in at a realistic level (1e-4 m/s^2/sqrt(Hz)) beside honest sensor noise (1 ug/sqrt(Hz),
 #   1 um/sqrt(Hz)): with a_in = 1 the noise never limited bandwidth (crossover 0.5-2.6 kHz,
 #   sampled loop unstable).
-# * acceleration weight only in the isolation band 0.01-3 Hz (the old 0.001 Hz corner put
-#   controller poles at -0.002 1/s and a near-cancelled centering loop: gain margin 0.03 dB).
+# * acceleration weight only in the isolation band, from 0.005 Hz to 3 Hz (the old 0.001 Hz
+#   corner put controller poles at -0.002 1/s and a near-cancelled centering loop: gain margin
+#   0.03 dB). The 0.01 Hz corner of 2026-12-23 lagged the transmissibility at 0.01 Hz: the
+#   environment's 3 sigma relative displacement of the mass centre, dominated by that band,
+#   was 10.2 / 10.4 mm (y / z) against the 1 cm gap; at 0.005 Hz it is 9.35 / 9.54 mm and the
+#   isolation margins at 0.01 Hz grow (x 1.38 -> 2.55 dB).
 # * a_d / alpha_d shelf, large below 0.05 Hz: a low-frequency force disturbance punishes a
 #   near-zero net centering stiffness (input PM 0.3 deg -> 84 deg); small above 0.05 Hz.
 # * current weight 10 /A at DC, +20 dB/dec from 0.1 Hz, +40 dB/dec above 150 Hz, and the
@@ -77,7 +81,7 @@ design:
   axes: [x, y, z]
   rotations: [x, y, z]
   performance:
-    acceleration: {point: E, weight: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}}
+    acceleration: {point: E, weight: {shape: bandpass, low: "0.005 Hz", high: "3 Hz", gain: 3.0e+4}}
     rattlespace:
       weight: {shape: constant, gain: 10.0}
       rotation_weight: {shape: constant, gain: 3.0}
@@ -96,11 +100,12 @@ design:
   # robust-stability channel of an input multiplicative uncertainty). On this plant (with the
   # implementation lag) the channel alone violates the Riccati assumptions (D21: a_d reaches
   # only the accelerometers), so no optimum is estimated for a default bound and the SGC LMIs
-  # on the 62-state plant are ill conditioned (skipped); the bound is given: 0.79, 0.9 x the
-  # h2 design's 0.8785, an active bound solved by the Youla path in ~4.5 s: H2 7.11771 against
-  # 7.11769, channel 0.78973, controller truncated 132 -> 71 states (verified), check passes.
+  # on the 62-state plant are ill conditioned (skipped); the bound is given: 0.79, 0.93 x the
+  # h2 design's 0.8504, an active bound solved by the Youla path: H2 7.133057 against 7.133021,
+  # channel 0.789946, controller of order 119 (balanced-truncated, verified), check passes (33
+  # requirements; measured 2026-12-24 with the 0.005 Hz acceleration corner).
   mixed:
-    gamma: 0.79     # representative: 0.9 x the h2 design's channel norm
+    gamma: 0.79     # representative: 0.93 x the h2 design's channel norm
     h2: {inputs: [], outputs: []}
     hinf: {inputs: [w.a_d, w.alpha_d], outputs: [z.u]}
   # Mixed sensitivity (MATLAB mixsyn): a relative-position centering loop only; it is not an
@@ -124,7 +129,7 @@ design:
   lqg:
     state_weights:
       x_a: 100.0
-      x_c: {shape: bandpass, low: "0.01 Hz", high: "3 Hz", gain: 3.0e+4}
+      x_c: {shape: bandpass, low: "0.005 Hz", high: "3 Hz", gain: 3.0e+4}
       x_d: 36.0
     current_weight: {shape: zpk, zeros: ["-0.1 Hz", "-150 Hz"], poles: ["-3000 Hz", "-3000 Hz"], gain: 6.0e+6}
     process_noise:

@@ -36,13 +36,23 @@ def _without_point_penalty(raw):   # the ARIS design before 2026-12-24
     raw["design"]["performance"]["rattlespace"].pop("points")
 
 
+def _mass_centre_only(raw):   # the ARIS design of 2026-12-24 before the budget penalties
+    perf = raw["design"]["performance"]
+    perf["acceleration"]["weight"]["low"] = "0.01 Hz"
+    perf["rattlespace"].update(weight={"shape": "constant", "gain": 10.0},
+                               rotation_weight={"shape": "constant", "gain": 3.0},
+                               points=[{"point": "cm", "axes": ["x", "y"],
+                                        "weight": {"shape": "constant", "gain": 40.0}}])
+
+
 @pytest.fixture(scope="module")
 def designs():
-    """(config, model, controller) of the shipped ARIS h2 design and of the same weights
-    without the mass-centre penalty."""
+    """(config, model, controller) of the shipped ARIS h2 design, of the same weights
+    without the point penalties and of the earlier mass-centre-only design."""
     out = {}
     for tag, config in (("shipped", load_config(ARIS)),
-                        ("no_penalty", _variant(_without_point_penalty))):
+                        ("no_penalty", _variant(_without_point_penalty)),
+                        ("cm_only", _variant(_mass_centre_only))):
         model = build_model(config)
         out[tag] = config, model, synthesize_from_config("h2", config, model)[0].controller
     return out
@@ -98,8 +108,8 @@ def test_every_flotor_point_is_judged_by_default(designs):
     assert not top.passed and top.value > 3 * LIMIT and "rack_top" in top.where
     new = rows["shipped"]
     assert all(r.passed for r in new.values()), [n for n, r in new.items() if not r.passed]
-    assert new["time_domain.quasi_steady.rattlespace_points"].value < 0.7 * LIMIT
-    assert len(new) == 30
+    assert new["time_domain.quasi_steady.rattlespace_points"].value < 0.9 * LIMIT
+    assert len(new) == 33
 
 
 def _points(points, loosened=False):
@@ -163,6 +173,7 @@ def test_check_prints_what_it_left_unjudged(tmp_path):
     raw = yaml.safe_load(ARIS.read_text())
     raw["design"]["performance"]["rattlespace"].pop("points")
     raw["requirements"]["time_domain"].update(points=[], loosened=True)
+    raw["requirements"]["budgets"].update(points=[], loosened=True)
     cfg.write_text(yaml.safe_dump(raw, sort_keys=False))
     path = tmp_path / "K.npz"
     r = CliRunner().invoke(app, ["synthesize", "h2", str(cfg), "-o", str(path)])
@@ -171,6 +182,9 @@ def test_check_prints_what_it_left_unjudged(tmp_path):
     assert r.exit_code == 0, r.output
     line = [ln for ln in r.output.splitlines()
             if ln.startswith("NOT JUDGED: time_domain.quasi_steady.rattlespace_points")]
+    assert line and "rack_top" in line[0]
+    line = [ln for ln in r.output.splitlines()
+            if ln.startswith("NOT JUDGED: budget.rel_disp_points.y.unlisted")]
     assert line and "rack_top" in line[0]
     assert any(ln.startswith("LOOSENED:") for ln in r.output.splitlines())
 
@@ -191,8 +205,9 @@ def test_a_table_page_with_long_rows_stays_on_the_page():
 
 
 def test_the_lqg_cost_reads_the_point_displacement():
-    """design.lqg.point_weights: z.point_pos.cm.x|y in the LQG plant, sqrt(1600) = 40 times
-    the mass centre's relative displacement (its rows against the d.cm rows)."""
+    """design.lqg.point_weights: z.point_pos.cm.x|y in the LQG plant, sqrt(900) = 30 times
+    the mass centre's relative displacement (its rows against the d.cm rows); the rack top's
+    band-limited entries are z.point_pos.rack_top.x|y."""
     from aris_ctl.config.sections.design import parse_design
     from aris_ctl.synthesis.problem import design_plant
 
@@ -200,7 +215,8 @@ def test_the_lqg_cost_reads_the_point_displacement():
     model = build_model(config)
     plant = design_plant("lqg", config, model, parse_design(config.design))
     z = [n for n in plant.z if n.startswith("z.point_pos")]
-    assert z == ["z.point_pos.cm.x", "z.point_pos.cm.y"]
+    assert z == ["z.point_pos.cm.x", "z.point_pos.cm.y", "z.point_pos.rack_top.x",
+                 "z.point_pos.rack_top.y"]
     d = with_point_displacements(model, {"cm": point_offsets(config)["cm"]})
     h_plant = np.asarray(plant.to_statespace()(0.5j))
     h_model = np.asarray(d(0.5j))
@@ -210,23 +226,85 @@ def test_the_lqg_cost_reads_the_point_displacement():
     from aris_ctl.design.weights import weight
 
     shaping = complex(weight(config.design["lqg"]["process_noise"]["a_in"])(0.5j))
-    # open loop (u = 0): sqrt(1600) times the model's d.cm.x, times the a_in noise shaping
-    assert row == pytest.approx(40.0 * ref * shaping, rel=1e-9)
+    # open loop (u = 0): sqrt(900) times the model's d.cm.x, times the a_in noise shaping
+    assert row == pytest.approx(30.0 * ref * shaping, rel=1e-9)
 
 
-def test_budgets_report_the_sigma_displacement_of_every_flotor_point(designs):
-    """The 3 sigma budgets at the named points, beside the judged one. ARIS's x_a states are
-    the mass centre's displacement, so the budget's rel_disp (from the states) and the cm
-    entry (y.rel_pos + theta x r, another derivation) must agree."""
+def test_budgets_judge_the_sigma_displacement_of_every_flotor_point(designs):
+    """The 3 sigma budgets at the named points are judged beside the x_a one. ARIS's x_a
+    states are the mass centre's displacement, so the budget's rel_disp (from the states) and
+    the cm entry (y.rel_pos + theta x r, another derivation) must agree."""
     config, model, k = designs["shipped"]
     result = run_check(config, model, k)
     judged = {r.name: r for r in result.requirements}
-    info = {r.name: r for r in result.info}
+    assert result.ok
     for ax in "xyz":
-        row = info[f"budget.rel_disp_points.{ax}"]
-        assert not row.judged
+        row = judged[f"budget.rel_disp_points.{ax}"]
+        assert row.judged and row.passed and row.limit == pytest.approx(LIMIT)
         cm = float(row.where.split("cm ")[1].split(",")[0].split(")")[0])
         assert cm == pytest.approx(judged[f"budget.rel_disp.{ax}"].value, rel=2e-3)
-    # the rack top is over the rattlespace (README: not judged yet)
-    assert not info["budget.rel_disp_points.y"].passed
-    assert "rack_top" in info["budget.rel_disp_points.y"].where
+    assert "rack_top" in judged["budget.rel_disp_points.y"].where
+
+
+def test_the_mass_centre_only_design_fails_at_the_rack_top(designs):
+    """The design shipped before the budget penalties held its mass centre (6.5 mm) but its
+    rack top moved 15.3 mm (3 sigma, y) against the 12.7 mm rattlespace: check now FAILs it
+    there, on the judged row, while the x_a budget alone passed."""
+    config, model, k = designs["cm_only"]
+    result = run_check(config, model, k)
+    rows = {r.name: r for r in result.requirements}
+    assert all(rows[f"budget.rel_disp.{ax}"].passed for ax in "xyz")
+    top = rows["budget.rel_disp_points.y"]
+    assert not top.passed and "at rack_top" in top.where
+    assert top.value == pytest.approx(0.0153, abs=3e-4)
+    assert [r.name for r in result.failures()] == ["budget.rel_disp_points.x",
+                                                   "budget.rel_disp_points.y"]
+
+
+def _points_listed(points, loosened):
+    def edit(raw):
+        raw["requirements"]["budgets"].update(points=points)
+        if loosened:
+            raw["requirements"]["budgets"]["loosened"] = True
+    return edit
+
+
+def test_a_budget_points_list_that_leaves_one_out_is_loosening():
+    with pytest.raises(ConfigError) as err:
+        _variant(_points_listed(["E", "cm"], False))
+    assert err.value.path == "requirements.budgets.points"
+    assert "rack_top" in err.value.message and "loosened: true" in err.value.message
+    with pytest.raises(ConfigError) as err:
+        _variant(_points_listed(["E", "cm", "rack_tpo"], True))
+    assert err.value.path == "requirements.budgets.points[2]"
+    assert _variant(_points_listed(["E", "cm", "rack_top"], False)).requirements
+
+
+def test_budget_points_left_out_are_reported_not_judged(designs):
+    """With loosened: true the points left out get a `.unlisted` info row (worst of them)."""
+    _, model, k = designs["cm_only"]
+    config = _variant(lambda raw: (_mass_centre_only(raw),
+                                   _points_listed(["E", "cm"], True)(raw)))
+    result = run_check(config, model, k)
+    assert result.ok
+    info = {r.name: r for r in result.info}
+    row = info["budget.rel_disp_points.y.unlisted"]
+    assert not row.judged and not row.passed and "rack_top" in row.where
+
+
+def test_a_point_and_axis_penalized_twice_is_refused():
+    """Two entries on one point and axis were two design outputs of one name: an internal
+    error deep in the plant construction. Now exit 2 at the config, naming both entries."""
+    def edit(raw):
+        raw["design"]["performance"]["rattlespace"]["points"].append(
+            {"point": "cm", "axes": ["y"], "weight": {"shape": "constant", "gain": 1.0}})
+    with pytest.raises(ConfigError) as err:
+        _variant(edit)
+    assert err.value.path == "design.performance.rattlespace.points"
+    assert "[0] and [3]" in err.value.message and "cm on axis y" in err.value.message
+
+    def edit_lqg(raw):
+        raw["design"]["lqg"]["point_weights"].append({"point": "rack_top", "axes": ["x"]})
+    with pytest.raises(ConfigError) as err:
+        _variant(edit_lqg)
+    assert err.value.path == "design.lqg.point_weights"

@@ -24,5 +24,5 @@ def test_readme_python_api_example_runs(capsys):
     finally:
         os.chdir(cwd)
     out = capsys.readouterr().out
-    assert "True 30 requirements" in out
+    assert "True 33 requirements" in out
     assert "refused: tolerance: hinf takes no option 'tolerance'" in out

@@ -585,3 +585,30 @@ def test_failure_without_the_channel_optimum_says_gamma_may_be_infeasible(monkey
                                              r"gamma = 9\.5, .*\(hinf: D21 does not have full "
                                              r"row rank\), so gamma may be below it"):
         youlasyn(scherer_ex7(), gamma=9.5)
+
+
+def test_truncated_cuts_are_the_cuts_kept():
+    """SpectralCuts.truncate(n) leaves the set (and its remembered rows) as if only the first n
+    cuts had been added: the D,G-Q iteration drops a failed level's cuts this way (they asked
+    for a lower mu than the next level does, and made its retry infeasible)."""
+    from aris_ctl.synthesis.youla_cuts import SpectralCuts
+
+    rng = np.random.default_rng(3)
+    nu, ny, a, order = 2, 3, 0.7, 4
+
+    def cuts(k):
+        return (rng.uniform(0.1, 10, k), rng.normal(size=(k, nu)) + 1j * rng.normal(size=(k, nu)),
+                rng.normal(size=(k, ny)) + 1j * rng.normal(size=(k, ny)), rng.normal(size=k))
+
+    first, later = cuts(5), cuts(4)
+    grown, fresh = SpectralCuts.empty(nu, ny), SpectralCuts.empty(nu, ny)
+    grown.add(*first)
+    fresh.add(*first)
+    grown.rows(a, order)               # rows remembered before the later cuts
+    grown.add(*later)
+    assert grown.rows(a, order).shape[0] == 9
+    grown.truncate(5)
+    assert np.array_equal(grown.rows(a, order), fresh.rows(a, order))
+    assert np.array_equal(grown.c, fresh.c) and grown.active.shape == (5,)
+    grown.add(*later)                  # and it grows again from there
+    assert grown.rows(a, order).shape[0] == 9

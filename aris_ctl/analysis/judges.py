@@ -139,22 +139,41 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
                 f"budget.{it.name}", bool(margin >= 0), margin,
                 where + f", {what} {limit:.4g} {it.unit}", it.peak, limit, it.unit,
                 f"requirements.budgets ({what})"))
-    return judged, info + _point_budget_rows(b, req.rattlespace)
+    rows = _point_budget_rows(b, req.rattlespace, req.points)
+    return judged + [r for r in rows if r.judged], info + [r for r in rows if not r.judged]
 
 
-def _point_budget_rows(b, limit) -> list[RequirementResult]:
-    """The sigma displacement of the named flotor points per axis, worst point, against the
-    rattlespace: reported, not judged (the shipped ARIS rack top is over it; README)."""
+def _point_budget_rows(b, limit, listed: list[str] | None) -> list[RequirementResult]:
+    """The sigma relative displacement of the named flotor points per axis against the
+    rattlespace: the worst ``listed`` point judged (every one by default: a rotating rack
+    moves its top most), the others reported."""
     if limit is None:
         return []
     rows = []
     for ax in ("x", "y", "z"):
         peaks = {it.name.split(".")[1]: it.peak for it in b.points if it.name.endswith(f".{ax}")}
-        if peaks:
+        rows += _listed_point_rows(
+            f"budget.rel_disp_points.{ax}", peaks, listed, limit,
+            f"{b.sigma:g} sigma relative displacement", "rattlespace",
+            "requirements.budgets (rattlespace at the flotor points)", "budgets")
+    return rows
+
+
+def _listed_point_rows(name, peaks: dict[str, float], listed: list[str] | None, limit,
+                       what: str, limit_name: str, source: str,
+                       section: str) -> list[RequirementResult]:
+    """A judged row for the worst of the ``listed`` points (all when None) and a reported
+    ``<name>.unlisted`` row for the worst of the others."""
+    keep = list(peaks) if listed is None else listed
+    rows = []
+    for judged, points in ((True, [p for p in keep if p in peaks]),
+                           (False, [p for p in peaks if p not in keep])):
+        if points:
             rows.append(_worst_point_row(
-                f"budget.rel_disp_points.{ax}", peaks, limit,
-                f"{b.sigma:g} sigma relative displacement", "rattlespace",
-                "not judged: the budgets judge one point (x_a or y.rel_pos)", False))
+                name if judged else name + ".unlisted", {p: peaks[p] for p in points}, limit,
+                what, limit_name,
+                source if judged else f"not judged: left out of requirements.{section}.points",
+                judged))
     return rows
 
 
@@ -293,32 +312,17 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
             judged.append(RequirementResult(
                 name, bool(margin >= 0), margin, text + f", limit {limit:.4g} {unit}",
                 value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))
-        listed = a.requirements.time_domain.points
-        rows = _point_rows(run, list(run.point_peaks) if listed is None else listed,
-                           b.rattlespace)
+        if b.rattlespace is None:
+            continue
+        rows = _listed_point_rows(
+            f"time_domain.{run.name}.rattlespace_points", run.point_peaks,
+            a.requirements.time_domain.points, b.rattlespace,
+            f"scenario {run.name}: peak relative displacement", "limit",
+            "requirements.time_domain (closed-loop scenario peak at the flotor points)",
+            "time_domain")
         judged += [r for r in rows if r.judged]
         info += [r for r in rows if not r.judged]
     return judged, info
-
-
-def _point_rows(run, listed: list[str], limit) -> list[RequirementResult]:
-    """The named flotor points' peak relative displacement in a run against the rattlespace:
-    judged for the ``listed`` points (all by default), reported for the others (worst one)."""
-    if limit is None:
-        return []
-    name = f"time_domain.{run.name}.rattlespace_points"
-    what = f"scenario {run.name}: peak relative displacement"
-    rows = []
-    for judged, points in ((True, [p for p in listed if p in run.point_peaks]),
-                           (False, [p for p in run.point_peaks if p not in listed])):
-        if points:
-            rows.append(_worst_point_row(
-                name if judged else name + ".unlisted", {p: run.point_peaks[p] for p in points},
-                limit, what, "limit",
-                "requirements.time_domain (closed-loop scenario peak at the flotor points)"
-                if judged else "not judged: left out of requirements.time_domain.points",
-                judged))
-    return rows
 
 
 def judge_rate(a: Analysis) -> list[RequirementResult]:

@@ -277,6 +277,21 @@ class DgqStep:
     seconds: float
 
 
+def _step_at(pr: _Problem, theta, scalings: list, level: float):
+    """The Q step at ``level`` with the real-parameter crossings it meets added as points,
+    or None; the cuts of a failed attempt are dropped (its mu cuts ask for a lower mu than
+    a later, higher level does, and would make that one infeasible)."""
+    kept = len(pr.cuts.w)
+    new = _q_step(pr, theta, scalings, level)
+    for _ in range(CROSSING_ROUNDS):   # real-parameter peaks between the RS points
+        if new is None or not _add_crossings(pr, new, theta, scalings):
+            break
+        new = _q_step(pr, theta, scalings, level)
+    if new is None:
+        pr.cuts.truncate(kept)
+    return new
+
+
 def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
                 improvement: float = 0.005):
     """The D,G-Q iteration from dQ = 0: (the thetas of the improving steps, best first; the
@@ -290,16 +305,17 @@ def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
     t0 = time.perf_counter()
     steps = [DgqStep(np.nan, rp_peak(scalings), 0.0, len(pr.cuts.w), 0.0)]
     accepted = []                 # (peak, theta) of every Q step that improved
+    # a smaller step where the full one fails (linearization, or the rounds run out); once
+    # the full one has failed, the later steps start at the smaller one (a failed attempt
+    # costs its Kelley rounds: 8 to 137 s on configs/aris.yaml)
+    ratios = [shrink, (2 + shrink) / 3]
     for _ in range(iterations):
         peak = rp_peak(scalings)
-        # a smaller step where the full one fails (linearization, or the rounds run out)
-        for level in (shrink * peak, (2 + shrink) / 3 * peak):
-            new = _q_step(pr, theta, scalings, level)
-            for _ in range(CROSSING_ROUNDS):   # real-parameter peaks between the RS points
-                if new is None or not _add_crossings(pr, new, theta, scalings):
-                    break
-                new = _q_step(pr, theta, scalings, level)
+        for j, ratio in enumerate(ratios):
+            level = ratio * peak
+            new = _step_at(pr, theta, scalings, level)
             if new is not None:
+                ratios = ratios[j:]
                 break
         if new is None:
             break

@@ -138,6 +138,13 @@ class SpectralCuts:
         self.c = np.concatenate([self.c, c])
         self.active = np.concatenate([self.active, np.ones(len(w), bool)])
 
+    def truncate(self, n: int) -> None:
+        """Keep the first ``n`` cuts (drop those added since: cuts of a failed attempt whose
+        level was tighter than the next one's)."""
+        self.w, self.p, self.q, self.c = self.w[:n], self.p[:n], self.q[:n], self.c[:n]
+        self.active = self.active[:n]
+        self._rows = {key: rows[:n] for key, rows in self._rows.items()}
+
     def rows(self, a: float, order: int) -> np.ndarray:
         """(m, N nu ny): cut j is ``rows[j] @ theta + c[j] <= gamma`` in the order-N basis of
         pole a (theta = [vec(Theta_1); ...], column-major, as in :func:`q_system`); the rows

@@ -71,9 +71,10 @@ def check_references(sections: dict, config=None) -> None:
     if design is not None and design.performance.acceleration is not None:
         points.append(("design.performance.acceleration.point",
                        design.performance.acceleration.point))
-    td = reqs.time_domain
-    points += [(f"requirements.time_domain.points[{i}]", point)
-               for i, point in enumerate(td.points or [])]
+    listing = (("time_domain", reqs.time_domain), ("budgets", reqs.budgets))
+    for key, section in listing:
+        points += [(f"requirements.{key}.points[{i}]", point)
+                   for i, point in enumerate(section.points or [])]
     if design is not None and design.performance.rattlespace is not None:
         points += [(f"design.performance.rattlespace.points[{i}].point", pen.point)
                    for i, pen in enumerate(design.performance.rattlespace.points)]
@@ -82,20 +83,22 @@ def check_references(sections: dict, config=None) -> None:
                    for i, pen in enumerate(design.lqg.point_weights)]
     for path, point in points:
         check_point(config, path, point)
-    _check_points_kept(config, td)
+    for key, section in listing:
+        _check_points_kept(config, key, section)
     _check_coils(config, known)
 
 
-def _check_points_kept(config, td) -> None:
-    """A ``time_domain.points`` list that leaves out a named flotor point loosens the default
-    (every one judged): refused without ``loosened: true``."""
-    left_out = [] if td.points is None else [n for n in config.acceleration_points()
-                                             if n not in td.points]
-    if left_out and not td.loosened:
-        raise ConfigError("requirements.time_domain.points", f"leaves out {left_out}: loosens "
-                          "the default time_domain requirement (every named flotor point); "
-                          "set requirements.time_domain.loosened: true to do so explicitly",
-                          td.points)
+def _check_points_kept(config, key: str, section) -> None:
+    """A ``time_domain.points`` or ``budgets.points`` list that leaves out a named flotor
+    point loosens the default (every one judged): refused without ``loosened: true``."""
+    listed = section.points
+    left_out = [] if listed is None else [n for n in config.acceleration_points()
+                                          if n not in listed]
+    if left_out and not section.loosened:
+        raise ConfigError(f"requirements.{key}.points", f"leaves out {left_out}: loosens "
+                          f"the default {key} requirement (every named flotor point); "
+                          f"set requirements.{key}.loosened: true to do so explicitly",
+                          listed)
 
 
 def check_point(config, path: str, point: str) -> None:

@@ -58,6 +58,20 @@ class PointPenalty(Strict):
         return unique_axes(v)
 
 
+def one_penalty_per_output(penalties: list) -> list:
+    """Each (point, axis) once: two entries would be two design outputs of one name (sum
+    their weights into one instead). Raises ValueError naming the repeated pair."""
+    seen: dict[tuple[str, str], int] = {}
+    for i, pen in enumerate(penalties):
+        for ax in pen.axes:
+            if (pen.point, ax) in seen:
+                raise ValueError(f"entries [{seen[pen.point, ax]}] and [{i}] both penalize "
+                                 f"{pen.point} on axis {ax}; expected each point and axis "
+                                 "once (one weight per design output)")
+            seen[pen.point, ax] = i
+    return penalties
+
+
 class Rattlespace(Strict):
     """Relative position (and optionally rotation) penalty: keeps the flotor in its gap.
 
@@ -67,6 +81,11 @@ class Rattlespace(Strict):
     weight: WeightSpec = Field(default_factory=lambda: WeightSpec(shape="constant", gain=1.0))
     rotation_weight: WeightSpec | None = None
     points: list[PointPenalty] = Field(default_factory=list)
+
+    @field_validator("points")
+    @classmethod
+    def _once(cls, v):
+        return one_penalty_per_output(v)
 
 
 class Current(Strict):
@@ -314,6 +333,11 @@ class Lqg(Strict):
         if bad:
             raise ValueError(f"weights and intensities must not be negative ({bad})")
         return v
+
+    @field_validator("point_weights")
+    @classmethod
+    def _once(cls, v):
+        return one_penalty_per_output(v)
 
     @field_validator("current_weight")
     @classmethod

@@ -230,13 +230,18 @@ class BudgetRequirement(Strict):
     ``rattlespace`` is the allowed relative displacement (one side, m) of the flotor mass
     center; ``current_limit`` the allowed coil current (A). The ``sigma``-multiple of the RMS
     is compared with the limit (3 sigma: Gaussian peak estimate). A limit left ``null`` is
-    computed and reported but not judged.
+    computed and reported but not judged. The relative displacement of the named flotor points
+    (translation plus rotation times the lever arm, per axis) is judged against the
+    rattlespace too (``budget.rel_disp_points.<axis>``): ``points`` null (default) judges
+    every one (``E``, ``cm`` and the ``sensors.points``); a list that leaves one out loosens
+    the requirement (the others are then reported, ``...unlisted``).
     """
 
     enabled: bool = True
     rattlespace: q.Length | None = None
     current_limit: q.Current | None = None
     sigma: float = 3.0
+    points: list[str] | None = None
     loosened: bool = False
 
     @model_validator(mode="after")
@@ -245,10 +250,11 @@ class BudgetRequirement(Strict):
         return self
 
     def loosened_keys(self) -> list[str]:
-        """Off, or a smaller multiple of the RMS than 3 sigma (the limits are the config's
-        own: any value is a requirement the defaults do not have)."""
+        """Off, a smaller multiple of the RMS than 3 sigma (the limits are the config's
+        own: any value is a requirement the defaults do not have), or the mass centre or E
+        left out of ``points`` (as :meth:`TimeDomainRequirement.loosened_keys`)."""
         return ([k for k in ("enabled",) if not self.enabled]
-                + (["sigma"] if self.sigma < 3.0 else []))
+                + (["sigma"] if self.sigma < 3.0 else []) + _points_loosened(self))
 
     @field_validator("rattlespace", "current_limit")
     @classmethod
@@ -340,11 +346,16 @@ class TimeDomainRequirement(Strict):
         """Off (the listed scenarios' peaks are then not judged), or the mass centre or E
         left out of ``points`` (a ``sensors.points`` name left out: checked with the config,
         :func:`aris_ctl.config.sections.check_references`)."""
-        keys = [] if self.enabled else ["enabled"]
-        # with loosened: true an explicit list is marked (the config may name more points)
-        if self.points is not None and (self.loosened or not {"E", "cm"} <= set(self.points)):
-            keys.append("points")
-        return keys
+        return ([] if self.enabled else ["enabled"]) + _points_loosened(self)
+
+
+def _points_loosened(requirement) -> list[str]:
+    """``["points"]`` when a ``points`` list leaves out the mass centre or E; with
+    ``loosened: true`` an explicit list is marked (the config may name more points)."""
+    listed = requirement.points
+    if listed is not None and (requirement.loosened or not {"E", "cm"} <= set(listed)):
+        return ["points"]
+    return []
 
 
 class RobustnessRequirement(Strict):
