@@ -134,7 +134,7 @@ def judge_budgets(a: Analysis) -> tuple[list[RequirementResult], list[Requiremen
                 info.append(RequirementResult(f"budget.{it.name}", True, None, where, it.peak,
                                               None, it.unit, f"no {what} configured", False))
                 continue
-            margin = _db_margin(limit, it.peak)
+            margin = db_margin(limit, it.peak)
             judged.append(RequirementResult(
                 f"budget.{it.name}", bool(margin >= 0), margin,
                 where + f", {what} {limit:.4g} {it.unit}", it.peak, limit, it.unit,
@@ -184,12 +184,12 @@ def _worst_point_row(name, peaks: dict[str, float], limit, what: str, limit_name
     where = (f"{what} at {worst} {peaks[worst]:.4g} m ("
              + ", ".join(f"{p} {v:.4g}" for p, v in peaks.items())
              + f"), {limit_name} {limit:.4g} m")
-    margin = _db_margin(limit, peaks[worst])
+    margin = db_margin(limit, peaks[worst])
     return RequirementResult(name, bool(margin >= 0), margin, where, peaks[worst], limit, "m",
                              source, judged)
 
 
-def _db_margin(limit: float, value: float) -> float:
+def db_margin(limit: float, value: float) -> float:
     """20 log10(limit / value): >= 0 passes."""
     return float(20 * np.log10(limit / max(value, 1e-300)))
 
@@ -308,7 +308,7 @@ def judge_time_domain(a: Analysis) -> tuple[list[RequirementResult], list[Requir
                 info.append(RequirementResult(name, True, None, text, value, None, unit,
                                               f"no {what} budget configured", False))
                 continue
-            margin = _db_margin(limit, value)
+            margin = db_margin(limit, value)
             judged.append(RequirementResult(
                 name, bool(margin >= 0), margin, text + f", limit {limit:.4g} {unit}",
                 value, limit, unit, "requirements.time_domain (closed-loop scenario peak)"))

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.check import analyze, evaluate
+from ..analysis.judges import db_margin
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
 from ..analysis.verdict import Analysis, CheckResult
@@ -147,11 +148,31 @@ def budgets_page(a: Analysis, result: CheckResult):
                      _fmt(r.worst_margin_db, ".2f") if judged else "-",
                      ("PASS" if r.passed else "FAIL") if judged else "info"])
         status.append(r.passed if judged else None)
+    for row, ok in _point_budget_rows(a):
+        rows.append(row)
+        status.append(ok)
     note = (f"RMS over {b.f_range_hz[0]:g}-{b.f_range_hz[1]:g} Hz of the stator environment "
-            f"({a.environment.source}); peak = {b.sigma:g} sigma.")
+            f"({a.environment.source}); peak = {b.sigma:g} sigma; rel_disp.<point>.<axis>: "
+            "d + theta x (r_P - r_pos) at the named flotor points (budget.rel_disp_points).")
     header = ["budget", "unit", "RMS", f"{b.sigma:g} sigma", "limit", "margin [dB]", "verdict"]
     return F.table_page("Budgets: relative displacement, coil currents, flotor acceleration",
                         header, rows, status, note)
+
+
+def _point_budget_rows(a: Analysis) -> list[tuple[list[str], bool | None]]:
+    """A budgets-table row per named flotor point and axis: judged against the rattlespace
+    when requirements.budgets lists the point (all by default), else info."""
+    req, out = a.requirements.budgets, []
+    for it in a.budgets.points:
+        point = it.name.split(".")[1]
+        judged = req.rattlespace is not None and (req.points is None or point in req.points)
+        margin = db_margin(req.rattlespace, it.peak) if req.rattlespace is not None else None
+        out.append(([it.name, it.unit, _fmt(it.rms), _fmt(it.peak),
+                     _fmt(req.rattlespace) if req.rattlespace is not None else "not configured",
+                     _fmt(margin, ".2f") if margin is not None else "-",
+                     ("PASS" if margin >= 0 else "FAIL") if judged else "info"],
+                    bool(margin >= 0) if judged else None))
+    return out
 
 
 def margins_page(a: Analysis):
