@@ -90,9 +90,15 @@ def _die():
     os._exit(3)
 
 
-def _slowly(figs, seconds: float):
-    for fig in figs:   # pages that take a while to make: the helper draws the early ones
-        time.sleep(seconds)
+def _slowly(figs, seconds: float, burst: int = 0):
+    """Pages that take a while to make (the helper draws the early ones), the last ``burst``
+    made at once: they are still queued when this process turns to the back, so it takes
+    some even when a loaded machine lets the helper run ahead (with a delay before the
+    last page too, the helper drew all 7 once while a second process held the other core)."""
+    figs = list(figs)
+    for i, fig in enumerate(figs):
+        if i < len(figs) - burst:
+            time.sleep(seconds)
         yield fig
 
 
@@ -103,7 +109,8 @@ def test_both_processes_draw_and_the_split_is_invisible(tmp_path):
     out.mkdir()
     pngs = [out / f"{i:02d}.png" for i in range(7)]
     with lent_helper(pool), PageWriter(2) as writer:
-        theirs = writer.write(_slowly(_pages(), 0.15), out / "r.pdf", pngs, 40, INFO)
+        theirs = writer.write(_slowly(_pages(), 0.15, burst=3), out / "r.pdf", pngs, 40,
+                              INFO)
     pool.shutdown(wait=True)
     assert 0 < len(theirs) < 7 and theirs == list(range(len(theirs)))   # a front, and no more
     _assert_same_report(_write(tmp_path, "one", 1), (out / "r.pdf", pngs))
