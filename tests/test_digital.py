@@ -665,3 +665,47 @@ def test_a_cascade_of_a_strictly_proper_channel_keeps_its_delay():
     ref = [float((two.C @ np.linalg.matrix_power(two.A, k - 1) @ two.B)[0, 0]) if k else 0.0
            for k in range(6)]
     assert np.allclose(h, ref, atol=1e-14)
+
+
+@pytest.mark.parametrize("method, prewarp_hz, bound", [("tustin", None, 1e-12),
+                                                       ("tustin", 40.0, 1e-12),
+                                                       ("zoh", None, 3.2e-3)])
+def test_representation_error_is_rounding_for_tustin_and_the_method_for_zoh(method,
+                                                                            prewarp_hz, bound):
+    """Tustin against K(j c tan(wT/2)) is exact but for rounding (c = 2/T, or pre-warped);
+    zoh against K(jw) up to rate/1000 is off by about wT/2 = pi 1e-3 at most."""
+    from aris_ctl.analysis.sampled import discretize_controller
+    from aris_ctl.digital.discretize import representation_error
+
+    k = second_order()
+    kd = discretize_controller(k, 200.0, method, prewarp_hz)
+    error, f_hz = representation_error(k, kd, method, prewarp_hz)
+    assert error <= bound and 0 < f_hz <= 0.2
+
+
+def test_a_rate_at_which_the_controller_is_lost_in_double_is_refused(tmp_path):
+    """The raw realization of the shipped ARIS h2 controller (poles 0.0094-2940 rad/s)
+    discretized at 1 MHz misses its own response by a factor 2 at 0.0065 Hz in double: it was
+    exported with exit 0. discretize refuses it naming --rate; the export CLI, which works on
+    a balanced realization, is good to 1e12 Hz and refuses 1e15 Hz writing nothing."""
+    from aris_ctl.analysis.sampled import discretize_controller
+    from aris_ctl.config import load_config
+    from aris_ctl.digital.discretize import REPRESENTATION_TOL, representation_error
+    from aris_ctl.models import build_model
+    from aris_ctl.synthesis.problem import synthesize_from_config
+
+    config = load_config(ROOT / "configs" / "aris.yaml")
+    model = build_model(config)
+    k = synthesize_from_config("h2", config, model)[0].controller
+    good = representation_error(k, discretize_controller(k, 1e3), "tustin")[0]
+    assert good < 1e-8
+    with pytest.raises(ConfigError) as err:
+        discretize(k, 1e6)
+    assert err.value.path == "--rate" and "misses its continuous response" in err.value.message
+    assert representation_error(k, discretize_controller(k, 1e6), "tustin")[0] > \
+        REPRESENTATION_TOL
+    src = tmp_path / "K.npz"
+    save_controller(src, k)
+    r = run("export", src, "--rate", "1e15", "-o", tmp_path / "out")
+    assert r.exit_code == 2 and r.output.count("\n") == 1 and "--rate" in r.output
+    assert not (tmp_path / "out").exists()

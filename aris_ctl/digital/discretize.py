@@ -29,7 +29,10 @@ from ..analysis.sampled import discretize_controller
 from ..core.errors import ConfigError
 
 METHODS = ("tustin", "zoh", "matched")
-__all__ = ["METHODS", "check_rate", "discretize", "matched"]
+__all__ = ["METHODS", "REPRESENTATION_TOL", "check_rate", "discretize", "matched",
+           "representation_error"]
+# the discrete controller's response must be its continuous one's to 1 % up to rate / 1000
+REPRESENTATION_TOL = 1e-2
 
 
 def check_rate(rate_hz, key: str = "--rate") -> float:
@@ -90,6 +93,47 @@ def discretize(controller: ct.StateSpace, rate_hz: float, method: str = "tustin"
                               f"(this one is {k.noutputs}x{k.ninputs}); use tustin or zoh",
                               method)
     kd = discretize_controller(k, rate, method, prewarp_hz)
+    error, f_hz = representation_error(k, kd, method, prewarp_hz)
+    if not error <= REPRESENTATION_TOL:
+        raise ConfigError("--rate", f"at {rate:g} Hz the discrete controller misses its "
+                          f"continuous response by {error:.3g} (relative) at {f_hz:.3g} Hz in "
+                          "double precision (its poles crowd z = 1); expected a rate at which "
+                          f"it is represented within {REPRESENTATION_TOL:g}", rate_hz)
     return ct.ss(kd.A, kd.B, kd.C, kd.D, 1.0 / rate, inputs=list(controller.input_labels),
                  outputs=list(controller.output_labels))
+
+
+def representation_error(k: ct.StateSpace, kd: ct.StateSpace, method: str,
+                         prewarp_hz: float | None = None,
+                         points: int = 60) -> tuple[float, float]:
+    """(largest relative error, its frequency in Hz) of the discrete controller ``kd``'s
+    double-precision response against the continuous ``k``'s, up to 1e-3 x the rate.
+
+    Tustin maps z = e^{jwT} exactly to s = j c tan(wT/2) (c = 2/T, or w_p / tan(w_p T/2)
+    pre-warped), so against K(j c tan(wT/2)) its error is rounding alone; zoh and matched
+    are compared at s = jw, where their own error is about wT/2 <= 3.2e-3. Relative per
+    frequency as :func:`~aris_ctl.digital.export.precision_report` (to -60 dB of the peak).
+    At rates far above the controller's poles, e^{pT} rounds towards 1 and the response of
+    the slow poles is lost first: the ARIS h2 design (poles 0.0094-2940 rad/s) is within
+    5e-6 at 1 kHz and off by a factor 2 at 0.0065 Hz at 1 MHz.
+    """
+    from ..core.fastfreq import freqresp
+
+    T = kd.dt
+    f = np.geomspace(min(1e-3, 1e-6 / T), 1e-3 / T, points)
+    w = 2 * np.pi * f
+    s = 1j * w
+    if method == "tustin":
+        c = 2 / T if not prewarp_hz else 2 * np.pi * prewarp_hz / np.tan(np.pi * prewarp_hz * T)
+        s = 1j * c * np.tan(w * T / 2)
+    with np.errstate(all="ignore"):
+        hc = freqresp(k.A, k.B, k.C, k.D, s)
+        hd = freqresp(kd.A, kd.B, kd.C, kd.D, np.exp(1j * w * T))
+        norm = np.linalg.norm(hc, 2, axis=(1, 2))
+        norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
+        err = np.linalg.norm(hc - hd, 2, axis=(1, 2)) / norm
+    if not np.isfinite(err).all():
+        return np.inf, float(f[np.argmin(np.isfinite(err))])
+    j = int(np.argmax(err))
+    return float(err[j]), float(f[j])
 
