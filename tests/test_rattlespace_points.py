@@ -314,10 +314,10 @@ def test_the_report_budget_table_shows_every_point_as_judged(designs):
     """The report's budgets page has a row per point and axis: PASS/FAIL where check judges
     the point (its worst equals the judged row), info where a loosened list leaves it out."""
     from aris_ctl.analysis.check import analyze
-    from aris_ctl.report.pdf import _point_budget_rows
+    from aris_ctl.report.pdf import _point_table_rows
 
     config, model, k = designs["cm_only"]
-    rows = {r[0]: (r, ok) for r, ok in _point_budget_rows(analyze(config, model, k))}
+    rows = {r[0]: (r, ok) for r, ok in _point_table_rows(analyze(config, model, k))}
     judged = {r.name: r for r in run_check(config, model, k).requirements}
     top, ok = rows["rel_disp.rack_top.y"]
     assert top[-1] == "FAIL" and ok is False
@@ -325,5 +325,5 @@ def test_the_report_budget_table_shows_every_point_as_judged(designs):
                                           abs=5e-3)
     assert rows["rel_disp.cm.x"][0][-1] == "PASS"
     loose = _variant(lambda raw: (_mass_centre_only(raw), _points_listed(["E", "cm"], True)(raw)))
-    rows = {r[0]: (r, ok) for r, ok in _point_budget_rows(analyze(loose, model, k))}
+    rows = {r[0]: (r, ok) for r, ok in _point_table_rows(analyze(loose, model, k))}
     assert rows["rel_disp.rack_top.y"][0][-1] == "info" and rows["rel_disp.rack_top.y"][1] is None

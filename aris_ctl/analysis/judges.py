@@ -164,10 +164,8 @@ def _listed_point_rows(name, peaks: dict[str, float], listed: list[str] | None, 
                        section: str) -> list[RequirementResult]:
     """A judged row for the worst of the ``listed`` points (all when None) and a reported
     ``<name>.unlisted`` row for the worst of the others."""
-    keep = list(peaks) if listed is None else listed
     rows = []
-    for judged, points in ((True, [p for p in keep if p in peaks]),
-                           (False, [p for p in peaks if p not in keep])):
+    for judged, points in zip((True, False), split_listed(list(peaks), listed), strict=True):
         if points:
             rows.append(_worst_point_row(
                 name if judged else name + ".unlisted", {p: peaks[p] for p in points}, limit,
@@ -175,6 +173,13 @@ def _listed_point_rows(name, peaks: dict[str, float], listed: list[str] | None, 
                 source if judged else f"not judged: left out of requirements.{section}.points",
                 judged))
     return rows
+
+
+def split_listed(names: list[str], listed: list[str] | None) -> tuple[list[str], list[str]]:
+    """(judged, unlisted) of the flotor point ``names``: those a requirement's ``points``
+    list names (every one when it is None), and the others."""
+    judged = list(names) if listed is None else [p for p in listed if p in names]
+    return judged, [p for p in names if p not in judged]
 
 
 def _worst_point_row(name, peaks: dict[str, float], limit, what: str, limit_name: str,

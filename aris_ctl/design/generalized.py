@@ -104,14 +104,15 @@ def with_point_displacements(model: control.StateSpace, offsets: dict) -> contro
     >>> float(d.C[list(d.output_labels).index("d:top:x"), 4])   # theta_y moves x at 2 m
     2.0
     """
+    from ..models.kinematics import skew
+
     outs = list(model.output_labels)
     pos = [outs.index(f"y:rel_pos:{a}") for a in "xyz"]
     rot = [outs.index(f"y:rel_rot:{a}") for a in "xyz"]
     c, d = np.asarray(model.C, float), np.asarray(model.D, float)
     rows_c, rows_d, names = [c], [d], list(outs)
     for point, r in offsets.items():
-        # theta x r = -skew(r) theta
-        sk = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        sk = skew(r)   # theta x r = -skew(r) theta
         rows_c.append(c[pos] - sk @ c[rot])
         rows_d.append(d[pos] - sk @ d[rot])
         names += [f"d:{point}:{a}" for a in "xyz"]

@@ -30,7 +30,7 @@ from ..core.errors import ConfigError
 
 METHODS = ("tustin", "zoh", "matched")
 __all__ = ["METHODS", "REPRESENTATION_TOL", "check_rate", "discretize", "matched",
-           "representation_error"]
+           "relative_errors", "representation_error"]
 # the discrete controller's response must be its continuous one's to 1 % up to rate / 1000
 REPRESENTATION_TOL = 1e-2
 
@@ -112,7 +112,7 @@ def representation_error(k: ct.StateSpace, kd: ct.StateSpace, method: str,
     Tustin maps z = e^{jwT} exactly to s = j c tan(wT/2) (c = 2/T, or w_p / tan(w_p T/2)
     pre-warped), so against K(j c tan(wT/2)) its error is rounding alone; zoh and matched
     are compared at s = jw, where their own error is about wT/2 <= 3.2e-3. Relative per
-    frequency as :func:`~aris_ctl.digital.export.precision_report` (to -60 dB of the peak).
+    frequency by :func:`relative_errors`.
     At rates far above the controller's poles, e^{pT} rounds towards 1 and the response of
     the slow poles is lost first: the ARIS h2 design (poles 0.0094-2940 rad/s) is within
     5e-6 at 1 kHz and off by a factor 2 at 0.0065 Hz at 1 MHz.
@@ -128,12 +128,19 @@ def representation_error(k: ct.StateSpace, kd: ct.StateSpace, method: str,
         s = 1j * c * np.tan(w * T / 2)
     with np.errstate(all="ignore"):
         hc = freqresp(k.A, k.B, k.C, k.D, s)
-        hd = freqresp(kd.A, kd.B, kd.C, kd.D, np.exp(1j * w * T))
-        norm = np.linalg.norm(hc, 2, axis=(1, 2))
-        norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
-        err = np.linalg.norm(hc - hd, 2, axis=(1, 2)) / norm
+        err = relative_errors(hc, freqresp(kd.A, kd.B, kd.C, kd.D, np.exp(1j * w * T)))
     if not np.isfinite(err).all():
         return np.inf, float(f[np.argmin(np.isfinite(err))])
     j = int(np.argmax(err))
     return float(err[j]), float(f[j])
+
+
+def relative_errors(h: np.ndarray, hq: np.ndarray) -> np.ndarray:
+    """sigma_max(H - H_q) / max(sigma_max(H), 1e-3 ||H||_inf) per frequency (responses of
+    shape (K, p, m)): relative to the response where the controller acts and to -60 dB of
+    its peak elsewhere (a Tustin controller has zeros at Nyquist, where a plain relative
+    error is meaningless)."""
+    norm = np.linalg.norm(h, 2, axis=(1, 2))
+    norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
+    return np.linalg.norm(h - hq, 2, axis=(1, 2)) / norm
 

@@ -343,22 +343,20 @@ def precision_report(kd, sections, points: int = 400) -> dict:
     """Largest relative response error, on a log grid to Nyquist, of the float state-space,
     the double sections and the float sections against the double state-space.
 
-    Relative per frequency: sigma_max(H - H_q) / max(sigma_max(H), 1e-3 ||H||_inf), i.e.
-    relative to the response where the controller acts and to -60 dB of its peak elsewhere (a
-    Tustin controller has zeros at Nyquist, where a plain relative error is meaningless).
+    Relative per frequency (:func:`~aris_ctl.digital.discretize.relative_errors`): to the
+    response where the controller acts and to -60 dB of its peak elsewhere.
     """
     from ..core.fastfreq import freqresp
+    from .discretize import relative_errors
     from .sections import ChannelSections, sections_response
 
     f = np.geomspace(1e-3, 0.5 / kd.dt * (1 - 1e-6), points)
     z = np.exp(2j * np.pi * f * kd.dt)
     h = freqresp(kd.A, kd.B, kd.C, kd.D, z)
-    norm = np.linalg.norm(h, 2, axis=(1, 2))
-    norm = np.maximum(norm, 1e-3 * norm.max() + 1e-300)
     def rel(hq):   # a response that over- or underflowed (poles within 1e-7 of z = 1 in
         if not np.isfinite(hq).all():   # float at a MHz rate) is no response at all
             return np.inf
-        return float(np.max(np.linalg.norm(h - hq, 2, axis=(1, 2)) / norm))
+        return float(np.max(relative_errors(h, hq)))
 
     k32 = rounded(kd)
     s32 = [ChannelSections(c.output, c.input, c.sos.astype(np.float32).astype(float))

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analysis.check import analyze, evaluate
-from ..analysis.judges import db_margin
+from ..analysis.judges import db_margin, split_listed
 from ..analysis.margins import pole_table
 from ..analysis.timeresp import section7_responses
 from ..analysis.verdict import Analysis, CheckResult
@@ -148,7 +148,7 @@ def budgets_page(a: Analysis, result: CheckResult):
                      _fmt(r.worst_margin_db, ".2f") if judged else "-",
                      ("PASS" if r.passed else "FAIL") if judged else "info"])
         status.append(r.passed if judged else None)
-    for row, ok in _point_budget_rows(a):
+    for row, ok in _point_table_rows(a):
         rows.append(row)
         status.append(ok)
     note = (f"RMS over {b.f_range_hz[0]:g}-{b.f_range_hz[1]:g} Hz of the stator environment "
@@ -159,13 +159,14 @@ def budgets_page(a: Analysis, result: CheckResult):
                         header, rows, status, note)
 
 
-def _point_budget_rows(a: Analysis) -> list[tuple[list[str], bool | None]]:
+def _point_table_rows(a: Analysis) -> list[tuple[list[str], bool | None]]:
     """A budgets-table row per named flotor point and axis: judged against the rattlespace
     when requirements.budgets lists the point (all by default), else info."""
     req, out = a.requirements.budgets, []
+    names = list(dict.fromkeys(it.name.split(".")[1] for it in a.budgets.points))
+    listed = split_listed(names, req.points)[0]
     for it in a.budgets.points:
-        point = it.name.split(".")[1]
-        judged = req.rattlespace is not None and (req.points is None or point in req.points)
+        judged = req.rattlespace is not None and it.name.split(".")[1] in listed
         margin = db_margin(req.rattlespace, it.peak) if req.rattlespace is not None else None
         out.append(([it.name, it.unit, _fmt(it.rms), _fmt(it.peak),
                      _fmt(req.rattlespace) if req.rattlespace is not None else "not configured",
