@@ -5,6 +5,10 @@ included, beside the issue-16 target of 5 s.
 One warm-up run first fills the derivation cache (its time is reported apart: it is the first
 run of a new code version); then each scenario runs once. A scenario whose nonlinear run leaves
 the assembly chains' reach (exit 1, one line) is reported as such, not timed.
+
+Then the same scenarios closed with the shipped h2 design (``--controller``, synthesized once,
+untimed): the linear loop and the loop with the currents saturated at the config's limit
+(LSODA with the exact Jacobian, :mod:`aris_ctl.analysis.saturated`).
 """
 
 from __future__ import annotations
@@ -28,33 +32,48 @@ def _scenarios() -> list[str]:
     return list(data["simulation"]["scenarios"])
 
 
-def _simulate(name: str, out: str) -> dict:
-    cli = Path(sys.executable).with_name("aris-ctl")
-    return run_bounded([str(cli), "simulate", str(CONFIG), "--scenario", name, "-o", out,
-                        "--json"], TIMEOUT, cwd=ROOT)
+def _cli() -> str:
+    return str(Path(sys.executable).with_name("aris-ctl"))
+
+
+def _simulate(name: str, out: str, controller: str | None = None) -> dict:
+    extra = ["--controller", controller] if controller else []
+    return run_bounded([_cli(), "simulate", str(CONFIG), "--scenario", name, "-o", out,
+                        "--json"] + extra, TIMEOUT, cwd=ROOT)
+
+
+def _rows(names: list[str], tmp: str, controller: str | None = None) -> list[dict]:
+    rows = []
+    for name in names:
+        r = _simulate(name, str(Path(tmp) / (name + ("_closed" if controller else ""))),
+                      controller)
+        if r["timeout"]:
+            status = f"timeout (> {TIMEOUT:.0f} s)"
+        elif r["rc"] == 1:
+            status = "left the chains' reach (exit 1)"
+        elif r["rc"] != 0:
+            status = f"failed (exit {r['rc']})"
+        else:
+            status = "ok"
+        rows.append({"scenario": name, "loop": "closed (h2)" if controller else "open",
+                     "status": status, "wall_s": r["wall"] if status == "ok" else None,
+                     "target_s": TARGET_S,
+                     "met": bool(status == "ok" and r["wall"] <= TARGET_S)})
+    return rows
 
 
 def run() -> list[dict]:
     names = _scenarios()
-    rows = []
     with tempfile.TemporaryDirectory() as tmp:
         warm = _simulate(names[0], str(Path(tmp) / "warm"))
-        for name in names:
-            r = _simulate(name, str(Path(tmp) / name))
-            if r["timeout"]:
-                status = f"timeout (> {TIMEOUT:.0f} s)"
-            elif r["rc"] == 1:
-                status = "left the chains' reach (exit 1)"
-            elif r["rc"] != 0:
-                status = f"failed (exit {r['rc']})"
-            else:
-                status = "ok"
-            rows.append({"scenario": name, "status": status,
-                         "wall_s": r["wall"] if status == "ok" else None,
-                         "target_s": TARGET_S,
-                         "met": bool(status == "ok" and r["wall"] <= TARGET_S)})
+        rows = _rows(names, tmp)
+        k_h2 = str(Path(tmp) / "K_h2.npz")
+        made = run_bounded([_cli(), "synthesize", "h2", str(CONFIG), "-o", k_h2], TIMEOUT,
+                           cwd=ROOT)
+        if made["rc"] == 0:
+            rows += _rows(names, tmp, k_h2)
     print_table(f"simulate configs/aris.yaml, second run (warm-up {warm['wall']:.1f} s)", rows,
-                ["scenario", "status", "wall_s", "target_s", "met"])
+                ["scenario", "loop", "status", "wall_s", "target_s", "met"])
     write_result("simulate", rows, {"warmup_s": warm["wall"]})
     return rows
 

@@ -143,3 +143,18 @@ def test_manifest_records_the_scenario_as_run_and_the_inputs(zero_controller, tm
     assert manifest["scenario"]["amplitude"] == 4.0
     assert manifest["inputs_sha256"]["--controller"] == hashlib.sha256(
         zero_controller.read_bytes()).hexdigest()
+
+
+def test_a_coil_drive_scenario_with_a_controller_is_refused_by_name(tmp_path):
+    """A sine_current scenario drives the coils open loop; closed, the controller drives
+    them. It was refused naming the scenario's first coil ('no coil of that name; have []')."""
+    aris = ROOT / "configs" / "aris.yaml"
+    k = tmp_path / "K.npz"
+    assert cli("synthesize", "h2", aris, "-o", k).exit_code == 0
+    r = cli("simulate", aris, "--scenario", "coil_drive", "--controller", k,
+            "-o", tmp_path / "out")
+    assert r.exit_code == 2, r.output
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "--scenario" in lines[0] and "coil_drive" in lines[0]
+    assert "sine_current" in lines[0] and "have []" not in lines[0], r.stderr
+    assert not (tmp_path / "out").exists()

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from aris_ctl.analysis.closed_loop import close_loop
+from aris_ctl.analysis.saturated import saturated_run
 from aris_ctl.analysis.scenario_response import ScenarioPlant
-from aris_ctl.analysis.timedomain import closed_loop_run, saturated_run
+from aris_ctl.analysis.timedomain import closed_loop_run
 from aris_ctl.config.sections.scenarios import parse_scenario
 from aris_ctl.testing.examples import pd_controller, sdof_isolator
 
@@ -69,3 +70,62 @@ def test_steady_start_is_the_particular_solution():
     w = 0.5
     g = response(plant.system, ["y:rel_pos:x"], ["w:a_in:x"], [w / (2 * np.pi)])[0, 0, 0]
     assert steady.peak_displacement == pytest.approx(abs(g) * 1e-3 * w**2, rel=1e-3)
+
+
+def _implicit_setup(ka_over_mass=0.5):
+    """The PD loop with acceleration feedback: the accelerometer sees the coils (D_yu) and the
+    controller feeds it through (D_k), so the currents are implicit (||D_k D_yu|| = 0.5)."""
+    mass, inertia, fn = 20.0, 0.6, 0.05
+    model = sdof_isolator(mass=mass, inertia=inertia, fn_hz=fn, zeta=0.05)
+    wn = 2 * np.pi * 0.1
+    k = pd_controller(kp=mass * wn**2, kd=2 * 0.7 * mass * wn, ka=ka_over_mass * mass,
+                      kr=inertia * wn**2, krd=2 * 0.7 * inertia * wn)
+    w0 = 2 * np.pi * fn
+    m_gen = np.diag([mass] * 3 + [inertia] * 3)
+    plant = ScenarioPlant(close_loop(model, k), mass, inertia * np.eye(3), m_gen, m_gen * w0**2)
+    return model, k, plant
+
+
+def test_implicit_currents_with_an_inactive_limit_match_the_linear_loop():
+    model, k, plant = _implicit_setup()
+    sc = parse_scenario({"kind": "impulse_force", "amplitude": 5.0, "decay": 10.0, "axis": "y",
+                         "duration": 30.0, "samples": 601})
+    exact = closed_loop_run(plant.system, plant, sc)
+    ode = saturated_run(model, k, plant, sc, limit=1e9)
+    scale = np.max(np.abs(exact.displacement))
+    assert np.max(np.abs(ode.displacement - exact.displacement)) <= 1e-6 * scale
+    assert ode.peak_current == pytest.approx(exact.peak_current, rel=1e-5)
+
+
+@pytest.mark.parametrize("limit", [1e9, 0.3, 1e-6])   # no coil, some coils, every coil limited
+def test_the_jacobian_is_the_derivative_of_the_right_hand_side(limit):
+    """The exact Jacobian LSODA is given equals central differences of the right-hand side,
+    on the implicit loop (D_k D_yu != 0), at states where no current is near its limit."""
+    from aris_ctl.analysis.saturated import _loop_of
+    from aris_ctl.analysis.systems import as_statespace
+
+    model, k, _ = _implicit_setup()
+    m, kk = as_statespace(model, "model"), as_statespace(k, "controller")
+    bw = np.zeros(m.ninputs)
+    bw[list(m.input_labels).index("w:a_d:y")] = 1.0
+    loop, _ = _loop_of(m, kk, bw, limit)
+    rng = np.random.default_rng(3)
+    checked = 0
+    for _ in range(40):
+        z, r = rng.normal(scale=0.05, size=loop.M.shape[0]), float(rng.normal())
+        u = loop.currents(z, r)
+        demand = loop.Kz @ z + r * loop.kw + loop.ku @ u   # the currents before the clip
+        if np.min(np.abs(np.abs(demand) - limit)) < 1e-3 * limit:   # a coil at its switch
+            continue
+        h = 1e-7
+        fd = np.column_stack([(loop.rhs(z + h * e, r) - loop.rhs(z - h * e, r)) / (2 * h)
+                              for e in np.eye(z.size)])
+        jac = loop.jacobian(z, r)
+        assert np.max(np.abs(fd - jac)) <= 1e-6 * np.max(np.abs(jac))
+        checked += 1
+        saturated = int(np.sum(np.abs(u) >= limit))
+    assert checked >= 10
+    if limit == 1e-6:
+        assert saturated == u.size
+    if limit == 1e9:
+        assert saturated == 0

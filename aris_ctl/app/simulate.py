@@ -88,14 +88,20 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_d
     saturated at ``requirements.budgets.current_limit`` (when one is configured). With
     ``out_dir``, the files the runs will be written to are checked first; ``amplitude``,
     ``frequency``, ``duration``: the overrides of :func:`scenario_with_overrides`."""
+    from ..analysis.saturated import saturated_run
     from ..analysis.scenario_response import ScenarioPlant
-    from ..analysis.timedomain import closed_loop_run, saturated_run
+    from ..analysis.timedomain import closed_loop_run
     from ..config.sections.requirements import parse_requirements
     config, model, controller = load_model_and_controller(config_path, controller_path)
     from ..analysis.closed_loop import close_loop
     from ..models import second_order
 
     scenario = scenario_with_overrides(config, scenario_name, amplitude, frequency, duration)
+    if scenario.kind == "sine_current":   # the closed loop's coils are the controller's
+        raise ConfigError("--scenario", f"{scenario.name} is a sine_current scenario: it "
+                          "drives the coils open loop, and with --controller the controller "
+                          "drives them; expected a disturbance scenario (force, moment or base "
+                          "motion), or no --controller", scenario.name)
     limit = parse_requirements(config).budgets.current_limit
     labels = ["closed loop (linear)"] + ([f"currents saturated at {limit:g} A"]
                                          if limit is not None else [])

@@ -1,0 +1,172 @@
+"""A scenario on the closed loop with every coil current clipped at its limit.
+
+The loop of :func:`saturated_run` (plant ``(A, B, C, D)``, controller ``(A_k, B_k, C_k, D_k)``,
+u the coil currents, y the measurements, w(t) = r(t) b_w the scenario's input, r(t) =
+Re(c e^{st}))::
+
+    x'   = A x + B_u sat(u) + r B b_w
+    x_k' = A_k x_k + B_k y,   y = C_y x + D_yu sat(u) + r D_yw b_w
+    u    = C_k x_k + D_k y
+
+is, in z = [x; x_k], ``z' = M z + N sat(u) + r e`` with ``u = sat(K_z z + D_k D_yu sat(u) +
+r D_k D_yw b_w)``: two products with fixed matrices per evaluation (:class:`SaturatedLoop`).
+
+The loop is stiff (the design controllers have poles from 1e-2 to 3e3 rad/s) and LSODA then
+needs the Jacobian; a finite-difference one costs n + 1 evaluations each time it is formed
+(the ARIS h2 loop: 630 000 evaluations, 27 s, for a 60 s push-off). It is exact and cheap
+here: between the instants a current reaches or leaves its limit the loop is linear, and with
+F the coils inside their limits (u_S of the others is constant)::
+
+    du_F/dz = (I - (D_k D_yu)_FF)^-1 (K_z)_F,   J = M + N_F du_F/dz.
+
+References
+----------
+.. [1] A. C. Hindmarsh, "ODEPACK, a systematized collection of ODE solvers", in Scientific
+   Computing, North-Holland 1983 (LSODA with a user Jacobian, JT = 1).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..core.signals import from_ct_list
+from .timedomain import _resolve, _result
+
+
+class SaturatedLoop:
+    """Right-hand side, Jacobian and currents of the saturated loop (module docstring).
+
+    Parameters
+    ----------
+    plant : tuple
+        ``(A, B_u, B_w b_w, C_y, D_yu, D_yw b_w)`` of the model: B_w b_w and D_yw b_w are the
+        scenario's input vector through the model's B and the measured rows of its D.
+    controller : tuple
+        ``(A_k, B_k, C_k, D_k)``.
+    limit : float
+        Current limit (A), the same for every coil.
+    """
+
+    def __init__(self, plant, controller, limit: float):
+        a, bu, bw, cy, dyu, dyw = plant
+        ak, bk, ck, dk = controller
+        n, nk = a.shape[0], ak.shape[0]
+        self.n, self.limit = n, float(limit)
+        self.M = np.block([[a, np.zeros((n, nk))], [bk @ cy, ak]])
+        self.N = np.vstack([bu, bk @ dyu])
+        self.e = np.concatenate([bw, bk @ dyw])
+        self.Kz = np.hstack([dk @ cy, ck])      # u before the feedthrough of sat(u)
+        self.ku = dk @ dyu                       # u's own feedthrough: D_k D_yu
+        self.kw = dk @ dyw
+        self.implicit = bool(np.any(self.ku))
+
+    def _clip(self, u):
+        return np.minimum(np.maximum(u, -self.limit), self.limit)
+
+    def currents(self, z, r: float):
+        """sat(u) at state z and input level r: the fixed point of u = sat(K_z z + D_k D_yu u
+        + r D_k D_yw b_w) (a contraction: ||D_k D_yu|| < 1, checked by the caller)."""
+        v = self.Kz @ z + r * self.kw
+        if not self.implicit:
+            return self._clip(v)
+        u = self._clip(v)
+        for _ in range(50):
+            u_new = self._clip(v + self.ku @ u)
+            if (np.abs(u_new - u) <= 1e-15 + 1e-12 * np.abs(u)).all():
+                return u_new
+            u = u_new
+        return u
+
+    def rhs(self, z, r: float):
+        return self.M @ z + self.N @ self.currents(z, r) + r * self.e
+
+    def jacobian(self, z, r: float):
+        """d rhs / dz: M plus the feedback through the coils inside their limits."""
+        free = np.abs(self.currents(z, r)) < self.limit
+        if not free.any():
+            return self.M
+        kz = self.Kz[free]
+        if self.implicit:
+            kz = np.linalg.solve(np.eye(int(free.sum())) - self.ku[np.ix_(free, free)], kz)
+        return self.M + self.N[:, free] @ kz
+
+
+def _linear_steady_state(loop: SaturatedLoop, coef, s) -> np.ndarray:
+    """z at t = 0 of the unsaturated loop's sinusoidal steady state (``start: steady``):
+    Re(c (sI - A_cl)^-1 B_cl) with A_cl the loop's Jacobian with no coil at its limit."""
+    free = np.ones(loop.Kz.shape[0], dtype=bool)
+    m = np.linalg.inv(np.eye(free.size) - loop.ku)
+    a_cl = loop.M + loop.N @ m @ loop.Kz
+    b_cl = loop.e + loop.N @ m @ loop.kw
+    return np.real(coef * np.linalg.solve(s * np.eye(len(a_cl)) - a_cl, b_cl.astype(complex)))
+
+
+def saturated_run(model, controller, plant, scenario, limit: float):
+    """The scenario with every coil current clipped at +-``limit`` (nonlinear loop).
+
+    Integrated with scipy's LSODA on the scenario grid, with the exact Jacobian (module
+    docstring). A controller feedthrough D_k with the accelerometer's D_yu makes u implicit;
+    it is solved by fixed-point iteration (a contraction when ||D_k D_yu|| < 1, checked). The
+    run starts at rest, or (``start: steady``) at the unsaturated loop's steady state, as
+    :func:`~.timedomain.closed_loop_run` does: the two agree while no current reaches the
+    limit.
+
+    Parameters
+    ----------
+    model, controller : control.StateSpace or dict
+    plant : ScenarioPlant
+    scenario : Scenario
+    limit : float
+
+    Returns
+    -------
+    ClosedLoopRun
+
+    Raises
+    ------
+    ValueError
+        The loop is not well posed (||D_k D_yu|| >= 1) or cannot be integrated.
+    """
+    from scipy.integrate import solve_ivp
+
+    from .systems import as_statespace
+
+    m, k = as_statespace(model, "model"), as_statespace(controller, "controller")
+    scenario, bw, coef, s = _resolve(m, plant, scenario)
+    loop, iu = _loop_of(m, k, bw, limit)
+
+    def level(t):
+        return float(np.real(coef * np.exp(s * t)))
+
+    t = scenario.time()
+    z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
+        else np.zeros(loop.M.shape[0])
+    sol = solve_ivp(lambda ti, z: loop.rhs(z, level(ti)), (t[0], t[-1]), z0, t_eval=t,
+                    method="LSODA", rtol=1e-8, atol=1e-12,
+                    jac=lambda ti, z: loop.jacobian(z, level(ti)))
+    if not sol.success:
+        raise ValueError(f"the saturated loop could not be integrated: {sol.message}")
+    z, r = sol.y.T, np.real(coef * np.exp(s * t))
+    u_t = np.array([loop.currents(zi, ri) for zi, ri in zip(z, r, strict=True)])
+    c, d = np.asarray(m.C, float), np.asarray(m.D, float)
+    y_all = z[:, :loop.n] @ c.T + u_t @ d[:, iu].T + np.outer(r, d @ bw)
+    at_limit = float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
+    return _result(scenario, t, from_ct_list(list(m.output_labels)), y_all, u_t,
+                   from_ct_list(k.output_labels), at_limit)
+
+
+def _loop_of(m, k, bw, limit) -> tuple[SaturatedLoop, list[int]]:
+    """The :class:`SaturatedLoop` of model ``m`` and controller ``k`` (closed by name) and the
+    model's input columns of the coils."""
+    ins, outs = list(m.input_labels), list(m.output_labels)
+    iu, iy = [ins.index(n) for n in k.output_labels], [outs.index(n) for n in k.input_labels]
+    a, b, c, d = (np.asarray(x, float) for x in (m.A, m.B, m.C, m.D))
+    ak, bk, ck, dk = (np.asarray(x, float).reshape(sh) for x, sh in zip(
+        (k.A, k.B, k.C, k.D), ((k.nstates,) * 2, (k.nstates, k.ninputs),
+                               (k.noutputs, k.nstates), (k.noutputs, k.ninputs)), strict=True))
+    dyu = d[np.ix_(iy, iu)]
+    if dk.size and np.linalg.norm(dk @ dyu, 2) >= 1:
+        raise ValueError("controller feedthrough x accelerometer feedthrough >= 1: "
+                         "the saturated loop is not well posed")
+    plant = (a, b[:, iu], b @ bw, c[iy], dyu, d[iy] @ bw)
+    return SaturatedLoop(plant, (ak, bk, ck, dk), limit), iu
