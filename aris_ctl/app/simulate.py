@@ -215,7 +215,8 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
                         "current_a": run.peak_current, "coil": run.peak_current_coil,
                         "saturated_fraction": run.saturated_fraction}
     b = parse_requirements(config).budgets
-    fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit)
+    fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit,
+                             labels=list(runs))
     fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
                  "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
     files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,

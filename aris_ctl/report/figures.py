@@ -360,13 +360,15 @@ def loop_margin_figure(curves, alpha_required: float, nyquist_hz: float | None =
     return fig
 
 
-def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
-    """Closed-loop scenario runs judged by requirements.time_domain, with the budget lines."""
+def budget_runs_figure(runs, rattlespace=None, current_limit=None, labels=None) -> Figure:
+    """Closed-loop scenario runs judged by requirements.time_domain, with the budget lines;
+    each row is labelled with its entry of ``labels`` (default the run's scenario name)."""
     fig = Figure(figsize=PAGE)
     fig.suptitle("Closed-loop scenarios judged against the budgets (requirements.time_domain)",
                  fontsize=13, weight="bold")
     axes = fig.subplots(max(len(runs), 1), 2, squeeze=False)
-    for row, run in zip(axes, runs, strict=False):
+    labels = [run.name for run in runs] if labels is None else list(labels)
+    for row, run, label in zip(axes, runs, labels, strict=False):
         for j, ax_name in enumerate("xyz"):
             row[0].plot(run.time, run.displacement[:, j] * 1e3, lw=1.1,
                         label=f"rel_pos.{ax_name}")
@@ -379,10 +381,10 @@ def budget_runs_figure(runs, rattlespace=None, current_limit=None) -> Figure:
                     ax.axhline(sign * limit * scale, **REQ)
             ax.grid(True, alpha=0.3)
             ax.tick_params(labelsize=7)
-        row[0].set_ylabel(f"{run.name}\nrel. displacement [mm]", fontsize=8)
+        row[0].set_ylabel(f"{label}\nrel. displacement [mm]", fontsize=8)
         row[1].set_ylabel("coil current [A]", fontsize=8)
         sat = "" if run.saturated_fraction is None else \
-            f", at the limit {100 * run.saturated_fraction:.1f} % of samples"
+            f", at the limit {100 * run.saturated_fraction:.2g} % of samples"
         coil = from_ct(run.peak_current_coil)
         row[1].set_title(f"peak {run.peak_current:.3g} A ({coil}){sat}", fontsize=8, loc="left")
         row[0].set_title(f"peak {run.peak_displacement * 1e3:.3g} mm", fontsize=8, loc="left")
