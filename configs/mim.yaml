@@ -46,6 +46,12 @@ actuators:
   - {name: coil7, location: [-0.15, -0.15, 0.0], current_direction: [1, 0, 0], coil_length: 10 m, flux_density: [0, 0.2, 0]}
   - {name: coil8, location: [0.15, -0.15, 0.0], current_direction: [1, 0, 0], coil_length: 10 m, flux_density: [0, 0.2, 0]}
 
+# The flotor's stops: +-1 cm from home along each stator axis at every flotor point the model
+# knows (magnets, umbilical attachment, E, the sensed points). The nonlinear model ends there
+# (simulate exits 1), as the ARIS model ends where its assembly chains lose their reach.
+stops:
+  gap: 1 cm                             # representative: the +-1 cm rattlespace of the MIM class
+
 sensors:
   acceleration_point: [0.02, 0.01, 0.08]   # representative E: the sample location
   filter_corner: 100 Hz                     # omega_h (eq. 92), representative, >> 10 Hz band

@@ -35,9 +35,11 @@ def simulate_cmd(
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot.
 
-    Exit 0 when written, 1 when the nonlinear run leaves the model's domain (the flotor out
-    of the ARIS assembly chains' reach: it would be on its stops; nothing written), 2 on bad
-    input. Example: aris-ctl simulate configs/aris.yaml --scenario sine_force --no-nonlinear -o sim/
+    Exit 0 when written, 1 when the nonlinear run leaves the model's domain (the flotor
+    would be on its stops: out of the ARIS assembly chains' reach, or a MIM point past
+    stops.gap; nothing written), 2 on bad input.
+
+    Example: aris-ctl simulate configs/aris.yaml --scenario sine_force --no-nonlinear -o sim/
     """
     from ..core.fileset import check_outputs
     from . import simulate

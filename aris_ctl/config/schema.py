@@ -18,46 +18,11 @@ from __future__ import annotations
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, field_validator, model_validator
 
 from . import members
 from . import quantities as q
-
-
-class Strict(BaseModel):
-    """Base of every config section: unknown keys are errors."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-def _check_spd(matrix: np.ndarray, what: str) -> None:
-    if not np.allclose(matrix, matrix.T, rtol=1e-9, atol=1e-12 * max(1.0, np.abs(matrix).max())):
-        raise ValueError(f"{what} must be symmetric")
-    if np.linalg.eigvalsh(matrix).min() <= 0.0:
-        raise ValueError(f"{what} must be positive definite")
-
-
-def _check_psd(matrix: np.ndarray, what: str) -> None:
-    # a non-symmetric matrix is allowed (the seed allows full matrices): the config's root
-    # validator warns about it, naming the umbilical (members.warn_asymmetric)
-    sym = 0.5 * (matrix + matrix.T)
-    scale = max(np.abs(matrix).max(), 1e-300)
-    if np.linalg.eigvalsh(sym).min() < -1e-9 * scale:
-        raise ValueError(f"{what} must be positive semi-definite (its symmetric part has a "
-                         f"negative eigenvalue {np.linalg.eigvalsh(sym).min():.4g})")
-
-
-def _check_triangle(moments, what: str) -> None:
-    """Principal moments of a rigid body obey I1 <= I2 + I3 (and cyclically).
-
-    They are sums of the mass's second moments (I1 = Syy + Szz, ...), so no body has a moment
-    larger than the other two together; equality is a rod or a plate.
-    """
-    m = np.sort(np.asarray(moments, dtype=float))
-    if m[2] > (m[0] + m[1]) * (1.0 + 1e-9) + 1e-300:
-        raise ValueError(f"{what}: principal moments {[float(f'{x:.6g}') for x in m]} violate "
-                         "the triangle inequality (the largest must not exceed the sum of the "
-                         "other two: no rigid body has them)")
+from .base import Strict, check_psd, check_spd, check_triangle
 
 
 class Flotor(Strict):
@@ -84,8 +49,8 @@ class Flotor(Strict):
     @classmethod
     def _spd_inertia(cls, v):
         if v is not None:
-            _check_spd(np.array(v), "inertia")
-            _check_triangle(np.linalg.eigvalsh(np.array(v)), "inertia")
+            check_spd(np.array(v), "inertia")
+            check_triangle(np.linalg.eigvalsh(np.array(v)), "inertia")
         return v
 
     @field_validator("principal")
@@ -94,7 +59,7 @@ class Flotor(Strict):
         if v is not None and min(v) <= 0:
             raise ValueError("principal moments of inertia must be positive")
         if v is not None:
-            _check_triangle(v, "principal")
+            check_triangle(v, "principal")
         return v
 
     @model_validator(mode="after")
@@ -219,13 +184,13 @@ class Umbilical(Strict):
     @field_validator("stiffness")
     @classmethod
     def _k_psd(cls, v):
-        _check_psd(np.array(v), "stiffness")
+        check_psd(np.array(v), "stiffness")
         return v
 
     @field_validator("damping")
     @classmethod
     def _c_psd(cls, v):
-        _check_psd(np.array(v), "damping")
+        check_psd(np.array(v), "damping")
         return v
 
 
@@ -293,7 +258,7 @@ class Arm(Strict):
             m = np.array(v, dtype=float)
             if not np.allclose(m, m.T) or np.linalg.eigvalsh(m).min() < 0:
                 raise ValueError("inertia must be symmetric positive semi-definite")
-            _check_triangle(np.linalg.eigvalsh(m), "inertia")
+            check_triangle(np.linalg.eigvalsh(m), "inertia")
         return v
 
     @field_validator("principal")
@@ -302,7 +267,7 @@ class Arm(Strict):
         if v is not None:
             if min(v) < 0:
                 raise ValueError("principal moments of inertia must not be negative")
-            _check_triangle(v, "principal")
+            check_triangle(v, "principal")
         return v
 
     @model_validator(mode="after")
@@ -472,11 +437,26 @@ class ConfigBase(Strict):
         return [*members.RESERVED_POINTS, *self.sensors.points]
 
 
+class Stops(Strict):
+    """MIM stops: the clearance from home along each stator axis at every flotor point the
+    model knows (:func:`aris_ctl.simulation.stops.stop_points`)."""
+
+    gap: q.Length
+
+    @field_validator("gap")
+    @classmethod
+    def _positive_gap(cls, v: float) -> float:
+        if not 0.0 < v < np.inf:
+            raise ValueError("gap must be a positive length")
+        return v
+
+
 class MimConfig(ConfigBase):
-    """A MIM / MIM-2 configuration: flotor, umbilical(s), 8 Lorentz actuators."""
+    """A MIM / MIM-2 configuration: flotor, umbilical(s), 8 Lorentz actuators, stops."""
 
     system: Literal["mim"]
     actuators: list[LorentzActuator] = Field(default_factory=list)
+    stops: Stops | None = None
 
 
 class ArisConfig(ConfigBase):

@@ -71,9 +71,10 @@ class UnstableDesign(SynthesisError):
 
 
 class OutOfReach(ArisError):
-    """The flotor left the reach of the ARIS assembly chains (the loop closure has no solution
-    near the reference): physically the flotor would be on its stops, and the nonlinear model
-    ends there (exit code 1)."""
+    """The flotor left the nonlinear model's domain: the reach of the ARIS assembly chains
+    (the loop closure has no solution near the reference) or a MIM point beyond its
+    ``stops.gap``. Physically the flotor would be on its stops, and the nonlinear model ends
+    there (exit code 1)."""
 
 
 class Terminated(KeyboardInterrupt):

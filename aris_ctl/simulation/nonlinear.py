@@ -27,6 +27,7 @@ from ..models.symbolic_model import (
     derivation_of,
     symbolic_second_order,
 )
+from .stops import check_stops, stop_points
 
 
 @dataclass
@@ -167,6 +168,7 @@ class NonlinearModel:
                            else np.reshape(d.bias, (n_u, 6)))
         self._bias_w = self.bias_inputs()   # constant: once, not in every right-hand side
         self._param_floats = np.asarray(d.params, float).tolist()   # (see _arguments)
+        self._stops = stop_points(config)
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -220,9 +222,13 @@ class NonlinearModel:
         qdot = self._f["qdot"](q_args, u_args)[..., 0]
         return qdot, np.linalg.solve(mass, forcing[..., None])[..., 0]
 
-    def rhs(self, t, x, inputs_fn) -> np.ndarray:
+    def rhs(self, t, x, inputs_fn, stops: bool = True) -> np.ndarray:
+        """d[q, u]/dt at time t; OutOfReach where the flotor leaves the model's domain: the
+        ARIS assembly chains' reach, or (``stops``) a MIM point beyond ``stops.gap``."""
         w = _input_vector(self.input_names, inputs_fn(t))
         try:
+            if stops and self._stops is not None:
+                check_stops(x, *self._stops)
             return np.concatenate(self.derivatives(x, w), -1)
         except OutOfReach as exc:
             raise OutOfReach(f"nonlinear simulation stopped at t = {t:.4g} s: {exc}; the flotor "
@@ -234,9 +240,9 @@ class NonlinearModel:
         to each state, at least sqrt(eps) x 1e-3 (mm, mrad, mm/s: the scale of the flotor's
         motions)."""
         x = np.asarray(x, float)
-        f0 = self.rhs(t, x, inputs_fn)
+        f0 = self.rhs(t, x, inputs_fn, stops=False)   # the model's, wherever the stops are
         steps = np.sqrt(np.finfo(float).eps) * np.maximum(np.abs(x), 1e-3)
-        columns = [(self.rhs(t, x + h * e, inputs_fn) - f0) / h
+        columns = [(self.rhs(t, x + h * e, inputs_fn, stops=False) - f0) / h
                    for h, e in zip(steps, np.eye(len(x)), strict=True)]
         return np.stack(columns, -1)
 

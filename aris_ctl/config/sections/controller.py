@@ -29,7 +29,7 @@ from pydantic import Field, ValidationError, ValidationInfo, field_validator
 
 from ...core.errors import validation_to_config_error
 from .. import quantities as q
-from ..schema import Strict
+from ..base import Strict
 
 NOISE_KEYS = ("accelerometer_noise_ug_rthz", "position_noise_um_rthz", "rotation_noise_urad_rthz")
 

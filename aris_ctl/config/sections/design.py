@@ -29,8 +29,8 @@ from pydantic import Discriminator, Field, Tag, ValidationError, field_validator
 
 from ...core.errors import validation_to_config_error
 from .. import quantities as q
+from ..base import Strict
 from ..members import unique_axes
-from ..schema import Strict
 from .weights import WeightSpec
 
 Axis = Literal["x", "y", "z"]
