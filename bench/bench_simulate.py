@@ -32,6 +32,13 @@ def _scenarios() -> list[str]:
     return list(data["simulation"]["scenarios"])
 
 
+def _open_loop_only() -> set[str]:
+    """The scenarios that drive the coils themselves (sine_current): with --controller the
+    controller drives them, and simulate refuses the pair (exit 2, by design)."""
+    data = yaml.safe_load(CONFIG.read_text())["simulation"]["scenarios"]
+    return {name for name, sc in data.items() if sc.get("kind") == "sine_current"}
+
+
 def _cli() -> str:
     return str(Path(sys.executable).with_name("aris-ctl"))
 
@@ -45,6 +52,11 @@ def _simulate(name: str, out: str, controller: str | None = None) -> dict:
 def _rows(names: list[str], tmp: str, controller: str | None = None) -> list[dict]:
     rows = []
     for name in names:
+        if controller and name in _open_loop_only():
+            rows.append({"scenario": name, "loop": "closed (h2)",
+                         "status": "open loop only (drives the coils; refused, exit 2)",
+                         "wall_s": None, "target_s": TARGET_S, "met": None})
+            continue
         r = _simulate(name, str(Path(tmp) / (name + ("_closed" if controller else ""))),
                       controller)
         if r["timeout"]:

@@ -120,7 +120,8 @@ def main() -> None:
                                                      "median_wall_s", "min_wall_s",
                                                      "import_only_s"]),
                               ("simulate", "simulate on ARIS (second run)",
-                               ["scenario", "status", "wall_s", "target_s", "met"])):
+                               ["scenario", "loop", "status", "wall_s", "target_s",
+                                "met"])):
         d = load(name)
         if d:
             parts.append(f"### {title}\n")
