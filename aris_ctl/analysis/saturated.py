@@ -82,7 +82,10 @@ class SaturatedLoop:
 
     def jacobian(self, z, r: float):
         """d rhs / dz: M plus the feedback through the coils inside their limits."""
-        free = np.abs(self.currents(z, r)) < self.limit
+        return self.jacobian_with(np.abs(self.currents(z, r)) < self.limit)
+
+    def jacobian_with(self, free):
+        """d rhs / dz with the coils ``free`` (a mask) inside their limits."""
         if not free.any():
             return self.M
         kz = self.Kz[free]
@@ -94,10 +97,8 @@ class SaturatedLoop:
 def _linear_steady_state(loop: SaturatedLoop, coef, s) -> np.ndarray:
     """z at t = 0 of the unsaturated loop's sinusoidal steady state (``start: steady``):
     Re(c (sI - A_cl)^-1 B_cl) with A_cl the loop's Jacobian with no coil at its limit."""
-    free = np.ones(loop.Kz.shape[0], dtype=bool)
-    m = np.linalg.inv(np.eye(free.size) - loop.ku)
-    a_cl = loop.M + loop.N @ m @ loop.Kz
-    b_cl = loop.e + loop.N @ m @ loop.kw
+    a_cl = loop.jacobian_with(np.ones(loop.Kz.shape[0], dtype=bool))
+    b_cl = loop.e + loop.N @ np.linalg.solve(np.eye(len(loop.kw)) - loop.ku, loop.kw)
     return np.real(coef * np.linalg.solve(s * np.eye(len(a_cl)) - a_cl, b_cl.astype(complex)))
 
 

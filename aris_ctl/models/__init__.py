@@ -53,7 +53,9 @@ def _equilibrium(config, model: SecondOrderModel) -> np.ndarray:
                           "use bias: input", "shift") from None
 
 
-def _points(config) -> tuple[np.ndarray, np.ndarray, dict]:
+def sensor_points(config) -> tuple[np.ndarray, np.ndarray, dict]:
+    """(E, the position point, {name: point} of ``sensors.points``) from the mass centre, m
+    (a point left out is the mass centre)."""
     cm = np.asarray(config.flotor.mass_center)
     s = config.sensors
     accel = np.asarray(s.acceleration_point) - cm if s.acceleration_point else np.zeros(3)
@@ -68,7 +70,7 @@ def point_offsets(config) -> dict[str, np.ndarray]:
     sensors (a test fixture)."""
     if getattr(config, "sensors", None) is None:
         return {}
-    accel, position, named = _points(config)
+    accel, position, named = sensor_points(config)
     return {name: np.asarray(r, float) - position
             for name, r in {"E": accel, "cm": np.zeros(3), **named}.items()}
 
@@ -105,7 +107,7 @@ def build_model_with_info(config, states: str | None = None, matrices_only: bool
     act = config_actuation(config, model)
     require_full_authority(act, bool(getattr(config, "actuators_underactuated", False)))
     equilibrium = _equilibrium(config, model)
-    accel, position, named = _points(config)
+    accel, position, named = sensor_points(config)
     if not config.umbilicals:
         umbilical_point = np.zeros(3)  # no F_u: both state sets refer to the mass center
     else:

@@ -30,14 +30,16 @@ def stop_points(config) -> tuple[list[str], np.ndarray, float] | None:
     stops = getattr(config, "stops", None)
     if stops is None:
         return None
+    from ..models import sensor_points
+
     cm = np.asarray(config.flotor.mass_center, float)
-    points = {f"actuators.{a.name}": a.location for a in config.actuators}
-    points.update({f"umbilicals.{u.name}": u.flotor_point for u in config.umbilicals})
-    s = config.sensors
-    points.update({"E": s.acceleration_point, "position point": s.position_point,
-                   "mass centre": cm, **{f"sensors.points.{k}": v for k, v in s.points.items()}})
-    named = {k: v for k, v in points.items() if v is not None}
-    return list(named), np.array(list(named.values()), float) - cm, float(stops.gap)
+    accel, position, named = sensor_points(config)
+    body = {f"actuators.{a.name}": np.asarray(a.location) - cm for a in config.actuators}
+    body.update({f"umbilicals.{u.name}": np.asarray(u.flotor_point) - cm
+                 for u in config.umbilicals})
+    body.update({"E": accel, "position point": position, "mass centre": np.zeros(3),
+                 **{f"sensors.points.{k}": v for k, v in named.items()}})
+    return list(body), np.array(list(body.values()), float), float(stops.gap)
 
 
 def point_displacements(x, body: np.ndarray) -> np.ndarray:
