@@ -129,3 +129,49 @@ def test_the_jacobian_is_the_derivative_of_the_right_hand_side(limit):
         assert saturated == u.size
     if limit == 1e9:
         assert saturated == 0
+
+
+def _rescaled(k, scales):
+    """The same controller in the state basis x_k = T x_new, T = diag(scales)."""
+    import control
+
+    t = np.diag(scales)
+    ti = np.diag(1.0 / np.asarray(scales))
+    return control.ss(ti @ k.A @ t, ti @ k.B, k.C @ t, k.D, inputs=k.input_labels,
+                      outputs=k.output_labels)
+
+
+@pytest.mark.parametrize("limit", [1e9, 0.05])
+def test_a_badly_scaled_controller_realization_gives_the_same_run(limit):
+    """The controller states' tolerance is norm-wise (saturated.loop_atol): in a realization
+    whose states span eight decades the run is the same, to the integration's accuracy, and
+    with an inactive limit the exact linear response."""
+    model, k, plant = _implicit_setup()
+    sc = parse_scenario({"kind": "impulse_force", "amplitude": 5.0, "decay": 10.0, "axis": "y",
+                         "duration": 30.0, "samples": 601})
+    scaled = _rescaled(k, np.logspace(-5, 3, k.nstates))
+    a, b = (saturated_run(model, c, plant, sc, limit=limit) for c in (k, scaled))
+    for field in ("displacement", "rotation", "currents"):
+        x, y = getattr(a, field), getattr(b, field)
+        assert np.max(np.abs(x - y)) <= 1e-6 * np.max(np.abs(y))
+    if limit == 1e9:
+        exact = closed_loop_run(plant.system, plant, sc)
+        scale = np.max(np.abs(exact.displacement))
+        assert np.max(np.abs(b.displacement - exact.displacement)) <= 1e-6 * scale
+    else:
+        assert a.saturated_fraction > 0
+
+
+def test_loop_atol_is_normwise_on_the_controller_states():
+    from aris_ctl.analysis.saturated import CONTROLLER_ATOL, _loop_of, loop_atol
+    from aris_ctl.analysis.systems import as_statespace
+
+    model, k, _ = _implicit_setup()
+    m, kk = as_statespace(model, "model"), as_statespace(k, "controller")
+    loop, _ = _loop_of(m, kk, np.zeros(m.ninputs), 1.0)
+    z = np.zeros((3, loop.M.shape[0]))
+    z[1, loop.n + 2], z[2, 0] = -40.0, 1e6   # the plant's states do not scale it
+    atol = loop_atol(loop, z, 1e-8, 1e-12)
+    assert np.all(atol[:loop.n] == 1e-12)
+    assert np.allclose(atol[loop.n:], CONTROLLER_ATOL * 1e-8 * 40.0, rtol=1e-15)
+    assert np.all(loop_atol(loop, 0 * z, 1e-8, 1e-12) == 1e-12)   # never below atol

@@ -32,6 +32,9 @@ import numpy as np
 from ..core.signals import from_ct_list
 from .timedomain import _resolve, _result
 
+RTOL, ATOL = 1e-8, 1e-12   # LSODA's tolerances (ATOL: the plant's states, SI units)
+CONTROLLER_ATOL = 0.1      # the controller states' tolerance, norm-wise (loop_atol)
+
 
 class SaturatedLoop:
     """Right-hand side, Jacobian and currents of the saturated loop (module docstring).
@@ -97,9 +100,14 @@ class SaturatedLoop:
 def _linear_steady_state(loop: SaturatedLoop, coef, s) -> np.ndarray:
     """z at t = 0 of the unsaturated loop's sinusoidal steady state (``start: steady``):
     Re(c (sI - A_cl)^-1 B_cl) with A_cl the loop's Jacobian with no coil at its limit."""
-    a_cl = loop.jacobian_with(np.ones(loop.Kz.shape[0], dtype=bool))
-    b_cl = loop.e + loop.N @ np.linalg.solve(np.eye(len(loop.kw)) - loop.ku, loop.kw)
+    a_cl, b_cl = _free_loop(loop)
     return np.real(coef * np.linalg.solve(s * np.eye(len(a_cl)) - a_cl, b_cl.astype(complex)))
+
+
+def _free_loop(loop: SaturatedLoop) -> tuple[np.ndarray, np.ndarray]:
+    """(A_cl, B_cl) of the loop with no coil at its limit: z' = A_cl z + r B_cl."""
+    a_cl = loop.jacobian_with(np.ones(loop.Kz.shape[0], dtype=bool))
+    return a_cl, loop.e + loop.N @ np.linalg.solve(np.eye(len(loop.kw)) - loop.ku, loop.kw)
 
 
 def saturated_run(model, controller, plant, scenario, limit: float):
@@ -128,13 +136,35 @@ def saturated_run(model, controller, plant, scenario, limit: float):
     ValueError
         The loop is not well posed (||D_k D_yu|| >= 1) or cannot be integrated.
     """
-    from scipy.integrate import solve_ivp
-
     from .systems import as_statespace
 
     m, k = as_statespace(model, "model"), as_statespace(controller, "controller")
     scenario, bw, coef, s = _resolve(m, plant, scenario)
     loop, iu = _loop_of(m, k, bw, limit)
+
+    t = scenario.time()
+    z = saturated_states(loop, scenario, coef, s)
+    r = np.real(coef * np.exp(s * t))
+    u_t = np.array([loop.currents(zi, ri) for zi, ri in zip(z, r, strict=True)])
+    c, d = np.asarray(m.C, float), np.asarray(m.D, float)
+    y_all = z[:, :loop.n] @ c.T + u_t @ d[:, iu].T + np.outer(r, d @ bw)
+    at_limit = float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
+    return _result(scenario, t, from_ct_list(list(m.output_labels)), y_all, u_t,
+                   from_ct_list(k.output_labels), at_limit)
+
+
+def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
+                     atol: float = ATOL) -> np.ndarray:
+    """The loop's state z (one row per sample of ``scenario.time()``) under the input level
+    r(t) = Re(c e^{st}): LSODA with the exact Jacobian and the tolerances of
+    :func:`loop_atol`, from rest or (``start: steady``) the unsaturated loop's steady state.
+
+    Raises
+    ------
+    ValueError
+        The loop cannot be integrated.
+    """
+    from scipy.integrate import solve_ivp
 
     def level(t):
         return float(np.real(coef * np.exp(s * t)))
@@ -142,18 +172,44 @@ def saturated_run(model, controller, plant, scenario, limit: float):
     t = scenario.time()
     z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
         else np.zeros(loop.M.shape[0])
+    tolerances = loop_atol(loop, unsaturated_states(loop, scenario, coef, s), rtol, atol)
     sol = solve_ivp(lambda ti, z: loop.rhs(z, level(ti)), (t[0], t[-1]), z0, t_eval=t,
-                    method="LSODA", rtol=1e-8, atol=1e-12,
+                    method="LSODA", rtol=rtol, atol=tolerances,
                     jac=lambda ti, z: loop.jacobian(z, level(ti)))
     if not sol.success:
         raise ValueError(f"the saturated loop could not be integrated: {sol.message}")
-    z, r = sol.y.T, np.real(coef * np.exp(s * t))
-    u_t = np.array([loop.currents(zi, ri) for zi, ri in zip(z, r, strict=True)])
-    c, d = np.asarray(m.C, float), np.asarray(m.D, float)
-    y_all = z[:, :loop.n] @ c.T + u_t @ d[:, iu].T + np.outer(r, d @ bw)
-    at_limit = float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
-    return _result(scenario, t, from_ct_list(list(m.output_labels)), y_all, u_t,
-                   from_ct_list(k.output_labels), at_limit)
+    return sol.y.T
+
+
+def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray:
+    """The state z of the loop with no coil at its limit (exact:
+    :func:`~.scenario_response.exponential_response`), one row per sample."""
+    from .scenario_response import exponential_response
+
+    a_cl, b_cl = _free_loop(loop)
+    size = len(a_cl)
+    return exponential_response(a_cl, b_cl, np.eye(size), np.zeros(size), scenario.time(),
+                                coef, s, steady=scenario.start == "steady")
+
+
+def loop_atol(loop: SaturatedLoop, z_free: np.ndarray, rtol: float,
+              atol: float) -> np.ndarray:
+    """Absolute tolerances of the loop state [x, x_k]: ``atol`` on the plant's states, and a
+    norm-wise one on the controller's, CONTROLLER_ATOL x ``rtol`` x the largest controller
+    state of the unsaturated run ``z_free`` (never below ``atol``).
+
+    A design controller's realization has states of very different sizes (the ARIS h2
+    controller on sine_moment: 2e-7 to 5), and a componentwise tolerance asks for accuracy
+    on the small ones that no output needs: their steps set LSODA's (that run took 95 135
+    evaluations, 11 951 norm-wise; every shipped ARIS and MIM scenario 1.3 to 8 x fewer, the
+    runs agreeing to 1.1e-6 of their peaks). Each state's error is then a fraction of
+    ``rtol`` of the controller's largest state, the relative accuracy of the outputs it forms
+    (u = C_k x_k + D_k y) either way.
+    """
+    scale = float(np.abs(z_free[:, loop.n:]).max(initial=0.0))
+    n_k = loop.M.shape[0] - loop.n
+    return np.concatenate([np.full(loop.n, atol),
+                           np.full(n_k, max(CONTROLLER_ATOL * rtol * scale, atol))])
 
 
 def _loop_of(m, k, bw, limit) -> tuple[SaturatedLoop, list[int]]:
