@@ -8,7 +8,10 @@ the assembly chains' reach (exit 1, one line) is reported as such, not timed.
 
 Then the same scenarios closed with the shipped h2 design (``--controller``, synthesized once,
 untimed): the linear loop and the loop with the currents saturated at the config's limit
-(LSODA with the exact Jacobian, :mod:`aris_ctl.analysis.saturated`).
+(LSODA with the exact Jacobian, :mod:`aris_ctl.analysis.saturated`); and once more with
+``--nonlinear``, which adds the controller closed around the nonlinear model
+(:mod:`aris_ctl.simulation.nonlinear_loop`; opt-in, so its rows are beside the target, not
+the default's).
 """
 
 from __future__ import annotations
@@ -43,22 +46,26 @@ def _cli() -> str:
     return str(Path(sys.executable).with_name("aris-ctl"))
 
 
-def _simulate(name: str, out: str, controller: str | None = None) -> dict:
-    extra = ["--controller", controller] if controller else []
+def _simulate(name: str, out: str, controller: str | None = None,
+              nonlinear: bool = False) -> dict:
+    extra = (["--controller", controller] if controller else []) + (
+        ["--nonlinear"] if nonlinear else [])
     return run_bounded([_cli(), "simulate", str(CONFIG), "--scenario", name, "-o", out,
                         "--json"] + extra, TIMEOUT, cwd=ROOT)
 
 
-def _rows(names: list[str], tmp: str, controller: str | None = None) -> list[dict]:
+def _rows(names: list[str], tmp: str, controller: str | None = None,
+          nonlinear: bool = False) -> list[dict]:
     rows = []
+    loop = "open" if not controller else "closed (h2)" + (" --nonlinear" if nonlinear else "")
     for name in names:
         if controller and name in _open_loop_only():
-            rows.append({"scenario": name, "loop": "closed (h2)",
+            rows.append({"scenario": name, "loop": loop,
                          "status": "open loop only (drives the coils; refused, exit 2)",
                          "wall_s": None, "target_s": TARGET_S, "met": None})
             continue
-        r = _simulate(name, str(Path(tmp) / (name + ("_closed" if controller else ""))),
-                      controller)
+        r = _simulate(name, str(Path(tmp) / f"{name}_{len(rows)}_{nonlinear}"), controller,
+                      nonlinear)
         if r["timeout"]:
             status = f"timeout (> {TIMEOUT:.0f} s)"
         elif r["rc"] == 1:
@@ -67,7 +74,7 @@ def _rows(names: list[str], tmp: str, controller: str | None = None) -> list[dic
             status = f"failed (exit {r['rc']})"
         else:
             status = "ok"
-        rows.append({"scenario": name, "loop": "closed (h2)" if controller else "open",
+        rows.append({"scenario": name, "loop": loop,
                      "status": status, "wall_s": r["wall"] if status == "ok" else None,
                      "target_s": TARGET_S,
                      "met": bool(status == "ok" and r["wall"] <= TARGET_S)})
@@ -84,6 +91,7 @@ def run() -> list[dict]:
                            cwd=ROOT)
         if made["rc"] == 0:
             rows += _rows(names, tmp, k_h2)
+            rows += _rows(names, tmp, k_h2, nonlinear=True)
     print_table(f"simulate configs/aris.yaml, second run (warm-up {warm['wall']:.1f} s)", rows,
                 ["scenario", "loop", "status", "wall_s", "target_s", "met"])
     write_result("simulate", rows, {"warmup_s": warm["wall"]})

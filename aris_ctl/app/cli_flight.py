@@ -26,11 +26,14 @@ def simulate_cmd(
     amplitude: Annotated[Optional[str], typer.Option(help="Override, e.g. '3 lbf'.")] = None,
     frequency: Annotated[Optional[str], typer.Option(help="Override, e.g. '0.1 Hz'.")] = None,
     duration: Annotated[Optional[str], typer.Option(help="Override, e.g. '60 s'.")] = None,
-    nonlinear: Annotated[bool, typer.Option(help="Also run the sympy nonlinear model.")]
-    = True,
+    nonlinear: Annotated[Optional[bool], typer.Option(
+        "--nonlinear/--no-nonlinear",
+        help="Also run the sympy nonlinear model [default: on; with --controller off: the "
+        "loop closed around it costs 1-15 s a run on ARIS].")] = None,
     controller: Annotated[Optional[Path], typer.Option(
         "--controller", help="Close the loop with K.npz (linear, and currents saturated at "
-        "the config's current_limit).")] = None,
+        "the config's current_limit; with --nonlinear also around the nonlinear model, same "
+        "clip).")] = None,
     as_json: JsonOpt = False,
 ):
     """Time responses of a scenario: nonlinear and linear models, CSV and a PNG plot.
@@ -51,19 +54,21 @@ def simulate_cmd(
         with progress(not as_json, "simulating the closed loop..."):
             cfg, found, runs = simulate.simulate_closed_loop(
                 config, controller, scenario, output_dir, amplitude=amplitude,
-                frequency=frequency, duration=duration)
+                frequency=frequency, duration=duration, nonlinear=bool(nonlinear))
             summary = simulate.write_closed_loop_simulation(output_dir, cfg, found, runs,
                                                             inputs)
         if as_json:
             print_json(summary)
             return
+        width = max(map(len, summary["peaks"]), default=0)
         for label, peak in summary["peaks"].items():
-            typer.echo(f"{label:34s} peak |rel_pos| {peak['rel_pos_m']:.4g} m, peak |current| "
+            typer.echo(f"{label:{width}s} peak |rel_pos| {peak['rel_pos_m']:.4g} m, peak |current| "
                        f"{peak['current_a']:.4g} A ({from_ct(peak['coil'])})")
         typer.echo("wrote " + ", ".join(summary["files"]))
         return
     with progress(not as_json, "simulating..."):
-        cfg, found, runs = simulate.simulate(config, scenario, nonlinear, amplitude=amplitude,
+        cfg, found, runs = simulate.simulate(config, scenario, nonlinear is not False,
+                                             amplitude=amplitude,
                                              frequency=frequency, duration=duration,
                                              out_dir=output_dir)
         summary = simulate.write_simulation(output_dir, cfg, found, runs, inputs[:1])

@@ -83,11 +83,19 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
 
 
 def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_dir=None,
-                         amplitude=None, frequency=None, duration=None):
+                         amplitude=None, frequency=None, duration=None, nonlinear=False):
     """``simulate --controller``: the scenario on the closed loop, linear and with currents
-    saturated at ``requirements.budgets.current_limit`` (when one is configured). With
-    ``out_dir``, the files the runs will be written to are checked first; ``amplitude``,
-    ``frequency``, ``duration``: the overrides of :func:`scenario_with_overrides`."""
+    saturated at ``requirements.budgets.current_limit`` (when one is configured), and (with
+    ``nonlinear``) the controller closed around the nonlinear model with the same clip
+    (:mod:`aris_ctl.simulation.nonlinear_loop`). With ``out_dir``, the files the runs will be
+    written to are checked first; ``amplitude``, ``frequency``, ``duration``: the overrides
+    of :func:`scenario_with_overrides`.
+
+    Raises
+    ------
+    OutOfReach
+        The nonlinear run left the model's domain (the flotor on its stops): nothing written.
+    """
     from ..analysis.saturated import saturated_run
     from ..analysis.scenario_response import ScenarioPlant
     from ..analysis.timedomain import closed_loop_run
@@ -103,8 +111,9 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_d
                           "drives them; expected a disturbance scenario (force, moment or base "
                           "motion), or no --controller", scenario.name)
     limit = parse_requirements(config).budgets.current_limit
-    labels = ["closed loop (linear)"] + ([f"currents saturated at {limit:g} A"]
-                                         if limit is not None else [])
+    clipped = f"currents saturated at {limit:g} A" if limit is not None else None
+    labels = ["closed loop (linear)"] + ([clipped] if clipped else []) + (
+        [f"nonlinear model, {clipped}" if clipped else "nonlinear model"] if nonlinear else [])
     if out_dir is not None:
         check_simulation_outputs(out_dir, _closed_loop_set(scenario),
                                  [_table_name(scenario, label) for label in labels],
@@ -118,6 +127,11 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_d
             runs[labels[1]] = saturated_run(model, controller, plant, scenario, limit)
         except ValueError as exc:
             raise ConfigError("controller", str(exc)) from None
+    if nonlinear:
+        from ..simulation.nonlinear_loop import nonlinear_closed_run
+
+        runs[labels[-1]] = nonlinear_closed_run(config, model, controller, plant, scenario,
+                                                limit)
     return config, scenario, runs
 
 
@@ -216,9 +230,9 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
                         "saturated_fraction": run.saturated_fraction}
     b = parse_requirements(config).budgets
     fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit,
-                             labels=list(runs))
-    fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop "
-                 "(" + ", ".join(runs) + ")", fontsize=12, weight="bold")
+                             labels=[label.replace(", ", ",\n") for label in runs])
+    fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop ({len(runs)} runs, "
+                 "one per row)", fontsize=12, weight="bold")
     files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,
                                 inputs, runs_scenario(runs, scenario))
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}

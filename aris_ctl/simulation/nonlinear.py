@@ -27,6 +27,7 @@ from ..models.symbolic_model import (
     derivation_of,
     symbolic_second_order,
 )
+from .start import steady_start
 from .stops import check_stops, stop_points
 
 
@@ -225,11 +226,16 @@ class NonlinearModel:
     def rhs(self, t, x, inputs_fn, stops: bool = True) -> np.ndarray:
         """d[q, u]/dt at time t; OutOfReach where the flotor leaves the model's domain: the
         ARIS assembly chains' reach, or (``stops``) a MIM point beyond ``stops.gap``."""
-        w = _input_vector(self.input_names, inputs_fn(t))
+        return np.concatenate(self.rates(t, x, _input_vector(self.input_names, inputs_fn(t)),
+                                         stops), -1)
+
+    def rates(self, t, x, w, stops: bool = True) -> tuple[np.ndarray, np.ndarray]:
+        """(qdot, udot) of :meth:`derivatives` at time t (for the message) with the domain
+        checks of :meth:`rhs`."""
         try:
             if stops and self._stops is not None:
                 check_stops(x, *self._stops)
-            return np.concatenate(self.derivatives(x, w), -1)
+            return self.derivatives(x, w)
         except OutOfReach as exc:
             raise OutOfReach(f"nonlinear simulation stopped at t = {t:.4g} s: {exc}; the flotor "
                              "would be on its stops (--no-nonlinear gives the linear response "
@@ -275,13 +281,20 @@ class NonlinearModel:
                  for i in range(0, len(x), OUTPUT_CHUNK)]
         return {key: np.concatenate([part[key] for part in parts]) for key in parts[0]}
 
-    def _outputs(self, x, w) -> dict[str, np.ndarray]:
-        q, u, p = x[..., :6], x[..., 6:], self.data.params
-        _, ud = self.derivatives(x, w)
+    def accel(self, x, w, ud, point=None) -> np.ndarray:
+        """Inertial acceleration (..., 3), S components, of the flotor point at body vector
+        ``point`` (default E) at states x, inputs w and accelerations ud (:meth:`derivatives`)."""
+        q, u = x[..., :6], x[..., 6:]
         r = np.concatenate([self.data.flotor_inputs(w), self.wrenches(q, u)], -1)
-        args = (_columns(q), _columns(u), _columns(ud), _columns(r), p)
-        accel = self._f["accel"](*args, self.data.accel_point)[..., 0]
-        accel_cm = self._f["accel"](*args, np.zeros(3))[..., 0]
+        args = (_columns(q), _columns(u), _columns(ud), _columns(r), self.data.params)
+        return self._f["accel"](*args, self.data.accel_point if point is None
+                                else point)[..., 0]
+
+    def _outputs(self, x, w) -> dict[str, np.ndarray]:
+        q, u = x[..., :6], x[..., 6:]
+        _, ud = self.derivatives(x, w)
+        accel = self.accel(x, w, ud)
+        accel_cm = self.accel(x, w, ud, np.zeros(3))
         return {"accel_cm": accel_cm, "dp": q[..., :3], "angles": q[..., 3:],
                 "theta": self._f["theta"](_columns(q))[..., 0], "velocity": u[..., :3],
                 "omega": self._f["omega"](_columns(q), _columns(u))[..., 0], "accel": accel}
@@ -402,35 +415,6 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
                             sol.message)
 
 
-def _steady_start(model, x_eq, plant, bvec, coef, s) -> np.ndarray:
-    """The nonlinear state at t = 0 of a ``start: steady`` run: the equilibrium plus the
-    linear model's sinusoidal steady state at t = 0 (``x_a``, ``x_b``, theta = 2 ``x_d``,
-    omega = 2 ``x_e``), mapped to q, u through the Jacobians of theta(q) and omega(q, u)
-    at the equilibrium (exact to first order: the run starts O(amplitude^2) off the
-    nonlinear steady state, as the nonlinear response differs from the linear one)."""
-    from ..analysis.scenario_response import exponential_response
-    from ..core.signals import from_ct_list
-
-    sys = plant.system
-    y0 = exponential_response(np.asarray(sys.A), np.asarray(sys.B) @ bvec, np.asarray(sys.C),
-                              np.asarray(sys.D) @ bvec, np.zeros(1), coef, s, steady=True)[0]
-    names = from_ct_list(sys.output_labels)
-
-    def state(prefix):
-        return y0[[names.index(f"{prefix}.{a}") for a in AXES]]
-
-    q_eq, h = x_eq[:6], 1e-6
-    theta_of = model.derivation.theta
-    d_theta = np.column_stack([(np.ravel(theta_of(q_eq + h * e)) -
-                                np.ravel(theta_of(q_eq - h * e))) / (2 * h)
-                               for e in np.eye(6)[3:]])
-    d_omega = np.column_stack([np.ravel(model.derivation.omega(q_eq, np.r_[0, 0, 0, e]))
-                               for e in np.eye(3)])   # omega is linear in u
-    q0 = q_eq + np.r_[state("x.x_a"), np.linalg.solve(d_theta, 2 * state("x.x_d"))]
-    u0 = np.r_[state("x.x_b"), np.linalg.solve(d_omega, 2 * state("x.x_e"))]
-    return np.concatenate([q0, u0])
-
-
 def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = None):
     """A simulation scenario (:mod:`aris_ctl.config.sections.scenarios`) on the nonlinear model.
 
@@ -438,7 +422,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     same input u(t) = Re(c e^{s t}) b over the same inputs and time grid, the same
     :class:`~aris_ctl.analysis.scenario_response.TimeResponse` fields. The run starts at rest
     at the static equilibrium under the umbilical biases (``start: steady``: there plus the
-    linear steady state at t = 0, :func:`_steady_start`), and displacement and rotation are
+    linear steady state at t = 0, :func:`~.start.steady_start`), and displacement and rotation are
     reported relative to it (the linear model's states with ``model.bias: shift``);
     ``acceleration`` is the inertial acceleration of F*.
 
@@ -479,7 +463,7 @@ def run_nonlinear_scenario(config, scenario, natural_frequency: float | None = N
     t = scenario.time()
     model = NonlinearModel(config)
     x_eq = model.equilibrium()
-    x0 = x_eq if scenario.start == "rest" else _steady_start(model, x_eq, plant, bvec, coef, s)
+    x0 = x_eq if scenario.start == "rest" else steady_start(model, x_eq, plant, bvec, coef, s)
     res = simulate_nonlinear(config, inputs, (t[0], t[-1]), t, x0=x0)
     theta_eq = np.ravel(model.derivation.theta(x_eq[:6]))
     disp, rot = res.dp - x_eq[:3], res.theta - theta_eq
