@@ -106,3 +106,31 @@ def test_the_flotor_on_its_stops_is_exit_1_with_nothing_written(zero_controller,
     assert r.exit_code == 1, r.output
     assert len(r.output.strip().splitlines()) == 1 and "stops.gap" in r.output
     assert not out.exists() or not any(out.iterdir())
+
+
+def test_a_controller_reading_what_the_nonlinear_loop_does_not_measure_is_refused(tmp_path):
+    """The ARIS joint angles y.q1.* are model outputs but not measured on the nonlinear state:
+    exit 2 at controller before any run, nothing written; without --nonlinear it runs."""
+    from aris_ctl.app.pipeline import build_and_save_model
+
+    aris = ROOT / "configs" / "aris.yaml"
+    _, summary = build_and_save_model(aris)
+    ins = [n for n in summary["outputs"] if n.startswith("y.")]
+    outs = [n for n in summary["inputs"] if n.startswith("u.")]
+    assert "y.q1.coil1" in ins
+    path = tmp_path / "Kq.npz"
+    np.savez(path, A=np.zeros((0, 0)), B=np.zeros((0, len(ins))), C=np.zeros((len(outs), 0)),
+             D=np.zeros((len(outs), len(ins))), input_names=np.array(ins),
+             output_names=np.array(outs),
+             meta=np.array(json.dumps({"kind": "controller", "method": "zero",
+                                       "config_name": "aris-ispr-representative"})))
+    out = tmp_path / "out"
+    r = cli("simulate", aris, "--scenario", "crew_pushoff", "--controller", path, "--nonlinear",
+            "--duration", "1 s", "-o", out)
+    assert r.exit_code == 2, r.output
+    assert len(r.output.strip().splitlines()) == 1
+    assert "controller" in r.output and "y.q1.coil1" in r.output
+    assert not out.exists()
+    r = cli("simulate", aris, "--scenario", "crew_pushoff", "--controller", path,
+            "--duration", "1 s", "-o", out)
+    assert r.exit_code == 0, r.output

@@ -110,6 +110,11 @@ def simulate_closed_loop(config_path, controller_path, scenario_name=None, out_d
                           "drives the coils open loop, and with --controller the controller "
                           "drives them; expected a disturbance scenario (force, moment or base "
                           "motion), or no --controller", scenario.name)
+    if nonlinear:   # before any run: a controller the nonlinear loop cannot close
+        from ..analysis.systems import as_statespace
+        from ..simulation.nonlinear_loop import check_measured
+
+        check_measured(as_statespace(controller, "controller").input_labels)
     limit = parse_requirements(config).budgets.current_limit
     clipped = f"currents saturated at {limit:g} A" if limit is not None else None
     labels = ["closed loop (linear)"] + ([clipped] if clipped else []) + (

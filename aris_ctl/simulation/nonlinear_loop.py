@@ -51,6 +51,22 @@ RTOL, ATOL = 1e-7, 1e-11   # ATOL: the flotor states (m, rad, m/s, rad/s)
 MEASURED = [f"y.{g}.{a}" for g in ("rel_pos", "rel_rot", "acc") for a in AXES]
 
 
+
+def check_measured(input_labels) -> None:
+    """Refuse a controller (its ``input_labels``, colon or dotted names) reading a signal the
+    nonlinear loop does not measure.
+
+    Raises
+    ------
+    ConfigError
+        At ``controller``, naming the signals (e.g. the ARIS joint angles y.q1.*).
+    """
+    unknown = [n for n in from_ct_list(list(input_labels)) if n not in MEASURED]
+    if unknown:
+        raise ConfigError("controller", "the nonlinear loop measures y.rel_pos, y.rel_rot "
+                          "and y.acc only; without --nonlinear the linear loops run", unknown)
+
+
 class NonlinearLoop:
     """Right-hand side, Jacobian and currents of the controller on the nonlinear model.
 
@@ -66,13 +82,10 @@ class NonlinearLoop:
     """
 
     def __init__(self, config, controller, b_model, limit):
+        check_measured(controller.input_labels)
         self.model = m = NonlinearModel(config)
         self.x_eq = m.equilibrium()
         ins, outs = from_ct_list(controller.input_labels), from_ct_list(controller.output_labels)
-        unknown = [n for n in ins if n not in MEASURED]
-        if unknown:
-            raise ConfigError("controller", "the nonlinear loop measures y.rel_pos, y.rel_rot "
-                              "and y.acc only; --no-nonlinear runs the linear loops", unknown)
         self.iy = [MEASURED.index(n) for n in ins]
         self.iu = [m.input_names.index(n) for n in outs]
         self.ak, self.bk, self.ck, self.dk = (np.atleast_2d(np.asarray(x, float)).reshape(sh)
