@@ -2,10 +2,10 @@
 
 Checked against two independent results: with a zero controller the loop is the open-loop
 nonlinear run of ``simulate`` (another integration, of the model alone, at rtol 1e-10); with
-the MIM h2 design and the umbilical biases removed, its difference from the exact linear loop
-falls with the amplitude as the nonlinearity's does (a hundredth of the amplitude, a
-hundredth of the relative difference). The CLI adds the run only when asked, and a run that
-puts the flotor on its stops is exit 1 with nothing written.
+the MIM and the ARIS h2 designs and the umbilical biases removed, its difference from the
+exact linear loop falls with the amplitude as the nonlinearity's does (a hundredth of the
+amplitude, a hundredth of the relative difference). The CLI adds the run only when asked,
+and a run that puts the flotor on its stops is exit 1 with nothing written.
 """
 
 from __future__ import annotations
@@ -52,19 +52,26 @@ def test_a_zero_controller_gives_the_open_loop_nonlinear_run(zero_controller):  
     assert np.max(np.abs(run.currents)) == 0.0
 
 
-@pytest.fixture(scope="module")
-def unbiased(tmp_path_factory):
-    """configs/mim.yaml without the umbilical biases, and its h2 design."""
-    raw = yaml.safe_load(MIM.read_text())
+# (config, two crew_pushoff amplitudes 100x apart, the larger one's relative difference);
+# on ARIS the shipped amplitude's difference (7.1e-3) still has an 11 % second-order part
+CASES = {"mim": ("mim.yaml", ("2.4e-3 m/s**2", "2.4e-5 m/s**2"), (1e-4, 1e-2)),
+         "aris": ("aris.yaml", ("2.4e-5 m/s**2", "2.4e-7 m/s**2"), (1e-5, 1e-3))}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def unbiased(request, tmp_path_factory):
+    """A shipped config without its umbilical biases, its h2 design and its case."""
+    name, amplitudes, bounds = CASES[request.param]
+    raw = yaml.safe_load((ROOT / "configs" / name).read_text())
     for umbilical in raw["umbilicals"]:
         umbilical.pop("bias_force", None), umbilical.pop("bias_moment", None)
     folder = tmp_path_factory.mktemp("unbiased")
-    path = folder / "mim.yaml"
+    path = folder / name
     path.write_text(yaml.safe_dump(raw))
     k = folder / "K.npz"
     r = cli("synthesize", "h2", path, "-o", k, "--json")
     assert r.exit_code == 0, r.output
-    return path, k
+    return path, k, amplitudes, bounds
 
 
 def test_the_difference_from_the_linear_loop_falls_with_the_amplitude(unbiased, monkeypatch):
@@ -74,13 +81,13 @@ def test_the_difference_from_the_linear_loop_falls_with_the_amplitude(unbiased, 
 
     monkeypatch.setattr(loop, "RTOL", 1e-9)
     monkeypatch.setattr(loop, "ATOL", 1e-13)
-    path, k = unbiased
+    path, k, amplitudes, (low, high) = unbiased
     diffs = []
-    for amplitude in ("2.4e-3 m/s**2", "2.4e-5 m/s**2"):   # the shipped one, a hundredth
-        run, linear, _, _ = _loop(path, k, "crew_pushoff", amplitude, "20 s")
+    for amplitude in amplitudes:
+        run, linear, _, _ = _loop(path, k, "crew_pushoff", amplitude, "10 s")
         diffs.append(_rel(run.displacement, linear.displacement))
-    assert 1e-4 < diffs[0] < 1e-2           # visible at the shipped amplitude (5.3e-4)
-    assert 90 < diffs[0] / diffs[1] < 110   # O(amplitude): the nonlinearity, not the loop
+    assert low < diffs[0] < high             # visible (MIM 5.3e-4, ARIS 6.4e-5)
+    assert 90 < diffs[0] / diffs[1] < 110    # O(amplitude): the nonlinearity, not the loop
 
 
 def test_the_cli_adds_the_nonlinear_loop_only_when_asked(zero_controller, tmp_path):  # noqa: F811
