@@ -14,9 +14,10 @@ on the nonlinear state: the relative displacement of the position point (q[:3] +
 the rotation vector theta(q) (eq. 51) and the inertial acceleration of E, each about the
 static equilibrium under the biases (the linear model's ``model.bias: shift``). Without
 biases its difference from the linear loop falls with the amplitude, as the nonlinearity's
-does (``tests/test_nonlinear_loop.py``); with them it keeps the linearization about the
-biased pose, which the linear model does not have (+1.1 % on the peak of the shipped ARIS h2
-crew_pushoff: 1.775 against 1.755 mm). A controller
+does (``tests/test_nonlinear_loop.py``); with them it also keeps the linearization about the
+biased pose, which the linear model does not have. The shipped ARIS h2 crew_pushoff peaks at
+1.775 mm against the linear loop's 1.755 (+1.1 %); without the biases at 1.772 (+0.96 %):
+most of it is the motion's own nonlinearity (the rack moves ~4 mm). A controller
 feedthrough from y.acc, which sees the currents, makes u implicit; it is solved by
 fixed-point iteration as in the linear saturated loop.
 
