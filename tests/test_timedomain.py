@@ -175,3 +175,27 @@ def test_loop_atol_is_normwise_on_the_controller_states():
     assert np.all(atol[:loop.n] == 1e-12)
     assert np.allclose(atol[loop.n:], CONTROLLER_ATOL * 1e-8 * 40.0, rtol=1e-15)
     assert np.all(loop_atol(loop, 0 * z, 1e-8, 1e-12) == 1e-12)   # never below atol
+
+
+def test_an_unstable_unsaturated_loop_keeps_the_componentwise_tolerance():
+    """With the feedback's sign flipped the unsaturated loop diverges: its states give no scale
+    (they would loosen the controller's tolerance without bound), the limits hold the
+    saturated run, and every state keeps ``atol``."""
+    import control
+
+    from aris_ctl.analysis.saturated import _loop_of, loop_atol, unsaturated_states
+    from aris_ctl.analysis.systems import as_statespace
+
+    model, k, _ = _setup()
+    flipped = control.ss(k.A, k.B, -k.C, -k.D, inputs=k.input_labels,
+                         outputs=k.output_labels)
+    m, kk = as_statespace(model, "model"), as_statespace(flipped, "controller")
+    bw = np.zeros(m.ninputs)
+    bw[list(m.input_labels).index("w:a_d:y")] = 1.0
+    loop, _ = _loop_of(m, kk, bw, 0.05)
+    sc = parse_scenario({"kind": "impulse_force", "amplitude": 5.0, "decay": 10.0, "axis": "y",
+                         "duration": 30.0, "samples": 601})
+    assert unsaturated_states(loop, sc, 1.0, -10.0) is None
+    assert np.all(loop_atol(loop, None, 1e-8, 1e-12) == 1e-12)
+    stable, _ = _loop_of(m, as_statespace(k, "controller"), bw, 0.05)
+    assert unsaturated_states(stable, sc, 1.0, -10.0) is not None

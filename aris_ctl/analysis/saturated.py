@@ -181,22 +181,27 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     return sol.y.T
 
 
-def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray:
+def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray | None:
     """The state z of the loop with no coil at its limit (exact:
-    :func:`~.scenario_response.exponential_response`), one row per sample."""
+    :func:`~.scenario_response.exponential_response`), one row per sample; None when that
+    loop is unstable (its states, growing without bound, give no scale to the saturated
+    run's, which the limits may hold)."""
     from .scenario_response import exponential_response
 
     a_cl, b_cl = _free_loop(loop)
+    if a_cl.size and np.max(np.linalg.eigvals(a_cl).real) >= 0:
+        return None
     size = len(a_cl)
     return exponential_response(a_cl, b_cl, np.eye(size), np.zeros(size), scenario.time(),
                                 coef, s, steady=scenario.start == "steady")
 
 
-def loop_atol(loop: SaturatedLoop, z_free: np.ndarray, rtol: float,
+def loop_atol(loop: SaturatedLoop, z_free: np.ndarray | None, rtol: float,
               atol: float) -> np.ndarray:
     """Absolute tolerances of the loop state [x, x_k]: ``atol`` on the plant's states, and a
     norm-wise one on the controller's, CONTROLLER_ATOL x ``rtol`` x the largest controller
-    state of the unsaturated run ``z_free`` (never below ``atol``).
+    state of the unsaturated run ``z_free`` (never below ``atol``; ``atol`` on every state
+    when ``z_free`` is None: an unstable unsaturated loop, :func:`unsaturated_states`).
 
     A design controller's realization has states of very different sizes (the ARIS h2
     controller on sine_moment: 2e-7 to 5), and a componentwise tolerance asks for accuracy
@@ -206,7 +211,7 @@ def loop_atol(loop: SaturatedLoop, z_free: np.ndarray, rtol: float,
     ``rtol`` of the controller's largest state, the relative accuracy of the outputs it forms
     (u = C_k x_k + D_k y) either way.
     """
-    scale = float(np.abs(z_free[:, loop.n:]).max(initial=0.0))
+    scale = 0.0 if z_free is None else float(np.abs(z_free[:, loop.n:]).max(initial=0.0))
     n_k = loop.M.shape[0] - loop.n
     return np.concatenate([np.full(loop.n, atol),
                            np.full(n_k, max(CONTROLLER_ATOL * rtol * scale, atol))])
