@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..core.lti import abcd
 from ..core.signals import from_ct_list
 from .timedomain import _resolve, _result
 
@@ -148,9 +149,13 @@ def saturated_run(model, controller, plant, scenario, limit: float):
     u_t = np.array([loop.currents(zi, ri) for zi, ri in zip(z, r, strict=True)])
     c, d = np.asarray(m.C, float), np.asarray(m.D, float)
     y_all = z[:, :loop.n] @ c.T + u_t @ d[:, iu].T + np.outer(r, d @ bw)
-    at_limit = float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
     return _result(scenario, t, from_ct_list(list(m.output_labels)), y_all, u_t,
-                   from_ct_list(k.output_labels), at_limit)
+                   from_ct_list(k.output_labels), limit_fraction(u_t, limit))
+
+
+def limit_fraction(u_t: np.ndarray, limit: float) -> float:
+    """The fraction of samples (rows of ``u_t``) with some coil current at its limit."""
+    return float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1)))
 
 
 def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
@@ -223,9 +228,7 @@ def _loop_of(m, k, bw, limit) -> tuple[SaturatedLoop, list[int]]:
     ins, outs = list(m.input_labels), list(m.output_labels)
     iu, iy = [ins.index(n) for n in k.output_labels], [outs.index(n) for n in k.input_labels]
     a, b, c, d = (np.asarray(x, float) for x in (m.A, m.B, m.C, m.D))
-    ak, bk, ck, dk = (np.asarray(x, float).reshape(sh) for x, sh in zip(
-        (k.A, k.B, k.C, k.D), ((k.nstates,) * 2, (k.nstates, k.ninputs),
-                               (k.noutputs, k.nstates), (k.noutputs, k.ninputs)), strict=True))
+    ak, bk, ck, dk = abcd(k)
     dyu = d[np.ix_(iy, iu)]
     if dk.size and np.linalg.norm(dk @ dyu, 2) >= 1:
         raise ValueError("controller feedthrough x accelerometer feedthrough >= 1: "

@@ -39,10 +39,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.saturated import SaturatedLoop, _linear_steady_state
+from ..analysis.saturated import SaturatedLoop, _linear_steady_state, limit_fraction
 from ..core.constants import AXES
 from ..core.errors import ConfigError
+from ..core.lti import abcd
 from ..core.signals import from_ct_list
+from ..models import sensor_points
 from .nonlinear import NonlinearModel
 from .start import state_from_linear
 from .stops import point_displacements
@@ -50,7 +52,6 @@ from .stops import point_displacements
 METHOD = "LSODA"
 RTOL, ATOL = 1e-7, 1e-11   # ATOL: the flotor states (m, rad, m/s, rad/s)
 MEASURED = [f"y.{g}.{a}" for g in ("rel_pos", "rel_rot", "acc") for a in AXES]
-
 
 
 def check_measured(input_labels) -> None:
@@ -86,31 +87,35 @@ class NonlinearLoop:
         check_measured(controller.input_labels)
         self.model = m = NonlinearModel(config)
         self.x_eq = m.equilibrium()
+        self.controller = controller
         ins, outs = from_ct_list(controller.input_labels), from_ct_list(controller.output_labels)
         self.iy = [MEASURED.index(n) for n in ins]
         self.iu = [m.input_names.index(n) for n in outs]
-        self.ak, self.bk, self.ck, self.dk = (np.atleast_2d(np.asarray(x, float)).reshape(sh)
-                                              for x, sh in zip(
-            (controller.A, controller.B, controller.C, controller.D),
-            ((controller.nstates,) * 2, (controller.nstates, len(ins)),
-             (len(outs), controller.nstates), (len(outs), len(ins))), strict=True))
+        self.ak, self.bk, self.ck, self.dk = abcd(controller)
         self.acc_fed = bool(np.any(self.dk[:, [k for k, i in enumerate(self.iy) if i >= 6]]))
         self.limit = np.inf if limit is None else float(limit)
         self.b = np.asarray(b_model, float)
-        self._b_pos = (np.asarray(config.sensors.position_point or config.flotor.mass_center,
-                                  float) - np.asarray(config.flotor.mass_center, float))[None]
-        self.y_eq = np.zeros(9)
-        self.y_eq = self._measured(self.x_eq, np.zeros(len(m.input_names)))[0]
+        self._b_pos = np.asarray(sensor_points(config)[1], float)[None]
+        self.y_eq = self._raw_measured(self.x_eq, np.zeros(len(m.input_names)))[0]
         self.linear = SaturatedLoop(self._linearization(), (self.ak, self.bk, self.ck, self.dk),
                                     self.limit)
 
+    def pose(self, x) -> np.ndarray:
+        """[y.rel_pos, y.rel_rot] at state x before the equilibrium is taken off: the position
+        point's displacement and theta(q)."""
+        return np.concatenate([point_displacements(x, self._b_pos)[0],
+                               np.ravel(self.model.derivation.theta(x[:6]))])
+
+    def _raw_measured(self, x, w, rates=None):
+        """(y over MEASURED, (qdot, udot)) at state x, inputs w, the equilibrium not taken
+        off."""
+        qdot, udot = self.model.rates(0.0, x, w) if rates is None else rates
+        return np.concatenate([self.pose(x), self.model.accel(x, w, udot)]), (qdot, udot)
+
     def _measured(self, x, w, rates=None):
         """(y over MEASURED about the equilibrium, (qdot, udot)) at state x, inputs w."""
-        qdot, udot = self.model.rates(0.0, x, w) if rates is None else rates
-        pos = point_displacements(x, self._b_pos)[0]
-        rot = np.ravel(self.model.derivation.theta(x[:6]))
-        acc = self.model.accel(x, w, udot)
-        return np.concatenate([pos, rot, acc]) - self.y_eq, (qdot, udot)
+        y, rates = self._raw_measured(x, w, rates)
+        return y - self.y_eq, rates
 
     def _clip(self, u):
         return np.minimum(np.maximum(u, -self.limit), self.limit)
@@ -142,10 +147,7 @@ class NonlinearLoop:
 
     def _measured_without_acc(self, x):
         """y over the controller's inputs with y.acc left at 0 (known before the currents)."""
-        pos = point_displacements(x, self._b_pos)[0]
-        rot = np.ravel(self.model.derivation.theta(x[:6]))
-        y = np.concatenate([pos, rot, np.zeros(3)]) - np.r_[self.y_eq[:6], 0, 0, 0]
-        return y[self.iy]
+        return np.r_[self.pose(x) - self.y_eq[:6], 0.0, 0.0, 0.0][self.iy]
 
     def _linearization(self, x=None, w=None, u=None, h_x: float = 1e-3, h_u: float = 1.0):
         """(F_x, F_u, 0, Y_x, Y_u, 0), the layout of :class:`SaturatedLoop`: forward
@@ -190,21 +192,13 @@ class NonlinearLoop:
 
         bw = np.array([self.b[self.model.input_names.index(n)]
                        for n in from_ct_list(mim2.input_labels)])
-        loop, _ = _loop_of(mim2, _controller_ss(self), bw, 1e300)
+        loop, _ = _loop_of(mim2, self.controller, bw, 1e300)
         z_lin = _linear_steady_state(loop, coef, s)
         names = list(from_ct_list(mim2.state_labels))
         part = [z_lin[[names.index(f"{g}.{a}") for a in AXES]]
                 for g in ("x_a", "x_b", "x_d", "x_e")]
         return np.concatenate([state_from_linear(self.model, self.x_eq, *part),
                                z_lin[mim2.nstates:]])
-
-
-def _controller_ss(loop: NonlinearLoop):
-    import control
-
-    return control.ss(loop.ak, loop.bk, loop.ck, loop.dk,
-                      inputs=[MEASURED[i].replace(".", ":") for i in loop.iy],
-                      outputs=[loop.model.input_names[i].replace(".", ":") for i in loop.iu])
 
 
 def nonlinear_closed_run(config, model, controller, plant, scenario, limit=None):
@@ -247,12 +241,8 @@ def nonlinear_closed_run(config, model, controller, plant, scenario, limit=None)
         raise RuntimeError(f"the nonlinear closed loop could not be integrated: {sol.message}")
     z = sol.y.T
     u_t = np.array([loop.currents(ti, zi, level(ti)) for ti, zi in zip(t, z, strict=True)])
-    n = len(loop.x_eq)
-    pos = np.array([point_displacements(zi[:n], loop._b_pos)[0] for zi in z])
-    rot = np.array([np.ravel(loop.model.derivation.theta(zi[:6])) for zi in z])
-    y = np.hstack([pos, rot]) - loop.y_eq[:6]
-    at_limit = (None if limit is None else
-                float(np.mean(np.any(np.abs(u_t) >= limit * (1 - 1e-9), axis=1))))
+    y = np.array([loop.pose(zi) for zi in z]) - loop.y_eq[:6]
+    at_limit = None if limit is None else limit_fraction(u_t, limit)
     return _result(scenario, t, MEASURED[:6], y, u_t, from_ct_list(k.output_labels), at_limit)
 
 
