@@ -13,6 +13,8 @@ $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e '.[dev]'
+	# numba compiles the ARIS chain kernels once, here, not in a user's first simulation
+	$(BIN)/python -c "from aris_ctl.models.assembly_batch import compile_kernels; compile_kernels()"
 	touch $(STAMP)
 
 setup: $(STAMP)

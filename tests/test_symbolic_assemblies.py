@@ -129,26 +129,6 @@ def test_batched_assemblies_match_per_assembly_terms(aris):
         assert _rel(single[0], stacked[0][j]) <= 1e-12 and _rel(single[1], stacked[1][j]) <= 1e-12
 
 
-def _counted(batch, counts):
-    """``batch`` whose next closure appends its number of pose evaluations (Newton's)."""
-    if not hasattr(batch, "_pose"):
-        batch._pose = batch.pose
-
-        def pose(theta):
-            batch._calls += 1
-            return batch._pose(theta)
-        batch.pose = pose
-    batch._calls = 0
-    closure = type(batch).closure
-
-    def counted(*args):
-        out = closure(batch, *args)
-        counts.append(batch._calls)
-        return out
-    batch.closure = counted
-    return batch
-
-
 def test_warm_started_closure_is_the_first_order_started_one(aris):
     """A single pose starts from the previous single pose's angles when they are near: the
     same angles to rounding as a cold start, along a path, in a batch (never warm) and after
@@ -163,9 +143,10 @@ def test_warm_started_closure_is_the_first_order_started_one(aris):
     for q in path:
         cold = ChainBatch(numbers)   # a fresh batch: the first-order start
         rot = body123_matrix(q[3:])
-        expected = _counted(cold, iterations["cold"]).closure(q[:3], rot)
-        assert np.abs(_counted(warm, iterations["warm"]).closure(q[:3], rot)
-                      - expected).max() <= 1e-14
+        expected = cold.closure(q[:3], rot)
+        iterations["cold"].append(cold.iterations)
+        assert np.abs(warm.closure(q[:3], rot) - expected).max() <= 1e-14
+        iterations["warm"].append(warm.iterations)
     # along the path (steps of 1e-7) the warm start saves Newton iterations
     assert sum(iterations["warm"][1:6]) < sum(iterations["cold"][1:6])
     assert warm._last is not None
@@ -189,32 +170,65 @@ def test_pose_is_the_flotor_part_of_the_kinematics(aris):
             assert np.abs(a - b).max() <= 1e-15 * max(1.0, np.abs(a).max())
 
 
-def test_remembered_pose_saves_newtons_first_evaluation(aris):
-    """After :meth:`ChainBatch.terms` the pose at the closed angles is kept: the next nearby
-    single closure takes its first Newton step from it without evaluating the kinematics (one
-    evaluation fewer) and ends at the same angles as a closure that evaluates it; a batch
-    closure neither uses nor keeps it."""
+def test_terms_keep_the_closed_angles_for_the_next_single_pose(aris):
+    """:meth:`ChainBatch.terms` of one state keeps its closed angles as the next closure's
+    warm start (fewer Newton iterations nearby, the same angles as a cold closure); a batch
+    of states neither uses nor keeps them."""
     from aris_ctl.models.kinematics import body123_matrix
 
     numbers = [n for _, n in config_data(aris).assemblies]
     rng = np.random.default_rng(7)
     (q, u), inputs = _random_state(rng), rng.normal(size=(len(numbers), 7))
-    step = 1e-7 * rng.normal(size=6)
-    counts = {"kept": [], "evaluated": []}
-    results = {}
-    for tag in counts:
-        batch = ChainBatch(numbers)
-        batch.terms(q, u, inputs)
-        if tag == "evaluated":
-            batch._last_pose = None
-        assert (batch._last is not None and batch._last_pose is not None) == (tag == "kept")
-        nxt = q + step
-        results[tag] = _counted(batch, counts[tag]).closure(nxt[:3], body123_matrix(nxt[3:]))
-    assert counts["kept"][0] == counts["evaluated"][0] - 1
-    assert np.abs(results["kept"] - results["evaluated"]).max() <= 1e-15
-    batch = ChainBatch(numbers)
-    batch.terms(np.stack([q, q]), np.stack([u, u]), np.stack([inputs, inputs]))
-    assert batch._last is None and batch._last_pose is None
+    nxt = q + 1e-7 * rng.normal(size=6)
+    batch, cold = ChainBatch(numbers), ChainBatch(numbers)
+    batch.terms(q, u, inputs)
+    first = batch.terms(q, u, inputs)[2]
+    assert batch.iterations == len(numbers)   # closed already: one step each
+    warm_angles = batch.closure(nxt[:3], body123_matrix(nxt[3:]))
+    cold_angles = cold.closure(nxt[:3], body123_matrix(nxt[3:]))
+    assert batch.iterations < cold.iterations
+    assert np.abs(warm_angles - cold_angles).max() <= 1e-14   # Newton's tolerance
+    last = batch._last.copy()
+    stacked = batch.terms(np.stack([q, q]), np.stack([u, u]), np.stack([inputs, inputs]))
+    assert np.array_equal(batch._last, last)
+    assert np.abs(stacked[2][0] - first).max() <= 1e-14
+
+
+def test_out_of_reach_is_named_for_one_state_and_a_batch(aris):
+    """A flotor pose no assembly chain reaches is OutOfReach (never a linear-algebra error or
+    NaNs), for one state and inside a batch of states."""
+    from aris_ctl.core.errors import OutOfReach
+
+    numbers = [n for _, n in config_data(aris).assemblies]
+    batch, rng = ChainBatch(numbers), np.random.default_rng(8)
+    (q, u), inputs = _random_state(rng), rng.normal(size=(len(numbers), 7))
+    far = q.copy()
+    far[:3] = [0.5, -0.4, 0.3]   # half a metre: beyond every chain
+    with pytest.raises(OutOfReach, match="reach of the assembly chains"):
+        batch.terms(far, u, inputs)
+    with pytest.raises(OutOfReach, match=r"at flotor position \[ 0\.5"):
+        batch.terms(np.stack([q, far]), np.stack([u, u]), np.stack([inputs, inputs]))
+    bad = q.copy()
+    bad[0] = np.nan
+    with pytest.raises(OutOfReach):
+        batch.terms(bad, u, inputs)
+
+
+def test_solve6_is_gaussian_elimination_with_a_pivot_report():
+    """The kernels' 6 x 6 solve equals numpy's to rounding and reports a zero or non-finite
+    pivot instead of raising."""
+    from aris_ctl.models.chain_kernel import solve6
+
+    rng = np.random.default_rng(9)
+    for _ in range(5):
+        m, rhs = rng.normal(size=(6, 6)), rng.normal(size=(6, 3))
+        x, ok = solve6(m, rhs)
+        assert ok and np.abs(x - np.linalg.solve(m, rhs)).max() <= 1e-12 * np.abs(x).max()
+    singular = rng.normal(size=(6, 6))
+    singular[3] = singular[1]
+    assert not solve6(singular, rhs)[1]
+    singular[0, 0] = np.inf
+    assert not solve6(singular, rhs)[1]
 
 
 def _current_pulse(model, amplitude):

@@ -84,7 +84,7 @@ def rotations(angles, pattern):
     return base + np.cos(angles)[..., None, None] * e_c + np.sin(angles)[..., None, None] * e_s
 
 
-_BODY123 = rotation_pattern([0, 1, 2], [1, 1, 1])
+BODY123 = rotation_pattern([0, 1, 2], [1, 1, 1])   # body123_matrix's
 
 
 def body123_matrix(angles):
@@ -94,7 +94,7 @@ def body123_matrix(angles):
     >>> bool(np.allclose(body123_matrix([0.0, 0.0, np.pi / 2]) @ [1, 0, 0], [0, 1, 0]))
     True
     """
-    r = rotations(np.asarray(angles), _BODY123)
+    r = rotations(np.asarray(angles), BODY123)
     return r[..., 0, :, :] @ r[..., 1, :, :] @ r[..., 2, :, :]
 
 

@@ -65,6 +65,15 @@ class Trajectory:
         return out
 
 
+def _chains(assemblies):
+    """The ARIS assemblies' ChainBatch, None without assemblies (MIM: numba not imported)."""
+    if not assemblies:
+        return None
+    from ..models.assembly_batch import ChainBatch
+
+    return ChainBatch([n for _, n in assemblies])
+
+
 def _input_vector(names: list[str], value) -> np.ndarray:
     """An input sample as a vector in ``names`` order; a dict may give any subset by name."""
     if isinstance(value, dict):
@@ -148,16 +157,14 @@ class NonlinearModel:
     """
 
     def __init__(self, config):
-        from ..models.assembly_batch import ChainBatch
-
         self.config = config
         self.derivation = derivation_of(config)
         self.data = d = config_data(config)
         self.input_names = list(d.input_names)
         self.n_inputs = len(self.input_names)
-        # every assembly in one stacked evaluation (the per-assembly sympy functions of
-        # ChainAssembly cost ~1 ms each per call; the results agree to roundoff)
-        self.chains = ChainBatch([n for _, n in d.assemblies]) if d.assemblies else None
+        # every assembly by the compiled kernels of ChainBatch (the per-assembly sympy
+        # functions of ChainAssembly cost ~1 ms each per call; the results agree to roundoff)
+        self.chains = _chains(d.assemblies)
         self._currents = [k for k, _ in d.assemblies]
         self._base = [self.input_names.index(n) for n in BASE_INPUTS]
         self._f = {name: _batched(getattr(self.derivation, name))
