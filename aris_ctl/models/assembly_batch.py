@@ -75,7 +75,7 @@ class ChainBatch:
             [n.stinger_frame for n in numbers], [n.flexure_frame for n in numbers]))
         # the flotor's Jacobian at the reference (each assembly by the kernel the closure
         # uses: the batch kernel of kinematics() would be one more compilation)
-        jac = np.array([ck.chain(np.zeros(6), i, 1, *self._kin)[2][0]
+        jac = np.array([ck.chain(np.zeros(6), i, 1, self._kin)[2][0]
                         for i in range(len(numbers))])
         p_ref = self._frames[0]
         self._g0 = np.linalg.inv(_blockdiag(np.swapaxes(p_ref, -1, -2)) @ jac)
@@ -85,7 +85,7 @@ class ChainBatch:
             np.stack([scalars["ma"], scalars["mp"]], -1), inertia, scalars["k1"],
             scalars["kf"] * (scalars["l1"] + scalars["l4"])))
         self._stiffness = np.array([n.joint_stiffness for n in numbers], float)
-        self._body123 = np.ascontiguousarray(BODY123)
+        self._body123 = tuple(np.ascontiguousarray(a) for a in BODY123)
         self._last = None     # the angles of the last single pose closed (a warm start)
         self.iterations = 0   # Newton iterations of the last closure, all assemblies
 
@@ -105,7 +105,7 @@ class ChainBatch:
         theta = theta.astype(complex if np.iscomplexobj(theta) else float, copy=False)
         lead = theta.shape[:-1]
         out = ck.kinematics(np.ascontiguousarray(theta.reshape(-1, *lead[-1:], 6)), bodies,
-                            *self._kin)
+                            self._kin)
         points, dcm, jac, frames = (a.reshape(lead + a.shape[2:]) for a in out)
         return points[..., 0, :], dcm, jac, frames, points[..., 1:, :]
 
@@ -142,9 +142,10 @@ class ChainBatch:
         return theta
 
     def _closed(self, x, rotation, warm, tol, max_iter):
+        options = (float(tol), int(max_iter), WARM_RADIUS, 0.0)
         theta, status, worst, iterations = ck.closure(
-            x, rotation, self._no_warm() if warm is None else warm, warm is not None, tol,
-            max_iter, WARM_RADIUS, *self._kin, *self._frames, self._g0)
+            x, rotation, self._no_warm() if warm is None else warm, warm is not None, options,
+            self._kin, self._frames, self._g0)
         if status != ck.OK:
             raise _out_of_reach(worst, x)
         return theta, iterations
@@ -158,7 +159,7 @@ class ChainBatch:
         bias (n, 2, 6): J_b_dot theta_dot of the arm and pushrod."""
         _, _, jac, frames, points = kin
         out = [ck.dynamics(theta[i], theta_dot[i], r[i], jac[i], frames[i], points[i],
-                           bias[i], *self._dyn, i) for i in range(len(self.names))]
+                           bias[i], self._dyn, i) for i in range(len(self.names))]
         return np.array([o[0] for o in out]), np.array([o[1] for o in out])
 
     def terms(self, q, u, inputs, h=1e-30):
@@ -174,14 +175,14 @@ class ChainBatch:
         OutOfReach
             The flotor has left the chains' reach.
         """
-        q, u, inputs = (np.asarray(a, float) for a in (q, u, inputs))
-        tables = (self._body123, *self._kin, *self._frames, self._g0, *self._dyn,
-                  self._stiffness)
+        q, u, inputs = (np.ascontiguousarray(a, float) for a in (q, u, inputs))
+        options = (1e-12, 30, WARM_RADIUS, float(h))
+        tables = (self._body123, self._kin, self._frames, self._g0, self._dyn, self._stiffness)
         if q.ndim == 1:
             use_warm = self._last is not None
             m_a, f_a, theta, status, worst, self.iterations = ck.terms(
-                q, u, inputs, self._last if use_warm else self._no_warm(), use_warm, 1e-12,
-                30, WARM_RADIUS, h, *tables)
+                q, u, inputs, self._last if use_warm else self._no_warm(), use_warm, options,
+                *tables)
             if status != ck.OK:
                 raise _out_of_reach(worst, q)
             self._last = theta
@@ -189,7 +190,7 @@ class ChainBatch:
         lead = q.shape[:-1]
         m_a, f_a, theta, status, sample, worst = ck.terms_batch(
             *(np.ascontiguousarray(a.reshape(-1, *a.shape[len(lead):])) for a in (q, u, inputs)),
-            1e-12, 30, h, *tables)
+            options, *tables)
         if status != ck.OK:
             raise _out_of_reach(worst, q.reshape(-1, 6)[sample])
         return (m_a.reshape(lead + (6, 6)), f_a.reshape(lead + (6,)),

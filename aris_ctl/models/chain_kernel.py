@@ -31,11 +31,16 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# Tables of one config (ChainBatch.tables), in this order:
-#   base, e_c, e_s (6, 3, 3): the joints' elementary rotations R = base + cos E_c + sin E_s;
-#   body_joints (3, 6); rs_t (n, 3, 3); c_f, s_loc (n, 3); lever (n, 3, 6, 5);
-#   point_map (n, 3, 5); p_ref, r_f (n, 3, 3); g0 (n, 6, 6); mass (n, 2);
-#   inertia (n, 2, 3, 3); k1, coil_arm (n,); joint_stiffness (n, 6)
+# The tables of one config (built by ChainBatch), passed as tuples:
+#   kin = (base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever, point_map):
+#     base, e_c, e_s (6, 3, 3), the joints' elementary rotations R = base + cos E_c + sin E_s;
+#     body_joints (3, 6); rs_t (n, 3, 3); c_f, s_loc (n, 3); lever (n, 3, 6, 5);
+#     point_map (n, 3, 5);
+#   frames = (p_ref, r_f), (n, 3, 3) each; g0 (n, 6, 6), the first-order closure;
+#   dyn = (mass (n, 2), inertia (n, 2, 3, 3), k1 (n,), coil_arm (n,));
+#   stiffness (n, 6), the joint springs;
+#   options = (tol, max_iter, warm_radius, h): Newton's tolerance and iterations, the warm
+#     start's radius, the complex step.
 
 OK, SINGULAR, NO_CONVERGENCE = 0, 1, 2   # status of a closure
 
@@ -118,13 +123,14 @@ def solve6(m, rhs):
 
 
 @njit(cache=True)
-def chain(theta, i, nb, base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever, point_map):
+def chain(theta, i, nb, kin):
     """Kinematics of assembly i at joint angles theta (6,), real or complex, for its first
     ``nb`` bodies (1: the flotor alone, Newton's pose; 3: flotor, arm, pushrod).
 
     Returns (points (nb, 3): F*, A*, P*; dcm (3, 3); jac (nb, 6, 6); frames (2, 3, 3):
     arm (alpha) and pushrod), in the assembly's local components.
     """
+    base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever, point_map = kin
     dt = theta.dtype
     rot = np.empty((6, 3, 3), dt)
     for k in range(6):
@@ -194,9 +200,9 @@ def first_order(x, rotation, g0):
 
 
 @njit(cache=True)
-def newton(theta0, i, x, rotation, tol, max_iter, base, e_c, e_s, body_joints, rs_t, c_f,
-           s_loc, lever, point_map, p_ref, r_f):
+def newton(theta0, i, x, rotation, tol, max_iter, kin, frames):
     """Newton's loop closure of assembly i from theta0: (theta, status, iterations, step)."""
+    p_ref, r_f = frames
     x_t, r_t = np.empty(3), np.empty((3, 3))
     tmp = np.empty((3, 3))
     _mm(p_ref[i], rotation, tmp)
@@ -206,8 +212,7 @@ def newton(theta0, i, x, rotation, tol, max_iter, base, e_c, e_s, body_joints, r
     theta = theta0.copy()
     error, step_max = np.empty((6, 1)), np.inf
     for it in range(max_iter):
-        points, dcm, jac, _ = chain(theta, i, 1, base, e_c, e_s, body_joints, rs_t, c_f,
-                                    s_loc, lever, point_map)
+        points, dcm, jac, _ = chain(theta, i, 1, kin)
         for r in range(3):
             error[r, 0] = x_t[r] - points[0, r]
         _vex_skew(_mm_t(r_t, dcm, tmp), error[:, 0], 3)
@@ -225,8 +230,7 @@ def newton(theta0, i, x, rotation, tol, max_iter, base, e_c, e_s, body_joints, r
 
 
 @njit(cache=True)
-def closure(x, rotation, warm, use_warm, tol, max_iter, warm_radius, base, e_c, e_s,
-            body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref, r_f, g0):
+def closure(x, rotation, warm, use_warm, options, kin, frames, g0):
     """Joint angles (n, 6) of every assembly for the flotor pose (x, R_F): Newton from
     ``warm`` where ``use_warm`` and every angle lies within ``warm_radius`` of the
     first-order start, else (or where that fails) from the first-order start.
@@ -234,6 +238,7 @@ def closure(x, rotation, warm, use_warm, tol, max_iter, warm_radius, base, e_c, 
     Returns (theta, status, worst, iterations): the first assembly that did not close and
     the Newton iterations of all assemblies.
     """
+    tol, max_iter, warm_radius, _ = options
     first = first_order(x, rotation, g0)
     n = first.shape[0]
     start_warm = use_warm and np.abs(warm - first).max() <= warm_radius
@@ -242,14 +247,10 @@ def closure(x, rotation, warm, use_warm, tol, max_iter, warm_radius, base, e_c, 
     for i in range(n):
         status, t = NO_CONVERGENCE, first[i]
         if start_warm:
-            t, status, it, _ = newton(warm[i], i, x, rotation, tol, max_iter, base, e_c, e_s,
-                                      body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref,
-                                      r_f)
+            t, status, it, _ = newton(warm[i], i, x, rotation, tol, max_iter, kin, frames)
             total += it
         if status != OK:
-            t, status, it, _ = newton(first[i], i, x, rotation, tol, max_iter, base, e_c,
-                                      e_s, body_joints, rs_t, c_f, s_loc, lever, point_map,
-                                      p_ref, r_f)
+            t, status, it, _ = newton(first[i], i, x, rotation, tol, max_iter, kin, frames)
             total += it
         if status != OK:
             return theta, status, i, total
@@ -258,11 +259,11 @@ def closure(x, rotation, warm, use_warm, tol, max_iter, warm_radius, base, e_c, 
 
 
 @njit(cache=True)
-def dynamics(theta, theta_dot, r, jac, frames, points, bias, mass, inertia, k1, coil_arm,
-             i):
+def dynamics(theta, theta_dot, r, jac, frames, points, bias, dyn, i):
     """M_t (6, 6) and f_t (6,) of assembly i's open chain (Kane, without the joint springs):
     r (7,) = [current, a_in, alpha_in] local; jac (3, 6, 6), frames, points (2, 3) of the
     full kinematics; bias (2, 6): J_b_dot theta_dot of the arm and the pushrod."""
+    mass, inertia, k1, coil_arm = dyn
     m_t, f_t = np.zeros((6, 6)), np.zeros(6)
     inert, tmp = np.empty((3, 3)), np.empty((3, 3))
     twist, spin, force, torque = np.empty(6), np.empty(3), np.empty(3), np.empty(3)
@@ -301,8 +302,9 @@ def dynamics(theta, theta_dot, r, jac, frames, points, bias, mass, inertia, k1, 
 
 
 @njit(cache=True)
-def body123(angles, base, e_c, e_s):
+def body123(angles, pattern):
     """Rx(q4) Ry(q5) Rz(q6) of :func:`.kinematics.body123_matrix` (its pattern's tables)."""
+    base, e_c, e_s = pattern
     rot = np.empty((3, 3, 3))
     for k in range(3):
         c, s = np.cos(angles[k]), np.sin(angles[k])
@@ -323,13 +325,10 @@ def _matvec(m, v, out):
 
 
 @njit(cache=True)
-def assembly_terms(theta, u, inputs, rotation, h, i, base, e_c, e_s, body_joints, rs_t, c_f,
-                   s_loc, lever, point_map, p_ref, mass, inertia, k1, coil_arm,
-                   joint_stiffness):
+def assembly_terms(theta, u, inputs, rotation, h, i, kin, p_ref, dyn, stiffness):
     """(M_t, f_t - K_j theta + M_t J^-1 c_F, g, ok) of assembly i at its closed angles theta:
     its part of eq. C1 is (g' M_t g, g' (...)), theta_dot = g u, g = J^-1 blockdiag(P, P R_F)."""
-    points, _, jac, frames = chain(theta, i, 3, base, e_c, e_s, body_joints, rs_t, c_f, s_loc,
-                                   lever, point_map)
+    points, _, jac, frames = chain(theta, i, 3, kin)
     twist_map = np.zeros((6, 6))
     tmp = np.empty((3, 3))
     _mm(p_ref[i], rotation, tmp)
@@ -337,8 +336,7 @@ def assembly_terms(theta, u, inputs, rotation, h, i, base, e_c, e_s, body_joints
     g, ok = solve6(jac[0], twist_map)
     theta_dot = _matvec(g, u, np.empty(6))
     # c = J_dot theta_dot of F*, A*, P*: one complex step of the kinematics
-    jac_c = chain(theta + 1j * h * theta_dot, i, 3, base, e_c, e_s, body_joints, rs_t, c_f,
-                  s_loc, lever, point_map)[2]
+    jac_c = chain(theta + 1j * h * theta_dot, i, 3, kin)[2]
     bias = np.empty((3, 6))
     for b in range(3):
         _matvec(jac_c[b].imag, theta_dot, bias[b])
@@ -347,30 +345,26 @@ def assembly_terms(theta, u, inputs, rotation, h, i, base, e_c, e_s, body_joints
     r[0] = inputs[0]
     _matvec(p_ref[i], inputs[1:4], r[1:4])
     _matvec(p_ref[i], inputs[4:7], r[4:7])
-    m_t, f_t = dynamics(theta, theta_dot, r, jac, frames, points[1:], bias[1:], mass, inertia,
-                        k1, coil_arm, i)
+    m_t, f_t = dynamics(theta, theta_dot, r, jac, frames, points[1:], bias[1:], dyn, i)
     corr, ok_c = solve6(jac[0], bias[:1].T.copy())
-    rhs = f_t - joint_stiffness[i] * theta + _matvec(m_t, corr[:, 0], np.empty(6))
+    rhs = f_t - stiffness[i] * theta + _matvec(m_t, corr[:, 0], np.empty(6))
     return m_t, rhs, g, ok and ok_c
 
 
 @njit(cache=True)
-def terms(q, u, inputs, warm, use_warm, tol, max_iter, warm_radius, h, b123, base, e_c, e_s,
-          body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref, r_f, g0, mass, inertia, k1,
-          coil_arm, joint_stiffness):
+def terms(q, u, inputs, warm, use_warm, options, b123, kin, frames, g0, dyn, stiffness):
     """(M_a (6, 6), f_a (6,), theta (n, 6), status, worst, iterations) of eq. C1 summed over
-    the assemblies at flotor state q, u (6,) and inputs (n, 7) (S components)."""
-    rotation = body123(q[3:], b123[0], b123[1], b123[2])
-    theta, status, worst, iterations = closure(
-        q[:3], rotation, warm, use_warm, tol, max_iter, warm_radius, base, e_c, e_s,
-        body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref, r_f, g0)
+    the assemblies at flotor state q, u (6,) and inputs (n, 7) (S components); the closure
+    starts from ``warm`` if ``use_warm`` (:func:`closure`)."""
+    rotation = body123(q[3:], b123)
+    theta, status, worst, iterations = closure(q[:3], rotation, warm, use_warm, options, kin,
+                                               frames, g0)
     m_a, f_a = np.zeros((6, 6)), np.zeros(6)
     if status != OK:
         return m_a, f_a, theta, status, worst, iterations
     for i in range(theta.shape[0]):
-        m_i, f_i, g, ok = assembly_terms(theta[i], u, inputs[i], rotation, h, i, base, e_c, e_s,
-                                      body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref,
-                                      mass, inertia, k1, coil_arm, joint_stiffness)
+        m_i, f_i, g, ok = assembly_terms(theta[i], u, inputs[i], rotation, options[3], i, kin,
+                                         frames[0], dyn, stiffness)
         if not ok:
             return m_a, f_a, theta, SINGULAR, i, iterations
         _congruence(g, m_i, f_i, m_a, f_a)
@@ -378,7 +372,7 @@ def terms(q, u, inputs, warm, use_warm, tol, max_iter, warm_radius, h, b123, bas
 
 
 @njit(cache=True)
-def kinematics(theta, nb, base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever, point_map):
+def kinematics(theta, nb, kin):
     """:func:`chain` of every state and assembly, theta (N, n, 6): points (N, n, nb, 3),
     dcm (N, n, 3, 3), jac (N, n, nb, 6, 6), frames (N, n, 2, 3, 3)."""
     big, n = theta.shape[0], theta.shape[1]
@@ -387,26 +381,20 @@ def kinematics(theta, nb, base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever, 
     jac, frames = np.empty((big, n, nb, 6, 6), dt), np.empty((big, n, 2, 3, 3), dt)
     for k in range(big):
         for i in range(n):
-            points[k, i], dcm[k, i], jac[k, i], frames[k, i] = chain(
-                theta[k, i], i, nb, base, e_c, e_s, body_joints, rs_t, c_f, s_loc, lever,
-                point_map)
+            points[k, i], dcm[k, i], jac[k, i], frames[k, i] = chain(theta[k, i], i, nb, kin)
     return points, dcm, jac, frames
 
 
 @njit(cache=True)
-def terms_batch(q, u, inputs, tol, max_iter, h, b123, base, e_c, e_s, body_joints, rs_t, c_f,
-                s_loc, lever, point_map, p_ref, r_f, g0, mass, inertia, k1, coil_arm,
-                joint_stiffness):
+def terms_batch(q, u, inputs, options, b123, kin, frames, g0, dyn, stiffness):
     """:func:`terms` of N states q, u (N, 6), inputs (N, n, 7), each from its first-order
-    start: (M_a, f_a, theta, status, sample, worst)."""
+    start (``options``' warm radius unused): (M_a, f_a, theta, status, sample, worst)."""
     big, n = q.shape[0], g0.shape[0]
     m_a, f_a, theta = np.zeros((big, 6, 6)), np.zeros((big, 6)), np.zeros((big, n, 6))
     no_warm = np.zeros((n, 6))
     for k in range(big):
-        m_k, f_k, t_k, status, worst, _ = terms(
-            q[k], u[k], inputs[k], no_warm, False, tol, max_iter, 0.0, h, b123, base, e_c,
-            e_s, body_joints, rs_t, c_f, s_loc, lever, point_map, p_ref, r_f, g0, mass,
-            inertia, k1, coil_arm, joint_stiffness)
+        m_k, f_k, t_k, status, worst, _ = terms(q[k], u[k], inputs[k], no_warm, False, options,
+                                                b123, kin, frames, g0, dyn, stiffness)
         if status != OK:
             return m_a, f_a, theta, status, k, worst
         m_a[k], f_a[k], theta[k] = m_k, f_k, t_k
