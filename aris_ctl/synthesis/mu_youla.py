@@ -42,8 +42,11 @@ The controller (observer + Q0 + dQ) is balanced-truncated (:func:`~.youla.trunca
 exact H-infinity bound, H2 and stability verified) at the smallest order whose robust
 performance mu is within ``REDUCTION_MU_TOL`` of the full order's. Verification is fresh:
 the loop (:func:`~.mu_loop.controller_loop`) from the final controller's own frequency
-response, the D-G bound from Osborne's scaling (no warm start). The exact H-infinity norm
-of the design plant's channel is checked on the result (AB13DD, by :func:`make_result`).
+response, the D-G bound evaluated exactly on it and optimized from the better of Osborne's
+scaling and the accepted step's scalings (which certify its level; from Osborne alone the
+local optimization stops up to 8 % above the LMI optimum at slowly converging points, which
+made the reported peak depend on the machine). The exact H-infinity norm of the design
+plant's channel is checked on the result (AB13DD, by :func:`make_result`).
 
 References
 ----------
@@ -294,8 +297,8 @@ def _step_at(pr: _Problem, theta, scalings: list, level: float):
 
 def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
                 improvement: float = 0.005):
-    """The D,G-Q iteration from dQ = 0: (the thetas of the improving steps, best first; the
-    last scalings; the steps)."""
+    """The D,G-Q iteration from dQ = 0: ((theta, packed D-G scalings per point) of the
+    improving steps, best first; the steps)."""
     theta = np.zeros(pr.order * pr.nu * pr.ny)
     scalings = _analyse(pr, theta)
     rp_peak = lambda sc: max(m for m, _ in sc[:pr.n_rp])  # noqa: E731
@@ -304,7 +307,7 @@ def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
     pr.rs_levels = np.maximum(rs, RS_FLOOR * pr.rs_start_peak)   # never worse than K0
     t0 = time.perf_counter()
     steps = [DgqStep(np.nan, rp_peak(scalings), 0.0, len(pr.cuts.w), 0.0)]
-    accepted = []                 # (peak, theta) of every Q step that improved
+    accepted = []                 # (peak, theta, scalings) of every Q step that improved
     # a smaller step where the full one fails (linearization, or the rounds run out); once
     # the full one has failed, the later steps start at the smaller one (a failed attempt
     # costs its Kelley rounds: 8 to 137 s on configs/aris.yaml)
@@ -325,10 +328,10 @@ def dgq_iterate(pr: _Problem, iterations: int = 8, shrink: float = 0.97,
                              float(np.linalg.norm(theta)), len(pr.cuts.w),
                              time.perf_counter() - t0))
         if steps[-1].mu_peak < peak:
-            accepted.append((steps[-1].mu_peak, theta))
+            accepted.append((steps[-1].mu_peak, theta, [z for _, z in scalings]))
         if not steps[-1].mu_peak < peak * (1 - improvement):
             break
-    return [t for _, t in sorted(accepted, key=lambda a: a[0])], scalings, steps
+    return [(t, z) for _, t, z in sorted(accepted, key=lambda a: a[0])], steps
 
 
 def _q_on(sol, w: np.ndarray) -> np.ndarray:
@@ -392,15 +395,26 @@ def _full_controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
     return youla_controller(pr.data, Q)
 
 
-def verified_mu(pr: _Problem, K: tuple) -> np.ndarray:
+def verified_mu(pr: _Problem, K: tuple, starts: list | None = None, full: bool = False):
     """Fresh robust-performance mu upper bounds of the loop with controller K (tuple, plant
-    coordinates) at every point: K(jw) from its own realization, D-G from Osborne."""
+    coordinates) at every point: K(jw) from its own realization, D-G from Osborne's scaling
+    and, where given, the packed scalings ``starts`` (one per point).
+
+    Every bound is evaluated exactly on this loop whatever its start, so a start changes
+    only how tight it is: the D,G-Q step's own scalings certify its level, while from
+    Osborne alone the local optimization stops up to 8 % above the LMI optimum at points
+    where it converges slowly (measured on configs/aris.yaml; start-dependent, so
+    machine-dependent where such a point becomes the peak). With ``full`` also the packed
+    scalings reached (to start a neighbouring controller's verification).
+    """
     sys = control.ss(*K)
     out = []
-    for pt in pr.points:
+    for i, pt in enumerate(pr.points):
         Kw = np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)
-        out.append(dg_bound(controller_loop(pt, Kw), pr.structure(pt)))
-    return np.array(out)
+        out.append(dg_bound(controller_loop(pt, Kw), pr.structure(pt),
+                            None if starts is None else starts[i], full=True))
+    mu = np.array([m for m, _ in out])
+    return (mu, [z for _, z in out]) if full else mu
 
 
 def _peaks(pr: _Problem, mu: np.ndarray) -> tuple[float, float]:
@@ -408,17 +422,18 @@ def _peaks(pr: _Problem, mu: np.ndarray) -> tuple[float, float]:
     return float(mu[:pr.n_rp].max()), float(mu[pr.n_rp:].max(initial=0.0))
 
 
-def _reduced(pr: _Problem, plant, K, mu_full: np.ndarray, region) -> tuple[tuple, np.ndarray]:
+def _reduced(pr: _Problem, plant, K, verified: tuple, region) -> tuple[tuple, tuple]:
     """The balanced truncation of :func:`truncated_controller` when both its mu peaks are
-    within REDUCTION_MU_TOL of the full order's, else K itself (with its mu)."""
+    within REDUCTION_MU_TOL of the full order's, else K itself; with its (mu, scalings) of
+    :func:`verified_mu` (``verified``: the full order's)."""
     ref = channel_norms(plant, K, mixed=True)
     Kr, _ = truncated_controller(plant, K, ref, pr.gamma, region, pr.data.h2_opt)
     if Kr[0].shape[0] < K[0].shape[0]:
-        mu_r = verified_mu(pr, Kr)
+        mu_r, z_r = verified_mu(pr, Kr, verified[1], full=True)
         if all(r <= f * (1 + REDUCTION_MU_TOL)
-               for r, f in zip(_peaks(pr, mu_r), _peaks(pr, mu_full), strict=True)):
-            return Kr, mu_r
-    return K, mu_full
+               for r, f in zip(_peaks(pr, mu_r), _peaks(pr, verified[0]), strict=True)):
+            return Kr, (mu_r, z_r)
+    return K, verified
 
 
 def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
@@ -452,8 +467,10 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     -------
     SynthesisResult
         ``info``: ``mu_rp_start`` / ``mu_rp`` (verified peak of the start, full order, and of
-        the result), ``mu_rp_points`` (axis, Hz, mu), ``h2_start`` / ``h2_price`` (the
-        nominal price: the design plant's H2 norm, relative increase), ``dgq_steps``.
+        the result), ``mu_rp_points`` (axis, Hz, mu), ``mu_rp_scalings`` (the packed D-G
+        scalings per point that give ``mu_rp``: ``verified_mu(pr, K, those)`` re-derives
+        it from the controller), ``h2_start`` / ``h2_price`` (the nominal price: the design
+        plant's H2 norm, relative increase), ``dgq_steps``.
     """
     t0 = time.perf_counter()
     sol = youla_solution(plant, gamma, **youla_options)
@@ -461,19 +478,20 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     physical = pr.data.normalization.controller
     K_start = physical(_controller(pr, sol, np.zeros(order * pr.nu * pr.ny)))
     mu_start = verified_mu(pr, K_start)
-    candidates, _, steps = dgq_iterate(pr, iterations, shrink)
-    K = None
-    for theta in candidates:     # best first; the exact H-infinity norm decides
-        K = physical(_controller(pr, sol, theta))
-        if channel_norms(plant, K, mixed=True)["hinf_norm"] <= gamma:
-            break
-        K = None
+    candidates, steps = dgq_iterate(pr, iterations, shrink)
+    # best first; the exact H-infinity norm decides
+    within = ((K, scalings) for K, scalings in
+              ((physical(_controller(pr, sol, theta)), z) for theta, z in candidates)
+              if channel_norms(plant, K, mixed=True)["hinf_norm"] <= gamma)
+    K, scalings = next(within, (None, None))
     if K is None:
         raise SynthesisError(f"mu (dgq): no D,G-Q step improves on the mixed design (robust "
                              f"performance mu {_peaks(pr, mu_start)[0]:.4g}) within gamma")
     region = plant.meta.get("pole_region") or {}
-    mu_full = verified_mu(pr, K)
-    K, mu = _reduced(pr, plant, K, mu_full, region)
+    # started at the step's own scalings, which certify its level at every point
+    verified_full = verified_mu(pr, K, scalings, full=True)
+    K, (mu, mu_scalings) = _reduced(pr, plant, K, verified_full, region)
+    mu_full = verified_full[0]
     crossings = rs_crossings(um, delta_closed_loop(um, plant, K), 1.0)   # inside the box
     h2_start = channel_norms(plant, K_start, mixed=True)["h2_norm"]
     rp0, rp = _peaks(pr, mu_start)[0], _peaks(pr, mu)[0]
@@ -487,6 +505,7 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
             "mu_rp_points": [[pt.axis, pt.f_hz, float(m)] for pt, m in zip(pr.points, mu,
                                                                             strict=True)
                              if pt.axis is not None],
+            "mu_rp_scalings": mu_scalings,
             "h2_start": float(h2_start), "dgq_steps": [s.__dict__ for s in steps],
             "laguerre_pole": float(pole), "basis_order": int(order),
             "start_basis": {"pole": float(sol.pole), "order": sol.order}}
