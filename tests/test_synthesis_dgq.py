@@ -19,6 +19,7 @@ from aris_ctl.config.sections.uncertainty import parse_uncertainty
 from aris_ctl.core.signals import to_ct_list
 from aris_ctl.design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
 from aris_ctl.models import build_model_with_info
+from aris_ctl.synthesis import mu_verify as mv
 from aris_ctl.synthesis import mu_youla as mq
 from aris_ctl.synthesis.dscales import dg_bound
 from aris_ctl.synthesis.mixed import AUTO_YOULA_OPTIONS
@@ -164,7 +165,7 @@ def test_one_step_lowers_robust_performance_mu_and_keeps_the_bound(result, setup
     # start's peak); its truncation may give back at most REDUCTION_MU_TOL of it. Measured
     # 0.96009 / 0.96105 against the start's 0.97089 (-1.1 % / -1.0 %)
     assert info["mu_rp_full_order"] < info["mu_rp_start"] * 0.99
-    assert info["mu_rp"] <= info["mu_rp_full_order"] * (1 + mq.REDUCTION_MU_TOL)
+    assert info["mu_rp"] <= info["mu_rp_full_order"] * (1 + mv.REDUCTION_MU_TOL)
     assert info["mu_rp"] < info["mu_rp_start"]
     assert result.hinf_norm <= GAMMA                   # exact (AB13DD), the mixed bound
     assert info["destabilizing_hz_in_box"] == []
@@ -173,7 +174,7 @@ def test_one_step_lowers_robust_performance_mu_and_keeps_the_bound(result, setup
     pr = setup["pr"]
     K = tuple(np.asarray(m) for m in (result.controller.A, result.controller.B,
                                       result.controller.C, result.controller.D))
-    mu = mq.verified_mu(pr, K, info["mu_rp_scalings"])
+    mu = mv.verified_mu(pr, K, info["mu_rp_scalings"])
     assert mu[:pr.n_rp].max() == pytest.approx(info["mu_rp"], rel=1e-9)
 
 

@@ -40,13 +40,12 @@ design, where a fixed scaling makes the robust-performance condition convex in Q
 
 The controller (observer + Q0 + dQ) is balanced-truncated (:func:`~.youla.truncated_controller`:
 exact H-infinity bound, H2 and stability verified) at the smallest order whose robust
-performance mu is within ``REDUCTION_MU_TOL`` of the full order's. Verification is fresh:
-the loop (:func:`~.mu_loop.controller_loop`) from the final controller's own frequency
-response, the D-G bound evaluated exactly on it and optimized from the better of Osborne's
-scaling and the accepted step's scalings (which certify its level; from Osborne alone the
-local optimization stops up to 8 % above the LMI optimum at slowly converging points, which
-made the reported peak depend on the machine). The exact H-infinity norm of the design
-plant's channel is checked on the result (AB13DD, by :func:`make_result`).
+performance mu is within ``REDUCTION_MU_TOL`` of the full order's (:mod:`.mu_verify`).
+Verification is fresh: the loop (:func:`~.mu_loop.controller_loop`) from the controller's own
+frequency response, the D-G bound evaluated exactly on it, its optimization started from the
+better of Osborne's scaling and the accepted step's own scalings (:mod:`.mu_verify` says why).
+The exact H-infinity norm of the design plant's channel is checked on the result (AB13DD, by
+:func:`make_result`).
 
 References
 ----------
@@ -63,7 +62,6 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from ..core.errors import Infeasible, SynthesisError
@@ -73,15 +71,15 @@ from .dscales import Blocks, _Scalings, dg_bound
 from .mu_guards import Guard, isolation_guards, sensitivity_guards
 from .mu_loop import (
     RpPoint,
-    controller_loop,
     delta_closed_loop,
     loop,
     rp_points,
     rs_crossings,
     rs_mu_peak,
 )
+from .mu_verify import peaks, reduced, verified_mu
 from .result import SynthesisResult, channel_norms, make_result
-from .youla import minimal_controller, truncated_controller, youla_solution
+from .youla import minimal_controller, youla_solution
 from .youla_basis import (
     YoulaData,
     frequency_grid,
@@ -99,7 +97,6 @@ from .youla_cuts import (
 ACCEPT_TOL = 2e-3        # sigma_max(X) <= 1 + this counts as met (then re-verified by mu)
 CUT_LEVEL = 1 - 1e-3     # mu cuts at this level of (1): iterates land just inside
 KELLEY_ROUNDS = 40       # per Q step
-REDUCTION_MU_TOL = 0.01  # a truncation may raise the robust-performance peak by 1 %
 RS_FLOOR = 0.9           # robust-stability mu may rise to 0.9 x the start's peak anywhere
 RS_POINTS_PER_DECADE = 4
 DEFAULT_POLE = 2 * np.pi * 1.0   # rad/s: the Laguerre pole of dQ (configs: design.mu.pole)
@@ -395,47 +392,6 @@ def _full_controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
     return youla_controller(pr.data, Q)
 
 
-def verified_mu(pr: _Problem, K: tuple, starts: list | None = None, full: bool = False):
-    """Fresh robust-performance mu upper bounds of the loop with controller K (tuple, plant
-    coordinates) at every point: K(jw) from its own realization, D-G from Osborne's scaling
-    and, where given, the packed scalings ``starts`` (one per point).
-
-    Every bound is evaluated exactly on this loop whatever its start, so a start changes
-    only how tight it is: the D,G-Q step's own scalings certify its level, while from
-    Osborne alone the local optimization stops up to 8 % above the LMI optimum at points
-    where it converges slowly (measured on configs/aris.yaml; start-dependent, so
-    machine-dependent where such a point becomes the peak). With ``full`` also the packed
-    scalings reached (to start a neighbouring controller's verification).
-    """
-    sys = control.ss(*K)
-    out = []
-    for i, pt in enumerate(pr.points):
-        Kw = np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)
-        out.append(dg_bound(controller_loop(pt, Kw), pr.structure(pt),
-                            None if starts is None else starts[i], full=True))
-    mu = np.array([m for m, _ in out])
-    return (mu, [z for _, z in out]) if full else mu
-
-
-def _peaks(pr: _Problem, mu: np.ndarray) -> tuple[float, float]:
-    """(robust-performance peak, robust-stability peak) of per-point bounds."""
-    return float(mu[:pr.n_rp].max()), float(mu[pr.n_rp:].max(initial=0.0))
-
-
-def _reduced(pr: _Problem, plant, K, verified: tuple, region) -> tuple[tuple, tuple]:
-    """The balanced truncation of :func:`truncated_controller` when both its mu peaks are
-    within REDUCTION_MU_TOL of the full order's, else K itself; with its (mu, scalings) of
-    :func:`verified_mu` (``verified``: the full order's)."""
-    ref = channel_norms(plant, K, mixed=True)
-    Kr, _ = truncated_controller(plant, K, ref, pr.gamma, region, pr.data.h2_opt)
-    if Kr[0].shape[0] < K[0].shape[0]:
-        mu_r, z_r = verified_mu(pr, Kr, verified[1], full=True)
-        if all(r <= f * (1 + REDUCTION_MU_TOL)
-               for r, f in zip(_peaks(pr, mu_r), _peaks(pr, verified[0]), strict=True)):
-            return Kr, (mu_r, z_r)
-    return K, verified
-
-
 def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
            pole: float = DEFAULT_POLE, order: int = 8, iterations: int = 8,
            shrink: float = 0.97, **youla_options) -> SynthesisResult:
@@ -467,10 +423,9 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     -------
     SynthesisResult
         ``info``: ``mu_rp_start`` / ``mu_rp`` (verified peak of the start, full order, and of
-        the result), ``mu_rp_points`` (axis, Hz, mu), ``mu_rp_scalings`` (the packed D-G
-        scalings per point that give ``mu_rp``: ``verified_mu(pr, K, those)`` re-derives
-        it from the controller), ``h2_start`` / ``h2_price`` (the nominal price: the design
-        plant's H2 norm, relative increase), ``dgq_steps``.
+        the result), ``mu_rp_points`` (axis, Hz, mu), ``mu_rp_scalings`` (per point, from
+        which ``verified_mu`` re-derives ``mu_rp``), ``h2_start`` / ``h2_price`` (the
+        nominal price: the design plant's H2 norm, relative increase), ``dgq_steps``.
     """
     t0 = time.perf_counter()
     sol = youla_solution(plant, gamma, **youla_options)
@@ -486,21 +441,21 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     K, scalings = next(within, (None, None))
     if K is None:
         raise SynthesisError(f"mu (dgq): no D,G-Q step improves on the mixed design (robust "
-                             f"performance mu {_peaks(pr, mu_start)[0]:.4g}) within gamma")
+                             f"performance mu {peaks(pr, mu_start)[0]:.4g}) within gamma")
     region = plant.meta.get("pole_region") or {}
     # started at the step's own scalings, which certify its level at every point
     verified_full = verified_mu(pr, K, scalings, full=True)
-    K, (mu, mu_scalings) = _reduced(pr, plant, K, verified_full, region)
+    K, (mu, mu_scalings) = reduced(pr, plant, K, verified_full, region)
     mu_full = verified_full[0]
     crossings = rs_crossings(um, delta_closed_loop(um, plant, K), 1.0)   # inside the box
     h2_start = channel_norms(plant, K_start, mixed=True)["h2_norm"]
-    rp0, rp = _peaks(pr, mu_start)[0], _peaks(pr, mu)[0]
+    rp0, rp = peaks(pr, mu_start)[0], peaks(pr, mu)[0]
     # robust stability as the analysis reports it: its grid, the points, refined peak
     f_rs = np.unique(np.concatenate([ROBUST_STABILITY_HZ, crossings,
                                      [pt.f_hz for pt in pr.points[pr.n_rp:]]]))
     rs0, rs = (rs_mu_peak(um, plant, k, f_rs) for k in (K_start, K))
     info = {"solver": "dgq", "mu_solver": "dgq", "mu_rp_start": rp0, "mu_rp": rp,
-            "mu_rs_start": rs0, "mu_rs": rs, "mu_rp_full_order": _peaks(pr, mu_full)[0],
+            "mu_rs_start": rs0, "mu_rs": rs, "mu_rp_full_order": peaks(pr, mu_full)[0],
             "rs_points": len(pr.points) - pr.n_rp, "destabilizing_hz_in_box": crossings,
             "mu_rp_points": [[pt.axis, pt.f_hz, float(m)] for pt, m in zip(pr.points, mu,
                                                                             strict=True)
