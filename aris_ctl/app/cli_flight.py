@@ -29,7 +29,7 @@ def simulate_cmd(
     nonlinear: Annotated[Optional[bool], typer.Option(
         "--nonlinear/--no-nonlinear",
         help="Also run the sympy nonlinear model [default: on; with --controller off: the "
-        "loop closed around it costs 1-15 s a run on ARIS].")] = None,
+        "loop closed around it about doubles a run on ARIS: 4-9 s against 2-3 s].")] = None,
     controller: Annotated[Optional[Path], typer.Option(
         "--controller", help="Close the loop with K.npz (linear, and currents saturated at "
         "the config's current_limit; with --nonlinear also around the nonlinear model, same "

@@ -29,7 +29,8 @@ need only an approximation, the error test sets the accuracy. The controller's s
 the norm-wise tolerance of :func:`~aris_ctl.analysis.saturated.loop_atol` (a componentwise
 one made LSODA re-form its Jacobian every 6 evaluations: the ARIS h2 crew_pushoff took
 19 016 evaluations of the nonlinear model and 13 s, now 1 541 and 1.1 s). Each evaluation
-of the ARIS model costs ~0.6 ms (its eight assembly chains), so a run costs 1-15 s: the
+of the ARIS model costs ~0.3 ms (its eight assembly chains compiled,
+:mod:`aris_ctl.models.chain_kernel`), and the CLI run 4-9 s against 2-3 s without it: the
 loop runs only when asked (``simulate --controller K --nonlinear``).
 The run ends where the flotor leaves the model's domain (OutOfReach: the ARIS chains' reach,
 the MIM ``stops.gap``).
