@@ -21,7 +21,7 @@ from aris_ctl.design.uncertainty import ROBUST_ISOLATION_HZ, uncertain_model
 from aris_ctl.models import build_model_with_info
 from aris_ctl.synthesis import mu_verify as mv
 from aris_ctl.synthesis import mu_youla as mq
-from aris_ctl.synthesis.dscales import dg_bound
+from aris_ctl.synthesis.dscales import RECENTRE_ROUNDS, dg_bound, tighten_peak
 from aris_ctl.synthesis.mixed import AUTO_YOULA_OPTIONS
 from aris_ctl.synthesis.mu_loop import (
     controller_loop,
@@ -150,6 +150,28 @@ def test_crossing_search_finds_the_destabilizing_frequency(setup):
     assert rs_crossings(um, cl, 1.0) == []             # robustly stable over the box
     found = rs_crossings(um, cl, 1.39)                 # just inside the physical limit 1.4
     assert all(f > 0 for f in found)
+
+
+def test_recentred_dg_bound_reaches_the_lmi_where_one_round_crawls(setup):
+    """Two robust-performance points of the mixed design (the start of dgq) where L-BFGS in
+    one coordinate system stops above the LMI optimum (measured 0.96400 / 0.94161 after one
+    round, on other machines other values). The LMI certificates, D and G from Clarabel at
+    beta 0.93914 / 0.87393 evaluated exactly as a generalized eigenvalue, bound mu by
+    0.93908 / 0.87381: the re-centred bound must reach them, and each round only lowers
+    it. Measured re-centred 0.93856 / 0.87259."""
+    pr, sol = setup["pr"], setup["sol"]
+    K = control.ss(*_controller(pr, sol, np.zeros(8 * pr.nu * pr.ny)))
+    for i, lmi_certificate in ((4, 0.93908), (8, 0.87381)):
+        pt = pr.points[i]
+        M = controller_loop(pt, np.asarray(K(1j * pt.w)).reshape(pr.nu, pr.ny))
+        one, z = dg_bound(M, pr.structure(pt), full=True)
+        recentred = dg_bound(M, pr.structure(pt), rounds=RECENTRE_ROUNDS)
+        assert recentred <= lmi_certificate * (1 + 1e-5)
+        assert recentred <= one
+        # tighten_peak re-centres the largest point only, from its own scalings
+        upper, _ = tighten_peak(np.array([one, 0.5 * one]), [z, None],
+                                [M, M], [pr.structure(pt)] * 2)
+        assert upper[0] <= lmi_certificate * (1 + 1e-5) and upper[1] == 0.5 * one
 
 
 @pytest.fixture(scope="module")

@@ -133,6 +133,19 @@ class _Scalings:
             i += size
         return T, G
 
+    def pack(self, T: np.ndarray, G: np.ndarray) -> np.ndarray:
+        """The packed vector of (T, G_hat) (:meth:`unpack`'s inverse; T with the blocks'
+        structure, s_k > 0 per complex block)."""
+        parts, i = [], 0
+        for size, kind in self.blocks:
+            sl = slice(i, i + size)
+            if kind == "real":
+                parts += [T[sl, sl].ravel(), (G[sl, sl].real + G[sl, sl].imag).ravel()]
+            else:
+                parts.append([np.log(T[i, i])])
+            i += size
+        return np.concatenate(parts)
+
     def pack_grad(self, gT: np.ndarray, gS: np.ndarray, gK: np.ndarray) -> np.ndarray:
         out, i = [], 0
         for size, kind in self.blocks:
@@ -188,8 +201,13 @@ def _dg_value_grad(M: np.ndarray, sc: _Scalings, z: np.ndarray, tau: float = 0.0
     return value, _weighted_grad(A, Ti, G, W, sc)
 
 
+LBFGS_ITERATIONS = 150    # per temperature of one round of dg_bound
+RECENTRE_ROUNDS = 8       # tighten_peak's rounds, while a round runs out of iterations
+RECENTRE_GAIN = 1e-4      # ... and lowers the bound (squared) by this, relative
+
+
 def dg_bound(M: np.ndarray, blocks: Blocks, start: np.ndarray | None = None,
-             full: bool = False):
+             full: bool = False, rounds: int = 1):
     """mu upper bound from D-G scalings optimized locally (valid for every iterate).
 
     Substituting D = T^H T, G = T^H G_hat T in (DG) gives the equivalent condition
@@ -197,30 +215,85 @@ def dg_bound(M: np.ndarray, blocks: Blocks, start: np.ndarray | None = None,
     commuting with Delta (full per real repeated block, s I per complex block) and Hermitian
     G_hat (real blocks). Every (T, G_hat) thus gives a valid bound, and a local minimization
     only tightens it: L-BFGS on a soft maximum of the eigenvalues (smooth; its temperature
-    lowered in steps) with the exact gradient, started at Osborne's scaling and at ``start``
-    (the packed scalings of a neighbouring frequency); :func:`dg_lmi_bound` solves the same
-    problem as an LMI (slower, global).
+    lowered in steps) with the exact gradient, started at Osborne's scaling or at ``start``
+    (the packed scalings of a neighbouring frequency), whichever bounds lower.
+
+    With ``rounds`` > 1, where a round runs out of iterations the minimization is
+    re-centred (T absorbed into M, L-BFGS restarted at T = I with the same G_hat) for up to
+    ``rounds`` rounds, while a round gains more than ``RECENTRE_GAIN``: in one coordinate
+    system it crawls where T grows ill-conditioned. On configs/aris.yaml's mixed design
+    2000 iterations stopped 2.6 % and 7.7 % above the LMI optimum at two robust-performance
+    points, where 8 re-centred rounds of 150 reach it (0.93856 against the LMI certificate's
+    0.93908, 0.87259 against 0.87381) -- at 2.5x the evaluations over all 37 points, so
+    :func:`tighten_peak` spends them on the peak only. Robust-stability points (31 x 31,
+    ten real blocks and an 8 x 8 complex one) are harder: 0.470 after 8 rounds, 0.423
+    after 32, where an LMI certificate evaluated exactly gives 0.249 -- a valid but
+    conservative bound there. :func:`dg_lmi_bound` solves the same problem as an LMI
+    (global; ~4 s a feasibility test at that size).
 
     Returns
     -------
     float, or (float, ndarray) with ``full``
-        The bound (and the packed scalings that reach it, to warm-start a neighbour).
+        The bound (and the packed scalings that reach it, in M's coordinates, to
+        warm-start a neighbour).
     """
-    from scipy.optimize import minimize
-
     sc = _Scalings(blocks, osborne_scaling(M, blocks))
     starts = [sc.z0] + ([start] if start is not None and start.shape == sc.z0.shape else [])
     values = [_dg_value_grad(M, sc, z)[0] for z in starts]
     best, z = min(zip(values, starts, strict=True), key=lambda t: t[0])
-    for rel in (1e-1, 1e-2):
+    T_total, G = sc.unpack(z)          # the best scalings so far, in M's coordinates
+    M_c, T_acc, eye = M, np.eye(len(M)), np.eye(len(M))
+    temperatures = (1e-1, 1e-2)
+    for _ in range(rounds):            # the first round in M's own coordinates
+        value, z, crawled = _descend(M_c, sc, z, best, temperatures)
+        gained = best - value if value < best else 0.0
+        if gained > 0:                 # absorb this round's T into M; G_hat stays
+            best = value
+            T, G = sc.unpack(z)
+            M_c, T_acc = T @ M_c @ np.linalg.inv(T), T @ T_acc
+            T_total = T_acc
+        if not (crawled and gained > RECENTRE_GAIN * best):
+            break
+        z, temperatures = sc.pack(eye, G), (1e-2,)
+    bound = float(np.sqrt(max(best, 0.0)))
+    return (bound, sc.pack(T_total, G)) if full else bound
+
+
+def _descend(M, sc: _Scalings, z, best: float, temperatures):
+    """(lambda_max, packed z, crawled) after L-BFGS at each temperature (relative to
+    ``best``) from z; z itself where nothing lowers the exact maximum. ``crawled``: the last
+    minimization ran out of iterations (a re-centred round may go further)."""
+    from scipy.optimize import minimize
+
+    crawled = False
+    for rel in temperatures:
         tau = rel * max(best, 1e-300)
-        res = minimize(lambda q: _dg_value_grad(M, sc, q, tau), z, jac=True,  # noqa: B023
-                       method="L-BFGS-B", options={"maxiter": 150})
+        with np.errstate(over="ignore"):   # best ~ 0: exp(-inf) = 0 is the soft maximum's
+            res = minimize(lambda q: _dg_value_grad(M, sc, q, tau), z,  # noqa: B023
+                           jac=True, method="L-BFGS-B", options={"maxiter": LBFGS_ITERATIONS})
         value = _dg_value_grad(M, sc, res.x)[0]
+        crawled = res.nit >= LBFGS_ITERATIONS
         if value < best:
             best, z = value, res.x
-    bound = float(np.sqrt(max(best, 0.0)))
-    return (bound, z) if full else bound
+    return best, z, crawled
+
+
+def tighten_peak(upper: np.ndarray, scalings: list, mats: list, structures: list
+                 ) -> tuple[np.ndarray, list]:
+    """Re-centred D-G bounds (:func:`dg_bound`, ``RECENTRE_ROUNDS`` rounds) at the largest of
+    ``upper`` until the largest is a re-centred one; each started from its ``scalings``
+    (packed, or None: Osborne's). Returns the new (upper, scalings); the other points keep
+    theirs (valid bounds either way), so the peak costs what it needs."""
+    upper, scalings, done = np.array(upper, float), list(scalings), set()
+    while len(upper):
+        i = int(np.argmax(upper))
+        if i in done:
+            break
+        bound, scalings[i] = dg_bound(mats[i], structures[i], scalings[i], full=True,
+                                      rounds=RECENTRE_ROUNDS)
+        upper[i] = min(upper[i], bound)
+        done.add(i)
+    return upper, scalings
 
 
 def complex_lower_bound(M: np.ndarray, blocks: Blocks) -> float:
@@ -254,7 +327,8 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
 
     Osborne's bound everywhere; the D-G bound at the frequencies in descending order of it
     until the next Osborne value cannot raise the peak (or ``budget`` is spent: the rest keep
-    Osborne's, still valid). Returns (upper, lower, number of D-G frequencies).
+    Osborne's, still valid), then the peak re-centred (:func:`tighten_peak`). Returns
+    (upper, lower, number of D-G frequencies).
     """
     resp = M.frequency_response(2 * np.pi * f_hz).complex
     mats = [resp[:, :, i] for i in range(len(f_hz))]
@@ -272,6 +346,13 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
         solved[i] = z
         peak = max(peak, upper[i])
         done += 1
+    if done >= budget:           # the budget is spent: the peak stays as it is
+        return upper, np.minimum(lower, upper), done
+    # the peak re-centred (its own start, or Osborne's where the loop above stopped first)
+    before = set(solved)
+    upper, z = tighten_peak(upper, [solved.get(i) for i in range(len(mats))], mats,
+                            [blocks] * len(mats))
+    done += sum(1 for i, zi in enumerate(z) if zi is not None and i not in before)
     return upper, np.minimum(lower, upper), done
 
 

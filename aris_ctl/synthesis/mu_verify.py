@@ -7,8 +7,9 @@ how tight it is. The accepted D,G-Q step's own scalings certify its level at eve
 from Osborne's scaling alone the optimization stops up to 8 % above the LMI optimum where it
 converges slowly (configs/aris.yaml, the mixed design: 0.9640 / 0.9416 against the LMI's
 0.9391 / 0.8738 at two points; 2000 L-BFGS iterations do not close it), which made the
-reported peak depend on the machine. So the result is verified from both, and the
-truncation from the full order's.
+reported peak depend on the machine. So the result is verified from both, the truncation
+from the full order's, and the largest point of each peak (robust performance, robust
+stability) re-centred (:func:`~.dscales.tighten_peak`) until the largest is a re-centred one.
 
 References
 ----------
@@ -21,7 +22,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
-from .dscales import dg_bound
+from .dscales import dg_bound, tighten_peak
 from .mu_loop import controller_loop
 from .result import channel_norms
 from .youla import truncated_controller
@@ -35,13 +36,15 @@ def verified_mu(pr, K: tuple, starts: list | None = None, full: bool = False):
     or the packed ``starts`` (one per point; exact on this loop either way, a start sets only
     how tight: module docstring); with ``full`` also the packed scalings reached."""
     sys = control.ss(*K)
-    out = []
-    for i, pt in enumerate(pr.points):
-        Kw = np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)
-        out.append(dg_bound(controller_loop(pt, Kw), pr.structure(pt),
-                            None if starts is None else starts[i], full=True))
-    mu = np.array([m for m, _ in out])
-    return (mu, [z for _, z in out]) if full else mu
+    mats, structures = [], [pr.structure(pt) for pt in pr.points]
+    for pt in pr.points:
+        mats.append(controller_loop(pt, np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)))
+    out = [dg_bound(m, b, None if starts is None else starts[i], full=True)
+           for i, (m, b) in enumerate(zip(mats, structures, strict=True))]
+    mu, zs = np.array([m for m, _ in out]), [z for _, z in out]
+    for part in (slice(0, pr.n_rp), slice(pr.n_rp, len(mats))):   # both peaks re-centred
+        mu[part], zs[part] = tighten_peak(mu[part], zs[part], mats[part], structures[part])
+    return (mu, zs) if full else mu
 
 
 def peaks(pr, mu: np.ndarray) -> tuple[float, float]:
