@@ -346,8 +346,8 @@ def mu_bounds(M: ct.StateSpace, blocks, f_hz: np.ndarray, budget: int = 40
         solved[i] = z
         peak = max(peak, upper[i])
         done += 1
-    if done >= budget:           # the budget is spent: the peak stays as it is
-        return upper, np.minimum(lower, upper), done
+    if any(upper[j] > peak for j in range(len(mats)) if j not in solved):
+        return upper, np.minimum(lower, upper), done   # the budget ran out above the peak
     # the peak re-centred (its own start, or Osborne's where the loop above stopped first)
     before = set(solved)
     upper, z = tighten_peak(upper, [solved.get(i) for i in range(len(mats))], mats,
