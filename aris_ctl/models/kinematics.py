@@ -107,12 +107,6 @@ def vex_skew(m):
     return 0.5 * (m[..., j, i] - m[..., i, j])
 
 
-def cross(a, b):
-    """Stacked cross product (..., 3) x (..., 3) (complex-safe, no dtype promotion)."""
-    i, j = _CROSS
-    return a[..., i] * b[..., j] - a[..., j] * b[..., i]
-
-
 def matvec(m, v):
     """Stacked matrix-vector product (..., i, j) @ (..., j) -> (..., i)."""
     return (m @ v[..., None])[..., 0]

@@ -36,9 +36,9 @@ def verified_mu(pr, K: tuple, starts: list | None = None, full: bool = False):
     or the packed ``starts`` (one per point; exact on this loop either way, a start sets only
     how tight: module docstring); with ``full`` also the packed scalings reached."""
     sys = control.ss(*K)
-    mats, structures = [], [pr.structure(pt) for pt in pr.points]
-    for pt in pr.points:
-        mats.append(controller_loop(pt, np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny)))
+    structures = [pr.structure(pt) for pt in pr.points]
+    mats = [controller_loop(pt, np.asarray(sys(1j * pt.w)).reshape(pr.nu, pr.ny))
+            for pt in pr.points]
     out = [dg_bound(m, b, None if starts is None else starts[i], full=True)
            for i, (m, b) in enumerate(zip(mats, structures, strict=True))]
     mu, zs = np.array([m for m, _ in out]), [z for _, z in out]

@@ -392,6 +392,15 @@ def _full_controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
     return youla_controller(pr.data, Q)
 
 
+def _first_within_gamma(plant, gamma: float, candidates) -> tuple:
+    """The first (K, scalings) of ``candidates`` (best first) whose exact H-infinity norm
+    meets gamma, or (None, None)."""
+    for K, scalings in candidates:
+        if channel_norms(plant, K, mixed=True)["hinf_norm"] <= gamma:
+            return K, scalings
+    return None, None
+
+
 def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
            pole: float = DEFAULT_POLE, order: int = 8, iterations: int = 8,
            shrink: float = 0.97, **youla_options) -> SynthesisResult:
@@ -434,11 +443,8 @@ def dgqsyn(plant: PartitionedPlant, model, um, requirement, f_hz, gamma: float,
     K_start = physical(_controller(pr, sol, np.zeros(order * pr.nu * pr.ny)))
     mu_start = verified_mu(pr, K_start)
     candidates, steps = dgq_iterate(pr, iterations, shrink)
-    # best first; the exact H-infinity norm decides
-    within = ((K, scalings) for K, scalings in
-              ((physical(_controller(pr, sol, theta)), z) for theta, z in candidates)
-              if channel_norms(plant, K, mixed=True)["hinf_norm"] <= gamma)
-    K, scalings = next(within, (None, None))
+    K, scalings = _first_within_gamma(plant, gamma, (
+        (physical(_controller(pr, sol, theta)), z) for theta, z in candidates))
     if K is None:
         raise SynthesisError(f"mu (dgq): no D,G-Q step improves on the mixed design (robust "
                              f"performance mu {peaks(pr, mu_start)[0]:.4g}) within gamma")
