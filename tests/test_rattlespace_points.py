@@ -193,7 +193,7 @@ def test_a_table_page_with_long_rows_stays_on_the_page():
     """The pass/fail page with the points rows (52-character names) ran off both edges."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-    from aris_ctl.report.figures import table_page
+    from aris_ctl.report.tables import table_page
 
     rows = [[f"time_domain.scenario_{i}.rattlespace_points.unlisted", "info", "-",
              "scenario: peak relative displacement at rack_top 0.04441 " * 2] for i in range(30)]

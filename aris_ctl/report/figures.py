@@ -105,49 +105,6 @@ def text_page(title: str, lines: list[str], mono: bool = True) -> Figure:
     return fig
 
 
-def table_page(title: str, header: list[str], rows: list[list[str]],
-               status: list[bool | None] | None = None, note: str = "") -> Figure:
-    """A table page; rows with ``status`` False are red, True green, None grey."""
-    fig = Figure(figsize=PAGE)
-    fig.text(0.05, 0.95, title, fontsize=16, weight="bold", va="top")
-    ax = fig.add_axes([0.03, 0.06, 0.94, 0.82])
-    ax.axis("off")
-    if not rows:
-        ax.text(0.5, 0.5, "(nothing to show)", ha="center")
-        return fig
-    table = ax.table(cellText=rows, colLabels=header, loc="upper center", cellLoc="left")
-    table.auto_set_font_size(False)
-    size = 9 if len(rows) < 22 else 7
-    table.set_fontsize(size)
-    table.scale(1.0, 1.35 if len(rows) < 22 else 1.1)
-    table.auto_set_column_width(list(range(len(header))))
-    _fit_width(fig, ax, table, size)
-    colors = {True: "#d8f0d8", False: "#f6d0d0", None: "#eeeeee"}
-    for i, st in enumerate(status or []):
-        for j in range(len(header)):
-            table[i + 1, j].set_facecolor(colors[st])
-    for j in range(len(header)):
-        table[0, j].set_text_props(weight="bold")
-    if note:
-        fig.text(0.05, 0.02, note, fontsize=8, va="bottom", wrap=True)
-    return fig
-
-
-def _fit_width(fig, ax, table, size: float) -> None:
-    """Shrink the font of a table wider than its axes until it fits (long requirement names
-    or texts otherwise run off both edges of the page)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    renderer = FigureCanvasAgg(fig).get_renderer()
-    for _ in range(4):
-        ratio = (table.get_window_extent(renderer).width
-                 / max(ax.get_window_extent(renderer).width, 1.0))
-        if ratio <= 0.96:
-            return
-        size = size / ratio * 0.92
-        table.set_fontsize(size)   # the auto column widths follow the font at each draw
-
-
 def transmissibility_figure(f_hz, responses, limit_db=None, title: str = "",
                             ylabel: str = "transmissibility [dB]",
                             req_label: str = "requirement") -> Figure:

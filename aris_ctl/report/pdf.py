@@ -35,6 +35,7 @@ from ..core.signals import from_ct
 from ..core.version import __version__
 from . import figures as F
 from .pages import PageWriter
+from .tables import table_page
 
 DEPENDENCIES = ("control", "slycot", "scipy", "numpy", "matplotlib", "pypdfium2", "pydantic",
                 "pint")
@@ -155,7 +156,7 @@ def budgets_page(a: Analysis, result: CheckResult):
             f"({a.environment.source}); peak = {b.sigma:g} sigma; rel_disp.<point>.<axis>: "
             "d + theta x (r_P - r_pos) at the named flotor points (budget.rel_disp_points).")
     header = ["budget", "unit", "RMS", f"{b.sigma:g} sigma", "limit", "margin [dB]", "verdict"]
-    return F.table_page("Budgets: relative displacement, coil currents, flotor acceleration",
+    return table_page("Budgets: relative displacement, coil currents, flotor acceleration",
                         header, rows, status, note)
 
 
@@ -178,9 +179,12 @@ def _point_table_rows(a: Analysis) -> list[tuple[list[str], bool | None]]:
 
 def margins_page(a: Analysis):
     m = a.margins
+    def at(hz):   # no crossover, no frequency
+        return _fmt(hz, ".3g") if hz is not None and np.isfinite(hz) else "-"
+
     rows = [[from_ct(lm.channel), _fmt(lm.gain_margin_db, ".2f"),
-             _fmt(lm.gain_margin_hz, ".3g"), _fmt(lm.phase_margin_deg, ".1f"),
-             _fmt(lm.phase_margin_hz, ".3g"), _fmt(lm.disk_alpha, ".3f"),
+             at(lm.gain_margin_hz), _fmt(lm.phase_margin_deg, ".1f"),
+             at(lm.phase_margin_hz), _fmt(lm.disk_alpha, ".3f"),
              _fmt(lm.disk_gain_margin_db, ".2f"), _fmt(lm.disk_phase_margin_deg, ".1f")]
             for lm in m.loops]
     rows.append(["all inputs at once (full block)", "-", "-", "-", "-",
@@ -194,11 +198,12 @@ def margins_page(a: Analysis):
     header = ["plant input", "GM [dB]", "GM at [Hz]", "PM [deg]", "PM at [Hz]", "disk alpha",
               "disk GM [dB]", "disk PM [deg]"]
     note = ("Loop-at-a-time at the plant input, other loops closed; GM < 0 dB is a lower gain "
-            "margin. Disk margins balanced (skew 0), Seiler et al. 2020; the all-input row is "
-            "1/||S - I/2||_inf (exact peak), a lower bound on the diagonal multiloop margin; the "
-            "sampled row: the same on the loop at the controller rate (delay + hold inside). "
+            "margin; GM inf: no phase crossover, PM inf: no gain crossover. Disk margins "
+            "balanced (skew 0), Seiler et al. 2020; the all-input row is 1/||S - I/2||_inf "
+            "(exact peak), a lower bound on the diagonal multiloop margin; the sampled row: the "
+            "same on the loop at the controller rate (delay + hold inside). "
             f"Max real pole {m.max_real_pole:.4g} 1/s.")
-    return F.table_page("Stability margins at the plant input", header, rows, None, note)
+    return table_page("Stability margins at the plant input", header, rows, None, note)
 
 
 def robust_margins_page(a: Analysis, result: CheckResult):
@@ -209,10 +214,10 @@ def robust_margins_page(a: Analysis, result: CheckResult):
             continue
         judged = r.judged
         rows.append([r.name, "PASS" if r.passed and judged else "FAIL" if judged else "info",
-                     r.where[:110]])
+                     r.where])
         status.append(r.passed if judged else None)
         if "LOOSENED" in r.detail:
-            rows.append([r.name, "LOOSENED", r.detail[:110]])
+            rows.append([r.name, "LOOSENED", r.detail])
             status.append(False)
     if a.robust is not None:
         for name, gm, f_gm, pm, f_pm in a.robust.output_loops:
@@ -227,18 +232,18 @@ def robust_margins_page(a: Analysis, result: CheckResult):
         f"controller: {spec.sample_rate_hz:g} Hz, delay {spec.delay_s * 1e3:.3g} ms, "
         f"{spec.discretization}; loop-at-a-time rows break one loop with the others closed "
         "(GM < 0 dB is a lower margin). Sources: " + a.requirements.margins.source)
-    return F.table_page("Robustness margins (judged by default)", ["requirement", "verdict",
+    return table_page("Robustness margins (judged by default)", ["requirement", "verdict",
                         "value"], rows, status, note)
 
 
 def passfail_page(result: CheckResult):
     rows = [[r.name, "PASS" if r.passed else "FAIL", _fmt(r.worst_margin_db, ".2f"),
-             r.where[:95]] for r in result.requirements]
-    rows += [[r.name, "info" if r.passed else "info: over", "-", f"{r.where[:70]} ({r.source})"]
+             r.where] for r in result.requirements]
+    rows += [[r.name, "info" if r.passed else "info: over", "-", f"{r.where} ({r.source})"]
              for r in result.info]   # "over": beyond its limit, reported but not judged
     status = [r.passed for r in result.requirements] + [None] * len(result.info)
     verdict = "PASS" if result.ok else "FAIL"
-    return F.table_page(f"Requirements: pass/fail (overall {verdict})",
+    return table_page(f"Requirements: pass/fail (overall {verdict})",
                         ["requirement", "verdict", "worst margin [dB]", "where"], rows, status,
                         "Margin = limit over value in dB; negative fails. "
                         "Sources: see summary.json.")
