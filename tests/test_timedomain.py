@@ -199,3 +199,36 @@ def test_an_unstable_unsaturated_loop_keeps_the_componentwise_tolerance():
     assert np.all(loop_atol(loop, None, 1e-8, 1e-12) == 1e-12)
     stable, _ = _loop_of(m, as_statespace(k, "controller"), bw, 0.05)
     assert unsaturated_states(stable, sc, 1.0, -10.0) is not None
+
+
+@pytest.mark.parametrize("implicit", [False, True])
+def test_a_switching_run_matches_a_tight_independent_integration(implicit):
+    """With the currents switching at their limit the run (odeint's LSODA with the exact
+    Jacobian, :func:`~aris_ctl.analysis.saturated.saturated_states`) agrees with Radau at
+    rtol 1e-11 driven by solve_ivp on the same right-hand side, with no Jacobian given: the
+    driver, the Jacobian and the tolerances are checked at once."""
+    from scipy.integrate import solve_ivp
+
+    from aris_ctl.analysis.saturated import _loop_of, saturated_states
+    from aris_ctl.analysis.systems import as_statespace
+    from aris_ctl.analysis.timedomain import _resolve
+
+    model, k, plant = _implicit_setup() if implicit else _setup()
+    sc = parse_scenario({"kind": "impulse_force", "amplitude": 5.0, "decay": 10.0,
+                         "axis": "y", "duration": 30.0, "samples": 601})
+    m, kk = as_statespace(model, "model"), as_statespace(k, "controller")
+    scenario, bw, coef, s = _resolve(m, plant, sc)
+    limit = 0.05
+    loop, _ = _loop_of(m, kk, bw, limit)
+    assert loop.implicit == implicit
+    t = scenario.time()
+    z = saturated_states(loop, scenario, coef, s)
+    ref = solve_ivp(lambda ti, x: loop.rhs(x, float(np.real(coef * np.exp(s * ti)))),
+                    (t[0], t[-1]), np.zeros(loop.M.shape[0]), t_eval=t, method="Radau",
+                    rtol=1e-11, atol=1e-14).y.T
+    u = np.array([loop.currents(zi, float(np.real(coef * np.exp(s * ti))))
+                  for zi, ti in zip(z, t, strict=True)])
+    assert np.mean(np.any(np.abs(u) >= limit * (1 - 1e-9), axis=1)) > 0.05   # it switches
+    x, x_ref = z[:, :loop.n], ref[:, :loop.n]
+    # measured 2.4e-7 and 1.7e-7 of the peak at the loop's rtol 1e-8
+    assert np.max(np.abs(x - x_ref)) <= 2e-6 * np.max(np.abs(x_ref))

@@ -35,6 +35,9 @@ from .timedomain import _resolve, _result
 
 RTOL, ATOL = 1e-8, 1e-12   # LSODA's tolerances (ATOL: the plant's states, SI units)
 CONTROLLER_ATOL = 0.1      # the controller states' tolerance, norm-wise (loop_atol)
+# LSODA steps allowed between two samples: no limit in effect (solve_ivp had none either);
+# base_translation's switching takes up to ~200 steps of ~50 us in a 10 ms sample
+MXSTEP = 10 ** 7
 
 
 class SaturatedLoop:
@@ -63,6 +66,7 @@ class SaturatedLoop:
         self.ku = dk @ dyu                       # u's own feedthrough: D_k D_yu
         self.kw = dk @ dyw
         self.implicit = bool(np.any(self.ku))
+        self._MK = np.vstack([self.M, self.Kz])
 
     def _clip(self, u):
         return np.minimum(np.maximum(u, -self.limit), self.limit)
@@ -82,7 +86,11 @@ class SaturatedLoop:
         return u
 
     def rhs(self, z, r: float):
-        return self.M @ z + self.N @ self.currents(z, r) + r * self.e
+        if self.implicit:
+            return self.M @ z + self.N @ self.currents(z, r) + r * self.e
+        v = self._MK @ z   # M z and K_z z in one product (~10 us a call, 184 000 calls)
+        n = len(z)
+        return v[:n] + self.N @ self._clip(v[n:] + r * self.kw) + r * self.e
 
     def jacobian(self, z, r: float):
         """d rhs / dz: M plus the feedback through the coils inside their limits."""
@@ -164,26 +172,42 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     r(t) = Re(c e^{st}): LSODA with the exact Jacobian and the tolerances of
     :func:`loop_atol`, from rest or (``start: steady``) the unsaturated loop's steady state.
 
+    LSODA runs through :func:`scipy.integrate.odeint`, which steps inside the compiled solver
+    and calls Python only for the right-hand side and the Jacobian; ``solve_ivp`` makes a
+    Python call per step. On the ARIS h2 loop's base_translation (115 000 steps, 184 500
+    evaluations, currents at the limit 97 % of the time) 3.4 s against 4.7 s (medians of 3,
+    the same evaluations). Against a run at rtol 1e-11 both are as accurate as the switching
+    allows: currents within 1.7e-3 (odeint) and 5.1e-4 (solve_ivp) of the limit, the peak
+    displacement within 7e-8 and 3e-8; at rtol 3e-9 it is 2.7e-4 and 5.1e-4 -- the error is
+    set by where steps fall around the switches, not by the solver's driver.
+
     Raises
     ------
     ValueError
         The loop cannot be integrated.
     """
-    from scipy.integrate import solve_ivp
+    import cmath
+    import warnings
 
-    def level(t):
-        return float(np.real(coef * np.exp(s * t)))
+    from scipy.integrate import ODEintWarning, odeint
+
+    c, p = complex(coef), complex(s)
+
+    def level(t):   # a scalar: cmath, not numpy (184 000 calls on base_translation)
+        return (c * cmath.exp(p * t)).real
 
     t = scenario.time()
     z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
         else np.zeros(loop.M.shape[0])
     tolerances = loop_atol(loop, unsaturated_states(loop, scenario, coef, s), rtol, atol)
-    sol = solve_ivp(lambda ti, z: loop.rhs(z, level(ti)), (t[0], t[-1]), z0, t_eval=t,
-                    method="LSODA", rtol=rtol, atol=tolerances,
-                    jac=lambda ti, z: loop.jacobian(z, level(ti)))
-    if not sol.success:
-        raise ValueError(f"the saturated loop could not be integrated: {sol.message}")
-    return sol.y.T
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ODEintWarning)   # its message is raised below
+        z, info = odeint(lambda ti, z: loop.rhs(z, level(ti)), z0, t,
+                         Dfun=lambda ti, z: loop.jacobian(z, level(ti)), tfirst=True,
+                         rtol=rtol, atol=tolerances, mxstep=MXSTEP, full_output=True)
+    if info["message"] != "Integration successful.":
+        raise ValueError(f"the saturated loop could not be integrated: {info['message']}")
+    return z
 
 
 def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray | None:
