@@ -30,14 +30,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..core.lti import abcd
+from ..core.ode import IntegrationError, lsoda
 from ..core.signals import from_ct_list
 from .timedomain import _resolve, _result
 
 RTOL, ATOL = 1e-8, 1e-12   # LSODA's tolerances (ATOL: the plant's states, SI units)
 CONTROLLER_ATOL = 0.1      # the controller states' tolerance, norm-wise (loop_atol)
-# LSODA steps allowed between two samples: no limit in effect (solve_ivp had none either);
-# base_translation's switching takes up to ~200 steps of ~50 us in a 10 ms sample
-MXSTEP = 10 ** 7
 
 
 class SaturatedLoop:
@@ -172,14 +170,13 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     r(t) = Re(c e^{st}): LSODA with the exact Jacobian and the tolerances of
     :func:`loop_atol`, from rest or (``start: steady``) the unsaturated loop's steady state.
 
-    LSODA runs through :func:`scipy.integrate.odeint`, which steps inside the compiled solver
-    and calls Python only for the right-hand side and the Jacobian; ``solve_ivp`` makes a
-    Python call per step. On the ARIS h2 loop's base_translation (115 000 steps, 184 500
-    evaluations, currents at the limit 97 % of the time) 3.4 s against 4.7 s (medians of 3,
-    the same evaluations). Against a run at rtol 1e-11 both are as accurate as the switching
-    allows: currents within 1.7e-3 (odeint) and 5.1e-4 (solve_ivp) of the limit, the peak
-    displacement within 7e-8 and 3e-8; at rtol 3e-9 it is 2.7e-4 and 5.1e-4 -- the error is
-    set by where steps fall around the switches, not by the solver's driver.
+    LSODA runs through :func:`~aris_ctl.core.ode.lsoda` (odeint: the steps inside the compiled
+    solver; ``solve_ivp`` makes a Python call per step). On the ARIS h2 loop's base_translation
+    (115 000 steps, 184 500 evaluations, currents at the limit 97 % of the time) 3.4 s against
+    4.7 s (medians of 3, the same evaluations). Against a run at rtol 1e-11 both are as
+    accurate as the switching allows: currents within 1.7e-3 (odeint) and 5.1e-4 (solve_ivp) of
+    the limit, the peak displacement within 7e-8 and 3e-8; at rtol 3e-9 it is 2.7e-4 and 5.1e-4
+    -- the error is set by where steps fall around the switches, not by the solver's driver.
 
     Raises
     ------
@@ -187,9 +184,6 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
         The loop cannot be integrated.
     """
     import cmath
-    import warnings
-
-    from scipy.integrate import ODEintWarning, odeint
 
     c, p = complex(coef), complex(s)
 
@@ -200,14 +194,11 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
         else np.zeros(loop.M.shape[0])
     tolerances = loop_atol(loop, unsaturated_states(loop, scenario, coef, s), rtol, atol)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", ODEintWarning)   # its message is raised below
-        z, info = odeint(lambda ti, z: loop.rhs(z, level(ti)), z0, t,
-                         Dfun=lambda ti, z: loop.jacobian(z, level(ti)), tfirst=True,
-                         rtol=rtol, atol=tolerances, mxstep=MXSTEP, full_output=True)
-    if info["message"] != "Integration successful.":
-        raise ValueError(f"the saturated loop could not be integrated: {info['message']}")
-    return z
+    try:
+        return lsoda(lambda ti, z: loop.rhs(z, level(ti)), z0, t, rtol, tolerances,
+                     jac=lambda ti, z: loop.jacobian(z, level(ti)))
+    except IntegrationError as exc:
+        raise ValueError(f"the saturated loop could not be integrated: {exc}") from None
 
 
 def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray | None:
