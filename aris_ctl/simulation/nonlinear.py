@@ -20,7 +20,7 @@ import numpy as np
 
 from ..core.constants import AXES
 from ..core.errors import OutOfReach
-from ..core.ode import SUCCESS, IntegrationError, lsoda
+from ..core.ode import IMPLICIT_METHODS, IntegrationError, integrate
 from ..models.kinematics import matvec
 from ..models.rigid import BASE_INPUTS, DIRECT_INPUTS
 from ..models.symbolic_model import (
@@ -308,9 +308,6 @@ class NonlinearModel:
                 "omega": self._f["omega"](_columns(q), _columns(u))[..., 0], "accel": accel}
 
 
-IMPLICIT_METHODS = ("LSODA", "BDF", "Radau")   # the solve_ivp methods that use a Jacobian
-
-
 def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str = "LSODA",
                        rtol: float = 1e-10, atol: float = 1e-13) -> Trajectory:
     """Integrate the nonlinear Kane model of ``config`` (LSODA by :func:`integrate`).
@@ -361,34 +358,6 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
                             stacked["velocity"], stacked["omega"], stacked["accel"],
                             stacked["accel_cm"], "nonlinear", time.perf_counter() - start,
                             message)
-
-
-def integrate(fun, x0, t_span, t_eval, method: str, rtol: float, atol: float, jac=None):
-    """(t, x with a row per sample, message) of ``fun(t, x)`` from ``x0`` at ``t_span[0]``.
-
-    LSODA on a sample grid runs through :func:`~aris_ctl.core.ode.lsoda` (odeint: the steps
-    inside the compiled solver; ARIS quasi_steady open loop, 9 800 steps, ~0.4 s less than
-    ``solve_ivp``'s step-per-call driver); any other method, or no ``t_eval``, through
-    ``solve_ivp``.
-
-    Raises
-    ------
-    IntegrationError
-        The solver stopped early.
-    """
-    from scipy.integrate import solve_ivp
-
-    if method == "LSODA" and t_eval is not None:
-        t_eval = np.asarray(t_eval, float)
-        head = t_eval.size == 0 or t_span[0] < t_eval[0]   # odeint starts at its first time
-        grid = np.concatenate([[t_span[0]], t_eval]) if head else t_eval
-        x = lsoda(fun, x0, grid, rtol, atol, jac)
-        return t_eval, (x[1:] if head else x), SUCCESS
-    sol = solve_ivp(fun, t_span, x0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                    **({"jac": jac} if jac is not None and method in IMPLICIT_METHODS else {}))
-    if not sol.success:
-        raise IntegrationError(sol.message)
-    return sol.t, sol.y.T, sol.message
 
 
 def _linear_rows(sys, names: list[str]) -> np.ndarray:
