@@ -197,3 +197,20 @@ def test_log_axis_labels_need_no_mathtext():
                   for t in axis.get_ticklabels(which="both")]
         assert labels and all("$" not in s and "\\" not in s for s in labels)
         assert any(s for s in labels)
+
+
+def test_symlog_axis_labels_need_no_mathtext():
+    """The pole map's symlog axes: their 24 mathtext labels were a third of its drawing time
+    (0.56 s against 0.17 s); the plain labels read the same (-10³, 0, 10⁻²)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.plot([-3e3, -1e-2, 0.0, 1e-4], [-2e3, 5.0, 0.0, 3e2], "o")
+    ax.set_xscale("symlog", linthresh=1e-3)
+    ax.set_yscale("symlog", linthresh=1e-3)
+    log_grid(ax)
+    FigureCanvasAgg(fig).draw()
+    labels = [t.get_text() for axis in (ax.xaxis, ax.yaxis) for t in axis.get_ticklabels()]
+    assert labels and all("$" not in s and "\\" not in s for s in labels)
+    assert {"-10³", "0", "10⁻²"} <= set(labels)

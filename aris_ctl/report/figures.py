@@ -66,7 +66,7 @@ class PlainLogFormatter(LogFormatterSciNotation):
 
 def log_grid(ax) -> None:
     """Major and minor grid lines; the minor ticks of a log axis at 2 and 5 per decade; its
-    labels in plain text (:class:`PlainLogFormatter`).
+    labels, and a symlog axis's, in plain text (:class:`PlainLogFormatter`).
 
     Every tick is a set of matplotlib artists: matplotlib's default 8 minor ticks per decade
     over the reports' 9 decades made tick handling a third of a report's drawing time; the
@@ -78,6 +78,8 @@ def log_grid(ax) -> None:
             axis.set_minor_locator(LogLocator(base, subs=(2.0, 5.0)))
             axis.set_major_formatter(PlainLogFormatter(base))
             axis.set_minor_formatter(PlainLogFormatter(base, labelOnlyBase=False))
+        elif axis.get_scale() == "symlog":   # the pole map: its 24 labels were mathtext
+            axis.set_major_formatter(PlainLogFormatter(axis.get_transform().base))
     ax.grid(True, which="both", alpha=0.3)
 
 

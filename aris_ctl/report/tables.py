@@ -90,7 +90,9 @@ def _fit_page(fig, ax, table, size: float) -> None:
         tall = table_box.height / max(ax_box.height, 1.0) / 0.98
         if max(wide, tall) <= 1.0:
             return
-        if tall > 1.0:
+        if tall > 1.0:   # exact: the rows' heights are set, not measured
             table.scale(1.0, 1.0 / tall)
         size = size / max(wide, tall) * 0.96
         table.set_fontsize(size)   # the auto column widths follow the font at each draw
+        if wide <= 1.0:   # it fitted across: a smaller font only narrows it (no new layout,
+            return        # ~0.08 s on the pass/fail page)
