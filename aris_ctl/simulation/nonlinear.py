@@ -347,7 +347,9 @@ def simulate_nonlinear(config, inputs_fn, t_span, t_eval, x0=None, method: str =
     jac = None
     if method in IMPLICIT_METHODS:
         jacobian = model.jacobian(t_span[0], x0, inputs_fn)
-        jac = lambda t, x: jacobian   # noqa: E731
+
+        def jac(t, x):   # one Jacobian for the run (see above)
+            return jacobian
     try:
         t, x, message = integrate(lambda t, x: model.rhs(t, x, inputs_fn), x0, t_span,
                                   t_eval, method, rtol, atol, jac)
@@ -379,9 +381,8 @@ def simulate_linear(config, inputs_fn, t_span, t_eval, method: str = "LSODA",
 
     References
     ----------
-    .. [1] MIM seed eqs. 96-127 (state sets); SciPy docs, ``solve_ivp``.
+    .. [1] MIM seed eqs. 96-127 (state sets); SciPy docs, ``odeint`` and ``solve_ivp``.
     """
-
     from ..core.signals import from_ct
     from ..models import build_model_with_info
 

@@ -44,6 +44,7 @@ from ..analysis.saturated import SaturatedLoop, _linear_steady_state, limit_frac
 from ..core.constants import AXES
 from ..core.errors import ConfigError
 from ..core.lti import abcd
+from ..core.ode import IntegrationError, integrate
 from ..core.signals import from_ct_list
 from ..models import sensor_points
 from .nonlinear import NonlinearModel
@@ -215,8 +216,6 @@ def nonlinear_closed_run(config, model, controller, plant, scenario, limit=None)
     ConfigError
         The controller reads a signal the nonlinear model does not measure.
     """
-    from scipy.integrate import solve_ivp
-
     from ..analysis.scenario_response import plant_for
     from ..analysis.systems import as_statespace
     from ..analysis.timedomain import _resolve, _result
@@ -235,12 +234,12 @@ def nonlinear_closed_run(config, model, controller, plant, scenario, limit=None)
     atol = _tolerances(loop, m, k, bw, scenario, coef, s, limit)
     z0 = (loop.steady_start(plant_for(config).system, coef, s) if scenario.start == "steady"
           else np.concatenate([loop.x_eq, np.zeros(k.nstates)]))
-    sol = solve_ivp(lambda ti, z: loop.evaluate(ti, z, level(ti))[0], (t[0], t[-1]), z0,
-                    t_eval=t, method=METHOD, rtol=RTOL, atol=atol,
-                    jac=lambda ti, z: loop.jacobian(ti, z, level(ti)))
-    if not sol.success:
-        raise RuntimeError(f"the nonlinear closed loop could not be integrated: {sol.message}")
-    z = sol.y.T
+    try:
+        _, z, _ = integrate(lambda ti, z: loop.evaluate(ti, z, level(ti))[0], z0,
+                            (t[0], t[-1]), t, METHOD, RTOL, atol,
+                            jac=lambda ti, z: loop.jacobian(ti, z, level(ti)))
+    except IntegrationError as exc:
+        raise RuntimeError(f"the nonlinear closed loop could not be integrated: {exc}") from None
     u_t = np.array([loop.currents(ti, zi, level(ti)) for ti, zi in zip(t, z, strict=True)])
     y = np.array([loop.pose(zi) for zi in z]) - loop.y_eq[:6]
     at_limit = None if limit is None else limit_fraction(u_t, limit)
