@@ -56,7 +56,7 @@ def reduced(pr, plant, K, verified: tuple, region) -> tuple[tuple, tuple]:
     """The balanced truncation of :func:`truncated_controller` when both its mu peaks are
     within REDUCTION_MU_TOL of the full order's, else K itself; with its (mu, scalings) of
     :func:`verified_mu` (``verified``: the full order's)."""
-    ref = channel_norms(plant, K, mixed=True)
+    ref = channel_norms(plant, K, mixed=True, hinf=False)   # the H2 norm truncation keeps
     Kr, _ = truncated_controller(plant, K, ref, pr.gamma, region, pr.data.h2_opt)
     if Kr[0].shape[0] < K[0].shape[0]:
         mu_r, z_r = verified_mu(pr, Kr, verified[1], full=True)

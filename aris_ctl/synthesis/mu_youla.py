@@ -378,7 +378,7 @@ def _controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:
     """K = F_l(J, Q0 + dQ) in the normal form made minimal (:func:`~.youla.minimal_controller`)."""
     q = pr.data.plant
     K = _full_controller(pr, sol, theta)
-    return minimal_controller(q, K, channel_norms(q, K, mixed=True), pr.gamma)[0]
+    return minimal_controller(q, K, channel_norms(q, K, mixed=True, hinf=False), pr.gamma)[0]
 
 
 def _full_controller(pr: _Problem, sol, theta: np.ndarray) -> tuple:

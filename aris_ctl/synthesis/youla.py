@@ -163,8 +163,8 @@ def _nominal_poles(data: YoulaData) -> np.ndarray:
 def minimal_controller(plant: PartitionedPlant, K: tuple, ref: dict, gamma: float,
                        tol: float = 1e-9) -> tuple[tuple, str]:
     """Minimal realization of K (slycot TB01PD via :func:`control.minreal`), kept only if the
-    closed-loop H2 norm is unchanged to 1e-6 (relative) and the exact H-infinity norm still
-    meets gamma; otherwise the full realization is returned."""
+    closed-loop H2 norm is unchanged to 1e-6 (relative; ``ref["h2_norm"]``, K's own) and the
+    exact H-infinity norm still meets gamma; otherwise the full realization is returned."""
     Ak, Bk, Ck, Dk = K
     if Ak.shape[0] == 0:
         return K, "empty"
@@ -396,11 +396,12 @@ def youlasyn(plant: PartitionedPlant, gamma: float | None = None, order: int | N
     region = plant.meta.get("pole_region") or {}
     q = data.plant
     theta, K, h2, hinf, npts, rounds, N = sol.best
-    ref = channel_norms(q, K, mixed=True)
+    # the H2 norms the reductions are held to (their H-infinity norms: the verification's)
+    ref = channel_norms(q, K, mixed=True, hinf=False)
     K, how = minimal_controller(q, K, ref, gamma)
     # truncated and verified on the plant as given (its norms are the ones reported)
     K = data.normalization.controller(K)
-    n_min, before = K[0].shape[0], channel_norms(plant, K, mixed=True)
+    n_min, before = K[0].shape[0], channel_norms(plant, K, mixed=True, hinf=False)
     K, searched = (truncated_controller(plant, K, before, gamma, region, data.h2_opt)
                    if truncate else (K, {"orders_searched": []}))
     searched["h2_before_truncation"] = before["h2_norm"]
