@@ -27,6 +27,8 @@ References
 
 from __future__ import annotations
 
+import cmath
+
 import numpy as np
 
 from ..core.lti import abcd
@@ -183,13 +185,7 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     ValueError
         The loop cannot be integrated.
     """
-    import cmath
-
-    c, p = complex(coef), complex(s)
-
-    def level(t):   # a scalar: cmath, not numpy (184 000 calls on base_translation)
-        return (c * cmath.exp(p * t)).real
-
+    level = input_level(coef, s)
     t = scenario.time()
     z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
         else np.zeros(loop.M.shape[0])
@@ -199,6 +195,17 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
                      jac=lambda ti, z: loop.jacobian(z, level(ti)))
     except IntegrationError as exc:
         raise ValueError(f"the saturated loop could not be integrated: {exc}") from None
+
+
+def input_level(coef, s):
+    """r(t) = Re(c e^{st}), the scenario's input level, as a function of a scalar t: cmath,
+    not numpy, for the integrators' right-hand sides (184 000 calls on base_translation)."""
+    c, p = complex(coef), complex(s)
+
+    def level(t: float) -> float:
+        return (c * cmath.exp(p * t)).real
+
+    return level
 
 
 def unsaturated_states(loop: SaturatedLoop, scenario, coef, s) -> np.ndarray | None:

@@ -179,6 +179,7 @@ def _point_table_rows(a: Analysis) -> list[tuple[list[str], bool | None]]:
 
 def margins_page(a: Analysis):
     m = a.margins
+
     def at(hz):   # no crossover, no frequency
         return _fmt(hz, ".3g") if hz is not None and np.isfinite(hz) else "-"
 

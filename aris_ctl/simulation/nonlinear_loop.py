@@ -40,7 +40,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis.saturated import SaturatedLoop, _linear_steady_state, limit_fraction
+from ..analysis.saturated import (
+    SaturatedLoop,
+    _linear_steady_state,
+    input_level,
+    limit_fraction,
+)
 from ..core.constants import AXES
 from ..core.errors import ConfigError
 from ..core.lti import abcd
@@ -227,9 +232,7 @@ def nonlinear_closed_run(config, model, controller, plant, scenario, limit=None)
                for n in NonlinearModel.input_names_of(config)]
     loop = NonlinearLoop(config, k, b_model, limit)
 
-    def level(t):
-        return float(np.real(coef * np.exp(s * t)))
-
+    level = input_level(coef, s)
     t = scenario.time()
     atol = _tolerances(loop, m, k, bw, scenario, coef, s, limit)
     z0 = (loop.steady_start(plant_for(config).system, coef, s) if scenario.start == "steady"
