@@ -67,6 +67,25 @@ def test_a_grid_that_is_not_uniform_is_refused_and_lsoda_takes_it():
         exact_states(loop, np.array([0.0, 1.0, 3.0]), 0.0, 0.0, [3.0])
 
 
+def test_a_state_that_overflows_is_refused_not_returned():
+    """x' = 20 x + sat(u) with a weak u = -x: the loop diverges past the float range within
+    the run. The exact run refuses it (NaN margins would pass every bound test);
+    saturated_states then hands it to LSODA, whose error is the one line said."""
+    from aris_ctl.config.sections.scenarios import parse_scenario
+
+    plant = (np.full((1, 1), 20.0), np.ones((1, 1)), np.ones(1), np.ones((1, 1)),
+             np.zeros((1, 1)), np.zeros(1))
+    controller = (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.full((1, 1), -1.0))
+    loop = SaturatedLoop(plant, controller, 1.0)
+    t = np.linspace(0.0, 60.0, 61)
+    with pytest.raises(NotExact, match="not finite"):
+        exact_states(loop, t, 1.0, -1.0, [0.0])
+    scenario = parse_scenario({"kind": "impulse_force", "amplitude": 1.0, "decay": 1.0,
+                               "axis": "x", "duration": 60.0, "samples": 61})
+    with pytest.raises(ValueError, match="could not be integrated"):
+        saturated_states(loop, scenario, 1.0, -1.0)
+
+
 def test_a_crossing_inside_a_step_is_seen_by_the_cubic():
     """Both ends inside the bound, a dip between them: the Hermite cubic through the ends'
     values and slopes finds it; a straight segment is not flagged."""

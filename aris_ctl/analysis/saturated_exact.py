@@ -178,9 +178,9 @@ def crossed(m: np.ndarray, dm: np.ndarray, span: float) -> np.ndarray:
 class ExactRun:
     """The exact integration of a :class:`~.saturated.SaturatedLoop` on a uniform grid."""
 
-    def __init__(self, loop, coef, s, dt: float):
+    def __init__(self, loop, coef, s, dt: float, t0: float = 0.0):
         n, nc = loop.M.shape[0], loop.Kz.shape[0]
-        self.loop, self.dt, self.modes = loop, float(dt), {}
+        self.loop, self.dt, self.t0, self.modes = loop, float(dt), float(t0), {}
         sig, om = float(np.real(s)), float(np.imag(s))
         a0 = np.zeros((n + 3, n + 3))
         a0[:n, :n], a0[:n, n] = loop.M, loop.e
@@ -228,17 +228,19 @@ class ExactRun:
         w, width = out[first], mode.rows.shape[0]
         for i in range(first + 1, first + count + 1):
             w = out[i] = mode.phi_dt @ w
+        _finite(out[first + 1:first + count + 1], self.t0 + (first + 1) * self.dt, self.dt)
         rows = out[first:first + count]
         m, dm = mode.margins((rows @ mode.stack.T).reshape(count, self.K + 1, width))
         bad = crossed(m, dm, self.h).any(axis=-1)   # per sample: a crossing after it
         return first + int(np.argmax(bad)) if bad.any() else first + count
 
-    def sample(self, w, mode: _Mode) -> tuple[np.ndarray, _Mode]:
-        """The state one sample interval on, and the mode there."""
+    def sample(self, w, mode: _Mode, t: float) -> tuple[np.ndarray, _Mode]:
+        """The state one sample interval on from time ``t``, and the mode there."""
         left, switches = self.K * self.quanta, 0
         while True:
             w, used = self.advance(w, mode, left)
             left -= used
+            _finite(w[None, :], t, self.dt)
             if not left:
                 return w, (mode if mode.within(w) else self.mode_at(w))
             mode = self.mode_at(w)
@@ -302,6 +304,14 @@ class ExactRun:
         return mode.levels[LEVELS] @ w, pos + 1
 
 
+def _finite(rows: np.ndarray, t0: float, dt: float) -> None:
+    """Raise NotExact at the first row (sample t0 + i dt) that is not finite: a NaN margin
+    compares as inside every bound, so the run must not go on."""
+    bad = ~np.isfinite(rows).all(axis=1)
+    if bad.any():
+        raise NotExact(f"the state is not finite from t = {t0 + np.argmax(bad) * dt:.6g}")
+
+
 def _radius(a: np.ndarray) -> float:
     return float(np.abs(np.linalg.eigvals(a)).max(initial=0.0))
 
@@ -313,25 +323,26 @@ def exact_states(loop, t: np.ndarray, coef, s, z0) -> np.ndarray:
     Raises
     ------
     NotExact
-        The grid is not uniform, the loop too fast for a step per sample, or the currents
-        switch more than MAX_SWITCHES times in one sample.
+        The grid is not uniform, the loop too fast for MAX_STEPS steps a sample, the
+        currents switch more than MAX_SWITCHES times in one sample, or the state overflows.
     """
     t = np.asarray(t, float)
     dt = np.diff(t)
     if t.size < 2 or not np.allclose(dt, dt[0], rtol=1e-12, atol=0.0) or dt[0] <= 0:
         raise NotExact("the samples are not uniform")
-    run = ExactRun(loop, coef * np.exp(s * t[0]), s, dt[0])
+    run = ExactRun(loop, coef * np.exp(s * t[0]), s, dt[0], t[0])
     w = run.start(np.asarray(z0, float))
     mode = run.mode_at(w)
     out = np.empty((t.size, len(w)))
     out[0] = w
     i, size = 0, BATCH[0]
-    while i < t.size - 1:   # batches of samples while the mode holds, then sample by sample
-        count = min(size, t.size - 1 - i)
-        j = run.holds(mode, out, i, count)
-        if j == i + count:
-            i, size = j, min(2 * size, BATCH[1])
-            continue
-        out[j + 1], mode = run.sample(out[j], mode)
-        i, size = j + 1, BATCH[0]
+    with np.errstate(over="ignore", invalid="ignore"):   # a diverging run: NotExact says it
+        while i < t.size - 1:   # batches of samples while the mode holds, else one by one
+            count = min(size, t.size - 1 - i)
+            j = run.holds(mode, out, i, count)
+            if j == i + count:
+                i, size = j, min(2 * size, BATCH[1])
+                continue
+            out[j + 1], mode = run.sample(out[j], mode, t[j])
+            i, size = j + 1, BATCH[0]
     return (out * run.d[None, :])[:, :-3]
