@@ -145,14 +145,21 @@ _FUNCTIONS = ("linear", "twist_jacobians", "mass", "forcing", "qdot", "twist", "
               "position", "theta", "omega")
 
 
+def derivation_key(n_umbilicals: int, n_actuators: int, full: bool) -> str:
+    """The disk-cache key of the derivation of this shape (:mod:`.derivation_cache`)."""
+    from . import derivation_cache as cache
+
+    return cache.cache_key("flotor", n_umbilicals=int(n_umbilicals),
+                           n_actuators=int(n_actuators), full=bool(full))
+
+
 @functools.lru_cache(maxsize=None)
 def _derive(n_umbilicals: int, n_actuators: int, full: bool) -> Derivation:
     """The derivation from the disk cache (:mod:`.derivation_cache`) or derived and stored."""
     from . import derivation_cache as cache
 
     start = time.perf_counter()
-    key = cache.cache_key("flotor", n_umbilicals=n_umbilicals, n_actuators=n_actuators,
-                          full=full)
+    key = derivation_key(n_umbilicals, n_actuators, full)
     hit = cache.load(key)
     if hit is not None:
         functions, data = hit

@@ -129,6 +129,16 @@ def _arguments(x):
     return x.tolist() if x.ndim == 1 else _columns(x)
 
 
+def _one_state(model: NonlinearModel):
+    """:func:`.compiled.one_state` of ``model``: its one-state derivatives, or None."""
+    from .compiled import one_state
+
+    return one_state(model.derivation, model._points, model._umbilical, model.data.params,
+                     lambda w: model.data.flotor_inputs(w + model._bias_w),
+                     model.chain_terms if model.chains is not None else None,
+                     model.n_inputs)
+
+
 def _columns(x) -> np.ndarray:
     """(..., k) -> (k, ...): the argument layout of a lambdified function for a batch."""
     x = np.asarray(x)
@@ -178,6 +188,7 @@ class NonlinearModel:
         self._bias_w = self.bias_inputs()   # constant: once, not in every right-hand side
         self._param_floats = np.asarray(d.params, float).tolist()   # (see _arguments)
         self._stops = stop_points(config)
+        self._one = _one_state(self)
 
     @staticmethod
     def input_names_of(config) -> list[str]:
@@ -212,9 +223,19 @@ class NonlinearModel:
             self.config.flotor.inertia_matrix(), total[3:])
         return w
 
+    def chain_terms(self, q, u, w) -> tuple[np.ndarray, np.ndarray]:
+        """(M_a, f_a) of the assembly chains (eq. C1) at q, u (..., 6) and inputs w."""
+        shape = w.shape[:-1] + (len(self._currents), len(self._base))
+        inputs = np.concatenate([w[..., self._currents, None],
+                                 np.broadcast_to(w[..., None, self._base], shape)], -1)
+        return self.chains.terms(q, u, inputs)[:2]
+
     def derivatives(self, x, w) -> tuple[np.ndarray, np.ndarray]:
-        """(qdot, udot) at state x (..., 12) and input vector w (..., n_inputs)."""
+        """(qdot, udot) at state x (..., 12) and input vector w (..., n_inputs); one state
+        by the compiled functions where there are (:mod:`.compiled`)."""
         x, w = np.asarray(x, float), np.asarray(w, float)
+        if self._one is not None and x.ndim == 1 and w.ndim == 1:
+            return self._one(x, w)
         q, u, p = x[..., :6], x[..., 6:], self.data.params
         r = np.concatenate([self.data.flotor_inputs(w + self._bias_w),
                             self.wrenches(q, u)], -1)
@@ -223,10 +244,7 @@ class NonlinearModel:
         mass = self._f["mass"](q_args, u_args, p)
         forcing = self._f["forcing"](q_args, u_args, _arguments(r), p)[..., 0]
         if self.chains is not None:
-            shape = w.shape[:-1] + (len(self._currents), len(self._base))
-            inputs = np.concatenate([w[..., self._currents, None],
-                                     np.broadcast_to(w[..., None, self._base], shape)], -1)
-            m_a, f_a, _ = self.chains.terms(q, u, inputs)
+            m_a, f_a = self.chain_terms(q, u, w)
             mass, forcing = mass + m_a, forcing + f_a
         qdot = self._f["qdot"](q_args, u_args)[..., 0]
         return qdot, np.linalg.solve(mass, forcing[..., None])[..., 0]
