@@ -201,8 +201,9 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     level = input_level(coef, s)
     tolerances = loop_atol(loop, z_free, rtol, atol)
     try:
-        return lsoda(lambda ti, z: loop.rhs(z, level(ti)), z0, t, rtol, tolerances,
-                     jac=lambda ti, z: loop.jacobian(z, level(ti)))
+        with np.errstate(over="ignore", invalid="ignore"):   # a diverging run: said below
+            return lsoda(lambda ti, z: loop.rhs(z, level(ti)), z0, t, rtol, tolerances,
+                         jac=lambda ti, z: loop.jacobian(z, level(ti)))
     except IntegrationError as exc:
         raise ValueError(f"the saturated loop could not be integrated: {exc}") from None
 

@@ -17,10 +17,11 @@ exactly until the first instant a bound is crossed.
 
 Time is counted in quanta: a sample interval is ``K`` steps h (K a power of two), each
 4^LEVELS quanta, h chosen so that h |lambda| <= 1/2 for every eigenvalue of the loop with all
-coils free and with all at their limits. Per mode, once: e^{A h / 4^l} (l = 0 ... LEVELS),
-e^{A dt} (by squaring), and the stacked rows Q e^{A j h}, Q A e^{A j h} (j = 0 ... K). One
-product with that stack gives q and q' at the K steps of a sample (of a batch of samples
-while the mode holds). A bound crossed at a step, or inside one by the cubic Hermite
+coils free and with all at their limits (the modes between were within it on the ARIS h2
+loop: all 194 it visits at h |lambda| <= 0.46). Per mode, once: e^{A h / 4^l} (l = 0 ...
+LEVELS), e^{A dt} (by squaring), and the stacked rows Q e^{A j h}, Q A e^{A j h} (j = 0
+... K). One product with that stack gives q and q' at the K steps of a sample (of a batch of
+samples while the mode holds). A bound crossed at a step, or inside one by the cubic Hermite
 interpolant of q from the step's ends, starts a base-4 descent with e^{A h / 4^l} to the
 quantum after the crossing, where the mode is read from the state
 (:meth:`~.saturated.SaturatedLoop.currents`). Between switches the states are exact to
@@ -32,11 +33,13 @@ excursion shallower than the cubic's error, ~(h |lambda|)^4 / 384 of the fast pa
 Measured (tests/test_saturated_exact.py): a saturated integrator against its closed form
 6e-13 and 3.9e-12 (implicit); a sine-driven loop switching several times between samples
 against Radau at rtol 1e-12: 4.9e-12. The ARIS h2 loop's base_translation (97 states, 60 s,
-6001 samples, 173 modes, 608 switches located, a coil at its limit in 97 % of the samples):
+6001 samples, 194 modes, 656 switches located, a coil at its limit in 97 % of the samples):
 1.3-1.8 s against 3.2-3.7 s for LSODA with the exact Jacobian; against LSODA at rtol 1e-11
 the states within 1.0e-6 of their peak and the currents within 4.8e-5 A, LSODA at its
-default rtol 1e-8 within 2.1e-4 and 8.9e-3 A. A run with steps 2.5 x finer (h |lambda| <= 0.2)
-differs by 4e-7 of the peak, so the 1e-6 is mostly the tight LSODA run's own error.
+default rtol 1e-8 within 2.1e-4 and 8.9e-3 A. A run with 5 x finer steps (h |lambda| <= 0.1,
+4^9 quanta) differs from the default one by 1.3e-6 of the peak and from the tight LSODA run by
+1.1e-6: the default run's error is ~1e-6 of the peak, set by the step grid (the switching
+sequence is that sensitive), 200 x below LSODA's at its default tolerance.
 
 References
 ----------
