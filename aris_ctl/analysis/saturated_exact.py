@@ -61,7 +61,7 @@ MAX_STEPS = 128     # steps h per sample at most (else: the loop is too fast for
 MAX_SWITCHES = 200  # per sample: more is chattering this method does not resolve
 BOUND_RTOL = 1e-10  # of the limit: how far past a bound q may be read before a switch
 FAR = 1e300         # the bound of a saturated coil on its open side
-BATCH = (4, 256)     # samples checked at once while a mode holds: first, most
+BATCH = (4, 256)    # samples checked at once while a mode holds: first, most
 MAX_MODES = 256     # modes kept (~1.6 MB each on the ARIS h2 loop); the oldest go first
 THETA = np.linspace(0.0, 1.0, 17)[1:-1, None]   # where a step's cubic is looked at inside
 HERMITE = np.hstack([2 * THETA ** 3 - 3 * THETA ** 2 + 1, THETA ** 3 - 2 * THETA ** 2 + THETA,
@@ -97,7 +97,7 @@ class _Mode:
         self.hi = np.where(sg == 0, edge, np.where(sg > 0, FAR, -inner))
         self.rows = np.vstack([q, q @ a])                # [Q; Q A]: q and q'
         self.levels = _levels(a, run.h)                  # e^{A h / 4^l}, l = 0 ... LEVELS
-        powers = _powers(self.levels[0], run.K)     # e^{A h 2^i}, up to e^{A dt}
+        powers = _powers(self.levels[0], run.K)          # e^{A h 2^i}, up to e^{A dt}
         self.phi_dt = powers[-1]
         self.stack = _stack(self.rows, powers)
 
