@@ -128,3 +128,12 @@ def test_aris_base_translation_matches_a_tight_lsoda_run(tmp_path):
     x, x_ref = z[:, :loop.n], ref[:, :loop.n]
     assert np.max(np.abs(x - x_ref)) <= 1e-5 * np.max(np.abs(x_ref))
     assert np.max(np.abs(u - u_ref)) <= 1e-3
+
+
+def test_an_unknown_method_is_refused():
+    from aris_ctl.config.sections.scenarios import parse_scenario
+
+    scenario = parse_scenario({"kind": "impulse_force", "amplitude": 1.0, "decay": 1.0,
+                               "axis": "x", "duration": 1.0, "samples": 11})
+    with pytest.raises(ValueError, match="'exact' or 'lsoda'"):
+        saturated_states(_integrator(2.0, 1.0), scenario, 1.0, -1.0, method="LSODA")

@@ -19,6 +19,10 @@ F the coils inside their limits (u_S of the others is constant)::
 
     du_F/dz = (I - (D_k D_yu)_FF)^-1 (K_z)_F,   J = M + N_F du_F/dz.
 
+That linearity also gives the exact solution, one matrix exponential per mode of the coils:
+:mod:`.saturated_exact`, which :func:`saturated_states` uses where the currents reach their
+limit at the samples (LSODA elsewhere, and where the exact method does not apply).
+
 References
 ----------
 .. [1] A. C. Hindmarsh, "ODEPACK, a systematized collection of ODE solvers", in Scientific
@@ -122,7 +126,8 @@ def _free_loop(loop: SaturatedLoop) -> tuple[np.ndarray, np.ndarray]:
 def saturated_run(model, controller, plant, scenario, limit: float):
     """The scenario with every coil current clipped at +-``limit`` (nonlinear loop).
 
-    Integrated with scipy's LSODA on the scenario grid, with the exact Jacobian (module
+    Integrated by :func:`saturated_states`: exactly, mode by mode of the coils, when the
+    currents reach their limit at the samples, else by LSODA with the exact Jacobian (module
     docstring). A controller feedthrough D_k with the accelerometer's D_yu makes u implicit;
     it is solved by fixed-point iteration (a contraction when ||D_k D_yu|| < 1, checked). The
     run starts at rest, or (``start: steady``) at the unsaturated loop's steady state, as
@@ -189,6 +194,8 @@ def saturated_states(loop: SaturatedLoop, scenario, coef, s, rtol: float = RTOL,
     """
     from .saturated_exact import NotExact, exact_states
 
+    if method not in ("exact", "lsoda"):
+        raise ValueError(f"method must be 'exact' or 'lsoda', not {method!r}")
     t = scenario.time()
     z0 = _linear_steady_state(loop, coef, s) if scenario.start == "steady" \
         else np.zeros(loop.M.shape[0])
