@@ -133,10 +133,9 @@ def _one_state(model: NonlinearModel):
     """:func:`.compiled.one_state` of ``model``: its one-state derivatives, or None."""
     from .compiled import one_state
 
-    return one_state(model.derivation, model._points, model._umbilical, model.data.params,
+    return one_state(model.derivation, model._points, model.twist_wrenches, model.data.params,
                      lambda w: model.data.flotor_inputs(w + model._bias_w),
-                     model.chain_terms if model.chains is not None else None,
-                     model.n_inputs)
+                     model.chain_terms if model.chains is not None else None, model.n_inputs)
 
 
 def _columns(x) -> np.ndarray:
@@ -206,10 +205,13 @@ class NonlinearModel:
         q_args, u_args = _arguments(q), _arguments(u)
         if q.ndim > 1:   # a batch's columns broadcast against the points (floats do anyway)
             q_args, u_args = q_args[..., None], u_args[..., None]
-        s = self._f["twist"](q_args, u_args, self._points.T)[..., 0]  # (..., n_u, 12)
+        return self.twist_wrenches(self._f["twist"](q_args, u_args, self._points.T)[..., 0])
+
+    def twist_wrenches(self, s) -> np.ndarray:
+        """The wrenches of :meth:`wrenches` from the umbilicals' twists s (..., n_u, 12)."""
         stiffness, damping, bias = self._umbilical
         out = -matvec(stiffness, s[..., :6]) - matvec(damping, s[..., 6:]) + bias
-        return out.reshape(q.shape[:-1] + (6 * n_u,))
+        return out.reshape(s.shape[:-2] + (6 * len(self._points),))
 
     def bias_inputs(self) -> np.ndarray:
         """MIM convention: the biases as direct-disturbance inputs at F* (a_d = F/m,
