@@ -96,6 +96,11 @@ class SaturatedLoop:
         n = len(z)
         return v[:n] + self.N @ self._clip(v[n:] + r * self.kw) + r * self.e
 
+    def free_currents(self) -> np.ndarray:
+        """G with u = G [z; r] when no coil is at its limit: (I - D_k D_yu)^-1 [K_z, k_w]."""
+        g = np.hstack([self.Kz, self.kw[:, None]])
+        return np.linalg.solve(np.eye(len(self.kw)) - self.ku, g) if self.implicit else g
+
     def jacobian(self, z, r: float):
         """d rhs / dz: M plus the feedback through the coils inside their limits."""
         return self.jacobian_with(np.abs(self.currents(z, r)) < self.limit)
@@ -119,8 +124,8 @@ def _linear_steady_state(loop: SaturatedLoop, coef, s) -> np.ndarray:
 
 def _free_loop(loop: SaturatedLoop) -> tuple[np.ndarray, np.ndarray]:
     """(A_cl, B_cl) of the loop with no coil at its limit: z' = A_cl z + r B_cl."""
-    a_cl = loop.jacobian_with(np.ones(loop.Kz.shape[0], dtype=bool))
-    return a_cl, loop.e + loop.N @ np.linalg.solve(np.eye(len(loop.kw)) - loop.ku, loop.kw)
+    g = loop.free_currents()
+    return loop.M + loop.N @ g[:, :-1], loop.e + loop.N @ g[:, -1]
 
 
 def saturated_run(model, controller, plant, scenario, limit: float):
@@ -222,8 +227,8 @@ def _reaches_limit(loop: SaturatedLoop, z_free: np.ndarray | None, t, coef, s) -
     LSODA's few steps are the cheaper way (either is accurate: the choice is of speed)."""
     if z_free is None:
         return True
-    v = z_free @ loop.Kz.T + np.outer(np.real(coef * np.exp(s * np.asarray(t))), loop.kw)
-    u = np.linalg.solve(np.eye(len(loop.kw)) - loop.ku, v.T).T if loop.implicit else v
+    g = loop.free_currents()
+    u = z_free @ g[:, :-1].T + np.outer(np.real(coef * np.exp(s * np.asarray(t))), g[:, -1])
     return bool(np.abs(u).max(initial=0.0) >= loop.limit)
 
 

@@ -192,7 +192,7 @@ class ExactRun:
         self.Nw = np.vstack([loop.N, np.zeros((3, nc))])
         self.V = np.hstack([loop.Kz, loop.kw[:, None], np.zeros((nc, 2))])
         self.coef = complex(coef)
-        free_all = a0 + self.Nw @ np.linalg.solve(np.eye(nc) - loop.ku, self.V)
+        free_all = a0 + self.Nw @ np.hstack([loop.free_currents(), np.zeros((nc, 2))])
         _, (self.d, _) = matrix_balance(free_all, permute=False, separate=True)
         radius = max(_radius(free_all), _radius(a0))
         steps = max(1.0, self.dt * radius / STEP_RADIUS)
