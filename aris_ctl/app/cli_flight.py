@@ -66,12 +66,12 @@ def simulate_cmd(
                        f"{peak['current_a']:.4g} A ({from_ct(peak['coil'])})")
         typer.echo("wrote " + ", ".join(summary["files"]))
         return
-    with progress(not as_json, "simulating..."):
+    with progress(not as_json, "simulating..."), simulate.FigureHelper() as helper:
         cfg, found, runs = simulate.simulate(config, scenario, nonlinear is not False,
                                              amplitude=amplitude,
                                              frequency=frequency, duration=duration,
-                                             out_dir=output_dir)
-        summary = simulate.write_simulation(output_dir, cfg, found, runs, inputs[:1])
+                                             out_dir=output_dir, helper=helper)
+        summary = simulate.write_simulation(output_dir, cfg, found, runs, inputs[:1], helper)
     if as_json:
         print_json(summary)
         return

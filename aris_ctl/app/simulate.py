@@ -9,6 +9,42 @@ from ..core.signals import from_ct
 from .pipeline import load, load_model_and_controller
 
 
+class FigureHelper:
+    """The process that draws an open-loop simulation's PNG (:mod:`aris_ctl.core.helper`):
+    started by :func:`simulate` once the inputs are checked (a bad input spawns nothing), it
+    imports matplotlib while the runs are integrated (this process never does) and draws the
+    figure while the CSVs are written: ~0.5 s of a 4-5 s ARIS run. ``pool`` stays None on a
+    one-CPU machine or where no process can start (the PNG is then drawn here). Use as a
+    context manager.
+
+    The closed loop draws its own: python-control has imported matplotlib there already, and
+    its runs are too short to hide a helper's start (measured: no gain)."""
+
+    def __init__(self):
+        self.pool = None
+
+    def start(self) -> None:
+        from ..core.helper import start_helper
+        from ..report.simplot import warm_up
+
+        if self.pool is None:
+            self.pool = start_helper(warm_up, min_cpus=2)
+
+    def close(self) -> None:
+        """Let the helper end, beside whatever this process does next."""
+        from ..core.helper import dismiss
+
+        if self.pool is not None:
+            dismiss(self.pool)
+            self.pool = None
+
+    def __enter__(self) -> FigureHelper:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
 def _override_si(text, dimension: str, option: str):
     """A command-line quantity ('0.1 Hz', '3 lbf'; bare numbers in SI) in SI."""
     if text is None:
@@ -52,7 +88,7 @@ def scenario_with_overrides(config, scenario_name, amplitude=None, frequency=Non
 
 
 def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, frequency=None,
-             duration=None, out_dir=None):
+             duration=None, out_dir=None, helper: FigureHelper | None = None):
     """``simulate``: a scenario on the linear model and (optionally) the nonlinear model.
 
     ``amplitude``, ``frequency`` and ``duration`` override the scenario; they are strings
@@ -62,7 +98,8 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     springs and the coil pair on the arm, :mod:`aris_ctl.models.assembly_chain`), so the two
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
     is cached on disk (:mod:`aris_ctl.models.derivation_cache`). With ``out_dir``, the files
-    the runs will be written to are checked first (:func:`check_simulation_outputs`).
+    the runs will be written to are checked first (:func:`check_simulation_outputs`); then
+    ``helper`` (if given) is started.
     """
     from ..analysis.scenario_response import run_linear_scenario
 
@@ -73,6 +110,8 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         check_simulation_outputs(out_dir, scenario.name,
                                  [_table_name(scenario, label) for label in labels],
                                  [("CONFIG", config_path)])
+    if helper is not None:
+        helper.start()
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
         from ..simulation.nonlinear import run_nonlinear_scenario
@@ -188,16 +227,19 @@ def check_simulation_outputs(out_dir, set_name: str, table_names, inputs) -> Non
                   inputs=inputs, sets=[("-o", manifest, "simulation")])
 
 
-def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
-                        inputs=(), scenario=None) -> list[str]:
+def _publish_simulation(out_dir, config, set_name: str, tables: dict, draw: tuple,
+                        inputs=(), scenario=None, helper=None) -> list[str]:
     """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``
     (:func:`simulation_files`; ``inputs``: the command's input files, default the config).
-    The manifest records the scenario as run (SI, overrides applied) and the SHA-256 of
-    every input file."""
+    ``draw`` = (fn, args): ``fn(png_path, *args)`` writes the PNG, handed to ``helper`` (an
+    executor, :func:`~aris_ctl.core.helper.start_helper`; None: drawn here) while the CSVs
+    are written here. The manifest records the scenario as run (SI, overrides applied) and
+    the SHA-256 of every input file."""
     import hashlib
 
     from ..config import config_meta
     from ..core.fileset import publish_set
+    from ..core.helper import Beside
 
     paths, png, manifest = simulation_files(out_dir, set_name, tables)
     csvs = dict(zip(paths, tables.values(), strict=True))
@@ -209,9 +251,11 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, figure,
     if scenario is not None:
         info["scenario"] = scenario.model_dump()
     with publish_set([*csvs, png], manifest, info, "simulation", inputs) as files:
+        fn, args = draw
+        drawing = Beside(helper, fn, (files.stage(png), *args))
         for path, (header, data) in csvs.items():
             _write_csv(files.stage(path), header, data)
-        figure.savefig(files.stage(png), format="png", dpi=110)
+        drawing.result()   # the PNG is complete before the set is published
     return [str(p) for p in [*csvs, png]]
 
 
@@ -221,7 +265,7 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
     import numpy as np
 
     from ..config.sections.requirements import parse_requirements
-    from ..report.figures import budget_runs_figure
+    from ..report.simplot import closed_loop_png
 
     tables, peaks = {}, {}
     for label, run in runs.items():
@@ -234,23 +278,27 @@ def write_closed_loop_simulation(out_dir, config, scenario, runs, inputs=()) -> 
                         "current_a": run.peak_current, "coil": run.peak_current_coil,
                         "saturated_fraction": run.saturated_fraction}
     b = parse_requirements(config).budgets
-    fig = budget_runs_figure(list(runs.values()), b.rattlespace, b.current_limit,
-                             labels=[label.replace(", ", ",\n") for label in runs])
-    fig.suptitle(f"{config.name}: scenario {scenario.name}, closed loop ({len(runs)} runs, "
-                 "one per row)", fontsize=12, weight="bold")
-    files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables, fig,
+    title = (f"{config.name}: scenario {scenario.name}, closed loop ({len(runs)} runs, one "
+             "per row)")
+    files = _publish_simulation(out_dir, config, _closed_loop_set(scenario), tables,
+                                (closed_loop_png, (runs, title, b.rattlespace,
+                                                   b.current_limit)),
                                 inputs, runs_scenario(runs, scenario))
     return {"scenario": scenario.name, "kind": scenario.kind, "peaks": peaks, "files": files}
 
 
-def write_simulation(out_dir, config, scenario, runs, inputs=()) -> dict:
-    """CSV per run and one PNG; returns the JSON summary (peaks, differences, files)."""
-    from ..report.simplot import scenario_figure
+def write_simulation(out_dir, config, scenario, runs, inputs=(),
+                     helper: FigureHelper | None = None) -> dict:
+    """CSV per run and one PNG (drawn by ``helper`` if given, see
+    :func:`_publish_simulation`); returns the JSON summary (peaks, differences, files)."""
+    from ..report.simplot import scenario_png
 
     tables = {_table_name(scenario, label): run.columns() for label, run in runs.items()}
-    fig = scenario_figure(runs, f"{config.name}: scenario {scenario.name} ({scenario.kind})")
-    files = _publish_simulation(out_dir, config, scenario.name, tables, fig, inputs,
-                                runs_scenario(runs, scenario))
+    title = f"{config.name}: scenario {scenario.name} ({scenario.kind})"
+    files = _publish_simulation(out_dir, config, scenario.name, tables,
+                                (scenario_png, (runs, title)), inputs,
+                                runs_scenario(runs, scenario),
+                                None if helper is None else helper.pool)
     return {**simulation_summary(scenario, runs), "files": files}
 
 

@@ -250,23 +250,21 @@ class PageWriter:
     def __init__(self, jobs: int = 1):
         if int(jobs) != jobs or not 1 <= jobs <= MAX_JOBS:
             raise ValueError(f"jobs must be 1 or {MAX_JOBS}, not {jobs!r}")
-        self.jobs, self._pool, self._owned = int(jobs), None, False
+        self.jobs, self._pool, self._owned, self._dismissed = int(jobs), None, False, False
         if self.jobs > 1:
             self._start()
 
     def _start(self) -> None:
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
+        from ..core.helper import start_helper
 
         if _LENT:
             self._pool = _LENT[-1]
             return
         self._owned = True
-        try:   # spawned: no fork of a process holding BLAS threads and matplotlib state
-            self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
-            self._pool.submit(_warm_up)   # start it now: its warm-up overlaps the analysis
-        except OSError:   # no processes here: draw alone
-            self._pool, self.jobs = None, 1
+        # started now: its warm-up overlaps the analysis; None (no processes here): alone
+        self._pool = start_helper(_warm_up)
+        if self._pool is None:
+            self.jobs = 1
 
     def write(self, figures, pdf_path, png_paths, dpi: int, info: dict) -> list[int]:
         """Pages ``figures`` (an iterable: each is handed on as soon as it is made) to
@@ -328,6 +326,8 @@ class PageWriter:
         process waiting)."""
         from concurrent.futures.process import BrokenProcessPool
 
+        from ..core.helper import dismiss
+
         def here(j):
             write_pngs(part, [png_paths[pages[j]]], dpi, [j])
 
@@ -336,7 +336,8 @@ class PageWriter:
                      for j, i in enumerate(pages)]
         except (BrokenProcessPool, RuntimeError):   # none could be submitted: all here
             tasks = [None] * len(pages)
-        self._pool.shutdown(wait=False)   # the helper ends as soon as its PNGs do
+        dismiss(self._pool)   # the helper ends as soon as its PNGs do, without a teardown
+        self._dismissed = True
         done = _from_the_back(tasks, here)
         for j, task in enumerate(tasks):
             if j not in done:
@@ -357,7 +358,9 @@ class PageWriter:
             return None
 
     def close(self) -> None:
-        if self._pool is not None and self._owned:
+        # a dismissed helper is ending already; any other is stopped here, its pages
+        # cancelled (a report that failed)
+        if self._pool is not None and self._owned and not self._dismissed:
             self._pool.shutdown(wait=True, cancel_futures=True)
         self._pool = None
 

@@ -1,4 +1,10 @@
-"""Figure of a ``simulate`` run: nonlinear against linear time responses (drawing only)."""
+"""Figures of ``simulate``: nonlinear against linear time responses, and the closed-loop runs
+against their budgets (drawing only).
+
+:func:`scenario_png` and :func:`closed_loop_png` draw a figure straight to its PNG; the
+open-loop one is what ``simulate`` hands to its helper process (:mod:`aris_ctl.core.helper`),
+which imports matplotlib (:func:`warm_up`) while the runs are integrated.
+"""
 
 from __future__ import annotations
 
@@ -51,3 +57,46 @@ def _excitation_label(kind: str) -> str:
             "impulse_moment": "moment [N m]", "sine_moment": "moment [N m]",
             "base_translation": "base displacement [m]",
             "base_rotation": "base rotation [rad]"}.get(kind, "excitation")
+
+
+PNG_DPI = 110
+
+
+def scenario_png(path, runs: dict, title: str, dpi: int = PNG_DPI) -> str:
+    """:func:`scenario_figure` written to the PNG ``path``."""
+    scenario_figure(runs, title).savefig(path, format="png", dpi=dpi)
+    return str(path)
+
+
+def closed_loop_png(path, runs: dict, title: str, rattlespace=None, current_limit=None,
+                    dpi: int = PNG_DPI) -> str:
+    """The closed-loop runs (label -> run) against the budget lines
+    (:func:`~aris_ctl.report.figures.budget_runs_figure`, a row per run) to the PNG
+    ``path``."""
+    from .figures import budget_runs_figure
+
+    fig = budget_runs_figure(list(runs.values()), rattlespace, current_limit,
+                             labels=[label.replace(", ", ",\n") for label in runs])
+    fig.suptitle(title, fontsize=12, weight="bold")
+    fig.savefig(path, format="png", dpi=dpi)
+    return str(path)
+
+
+def warm_up() -> int:
+    """A helper's first task: import what drawing and the pickled runs need and draw a small
+    PNG (the fonts and Agg loaded), so that the figure itself is all that is left."""
+    import io
+
+    from matplotlib.figure import Figure
+
+    from ..analysis import scenario_response  # noqa: F401 - the class of the runs it draws
+
+    fig = Figure(figsize=(2, 2))
+    ax = fig.add_subplot()
+    ax.plot([0.0, 1.0], [0.0, 1.0], "--", label="warm-up")
+    ax.legend()
+    ax.set_ylabel("relative displacement [m]")
+    fig.suptitle("warm-up")
+    fig.tight_layout()
+    fig.savefig(io.BytesIO(), format="png", dpi=20)
+    return 0
