@@ -138,6 +138,7 @@ def main(config: str, out_dir: str) -> int:
     from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
+    from ..core.helper import dismiss
     from ..report.pages import lent_helper
 
     out = Path(out_dir)
@@ -158,7 +159,7 @@ def main(config: str, out_dir: str) -> int:
                 return code
             with lent_helper(pool):   # the worker draws pages of the mixed report once free
                 mixed_after = _run_all([report_mixed])
-            pool.shutdown(wait=False)   # the worker ends (~0.3 s) beside the last check
+            dismiss(pool)   # the worker ends beside the last check (no teardown waited for)
             if mixed_after[0][0] == 0:
                 mixed_after += _run_all([check_mixed])
             h2_after = _results([report_h2, check_h2], after)

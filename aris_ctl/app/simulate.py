@@ -291,12 +291,17 @@ def write_simulation(out_dir, config, scenario, runs, inputs=(),
                      helper: FigureHelper | None = None) -> dict:
     """CSV per run and one PNG (drawn by ``helper`` if given, see
     :func:`_publish_simulation`); returns the JSON summary (peaks, differences, files)."""
+    from dataclasses import replace
+
     from ..report.simplot import scenario_png
 
     tables = {_table_name(scenario, label): run.columns() for label, run in runs.items()}
     title = f"{config.name}: scenario {scenario.name} ({scenario.kind})"
+    # the figure does not read the model's outputs (9 of the 14 MB an ARIS impulse run
+    # would send the helper)
+    drawn = {label: replace(run, outputs=None, output_names=[]) for label, run in runs.items()}
     files = _publish_simulation(out_dir, config, scenario.name, tables,
-                                (scenario_png, (runs, title)), inputs,
+                                (scenario_png, (drawn, title)), inputs,
                                 runs_scenario(runs, scenario),
                                 None if helper is None else helper.pool)
     return {**simulation_summary(scenario, runs), "files": files}
