@@ -7,7 +7,7 @@ ARIS    := $(BIN)/aris-ctl
 DEMO_CONFIG ?= configs/aris.yaml
 DEMO_DIR    ?= reports/aris
 
-.PHONY: setup demo test bench lint clean
+.PHONY: setup bytecode demo test bench lint clean
 
 $(STAMP): pyproject.toml
 	$(PY) -m venv $(VENV)
@@ -19,13 +19,19 @@ $(STAMP): pyproject.toml
 
 setup: $(STAMP)
 
-demo: $(STAMP)
+# the package's bytecode, as a regular install has it: the editable install has none, and where
+# PYTHONDONTWRITEBYTECODE is set no command writes it, so each would compile the ~1.3 MB of
+# source it imports (~0.3 s a process). Quick when up to date (mtimes only).
+bytecode: $(STAMP)
+	@$(BIN)/python -m compileall -q aris_ctl
+
+demo: bytecode
 	$(BIN)/python -m aris_ctl.app.demo $(DEMO_CONFIG) $(DEMO_DIR)
 
-test: $(STAMP)
+test: bytecode
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q -x --durations=10
 
-bench: $(STAMP)
+bench: bytecode
 	MPLBACKEND=Agg $(BIN)/python -m bench.run_all
 
 lint: $(STAMP)
