@@ -53,12 +53,13 @@ def start_helper(warm_up=None, min_cpus: int = 1):
 
 
 def dismiss(pool) -> None:
-    """Let the helper ``pool`` end without waiting for it: after the tasks it has (none is
-    cancelled), it leaves at once, by ``os._exit``.
+    """Let the helper ``pool`` end without waiting for it: once the tasks it has are done
+    (none is cancelled), it leaves at once, by ``os._exit``.
 
-    Its interpreter's own teardown (modules, matplotlib: ~0.2 s) would otherwise be waited
-    for at this process's exit, where :mod:`concurrent.futures` joins its workers. Every
-    task has returned by then, and a task closes the files it writes.
+    Its interpreter's own teardown (modules, matplotlib: ~0.2-0.4 s) would otherwise be
+    waited for at this process's exit, where :mod:`concurrent.futures` joins its workers.
+    The one worker runs its tasks in order, so the exit comes after every task submitted
+    before it has returned (and closed the files it wrote).
     """
     from concurrent.futures.process import BrokenProcessPool
 
