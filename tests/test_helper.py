@@ -66,14 +66,15 @@ def test_dismiss_ends_the_worker_after_its_tasks():
     H.dismiss(pool)                       # twice is harmless
 
 
-def test_simulate_png_with_and_without_helper_identical(tmp_path, monkeypatch):
-    """The MIM impulse scenario written twice: the PNG drawn by the helper and here."""
+def test_simulate_png_with_and_without_helper_identical(tmp_path):
+    """The MIM impulse scenario (linear and nonlinear) written twice: the PNG drawn by the
+    helper and here; every file byte for byte the same."""
     from aris_ctl.app import simulate as S
 
     def write(out, use_helper):
         with S.FigureHelper() as helper:
             cfg, scenario, runs = S.simulate("configs/mim.yaml", "impulse_force",
-                                             nonlinear=False, duration="5 s", out_dir=out,
+                                             duration="5 s", out_dir=out,
                                              helper=helper if use_helper else None)
             if use_helper:
                 assert helper.pool is not None or H.usable_cpus() < 2
@@ -86,3 +87,13 @@ def test_simulate_png_with_and_without_helper_identical(tmp_path, monkeypatch):
     assert names == sorted(p.name for p in (tmp_path / "there").iterdir())
     for a, b in zip(here["files"], there["files"], strict=True):
         assert open(a, "rb").read() == open(b, "rb").read(), a
+
+
+def test_a_linear_run_alone_starts_no_helper(tmp_path):
+    """Without the nonlinear model the run ends before a helper would be up: none starts."""
+    from aris_ctl.app import simulate as S
+
+    with S.FigureHelper() as helper:
+        S.simulate("configs/mim.yaml", "impulse_force", nonlinear=False, duration="5 s",
+                   out_dir=tmp_path, helper=helper)
+        assert helper.pool is None

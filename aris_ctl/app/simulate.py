@@ -11,9 +11,10 @@ from .pipeline import load, load_model_and_controller
 
 class FigureHelper:
     """The process that draws an open-loop simulation's PNG (:mod:`aris_ctl.core.helper`):
-    started by :func:`simulate` once the inputs are checked (a bad input spawns nothing), it
-    imports matplotlib while the runs are integrated (this process never does) and draws the
-    figure while the CSVs are written: ~0.5 s of a 4-5 s ARIS run. ``pool`` stays None on a
+    started by :func:`simulate` once the inputs are checked (a bad input spawns nothing) when
+    the nonlinear model runs, it imports matplotlib while the runs are integrated (this
+    process never does) and draws the figure while the CSVs are written: ~0.5 s of a 4-5 s
+    ARIS run. ``pool`` stays None on a
     one-CPU machine or where no process can start (the PNG is then drawn here). Use as a
     context manager.
 
@@ -99,7 +100,9 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
     are compared directly, current inputs (``sine_current``) included. The sympy derivation
     is cached on disk (:mod:`aris_ctl.models.derivation_cache`). With ``out_dir``, the files
     the runs will be written to are checked first (:func:`check_simulation_outputs`); then
-    ``helper`` (if given) is started.
+    ``helper`` (if given) is started, with the nonlinear run only: the linear run alone
+    (~1.5 s on ARIS) would end before the helper's warm-up does (measured: 1.96 s with it
+    against 1.59 s without).
     """
     from ..analysis.scenario_response import run_linear_scenario
 
@@ -110,7 +113,7 @@ def simulate(config_path, scenario_name=None, nonlinear=True, amplitude=None, fr
         check_simulation_outputs(out_dir, scenario.name,
                                  [_table_name(scenario, label) for label in labels],
                                  [("CONFIG", config_path)])
-    if helper is not None:
+    if helper is not None and nonlinear:   # a linear run alone ends before the helper is up
         helper.start()
     runs = {"linear": run_linear_scenario(config, scenario)}
     if nonlinear:
