@@ -14,9 +14,8 @@ class FigureHelper:
     started by :func:`simulate` once the inputs are checked (a bad input spawns nothing) when
     the nonlinear model runs, it imports matplotlib while the runs are integrated (this
     process never does) and draws the figure while the CSVs are written: ~0.5 s of a 4-5 s
-    ARIS run. ``pool`` stays None on a
-    one-CPU machine or where no process can start (the PNG is then drawn here). Use as a
-    context manager.
+    ARIS run. ``pool`` stays None on a one-CPU machine or where no process can start (the
+    PNG is then drawn here). Use as a context manager.
 
     The closed loop draws its own: python-control has imported matplotlib there already, and
     its runs are too short to hide a helper's start (measured: no gain)."""
