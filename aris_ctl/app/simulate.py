@@ -230,13 +230,13 @@ def check_simulation_outputs(out_dir, set_name: str, table_names, inputs) -> Non
 
 
 def _publish_simulation(out_dir, config, set_name: str, tables: dict, draw: tuple,
-                        inputs=(), scenario=None, helper=None) -> list[str]:
+                        inputs=(), scenario=None, pool=None) -> list[str]:
     """CSV tables (name -> (header, data)) and one PNG as one set in ``out_dir``
     (:func:`simulation_files`; ``inputs``: the command's input files, default the config).
-    ``draw`` = (fn, args): ``fn(png_path, *args)`` writes the PNG, handed to ``helper`` (an
-    executor, :func:`~aris_ctl.core.helper.start_helper`; None: drawn here) while the CSVs
-    are written here. The manifest records the scenario as run (SI, overrides applied) and
-    the SHA-256 of every input file."""
+    ``draw`` = (fn, args): ``fn(png_path, *args)`` writes the PNG, handed to ``pool`` (a
+    :class:`FigureHelper`'s executor; None: drawn here) while the CSVs are written here.
+    The manifest records the scenario as run (SI, overrides applied) and the SHA-256 of
+    every input file."""
     import hashlib
 
     from ..config import config_meta
@@ -254,7 +254,7 @@ def _publish_simulation(out_dir, config, set_name: str, tables: dict, draw: tupl
         info["scenario"] = scenario.model_dump()
     with publish_set([*csvs, png], manifest, info, "simulation", inputs) as files:
         fn, args = draw
-        drawing = Beside(helper, fn, (files.stage(png), *args))
+        drawing = Beside(pool, fn, (files.stage(png), *args))
         for path, (header, data) in csvs.items():
             _write_csv(files.stage(path), header, data)
         drawing.result()   # the PNG is complete before the set is published
